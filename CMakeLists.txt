@@ -1,0 +1,77 @@
+cmake_minimum_required(VERSION 3.18)
+project(Multiphase VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Hybrid iLQR with spatio-temporal optimization of multi-phase movements")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MULTIPHASE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MULTIPHASE_BUILD_STUDIES "Build the studies that rerun the paper" ON)
+option(MULTIPHASE_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(MULTIPHASE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(MULTIPHASE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6 REQUIRED)
+find_package(Ceres 2 REQUIRED)
+find_package(Boost 1.71 REQUIRED COMPONENTS program_options)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+include(GNUInstallDirs)
+set(MULTIPHASE_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/Multiphase)
+
+# One library target per concept folder; each exported as Multiphase::<folder>.
+function(multiphase_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_LIBS" ${ARGN})
+  add_library(multiphase_${name} ${ARG_SOURCES})
+  add_library(Multiphase::${name} ALIAS multiphase_${name})
+  set_target_properties(multiphase_${name} PROPERTIES EXPORT_NAME ${name})
+  target_include_directories(multiphase_${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/multiphase>)
+  target_link_libraries(multiphase_${name} PUBLIC ${ARG_PUBLIC_LIBS})
+  target_compile_options(multiphase_${name} PRIVATE -Wall -Wextra -Wpedantic)
+  install(TARGETS multiphase_${name} EXPORT MultiphaseTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY ${name}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/multiphase/${name}
+          FILES_MATCHING PATTERN "*.h")
+endfunction()
+
+add_subdirectory(integrators)
+add_subdirectory(hybrid)
+add_subdirectory(temporal)
+add_subdirectory(models)
+
+if(MULTIPHASE_BUILD_STUDIES)
+  add_subdirectory(studies)
+endif()
+if(MULTIPHASE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MULTIPHASE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# The CMake package, so that another project can find_package(Multiphase) and link Multiphase::hybrid.
+include(CMakePackageConfigHelpers)
+install(EXPORT MultiphaseTargets NAMESPACE Multiphase:: DESTINATION ${MULTIPHASE_INSTALL_CMAKEDIR})
+export(EXPORT MultiphaseTargets NAMESPACE Multiphase::
+       FILE ${PROJECT_BINARY_DIR}/MultiphaseTargets.cmake)
+configure_package_config_file(cmake/MultiphaseConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/MultiphaseConfig.cmake INSTALL_DESTINATION ${MULTIPHASE_INSTALL_CMAKEDIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/MultiphaseConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/MultiphaseConfig.cmake ${PROJECT_BINARY_DIR}/MultiphaseConfigVersion.cmake
+        DESTINATION ${MULTIPHASE_INSTALL_CMAKEDIR})

@@ -1,0 +1,42 @@
+# The project's front door. Every target first installs what is missing (scripts/install_deps.sh),
+# then drives CMake in build/ (Release) with two parallel jobs.
+BUILD ?= build
+JOBS ?= 2
+CMAKE_FLAGS ?=
+
+.PHONY: all deps configure build test test-fast studies bench sanitize clean
+
+all: build
+
+deps:
+	@./scripts/install_deps.sh
+
+configure: deps
+	@mkdir -p $(BUILD)
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) > $(BUILD)/configure.log 2>&1 \
+	  || { cat $(BUILD)/configure.log; exit 1; }
+
+build: configure
+	@cmake --build $(BUILD) -j$(JOBS)
+
+# Every test, the quick runs of every study included.
+test: build
+	@cd $(BUILD) && ctest -j$(JOBS) --output-on-failure
+
+test-fast: build
+	@cd $(BUILD) && ctest -j$(JOBS) --output-on-failure -L fast
+
+# Reruns every study of the paper and writes paper/generated/ (results.json, figures, report.md).
+studies: build
+	@cmake --build $(BUILD) --target studies
+
+bench: build
+	@cmake --build $(BUILD) --target bench
+
+# The fast tests under AddressSanitizer + UndefinedBehaviorSanitizer, in their own build tree.
+sanitize: deps
+	@$(MAKE) --no-print-directory test-fast BUILD=build-sanitize \
+	  CMAKE_FLAGS="-DMULTIPHASE_SANITIZE=ON -DMULTIPHASE_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo"
+
+clean:
+	rm -rf $(BUILD) build-sanitize paper/generated

@@ -1,0 +1,49 @@
+// One step of each integrator on an 8-state, 2-input nonlinear model (the brachiation size),
+// with and without all sensitivities (A, B, dF/dh, running cost and its gradient).
+#include <benchmark/benchmark.h>
+
+#include "integrators/integrator_factory.h"
+#include "models/test_models.h"
+
+namespace multiphase {
+namespace {
+
+struct TensionLikeResidual {  // Nonlinear in x and u, like R2 F^2 + u' R1 u.
+  template <typename T>
+  void operator()(const T* x, const T* u, T* r) const {
+    using std::cos;
+    r[0] = cos(x[1] - x[0]) * (1.0 + u[1]);
+    r[1] = u[0];
+    r[2] = u[1];
+  }
+};
+
+void BM_Step(benchmark::State& state, const std::string& name, StepOutput output) {
+  const CoupledPendula dynamics(CoupledPendulaModel{});
+  const WeightedResidualCost<TensionLikeResidual, 8, 2, 3> cost({},
+                                                              Eigen::Vector3d(0.01, 1e-4, 1e-4));
+  auto integrator = MakeIntegrator(name);
+  Vector x(8);
+  x << 0.3, -0.2, 0.5, 0.1, 0.4, -0.6, 0.2, 0.9;
+  const Vector u = Eigen::Vector2d(0.5, -1.0);
+  StepResult r;
+  for (auto _ : state) {
+    integrator->Step(dynamics, &cost, x, u, 1e-3, output, &r);
+    benchmark::DoNotOptimize(r.x_next.data());
+  }
+  if (!r.ok) state.SkipWithError(r.message.c_str());
+}
+
+void RegisterAll() {
+  for (const std::string name : {"euler", "rk4", "cvodes_bdf", "cvodes_adams"}) {
+    benchmark::RegisterBenchmark(("Step/" + name + "/value").c_str(), BM_Step, name,
+                                 StepOutput::kValue);
+    benchmark::RegisterBenchmark(("Step/" + name + "/derivatives").c_str(), BM_Step, name,
+                                 StepOutput::kDerivatives);
+  }
+}
+
+const int kRegistered = (RegisterAll(), 0);
+
+}  // namespace
+}  // namespace multiphase

@@ -1,0 +1,123 @@
+// Derivatives by forward-mode automatic differentiation (ceres::Jet), so that a model is written
+// once, templated on its scalar type, and its Jacobians are exact to rounding.
+//
+// A model functor provides
+//   template <typename T> void operator()(const T* x, const T* u, T* xdot) const;
+// a residual functor for a running cost provides
+//   template <typename T> void operator()(const T* x, const T* u, T* residual) const;
+#ifndef MULTIPHASE_INTEGRATORS_AUTODIFF_H_
+#define MULTIPHASE_INTEGRATORS_AUTODIFF_H_
+
+#include <array>
+#include <utility>
+
+#include <ceres/jet.h>
+
+#include "integrators/dynamics.h"
+#include "integrators/validation.h"
+
+namespace multiphase {
+
+// y = g(z) and J = dy/dz for z in R^kInputs, y in R^kOutputs, where g is a functor
+// template <typename T> void operator()(const T* z, T* y) const.
+template <int kInputs, int kOutputs, class Function>
+void EvaluateWithJacobian(const Function& g, const double* z, double* y, Matrix* jacobian) {
+  using Jet = ceres::Jet<double, kInputs>;
+  std::array<Jet, kInputs> zj;
+  for (int i = 0; i < kInputs; ++i) zj[i] = Jet(z[i], i);
+  std::array<Jet, kOutputs> yj;
+  g(zj.data(), yj.data());
+  jacobian->resize(kOutputs, kInputs);
+  for (int i = 0; i < kOutputs; ++i) {
+    y[i] = yj[i].a;
+    jacobian->row(i) = yj[i].v.transpose();
+  }
+}
+
+// Dynamics from a templated model functor: f by a plain call, fx and fu by Jets.
+template <class Model, int kStates, int kControls>
+class AutoDiffDynamics : public Dynamics {
+ public:
+  explicit AutoDiffDynamics(Model model) : model_(std::move(model)) {}
+  int state_size() const override { return kStates; }
+  int control_size() const override { return kControls; }
+  const Model& model() const { return model_; }
+
+  void Evaluate(const Vector& x, const Vector& u, Vector* f, Matrix* fx,
+                Matrix* fu) const override {
+    f->resize(kStates);
+    if (fx == nullptr && fu == nullptr) {
+      model_(x.data(), u.data(), f->data());
+      return;
+    }
+    std::array<double, kStates + kControls> z;
+    std::copy(x.data(), x.data() + kStates, z.begin());
+    std::copy(u.data(), u.data() + kControls, z.begin() + kStates);
+    Matrix jacobian;
+    EvaluateWithJacobian<kStates + kControls, kStates>(
+        [this](const auto* zz, auto* y) { model_(zz, zz + kStates, y); }, z.data(), f->data(),
+        &jacobian);
+    if (fx != nullptr) *fx = jacobian.leftCols(kStates);
+    if (fu != nullptr) *fu = jacobian.rightCols(kControls);
+  }
+
+ private:
+  Model model_;
+};
+
+// Running cost l = sum_i w_i r_i(x,u)^2 from a templated residual functor. The gradient is
+// exact; the Hessian is the Gauss-Newton 2 J' W J (exact when r is affine in (x, u)).
+template <class Residual, int kStates, int kControls, int kResiduals>
+class WeightedResidualCost : public RunningCost {
+ public:
+  using Weights = Eigen::Matrix<double, kResiduals, 1>;
+  WeightedResidualCost(Residual residual, const Weights& weights)
+      : residual_(std::move(residual)), weights_(weights) {
+    for (int i = 0; i < kResiduals; ++i) {
+      CheckFinite("running cost weight " + std::to_string(i), weights_[i]);
+      if (weights_[i] < 0) {
+        throw std::invalid_argument("running cost weight " + std::to_string(i) + " = " +
+                                    FormatNumber(weights_[i]) + ": must be >= 0");
+      }
+    }
+  }
+  int state_size() const override { return kStates; }
+  int control_size() const override { return kControls; }
+
+  void Evaluate(const Vector& x, const Vector& u, double* l, Vector* lx, Vector* lu,
+                Matrix* lxx, Matrix* lux, Matrix* luu) const override {
+    Eigen::Matrix<double, kResiduals, 1> r;
+    const bool derivatives = lx || lu || lxx || lux || luu;
+    if (!derivatives) {
+      residual_(x.data(), u.data(), r.data());
+      *l = r.dot(weights_.cwiseProduct(r));
+      return;
+    }
+    std::array<double, kStates + kControls> z;
+    std::copy(x.data(), x.data() + kStates, z.begin());
+    std::copy(u.data(), u.data() + kControls, z.begin() + kStates);
+    Matrix jacobian;
+    EvaluateWithJacobian<kStates + kControls, kResiduals>(
+        [this](const auto* zz, auto* y) { residual_(zz, zz + kStates, y); }, z.data(), r.data(),
+        &jacobian);
+    *l = r.dot(weights_.cwiseProduct(r));
+    const Matrix wj = weights_.asDiagonal() * jacobian;
+    const Vector gradient = 2.0 * wj.transpose() * r;
+    if (lx) *lx = gradient.head(kStates);
+    if (lu) *lu = gradient.tail(kControls);
+    if (lxx || lux || luu) {
+      const Matrix hessian = 2.0 * jacobian.transpose() * wj;
+      if (lxx) *lxx = hessian.topLeftCorner(kStates, kStates);
+      if (lux) *lux = hessian.bottomLeftCorner(kControls, kStates);
+      if (luu) *luu = hessian.bottomRightCorner(kControls, kControls);
+    }
+  }
+
+ private:
+  Residual residual_;
+  Weights weights_;
+};
+
+}  // namespace multiphase
+
+#endif  // MULTIPHASE_INTEGRATORS_AUTODIFF_H_

@@ -1,0 +1,282 @@
+#include "integrators/cvodes_integrator.h"
+
+#include <cvodes/cvodes.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include <stdexcept>
+
+#include "integrators/step_equations.h"
+#include "integrators/sundials_support.h"
+
+namespace multiphase {
+namespace {
+
+// What the CVODES callbacks see. Exceptions must not cross the C library: callbacks catch them,
+// keep the message and return -1 (unrecoverable); a non-finite right-hand side returns 1 so
+// that CVODES retries with a smaller step.
+struct CallbackData {
+  const StepEquations* equations = nullptr;
+  std::string error;
+  Vector x, dx;
+  Matrix S, dS;
+  Eigen::RowVectorXd dqS;
+  Matrix jacobian;
+};
+
+Eigen::Map<Vector> View(N_Vector v) {
+  return Eigen::Map<Vector>(N_VGetArrayPointer(v), N_VGetLength(v));
+}
+
+template <class Body>
+int Guarded(void* user_data, Body body) {
+  auto* data = static_cast<CallbackData*>(user_data);
+  try {
+    return body(*data);
+  } catch (const std::exception& e) {
+    data->error = e.what();
+    return -1;
+  }
+}
+
+void LoadSensitivities(N_Vector* yS, int count, Matrix* S) {
+  for (int i = 0; i < count; ++i) S->col(i) = View(yS[i]);
+}
+
+int StateRhs(realtype, N_Vector y, N_Vector ydot, void* user_data) {
+  return Guarded(user_data, [&](CallbackData& d) {
+    d.x = View(y);
+    d.equations->StateRhs(d.x, &d.dx);
+    View(ydot) = d.dx;
+    return d.dx.allFinite() ? 0 : 1;
+  });
+}
+
+int CostRhs(realtype, N_Vector y, N_Vector qdot, void* user_data) {
+  return Guarded(user_data, [&](CallbackData& d) {
+    d.x = View(y);
+    const double dq = d.equations->CostRhs(d.x);
+    N_VGetArrayPointer(qdot)[0] = dq;
+    return std::isfinite(dq) ? 0 : 1;
+  });
+}
+
+int SensitivityRhs(int count, realtype, N_Vector y, N_Vector, N_Vector* yS, N_Vector* ySdot,
+                   void* user_data, N_Vector, N_Vector) {
+  return Guarded(user_data, [&](CallbackData& d) {
+    d.x = View(y);
+    LoadSensitivities(yS, count, &d.S);
+    d.equations->SensitivityRhs(d.x, d.S, &d.dS);
+    for (int i = 0; i < count; ++i) View(ySdot[i]) = d.dS.col(i);
+    return d.dS.allFinite() ? 0 : 1;
+  });
+}
+
+int CostSensitivityRhs(int count, realtype, N_Vector y, N_Vector* yS, N_Vector,
+                       N_Vector* yQSdot, void* user_data, N_Vector, N_Vector) {
+  return Guarded(user_data, [&](CallbackData& d) {
+    d.x = View(y);
+    LoadSensitivities(yS, count, &d.S);
+    d.equations->CostSensitivityRhs(d.x, d.S, &d.dqS);
+    for (int i = 0; i < count; ++i) N_VGetArrayPointer(yQSdot[i])[0] = d.dqS[i];
+    return d.dqS.allFinite() ? 0 : 1;
+  });
+}
+
+int RhsJacobian(realtype, N_Vector y, N_Vector, SUNMatrix J, void* user_data, N_Vector,
+                N_Vector, N_Vector) {
+  return Guarded(user_data, [&](CallbackData& d) {
+    d.x = View(y);
+    d.equations->RhsJacobian(d.x, &d.jacobian);
+    const auto rows = SUNDenseMatrix_Rows(J), cols = SUNDenseMatrix_Columns(J);
+    Eigen::Map<Matrix>(SUNDenseMatrix_Data(J), rows, cols) = d.jacobian;  // column-major
+    return d.jacobian.allFinite() ? 0 : 1;
+  });
+}
+
+// Keeps CVODES's own error messages for the StepResult instead of printing them.
+void KeepErrorMessage(int, const char* module, const char* function, char* message,
+                      void* user_data) {
+  static_cast<std::string*>(user_data)->assign(std::string(module) + "/" + function + ": " +
+                                               message);
+}
+
+}  // namespace
+
+// SUNDIALS objects for one (n, m); members are destroyed in reverse order, context last.
+struct CvodesIntegrator::Workspace {
+  Workspace(Method method, const IntegratorOptions& options, int n, int m)
+      : n(n), m(m), parameters(n + m + 1) {
+    state = MakeSerialVector(n, context.get());
+    cost = MakeSerialVector(1, context.get());
+    // Fused vector operations run the many small sensitivity-vector updates in single loops.
+    CheckSundialsFlag(N_VEnableFusedOps_Serial(state.get(), SUNTRUE), "N_VEnableFusedOps_Serial");
+    CheckSundialsFlag(N_VEnableFusedOps_Serial(cost.get(), SUNTRUE), "N_VEnableFusedOps_Serial");
+    N_VConst(0.0, state.get());
+    N_VConst(0.0, cost.get());
+    state_sensitivities = std::make_unique<NVectorArray>(parameters, state.get());
+    cost_sensitivities = std::make_unique<NVectorArray>(parameters, cost.get());
+    for (int i = 0; i < parameters; ++i) {
+      N_VConst(0.0, (*state_sensitivities)[i]);
+      N_VConst(0.0, (*cost_sensitivities)[i]);
+    }
+
+    memory.reset(CVodeCreate(method == Method::kBdf ? CV_BDF : CV_ADAMS, context.get()));
+    CheckSundialsCreated(memory.get(), "CVodeCreate");
+    void* mem = memory.get();
+    CheckSundialsFlag(CVodeSetErrHandlerFn(mem, KeepErrorMessage, &solver_message),
+                      "CVodeSetErrHandlerFn");
+    CheckSundialsFlag(CVodeInit(mem, StateRhs, 0.0, state.get()), "CVodeInit");
+    CheckSundialsFlag(CVodeSetUserData(mem, &data), "CVodeSetUserData");
+    CheckSundialsFlag(CVodeSStolerances(mem, options.rtol, options.atol), "CVodeSStolerances");
+    CheckSundialsFlag(CVodeSetMaxNumSteps(mem, options.max_internal_steps),
+                      "CVodeSetMaxNumSteps");
+    if (method == Method::kBdf) {
+      jacobian.reset(SUNDenseMatrix(n, n, context.get()));
+      CheckSundialsCreated(jacobian.get(), "SUNDenseMatrix");
+      linear_solver.reset(SUNLinSol_Dense(state.get(), jacobian.get(), context.get()));
+      CheckSundialsCreated(linear_solver.get(), "SUNLinSol_Dense");
+      CheckSundialsFlag(CVodeSetLinearSolver(mem, linear_solver.get(), jacobian.get()),
+                        "CVodeSetLinearSolver");
+      CheckSundialsFlag(CVodeSetJacFn(mem, RhsJacobian), "CVodeSetJacFn");
+    } else {
+      nonlinear_solver.reset(SUNNonlinSol_FixedPoint(state.get(), 0, context.get()));
+      CheckSundialsCreated(nonlinear_solver.get(), "SUNNonlinSol_FixedPoint");
+      CheckSundialsFlag(CVodeSetNonlinearSolver(mem, nonlinear_solver.get()),
+                        "CVodeSetNonlinearSolver");
+    }
+
+    CheckSundialsFlag(CVodeQuadInit(mem, CostRhs, cost.get()), "CVodeQuadInit");
+    CheckSundialsFlag(CVodeQuadSStolerances(mem, options.rtol, options.atol),
+                      "CVodeQuadSStolerances");
+    CheckSundialsFlag(CVodeSetQuadErrCon(mem, SUNTRUE), "CVodeSetQuadErrCon");
+
+    CheckSundialsFlag(CVodeSensInit(mem, parameters, CV_STAGGERED, SensitivityRhs,
+                                    state_sensitivities->get()),
+                      "CVodeSensInit");
+    CheckSundialsFlag(CVodeSensEEtolerances(mem), "CVodeSensEEtolerances");
+    const booleantype errcon = options.sensitivity_error_control ? SUNTRUE : SUNFALSE;
+    CheckSundialsFlag(CVodeSetSensErrCon(mem, errcon), "CVodeSetSensErrCon");
+    if (method == Method::kAdams) {
+      sensitivity_solver.reset(
+          SUNNonlinSol_FixedPointSens(parameters, state.get(), 0, context.get()));
+      CheckSundialsCreated(sensitivity_solver.get(), "SUNNonlinSol_FixedPointSens");
+      CheckSundialsFlag(CVodeSetNonlinearSolverSensStg(mem, sensitivity_solver.get()),
+                        "CVodeSetNonlinearSolverSensStg");
+    }
+    CheckSundialsFlag(
+        CVodeQuadSensInit(mem, CostSensitivityRhs, cost_sensitivities->get()),
+        "CVodeQuadSensInit");
+    CheckSundialsFlag(CVodeQuadSensEEtolerances(mem), "CVodeQuadSensEEtolerances");
+    CheckSundialsFlag(CVodeSetQuadSensErrCon(mem, errcon), "CVodeSetQuadSensErrCon");
+    data.S.resize(n, parameters);
+    data.dS.resize(n, parameters);
+  }
+
+  SundialsContext context;
+  const int n, m, parameters;
+  NVectorPtr state, cost;
+  std::unique_ptr<NVectorArray> state_sensitivities, cost_sensitivities;
+  SunMatrixPtr jacobian;
+  SunLinearSolverPtr linear_solver;
+  SunNonlinearSolverPtr nonlinear_solver, sensitivity_solver;
+  CvodeMemoryPtr memory;
+  CallbackData data;
+  std::string solver_message;
+};
+
+CvodesIntegrator::CvodesIntegrator(Method method, const IntegratorOptions& options)
+    : method_(method), options_(options) {
+  std::string error;
+  if (!options_.IsValid(&error)) {
+    throw std::invalid_argument("integrator options for " + name() + ": " + error);
+  }
+}
+
+CvodesIntegrator::~CvodesIntegrator() = default;
+
+std::string CvodesIntegrator::name() const {
+  return method_ == Method::kBdf ? "cvodes_bdf" : "cvodes_adams";
+}
+
+std::unique_ptr<Integrator> CvodesIntegrator::Clone() const {
+  return std::make_unique<CvodesIntegrator>(method_, options_);
+}
+
+CvodesIntegrator::Workspace& CvodesIntegrator::WorkspaceFor(int n, int m) {
+  if (!workspace_ || workspace_->n != n || workspace_->m != m) {
+    workspace_.reset();
+    workspace_ = std::make_unique<Workspace>(method_, options_, n, m);
+  }
+  return *workspace_;
+}
+
+bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* running_cost,
+                              const Vector& x, const Vector& u, double h, StepOutput output,
+                              StepResult* result) {
+  const int n = dynamics.state_size(), m = dynamics.control_size();
+  Workspace& ws = WorkspaceFor(n, m);
+  void* mem = ws.memory.get();
+  const StepEquations equations(dynamics, running_cost, u, h);
+  ws.data.equations = &equations;
+  ws.data.error.clear();
+  ws.solver_message.clear();
+  const bool derivatives = output == StepOutput::kDerivatives;
+
+  View(ws.state.get()) = x;
+  N_VConst(0.0, ws.cost.get());
+  CheckSundialsFlag(CVodeReInit(mem, 0.0, ws.state.get()), "CVodeReInit");
+  CheckSundialsFlag(CVodeQuadReInit(mem, ws.cost.get()), "CVodeQuadReInit");
+  if (derivatives) {
+    const Matrix S0 = equations.InitialSensitivities();
+    for (int i = 0; i < ws.parameters; ++i) {
+      View((*ws.state_sensitivities)[i]) = S0.col(i);
+      N_VConst(0.0, (*ws.cost_sensitivities)[i]);
+    }
+    CheckSundialsFlag(CVodeSensReInit(mem, CV_STAGGERED, ws.state_sensitivities->get()),
+                      "CVodeSensReInit");
+    CheckSundialsFlag(CVodeQuadSensReInit(mem, ws.cost_sensitivities->get()),
+                      "CVodeQuadSensReInit");
+  } else {
+    CheckSundialsFlag(CVodeSensToggleOff(mem), "CVodeSensToggleOff");
+  }
+  // The stop time keeps CVODES from stepping past s = 1, where u changes.
+  CheckSundialsFlag(CVodeSetStopTime(mem, 1.0), "CVodeSetStopTime");
+
+  realtype s = 0.0;
+  const int flag = CVode(mem, 1.0, ws.state.get(), &s, CV_NORMAL);
+  long steps = 0;
+  CVodeGetNumSteps(mem, &steps);
+  last_internal_steps_ = steps;
+  ws.data.equations = nullptr;
+  if (flag < 0) {
+    result->message = name() + ": CVode failed: " + CVodeGetReturnFlagName(flag);
+    if (!ws.data.error.empty()) result->message += " (" + ws.data.error + ")";
+    if (!ws.solver_message.empty()) result->message += " (" + ws.solver_message + ")";
+    return false;
+  }
+  result->x_next = View(ws.state.get());
+  CheckSundialsFlag(CVodeGetQuad(mem, &s, ws.cost.get()), "CVodeGetQuad");
+  result->cost = N_VGetArrayPointer(ws.cost.get())[0];
+  if (!derivatives) return true;
+
+  CheckSundialsFlag(CVodeGetSens(mem, &s, ws.state_sensitivities->get()), "CVodeGetSens");
+  CheckSundialsFlag(CVodeGetQuadSens(mem, &s, ws.cost_sensitivities->get()),
+                    "CVodeGetQuadSens");
+  Matrix S(n, ws.parameters);
+  LoadSensitivities(ws.state_sensitivities->get(), ws.parameters, &S);
+  Eigen::RowVectorXd qS(ws.parameters);
+  for (int i = 0; i < ws.parameters; ++i) {
+    qS[i] = N_VGetArrayPointer((*ws.cost_sensitivities)[i])[0];
+  }
+  result->A = S.leftCols(n);
+  result->B = S.middleCols(n, m);
+  result->F_h = S.col(n + m);
+  result->cost_x = qS.head(n).transpose();
+  result->cost_u = qS.segment(n, m).transpose();
+  result->cost_h = qS[n + m];
+  return true;
+}
+
+}  // namespace multiphase

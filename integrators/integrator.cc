@@ -1,0 +1,89 @@
+#include "integrators/integrator.h"
+
+#include <cmath>
+
+#include "integrators/validation.h"
+
+namespace multiphase {
+
+bool IntegratorOptions::IsValid(std::string* error) const {
+  if (!(rtol > 0.0 && rtol < 1.0)) {
+    *error = "rtol = " + FormatNumber(rtol) + ": must be in (0, 1)";
+    return false;
+  }
+  if (!(atol > 0.0) || !std::isfinite(atol)) {
+    *error = "atol = " + FormatNumber(atol) + ": must be > 0 and finite";
+    return false;
+  }
+  if (max_internal_steps <= 0) {
+    *error = "max_internal_steps = " + std::to_string(max_internal_steps) + ": must be > 0";
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+bool AllFinite(const StepResult& r, StepOutput output) {
+  if (!std::isfinite(r.cost) || !r.x_next.allFinite()) return false;
+  if (output == StepOutput::kValue) return true;
+  return r.A.allFinite() && r.B.allFinite() && r.F_h.allFinite() && r.cost_x.allFinite() &&
+         r.cost_u.allFinite() && std::isfinite(r.cost_h);
+}
+
+}  // namespace
+
+bool Integrator::Step(const Dynamics& dynamics, const RunningCost* running_cost,
+                      const Vector& x, const Vector& u, double h, StepOutput output,
+                      StepResult* result) {
+  const int n = dynamics.state_size();
+  const int m = dynamics.control_size();
+  CheckSize("state x", x.size(), n);
+  CheckSize("control u", u.size(), m);
+  if (running_cost != nullptr) {
+    CheckSize("running cost state size", running_cost->state_size(), n);
+    CheckSize("running cost control size", running_cost->control_size(), m);
+  }
+  CheckFinite("state x", x);
+  CheckFinite("control u", u);
+  CheckPositive("step length h", h);
+
+  result->ok = true;
+  result->message.clear();
+  if (!DoStep(dynamics, running_cost, x, u, h, output, result)) {
+    result->ok = false;
+    if (result->message.empty()) result->message = name() + ": step failed";
+    return false;
+  }
+  if (!AllFinite(*result, output)) {
+    result->ok = false;
+    result->message = name() + ": non-finite result of a step of length " + FormatNumber(h) +
+                      " from x = " + FormatVector(x) + ", u = " + FormatVector(u);
+    return false;
+  }
+  if (running_cost == nullptr) {  // Exactly zero, whatever an adaptive quadrature returned.
+    result->cost = 0.0;
+    if (output == StepOutput::kDerivatives) {
+      result->cost_x.setZero(n);
+      result->cost_u.setZero(m);
+      result->cost_h = 0.0;
+    }
+  }
+  if (output == StepOutput::kDerivatives) {
+    if (running_cost != nullptr) {
+      double l = 0.0;
+      running_cost->Evaluate(x, u, &l, nullptr, nullptr, &result->cost_xx, &result->cost_ux,
+                             &result->cost_uu);
+      result->cost_xx *= h;
+      result->cost_ux *= h;
+      result->cost_uu *= h;
+    } else {
+      result->cost_xx.setZero(n, n);
+      result->cost_ux.setZero(m, n);
+      result->cost_uu.setZero(m, m);
+    }
+  }
+  return true;
+}
+
+}  // namespace multiphase

@@ -1,0 +1,65 @@
+#include "integrators/integrator_factory.h"
+
+#include <gtest/gtest.h>
+
+#include "integrators/explicit_integrators.h"
+
+namespace multiphase {
+namespace {
+
+TEST(IntegratorFactory, MakesEveryBuiltInByName) {
+  for (const std::string name : {"euler", "rk4", "cvodes_bdf", "cvodes_adams"}) {
+    EXPECT_EQ(MakeIntegrator(name)->name(), name);
+  }
+}
+
+TEST(IntegratorFactory, UnknownNameListsTheKnownOnes) {
+  try {
+    MakeIntegrator("rk5");
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "unknown integrator 'rk5'; known: cvodes_adams, cvodes_bdf, euler, rk4");
+  }
+}
+
+TEST(IntegratorFactory, RejectsInvalidTolerances) {
+  IntegratorOptions options;
+  std::string error;
+  EXPECT_TRUE(options.IsValid(&error));
+  for (double rtol : {0.0, -1e-6, 1.0, std::numeric_limits<double>::quiet_NaN()}) {
+    options = {};
+    options.rtol = rtol;
+    EXPECT_FALSE(options.IsValid(&error));
+    EXPECT_THROW(MakeIntegrator("cvodes_bdf", options), std::invalid_argument);
+  }
+  for (double atol : {0.0, -1.0, std::numeric_limits<double>::infinity()}) {
+    options = {};
+    options.atol = atol;
+    EXPECT_THROW(MakeIntegrator("cvodes_adams", options), std::invalid_argument);
+  }
+  options = {};
+  options.max_internal_steps = 0;
+  try {
+    MakeIntegrator("cvodes_bdf", options);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "integrator options: max_internal_steps = 0: must be > 0");
+  }
+}
+
+TEST(IntegratorFactory, RegistersANewIntegrator) {
+  class NamedEuler : public EulerIntegrator {
+   public:
+    std::string name() const override { return "my_euler"; }
+  };
+  RegisterIntegrator("my_euler", [](const IntegratorOptions&) {
+    return std::make_unique<NamedEuler>();
+  });
+  EXPECT_EQ(MakeIntegrator("my_euler")->name(), "my_euler");
+  const auto names = IntegratorNames();
+  EXPECT_NE(std::find(names.begin(), names.end(), "my_euler"), names.end());
+  EXPECT_THROW(RegisterIntegrator("", nullptr), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace multiphase

@@ -1,0 +1,202 @@
+// The contract every integrator of the factory keeps: exact first derivatives of its own step
+// (A, B, dF/dh, the running cost and its gradient) against central differences, clear errors
+// on bad input, and independent clones.
+#include "integrators/integrator.h"
+
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "integrators/integrator_factory.h"
+#include "models/linear_switching.h"
+#include "models/test_models.h"
+#include "tests/test_support.h"
+
+namespace multiphase {
+namespace {
+
+using testing::CentralDifferences;
+using testing::MatricesClose;
+
+// A running cost that is nonlinear in x and couples x and u.
+template <int kStates, int kControls>
+struct NonlinearResidual {
+  template <typename T>
+  void operator()(const T* x, const T* u, T* r) const {
+    using std::sin;
+    r[0] = sin(x[0]) + x[kStates - 1] * u[0];
+    r[1] = u[kControls - 1];
+    r[2] = x[1] * x[1];
+  }
+};
+template <int kStates, int kControls>
+using NonlinearCost = WeightedResidualCost<NonlinearResidual<kStates, kControls>, kStates,
+                                           kControls, 3>;
+
+IntegratorOptions TightOptions() {
+  IntegratorOptions options;
+  options.rtol = 1e-11;
+  options.atol = 1e-13;
+  return options;
+}
+
+bool IsAdaptive(const std::string& name) { return name.rfind("cvodes", 0) == 0; }
+
+class IntegratorContract : public ::testing::TestWithParam<std::string> {
+ protected:
+  std::unique_ptr<Integrator> Make() const { return MakeIntegrator(GetParam(), TightOptions()); }
+
+  // Checks [A B F_h; cost_x' cost_u' cost_h] against central differences of (x_next, cost).
+  void CheckDerivatives(const Dynamics& dynamics, const RunningCost* cost, const Vector& x,
+                        const Vector& u, double h) {
+    const int n = dynamics.state_size(), m = dynamics.control_size();
+    auto integrator = Make();
+    StepResult r;
+    ASSERT_TRUE(integrator->Step(dynamics, cost, x, u, h, StepOutput::kDerivatives, &r))
+        << r.message;
+    Matrix analytic(n + 1, n + m + 1);
+    analytic << r.A, r.B, r.F_h, r.cost_x.transpose(), r.cost_u.transpose(), r.cost_h;
+
+    Vector p(n + m + 1);
+    p << x, u, h;
+    auto value = [&](const Vector& q) {
+      StepResult v;
+      EXPECT_TRUE(integrator->Step(dynamics, cost, q.head(n), q.segment(n, m), q[n + m],
+                                   StepOutput::kValue, &v));
+      Vector out(n + 1);
+      out << v.x_next, v.cost;
+      return out;
+    };
+    const bool adaptive = IsAdaptive(GetParam());
+    // Adaptive solves are smooth in p only to their tolerance: a larger step keeps the
+    // difference quotient's noise (tol / step) below the check's tolerance.
+    const Matrix numeric = CentralDifferences(value, p, adaptive ? 1e-4 : 1e-6);
+    EXPECT_TRUE(MatricesClose(analytic, numeric, adaptive ? 2e-6 : 1e-7));
+
+    // The value-only step agrees with the derivative step.
+    const Vector plain = value(p);
+    EXPECT_TRUE(MatricesClose(plain.head(n), r.x_next, adaptive ? 1e-9 : 1e-14));
+    EXPECT_NEAR(plain[n], r.cost, adaptive ? 1e-9 : 1e-14);
+  }
+};
+
+TEST_P(IntegratorContract, PendulumDerivativesMatchCentralDifferences) {
+  const DampedPendulum dynamics(DampedPendulumModel{});
+  const NonlinearCost<2, 1> cost({}, Eigen::Vector3d(1.0, 0.1, 0.5));
+  CheckDerivatives(dynamics, &cost, Eigen::Vector2d(0.7, -0.3), Vector::Constant(1, 0.4), 0.05);
+}
+
+TEST_P(IntegratorContract, EightStateDerivativesMatchCentralDifferences) {
+  const CoupledPendula dynamics(CoupledPendulaModel{});
+  const NonlinearCost<8, 2> cost({}, Eigen::Vector3d(1.0, 0.1, 0.5));
+  Vector x(8);
+  x << 0.3, -0.2, 0.5, 0.1, 0.4, -0.6, 0.2, 0.9;
+  CheckDerivatives(dynamics, &cost, x, Eigen::Vector2d(0.5, -1.0), 0.02);
+}
+
+TEST_P(IntegratorContract, WithoutRunningCostTheCostIsZero) {
+  const LinearOscillator dynamics(LinearOscillatorModel{2.0});
+  auto integrator = Make();
+  StepResult r;
+  ASSERT_TRUE(integrator->Step(dynamics, nullptr, Eigen::Vector2d(1, 0), Vector::Ones(1), 0.1,
+                               StepOutput::kDerivatives, &r));
+  EXPECT_EQ(r.cost, 0.0);
+  EXPECT_EQ(r.cost_h, 0.0);
+  EXPECT_TRUE(r.cost_x.isZero());
+  EXPECT_TRUE(r.cost_uu.isZero());
+}
+
+TEST_P(IntegratorContract, CostHessianIsStepTimesRunningCostHessian) {
+  const DampedPendulum dynamics(DampedPendulumModel{});
+  const NonlinearCost<2, 1> cost({}, Eigen::Vector3d(1.0, 0.1, 0.5));
+  const Vector x = Eigen::Vector2d(0.7, -0.3), u = Vector::Constant(1, 0.4);
+  const double h = 0.05;
+  auto integrator = Make();
+  StepResult r;
+  ASSERT_TRUE(integrator->Step(dynamics, &cost, x, u, h, StepOutput::kDerivatives, &r));
+  double l;
+  Matrix lxx, lux, luu;
+  cost.Evaluate(x, u, &l, nullptr, nullptr, &lxx, &lux, &luu);
+  EXPECT_TRUE(MatricesClose(r.cost_xx, h * lxx, 1e-14));
+  EXPECT_TRUE(MatricesClose(r.cost_ux, h * lux, 1e-14));
+  EXPECT_TRUE(MatricesClose(r.cost_uu, h * luu, 1e-14));
+}
+
+TEST_P(IntegratorContract, CloneGivesTheSameStep) {
+  const CoupledPendula dynamics(CoupledPendulaModel{});
+  auto a = Make();
+  auto b = a->Clone();
+  EXPECT_EQ(a->name(), b->name());
+  Vector x = Vector::LinSpaced(8, -0.5, 0.5);
+  StepResult ra, rb;
+  ASSERT_TRUE(a->Step(dynamics, nullptr, x, Eigen::Vector2d(1, 2), 0.01,
+                      StepOutput::kDerivatives, &ra));
+  ASSERT_TRUE(b->Step(dynamics, nullptr, x, Eigen::Vector2d(1, 2), 0.01,
+                      StepOutput::kDerivatives, &rb));
+  EXPECT_EQ(ra.x_next, rb.x_next);
+  EXPECT_EQ(ra.A, rb.A);
+}
+
+TEST_P(IntegratorContract, RejectsBadInput) {
+  const LinearOscillator dynamics(LinearOscillatorModel{1.0});
+  const NonlinearCost<8, 2> wrong_cost({}, Eigen::Vector3d::Ones());
+  auto integrator = Make();
+  StepResult r;
+  const Vector x = Eigen::Vector2d(0, 0), u = Vector::Zero(1);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  auto step = [&](const Vector& xs, const Vector& us, double h, const RunningCost* c) {
+    integrator->Step(dynamics, c, xs, us, h, StepOutput::kValue, &r);
+  };
+  EXPECT_THROW(step(Vector::Zero(3), u, 0.1, nullptr), std::invalid_argument);
+  EXPECT_THROW(step(x, Vector::Zero(2), 0.1, nullptr), std::invalid_argument);
+  EXPECT_THROW(step(x, u, 0.0, nullptr), std::invalid_argument);
+  EXPECT_THROW(step(x, u, -0.1, nullptr), std::invalid_argument);
+  EXPECT_THROW(step(x, u, nan, nullptr), std::invalid_argument);
+  EXPECT_THROW(step(x, u, inf, nullptr), std::invalid_argument);
+  EXPECT_THROW(step(Eigen::Vector2d(nan, 0), u, 0.1, nullptr), std::invalid_argument);
+  EXPECT_THROW(step(x, Vector::Constant(1, inf), 0.1, nullptr), std::invalid_argument);
+  EXPECT_THROW(step(x, u, 0.1, &wrong_cost), std::invalid_argument);
+  try {
+    step(Vector::Zero(3), u, 0.1, nullptr);
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "state x has size 3: expected 2");
+  }
+  try {
+    step(x, u, -0.1, nullptr);
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "step length h = -0.1: must be > 0 and finite");
+  }
+}
+
+// A model whose vector field overflows: the step reports a failure instead of returning Inf.
+struct BlowUpModel {
+  template <typename T>
+  void operator()(const T* x, const T*, T* xdot) const {
+    xdot[0] = x[0] * x[0] * x[0] * 1e200;
+  }
+};
+
+TEST_P(IntegratorContract, NonFiniteResultIsAFailureNotAnException) {
+  const AutoDiffDynamics<BlowUpModel, 1, 1> dynamics(BlowUpModel{});
+  auto integrator = MakeIntegrator(GetParam(), [] {
+    IntegratorOptions o;
+    o.max_internal_steps = 50;
+    return o;
+  }());
+  StepResult r;
+  bool ok = true;
+  EXPECT_NO_THROW(ok = integrator->Step(dynamics, nullptr, Vector::Constant(1, 1e50),
+                                        Vector::Zero(1), 1.0, StepOutput::kDerivatives, &r));
+  EXPECT_FALSE(ok);
+  EXPECT_FALSE(r.ok);
+  EXPECT_FALSE(r.message.empty());
+}
+
+INSTANTIATE_TEST_SUITE_P(AllIntegrators, IntegratorContract,
+                         ::testing::Values("euler", "rk4", "cvodes_bdf", "cvodes_adams"),
+                         [](const auto& info) { return info.param; });
+
+}  // namespace
+}  // namespace multiphase
