@@ -1,5 +1,4 @@
+file(GLOB MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 multiphase_library(models
-  SOURCES
-    linear_switching.cc
-  PUBLIC_LIBS
-    Multiphase::integrators)
+  SOURCES ${MODEL_SOURCES}
+  PUBLIC_LIBS Multiphase::hybrid)

@@ -1,10 +1,18 @@
 // The linear switching system of Nakanishi, Radulescu & Vijayakumar (IROS 2013), Sec. IV-A,
 // eqs. (31)-(33), Table I, Fig. 2 [PAPER; fully specified, see shared/MODELS.md Sec. 1]:
 //   xdot = A_i x + B u, A_i = [[0, 1], [-k_i, 0]], B = [0, 1]', k = (1, 2, 5) for modes 1..3;
-//   jumps x+ = diag(1, 0.5) x- at T_1 and T_2.
+//   jumps x+ = diag(1, 0.5) x- at T_1 and T_2;
+//   J = (x(T_f) - xf*)' Q_Tf (x(T_f) - xf*) + sum_j Q_Tj (x1(T_j-) - x1j*)^2 + int R u^2 dt
+//   (no factor 1/2), xf* = [-5, 0], x1j* = (2, 5), Q_Tf = diag(500, 500), Q_Tj = 500, R = 0.1,
+//   x0 = 0, initial (T_1, T_2, T_f) = (1, 2, 3).
+// The step length is not given in the paper; 0.01 s (ASSUMED) reproduces Table I's fixed-time
+// rows with Euler (41.67 and 34.18 against the paper's 41.7 and 34.4).
 #ifndef MULTIPHASE_MODELS_LINEAR_SWITCHING_H_
 #define MULTIPHASE_MODELS_LINEAR_SWITCHING_H_
 
+#include <array>
+
+#include "hybrid/problem.h"
 #include "integrators/autodiff.h"
 
 namespace multiphase {
@@ -23,6 +31,25 @@ using LinearOscillator = AutoDiffDynamics<LinearOscillatorModel, 2, 1>;
 
 // The closed-form flow of one mode over time t with u held constant (k > 0).
 Vector LinearOscillatorFlow(double stiffness, const Vector& x0, double u, double t);
+
+struct LinearSwitchingParameters {
+  std::array<double, 3> stiffness = {1.0, 2.0, 5.0};  // k_1..k_3 [PAPER]
+  std::array<double, 2> jump_diagonal = {1.0, 0.5};   // Gamma = diag(1, 0.5) [PAPER]
+  Vector initial_state = Vector::Zero(2);              // x0 [PAPER]
+  std::array<double, 2> via_targets = {2.0, 5.0};      // x1,1*, x1,2* [PAPER]
+  Vector final_target = (Vector(2) << -5.0, 0.0).finished();  // xf* [PAPER]
+  double via_weight = 500.0;                           // Q_Tj [PAPER]
+  double final_weight = 500.0;                         // Q_Tf = diag(500, 500) [PAPER]
+  double control_weight = 0.1;                         // R [PAPER]
+  std::array<double, 3> durations = {1.0, 1.0, 1.0};   // (T_1, T_2, T_f) = (1, 2, 3) [PAPER]
+  double step = 0.01;                                  // ASSUMED (not in the paper)
+
+  // Throws std::invalid_argument naming the offending parameter.
+  void Validate() const;
+};
+
+// The three-phase problem; each phase gets round(duration / step) steps (at least 1).
+HybridProblem MakeLinearSwitchingProblem(const LinearSwitchingParameters& parameters = {});
 
 }  // namespace multiphase
 

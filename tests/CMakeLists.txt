@@ -5,20 +5,22 @@ add_library(multiphase_test_support STATIC test_support.cc)
 target_include_directories(multiphase_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(multiphase_test_support PUBLIC Multiphase::integrators GTest::gtest)
 
-# multiphase_test(<folder>/<name> LABEL fast|slow LIBS ...): tests/<folder>/<name>.cc mirrors
-# <folder>/<source>; one executable each.
-function(multiphase_test path)
-  cmake_parse_arguments(ARG "" "LABEL" "LIBS" ${ARGN})
-  if(NOT ARG_LABEL)
-    set(ARG_LABEL fast)
-  endif()
-  get_filename_component(name ${path} NAME)
-  add_executable(${name} ${path}.cc)
-  target_link_libraries(${name} PRIVATE multiphase_test_support GTest::gtest_main ${ARG_LIBS})
-  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
-endfunction()
+# Tests that take more than a few seconds; every other test is labelled fast.
+set(MULTIPHASE_SLOW_TESTS "")
 
-multiphase_test(integrators/integrator_test LIBS Multiphase::models)
-multiphase_test(integrators/explicit_integrators_test LIBS Multiphase::models)
-multiphase_test(integrators/cvodes_integrator_test LIBS Multiphase::models)
-multiphase_test(integrators/integrator_factory_test LIBS Multiphase::models)
+# tests/<folder>/<name>_test.cc mirrors <folder>/<name>.cc; one executable each.
+file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*_test.cc)
+foreach(source ${TEST_SOURCES})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE multiphase_test_support GTest::gtest_main
+                        Multiphase::models Multiphase::hybrid)
+  if(TARGET multiphase_temporal)
+    target_link_libraries(${name} PRIVATE Multiphase::temporal)
+  endif()
+  set(label fast)
+  if(name IN_LIST MULTIPHASE_SLOW_TESTS)
+    set(label slow)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endforeach()

@@ -1,0 +1,131 @@
+// The iterative linear-quadratic regulator (Li & Todorov 2004/2007) for hybrid systems with
+// time-based switching, discrete state jumps and via-point costs (the paper's Sec. III-A).
+//
+// Notation (per step k of phase j; see rollout.h for A, B and the cost derivatives):
+//   Qx  = cx  + A' Vx'          Qu  = cu  + B' Vx'
+//   Qxx = cxx + A' Vxx' A       Quu = cuu + B' Vxx' B       Qux = cux + B' Vxx' A
+// with V' the cost-to-go of step k + 1 (20). The step's control update is du = l + L dx (21),
+// from a box-constrained QP in l (bounds u_min - u, u_max - u) and L = -Quu_ff^-1 Qux_f on
+// the free controls (zero rows for clamped ones). At the end S_N = phi_xx, s_N = phi_x; at a
+// switch, from the post-jump to the pre-jump cost-to-go (23)-(24):
+//   Vxx- = psi_xx + Gamma' Vxx+ Gamma,    Vx- = psi_x + Gamma' Vx+.
+// Regularization: Quu's negative eigenvalues are clipped to 0 (as in the Edinburgh group's
+// code) and lambda * diag(Quu) is added (Marquardt scaling, so that lambda is dimensionless and
+// controls of very different units, like the hopper's torque and stiffness, are treated alike).
+// The forward pass u = u_bar + alpha l + L (x - x_bar) is accepted by a backtracking line
+// search on the ratio of actual to expected cost reduction.
+#ifndef MULTIPHASE_HYBRID_ILQR_H_
+#define MULTIPHASE_HYBRID_ILQR_H_
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hybrid/problem.h"
+#include "hybrid/rollout.h"
+#include "hybrid/trajectory.h"
+#include "integrators/integrator.h"
+
+namespace multiphase {
+
+struct IlqrOptions {
+  // Iterations (linearization + backward pass + line search); >= 1.
+  int max_iterations = 200;
+  // Converged when an accepted step changes J by less than function_tolerance * |J|; >= 0.
+  double function_tolerance = 1e-10;
+  // Converged when the expected reduction -(dV1 + dV2) of a full step is below
+  // expected_reduction_tolerance * (1 + |J|); >= 0.
+  double expected_reduction_tolerance = 1e-12;
+  // Regularization lambda (dimensionless, see the header): starts here (>= 0), is multiplied
+  // by regularization_factor (> 1) on a failed backward pass or line search and divided by it
+  // on success; values below min_regularization become 0; above max_regularization the solve
+  // stops.
+  double initial_regularization = 0.0;
+  double regularization_factor = 10.0;
+  double min_regularization = 1e-8;
+  double max_regularization = 1e10;
+  // Line search: step sizes alpha = 1, f, f^2, ... down to min_step_size; f in (0, 1).
+  double step_size_factor = 0.5;
+  double min_step_size = 1e-4;
+  // A step is accepted when actual / expected reduction >= acceptance_ratio (in (0, 1)).
+  double acceptance_ratio = 1e-4;
+  // Threads for the linearization; >= 1.
+  int num_threads = 2;
+  // One progress line per iteration on stderr.
+  bool log_to_stderr = false;
+  // Called after every iteration with its record (may be empty).
+  std::function<void(const struct IlqrIteration&)> callback;
+
+  bool IsValid(std::string* error) const;
+};
+
+enum class IlqrTermination {
+  kConvergence,    // a tolerance was met
+  kNoConvergence,  // max_iterations reached
+  kFailure,        // numerical failure, or no decrease even at max regularization
+};
+const char* ToString(IlqrTermination termination);
+
+struct IlqrIteration {
+  int iteration = 0;
+  double cost = 0.0;                // J after the iteration
+  double cost_change = 0.0;         // J_before - J_after (>= 0 for accepted steps)
+  double expected_reduction = 0.0;  // -(dV1 + dV2) of a full step
+  double step_size = 0.0;           // alpha accepted (0: rejected)
+  double regularization = 0.0;      // lambda used by the accepted backward pass
+  double gradient_norm = 0.0;       // max |Qu| over the free controls of all steps
+  int line_search_trials = 0;
+  double linearization_time = 0.0, backward_time = 0.0, forward_time = 0.0;  // seconds
+};
+
+struct IlqrSummary {
+  IlqrTermination termination = IlqrTermination::kFailure;
+  std::string message;
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  std::vector<IlqrIteration> iterations;
+  int num_rollouts = 0;
+  int num_failed_rollouts = 0;
+  int num_linearizations = 0;
+  double total_time = 0.0;  // seconds
+
+  bool IsSolutionUsable() const { return termination != IlqrTermination::kFailure; }
+  std::string BriefReport() const;
+};
+
+struct IlqrSolution {
+  Trajectory trajectory;                     // x_opt, u_opt and the cost parts
+  std::vector<std::vector<Matrix>> gains;    // L_opt per phase per step (m x n)
+  std::vector<std::vector<Vector>> feedforward;  // l of the last backward pass
+  // The derivatives at `trajectory` (the last backward pass used them).
+  std::shared_ptr<const Linearization> linearization;
+
+  // The locally optimal feedback law u = u_opt + L_opt (x - x_opt) at step k of phase j,
+  // clamped into the phase's bounds.
+  Vector Control(const HybridProblem& problem, int phase, int step, const Vector& x) const;
+  double cost() const { return trajectory.cost.total(); }
+};
+
+class HybridIlqr {
+ public:
+  // Throws std::invalid_argument if !options.IsValid().
+  HybridIlqr(const Integrator& integrator, const IlqrOptions& options = {});
+
+  // Optimizes the controls of `problem` (validated first; throws std::invalid_argument on a
+  // bad problem or bad initial controls). Starts from initial_controls if given (a warm start;
+  // clamped into the bounds), otherwise from NominalControls(problem).
+  IlqrSummary Solve(const HybridProblem& problem, const Controls* initial_controls,
+                    IlqrSolution* solution);
+
+  const IlqrOptions& options() const { return options_; }
+  TrajectoryEvaluator& evaluator() { return evaluator_; }
+
+ private:
+  IlqrOptions options_;
+  TrajectoryEvaluator evaluator_;
+};
+
+}  // namespace multiphase
+
+#endif  // MULTIPHASE_HYBRID_ILQR_H_

@@ -1,0 +1,74 @@
+#include "hybrid/individual.h"
+
+#include <stdexcept>
+
+namespace multiphase {
+
+HybridProblem PhaseSubproblem(const HybridProblem& problem, int phase, const Vector& start_state) {
+  if (phase < 0 || phase >= problem.phase_count()) {
+    throw std::invalid_argument("phase = " + std::to_string(phase) + ": expected 0.." +
+                                std::to_string(problem.phase_count() - 1));
+  }
+  HybridProblem sub;
+  sub.initial_state = start_state;
+  sub.initial_time = problem.switch_times()[phase] - problem.phases[phase].duration;
+  sub.phases = {problem.phases[phase]};
+  sub.terminal_cost = phase + 1 < problem.phase_count() ? problem.switches[phase].via_cost
+                                                        : problem.terminal_cost;
+  sub.Validate();
+  return sub;
+}
+
+bool IndividualSolution::IsSolutionUsable() const {
+  for (const auto& s : summaries)
+    if (!s.IsSolutionUsable()) return false;
+  return !summaries.empty();
+}
+
+IndividualSolution SolveIndividually(const HybridProblem& problem, const Integrator& integrator,
+                                     const PhaseSolver& phase_solver) {
+  problem.Validate();
+  IndividualSolution result;
+  result.problem = problem;
+  Vector start = problem.initial_state;
+  for (int j = 0; j < problem.phase_count(); ++j) {
+    HybridProblem sub = PhaseSubproblem(result.problem, j, start);
+    IlqrSolution solution;
+    result.summaries.push_back(phase_solver(&sub, &solution));
+    result.problem.phases[j].duration = sub.phases[0].duration;
+    result.phase_costs.push_back(solution.cost());
+    const Vector& end = solution.trajectory.final_state();
+    if (j + 1 < problem.phase_count()) {
+      const Switch& s = problem.switches[j];
+      if (s.jump) {
+        s.jump->Evaluate(end, &start, nullptr);
+      } else {
+        start = end;
+      }
+    }
+    result.subproblems.push_back(std::move(sub));
+    result.phases.push_back(std::move(solution));
+  }
+
+  Controls controls;
+  for (const auto& phase : result.phases) {
+    controls.push_back(phase.trajectory.phases[0].u);
+    result.combined.gains.push_back(phase.gains[0]);
+    result.combined.feedforward.push_back(phase.feedforward[0]);
+  }
+  TrajectoryEvaluator evaluator(integrator, 1);
+  std::string error;
+  if (!evaluator.Rollout(result.problem, controls, &result.combined.trajectory, &error)) {
+    throw std::runtime_error("individual optimization: stitched rollout failed: " + error);
+  }
+  return result;
+}
+
+IndividualSolution SolveIndividually(const HybridProblem& problem, HybridIlqr& solver) {
+  return SolveIndividually(problem, solver.evaluator().integrator(),
+                           [&solver](HybridProblem* sub, IlqrSolution* solution) {
+                             return solver.Solve(*sub, nullptr, solution);
+                           });
+}
+
+}  // namespace multiphase

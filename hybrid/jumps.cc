@@ -1,0 +1,20 @@
+#include "hybrid/jumps.h"
+
+namespace multiphase {
+
+AffineJump::AffineJump(const Matrix& Gamma, const Vector& gamma) : Gamma_(Gamma), gamma_(gamma) {
+  CheckSize("jump offset gamma", gamma_.size(), Gamma_.rows());
+  CheckFinite("jump matrix Gamma", Gamma_);
+  CheckFinite("jump offset gamma", gamma_);
+}
+
+AffineJump AffineJump::Identity(int n) {
+  return AffineJump(Matrix::Identity(n, n), Vector::Zero(n));
+}
+
+void AffineJump::Evaluate(const Vector& x_minus, Vector* x_plus, Matrix* jacobian) const {
+  *x_plus = Gamma_ * x_minus + gamma_;
+  if (jacobian) *jacobian = Gamma_;
+}
+
+}  // namespace multiphase

@@ -1,0 +1,198 @@
+#include "hybrid/rollout.h"
+
+#include <stdexcept>
+#include <thread>
+
+#include "integrators/validation.h"
+
+namespace multiphase {
+
+Controls Trajectory::controls() const {
+  Controls u(phases.size());
+  for (size_t j = 0; j < phases.size(); ++j) u[j] = phases[j].u;
+  return u;
+}
+
+TrajectoryEvaluator::TrajectoryEvaluator(const Integrator& integrator, int num_threads) {
+  if (num_threads < 1) {
+    throw std::invalid_argument("num_threads = " + std::to_string(num_threads) +
+                                ": must be >= 1");
+  }
+  for (int i = 0; i < num_threads; ++i) integrators_.push_back(integrator.Clone());
+}
+
+bool TrajectoryEvaluator::Rollout(const HybridProblem& problem, const ControlLaw& law,
+                                  Trajectory* trajectory, std::string* error) {
+  Integrator& integrator = *integrators_.front();
+  const int phases = problem.phase_count();
+  trajectory->phases.resize(phases);
+  CostBreakdown& cost = trajectory->cost;
+  cost = CostBreakdown();
+  cost.phase_running.assign(phases, 0.0);
+  cost.switch_via.assign(phases - 1, 0.0);
+  Vector x = problem.initial_state;
+  StepResult step;
+  for (int j = 0; j < phases; ++j) {
+    const Phase& phase = problem.phases[j];
+    PhaseTrajectory& pt = trajectory->phases[j];
+    const double h = phase.step_length();
+    pt.x.resize(phase.steps + 1);
+    pt.u.resize(phase.steps);
+    pt.step_cost.resize(phase.steps);
+    pt.x[0] = x;
+    for (int k = 0; k < phase.steps; ++k) {
+      pt.u[k] = ClampToBounds(phase, law(j, k, pt.x[k]));
+      if (!pt.u[k].allFinite()) {
+        *error = "phase " + std::to_string(j) + " step " + std::to_string(k) +
+                 ": non-finite control " + FormatVector(pt.u[k]);
+        return false;
+      }
+      if (!integrator.Step(*phase.dynamics, phase.running_cost.get(), pt.x[k], pt.u[k], h,
+                           StepOutput::kValue, &step)) {
+        *error = "phase " + std::to_string(j) + " step " + std::to_string(k) + ": " +
+                 step.message;
+        return false;
+      }
+      pt.x[k + 1] = step.x_next;
+      pt.step_cost[k] = step.cost;
+      cost.phase_running[j] += step.cost;
+    }
+    cost.running += cost.phase_running[j];
+    cost.time += phase.time_cost_weight * phase.duration;
+    if (j + 1 < phases) {
+      const Switch& s = problem.switches[j];
+      if (s.via_cost) {
+        s.via_cost->Evaluate(pt.x.back(), &cost.switch_via[j], nullptr, nullptr);
+        cost.via += cost.switch_via[j];
+      }
+      if (s.jump) {
+        s.jump->Evaluate(pt.x.back(), &x, nullptr);
+      } else {
+        x = pt.x.back();
+      }
+      if (!x.allFinite()) {
+        *error = "switch " + std::to_string(j) + ": non-finite state after the jump";
+        return false;
+      }
+    }
+  }
+  if (problem.terminal_cost) {
+    problem.terminal_cost->Evaluate(trajectory->final_state(), &cost.terminal, nullptr,
+                                    nullptr);
+  }
+  if (!std::isfinite(cost.total())) {
+    *error = "non-finite cost " + FormatNumber(cost.total());
+    return false;
+  }
+  return true;
+}
+
+bool TrajectoryEvaluator::Rollout(const HybridProblem& problem, const Controls& controls,
+                                  Trajectory* trajectory, std::string* error) {
+  CheckControls(problem, controls);
+  return Rollout(
+      problem, [&controls](int j, int k, const Vector&) { return controls[j][k]; }, trajectory,
+      error);
+}
+
+bool TrajectoryEvaluator::Linearize(const HybridProblem& problem, const Trajectory& trajectory,
+                                    Linearization* lin, std::string* error) {
+  const int phases = problem.phase_count();
+  // Flatten the steps so that each thread gets a contiguous share of equal size.
+  std::vector<std::pair<int, int>> work;
+  lin->steps.resize(phases);
+  for (int j = 0; j < phases; ++j) {
+    lin->steps[j].resize(problem.phases[j].steps);
+    for (int k = 0; k < problem.phases[j].steps; ++k) work.emplace_back(j, k);
+  }
+  const int threads = std::min<int>(num_threads(), std::max<size_t>(1, work.size()));
+  std::vector<std::string> errors(threads);
+  auto run = [&](int t) {
+    const size_t begin = work.size() * t / threads, end = work.size() * (t + 1) / threads;
+    for (size_t i = begin; i < end; ++i) {
+      const auto [j, k] = work[i];
+      const Phase& phase = problem.phases[j];
+      StepResult& r = lin->steps[j][k];
+      if (!integrators_[t]->Step(*phase.dynamics, phase.running_cost.get(),
+                                 trajectory.phases[j].x[k], trajectory.phases[j].u[k],
+                                 phase.step_length(), StepOutput::kDerivatives, &r)) {
+        errors[t] = "phase " + std::to_string(j) + " step " + std::to_string(k) + ": " +
+                    r.message;
+        return;
+      }
+    }
+  };
+  if (threads == 1) {
+    run(0);
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(run, t);
+    run(0);
+    for (auto& thread : pool) thread.join();
+  }
+  for (const auto& e : errors) {
+    if (!e.empty()) {
+      *error = e;
+      return false;
+    }
+  }
+
+  lin->jump_jacobians.resize(phases - 1);
+  lin->via_gradients.resize(phases - 1);
+  lin->via_hessians.resize(phases - 1);
+  for (int j = 0; j + 1 < phases; ++j) {
+    const Vector& x_minus = trajectory.phases[j].x.back();
+    const Switch& s = problem.switches[j];
+    const int n = static_cast<int>(x_minus.size());
+    if (s.jump) {
+      Vector x_plus;
+      s.jump->Evaluate(x_minus, &x_plus, &lin->jump_jacobians[j]);
+    } else {
+      lin->jump_jacobians[j].setIdentity(n, n);
+    }
+    if (s.via_cost) {
+      double value;
+      s.via_cost->Evaluate(x_minus, &value, &lin->via_gradients[j], &lin->via_hessians[j]);
+    } else {
+      lin->via_gradients[j].setZero(n);
+      lin->via_hessians[j].setZero(n, n);
+    }
+  }
+  const int n = static_cast<int>(trajectory.final_state().size());
+  if (problem.terminal_cost) {
+    double value;
+    problem.terminal_cost->Evaluate(trajectory.final_state(), &value, &lin->terminal_gradient,
+                                    &lin->terminal_hessian);
+  } else {
+    lin->terminal_gradient.setZero(n);
+    lin->terminal_hessian.setZero(n, n);
+  }
+  return true;
+}
+
+Controls NominalControls(const HybridProblem& problem) {
+  Controls u(problem.phase_count());
+  for (int j = 0; j < problem.phase_count(); ++j) {
+    const Phase& phase = problem.phases[j];
+    const Vector nominal = phase.nominal_control.size()
+                               ? phase.nominal_control
+                               : Vector::Zero(phase.dynamics->control_size());
+    u[j].assign(phase.steps, ClampToBounds(phase, nominal));
+  }
+  return u;
+}
+
+void CheckControls(const HybridProblem& problem, const Controls& controls) {
+  CheckSize("controls (phases)", controls.size(), problem.phase_count());
+  for (int j = 0; j < problem.phase_count(); ++j) {
+    const std::string label = "controls of phase " + std::to_string(j);
+    CheckSize(label + " (steps)", controls[j].size(), problem.phases[j].steps);
+    for (size_t k = 0; k < controls[j].size(); ++k) {
+      CheckSize(label + " step " + std::to_string(k), controls[j][k].size(),
+                problem.phases[j].dynamics->control_size());
+      CheckFinite(label + " step " + std::to_string(k), controls[j][k]);
+    }
+  }
+}
+
+}  // namespace multiphase

@@ -1,0 +1,66 @@
+// Rollouts and linearizations of a hybrid problem through any integrator of the factory.
+// The running cost of each step is integrated by the same integrator as the state; via-point
+// costs use the pre-jump state. Linearization runs the (independent) steps on several threads,
+// each with its own clone of the integrator.
+#ifndef MULTIPHASE_HYBRID_ROLLOUT_H_
+#define MULTIPHASE_HYBRID_ROLLOUT_H_
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hybrid/problem.h"
+#include "hybrid/trajectory.h"
+#include "integrators/integrator.h"
+
+namespace multiphase {
+
+// u_{j,k} as a function of the current state (open loop: ignore x). Rollout clamps the result
+// into the phase's bounds.
+using ControlLaw = std::function<Vector(int phase, int step, const Vector& x)>;
+
+// The derivatives of everything J depends on, at one trajectory.
+struct Linearization {
+  std::vector<std::vector<StepResult>> steps;  // per phase per step: A, B, F_h, cost derivatives
+  std::vector<Matrix> jump_jacobians;          // Gamma_j at x(T_j-), per switch
+  std::vector<Vector> via_gradients;           // psi_j,x (zero where there is no via cost)
+  std::vector<Matrix> via_hessians;            // psi_j,xx
+  Vector terminal_gradient;                    // phi_x
+  Matrix terminal_hessian;                     // phi_xx
+};
+
+class TrajectoryEvaluator {
+ public:
+  // num_threads >= 1 (throws std::invalid_argument otherwise).
+  TrajectoryEvaluator(const Integrator& integrator, int num_threads);
+
+  // Simulates the problem from its initial state under `law` and evaluates every cost. On a
+  // numerical failure returns false with *error set (the trajectory is then incomplete).
+  bool Rollout(const HybridProblem& problem, const ControlLaw& law, Trajectory* trajectory,
+               std::string* error);
+  // Open-loop rollout of given controls.
+  bool Rollout(const HybridProblem& problem, const Controls& controls, Trajectory* trajectory,
+               std::string* error);
+
+  // Derivatives at a trajectory of the problem (from Rollout). Returns false on failure.
+  bool Linearize(const HybridProblem& problem, const Trajectory& trajectory,
+                 Linearization* linearization, std::string* error);
+
+  Integrator& integrator() { return *integrators_.front(); }
+  int num_threads() const { return static_cast<int>(integrators_.size()); }
+
+ private:
+  std::vector<std::unique_ptr<Integrator>> integrators_;  // one per thread
+};
+
+// Controls from each phase's nominal control (zero if none), clamped into the bounds.
+Controls NominalControls(const HybridProblem& problem);
+
+// Throws std::invalid_argument unless controls has one entry per step of every phase, each of
+// the phase's control size and finite.
+void CheckControls(const HybridProblem& problem, const Controls& controls);
+
+}  // namespace multiphase
+
+#endif  // MULTIPHASE_HYBRID_ROLLOUT_H_

@@ -1,0 +1,53 @@
+// Small hybrid problems shared by the hybrid and temporal tests.
+#ifndef MULTIPHASE_TESTS_HYBRID_HYBRID_TEST_PROBLEMS_H_
+#define MULTIPHASE_TESTS_HYBRID_HYBRID_TEST_PROBLEMS_H_
+
+#include <cmath>
+#include <memory>
+
+#include "hybrid/problem.h"
+#include "models/test_models.h"
+
+namespace multiphase {
+namespace testing {
+
+// A nonlinear jump: the velocity is damped by an angle-dependent factor.
+struct PendulumImpact {
+  template <typename T>
+  void operator()(const T* x, T* y) const {
+    using std::sin;
+    y[0] = x[0];
+    y[1] = (0.8 + 0.1 * sin(x[0])) * x[1];
+  }
+};
+
+// Two pendulum phases with different damping, a nonlinear jump between them, a via point on
+// the angle and a terminal target: a nonlinear problem with a nonlinear jump.
+inline HybridProblem PendulumSwingProblem(int steps_per_phase = 100) {
+  HybridProblem problem;
+  problem.initial_state = Eigen::Vector2d(0.0, 0.0);
+  const auto effort = std::make_shared<QuadraticRunningCost>(
+      0.01 * Matrix::Identity(2, 2), Vector::Zero(2), Matrix::Constant(1, 1, 0.05),
+      Vector::Zero(1));
+  for (double damping : {0.1, 0.5}) {
+    Phase p;
+    p.dynamics = std::make_shared<DampedPendulum>(DampedPendulumModel{9.81, damping, 1.0});
+    p.running_cost = effort;
+    p.steps = steps_per_phase;
+    p.duration = 1.0;
+    problem.phases.push_back(p);
+  }
+  Switch s;
+  s.jump = std::make_shared<AutoDiffJump<PendulumImpact, 2>>(PendulumImpact{});
+  s.via_cost = std::make_shared<QuadraticPointCost>(Eigen::Vector2d(100.0, 0.0).asDiagonal(),
+                                                    Eigen::Vector2d(1.0, 0.0));
+  problem.switches.push_back(s);
+  problem.terminal_cost = std::make_shared<QuadraticPointCost>(
+      Eigen::Vector2d(100.0, 10.0).asDiagonal(), Eigen::Vector2d(2.0, 0.0));
+  return problem;
+}
+
+}  // namespace testing
+}  // namespace multiphase
+
+#endif  // MULTIPHASE_TESTS_HYBRID_HYBRID_TEST_PROBLEMS_H_

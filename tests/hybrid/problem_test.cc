@@ -1,0 +1,118 @@
+// Every validation error of HybridProblem, with its message.
+#include "hybrid/problem.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "models/linear_switching.h"
+
+namespace multiphase {
+namespace {
+
+void ExpectInvalid(const HybridProblem& problem, const std::string& message) {
+  try {
+    problem.Validate();
+    FAIL() << "expected std::invalid_argument: " << message;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), message);
+  }
+}
+
+TEST(HybridProblem, TheLinearProblemIsValid) {
+  const HybridProblem problem = MakeLinearSwitchingProblem();
+  EXPECT_NO_THROW(problem.Validate());
+  EXPECT_EQ(problem.total_steps(), 300);
+  EXPECT_TRUE(problem.switch_times().isApprox(Eigen::Vector3d(1, 2, 3)));
+}
+
+TEST(HybridProblem, RejectsEachKindOfBadInput) {
+  const HybridProblem good = MakeLinearSwitchingProblem();
+  HybridProblem p = good;
+  p.phases.clear();
+  p.switches.clear();
+  ExpectInvalid(p, "problem has no phases: expected at least 1");
+  p = good;
+  p.switches.pop_back();
+  ExpectInvalid(p, "problem has 1 switches for 3 phases: expected 2");
+  p = good;
+  p.phases[1].dynamics = nullptr;
+  ExpectInvalid(p, "phase 1 (mode 2) has no dynamics");
+  p = good;
+  p.phases[2].steps = 0;
+  ExpectInvalid(p, "phase 2 (mode 3) steps = 0: must be > 0");
+  p = good;
+  p.phases[2].duration = -0.1;
+  ExpectInvalid(p, "phase 2 (mode 3) duration = -0.1: durations must be > 0");
+  p = good;
+  p.phases[0].duration = std::nan("");
+  ExpectInvalid(p, "phase 0 (mode 1) duration = nan: durations must be > 0");
+  p = good;
+  p.initial_state = Vector::Zero(3);
+  ExpectInvalid(p, "initial_state has size 3: expected 2");
+  p = good;
+  p.initial_state[1] = INFINITY;
+  ExpectInvalid(p, "initial_state[1] = inf: must be finite");
+  p = good;
+  p.phases[0].control_lower = Vector::Constant(1, 2.0);
+  p.phases[0].control_upper = Vector::Constant(1, 1.0);
+  ExpectInvalid(p, "phase 0 (mode 1) control bound 0: lower 2 is above upper 1");
+  p = good;
+  p.phases[1].control_upper = Vector::Ones(2);
+  ExpectInvalid(p, "phase 1 (mode 2) control_upper has size 2: expected 1");
+  p = good;
+  p.phases[1].control_lower = Vector::Constant(1, std::nan(""));
+  ExpectInvalid(p, "phase 1 (mode 2) control bound 0 is NaN");
+  p = good;
+  p.phases[0].nominal_control = Vector::Zero(2);
+  ExpectInvalid(p, "phase 0 (mode 1) nominal_control has size 2: expected 1");
+  p = good;
+  p.switches[0].jump = std::make_shared<AffineJump>(AffineJump::Identity(3));
+  ExpectInvalid(p, "switch 0 jump input size has size 3: expected 2");
+  p = good;
+  p.switches[1].via_cost = std::make_shared<QuadraticPointCost>(Matrix::Identity(3, 3), Vector::Zero(3));
+  ExpectInvalid(p, "switch 1 via cost state size has size 3: expected 2");
+  p = good;
+  p.terminal_cost = std::make_shared<QuadraticPointCost>(Matrix::Identity(1, 1), Vector::Zero(1));
+  ExpectInvalid(p, "terminal cost state size has size 1: expected 2");
+  p = good;
+  p.phases[2].running_cost = std::make_shared<QuadraticRunningCost>(
+      Matrix::Identity(2, 2), Vector::Zero(2), Matrix::Identity(2, 2), Vector::Zero(2));
+  ExpectInvalid(p, "phase 2 (mode 3) running cost control size has size 2: expected 1");
+  p = good;
+  p.phases[0].time_cost_weight = std::nan("");
+  ExpectInvalid(p, "phase 0 (mode 1) time_cost_weight = nan: must be finite");
+}
+
+TEST(HybridProblem, SetDurationsChecksItsInput) {
+  HybridProblem p = MakeLinearSwitchingProblem();
+  p.set_durations(Eigen::Vector3d(0.5, 1.5, 2.0));
+  EXPECT_TRUE(p.switch_times().isApprox(Eigen::Vector3d(0.5, 2.0, 4.0)));
+  EXPECT_DOUBLE_EQ(p.phases[1].step_length(), 0.015);
+  EXPECT_THROW(p.set_durations(Eigen::Vector2d(1, 1)), std::invalid_argument);
+  EXPECT_THROW(p.set_durations(Eigen::Vector3d(1, 0, 1)), std::invalid_argument);
+  EXPECT_DOUBLE_EQ(p.phases[1].duration, 1.5);  // unchanged by a rejected call
+}
+
+TEST(PointCosts, RejectBadWeights) {
+  Matrix asymmetric(2, 2);
+  asymmetric << 1, 2, 0, 1;
+  EXPECT_THROW(QuadraticPointCost(asymmetric, Vector::Zero(2)), std::invalid_argument);
+  EXPECT_THROW(QuadraticPointCost(Matrix::Identity(2, 2), Vector::Zero(3)), std::invalid_argument);
+  EXPECT_THROW(AffineJump(Matrix::Identity(2, 2), Vector::Zero(3)), std::invalid_argument);
+}
+
+TEST(LinearSwitchingParameters, RejectBadValues) {
+  LinearSwitchingParameters p;
+  p.durations[1] = 0;
+  EXPECT_THROW(MakeLinearSwitchingProblem(p), std::invalid_argument);
+  p = {};
+  p.step = -1;
+  EXPECT_THROW(MakeLinearSwitchingProblem(p), std::invalid_argument);
+  p = {};
+  p.stiffness[2] = -5;
+  EXPECT_THROW(MakeLinearSwitchingProblem(p), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace multiphase
