@@ -1,1 +1,4 @@
-# temporal
+file(GLOB TEMPORAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+multiphase_library(temporal
+  SOURCES ${TEMPORAL_SOURCES}
+  PUBLIC_LIBS Multiphase::hybrid Ceres::ceres)

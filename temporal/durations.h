@@ -1,0 +1,54 @@
+// Phase durations as optimization variables.
+//
+// The paper's temporal scaling factors (27): with nominal durations tau0_j, beta_j scales the
+// step, h_j = h0_j / beta_j, so tau_j = tau0_j / beta_j and dJ/dbeta_j = -(tau_j / beta_j) dJ/dtau_j.
+//
+// For the Ceres refinement, an unconstrained parametrization z of tau:
+//   free final time:   tau_j = lo_j + exp(z_j)                         (lower bound only)
+//                      tau_j = lo_j + (hi_j - lo_j) / (1 + exp(-z_j))  (both bounds)
+//   fixed final time:  tau = lo + (T - sum lo) softmax([0, z])         (K free parameters;
+//                      the first phase's logit is held at 0 to remove the redundant direction)
+// lo_j defaults to 0 (durations must stay positive) and hi_j to +inf.
+#ifndef MULTIPHASE_TEMPORAL_DURATIONS_H_
+#define MULTIPHASE_TEMPORAL_DURATIONS_H_
+
+#include "integrators/dynamics.h"
+
+namespace multiphase {
+
+enum class FinalTime {
+  kFree,   // switch instants and T_f all free (the paper)
+  kFixed,  // T_f fixed, switch instants free (the switched-systems literature)
+};
+
+class DurationParametrization {
+ public:
+  // lower/upper: per phase, or empty for (0, +inf). Throws std::invalid_argument on sizes,
+  // lower < 0, lower >= upper, initial durations outside (lower, upper), or, for a fixed final
+  // time, finite upper bounds (not supported) or sum(lower) >= T_f.
+  DurationParametrization(FinalTime final_time, const Vector& initial_durations,
+                          const Vector& lower = Vector(), const Vector& upper = Vector());
+
+  int phase_count() const { return static_cast<int>(lower_.size()); }
+  int parameter_count() const;
+  FinalTime final_time() const { return final_time_; }
+  double total_duration() const { return total_; }
+
+  Vector Parameters(const Vector& durations) const;  // z(tau)
+  Vector Durations(const Vector& parameters) const;  // tau(z)
+  Matrix Jacobian(const Vector& parameters) const;   // dtau/dz (phases x parameters)
+
+ private:
+  FinalTime final_time_;
+  Vector lower_, upper_;
+  double total_ = 0.0;  // T_f - T_0 for a fixed final time
+};
+
+// beta_j = tau0_j / tau_j and back; the gradient in beta from the gradient in tau.
+Vector ScalingFactors(const Vector& nominal_durations, const Vector& durations);
+Vector DurationsFromScaling(const Vector& nominal_durations, const Vector& beta);
+Vector ScalingGradient(const Vector& durations, const Vector& beta, const Vector& gradient_tau);
+
+}  // namespace multiphase
+
+#endif  // MULTIPHASE_TEMPORAL_DURATIONS_H_

@@ -1,0 +1,134 @@
+// Optimization of the switch instants and the final time (the paper's Sec. III-B, Algorithm 1),
+// alternating with the inner hybrid iLQR on the controls.
+//
+// Two outer methods:
+//   kLbfgs (default): Ceres's GradientProblemSolver (L-BFGS with a Wolfe line search) on the
+//     unconstrained duration parameters z of durations.h; every function evaluation is an inner
+//     iLQR solve warm-started from the previous one, and its gradient is the exact dJ*/dtau of
+//     duration_gradient.h mapped to z.
+//   kGradientDescent: the paper's update beta <- beta - eta grad_beta J (28), with the inner
+//     iLQR run to convergence in between. A step that would make a beta non-positive or raise J
+//     is retried with eta halved (the paper does not say what it does; without this safeguard a
+//     fixed eta either crawls or diverges).
+#ifndef MULTIPHASE_TEMPORAL_TEMPORAL_OPTIMIZER_H_
+#define MULTIPHASE_TEMPORAL_TEMPORAL_OPTIMIZER_H_
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "hybrid/ilqr.h"
+#include "hybrid/individual.h"
+#include "hybrid/problem.h"
+#include "temporal/duration_gradient.h"
+#include "temporal/durations.h"
+
+namespace multiphase {
+
+enum class TemporalMethod { kLbfgs, kGradientDescent };
+const char* ToString(TemporalMethod method);
+
+struct TemporalOptions {
+  TemporalMethod method = TemporalMethod::kLbfgs;
+  FinalTime final_time = FinalTime::kFree;
+  // Per phase, or empty: (0, +inf). See DurationParametrization for the rules.
+  Vector lower_durations, upper_durations;
+  // Outer iterations; >= 1.
+  int max_iterations = 200;
+  // Converged when max_j |dJ/dtau_j| <= gradient_tolerance * |J| (in the fixed-final-time mode,
+  // the gradient projected on sum(dtau) = 0); >= 0.
+  double gradient_tolerance = 1e-6;
+  // Converged when an outer iteration changes J by less than function_tolerance * |J|; >= 0.
+  double function_tolerance = 1e-12;
+  // kGradientDescent: the learning rate eta of (28), > 0, and the floor below which halving
+  // stops (> 0).
+  double learning_rate = 0.01;
+  double min_learning_rate = 1e-12;
+  // The inner iLQR.
+  IlqrOptions inner;
+  // One progress line per outer iteration on stderr.
+  bool log_to_stderr = false;
+
+  bool IsValid(std::string* error) const;
+};
+
+enum class TemporalTermination { kConvergence, kNoConvergence, kFailure };
+const char* ToString(TemporalTermination termination);
+
+struct TemporalIteration {
+  int iteration = 0;
+  Vector durations;          // tau after the iteration
+  double cost = 0.0;         // J*(tau)
+  double gradient_norm = 0.0;  // max |dJ/dtau| (projected for a fixed final time)
+  int inner_solves = 0;      // iLQR solves in this iteration (line-search trials included)
+  int inner_iterations = 0;  // their iLQR iterations
+  double time = 0.0;         // seconds since the start
+};
+
+struct TemporalSummary {
+  TemporalMethod method = TemporalMethod::kLbfgs;
+  TemporalTermination termination = TemporalTermination::kFailure;
+  std::string message;
+  double initial_cost = 0.0, final_cost = 0.0;
+  Vector initial_durations, final_durations;
+  double final_gradient_norm = 0.0;
+  std::vector<TemporalIteration> iterations;
+  int num_inner_solves = 0;
+  int num_inner_iterations = 0;
+  int num_failed_inner_solves = 0;
+  double total_time = 0.0;  // seconds
+
+  bool IsSolutionUsable() const { return termination != TemporalTermination::kFailure; }
+  std::string BriefReport() const;
+};
+
+struct TemporalSolution {
+  HybridProblem problem;      // with the optimized durations
+  IlqrSolution solution;      // the inner solution at them
+  IlqrSummary inner_summary;  // of that inner solve
+  DurationGradient gradient;  // dJ*/dtau there
+};
+
+class TemporalOptimizer {
+ public:
+  // Throws std::invalid_argument if !options.IsValid().
+  TemporalOptimizer(const Integrator& integrator, const TemporalOptions& options = {});
+
+  // Optimizes the durations of `problem`, starting from its durations and, if given, from
+  // initial_controls. Throws std::invalid_argument on a bad problem or bounds.
+  TemporalSummary Solve(const HybridProblem& problem, const Controls* initial_controls,
+                        TemporalSolution* solution);
+
+  // J*(tau) and dJ*/dtau: the inner iLQR at `durations`, warm-started from `warm` (may be
+  // null). Returns false if the inner solve fails.
+  bool Evaluate(const HybridProblem& problem, const Vector& durations, const Controls* warm,
+                TemporalSolution* at, IlqrSummary* inner);
+
+  const TemporalOptions& options() const { return options_; }
+  HybridIlqr& inner_solver() { return inner_; }
+
+ private:
+  TemporalOptions options_;
+  HybridIlqr inner_;
+};
+
+// The individual (sequential) optimization with each phase's duration optimized when that
+// phase is optimized (Table I, row 2; the hopper's individual case). summaries, if not null,
+// receives the temporal summary of each phase.
+IndividualSolution SolveIndividuallyWithTimeOptimization(
+    const HybridProblem& problem, TemporalOptimizer& optimizer,
+    std::vector<TemporalSummary>* summaries = nullptr);
+
+// How J*(tau) curves at a point: the Hessian by central differences of the exact gradient
+// (step `relative_step` * tau_j), and its classification.
+struct CurvatureReport {
+  Matrix hessian;          // d2J*/dtau2 (symmetrized)
+  Vector eigenvalues;      // ascending
+  std::string classification;  // "strict local minimum", "flat stretch", "saddle point"
+};
+CurvatureReport AnalyzeCurvature(TemporalOptimizer& optimizer, const TemporalSolution& at,
+                                 double relative_step = 1e-3);
+
+}  // namespace multiphase
+
+#endif  // MULTIPHASE_TEMPORAL_TEMPORAL_OPTIMIZER_H_

@@ -1,0 +1,132 @@
+#include "temporal/temporal_optimizer.h"
+
+#include <gtest/gtest.h>
+
+#include "integrators/integrator_factory.h"
+#include "models/linear_switching.h"
+#include "tests/hybrid/hybrid_test_problems.h"
+
+namespace multiphase {
+namespace {
+
+// A problem with a true interior minimum in tau: the linear problem with a time cost on every
+// phase (without one, J* keeps falling as the phases lengthen).
+HybridProblem TimedLinearProblem() {
+  LinearSwitchingParameters parameters;
+  parameters.step = 0.02;
+  HybridProblem p = MakeLinearSwitchingProblem(parameters);
+  for (Phase& phase : p.phases) phase.time_cost_weight = 1.0;
+  return p;
+}
+
+TEST(TemporalOptimizer, LbfgsReachesAStationaryPoint) {
+  auto euler = MakeIntegrator("euler");
+  TemporalOptimizer optimizer(*euler);
+  TemporalSolution solution;
+  const TemporalSummary summary = optimizer.Solve(TimedLinearProblem(), nullptr, &solution);
+  ASSERT_EQ(summary.termination, TemporalTermination::kConvergence) << summary.BriefReport();
+  EXPECT_LE(summary.final_gradient_norm, 1e-6 * summary.final_cost);
+  EXPECT_LT(summary.final_cost, summary.initial_cost);
+  EXPECT_TRUE(solution.problem.durations().isApprox(summary.final_durations));
+  const CurvatureReport curvature = AnalyzeCurvature(optimizer, solution);
+  EXPECT_EQ(curvature.classification, "strict local minimum") << curvature.eigenvalues.transpose();
+}
+
+// With a small enough learning rate (a large one jumps into another basin on its first step) the
+// paper's update follows the descent to the same local minimum, in far more iterations.
+TEST(TemporalOptimizer, PapersGradientDescentDecreasesTheCostToTheSamePoint) {
+  auto euler = MakeIntegrator("euler");
+  TemporalOptions options;
+  options.method = TemporalMethod::kGradientDescent;
+  options.learning_rate = 1e-3;
+  options.max_iterations = 3000;
+  options.gradient_tolerance = 1e-5;
+  TemporalOptimizer gd(*euler, options);
+  TemporalSolution by_gd, by_lbfgs;
+  const TemporalSummary s = gd.Solve(TimedLinearProblem(), nullptr, &by_gd);
+  ASSERT_TRUE(s.IsSolutionUsable()) << s.BriefReport();
+  for (size_t i = 1; i < s.iterations.size(); ++i) EXPECT_LE(s.iterations[i].cost, s.iterations[i - 1].cost);
+  TemporalOptimizer lbfgs(*euler);
+  const TemporalSummary lbfgs_summary = lbfgs.Solve(TimedLinearProblem(), nullptr, &by_lbfgs);
+  EXPECT_NEAR(by_gd.solution.cost(), by_lbfgs.solution.cost(), 1e-6 * by_lbfgs.solution.cost());
+  EXPECT_LT((by_gd.problem.durations() - by_lbfgs.problem.durations()).norm(), 1e-3);
+  EXPECT_GT(s.iterations.size(), 10 * lbfgs_summary.iterations.size());
+}
+
+TEST(TemporalOptimizer, FixedFinalTimeKeepsTf) {
+  auto rk4 = MakeIntegrator("rk4");
+  TemporalOptions options;
+  options.final_time = FinalTime::kFixed;
+  TemporalOptimizer optimizer(*rk4, options);
+  TemporalSolution solution;
+  const HybridProblem problem = MakeLinearSwitchingProblem();
+  const TemporalSummary summary = optimizer.Solve(problem, nullptr, &solution);
+  ASSERT_TRUE(summary.IsSolutionUsable()) << summary.BriefReport();
+  EXPECT_NEAR(solution.problem.switch_times()[2], 3.0, 1e-12);
+  EXPECT_LT(summary.final_cost, summary.initial_cost);
+  // Stationary on sum(dtau) = 0: the gradient entries are equal.
+  const Vector g = solution.gradient.duration;
+  EXPECT_LT((g.array() - g.mean()).abs().maxCoeff(), 1e-5 * summary.final_cost);
+}
+
+TEST(TemporalOptimizer, RespectsDurationBounds) {
+  auto euler = MakeIntegrator("euler");
+  TemporalOptions options;
+  options.lower_durations = Eigen::Vector3d(0.5, 0.5, 0.5);
+  options.upper_durations = Eigen::Vector3d(1.2, 1.3, 1.4);
+  TemporalOptimizer optimizer(*euler, options);
+  TemporalSolution solution;
+  const TemporalSummary summary = optimizer.Solve(MakeLinearSwitchingProblem(), nullptr, &solution);
+  ASSERT_TRUE(summary.IsSolutionUsable()) << summary.BriefReport();
+  const Vector tau = solution.problem.durations();
+  EXPECT_TRUE((tau.array() <= options.upper_durations.array()).all()) << tau.transpose();
+  EXPECT_TRUE((tau.array() >= options.lower_durations.array()).all()) << tau.transpose();
+}
+
+TEST(TemporalOptimizer, IndividualTimeOptimizationOptimizesEachPhase) {
+  auto euler = MakeIntegrator("euler");
+  TemporalOptimizer optimizer(*euler);
+  std::vector<TemporalSummary> summaries;
+  const HybridProblem problem = TimedLinearProblem();
+  const IndividualSolution individual = SolveIndividuallyWithTimeOptimization(problem, optimizer, &summaries);
+  ASSERT_TRUE(individual.IsSolutionUsable());
+  ASSERT_EQ(summaries.size(), 3u);
+  for (const auto& s : summaries) EXPECT_EQ(s.termination, TemporalTermination::kConvergence) << s.BriefReport();
+  EXPECT_NEAR(individual.cost(), individual.phase_costs[0] + individual.phase_costs[1] + individual.phase_costs[2],
+              1e-9 * individual.cost());
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_DOUBLE_EQ(individual.problem.phases[j].duration, summaries[j].final_durations[0]);
+  }
+  HybridIlqr fixed(*euler);
+  EXPECT_LT(individual.cost(), SolveIndividually(problem, fixed).cost());
+}
+
+TEST(TemporalOptimizer, RejectsInvalidOptions) {
+  auto euler = MakeIntegrator("euler");
+  TemporalOptions options;
+  options.max_iterations = 0;
+  EXPECT_THROW(TemporalOptimizer(*euler, options), std::invalid_argument);
+  options = {};
+  options.method = TemporalMethod::kGradientDescent;
+  options.final_time = FinalTime::kFixed;
+  EXPECT_THROW(TemporalOptimizer(*euler, options), std::invalid_argument);
+  options = {};
+  options.learning_rate = -1;
+  EXPECT_THROW(TemporalOptimizer(*euler, options), std::invalid_argument);
+  options = {};
+  options.inner.num_threads = 0;
+  try {
+    TemporalOptimizer optimizer(*euler, options);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "temporal options: inner: num_threads = 0: must be >= 1");
+  }
+  TemporalOptimizer optimizer(*euler, TemporalOptions{});
+  TemporalSolution solution;
+  HybridProblem bad = MakeLinearSwitchingProblem();
+  bad.phases[0].steps = -1;
+  EXPECT_THROW(optimizer.Solve(bad, nullptr, &solution), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace multiphase
