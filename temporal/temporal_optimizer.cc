@@ -154,6 +154,9 @@ void SolveLbfgs(const TemporalOptions& options, const DurationParametrization& p
   ceres_options.function_tolerance = options.function_tolerance;
   ceres_options.gradient_tolerance = 0.0;  // the monitor applies the relative test
   ceres_options.parameter_tolerance = 1e-14;
+  // z is a log-duration: Ceres's default expansion (10) lets one line search try e^10 times a
+  // duration, which costs an adaptive integrator dearly for nothing; 3 still grows fast.
+  ceres_options.max_line_search_step_expansion = 3.0;
   ceres_options.logging_type = ceres::SILENT;
   ceres_options.callbacks.push_back(&monitor);
   Vector z = parametrization.Parameters(state->problem->durations());
@@ -365,9 +368,10 @@ IndividualSolution SolveIndividuallyWithTimeOptimization(const HybridProblem& pr
 }
 
 CurvatureReport AnalyzeCurvature(TemporalOptimizer& optimizer, const TemporalSolution& at,
-                                 double relative_step) {
+                                 double relative_step, double stationary_tolerance) {
   const Vector tau = at.problem.durations();
   const int n = static_cast<int>(tau.size());
+  CheckSize("curvature analysis: gradient at the point", at.gradient.duration.size(), n);
   const Controls warm = at.solution.trajectory.controls();
   CurvatureReport report;
   report.hessian.resize(n, n);
@@ -405,12 +409,15 @@ CurvatureReport AnalyzeCurvature(TemporalOptimizer& optimizer, const TemporalSol
   }
   const double largest = report.eigenvalues.cwiseAbs().maxCoeff();
   const double smallest = report.eigenvalues.minCoeff();
-  if (smallest > 1e-3 * largest) {
-    report.classification = "strict local minimum";
-  } else if (smallest < -1e-3 * largest) {
-    report.classification = "saddle point";
+  const int shape = smallest > 1e-3 * largest ? 0 : (smallest < -1e-3 * largest ? 2 : 1);
+  report.stationary = GradientNorm(at.gradient.duration, optimizer.options().final_time) <=
+                      stationary_tolerance * std::abs(at.solution.cost());
+  if (report.stationary) {
+    const char* names[] = {"strict local minimum", "flat stretch", "saddle point"};
+    report.classification = names[shape];
   } else {
-    report.classification = "flat stretch";
+    const char* names[] = {"positive definite", "has a flat direction", "indefinite"};
+    report.classification = std::string("not stationary (descent continues); Hessian ") + names[shape];
   }
   return report;
 }

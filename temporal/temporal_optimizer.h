@@ -120,14 +120,20 @@ IndividualSolution SolveIndividuallyWithTimeOptimization(
     std::vector<TemporalSummary>* summaries = nullptr);
 
 // How J*(tau) curves at a point: the Hessian by central differences of the exact gradient
-// (step `relative_step` * tau_j), and its classification.
+// (step `relative_step` * tau_j), and what the point is. It is stationary when
+// max |dJ/dtau| <= stationary_tolerance * |J| (projected for a fixed final time); the Hessian
+// has a flat direction when its smallest eigenvalue is within 1e-3 of its largest in size.
 struct CurvatureReport {
   Matrix hessian;          // d2J*/dtau2 (symmetrized)
-  Vector eigenvalues;      // ascending
-  std::string classification;  // "strict local minimum", "flat stretch", "saddle point"
+  Vector eigenvalues;      // ascending (on sum(dtau) = 0 for a fixed final time)
+  bool stationary = false;
+  // Stationary: "strict local minimum", "flat stretch" or "saddle point". Otherwise
+  // "not stationary (descent continues); Hessian positive definite", "... has a flat
+  // direction" or "... indefinite".
+  std::string classification;
 };
 CurvatureReport AnalyzeCurvature(TemporalOptimizer& optimizer, const TemporalSolution& at,
-                                 double relative_step = 1e-3);
+                                 double relative_step = 1e-3, double stationary_tolerance = 1e-5);
 
 }  // namespace multiphase
 

@@ -1,0 +1,91 @@
+// What every study program shares: the common command line (Boost.Program_options), progress
+// lines on stderr, and the result file of shared/DESIGN.md ("Result files"): one JSON object
+// keyed by result id, each value {"paper": <reported value or null>, "<integrator>": value}.
+#ifndef MULTIPHASE_STUDIES_STUDY_SUPPORT_H_
+#define MULTIPHASE_STUDIES_STUDY_SUPPORT_H_
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <boost/program_options.hpp>
+#include <nlohmann/json.hpp>
+
+#include "hybrid/ilqr.h"
+#include "integrators/integrator.h"
+
+namespace multiphase {
+namespace studies {
+
+struct StudyOptions {
+  std::vector<std::string> integrators;  // --integrator, repeatable or comma-separated
+  IntegratorOptions integrator_options;  // --rtol, --atol
+  double dt = 0.0;                       // --dt; 0: the study's default step
+  int threads = 2;                       // --threads (linearization)
+  bool quick = false;                    // --quick: small sizes, for the test suite
+  bool verbose = false;                  // --verbose: a line per iLQR iteration
+  bool plots = true;                     // --no-plots: skip the figures
+  std::string out;                       // --out: the result file
+  std::string out_dir;                   // directory of `out` (for CSV and figures)
+};
+
+// Parses the common options and those of `extra`. Returns false when --help was printed.
+// Throws std::invalid_argument on bad values (unknown integrator, non-positive dt, ...).
+bool ParseStudyOptions(int argc, char** argv, const std::string& study,
+                       const std::vector<std::string>& default_integrators,
+                       boost::program_options::options_description* extra,
+                       StudyOptions* options);
+
+// Runs body, turning exceptions into a message on stderr and exit code 1 (2 for bad input).
+int RunStudy(int (*body)(int, char**), int argc, char** argv);
+
+// One progress line on stderr, prefixed with the study's name.
+void Progress(const std::string& study, const std::string& message);
+
+// iLQR options for a study: its verbosity and threads.
+IlqrOptions StudyIlqrOptions(const StudyOptions& options);
+
+class ResultFile {
+ public:
+  // Loads the paper's values from paper/reference.json.
+  explicit ResultFile(std::string study);
+  void Set(const std::string& id, const std::string& key, const nlohmann::json& value);
+  const nlohmann::json& json() const { return results_; }
+  // Writes the results; every id gets "paper" from the reference (null if not reported).
+  void Write(const std::string& path) const;
+
+ private:
+  std::string study_;
+  nlohmann::json reference_;
+  nlohmann::json results_ = nlohmann::json::object();
+};
+
+// The paper's reference values (paper/reference.json).
+const nlohmann::json& PaperReference();
+// reference[id]["value"], or null.
+nlohmann::json PaperValue(const std::string& id);
+
+nlohmann::json ToJson(const Eigen::VectorXd& v);
+
+// Runs studies/plots/<script> with the configured Python (one that imports matplotlib).
+// Throws std::runtime_error if it fails.
+void RunPlotScript(const std::string& script, const std::vector<std::string>& arguments);
+
+// Writes a CSV file with a header; rows of numbers and strings.
+class CsvWriter {
+ public:
+  CsvWriter(const std::string& path, const std::vector<std::string>& columns);
+  ~CsvWriter();
+  void Row(const std::vector<std::string>& cells);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+std::string Cell(double value);
+
+}  // namespace studies
+}  // namespace multiphase
+
+#endif  // MULTIPHASE_STUDIES_STUDY_SUPPORT_H_

@@ -1,0 +1,238 @@
+// Table I of the paper: the linear switching system (Sec. IV-A), four cases
+//   (1) individual, no time optimization     (2) individual, time optimization
+//   (3) complete, no time optimization       (4) complete, time optimization
+// for each integrator, beside the paper's values. For the time-optimized rows it also reports
+// |dJ/dtau|, the curvature of J*(tau) (strict local minimum or flat stretch), the paper's
+// gradient descent against the Ceres L-BFGS refinement, and J* at the paper's own switch times.
+#include <cstdio>
+#include <iostream>
+
+#include "hybrid/individual.h"
+#include "integrators/integrator_factory.h"
+#include "integrators/validation.h"
+#include "models/linear_switching.h"
+#include "studies/study_support.h"
+#include "temporal/temporal_optimizer.h"
+
+namespace multiphase {
+namespace studies {
+namespace {
+
+constexpr char kStudy[] = "table1_linear";
+
+Vector DurationsFromSwitchTimes(const Vector& T) {
+  Vector tau(T.size());
+  for (Eigen::Index j = 0; j < T.size(); ++j) tau[j] = T[j] - (j ? T[j - 1] : 0.0);
+  return tau;
+}
+
+struct Row {
+  std::string id, integrator;
+  Vector T;
+  double J;
+};
+
+void SetRow(ResultFile* results, std::vector<Row>* rows, const std::string& id,
+            const std::string& integrator, const Vector& T, double J) {
+  results->Set(id + ".T", integrator, ToJson(T));
+  results->Set(id + ".J", integrator, J);
+  rows->push_back({id, integrator, T, J});
+}
+
+double Number(const nlohmann::json& results, const std::string& id, const std::string& key) {
+  return results.at(id).at(key).get<double>();
+}
+
+std::string Percent(double a, double b) {
+  char s[32];
+  std::snprintf(s, sizeof s, "%.2f%%", 100.0 * std::abs(a - b) / std::abs(b));
+  return s;
+}
+
+// One line of explanation per row, from the numbers just computed.
+void AddNotes(ResultFile* results, double step, double learning_rate, double gd_tolerance) {
+  const nlohmann::json& r = results->json();
+  const bool both = r.at("table1.complete_fixed.J").contains("euler") &&
+                    r.at("table1.complete_fixed.J").contains("cvodes_bdf");
+  for (const std::string row : {"table1.ind_fixed", "table1.complete_fixed"}) {
+    if (!both) break;
+    const double euler = Number(r, row + ".J", "euler"), cvodes = Number(r, row + ".J", "cvodes_bdf");
+    const double paper = PaperValue(row + ".J").get<double>();
+    results->Set(row + ".J", "note",
+                 "the paper's value is " + Percent(paper, cvodes) + " from accurate integration (cvodes_bdf) and " +
+                     Percent(paper, euler) + " from Euler at h = " + FormatNumber(step) +
+                     " s, whose O(h) bias is " + Percent(euler, cvodes));
+  }
+  char note[512];
+  std::snprintf(note, sizeof note,
+                "the paper's descent (28), eta = %g, stopped when an iteration lowers J by less than %g J; "
+                "not a stationary point: J* keeps falling as the phases lengthen (see the _lbfgs rows)",
+                learning_rate, gd_tolerance);
+  for (const std::string row : {"table1.ind_timeopt", "table1.complete_timeopt"}) {
+    results->Set(row + ".J", "note", note);
+  }
+  for (const std::string row : {"table1.ind_timeopt_lbfgs", "table1.complete_timeopt_lbfgs"}) {
+    results->Set(row + ".J", "note",
+                 "Ceres L-BFGS from the same start follows J* towards ever longer phases: with no time "
+                 "cost there is no finite minimizer along this descent, only a flat stretch");
+  }
+  results->Set("table1.complete_timeopt.J_at_paper_T", "note",
+               "J* at the paper's own switch times (1.43, 2.65, 4.05); its gradient is not zero");
+}
+
+int Main(int argc, char** argv) {
+  namespace po = boost::program_options;
+  double learning_rate = 3e-3, gd_tolerance = 1e-6;
+  int gd_iterations = 3000, lbfgs_iterations = 40;
+  po::options_description extra("Table I options");
+  extra.add_options()
+      ("learning-rate", po::value<double>(&learning_rate)->default_value(learning_rate),
+       "eta of the paper's gradient descent on beta (28)")
+      ("gd-function-tolerance", po::value<double>(&gd_tolerance)->default_value(gd_tolerance),
+       "the paper's descent stops when an iteration lowers J by less than this times J")
+      ("gd-iterations", po::value<int>(&gd_iterations)->default_value(gd_iterations),
+       "iteration limit of the paper's descent")
+      ("lbfgs-iterations", po::value<int>(&lbfgs_iterations)->default_value(lbfgs_iterations),
+       "iteration limit of the Ceres L-BFGS refinement (it follows J* towards ever longer phases)");
+  StudyOptions options;
+  if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "cvodes_bdf"}, &extra, &options)) return 0;
+
+  LinearSwitchingParameters parameters;
+  if (options.dt > 0) parameters.step = options.dt;
+  if (options.quick) {
+    parameters.step = 0.05;
+    gd_iterations = std::min(gd_iterations, 40);
+    lbfgs_iterations = std::min(lbfgs_iterations, 10);
+  }
+  const HybridProblem problem = MakeLinearSwitchingProblem(parameters);
+  const Vector paper_T = (Vector(3) << 1.43, 2.65, 4.05).finished();  // Table I, row (4)
+  ResultFile results(kStudy);
+  std::vector<Row> rows;
+  nlohmann::json comparison = nlohmann::json::array();
+
+  for (const std::string& name : options.integrators) {
+    auto integrator = MakeIntegrator(name, options.integrator_options);
+    const IlqrOptions ilqr = StudyIlqrOptions(options);
+    HybridIlqr solver(*integrator, ilqr);
+    Progress(kStudy, name + ": complete and individual, fixed times (1, 2, 3), step " +
+                         FormatNumber(parameters.step) + " s");
+    IlqrSolution complete;
+    const IlqrSummary complete_summary = solver.Solve(problem, nullptr, &complete);
+    if (!complete_summary.IsSolutionUsable()) throw std::runtime_error(complete_summary.BriefReport());
+    SetRow(&results, &rows, "table1.complete_fixed", name, problem.switch_times(), complete.cost());
+    results.Set("table1.complete_fixed.iterations", name, complete_summary.iterations.size());
+    const IndividualSolution individual = SolveIndividually(problem, solver);
+    if (!individual.IsSolutionUsable()) throw std::runtime_error("individual optimization failed");
+    SetRow(&results, &rows, "table1.ind_fixed", name, problem.switch_times(), individual.cost());
+    results.Set("table1.ind_fixed.phase_costs", name, individual.phase_costs);
+
+    // Rows (2) and (4) by the paper's own procedure, its gradient descent (28) stopped when an
+    // iteration no longer lowers J by gd_tolerance * J: with no time cost J* keeps falling as
+    // the phases lengthen, so the table is a property of that descent, not of a minimizer. The
+    // Ceres L-BFGS refinement, this project's default, is run beside it for comparison.
+    for (const TemporalMethod method : {TemporalMethod::kGradientDescent, TemporalMethod::kLbfgs}) {
+      TemporalOptions o;
+      o.inner = ilqr;
+      o.log_to_stderr = options.verbose;
+      o.method = method;
+      std::string suffix;
+      if (method == TemporalMethod::kGradientDescent) {
+        o.learning_rate = learning_rate;
+        o.function_tolerance = gd_tolerance;
+        o.max_iterations = gd_iterations;
+      } else {
+        o.max_iterations = lbfgs_iterations;
+        suffix = "_lbfgs";
+      }
+      TemporalOptimizer optimizer(*integrator, o);
+
+      Progress(kStudy, name + ": individual, time optimization by " + ToString(method));
+      std::vector<TemporalSummary> phase_summaries;
+      const IndividualSolution ind = SolveIndividuallyWithTimeOptimization(problem, optimizer, &phase_summaries);
+      if (!ind.IsSolutionUsable()) throw std::runtime_error("individual time optimization failed");
+      const std::string ind_id = "table1.ind_timeopt" + suffix;
+      SetRow(&results, &rows, ind_id, name, ind.problem.switch_times(), ind.cost());
+      nlohmann::json gradients = nlohmann::json::array(), curvatures = nlohmann::json::array(),
+                     iterations = nlohmann::json::array();
+      double ind_time = 0.0;
+      for (int j = 0; j < problem.phase_count(); ++j) {
+        const TemporalSummary& s = phase_summaries[j];
+        gradients.push_back(s.final_gradient_norm);
+        iterations.push_back(s.iterations.size() - 1);
+        ind_time += s.total_time;
+        TemporalSolution at{ind.subproblems[j], ind.phases[j], ind.summaries[j],
+                            ComputeDurationGradient(ind.subproblems[j], *ind.phases[j].linearization)};
+        curvatures.push_back(AnalyzeCurvature(optimizer, at).classification);
+      }
+      results.Set(ind_id + ".gradient_norm", name, gradients);
+      results.Set(ind_id + ".curvature", name, curvatures);
+      results.Set(ind_id + ".outer_iterations", name, iterations);
+      results.Set(ind_id + ".wall_time", name, ind_time);
+
+      Progress(kStudy, name + ": complete, time optimization by " + ToString(method));
+      TemporalSolution solution;
+      const TemporalSummary summary = optimizer.Solve(problem, nullptr, &solution);
+      if (!summary.IsSolutionUsable()) throw std::runtime_error(summary.BriefReport());
+      Progress(kStudy, "  " + summary.BriefReport());
+      const CurvatureReport curvature = AnalyzeCurvature(optimizer, solution);
+      const std::string id = "table1.complete_timeopt" + suffix;
+      SetRow(&results, &rows, id, name, solution.problem.switch_times(), solution.solution.cost());
+      results.Set(id + ".gradient_norm", name, summary.final_gradient_norm);
+      results.Set(id + ".curvature", name, curvature.classification);
+      results.Set(id + ".hessian_eigenvalues", name, ToJson(curvature.eigenvalues));
+      results.Set(id + ".outer_iterations", name, summary.iterations.size() - 1);
+      results.Set(id + ".inner_iterations", name, summary.num_inner_iterations);
+      results.Set(id + ".wall_time", name, summary.total_time);
+      results.Set(id + ".termination", name, std::string(ToString(summary.termination)) + ": " + summary.message);
+      comparison.push_back({{"integrator", name}, {"method", ToString(method)},
+                            {"outer_iterations", summary.iterations.size() - 1},
+                            {"inner_solves", summary.num_inner_solves},
+                            {"inner_iterations", summary.num_inner_iterations},
+                            {"wall_time", summary.total_time}, {"J", solution.solution.cost()},
+                            {"T", ToJson(solution.problem.switch_times())},
+                            {"gradient_norm", summary.final_gradient_norm},
+                            {"curvature", curvature.classification}});
+    }
+
+    // J* and its gradient at the paper's own switch times (Table I, row 4).
+    TemporalOptions probe_options;
+    probe_options.inner = ilqr;
+    TemporalOptimizer probe(*integrator, probe_options);
+    TemporalSolution at_paper;
+    IlqrSummary inner;
+    if (probe.Evaluate(problem, DurationsFromSwitchTimes(paper_T), nullptr, &at_paper, &inner)) {
+      results.Set("table1.complete_timeopt.J_at_paper_T", name, at_paper.solution.cost());
+      results.Set("table1.complete_timeopt.gradient_at_paper_T", name, ToJson(at_paper.gradient.duration));
+    }
+  }
+  results.Set("table1.method_comparison", "runs", comparison);
+  results.Set("table1.step", "all", parameters.step);
+  AddNotes(&results, parameters.step, learning_rate, gd_tolerance);
+  results.Write(options.out);
+
+  std::printf("\nTable I: linear switching system (step %g s)\n", parameters.step);
+  std::printf("%-28s %-13s %-32s %10s %10s\n", "case", "integrator", "(T_1, T_2, T_f)", "J", "paper J");
+  for (const Row& r : rows) {
+    const nlohmann::json paper = PaperValue(r.id + ".J");
+    char T[64];
+    std::snprintf(T, sizeof T, "(%.3f, %.3f, %.3f)", r.T[0], r.T[1], r.T[2]);
+    std::printf("%-28s %-13s %-32s %10.4f %10s\n", r.id.c_str(), r.integrator.c_str(), T, r.J,
+                paper.is_null() ? "-" : paper.dump().c_str());
+  }
+  std::printf("\nTime optimization of the complete movement: the paper's descent against Ceres L-BFGS\n");
+  std::printf("%-13s %-17s %7s %7s %9s %11s %10s  %s\n", "integrator", "method", "outer", "inner", "wall [s]", "J", "|dJ/dtau|", "curvature");
+  for (const auto& c : comparison) {
+    std::printf("%-13s %-17s %7d %7d %9.3f %11.6f %10.3e  %s\n", c["integrator"].get<std::string>().c_str(),
+                c["method"].get<std::string>().c_str(), c["outer_iterations"].get<int>(),
+                c["inner_iterations"].get<int>(), c["wall_time"].get<double>(), c["J"].get<double>(),
+                c["gradient_norm"].get<double>(), c["curvature"].get<std::string>().c_str());
+  }
+  std::printf("\nwritten: %s\n", options.out.c_str());
+  return 0;
+}
+
+}  // namespace
+}  // namespace studies
+}  // namespace multiphase
+
+int main(int argc, char** argv) { return multiphase::studies::RunStudy(multiphase::studies::Main, argc, argv); }
