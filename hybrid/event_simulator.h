@@ -1,0 +1,182 @@
+// Event-based closed-loop simulation of a hybrid system (the paper's Sec. IV-C multi-cycle runs:
+// "realistic event based switching dynamics"), as opposed to the time-based switching the
+// optimizer assumes.
+//
+//   - Modes: each a Dynamics xdot = f_i(x, u) (+ an additive disturbance term d(i, t, x)).
+//   - Transitions i -> j: a guard g(x) whose zero crossing in a given direction, located by
+//     CVODES root finding to the integrator's tolerance, triggers a reset x+ = Delta(x-) (a
+//     JumpMap; null: identity) and starts mode j.
+//   - Control: a digital controller u = law(mode, time since the mode was entered, x), sampled
+//     every control_interval and held in between (zero-order hold); the sample clock restarts
+//     at each event. CVODES is re-initialized at every sample and at every disturbance
+//     breakpoint, so the right-hand side it integrates is smooth on each segment.
+//   - A fall predicate, checked at every control sample and after every event, ends the run.
+// A numerical failure (a CVODES error, a non-finite control or state) is recorded in the result,
+// never thrown; bad input (invalid options, inconsistent modes or transitions, wrong sizes)
+// throws std::invalid_argument.
+#ifndef MULTIPHASE_HYBRID_EVENT_SIMULATOR_H_
+#define MULTIPHASE_HYBRID_EVENT_SIMULATOR_H_
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hybrid/jumps.h"
+#include "integrators/dynamics.h"
+
+namespace multiphase {
+
+// Which zero crossings of a guard trigger its transition.
+enum class CrossingDirection {
+  kRising,   // g goes from < 0 to > 0.
+  kFalling,  // g goes from > 0 to < 0.
+  kEither,
+};
+
+struct SimulatedMode {
+  std::string name;                          // For messages and result files.
+  std::shared_ptr<const Dynamics> dynamics;  // Required.
+};
+
+struct ModeTransition {
+  std::string name;   // For messages ("touchdown", "lift-off").
+  int from_mode = 0;  // Index into the simulator's modes.
+  int to_mode = 0;    // Index into the simulator's modes; may equal from_mode.
+  // g(x) on the state of from_mode; required. Should be smooth: CVODES locates its zeros on
+  // the interpolating polynomial of the solution.
+  std::function<double(const Vector& x)> guard;
+  CrossingDirection direction = CrossingDirection::kEither;
+  // x+ = reset(x-) from from_mode's state to to_mode's; null: identity (sizes must agree).
+  std::shared_ptr<const JumpMap> reset;
+  // Whether firing this transition completes a cycle (e.g. a hop at lift-off); counted in
+  // SimulationResult::completed_cycles.
+  bool completes_cycle = false;
+};
+
+// u = law(mode, time since the current mode was entered, x at the sample).
+using EventControlLaw = std::function<Vector(int mode, double time_in_mode, const Vector& x)>;
+// The additive term of xdot in `mode` at absolute time t.
+using DisturbanceTerm = std::function<Vector(int mode, double t, const Vector& x)>;
+// True when the system has fallen (or otherwise failed its task); ends the run.
+using FallPredicate = std::function<bool(int mode, double t, const Vector& x)>;
+
+// An additive disturbance of xdot. Between consecutive breakpoints the term must be smooth in t
+// and x; CVODES is restarted at each breakpoint, and on each segment the term is evaluated at
+// times kept strictly inside the segment, so a step in time (a pulse edge at a breakpoint) takes
+// effect exactly at its breakpoint.
+struct Disturbance {
+  DisturbanceTerm term;             // Null: no disturbance.
+  std::vector<double> breakpoints;  // Absolute times; any order; must be finite.
+};
+
+// A constant generalized force `value` acting on [start, start + duration).
+struct ForcePulse {
+  double start = 0.0;
+  double duration = 0.0;  // > 0
+  Vector value;
+};
+// Maps a generalized force to its additive xdot term in a mode at state x.
+using ForceInputMap = std::function<Vector(int mode, const Vector& x, const Vector& force)>;
+
+// A Disturbance of force pulses, whose edges are its breakpoints; overlapping pulses add.
+// Throws std::invalid_argument on a duration <= 0, a non-finite start or value, a null map.
+Disturbance MakePulseDisturbance(std::vector<ForcePulse> pulses, ForceInputMap input_map);
+
+struct EventSimulatorOptions {
+  enum class Method {
+    kAdams,  // Nonstiff (fixed-point iteration); the default for mechanical models.
+    kBdf,    // Stiff (Newton with a dense difference-quotient Jacobian).
+  };
+  Method method = Method::kAdams;
+  // CVODES relative and absolute tolerances; rtol in (0, 1), atol > 0 and finite.
+  double rtol = 1e-10;
+  double atol = 1e-12;
+  // The run ends (kTimeLimit) at t0 + max_time; > 0 and finite.
+  double max_time = 10.0;
+  // Zero-order-hold period of the control law; > 0 and finite.
+  double control_interval = 1e-3;
+  // Samples are recorded at the first control sample at or after each multiple of this
+  // spacing since the last record; >= 0 and finite; 0 records every control sample.
+  double sample_interval = 0.0;
+  // The run ends (kEventLimit) once this many events have fired; > 0.
+  int max_events = 100000;
+  // CVODES's internal steps within one segment (at most one control interval); > 0.
+  long max_internal_steps = 20000;
+  // Largest internal step; 0: no limit; >= 0 and finite. A guard that crosses zero and back
+  // within one internal step is missed: bound the step when guards oscillate fast.
+  double max_step = 0.0;
+
+  bool IsValid(std::string* error) const;
+};
+
+enum class SimulationTermination {
+  kTimeLimit,         // Reached t0 + max_time.
+  kFall,              // The fall predicate returned true.
+  kEventLimit,        // max_events events fired.
+  kNumericalFailure,  // CVODES failed, or the law or the state became non-finite.
+};
+std::string ToString(SimulationTermination termination);
+
+struct SimulationEvent {
+  double time = 0.0;
+  int transition = 0;  // Index into the simulator's transitions.
+  int from_mode = 0, to_mode = 0;
+  Vector state_before, state_after;  // x(t-) on the guard, x(t+) after the reset.
+};
+
+struct SimulationSample {
+  double time = 0.0;
+  int mode = 0;
+  Vector x;  // At the sample.
+  Vector u;  // Held from this sample to the next (the last one: the control in effect).
+};
+
+struct SimulationResult {
+  SimulationTermination termination = SimulationTermination::kTimeLimit;
+  std::string message;  // Why the run ended; for kNumericalFailure the solver's message.
+  std::vector<SimulationEvent> events;
+  std::vector<SimulationSample> samples;  // Ends with the final state.
+  int completed_cycles = 0;               // Events of transitions with completes_cycle.
+  double final_time = 0.0;
+  int final_mode = 0;
+  Vector final_state;
+  // Work done.
+  long control_samples = 0;  // Evaluations of the control law.
+  long internal_steps = 0;   // CVODES steps, summed over the segments.
+  long rhs_evaluations = 0;  // Right-hand-side evaluations, summed over the segments.
+  double wall_time_seconds = 0.0;
+
+  // One line: termination, final time, events, cycles, work.
+  std::string BriefReport() const;
+};
+
+class EventSimulator {
+ public:
+  // Throws std::invalid_argument on invalid options, no modes, a mode without dynamics, a
+  // transition with a mode index out of range, without a guard, or a reset whose sizes do not
+  // chain the two modes' states (or, without a reset, modes of different state sizes).
+  EventSimulator(std::vector<SimulatedMode> modes, std::vector<ModeTransition> transitions,
+                 EventSimulatorOptions options = {});
+
+  // Runs from x0 in initial_mode at time t0 until a termination. The law must return a control
+  // of the mode's size (else std::invalid_argument); a non-finite control ends the run as a
+  // numerical failure. Throws std::invalid_argument on a bad initial_mode, x0 of the wrong
+  // size or non-finite, or a non-finite t0. Thread-safe: each call owns its solver memory.
+  SimulationResult Simulate(int initial_mode, const Vector& x0, const EventControlLaw& law,
+                            const Disturbance& disturbance = {},
+                            const FallPredicate& fall = nullptr, double t0 = 0.0) const;
+
+  const std::vector<SimulatedMode>& modes() const { return modes_; }
+  const std::vector<ModeTransition>& transitions() const { return transitions_; }
+  const EventSimulatorOptions& options() const { return options_; }
+
+ private:
+  std::vector<SimulatedMode> modes_;
+  std::vector<ModeTransition> transitions_;
+  EventSimulatorOptions options_;
+};
+
+}  // namespace multiphase
+
+#endif  // MULTIPHASE_HYBRID_EVENT_SIMULATOR_H_
