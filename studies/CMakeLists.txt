@@ -32,7 +32,12 @@ target_compile_definitions(multiphase_study_support PUBLIC
   MULTIPHASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MULTIPHASE_PYTHON="${MULTIPHASE_PYTHON}")
 
 # One program per paper artifact; the list is also what `make studies` runs, in this order.
-set(MULTIPHASE_STUDIES table1_linear fig2_linear)
+set(MULTIPHASE_STUDIES "")
+foreach(study table1_linear fig2_linear brachiation hopper convergence)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${study}.cc)
+    list(APPEND MULTIPHASE_STUDIES ${study})
+  endif()
+endforeach()
 foreach(study ${MULTIPHASE_STUDIES})
   add_executable(${study} ${study}.cc)
   target_link_libraries(${study} PRIVATE multiphase_study_support)
