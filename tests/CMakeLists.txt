@@ -24,3 +24,12 @@ foreach(source ${TEST_SOURCES})
   endif()
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# The example project builds against this build tree through find_package(Multiphase) and runs.
+add_test(NAME example_custom_problem
+         COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test
+                 ${PROJECT_SOURCE_DIR}/examples/custom_problem ${PROJECT_BINARY_DIR}/examples/custom_problem
+                 --build-generator ${CMAKE_GENERATOR}
+                 --build-options -DMultiphase_DIR=${PROJECT_BINARY_DIR} -DCMAKE_BUILD_TYPE=Release
+                 --test-command custom_problem)
+set_tests_properties(example_custom_problem PROPERTIES LABELS slow TIMEOUT 600)
