@@ -1,0 +1,253 @@
+// Convergence and accuracy: how J*, the optimized switch instants and |dJ/dbeta| depend on the
+// step count (euler, rk4) and on the tolerance (cvodes_bdf, cvodes_adams), for the paper's
+// problems; observed orders; work-precision data; the bias of the Euler baseline at the
+// paper's step.
+//
+// Two different limits are measured. Refining the step of euler and rk4 refines the control
+// grid too (u is held over each step), so J* tends to the continuous-time optimum; its
+// reference is rk4 on the finest grid, halved once more. Tightening the tolerance of CVODES on
+// a fixed grid tends to the exact flow on that grid; its reference is cvodes_bdf at rtol 1e-12
+// on the same grid.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+
+#include "hybrid/ilqr.h"
+#include "integrators/integrator_factory.h"
+#include "integrators/validation.h"
+#include "models/hopper.h"
+#include "models/linear_switching.h"
+#include "studies/study_support.h"
+#include "temporal/temporal_optimizer.h"
+
+namespace multiphase {
+namespace studies {
+namespace {
+
+constexpr char kStudy[] = "convergence";
+
+struct ProblemCase {
+  std::string name;
+  std::function<HybridProblem(double step)> make;  // the problem at a nominal step
+  std::vector<double> steps;                       // euler/rk4 grid, coarse to fine
+  double paper_step;                               // the step the paper's baseline uses
+  double cvodes_step;                              // the grid of the tolerance study
+  bool time_optimize;                              // optimize the durations too
+  std::string description;
+};
+
+struct Measurement {
+  double setting = 0;
+  double J = 0;
+  Vector T;
+  double gradient_beta = 0;  // max |dJ/dbeta_j|
+  double wall_time = 0;
+  int iterations = 0;
+  Controls controls;
+  HybridProblem problem;
+};
+
+// u of `from` resampled onto the grid of `to`, phase by phase (piecewise constant in time).
+Controls Resample(const HybridProblem& from, const Controls& u, const HybridProblem& to) {
+  Controls out(to.phase_count());
+  for (int j = 0; j < to.phase_count(); ++j) {
+    const int n_from = from.phases[j].steps, n_to = to.phases[j].steps;
+    out[j].resize(n_to);
+    for (int k = 0; k < n_to; ++k) {
+      const int source = std::min(n_from - 1, static_cast<int>((k + 0.5) * n_from / n_to));
+      out[j][k] = u[j][source];
+    }
+  }
+  return out;
+}
+
+Measurement Solve(const ProblemCase& c, const std::string& integrator_name,
+                  const IntegratorOptions& integrator_options, double step, const IlqrOptions& ilqr,
+                  const Measurement* warm) {
+  auto integrator = MakeIntegrator(integrator_name, integrator_options);
+  HybridProblem problem = c.make(step);
+  if (warm) problem.set_durations(warm->problem.durations());
+  const Controls initial = warm ? Resample(warm->problem, warm->controls, problem) : NominalControls(problem);
+  const auto start = std::chrono::steady_clock::now();
+  Measurement m;
+  m.setting = step;
+  TemporalOptions temporal;
+  temporal.inner = ilqr;
+  TemporalOptimizer optimizer(*integrator, temporal);
+  TemporalSolution solution;
+  if (c.time_optimize) {
+    const TemporalSummary s = optimizer.Solve(problem, &initial, &solution);
+    if (!s.IsSolutionUsable()) throw std::runtime_error(c.name + " " + integrator_name + ": " + s.BriefReport());
+    m.iterations = s.num_inner_iterations;
+  } else {
+    IlqrSummary inner;
+    if (!optimizer.Evaluate(problem, problem.durations(), &initial, &solution, &inner)) {
+      throw std::runtime_error(c.name + " " + integrator_name + ": " + inner.BriefReport());
+    }
+    m.iterations = static_cast<int>(inner.iterations.size());
+  }
+  m.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  m.J = solution.solution.cost();
+  m.T = solution.problem.switch_times();
+  const Vector tau = solution.problem.durations();
+  m.gradient_beta = ScalingGradient(tau, Vector::Ones(tau.size()), solution.gradient.duration).cwiseAbs().maxCoeff();
+  m.controls = solution.solution.trajectory.controls();
+  m.problem = solution.problem;
+  return m;
+}
+
+// Least-squares slope of log y against log x over the last `points` entries (the finest ones,
+// where the leading error term dominates).
+double Slope(const std::vector<double>& x, const std::vector<double>& y, size_t points = 3) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int n = 0;
+  for (size_t i = x.size() > points ? x.size() - points : 0; i < x.size(); ++i) {
+    if (!(y[i] > 0)) continue;
+    const double a = std::log(x[i]), b = std::log(y[i]);
+    sx += a, sy += b, sxx += a * a, sxy += a * b, ++n;
+  }
+  return n >= 2 ? (n * sxy - sx * sy) / (n * sxx - sx * sx) : NAN;
+}
+
+nlohmann::json Column(const std::vector<Measurement>& ms, double Measurement::*field) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& m : ms) out.push_back(m.*field);
+  return out;
+}
+
+int Main(int argc, char** argv) {
+  namespace po = boost::program_options;
+  po::options_description extra("Convergence options");
+  std::string problems_option = "linear,hopper";
+  extra.add_options()("problems", po::value<std::string>(&problems_option)->default_value(problems_option),
+                      "problems to study, comma-separated (linear, hopper)");
+  StudyOptions options;
+  if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "rk4", "cvodes_bdf", "cvodes_adams"}, &extra, &options)) return 0;
+
+  std::vector<ProblemCase> cases;
+  if (problems_option.find("linear") != std::string::npos) {
+    cases.push_back({"linear",
+                     [](double step) {
+                       LinearSwitchingParameters p;
+                       p.step = step;
+                       HybridProblem problem = MakeLinearSwitchingProblem(p);
+                       // A unit time cost on every phase makes the optimal switch instants a
+                       // strict local minimum (without it J* keeps falling; see table1_linear).
+                       for (Phase& phase : problem.phases) phase.time_cost_weight = 1.0;
+                       return problem;
+                     },
+                     {0.04, 0.02, 0.01, 0.005, 0.0025}, 0.01, 0.01, true,
+                     "linear switching system with a unit time cost per phase, switch instants optimized"});
+  }
+  if (problems_option.find("hopper") != std::string::npos) {
+    const HopperParameters hp;
+    const HopperTaskParameters task;
+    const HopperInitialCondition ic = ComputePassiveInitialCondition(hp, task);
+    cases.push_back({"hopper",
+                     [hp, task, ic](double step) {
+                       HopperTaskParameters t = task;
+                       t.dt = step;
+                       return MakeHopperProblem(hp, t, ic);
+                     },
+                     {0.004, 0.002, 0.001, 0.0005}, task.dt, 0.002, false,
+                     "hopper cycle at the passive flight and stance durations"});
+  }
+  if (options.quick) {
+    for (ProblemCase& c : cases) {
+      c.steps = {c.steps[0], c.steps[1]};
+      c.cvodes_step = c.steps[0];
+      c.paper_step = c.steps[1];
+    }
+  }
+
+  const IlqrOptions ilqr = StudyIlqrOptions(options);
+  ResultFile results(kStudy);
+  const std::string csv_path = options.out_dir + "/conv_data.csv";
+  auto csv = std::make_unique<CsvWriter>(
+      csv_path, std::vector<std::string>{"problem", "integrator", "setting_kind", "setting", "J", "error",
+                                         "T", "grad_beta", "wall_time", "iterations"});
+  const std::vector<double> tolerances = options.quick ? std::vector<double>{1e-4, 1e-6}
+                                                       : std::vector<double>{1e-4, 1e-6, 1e-8, 1e-10};
+  for (const ProblemCase& c : cases) {
+    const std::string id = "conv." + c.name;
+    Progress(kStudy, c.name + ": " + c.description);
+    // References.
+    IntegratorOptions tight;
+    tight.rtol = 1e-12;
+    tight.atol = 1e-14;
+    const double finest = c.steps.back() / 2;
+    Progress(kStudy, c.name + ": reference rk4 at step " + FormatNumber(finest));
+    const Measurement step_reference = Solve(c, "rk4", tight, finest, ilqr, nullptr);
+    Progress(kStudy, c.name + ": reference cvodes_bdf at rtol 1e-12, step " + FormatNumber(c.cvodes_step));
+    const Measurement tolerance_reference = Solve(c, "cvodes_bdf", tight, c.cvodes_step, ilqr, &step_reference);
+    results.Set(id + ".reference", "step", {{"integrator", "rk4"}, {"step", finest}, {"J", step_reference.J},
+                                           {"T", ToJson(step_reference.T)}});
+    results.Set(id + ".reference", "tolerance", {{"integrator", "cvodes_bdf"}, {"rtol", 1e-12},
+                                                {"step", c.cvodes_step}, {"J", tolerance_reference.J}});
+    for (const std::string& name : options.integrators) {
+      const bool fixed_step = name == "euler" || name == "rk4";
+      std::vector<Measurement> ms;
+      std::vector<double> settings, errors, times, T_errors;
+      const Measurement& reference = fixed_step ? step_reference : tolerance_reference;
+      for (size_t i = 0; i < (fixed_step ? c.steps.size() : tolerances.size()); ++i) {
+        IntegratorOptions o = options.integrator_options;
+        double step = c.cvodes_step;
+        if (fixed_step) {
+          step = c.steps[i];
+        } else {
+          o.rtol = tolerances[i];
+          o.atol = tolerances[i] * 1e-2;
+        }
+        Measurement m = Solve(c, name, o, step, ilqr, &step_reference);
+        m.setting = fixed_step ? step : tolerances[i];
+        const double error = std::abs(m.J - reference.J);
+        Progress(kStudy, c.name + " " + name + (fixed_step ? " step " : " rtol ") + FormatNumber(m.setting) +
+                             ": J " + FormatNumber(m.J) + ", |J - J_ref| " + FormatNumber(error) + ", " +
+                             FormatNumber(m.wall_time) + " s");
+        std::string T;
+        for (int k = 0; k < m.T.size(); ++k) T += (k ? ";" : "") + Cell(m.T[k]);
+        csv->Row({c.name, name, fixed_step ? "step" : "rtol", Cell(m.setting), Cell(m.J), Cell(error), T,
+                  Cell(m.gradient_beta), Cell(m.wall_time), std::to_string(m.iterations)});
+        settings.push_back(m.setting);
+        errors.push_back(error);
+        times.push_back(m.wall_time);
+        T_errors.push_back((m.T - reference.T).cwiseAbs().maxCoeff());
+        ms.push_back(std::move(m));
+      }
+      results.Set(id + ".settings", name, settings);
+      results.Set(id + ".J", name, Column(ms, &Measurement::J));
+      results.Set(id + ".J_error", name, errors);
+      results.Set(id + ".gradient_beta", name, Column(ms, &Measurement::gradient_beta));
+      results.Set(id + ".wall_time", name, times);
+      if (c.time_optimize) results.Set(id + ".T_error", name, T_errors);
+      results.Set(id + ".observed_order", name, Slope(settings, errors));
+      if (fixed_step) {
+        for (const Measurement& m : ms) {
+          if (name == "euler" && std::abs(m.setting - c.paper_step) < 1e-12) {
+            results.Set(id + ".euler_bias_at_paper_step", "euler", (m.J - step_reference.J) / step_reference.J);
+            results.Set(id + ".euler_bias_at_paper_step", "note",
+                        "relative error of Euler's J* at the paper's step " + FormatNumber(c.paper_step) +
+                            " s against the continuous-time reference");
+          }
+        }
+      }
+    }
+  }
+  csv.reset();
+  results.Set("conv.data", "csv", csv_path);
+  results.Write(options.out);
+  if (options.plots) {
+    for (const ProblemCase& c : cases) {
+      RunPlotScript("convergence.py", {csv_path, c.name, options.out_dir + "/conv_" + c.name + ".png"});
+    }
+  }
+  std::printf("written: %s\n", options.out.c_str());
+  return 0;
+}
+
+}  // namespace
+}  // namespace studies
+}  // namespace multiphase
+
+int main(int argc, char** argv) { return multiphase::studies::RunStudy(multiphase::studies::Main, argc, argv); }

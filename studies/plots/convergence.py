@@ -1,0 +1,62 @@
+"""Convergence figure of one problem: |J* - J_ref| against the step (euler, rk4), against the
+tolerance (cvodes_bdf, cvodes_adams), and against wall time (work-precision).
+
+Usage: convergence.py <conv_data.csv> <problem> <output.png>
+"""
+import csv
+import math
+import sys
+from collections import defaultdict
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+COLORS = {"euler": "tab:red", "rk4": "tab:orange", "cvodes_bdf": "tab:blue", "cvodes_adams": "tab:green"}
+
+
+def slope(xs, ys, points=3):
+    """Least-squares slope of log y against log x over the `points` smallest x (as the study)."""
+    pts = [(math.log(x), math.log(y)) for x, y in sorted(zip(xs, ys))[:points] if y > 0]
+    if len(pts) < 2:
+        return float("nan")
+    n = len(pts)
+    sx = sum(p[0] for p in pts); sy = sum(p[1] for p in pts)
+    sxx = sum(p[0] ** 2 for p in pts); sxy = sum(p[0] * p[1] for p in pts)
+    return (n * sxy - sx * sy) / (n * sxx - sx * sx)
+
+
+def main(csv_path, problem, png_path):
+    data = defaultdict(lambda: defaultdict(list))
+    with open(csv_path) as f:
+        for row in csv.DictReader(f):
+            if row["problem"] != problem:
+                continue
+            d = data[row["integrator"]]
+            d["kind"] = row["setting_kind"]
+            for key in ("setting", "error", "wall_time"):
+                d[key].append(float(row[key]))
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4))
+    for name, d in data.items():
+        err = [max(e, 1e-16) for e in d["error"]]
+        ax = axes[0] if d["kind"] == "step" else axes[1]
+        ax.loglog(d["setting"], err, "o-", color=COLORS.get(name), label=f"{name} (slope {slope(d['setting'], d['error']):.2f})")
+        axes[2].loglog(d["wall_time"], err, "o-", color=COLORS.get(name), label=name)
+    axes[0].set_xlabel("step h [s]"); axes[0].set_title("fixed step: error of J* vs h")
+    axes[1].set_xlabel("rtol (atol = rtol/100)"); axes[1].set_title("CVODES on a fixed grid: error vs tolerance")
+    axes[2].set_xlabel("wall time per solve [s]"); axes[2].set_title("work-precision")
+    for ax in axes:
+        ax.set_ylabel("|J* - J*_ref|")
+        ax.grid(alpha=0.3, which="both")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
+    fig.suptitle(f"Convergence: {problem}")
+    fig.tight_layout()
+    fig.savefig(png_path, dpi=110)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 4:
+        sys.exit(__doc__)
+    main(*sys.argv[1:])
