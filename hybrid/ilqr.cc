@@ -46,6 +46,30 @@ Matrix RegularizedHessian(const Matrix& Quu, double lambda) {
   return H;
 }
 
+// Tassa's schedule (Tassa, Erez & Todorov, IROS 2012): consecutive increases multiply the
+// factor itself, so lambda reaches its maximum in a handful of failures instead of one decade
+// per iteration; each success divides it back.
+class Regularization {
+ public:
+  explicit Regularization(const IlqrOptions& o) : o_(o), lambda_(o.initial_regularization) {}
+  double value() const { return lambda_; }
+  bool exhausted() const { return lambda_ > o_.max_regularization; }
+  void Increase() {
+    step_ = std::max(step_ * o_.regularization_factor, o_.regularization_factor);
+    lambda_ = std::max(lambda_ * step_, o_.min_regularization);
+  }
+  void Decrease() {
+    step_ = std::min(step_ / o_.regularization_factor, 1.0 / o_.regularization_factor);
+    lambda_ *= step_;
+    if (lambda_ < o_.min_regularization) lambda_ = 0.0;
+  }
+
+ private:
+  const IlqrOptions& o_;
+  double lambda_;
+  double step_ = 1.0;
+};
+
 struct BackwardPassResult {
   double dV1 = 0.0, dV2 = 0.0;  // expected change of J for step size alpha: alpha dV1 + alpha^2 dV2
   double gradient_norm = 0.0;
@@ -201,7 +225,7 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
   solution->gains.assign(problem.phase_count(), {});
   solution->feedforward.assign(problem.phase_count(), {});
   auto lin = std::make_shared<Linearization>();
-  double lambda = options_.initial_regularization;
+  Regularization lambda(options_);
   bool need_linearization = true, small_change = false;
 
   for (int iteration = 1;; ++iteration) {
@@ -222,18 +246,18 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
 
     t0 = Clock::now();
     BackwardPassResult backward;
-    while (!BackwardPass(problem, current, *lin, lambda, &solution->gains,
+    while (!BackwardPass(problem, current, *lin, lambda.value(), &solution->gains,
                          &solution->feedforward, &backward)) {
-      lambda = std::max(lambda * options_.regularization_factor, options_.min_regularization);
-      if (lambda > options_.max_regularization) break;
+      lambda.Increase();
+      if (lambda.exhausted()) break;
     }
     record.backward_time = Seconds(t0);
-    if (lambda > options_.max_regularization) {
+    if (lambda.exhausted()) {
       summary.termination = IlqrTermination::kFailure;
       summary.message = "backward pass: Quu not positive definite at maximum regularization";
       break;
     }
-    record.regularization = lambda;
+    record.regularization = lambda.value();
     record.gradient_norm = backward.gradient_norm;
     record.expected_reduction = -(backward.dV1 + backward.dV2);
     record.cost = J;
@@ -287,22 +311,19 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
     if (accepted) {
       current = std::move(trial);
       need_linearization = true;
-      lambda /= options_.regularization_factor;
-      if (lambda < options_.min_regularization) lambda = 0.0;
+      lambda.Decrease();
       small_change = record.cost_change < options_.function_tolerance * std::abs(J);
     } else {
-      lambda = std::max(lambda * options_.regularization_factor, options_.min_regularization);
-      if (lambda > options_.max_regularization) {
+      lambda.Increase();
+      if (lambda.exhausted()) {
         summary.iterations.push_back(record);
         if (options_.callback) options_.callback(record);
-        // No decrease is possible: at the integrator's noise level that is convergence.
-        const bool at_noise_level = record.expected_reduction < 1e-9 * scale;
-        summary.termination =
-            at_noise_level ? IlqrTermination::kConvergence : IlqrTermination::kFailure;
-        summary.message = at_noise_level
-                              ? "no decrease at maximum regularization; expected reduction " +
-                                    FormatNumber(record.expected_reduction) + " is at noise level"
-                              : "line search found no decrease at maximum regularization";
+        // No decrease is possible. The trajectory is the best found (J only ever decreased);
+        // with an adaptive integrator this is usually J's own noise, a few tolerances of J.
+        summary.termination = IlqrTermination::kNoConvergence;
+        summary.message = "line search found no decrease at maximum regularization (expected "
+                          "reduction " + FormatNumber(record.expected_reduction) +
+                          ", relative " + FormatNumber(record.expected_reduction / scale) + ")";
         break;
       }
     }

@@ -37,10 +37,11 @@ struct IlqrOptions {
   // Converged when the expected reduction -(dV1 + dV2) of a full step is below
   // expected_reduction_tolerance * (1 + |J|); >= 0.
   double expected_reduction_tolerance = 1e-12;
-  // Regularization lambda (dimensionless, see the header): starts here (>= 0), is multiplied
-  // by regularization_factor (> 1) on a failed backward pass or line search and divided by it
-  // on success; values below min_regularization become 0; above max_regularization the solve
-  // stops.
+  // Regularization lambda (dimensionless, see the header): starts here (>= 0); on a failed
+  // backward pass or line search it grows by a factor that itself grows by
+  // regularization_factor (> 1) with each consecutive failure, and shrinks likewise on
+  // success (Tassa's schedule); values below min_regularization become 0; above
+  // max_regularization the solve stops.
   double initial_regularization = 0.0;
   double regularization_factor = 10.0;
   double min_regularization = 1e-8;
@@ -62,8 +63,10 @@ struct IlqrOptions {
 
 enum class IlqrTermination {
   kConvergence,    // a tolerance was met
-  kNoConvergence,  // max_iterations reached
-  kFailure,        // numerical failure, or no decrease even at max regularization
+  kNoConvergence,  // max_iterations reached, or no decrease even at max regularization (the
+                   // best trajectory found is returned)
+  kFailure,        // numerical failure: rollout or linearization failed, Quu not positive
+                   // definite at max regularization
 };
 const char* ToString(IlqrTermination termination);
 
