@@ -227,6 +227,18 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
   auto lin = std::make_shared<Linearization>();
   Regularization lambda(options_);
   bool need_linearization = true, small_change = false;
+  auto finish_iteration = [&](const IlqrIteration& record) {
+    summary.iterations.push_back(record);
+    if (options_.callback) options_.callback(record);
+    if (options_.log_to_stderr) {
+      std::fprintf(stderr,
+                   "  iLQR %3d  J %.10g  dJ %.3e  expected %.3e  alpha %.3g  lambda %.1e  "
+                   "|Qu| %.2e  %.2fs\n",
+                   record.iteration, record.cost, record.cost_change, record.expected_reduction,
+                   record.step_size, record.regularization, record.gradient_norm,
+                   record.linearization_time + record.backward_time + record.forward_time);
+    }
+  };
 
   for (int iteration = 1;; ++iteration) {
     IlqrIteration record;
@@ -266,15 +278,13 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
     if (small_change || record.expected_reduction < options_.expected_reduction_tolerance * scale) {
       summary.termination = IlqrTermination::kConvergence;
       summary.message = small_change ? "function tolerance reached" : "expected reduction below tolerance";
-      summary.iterations.push_back(record);
-      if (options_.callback) options_.callback(record);
+      finish_iteration(record);
       break;
     }
     if (iteration >= options_.max_iterations) {
       summary.termination = IlqrTermination::kNoConvergence;
       summary.message = "max_iterations reached";
-      summary.iterations.push_back(record);
-      if (options_.callback) options_.callback(record);
+      finish_iteration(record);
       break;
     }
 
@@ -316,8 +326,7 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
     } else {
       lambda.Increase();
       if (lambda.exhausted()) {
-        summary.iterations.push_back(record);
-        if (options_.callback) options_.callback(record);
+        finish_iteration(record);
         // No decrease is possible. The trajectory is the best found (J only ever decreased);
         // with an adaptive integrator this is usually J's own noise, a few tolerances of J.
         summary.termination = IlqrTermination::kNoConvergence;
@@ -327,16 +336,7 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
         break;
       }
     }
-    summary.iterations.push_back(record);
-    if (options_.callback) options_.callback(record);
-    if (options_.log_to_stderr) {
-      std::fprintf(stderr,
-                   "  iLQR %3d  J %.10g  dJ %.3e  expected %.3e  alpha %.3g  lambda %.1e  "
-                   "|Qu| %.2e  %.2fs\n",
-                   iteration, record.cost, record.cost_change, record.expected_reduction,
-                   record.step_size, record.regularization, record.gradient_norm,
-                   record.linearization_time + record.backward_time + record.forward_time);
-    }
+    finish_iteration(record);
   }
   summary.final_cost = current.cost.total();
   solution->trajectory = std::move(current);
