@@ -4,8 +4,13 @@ add_executable(integrator_bench integrator_bench.cc)
 target_link_libraries(integrator_bench PRIVATE Multiphase::integrators Multiphase::models
                       benchmark::benchmark benchmark::benchmark_main)
 
+add_executable(ilqr_bench ilqr_bench.cc)
+target_link_libraries(ilqr_bench PRIVATE Multiphase::hybrid Multiphase::models
+                      benchmark::benchmark benchmark::benchmark_main)
+
 add_custom_target(bench
   COMMAND integrator_bench --benchmark_min_time=0.2
-  DEPENDS integrator_bench
+  COMMAND ilqr_bench
+  DEPENDS integrator_bench ilqr_bench
   WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
   COMMENT "Benchmarks (Google Benchmark)" USES_TERMINAL)
