@@ -1,9 +1,6 @@
 #include "hybrid/event_simulator.h"
 
 #include <cvodes/cvodes.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
-#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <algorithm>
 #include <chrono>
@@ -159,20 +156,8 @@ struct Workspace {
     if (options.max_step > 0.0) {
       CheckSundialsFlag(CVodeSetMaxStep(mem, options.max_step), "CVodeSetMaxStep");
     }
-    if (bdf) {
-      // No Jacobian function: CVODES's difference quotients, which also see the disturbance.
-      jacobian.reset(SUNDenseMatrix(n, n, context.get()));
-      CheckSundialsCreated(jacobian.get(), "SUNDenseMatrix");
-      linear_solver.reset(SUNLinSol_Dense(state.get(), jacobian.get(), context.get()));
-      CheckSundialsCreated(linear_solver.get(), "SUNLinSol_Dense");
-      CheckSundialsFlag(CVodeSetLinearSolver(mem, linear_solver.get(), jacobian.get()),
-                        "CVodeSetLinearSolver");
-    } else {
-      nonlinear_solver.reset(SUNNonlinSol_FixedPoint(state.get(), 0, context.get()));
-      CheckSundialsCreated(nonlinear_solver.get(), "SUNNonlinSol_FixedPoint");
-      CheckSundialsFlag(CVodeSetNonlinearSolver(mem, nonlinear_solver.get()),
-                        "CVodeSetNonlinearSolver");
-    }
+    // BDF: no Jacobian function, CVODES's difference quotients, which also see the disturbance.
+    AttachCorrector(mem, bdf, state.get(), context.get(), &corrector);
     // A guard that is zero where a mode starts (the foot on the ground at lift-off) is
     // expected, not worth a warning.
     CheckSundialsFlag(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
@@ -194,9 +179,7 @@ struct Workspace {
   SundialsContext context;
   const int n;
   NVectorPtr state;
-  SunMatrixPtr jacobian;
-  SunLinearSolverPtr linear_solver;
-  SunNonlinearSolverPtr nonlinear_solver;
+  CvodeCorrector corrector;
   CvodeMemoryPtr memory;
   std::string solver_message;
 };

@@ -1,7 +1,6 @@
 #include "integrators/cvodes_integrator.h"
 
 #include <cvodes/cvodes.h>
-#include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
@@ -132,20 +131,8 @@ struct CvodesIntegrator::Workspace {
     CheckSundialsFlag(CVodeSStolerances(mem, options.rtol, options.atol), "CVodeSStolerances");
     CheckSundialsFlag(CVodeSetMaxNumSteps(mem, options.max_internal_steps),
                       "CVodeSetMaxNumSteps");
-    if (method == Method::kBdf) {
-      jacobian.reset(SUNDenseMatrix(n, n, context.get()));
-      CheckSundialsCreated(jacobian.get(), "SUNDenseMatrix");
-      linear_solver.reset(SUNLinSol_Dense(state.get(), jacobian.get(), context.get()));
-      CheckSundialsCreated(linear_solver.get(), "SUNLinSol_Dense");
-      CheckSundialsFlag(CVodeSetLinearSolver(mem, linear_solver.get(), jacobian.get()),
-                        "CVodeSetLinearSolver");
-      CheckSundialsFlag(CVodeSetJacFn(mem, RhsJacobian), "CVodeSetJacFn");
-    } else {
-      nonlinear_solver.reset(SUNNonlinSol_FixedPoint(state.get(), 0, context.get()));
-      CheckSundialsCreated(nonlinear_solver.get(), "SUNNonlinSol_FixedPoint");
-      CheckSundialsFlag(CVodeSetNonlinearSolver(mem, nonlinear_solver.get()),
-                        "CVodeSetNonlinearSolver");
-    }
+    AttachCorrector(mem, method == Method::kBdf, state.get(), context.get(), &corrector);
+    if (method == Method::kBdf) CheckSundialsFlag(CVodeSetJacFn(mem, RhsJacobian), "CVodeSetJacFn");
 
     CheckSundialsFlag(CVodeQuadInit(mem, CostRhs, cost.get()), "CVodeQuadInit");
     CheckSundialsFlag(CVodeQuadSStolerances(mem, options.rtol, options.atol),
@@ -178,9 +165,8 @@ struct CvodesIntegrator::Workspace {
   const int n, m, parameters;
   NVectorPtr state, cost;
   std::unique_ptr<NVectorArray> state_sensitivities, cost_sensitivities;
-  SunMatrixPtr jacobian;
-  SunLinearSolverPtr linear_solver;
-  SunNonlinearSolverPtr nonlinear_solver, sensitivity_solver;
+  CvodeCorrector corrector;
+  SunNonlinearSolverPtr sensitivity_solver;
   CvodeMemoryPtr memory;
   CallbackData data;
   std::string solver_message;

@@ -1,6 +1,9 @@
 #include "integrators/sundials_support.h"
 
 #include <cvodes/cvodes.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 namespace multiphase {
 
@@ -34,6 +37,24 @@ NVectorPtr MakeSerialVector(int length, SUNContext context) {
   N_Vector v = N_VNew_Serial(length, context);
   CheckSundialsCreated(v, "N_VNew_Serial");
   return NVectorPtr(v);
+}
+
+void AttachCorrector(void* mem, bool newton, N_Vector like, SUNContext context,
+                     CvodeCorrector* parts) {
+  if (newton) {
+    const auto n = N_VGetLength(like);
+    parts->jacobian.reset(SUNDenseMatrix(n, n, context));
+    CheckSundialsCreated(parts->jacobian.get(), "SUNDenseMatrix");
+    parts->linear_solver.reset(SUNLinSol_Dense(like, parts->jacobian.get(), context));
+    CheckSundialsCreated(parts->linear_solver.get(), "SUNLinSol_Dense");
+    CheckSundialsFlag(CVodeSetLinearSolver(mem, parts->linear_solver.get(), parts->jacobian.get()),
+                      "CVodeSetLinearSolver");
+  } else {
+    parts->nonlinear_solver.reset(SUNNonlinSol_FixedPoint(like, 0, context));
+    CheckSundialsCreated(parts->nonlinear_solver.get(), "SUNNonlinSol_FixedPoint");
+    CheckSundialsFlag(CVodeSetNonlinearSolver(mem, parts->nonlinear_solver.get()),
+                      "CVodeSetNonlinearSolver");
+  }
 }
 
 }  // namespace multiphase

@@ -86,6 +86,18 @@ class NVectorArray {
 
 NVectorPtr MakeSerialVector(int length, SUNContext context);
 
+// The corrector of a CVODES memory created for `newton ? CV_BDF-style Newton : fixed point`:
+// Newton iteration with a dense direct linear solver on n x n (the caller may add a Jacobian
+// function), or fixed-point (functional) iteration. The objects are owned by `parts`, which
+// must outlive the memory's use.
+struct CvodeCorrector {
+  SunMatrixPtr jacobian;
+  SunLinearSolverPtr linear_solver;
+  SunNonlinearSolverPtr nonlinear_solver;
+};
+void AttachCorrector(void* cvode_memory, bool newton, N_Vector like, SUNContext context,
+                     CvodeCorrector* parts);
+
 }  // namespace multiphase
 
 #endif  // MULTIPHASE_INTEGRATORS_SUNDIALS_SUPPORT_H_
