@@ -17,6 +17,8 @@ namespace {
 // that CVODES retries with a smaller step.
 struct CallbackData {
   const StepEquations* equations = nullptr;
+  int n = 0;                   // states of the model; the CVODES state may carry the cost after them
+  bool cost_in_state = false;  // see CvodesIntegrator::Workspace
   std::string error;
   Vector x, dx;
   Matrix S, dS;
@@ -39,16 +41,19 @@ int Guarded(void* user_data, Body body) {
   }
 }
 
-void LoadSensitivities(N_Vector* yS, int count, Matrix* S) {
-  for (int i = 0; i < count; ++i) S->col(i) = View(yS[i]);
+// The model-state rows of the sensitivities (the CVODES state may also carry the cost).
+void LoadSensitivities(N_Vector* yS, int count, int n, Matrix* S) {
+  for (int i = 0; i < count; ++i) S->col(i) = View(yS[i]).head(n);
 }
 
 int StateRhs(realtype, N_Vector y, N_Vector ydot, void* user_data) {
   return Guarded(user_data, [&](CallbackData& d) {
-    d.x = View(y);
+    d.x = View(y).head(d.n);
     d.equations->StateRhs(d.x, &d.dx);
-    View(ydot) = d.dx;
-    return d.dx.allFinite() ? 0 : 1;
+    auto out = View(ydot);
+    out.head(d.n) = d.dx;
+    if (d.cost_in_state) out[d.n] = d.equations->CostRhs(d.x);
+    return out.allFinite() ? 0 : 1;
   });
 }
 
@@ -64,10 +69,15 @@ int CostRhs(realtype, N_Vector y, N_Vector qdot, void* user_data) {
 int SensitivityRhs(int count, realtype, N_Vector y, N_Vector, N_Vector* yS, N_Vector* ySdot,
                    void* user_data, N_Vector, N_Vector) {
   return Guarded(user_data, [&](CallbackData& d) {
-    d.x = View(y);
-    LoadSensitivities(yS, count, &d.S);
+    d.x = View(y).head(d.n);
+    LoadSensitivities(yS, count, d.n, &d.S);
     d.equations->SensitivityRhs(d.x, d.S, &d.dS);
-    for (int i = 0; i < count; ++i) View(ySdot[i]) = d.dS.col(i);
+    for (int i = 0; i < count; ++i) View(ySdot[i]).head(d.n) = d.dS.col(i);
+    if (d.cost_in_state) {
+      d.equations->CostSensitivityRhs(d.x, d.S, &d.dqS);
+      for (int i = 0; i < count; ++i) View(ySdot[i])[d.n] = d.dqS[i];
+      if (!d.dqS.allFinite()) return 1;
+    }
     return d.dS.allFinite() ? 0 : 1;
   });
 }
@@ -75,8 +85,8 @@ int SensitivityRhs(int count, realtype, N_Vector y, N_Vector, N_Vector* yS, N_Ve
 int CostSensitivityRhs(int count, realtype, N_Vector y, N_Vector* yS, N_Vector,
                        N_Vector* yQSdot, void* user_data, N_Vector, N_Vector) {
   return Guarded(user_data, [&](CallbackData& d) {
-    d.x = View(y);
-    LoadSensitivities(yS, count, &d.S);
+    d.x = View(y).head(d.n);
+    LoadSensitivities(yS, count, d.n, &d.S);
     d.equations->CostSensitivityRhs(d.x, d.S, &d.dqS);
     for (int i = 0; i < count; ++i) N_VGetArrayPointer(yQSdot[i])[0] = d.dqS[i];
     return d.dqS.allFinite() ? 0 : 1;
@@ -104,22 +114,22 @@ void KeepErrorMessage(int, const char* module, const char* function, char* messa
 }  // namespace
 
 // SUNDIALS objects for one (n, m); members are destroyed in reverse order, context last.
+//
+// cvodes_bdf integrates the running cost as a CVODES quadrature with quadrature
+// sensitivities. cvodes_adams carries it instead as one more state after the model's (its
+// gradient then comes from the state sensitivities): with Adams, CVODES 6.4.1 reads
+// uninitialized quadrature-sensitivity history when it raises the order (valgrind and
+// AddressSanitizer builds showed it, and wrong cost gradients with it), so that path is avoided.
 struct CvodesIntegrator::Workspace {
   Workspace(Method method, const IntegratorOptions& options, int n, int m)
-      : n(n), m(m), parameters(n + m + 1) {
-    state = MakeSerialVector(n, context.get());
-    cost = MakeSerialVector(1, context.get());
+      : n(n), m(m), parameters(n + m + 1), cost_in_state(method == Method::kAdams) {
+    const int size = n + (cost_in_state ? 1 : 0);
+    state = MakeSerialVector(size, context.get());
     // Fused vector operations run the many small sensitivity-vector updates in single loops.
     CheckSundialsFlag(N_VEnableFusedOps_Serial(state.get(), SUNTRUE), "N_VEnableFusedOps_Serial");
-    CheckSundialsFlag(N_VEnableFusedOps_Serial(cost.get(), SUNTRUE), "N_VEnableFusedOps_Serial");
     N_VConst(0.0, state.get());
-    N_VConst(0.0, cost.get());
     state_sensitivities = std::make_unique<NVectorArray>(parameters, state.get());
-    cost_sensitivities = std::make_unique<NVectorArray>(parameters, cost.get());
-    for (int i = 0; i < parameters; ++i) {
-      N_VConst(0.0, (*state_sensitivities)[i]);
-      N_VConst(0.0, (*cost_sensitivities)[i]);
-    }
+    for (int i = 0; i < parameters; ++i) N_VConst(0.0, (*state_sensitivities)[i]);
 
     memory.reset(CVodeCreate(method == Method::kBdf ? CV_BDF : CV_ADAMS, context.get()));
     CheckSundialsCreated(memory.get(), "CVodeCreate");
@@ -134,11 +144,6 @@ struct CvodesIntegrator::Workspace {
     AttachCorrector(mem, method == Method::kBdf, state.get(), context.get(), &corrector);
     if (method == Method::kBdf) CheckSundialsFlag(CVodeSetJacFn(mem, RhsJacobian), "CVodeSetJacFn");
 
-    CheckSundialsFlag(CVodeQuadInit(mem, CostRhs, cost.get()), "CVodeQuadInit");
-    CheckSundialsFlag(CVodeQuadSStolerances(mem, options.rtol, options.atol),
-                      "CVodeQuadSStolerances");
-    CheckSundialsFlag(CVodeSetQuadErrCon(mem, SUNTRUE), "CVodeSetQuadErrCon");
-
     CheckSundialsFlag(CVodeSensInit(mem, parameters, CV_STAGGERED, SensitivityRhs,
                                     state_sensitivities->get()),
                       "CVodeSensInit");
@@ -152,17 +157,30 @@ struct CvodesIntegrator::Workspace {
       CheckSundialsFlag(CVodeSetNonlinearSolverSensStg(mem, sensitivity_solver.get()),
                         "CVodeSetNonlinearSolverSensStg");
     }
-    CheckSundialsFlag(
-        CVodeQuadSensInit(mem, CostSensitivityRhs, cost_sensitivities->get()),
-        "CVodeQuadSensInit");
-    CheckSundialsFlag(CVodeQuadSensEEtolerances(mem), "CVodeQuadSensEEtolerances");
-    CheckSundialsFlag(CVodeSetQuadSensErrCon(mem, errcon), "CVodeSetQuadSensErrCon");
+    if (!cost_in_state) {
+      cost = MakeSerialVector(1, context.get());
+      CheckSundialsFlag(N_VEnableFusedOps_Serial(cost.get(), SUNTRUE), "N_VEnableFusedOps_Serial");
+      N_VConst(0.0, cost.get());
+      cost_sensitivities = std::make_unique<NVectorArray>(parameters, cost.get());
+      for (int i = 0; i < parameters; ++i) N_VConst(0.0, (*cost_sensitivities)[i]);
+      CheckSundialsFlag(CVodeQuadInit(mem, CostRhs, cost.get()), "CVodeQuadInit");
+      CheckSundialsFlag(CVodeQuadSStolerances(mem, options.rtol, options.atol),
+                        "CVodeQuadSStolerances");
+      CheckSundialsFlag(CVodeSetQuadErrCon(mem, SUNTRUE), "CVodeSetQuadErrCon");
+      CheckSundialsFlag(CVodeQuadSensInit(mem, CostSensitivityRhs, cost_sensitivities->get()),
+                        "CVodeQuadSensInit");
+      CheckSundialsFlag(CVodeQuadSensEEtolerances(mem), "CVodeQuadSensEEtolerances");
+      CheckSundialsFlag(CVodeSetQuadSensErrCon(mem, errcon), "CVodeSetQuadSensErrCon");
+    }
+    data.n = n;
+    data.cost_in_state = cost_in_state;
     data.S.resize(n, parameters);
     data.dS.resize(n, parameters);
   }
 
   SundialsContext context;
   const int n, m, parameters;
+  const bool cost_in_state;
   NVectorPtr state, cost;
   std::unique_ptr<NVectorArray> state_sensitivities, cost_sensitivities;
   CvodeCorrector corrector;
@@ -210,20 +228,28 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
   ws.solver_message.clear();
   const bool derivatives = output == StepOutput::kDerivatives;
 
-  View(ws.state.get()) = x;
-  N_VConst(0.0, ws.cost.get());
+  auto state = View(ws.state.get());
+  state.head(n) = x;
+  if (ws.cost_in_state) state[n] = 0.0;
   CheckSundialsFlag(CVodeReInit(mem, 0.0, ws.state.get()), "CVodeReInit");
-  CheckSundialsFlag(CVodeQuadReInit(mem, ws.cost.get()), "CVodeQuadReInit");
+  if (!ws.cost_in_state) {
+    N_VConst(0.0, ws.cost.get());
+    CheckSundialsFlag(CVodeQuadReInit(mem, ws.cost.get()), "CVodeQuadReInit");
+  }
   if (derivatives) {
     const Matrix S0 = equations.InitialSensitivities();
     for (int i = 0; i < ws.parameters; ++i) {
-      View((*ws.state_sensitivities)[i]) = S0.col(i);
-      N_VConst(0.0, (*ws.cost_sensitivities)[i]);
+      auto column = View((*ws.state_sensitivities)[i]);
+      column.head(n) = S0.col(i);
+      if (ws.cost_in_state) column[n] = 0.0;
     }
     CheckSundialsFlag(CVodeSensReInit(mem, CV_STAGGERED, ws.state_sensitivities->get()),
                       "CVodeSensReInit");
-    CheckSundialsFlag(CVodeQuadSensReInit(mem, ws.cost_sensitivities->get()),
-                      "CVodeQuadSensReInit");
+    if (!ws.cost_in_state) {
+      for (int i = 0; i < ws.parameters; ++i) N_VConst(0.0, (*ws.cost_sensitivities)[i]);
+      CheckSundialsFlag(CVodeQuadSensReInit(mem, ws.cost_sensitivities->get()),
+                        "CVodeQuadSensReInit");
+    }
   } else {
     CheckSundialsFlag(CVodeSensToggleOff(mem), "CVodeSensToggleOff");
   }
@@ -237,24 +263,32 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
   last_internal_steps_ = steps;
   ws.data.equations = nullptr;
   if (flag < 0) {
-    result->message = name() + ": CVode failed: " + CVodeGetReturnFlagName(flag);
+    result->message = name() + ": CVode failed: " + CvodeFlagName(flag);
     if (!ws.data.error.empty()) result->message += " (" + ws.data.error + ")";
     if (!ws.solver_message.empty()) result->message += " (" + ws.solver_message + ")";
     return false;
   }
-  result->x_next = View(ws.state.get());
-  CheckSundialsFlag(CVodeGetQuad(mem, &s, ws.cost.get()), "CVodeGetQuad");
-  result->cost = N_VGetArrayPointer(ws.cost.get())[0];
+  result->x_next = state.head(n);
+  if (ws.cost_in_state) {
+    result->cost = state[n];
+  } else {
+    CheckSundialsFlag(CVodeGetQuad(mem, &s, ws.cost.get()), "CVodeGetQuad");
+    result->cost = N_VGetArrayPointer(ws.cost.get())[0];
+  }
   if (!derivatives) return true;
 
   CheckSundialsFlag(CVodeGetSens(mem, &s, ws.state_sensitivities->get()), "CVodeGetSens");
-  CheckSundialsFlag(CVodeGetQuadSens(mem, &s, ws.cost_sensitivities->get()),
-                    "CVodeGetQuadSens");
   Matrix S(n, ws.parameters);
-  LoadSensitivities(ws.state_sensitivities->get(), ws.parameters, &S);
+  LoadSensitivities(ws.state_sensitivities->get(), ws.parameters, n, &S);
   Eigen::RowVectorXd qS(ws.parameters);
-  for (int i = 0; i < ws.parameters; ++i) {
-    qS[i] = N_VGetArrayPointer((*ws.cost_sensitivities)[i])[0];
+  if (ws.cost_in_state) {
+    for (int i = 0; i < ws.parameters; ++i) qS[i] = View((*ws.state_sensitivities)[i])[n];
+  } else {
+    CheckSundialsFlag(CVodeGetQuadSens(mem, &s, ws.cost_sensitivities->get()),
+                      "CVodeGetQuadSens");
+    for (int i = 0; i < ws.parameters; ++i) {
+      qS[i] = N_VGetArrayPointer((*ws.cost_sensitivities)[i])[0];
+    }
   }
   result->A = S.leftCols(n);
   result->B = S.middleCols(n, m);

@@ -1,5 +1,7 @@
 #include "integrators/sundials_support.h"
 
+#include <cstdlib>
+
 #include <cvodes/cvodes.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
@@ -7,9 +9,16 @@
 
 namespace multiphase {
 
+std::string CvodeFlagName(int flag) {
+  char* name = CVodeGetReturnFlagName(flag);  // malloc'ed by CVODES
+  std::string result = name ? name : "unknown flag " + std::to_string(flag);
+  std::free(name);
+  return result;
+}
+
 void CheckSundialsFlag(int flag, const char* call, const std::string& detail) {
   if (flag >= 0) return;
-  std::string message = std::string(call) + " failed: " + CVodeGetReturnFlagName(flag);
+  std::string message = std::string(call) + " failed: " + CvodeFlagName(flag);
   if (!detail.empty()) message += " (" + detail + ")";
   throw SundialsError(flag, message);
 }

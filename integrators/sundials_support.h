@@ -26,7 +26,9 @@ class SundialsError : public std::runtime_error {
   int flag_;
 };
 
-// Throws SundialsError("<call> failed: <CVodeGetReturnFlagName(flag)> <detail>") if flag < 0.
+// The name of a CVODES return flag (CVodeGetReturnFlagName, whose buffer this frees).
+std::string CvodeFlagName(int flag);
+// Throws SundialsError("<call> failed: <CvodeFlagName(flag)> <detail>") if flag < 0.
 void CheckSundialsFlag(int flag, const char* call, const std::string& detail = "");
 // Throws SundialsError if a SUNDIALS constructor returned null.
 void CheckSundialsCreated(const void* object, const char* call);
