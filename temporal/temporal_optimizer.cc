@@ -36,7 +36,7 @@ struct OuterState {
   FinalTime final_time;
   TemporalSummary* summary;
   Clock::time_point start;
-  TemporalSolution current;  // the latest successful evaluation
+  TemporalSolution current;  // the warm start: the last accepted iterate
   bool have_current = false;
   int solves_since_record = 0, iterations_since_record = 0;
 
@@ -94,8 +94,6 @@ class DurationCost : public ceres::FirstOrderFunction {
       Eigen::Map<Vector>(gradient, NumParameters()) =
           parametrization_->Jacobian(z).transpose() * at.gradient.duration;
     }
-    state_->current = at;
-    state_->have_current = true;
     evaluations_->push_back(std::move(at));
     if (evaluations_->size() > 16) evaluations_->erase(evaluations_->begin());
     return true;
@@ -126,6 +124,11 @@ class LbfgsMonitor : public ceres::IterationCallback {
     if (at == nullptr) return ceres::SOLVER_CONTINUE;
     state_->Record(*at, options_.log_to_stderr);
     accepted = *at;
+    // Line-search trials warm-start from the last accepted iterate, not from whichever trial
+    // ran last: on a non-convex inner problem that would make J*(tau) depend on the order of
+    // evaluation.
+    state_->current = *at;
+    state_->have_current = true;
     const double J = std::abs(at->solution.cost());
     if (state_->summary->iterations.back().gradient_norm <= options_.gradient_tolerance * J) {
       return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
