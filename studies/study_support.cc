@@ -62,6 +62,8 @@ bool ParseStudyOptions(int argc, char** argv, const std::string& study,
     return false;
   }
   options->plots = !no_plots;
+  options->rtol_given = !vm["rtol"].defaulted();
+  options->atol_given = !vm["atol"].defaulted();
   options->integrators.clear();
   std::stringstream list(integrators);
   for (std::string name; std::getline(list, name, ',');) {

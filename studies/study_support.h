@@ -21,6 +21,7 @@ namespace studies {
 struct StudyOptions {
   std::vector<std::string> integrators;  // --integrator, repeatable or comma-separated
   IntegratorOptions integrator_options;  // --rtol, --atol
+  bool rtol_given = false, atol_given = false;  // set on the command line (else the defaults)
   double dt = 0.0;                       // --dt; 0: the study's default step
   int threads = 2;                       // --threads (linearization)
   bool quick = false;                    // --quick: small sizes, for the test suite

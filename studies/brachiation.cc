@@ -1,0 +1,569 @@
+// Sec. IV-B of the paper (Figs. 4, 5): the two-link brachiating robot with a MACCEPA actuator
+// swings up from hanging at rest to a bar at d1 = 0.45 m, then on to bars at d2 = 0.40,
+// d3 = 0.42 and d4 = 0.44 m (each from the current handhold). Two cases, for each integrator:
+//   brach.ind_fixed          individual (sequential) optimization at the paper's fixed switch
+//                            times (2.0, 2.6, 3.1, 3.75);
+//   brach.complete_timeopt   complete optimization of all four swings with time optimization
+//                            (switch instants and T_f free; the time cost w_T T_1 is part of J).
+// Reported: J and its parts, switch instants and T_f, the gripper's position error (mm) and
+// speed at each bar, the peak spring tension, iterations and wall time; Fig. 4 (stick figures
+// of the complete solution, joint and servo angles of both cases) and Fig. 5 (cumulative
+// running cost of both cases).
+//
+// ASSUMED (MODELS.md Sec. 2; the paper publishes none of them): the cost weights R1, R2,
+// Q_Tj = Q_Tf, w_T, the initial state (hanging at rest) and the nominal step (1 ms). They are
+// the defaults of BrachiationTaskParameters and are written into the result file.
+//
+// Strategy (what makes the study fit in its time budget, and why; measured on this task):
+//   - Euler is the baseline, at the paper's nominal step (1 ms, ASSUMED) by default (--dt).
+//   - The adaptive integrators (cvodes_bdf, cvodes_adams) use a coarser control grid (10 ms by
+//     default, --coarse-dt): their accuracy does not depend on the grid, but a step with
+//     sensitivities costs about 1.3 ms (10 ms of motion, 8 states, 11 parameters), ten times a
+//     plain step. The commands are then held for 10 ms, half the servos' time constant
+//     1/alpha = 20 ms. Their tolerances default to rtol 1e-6, atol 1e-8 here unless --rtol /
+//     --atol are given: J moves by 5e-6 (relative) from rtol 1e-8, the solves get 40% cheaper.
+//   - First guess (ASSUMED, deterministic). Hanging at rest with zero commands is an
+//     equilibrium at which the elbow torque has zero derivative with respect to both commands
+//     (at a = qm1 - q2 = 0 and qm2 = 0 both the MACCEPA moment arm and the spring tension
+//     vanish), so u = 0 is a stationary point of J and iLQR started there stops at once (the
+//     study shows it: brach.zero_first_guess). The swing-up starts instead from a pumping
+//     command qm1 = A sin(omega t), qm2 = c (A = 1 rad, omega = 5.5 rad/s, just below the rigid
+//     robot's pendulum frequency of 5.8 rad/s, c = 0.8 rad of pretension); each later swing from
+//     qm1 = qm1(0+) cos(pi t / tau), qm2 = qm2(0+): the lever turns from its post-grasp angle
+//     to the mirrored one over the swing, the pretension is held.
+//   - The individual case optimizes each swing from that guess. The complete case starts from
+//     the individual solution (the sequential method of the authors' earlier work [6]) at the
+//     paper's fixed times.
+//   - Time optimization: the paper's gradient descent on beta (28), eta = 5e-3, by default;
+//     each trial is warm-started from the last accepted solution. Ceres L-BFGS
+//     (--temporal-method lbfgs) reaches the same optimum on Euler but needed 5x the iLQR
+//     iterations (1741 against 334, 73 s against 10 s): its first line-search trials move the
+//     durations by up to 0.15 s, and each trial warm-starts from the previous trial, so the
+//     inner solves start far from their optimum.
+//   - When Euler has run first, the adaptive integrators are warm-started from the Euler
+//     solution of the same case resampled to their grid (each phase in normalized time, at
+//     Euler's optimized durations for the complete case).
+//   - iLQR: line search alpha in {1, 0.3, 0.09}, then the regularization doubles, starting from
+//     1e-3 (the defaults, halving alpha down to 1e-4 and climbing from 1e-8, spent most of
+//     their rollouts on tiny steps here); stop when an accepted step changes J by less than
+//     3e-6 J (--ilqr-tolerance). The outer loop stops at |dJ/dtau| <= 0.01 J (about 0.04 /s,
+//     i.e. about 0.1 ms from the optimum at the curvature measured along tau_2, ~370 /s^2).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+
+#include "hybrid/individual.h"
+#include "integrators/integrator_factory.h"
+#include "integrators/validation.h"
+#include "models/brachiation.h"
+#include "studies/study_support.h"
+#include "temporal/temporal_optimizer.h"
+
+namespace multiphase {
+namespace studies {
+namespace {
+
+constexpr char kStudy[] = "brachiation";
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+// The first guess (ASSUMED; see the header).
+struct FirstGuess {
+  double pump_amplitude = 1.0;   // rad, qm1 command amplitude of the swing-up
+  double pump_frequency = 5.5;   // rad/s
+  double pump_pretension = 0.8;  // rad, qm2 command during the swing-up
+};
+
+// Phase `index` of the guess, from the phase's start state (post-jump).
+std::vector<Vector> GuessControls(const Phase& phase, int index, const Vector& start,
+                                  const FirstGuess& guess) {
+  std::vector<Vector> u(phase.steps);
+  const double h = phase.step_length();
+  for (int k = 0; k < phase.steps; ++k) {
+    const double t = k * h;
+    Vector v(2);
+    if (index == 0) {
+      v << guess.pump_amplitude * std::sin(guess.pump_frequency * t), guess.pump_pretension;
+    } else {
+      v << start[4] * std::cos(M_PI * t / phase.duration), start[5];
+    }
+    u[k] = ClampToBounds(phase, v);
+  }
+  return u;
+}
+
+// Controls of one phase on n steps, from controls on another grid of the same phase, in
+// normalized time (exact averages of the piecewise-constant source over each target step).
+std::vector<Vector> ResamplePhase(const std::vector<Vector>& source, int n) {
+  const int m = static_cast<int>(source.size());
+  std::vector<Vector> out(n, Vector::Zero(source.front().size()));
+  for (int k = 0; k < n; ++k) {
+    const double a = static_cast<double>(k) / n, b = static_cast<double>(k + 1) / n;
+    for (int i = std::max(0, static_cast<int>(std::floor(a * m)));
+         i < std::min(m, static_cast<int>(std::ceil(b * m))); ++i) {
+      const double overlap = std::min(b, (i + 1.0) / m) - std::max(a, static_cast<double>(i) / m);
+      if (overlap > 0) out[k] += overlap * source[i];
+    }
+    out[k] *= n;
+  }
+  return out;
+}
+
+Controls Resample(const Controls& source, const HybridProblem& target) {
+  Controls out;
+  for (int j = 0; j < target.phase_count(); ++j)
+    out.push_back(ResamplePhase(source[j], target.phases[j].steps));
+  return out;
+}
+
+// What the task asks for at each bar, and the rest of the report, at one trajectory.
+struct Measures {
+  Vector T;                          // T_1, T_2, T_3, T_f
+  CostBreakdown cost;
+  std::vector<double> error_mm;      // |r - r*| at each bar, mm (pre-grasp; the end)
+  std::vector<double> speed;         // |rdot| there, m/s
+  double peak_tension = 0.0;         // max F, N
+  double max_abs_q2 = 0.0;           // rad; >= pi would put link 2 through link 1 (no joint limit)
+  double bound_violation = 0.0;      // max distance of a command outside its bounds
+  std::vector<int> steps;
+};
+
+Measures Measure(const BrachiationParameters& parameters, const BrachiationTaskParameters& task,
+                 const HybridProblem& problem, const Trajectory& trajectory) {
+  Measures m;
+  m.T = problem.switch_times();
+  m.cost = trajectory.cost;
+  for (int j = 0; j < problem.phase_count(); ++j) {
+    const BrachiationLinkParameters& links = parameters.links(j % 2 == 0 ? 1 : 2);
+    const PhaseTrajectory& pt = trajectory.phases[j];
+    const Vector& x = pt.x.back();
+    double r[2], rd[2];
+    GripperPosition(links, x.data(), r);
+    GripperVelocity(links, x.data(), x.data() + 2, rd);
+    m.error_mm.push_back(1e3 * std::hypot(r[0] - task.bar_distances[j], r[1]));
+    m.speed.push_back(std::hypot(rd[0], rd[1]));
+    for (const Vector& s : pt.x) {
+      m.peak_tension = std::max(m.peak_tension, MaccepaTension(parameters.maccepa, s[1], s[4], s[5]));
+      m.max_abs_q2 = std::max(m.max_abs_q2, std::abs(s[1]));
+    }
+    const Phase& phase = problem.phases[j];
+    for (const Vector& u : pt.u) {
+      m.bound_violation = std::max(m.bound_violation, (phase.control_lower - u).maxCoeff());
+      m.bound_violation = std::max(m.bound_violation, (u - phase.control_upper).maxCoeff());
+    }
+    m.steps.push_back(phase.steps);
+  }
+  return m;
+}
+
+struct CaseResult {
+  HybridProblem problem;
+  Trajectory trajectory;
+  Measures measures;
+  bool time_optimized = false;
+  int outer_iterations = 0;  // of the time optimization
+  int ilqr_iterations = 0;
+  double wall_time = 0.0;
+  double fixed_time_J = 0.0;  // complete case: J* at the durations it started from
+  Vector start_durations;
+  std::string termination;
+};
+
+void Store(ResultFile* results, const std::string& id, const std::string& integrator,
+           const CaseResult& c) {
+  const Measures& m = c.measures;
+  results->Set(id + ".T", integrator, ToJson(m.T));
+  results->Set(id + ".J", integrator, m.cost.total());
+  results->Set(id + ".J_running", integrator, m.cost.running);
+  results->Set(id + ".J_via", integrator, m.cost.via);
+  results->Set(id + ".J_terminal", integrator, m.cost.terminal);
+  results->Set(id + ".J_time", integrator, m.cost.time);
+  results->Set(id + ".phase_running", integrator, m.cost.phase_running);
+  std::vector<double> point = m.cost.switch_via;
+  point.push_back(m.cost.terminal);
+  results->Set(id + ".bar_costs", integrator, point);
+  results->Set(id + ".gripper_error_mm", integrator, m.error_mm);
+  results->Set(id + ".gripper_speed", integrator, m.speed);
+  results->Set(id + ".max_gripper_error_mm", integrator,
+               *std::max_element(m.error_mm.begin(), m.error_mm.end()));
+  results->Set(id + ".bars_reached", integrator,
+               *std::max_element(m.error_mm.begin(), m.error_mm.end()) < 10.0);
+  results->Set(id + ".peak_tension", integrator, m.peak_tension);
+  results->Set(id + ".max_abs_elbow_angle", integrator, m.max_abs_q2);
+  results->Set(id + ".command_bound_violation", integrator, m.bound_violation);
+  results->Set(id + ".steps", integrator, m.steps);
+  results->Set(id + ".ilqr_iterations", integrator, c.ilqr_iterations);
+  results->Set(id + ".wall_time", integrator, c.wall_time);
+  results->Set(id + ".termination", integrator, c.termination);
+  if (c.time_optimized) {
+    results->Set(id + ".outer_iterations", integrator, c.outer_iterations);
+    results->Set(id + ".J_at_start_times", integrator, c.fixed_time_J);
+    results->Set(id + ".start_durations", integrator, ToJson(c.start_durations));
+  }
+}
+
+// Trajectory rows for Figs. 4 and 5: world positions of the elbow and the gripper (the
+// handhold of phase j is bar j, at the sum of the earlier distances), joint and servo angles,
+// commands, tension and the cumulative running cost.
+void WriteTrajectory(CsvWriter* csv, const std::string& case_name, const std::string& integrator,
+                     const BrachiationParameters& parameters,
+                     const BrachiationTaskParameters& task, const HybridProblem& problem,
+                     const Trajectory& trajectory) {
+  double t0 = problem.initial_time, handhold = 0.0, cumulative = 0.0;
+  for (int j = 0; j < problem.phase_count(); ++j) {
+    const BrachiationLinkParameters& links = parameters.links(j % 2 == 0 ? 1 : 2);
+    const PhaseTrajectory& pt = trajectory.phases[j];
+    const double h = problem.phases[j].step_length();
+    for (size_t k = 0; k < pt.x.size(); ++k) {
+      const Vector& x = pt.x[k];
+      const Vector& u = pt.u[std::min(k, pt.u.size() - 1)];
+      double r[2];
+      GripperPosition(links, x.data(), r);
+      const double ex = handhold + links.l1 * std::sin(x[0]), ey = -links.l1 * std::cos(x[0]);
+      csv->Row({case_name, integrator, std::to_string(j), Cell(t0 + k * h), Cell(x[0]), Cell(x[1]),
+                Cell(x[4]), Cell(x[5]), Cell(u[0]), Cell(u[1]),
+                Cell(MaccepaTension(parameters.maccepa, x[1], x[4], x[5])), Cell(cumulative),
+                Cell(handhold), Cell(handhold + task.bar_distances[j]), Cell(ex), Cell(ey),
+                Cell(handhold + r[0]), Cell(r[1])});
+      if (k < pt.step_cost.size()) cumulative += pt.step_cost[k];
+    }
+    t0 += problem.phases[j].duration;
+    handhold += task.bar_distances[j];
+  }
+}
+
+std::string Format(const char* format, double a, double b = 0.0, double c = 0.0) {
+  char s[256];
+  std::snprintf(s, sizeof s, format, a, b, c);
+  return s;
+}
+
+double Number(const ResultFile& results, const std::string& id, const std::string& key) {
+  return results.json().at(id).at(key).get<double>();
+}
+
+// One line per main id, computed from the numbers: why ours differ from the paper's.
+void AddNotes(ResultFile* results, const std::vector<std::string>& integrators) {
+  const double paper_ratio = PaperValue("brach.ind_fixed.J").get<double>() /
+                             PaperValue("brach.complete_timeopt.J").get<double>();
+  std::string ratios, effort_ratios, tf, errors;
+  for (const std::string& name : integrators) {
+    const double complete = Number(*results, "brach.complete_timeopt.J", name);
+    const double individual = Number(*results, "brach.ind_fixed.J", name);
+    const double complete_rest = complete - Number(*results, "brach.complete_timeopt.J_time", name);
+    const double individual_rest = individual - Number(*results, "brach.ind_fixed.J_time", name);
+    results->Set("brach.J_ratio", name, individual / complete);
+    results->Set("brach.J_ratio_without_time_cost", name, individual_rest / complete_rest);
+    ratios += (ratios.empty() ? "" : ", ") + name + Format(" %.2f", individual / complete);
+    effort_ratios += (effort_ratios.empty() ? "" : ", ") + name + Format(" %.2f", individual_rest / complete_rest);
+    const auto& T = results->json().at("brach.complete_timeopt.T").at(name);
+    tf += (tf.empty() ? "" : ", ") + name + Format(" %.3f s", T.back().get<double>());
+    errors += (errors.empty() ? "" : ", ") + name +
+              Format(" %.1f mm", Number(*results, "brach.complete_timeopt.max_gripper_error_mm", name));
+  }
+  results->Set("brach.J_ratio", "note",
+               Format("J_ind_fixed / J_complete_timeopt; the paper's 94.65 / 33.10 = %.2f", paper_ratio));
+  results->Set("brach.J_ratio_without_time_cost", "note",
+               "the same ratio without the time cost w_T T_1 (about 2 of each J here, with w_T = 1 ASSUMED)");
+  const std::string weights =
+      "the cost weights are ASSUMED (MODELS.md Sec. 2; see brach.assumed), so absolute J is not "
+      "comparable with the paper's; ";
+  results->Set("brach.complete_timeopt.J", "note",
+               weights + "what must hold is the ratio J_ind_fixed / J_complete_timeopt: " + ratios +
+                   Format(" (paper %.2f); without the time cost w_T T_1: ", paper_ratio) + effort_ratios);
+  results->Set("brach.ind_fixed.J", "note",
+               weights + "same fixed switch times as the paper; ratio to the complete solution " +
+                   ratios + Format(" (paper %.2f)", paper_ratio));
+  const double paper_tf = PaperValue("brach.complete_timeopt.T").back().get<double>();
+  results->Set("brach.complete_timeopt.T", "note",
+               "switch instants of the ASSUMED cost's local optimum from the paper's times: T_f " +
+                   tf + Format(" (paper %.3f s)", paper_tf) + "; largest gripper error at a bar " +
+                   errors);
+  results->Set("brach.ind_fixed.T", "note", "fixed by the task (the paper's times)");
+  std::string start;
+  for (const std::string& name : integrators) {
+    const auto& tau = results->json().at("brach.complete_timeopt.start_durations").at(name);
+    start += (start.empty() ? "" : "; ") + name +
+             Format(" %.4f at durations (%.3f, %.3f, ", Number(*results, "brach.complete_timeopt.J_at_start_times", name),
+                    tau[0].get<double>(), tau[1].get<double>()) +
+             Format("%.3f, %.3f)", tau[2].get<double>(), tau[3].get<double>());
+  }
+  results->Set("brach.complete_timeopt.J_at_start_times", "note",
+               "J* of the complete optimization where the time optimization started (the paper's fixed times, "
+               "or euler's optimized durations for a warm-started integrator): " + start);
+}
+
+int Main(int argc, char** argv) {
+  namespace po = boost::program_options;
+  const auto study_start = Clock::now();
+  double coarse_dt = 0.01, min_duration = 0.2, learning_rate = 5e-3;
+  double ilqr_tolerance = 3e-6;
+  int outer_iterations = 40, ilqr_iterations = 300;
+  std::string method_name = "gradient_descent";
+  FirstGuess guess;
+  po::options_description extra("Brachiation options");
+  extra.add_options()
+      ("coarse-dt", po::value<double>(&coarse_dt)->default_value(coarse_dt),
+       "control step of the adaptive integrators (cvodes_*), s; --dt sets Euler's and RK4's")
+      ("temporal-method", po::value<std::string>(&method_name)->default_value(method_name),
+       "time optimization: gradient_descent (the paper's (28)) or lbfgs (Ceres)")
+      ("learning-rate", po::value<double>(&learning_rate)->default_value(learning_rate),
+       "eta of the paper's gradient descent on beta (28)")
+      ("outer-iterations", po::value<int>(&outer_iterations)->default_value(outer_iterations),
+       "iteration limit of the time optimization")
+      ("ilqr-tolerance", po::value<double>(&ilqr_tolerance)->default_value(ilqr_tolerance),
+       "iLQR stops when an accepted step changes J by less than this times J")
+      ("ilqr-iterations", po::value<int>(&ilqr_iterations)->default_value(ilqr_iterations),
+       "iteration limit of each iLQR solve")
+      ("min-duration", po::value<double>(&min_duration)->default_value(min_duration),
+       "lbfgs: lower bound on each phase duration, s")
+      ("pump-amplitude", po::value<double>(&guess.pump_amplitude)->default_value(guess.pump_amplitude),
+       "first guess: qm1 command amplitude of the swing-up, rad")
+      ("pump-frequency", po::value<double>(&guess.pump_frequency)->default_value(guess.pump_frequency),
+       "first guess: frequency of the swing-up's qm1 command, rad/s")
+      ("pump-pretension", po::value<double>(&guess.pump_pretension)->default_value(guess.pump_pretension),
+       "first guess: qm2 command during the swing-up, rad");
+  StudyOptions options;
+  if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "cvodes_bdf"}, &extra, &options)) return 0;
+  if (method_name != "gradient_descent" && method_name != "lbfgs")
+    throw std::invalid_argument("--temporal-method '" + method_name + "': expected gradient_descent or lbfgs");
+  const TemporalMethod method =
+      method_name == "lbfgs" ? TemporalMethod::kLbfgs : TemporalMethod::kGradientDescent;
+  if (!(coarse_dt > 0)) throw std::invalid_argument("--coarse-dt = " + FormatNumber(coarse_dt) + ": must be > 0");
+
+  // CVODES tolerances: this study's defaults are rtol 1e-6, atol 1e-8 unless --rtol / --atol
+  // are given. Measured on this task: J changes by 5e-6 relative from rtol 1e-8 to 1e-6, while
+  // the sensitivity solves (most of the study's time) get 40% cheaper.
+  // --quick (the test suite): 1e-4 / 1e-6, only to keep the program from rotting.
+  if (!options.rtol_given) options.integrator_options.rtol = options.quick ? 1e-4 : 1e-6;
+  if (!options.atol_given) options.integrator_options.atol = options.quick ? 1e-6 : 1e-8;
+  std::string error;
+  if (!options.integrator_options.IsValid(&error)) throw std::invalid_argument(error);
+
+  const BrachiationParameters parameters;
+  const BrachiationTaskParameters nominal_task;  // the ASSUMED weights
+  double fine_dt = options.dt > 0 ? options.dt : nominal_task.step;
+  if (options.quick) {
+    fine_dt = std::max(fine_dt, 5e-3);
+    coarse_dt = std::max(coarse_dt, 0.025);
+    outer_iterations = std::min(outer_iterations, 2);
+    ilqr_iterations = std::min(ilqr_iterations, 25);
+  }
+
+  ResultFile results(kStudy);
+  nlohmann::json assumed = {
+      {"R1", ToJson(nominal_task.R1)}, {"R2", nominal_task.R2},
+      {"Q_Tj", ToJson(nominal_task.via_weights)}, {"Q_Tf", ToJson(nominal_task.terminal_weights)},
+      {"w_T", nominal_task.time_weight}, {"x0", ToJson(nominal_task.initial_state)},
+      {"nominal_step", nominal_task.step},
+      {"first_guess", {{"swing_up", "qm1 = A sin(omega t), qm2 = c"}, {"A", guess.pump_amplitude},
+                       {"omega", guess.pump_frequency}, {"c", guess.pump_pretension},
+                       {"later_swings", "qm1 = qm1(0+) cos(pi t / tau), qm2 = qm2(0+)"}}}};
+  results.Set("brach.assumed", "all", assumed);
+  results.Set("brach.cvodes_tolerances", "all",
+              {{"rtol", options.integrator_options.rtol}, {"atol", options.integrator_options.atol}});
+  {
+    char text[512];
+    std::snprintf(text, sizeof text,
+                  "ASSUMED (MODELS.md Sec. 2), not published: R1 = diag(%g, %g), R2 = %g, Q_Tj = Q_Tf = "
+                  "diag(%g, %g, %g, %g), w_T = %g, x0 = 0 (hanging at rest), nominal step %g s; first guess "
+                  "qm1 = %g sin(%g t), qm2 = %g for the swing-up, qm1 = qm1(0+) cos(pi t/tau), qm2 = qm2(0+) after",
+                  nominal_task.R1[0], nominal_task.R1[1], nominal_task.R2, nominal_task.via_weights[0],
+                  nominal_task.via_weights[1], nominal_task.via_weights[2], nominal_task.via_weights[3],
+                  nominal_task.time_weight, nominal_task.step, guess.pump_amplitude, guess.pump_frequency,
+                  guess.pump_pretension);
+    results.Set("brach.assumed", "note", text);
+  }
+  results.Set("brach.cvodes_tolerances", "note",
+              "rtol " + FormatNumber(options.integrator_options.rtol) + ", atol " +
+                  FormatNumber(options.integrator_options.atol));
+  const std::string strategy =
+              "euler at " + FormatNumber(fine_dt) + " s; adaptive integrators on a " + FormatNumber(coarse_dt) +
+                  " s control grid, warm-started from the euler solution resampled; complete case started "
+                  "from the individual solution at the paper's times; time optimization by " +
+                  (method == TemporalMethod::kGradientDescent
+                       ? "the paper's gradient descent on beta (28), eta = " + FormatNumber(learning_rate)
+                       : std::string("Ceres L-BFGS")) +
+                  " (free final time), alternating with warm-started iLQR";
+  results.Set("brach.strategy", "all", strategy);
+  results.Set("brach.strategy", "note", strategy);
+
+  const std::string csv_path = options.out_dir + "/brachiation_trajectories.csv";
+  auto csv = std::make_unique<CsvWriter>(
+      csv_path, std::vector<std::string>{"case", "integrator", "phase", "t", "q1", "q2", "qm1", "qm2",
+                                         "u1", "u2", "F", "cum_running", "bar_x", "target_x", "elbow_x",
+                                         "elbow_y", "gripper_x", "gripper_y"});
+  std::map<std::string, CaseResult> euler_cases;  // warm starts for the adaptive integrators
+  std::vector<std::string> summary_lines;
+
+  for (const std::string& name : options.integrators) {
+    auto integrator = MakeIntegrator(name, options.integrator_options);
+    const bool adaptive = name.rfind("cvodes", 0) == 0;
+    BrachiationTaskParameters task = nominal_task;
+    task.step = adaptive ? coarse_dt : fine_dt;
+    const bool warm = adaptive && euler_cases.count("ind_fixed");
+    IlqrOptions ilqr = StudyIlqrOptions(options);
+    ilqr.max_iterations = ilqr_iterations;
+    ilqr.step_size_factor = 0.3;
+    ilqr.min_step_size = 0.09;
+    ilqr.regularization_factor = 2.0;
+    ilqr.min_regularization = 1e-3;
+    ilqr.function_tolerance = ilqr_tolerance;
+    ilqr.expected_reduction_tolerance = 1e-9;
+
+    // ---- Individual optimization at the paper's fixed times ----
+    const HybridProblem fixed_problem = MakeBrachiationProblem(parameters, task);
+    Progress(kStudy, name + ": individual optimization at the fixed times (2.0, 2.6, 3.1, 3.75), step " +
+                         FormatNumber(task.step) + " s" + (warm ? ", warm-started from euler" : ""));
+    HybridIlqr solver(*integrator, ilqr);
+    {  // Why a first guess is needed: the swing-up alone from u = 0, the nominal control.
+      const HybridProblem swing_up = PhaseSubproblem(fixed_problem, 0, fixed_problem.initial_state);
+      IlqrSolution zero;
+      const IlqrSummary s = solver.Solve(swing_up, nullptr, &zero);
+      results.Set("brach.zero_first_guess", name,
+                  {{"J", zero.cost()}, {"iterations", s.iterations.size()},
+                   {"max_abs_Qu", s.iterations.empty() ? 0.0 : s.iterations.back().gradient_norm},
+                   {"termination", std::string(ToString(s.termination)) + ": " + s.message}});
+      results.Set("brach.zero_first_guess", "note",
+                  "the swing-up alone from u = 0 (hanging at rest): a stationary point of J, iLQR stops at once");
+    }
+    auto t0 = Clock::now();
+    int phase_index = 0, ind_iterations = 0;
+    std::string ind_termination;
+    const IndividualSolution ind = SolveIndividually(
+        fixed_problem, *integrator, [&](HybridProblem* sub, IlqrSolution* solution) {
+          const int j = phase_index++;
+          const Controls u0 = {warm ? ResamplePhase(euler_cases["ind_fixed"].trajectory.phases[j].u,
+                                                    sub->phases[0].steps)
+                                    : GuessControls(sub->phases[0], j, sub->initial_state, guess)};
+          const IlqrSummary s = solver.Solve(*sub, &u0, solution);
+          ind_iterations += static_cast<int>(s.iterations.size());
+          ind_termination += (j ? "; " : "") + std::string(ToString(s.termination));
+          Progress(kStudy, "  swing " + std::to_string(j + 1) + ": " + s.BriefReport());
+          return s;
+        });
+    if (!ind.IsSolutionUsable()) throw std::runtime_error(name + ": individual optimization failed");
+    CaseResult ind_case;
+    ind_case.problem = ind.problem;
+    ind_case.trajectory = ind.combined.trajectory;
+    ind_case.measures = Measure(parameters, task, ind.problem, ind.combined.trajectory);
+    ind_case.ilqr_iterations = ind_iterations;
+    ind_case.wall_time = Seconds(t0);
+    ind_case.termination = ind_termination;
+    Store(&results, "brach.ind_fixed", name, ind_case);
+    results.Set("brach.ind_fixed.phase_costs", name, ind.phase_costs);
+
+    // ---- Complete optimization with time optimization ----
+    HybridProblem start_problem = fixed_problem;
+    Controls start_controls = ind.combined.trajectory.controls();
+    if (warm && euler_cases.count("complete_timeopt")) {
+      const CaseResult& e = euler_cases["complete_timeopt"];
+      BrachiationTaskParameters at = task;
+      const Vector tau = e.problem.durations();
+      at.durations.assign(tau.data(), tau.data() + tau.size());
+      start_problem = MakeBrachiationProblem(parameters, at);
+      start_controls = Resample(e.trajectory.controls(), start_problem);
+    }
+    Progress(kStudy, name + ": complete optimization with time optimization from durations " +
+                         FormatVector(start_problem.durations()));
+    TemporalOptions temporal;
+    temporal.inner = ilqr;
+    temporal.method = method;
+    temporal.max_iterations = outer_iterations;
+    temporal.gradient_tolerance = 1e-2;
+    temporal.function_tolerance = 1e-6;
+    temporal.learning_rate = learning_rate;
+    if (method == TemporalMethod::kLbfgs)
+      temporal.lower_durations = Vector::Constant(start_problem.phase_count(), min_duration);
+    temporal.log_to_stderr = true;
+    TemporalOptimizer optimizer(*integrator, temporal);
+    t0 = Clock::now();
+    TemporalSolution complete;
+    const TemporalSummary summary = optimizer.Solve(start_problem, &start_controls, &complete);
+    if (!summary.IsSolutionUsable()) throw std::runtime_error(name + ": " + summary.BriefReport());
+    Progress(kStudy, "  " + summary.BriefReport());
+    CaseResult complete_case;
+    complete_case.problem = complete.problem;
+    complete_case.trajectory = complete.solution.trajectory;
+    complete_case.measures = Measure(parameters, task, complete.problem, complete.solution.trajectory);
+    complete_case.time_optimized = true;
+    complete_case.outer_iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
+    complete_case.ilqr_iterations = summary.num_inner_iterations;
+    complete_case.wall_time = Seconds(t0);
+    complete_case.fixed_time_J = summary.initial_cost;
+    complete_case.start_durations = start_problem.durations();
+    complete_case.termination = std::string(ToString(summary.termination)) + ": " + summary.message;
+    Store(&results, "brach.complete_timeopt", name, complete_case);
+    results.Set("brach.complete_timeopt.gradient_norm", name, summary.final_gradient_norm);
+
+    WriteTrajectory(csv.get(), "ind_fixed", name, parameters, task, ind_case.problem, ind_case.trajectory);
+    WriteTrajectory(csv.get(), "complete_timeopt", name, parameters, task, complete_case.problem,
+                    complete_case.trajectory);
+    results.Set("brach.control_step", name, task.step);
+    results.Set("brach.wall_time", name, ind_case.wall_time + complete_case.wall_time);
+    if (name == "euler") {
+      euler_cases["ind_fixed"] = ind_case;
+      euler_cases["complete_timeopt"] = complete_case;
+    }
+    for (const auto& [id, c] : {std::pair<std::string, const CaseResult*>{"brach.ind_fixed", &ind_case},
+                                {"brach.complete_timeopt", &complete_case}}) {
+      const Measures& m = c->measures;
+      char line[512];
+      std::snprintf(line, sizeof line,
+                    "%-23s %-11s J %8.4f (run %.4f via %.4f term %.4f time %.4f)  T (%.3f, %.3f, %.3f, %.3f)\n"
+                    "%35s error [mm] (%.1f, %.1f, %.1f, %.1f)  speed [m/s] (%.3f, %.3f, %.3f, %.3f)  "
+                    "F_max %.1f N  iLQR it %d  outer %d  %.1f s",
+                    id.c_str(), name.c_str(), m.cost.total(), m.cost.running, m.cost.via, m.cost.terminal,
+                    m.cost.time, m.T[0], m.T[1], m.T[2], m.T[3], "", m.error_mm[0], m.error_mm[1],
+                    m.error_mm[2], m.error_mm[3], m.speed[0], m.speed[1], m.speed[2], m.speed[3],
+                    m.peak_tension, c->ilqr_iterations, c->outer_iterations, c->wall_time);
+      summary_lines.push_back(line);
+    }
+  }
+  csv.reset();  // flushed and closed before the plots read it
+
+  const std::string fig4 = options.out_dir + "/fig4_brachiation", fig5 = options.out_dir + "/fig5_brachiation.png";
+  for (const std::string& name : options.integrators) {
+    results.Set("fig4.brachiation", name, {{"figure", fig4 + "_" + name + ".png"}, {"data", csv_path}});
+    results.Set("fig5.brachiation", name, {{"figure", fig5}, {"data", csv_path}});
+  }
+  AddNotes(&results, options.integrators);
+  if (options.plots) {
+    std::vector<std::string> fig4_arguments = {csv_path};
+    for (const std::string& name : options.integrators) {
+      fig4_arguments.push_back(fig4 + "_" + name + ".png");
+      fig4_arguments.push_back(name);
+    }
+    RunPlotScript("fig4_brachiation.py", fig4_arguments);
+    RunPlotScript("fig5_brachiation.py", {csv_path, fig5});
+  }
+  const double total = Seconds(study_start);
+  results.Set("brach.study_wall_time", "all", total);
+  results.Set("brach.study_wall_time", "note",
+              Format("the whole study (every integrator, figures included): %.1f s", total));
+  results.Write(options.out);
+
+  std::printf("\nBrachiation (Sec. IV-B): ASSUMED weights R1 = diag(%g, %g), R2 = %g, Q_Tj = Q_Tf = diag(%g, %g, %g, %g), w_T = %g\n",
+              nominal_task.R1[0], nominal_task.R1[1], nominal_task.R2, nominal_task.via_weights[0],
+              nominal_task.via_weights[1], nominal_task.via_weights[2], nominal_task.via_weights[3],
+              nominal_task.time_weight);
+  std::printf("paper: complete_timeopt J %.2f T %s; ind_fixed J %.2f T %s\n",
+              PaperValue("brach.complete_timeopt.J").get<double>(),
+              PaperValue("brach.complete_timeopt.T").dump().c_str(),
+              PaperValue("brach.ind_fixed.J").get<double>(), PaperValue("brach.ind_fixed.T").dump().c_str());
+  for (const auto& line : summary_lines) std::printf("%s\n", line.c_str());
+  std::printf("total %.1f s; written: %s\n", total, options.out.c_str());
+  return 0;
+}
+
+}  // namespace
+}  // namespace studies
+}  // namespace multiphase
+
+int main(int argc, char** argv) { return multiphase::studies::RunStudy(multiphase::studies::Main, argc, argv); }
