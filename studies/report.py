@@ -106,6 +106,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--results", required=True)
     parser.add_argument("--reference", required=True)
+    parser.add_argument("--acceptance", default=None,
+                        help="checks on quantities the paper does not report (acceptance.json)")
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--studies", nargs="*", default=None,
                         help="the studies that were run; ids of other studies are reported as not covered")
@@ -120,10 +122,19 @@ def main():
     not_covered = [rid for rid, ref in reference.items() if ref.get("study") not in run]
     missing = [rid for rid in reference if rid not in results and rid not in not_covered]
     failures = []
+    acceptance = {}
+    if args.acceptance and os.path.exists(args.acceptance):
+        with open(args.acceptance) as f:
+            acceptance = json.load(f)
     if not args.quick:
-        for rid, ref in reference.items():
-            if "check" in ref and rid in results:
-                failures += [f"{rid}: {m}" for m in evaluate_check(ref["check"], results[rid], ref.get("value"))]
+        for rid, ref in list(reference.items()) + list(acceptance.items()):
+            if "check" not in ref or ref.get("study") not in run:
+                continue
+            if rid not in results:
+                failures.append(f"{rid}: missing")
+                continue
+            target = ref["check"].get("relative_to", ref.get("value"))
+            failures += [f"{rid}: {m}" for m in evaluate_check(ref["check"], results[rid], target)]
 
     timings = {}
     timings_path = os.path.join(args.results, "timings.json")

@@ -36,7 +36,9 @@ def main():
         json.dump({"studies": timings, "total": time.time() - start}, f, indent=2)
 
     report = subprocess.run([sys.executable, os.path.join(os.path.dirname(__file__), "report.py"),
-                             "--results", args.out, "--reference", args.reference, "--studies", *args.studies])
+                             "--results", args.out, "--reference", args.reference,
+                             "--acceptance", os.path.join(os.path.dirname(args.reference), "acceptance.json"),
+                             "--studies", *args.studies])
     print(f"[studies] all studies in {time.time() - start:.1f} s; results in {args.out}", flush=True)
     return report.returncode
 
