@@ -80,19 +80,20 @@ struct OuterState {
 
 class DurationCost : public ceres::FirstOrderFunction {
  public:
+  // Ceres's variables are z / scale (see TemporalOptions::initial_step_limit).
   DurationCost(OuterState* state, const DurationParametrization* parametrization,
-               std::vector<TemporalSolution>* evaluations)
-      : state_(state), parametrization_(parametrization), evaluations_(evaluations) {}
+               std::vector<TemporalSolution>* evaluations, double scale)
+      : state_(state), parametrization_(parametrization), evaluations_(evaluations), scale_(scale) {}
 
   bool Evaluate(const double* parameters, double* cost, double* gradient) const override {
-    const Vector z = Eigen::Map<const Vector>(parameters, NumParameters());
+    const Vector z = scale_ * Eigen::Map<const Vector>(parameters, NumParameters());
     const Vector tau = parametrization_->Durations(z);
     TemporalSolution at;
     if (!state_->Evaluate(tau, &at)) return false;
     *cost = at.solution.cost();
     if (gradient != nullptr) {
       Eigen::Map<Vector>(gradient, NumParameters()) =
-          parametrization_->Jacobian(z).transpose() * at.gradient.duration;
+          scale_ * parametrization_->Jacobian(z).transpose() * at.gradient.duration;
     }
     evaluations_->push_back(std::move(at));
     if (evaluations_->size() > 16) evaluations_->erase(evaluations_->begin());
@@ -104,6 +105,7 @@ class DurationCost : public ceres::FirstOrderFunction {
   OuterState* state_;
   const DurationParametrization* parametrization_;
   std::vector<TemporalSolution>* evaluations_;
+  const double scale_;
 };
 
 // Records each accepted L-BFGS iterate and stops on the relative gradient test.
@@ -148,8 +150,9 @@ void SolveLbfgs(const TemporalOptions& options, const DurationParametrization& p
                 OuterState* state, TemporalSolution* solution) {
   TemporalSummary& summary = *state->summary;
   std::vector<TemporalSolution> evaluations;
+  const double scale = options.initial_step_limit;
   ceres::GradientProblem gradient_problem(
-      new DurationCost(state, &parametrization, &evaluations));
+      new DurationCost(state, &parametrization, &evaluations, scale));
   LbfgsMonitor monitor(state, &evaluations, options);
   ceres::GradientProblemSolver::Options ceres_options;
   ceres_options.line_search_direction_type = ceres::LBFGS;
@@ -162,7 +165,7 @@ void SolveLbfgs(const TemporalOptions& options, const DurationParametrization& p
   ceres_options.max_line_search_step_expansion = 3.0;
   ceres_options.logging_type = ceres::SILENT;
   ceres_options.callbacks.push_back(&monitor);
-  Vector z = parametrization.Parameters(state->problem->durations());
+  Vector z = parametrization.Parameters(state->problem->durations()) / scale;
   ceres::GradientProblemSolver::Summary ceres_summary;
   ceres::Solve(ceres_options, gradient_problem, z.data(), &ceres_summary);
 
@@ -172,19 +175,17 @@ void SolveLbfgs(const TemporalOptions& options, const DurationParametrization& p
     return;
   }
   *solution = monitor.accepted;
-  switch (ceres_summary.termination_type) {
-    case ceres::CONVERGENCE:
-    case ceres::USER_SUCCESS:
-      summary.termination = TemporalTermination::kConvergence;
-      break;
-    case ceres::NO_CONVERGENCE:
-      summary.termination = TemporalTermination::kNoConvergence;
-      break;
-    default:  // a failed line search near the optimum: the best accepted point stands
-      summary.termination = TemporalTermination::kNoConvergence;
-      break;
-  }
+  // Converged only if the relative gradient test holds: Ceres also stops on a zero step or a
+  // failed line search (then the last accepted iterate stands, not converged).
+  const double gradient = GradientNorm(solution->gradient.duration, options.final_time);
+  const double limit = options.gradient_tolerance * std::abs(solution->solution.cost());
+  summary.termination = gradient <= limit ? TemporalTermination::kConvergence
+                                          : TemporalTermination::kNoConvergence;
   summary.message = "Ceres L-BFGS: " + ceres_summary.message;
+  if (gradient > limit) {
+    summary.message += "; |dJ/dtau| = " + FormatNumber(gradient) + " is above the tolerance " +
+                       FormatNumber(limit);
+  }
 }
 
 void SolveGradientDescent(const TemporalOptions& options, OuterState* state,
@@ -268,6 +269,8 @@ bool TemporalOptions::IsValid(std::string* error) const {
   if (!(learning_rate > 0) || !std::isfinite(learning_rate))
     return fail("learning_rate = " + FormatNumber(learning_rate) + ": must be > 0");
   if (!(min_learning_rate > 0)) return fail("min_learning_rate = " + FormatNumber(min_learning_rate) + ": must be > 0");
+  if (!(initial_step_limit > 0 && initial_step_limit <= 1))
+    return fail("initial_step_limit = " + FormatNumber(initial_step_limit) + ": must be in (0, 1]");
   if (method == TemporalMethod::kGradientDescent) {
     if (final_time != FinalTime::kFree) return fail("gradient descent supports only a free final time");
     if (lower_durations.size() || upper_durations.size())

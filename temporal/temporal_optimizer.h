@@ -38,8 +38,15 @@ struct TemporalOptions {
   // Converged when max_j |dJ/dtau_j| <= gradient_tolerance * |J| (in the fixed-final-time mode,
   // the gradient projected on sum(dtau) = 0); >= 0.
   double gradient_tolerance = 1e-6;
-  // Converged when an outer iteration changes J by less than function_tolerance * |J|; >= 0.
-  double function_tolerance = 1e-12;
+  // Stop when an outer iteration changes J by less than function_tolerance * |J| (>= 0):
+  // converged for kGradientDescent (the paper's rule); for kLbfgs only a stop (the gradient
+  // test above decides convergence), hence the small default.
+  double function_tolerance = 1e-15;
+  // kLbfgs: how far its first trial step may move a duration, relative (in (0, 1]). Ceres's
+  // first step is at most 1 in its variables; they are the parameters z of durations.h divided
+  // by this, so that the first trial changes no duration by more than about this fraction (an
+  // adaptive inner solve at a far-off trial costs much and tells little).
+  double initial_step_limit = 0.1;
   // kGradientDescent: the learning rate eta of (28), > 0, and the floor below which halving
   // stops (> 0).
   double learning_rate = 0.01;

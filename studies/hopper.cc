@@ -1,0 +1,968 @@
+// The hopper of the paper's Sec. IV-C (Figs. 6-7): one hopping cycle (flight, then stance)
+// optimized with time optimization, as a whole (hop.complete_timeopt) and phase by phase
+// (hop.ind_timeopt), on each integrator; then the feedback controllers on the event-based
+// dynamics (CVODES root finding on touchdown and lift-off) for many cycles (hop.multicycle),
+// and the complete controller under the paper's two pushes (hop.push, Fig. 7).
+//
+// Extra cases, to separate what the durations do from what the gains do: the complete and the
+// individual optimization at the passive durations (hop.complete_fixed, hop.ind_fixed; the
+// passive flight and stance times, 0.410 s and 0.080 s, are also the paper's individual ones);
+// the event-based runs with the gains scaled by 0 (open loop), 0.5 and 2; and the spectral
+// radius of each design's closed-loop cycle map in its own time-based linear model.
+//
+// The time-indexed law on event-based dynamics. How the paper indexes
+// u = u_opt(k) + L(k) (x - x_opt(k)) there is not stated. ASSUMED (MODELS.md Sec. 3): k counts
+// the steps of the phase the robot is in, since the last lift-off in flight and since the last
+// touchdown in stance, the last stored step held past the end of a phase. The controller is
+// sampled at each phase's own step h_j, in phase with the event that started the phase (one
+// event-simulator run per phase, chained: RunCycles), so that u is held exactly as in the
+// optimization. A single sample clock at the nominal 1 ms slides against h_j = tau_j / n_j by
+// up to a step per phase; the stance stiffness u4 ramps by up to 2e3 N/m per step, and applied
+// that early it put rd 0.07 m/s off the optimized stance within one stance.
+// The horizontal position x is left out of the deviation (its entry set to 0): no cost and no
+// dynamics depend on x, so the optimal gains' x column is zero (the study reports its size),
+// and a law that ignores x is the same law on every cycle wherever it starts. (x relative to
+// the cycle's start, the other choice, would feed back the distance travelled since lift-off,
+// which no cost asks for.)
+//
+// Time optimization: by default the study's step-limited BFGS on the durations (see
+// MinimizeDurations for why not the library's Ceres L-BFGS here), each inner iLQR warm-started
+// from the last accepted iterate; --temporal-method lbfgs or gd runs the library's methods.
+// Inner tolerance 1e-7 (--inner-tolerance): below it CVODES's J (rtol 1e-8) is noise, and the
+// iLQR would spend its last iterations on line searches that cannot succeed.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <thread>
+#include <tuple>
+
+#include "hybrid/individual.h"
+#include "hybrid/rollout.h"
+#include "integrators/integrator_factory.h"
+#include "integrators/validation.h"
+#include "models/hopper.h"
+#include "studies/study_support.h"
+#include "temporal/temporal_optimizer.h"
+
+namespace multiphase {
+namespace studies {
+namespace {
+
+using namespace hopper;
+
+constexpr char kStudy[] = "hopper";
+const char* const kStateNames[] = {"x", "y", "th", "phi", "r", "xd", "yd", "thd", "phid", "rd"};
+
+// One optimized cycle: the problem with its durations, the trajectory and the gains per phase.
+struct Cycle {
+  HybridProblem problem;
+  std::vector<PhaseTrajectory> phases;
+  std::vector<std::vector<Matrix>> gains;
+  CostBreakdown cost;
+  // Each phase's step derivatives (A, B): linearization[j]->steps[linearized_phase[j]].
+  std::vector<std::shared_ptr<const Linearization>> linearization;
+  std::vector<int> linearized_phase;
+};
+
+Cycle CycleOf(const HybridProblem& problem, const IlqrSolution& solution) {
+  return {problem, solution.trajectory.phases, solution.gains, solution.trajectory.cost,
+          {solution.linearization, solution.linearization}, {0, 1}};
+}
+// The individual controller: each phase's own trajectory and gains.
+Cycle CycleOf(const IndividualSolution& ind) {
+  Cycle c{ind.problem, {}, {}, ind.combined.trajectory.cost, {}, {}};
+  for (const IlqrSolution& phase : ind.phases) {
+    c.phases.push_back(phase.trajectory.phases[0]);
+    c.gains.push_back(phase.gains[0]);
+    c.linearization.push_back(phase.linearization);
+    c.linearized_phase.push_back(0);
+  }
+  return c;
+}
+
+// The closed-loop cycle map of the time-based design, lift-off state -> next lift-off state,
+// in the optimization's own linear model: the product of A_k + B_k L_k over both phases, the
+// touchdown Jacobian between them and the lift-off reset (rd = 0) at the end, restricted to the
+// states that are free at lift-off (x advances; r = r0 and rd = 0 there). Its spectral radius
+// says whether the feedback stabilizes the cycle repeated with time-based switching (< 1); the
+// event-based runs add the switching-time mismatch on top.
+double TimeBasedRadius(const Cycle& c) {
+  Matrix M = Matrix::Identity(kStates, kStates);
+  for (int j = 0; j < c.problem.phase_count(); ++j) {
+    if (!c.linearization[j]) return std::nan("");
+    const std::vector<StepResult>& steps = c.linearization[j]->steps[c.linearized_phase[j]];
+    for (std::size_t k = 0; k < steps.size(); ++k) M = (steps[k].A + steps[k].B * c.gains[j][k]) * M;
+    if (j + 1 < c.problem.phase_count()) {
+      Vector x_plus;
+      Matrix Gamma;
+      c.problem.switches[j].jump->Evaluate(c.phases[j].x.back(), &x_plus, &Gamma);
+      M = Gamma * M;
+    }
+  }
+  const int free_states[] = {kY, kTh, kPhi, kXd, kYd, kThd, kPhid};
+  Matrix P(7, 7);
+  for (int i = 0; i < 7; ++i)
+    for (int j = 0; j < 7; ++j) P(i, j) = M(free_states[i], free_states[j]);
+  return P.eigenvalues().cwiseAbs().maxCoeff();
+}
+
+// The time-indexed feedback law of one cycle on the event simulator's modes (flight = phase
+// 0, stance = phase 1): u = u_opt(k) + s L(k) (x - x_opt(k)), k = floor(time_in_mode / h_j),
+// clamped into the bounds; s = 1 is the optimized law, other values are for the study's scan of
+// what the feedback contributes (0: the optimized controls open loop).
+class CycleFeedbackLaw {
+ public:
+  CycleFeedbackLaw(const Cycle& cycle, bool zero_x, double gain_scale = 1.0)
+      : cycle_(cycle), zero_x_(zero_x), gain_scale_(gain_scale) {}
+
+  Vector operator()(int mode, double time_in_mode, const Vector& x) const {
+    const PhaseTrajectory& pt = cycle_.phases.at(mode);
+    const Phase& phase = cycle_.problem.phases[mode];
+    const int n = static_cast<int>(pt.u.size());
+    // Samples fall on multiples of h_j: the offset keeps one from rounding into the step
+    // before.
+    const int k = std::clamp(static_cast<int>(std::floor(time_in_mode / phase.step_length() + 1e-6)), 0, n - 1);
+    Vector dx = x - pt.x[k];
+    if (zero_x_) dx[kX] = 0.0;
+    return ClampToBounds(phase, pt.u[k] + gain_scale_ * (cycle_.gains[mode][k] * dx));
+  }
+
+ private:
+  const Cycle& cycle_;
+  bool zero_x_;
+  double gain_scale_;
+};
+
+double MaxXColumn(const Cycle& c) {
+  double m = 0.0;
+  for (const auto& phase : c.gains)
+    for (const Matrix& L : phase) m = std::max(m, L.col(kX).cwiseAbs().maxCoeff());
+  return m;
+}
+double MaxGain(const Cycle& c) {
+  double m = 0.0;
+  for (const auto& phase : c.gains)
+    for (const Matrix& L : phase) m = std::max(m, L.cwiseAbs().maxCoeff());
+  return m;
+}
+
+// Runs the hopper on the event-based dynamics from x0 (flight) for `duration` seconds or until
+// a fall, sampling the law at each phase's own step: one simulator run per phase, each ended
+// by its event (max_events = 1) and continued from the reset state at the event time.
+SimulationResult RunCycles(const HopperParameters& params, const EventSimulatorOptions& base,
+                           const Cycle& cycle, const EventControlLaw& law, const Vector& x0,
+                           double duration, const Disturbance& disturbance,
+                           const FallPredicate& fall, int max_events = 0) {
+  SimulationResult total;
+  int mode = kHopperFlight;
+  Vector x = x0;
+  double t = 0.0;
+  while (true) {
+    EventSimulatorOptions o = base;
+    o.control_interval = cycle.problem.phases[mode].step_length();
+    o.max_time = duration - t;
+    o.max_events = 1;
+    if (!(o.max_time > 1e-9)) {
+      total.termination = SimulationTermination::kTimeLimit;
+      break;
+    }
+    const EventSimulator sim = MakeHopperSimulator(params, o);
+    SimulationResult seg = sim.Simulate(mode, x, law, disturbance, fall, t);
+    const bool event = seg.termination == SimulationTermination::kEventLimit;
+    if (event) seg.samples.pop_back();  // the next run starts with a sample at the event
+    total.events.insert(total.events.end(), seg.events.begin(), seg.events.end());
+    total.samples.insert(total.samples.end(), seg.samples.begin(), seg.samples.end());
+    total.completed_cycles += seg.completed_cycles;
+    total.control_samples += seg.control_samples;
+    total.internal_steps += seg.internal_steps;
+    total.rhs_evaluations += seg.rhs_evaluations;
+    total.wall_time_seconds += seg.wall_time_seconds;
+    total.final_time = seg.final_time;
+    total.final_mode = seg.final_mode;
+    total.final_state = seg.final_state;
+    if (!event) {
+      total.termination = seg.termination;
+      total.message = seg.message;
+      break;
+    }
+    if (max_events > 0 && static_cast<int>(total.events.size()) >= max_events) {
+      total.termination = SimulationTermination::kEventLimit;
+      break;
+    }
+    mode = seg.final_mode;
+    x = seg.final_state;
+    t = seg.final_time;
+  }
+  return total;
+}
+
+int Touchdowns(const SimulationResult& r) {
+  int count = 0;
+  for (const SimulationEvent& e : r.events) count += e.transition == kHopperTouchdown;
+  return count;
+}
+
+// Forward speed averaged over whole cycles (lift-off to lift-off) within [t0, t1].
+double MeanSpeed(const SimulationResult& r, double t0, double t1) {
+  const SimulationEvent* first = nullptr;
+  const SimulationEvent* last = nullptr;
+  for (const SimulationEvent& e : r.events) {
+    if (e.transition != kHopperLiftoff || e.time < t0 || e.time > t1) continue;
+    if (!first) first = &e;
+    last = &e;
+  }
+  if (!first || first == last) return std::nan("");
+  return (last->state_after[kX] - first->state_after[kX]) / (last->time - first->time);
+}
+
+// How far the lift-off states stray from x0 (x and r, rd excluded: x advances, r = r0 and
+// rd = 0 at every lift-off): the largest |x_lo - x0| over the other states, per lift-off.
+std::vector<double> LiftoffDeviations(const SimulationResult& r, const Vector& x0) {
+  std::vector<double> d;
+  for (const SimulationEvent& e : r.events) {
+    if (e.transition != kHopperLiftoff) continue;
+    Vector dx = e.state_after - x0;
+    dx[kX] = dx[kR] = dx[kRd] = 0.0;
+    d.push_back(dx.cwiseAbs().maxCoeff());
+  }
+  return d;
+}
+
+nlohmann::json RunSummary(const SimulationResult& r, const Vector& x0) {
+  nlohmann::json j = {{"termination", ToString(r.termination)}, {"final_time", r.final_time},
+                      {"hops", r.completed_cycles}, {"touchdowns", Touchdowns(r)},
+                      {"wall_time", r.wall_time_seconds}};
+  const std::vector<double> d = LiftoffDeviations(r, x0);
+  if (!d.empty()) {
+    j["first_liftoff_deviation"] = d.front();
+    j["max_liftoff_deviation"] = *std::max_element(d.begin(), d.end());
+    j["last_liftoff_deviation"] = d.back();
+  }
+  const double speed = MeanSpeed(r, 0.0, r.final_time);
+  if (std::isfinite(speed)) j["mean_speed"] = speed;
+  if (!r.message.empty()) j["message"] = r.message;
+  return j;
+}
+
+// The first cycle's event times (touchdown, lift-off), beside the optimized T_1, T_f.
+std::vector<double> FirstCycleEvents(const SimulationResult& r) {
+  std::vector<double> t;
+  for (std::size_t i = 0; i < r.events.size() && i < 2; ++i) t.push_back(r.events[i].time);
+  return t;
+}
+
+// The cost's parts and the touchdown residuals of a case, as numeric ids (checkable by the
+// report): <id>.J_running, .J_via, .J_terminal, .phase_running; .touchdown_y_foot,
+// .touchdown_mu, .touchdown_leg_angle_deg (pre-impact, at T_1-).
+void SetCycleResults(ResultFile* results, const std::string& id, const std::string& name,
+                     const HopperParameters& p, const Cycle& c) {
+  results->Set(id + ".J_running", name, c.cost.running);
+  results->Set(id + ".J_via", name, c.cost.via);
+  results->Set(id + ".J_terminal", name, c.cost.terminal);
+  results->Set(id + ".phase_running", name, c.cost.phase_running);
+  const Vector& x = c.phases[0].x.back();
+  results->Set(id + ".touchdown_y_foot", name, HopperFootHeight(p, x.data()));
+  results->Set(id + ".touchdown_mu", name, HopperMu(p, x.data()));
+  results->Set(id + ".touchdown_leg_angle_deg", name, x[kTh] * 180 / kPi);
+}
+
+std::vector<std::string> SampleColumns() {
+  std::vector<std::string> c = {"run", "integrator", "t", "mode"};
+  for (const char* name : kStateNames) c.push_back(name);
+  for (const char* name : {"u1", "u2", "u3", "u4"}) c.push_back(name);
+  return c;
+}
+void SampleRow(CsvWriter* csv, const std::string& run, const std::string& integrator, double t,
+               int mode, const Vector& x, const Vector& u) {
+  std::vector<std::string> row = {run, integrator, Cell(t), std::to_string(mode)};
+  for (int i = 0; i < kStates; ++i) row.push_back(Cell(x[i]));
+  for (int i = 0; i < kControls; ++i) row.push_back(u.size() ? Cell(u[i]) : "nan");
+  csv->Row(row);
+}
+void WriteSamples(CsvWriter* csv, const std::string& run, const std::string& integrator,
+                  const SimulationResult& r) {
+  for (const SimulationSample& s : r.samples) SampleRow(csv, run, integrator, s.time, s.mode, s.x, s.u);
+}
+// The optimized cycle (time-based switching), one row per step (u of the step it starts).
+void WriteCycle(CsvWriter* csv, const std::string& case_name, const std::string& integrator,
+                const Cycle& c) {
+  double t0 = c.problem.initial_time;
+  for (int j = 0; j < c.problem.phase_count(); ++j) {
+    const PhaseTrajectory& pt = c.phases[j];
+    const double h = c.problem.phases[j].step_length();
+    for (std::size_t k = 0; k < pt.x.size(); ++k) {
+      SampleRow(csv, case_name, integrator, t0 + k * h, j, pt.x[k], pt.u[std::min(k, pt.u.size() - 1)]);
+    }
+    t0 += c.problem.phases[j].duration;
+  }
+}
+void WriteEvents(CsvWriter* csv, const std::string& run, const std::string& integrator,
+                 const SimulationResult& r) {
+  for (const SimulationEvent& e : r.events) {
+    std::vector<std::string> row = {run, integrator, Cell(e.time),
+                                    e.transition == kHopperTouchdown ? "touchdown" : "liftoff"};
+    for (int i = 0; i < kStates; ++i) row.push_back(Cell(e.state_before[i]));
+    for (int i = 0; i < kStates; ++i) row.push_back(Cell(e.state_after[i]));
+    csv->Row(row);
+  }
+}
+
+// What a time optimization did, whichever method ran it.
+struct TimeOptReport {
+  std::string method, termination;
+  bool converged = false;
+  int iterations = 0, inner_solves = 0, inner_iterations = 0;
+  double initial_cost = 0.0, final_cost = 0.0, gradient_norm = 0.0, time = 0.0;
+};
+
+// The study's outer method ("bfgs"): BFGS on the durations tau with an Armijo backtracking line
+// search, every inner solve warm-started from the last accepted iterate, the first step scaled
+// to move the duration of largest |dJ/dtau| by `initial_step` seconds, and no step longer than
+// `max_step_fraction` of a duration. Why not the library's Ceres L-BFGS by default here: its
+// first trial changes a log-duration by up to 1 (a factor e) while J*(tau) of the hopper is
+// stiff (d2J/dT_1^2 is about 7e4 for J of 0.035: a millisecond of flight moves the touchdown by
+// 2 mm), so its line searches spend inner solves far from the optimum (J of 1e5 at tau e). It
+// reaches the same complete optimum (--temporal-method lbfgs: J 0.0331670 on cvodes_bdf, in 14
+// inner solves and 18 s against 26 and 12 s here), but the individual stance, optimized from a
+// far-off touchdown, took it 90 s; this one keeps the whole study within its time budget.
+struct BfgsOptions {
+  int max_iterations = 40;
+  double initial_step = 1e-3;      // s
+  double max_step_fraction = 0.1;  // of each duration, per iteration
+  double gradient_tolerance = 1e-6;  // max |dJ/dtau| <= this * |J|
+  double function_tolerance = 1e-10; // an accepted step lowering J by less than this * |J|
+  int max_backtracks = 10;
+  bool log = false;
+};
+
+TimeOptReport MinimizeDurations(TemporalOptimizer& optimizer, const HybridProblem& problem,
+                                const Controls& warm, const BfgsOptions& o, TemporalSolution* best) {
+  const auto start = std::chrono::steady_clock::now();
+  TimeOptReport report;
+  report.method = "bfgs";
+  IlqrSummary inner;
+  auto evaluate = [&](const Vector& tau, const Controls& from, TemporalSolution* at) {
+    const bool ok = optimizer.Evaluate(problem, tau, &from, at, &inner);
+    ++report.inner_solves;
+    report.inner_iterations += static_cast<int>(inner.iterations.size());
+    return ok;
+  };
+  TemporalSolution at;
+  if (!evaluate(problem.durations(), warm, &at)) {
+    report.termination = "inner iLQR failed at the initial durations: " + inner.message;
+    return report;
+  }
+  const int n = problem.phase_count();
+  Vector tau = at.problem.durations(), g = at.gradient.duration;
+  double J = at.solution.cost();
+  report.initial_cost = J;
+  Matrix H = Matrix::Identity(n, n) * (o.initial_step / std::max(g.cwiseAbs().maxCoeff(), 1e-300));
+  bool scaled = false;
+  report.termination = "max_iterations reached";
+  for (int it = 1; it <= o.max_iterations; ++it) {
+    if (g.cwiseAbs().maxCoeff() <= o.gradient_tolerance * std::abs(J)) {
+      report.converged = true;
+      report.termination = "gradient tolerance reached";
+      break;
+    }
+    Vector p = -H * g;
+    if (!(g.dot(p) < 0)) {  // lost positive definiteness: restart from a scaled descent step
+      H = Matrix::Identity(n, n) * (o.initial_step / g.cwiseAbs().maxCoeff());
+      p = -H * g;
+    }
+    double cap = 1.0;
+    for (int j = 0; j < n; ++j) cap = std::min(cap, o.max_step_fraction * tau[j] / std::abs(p[j]));
+    p *= cap;
+    const Controls from = at.solution.trajectory.controls();
+    TemporalSolution trial;
+    bool accepted = false;
+    double alpha = 1.0;
+    for (int b = 0; b <= o.max_backtracks; ++b, alpha *= 0.5) {
+      if (evaluate(tau + alpha * p, from, &trial) &&
+          trial.solution.cost() <= J + 1e-4 * alpha * g.dot(p)) {
+        accepted = true;
+        break;
+      }
+    }
+    if (!accepted) {
+      report.termination = "line search found no decrease";
+      break;
+    }
+    const Vector s = trial.problem.durations() - tau;
+    const Vector y = trial.gradient.duration - g;
+    if (s.dot(y) > 1e-12 * s.norm() * y.norm()) {
+      if (!scaled) {  // the usual first-step rescaling of the inverse Hessian
+        H = Matrix::Identity(n, n) * (s.dot(y) / y.dot(y));
+        scaled = true;
+      }
+      const double rho = 1.0 / s.dot(y);
+      const Matrix V = Matrix::Identity(n, n) - rho * y * s.transpose();
+      H = V.transpose() * H * V + rho * s * s.transpose();
+    }
+    const double change = J - trial.solution.cost();
+    at = std::move(trial);
+    tau = at.problem.durations();
+    g = at.gradient.duration;
+    J = at.solution.cost();
+    report.iterations = it;
+    if (o.log) {
+      std::fprintf(stderr, "  bfgs %3d  J %.10g  |dJ/dtau| %.3e  tau %s  alpha %g\n", it, J,
+                   g.cwiseAbs().maxCoeff(), FormatVector(tau).c_str(), alpha);
+    }
+    if (change < o.function_tolerance * std::abs(J)) {
+      report.converged = true;
+      report.termination = "function tolerance reached";
+      break;
+    }
+  }
+  report.final_cost = J;
+  report.gradient_norm = g.cwiseAbs().maxCoeff();
+  report.time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  *best = std::move(at);
+  return report;
+}
+
+// Runs the chosen outer method from `problem`'s durations and `warm` controls.
+TimeOptReport OptimizeDurations(const std::string& method, TemporalOptimizer& optimizer,
+                                const HybridProblem& problem, const Controls& warm,
+                                const BfgsOptions& bfgs, TemporalSolution* solution) {
+  if (method == "bfgs") return MinimizeDurations(optimizer, problem, warm, bfgs, solution);
+  const TemporalSummary s = optimizer.Solve(problem, &warm, solution);
+  TimeOptReport r;
+  r.method = ToString(s.method);
+  r.termination = std::string(ToString(s.termination)) + ": " + s.message;
+  r.converged = s.termination == TemporalTermination::kConvergence;
+  r.iterations = s.iterations.empty() ? 0 : static_cast<int>(s.iterations.size()) - 1;
+  r.inner_solves = s.num_inner_solves;
+  r.inner_iterations = s.num_inner_iterations;
+  r.initial_cost = s.initial_cost;
+  r.final_cost = s.final_cost;
+  r.gradient_norm = s.final_gradient_norm;
+  r.time = s.total_time;
+  if (!s.IsSolutionUsable()) r.termination = "FAILURE: " + s.message;
+  return r;
+}
+
+// The individual optimization with each phase's duration optimized when that phase is
+// optimized (as SolveIndividuallyWithTimeOptimization), each phase warm-started from the
+// controls of `warm` (the individual solution at the initial durations).
+IndividualSolution SolveIndividuallyTimed(const HybridProblem& problem, const Integrator& integrator,
+                                          const TemporalOptions& options, const std::string& method,
+                                          const BfgsOptions& bfgs, const IndividualSolution& warm,
+                                          std::vector<TimeOptReport>* reports) {
+  int phase = 0;
+  return SolveIndividually(problem, integrator, [&](HybridProblem* sub, IlqrSolution* out) {
+    TemporalOptions o = options;
+    o.final_time = FinalTime::kFree;  // one phase: its duration is its final time
+    if (options.lower_durations.size()) o.lower_durations = options.lower_durations.segment(phase, 1);
+    if (options.upper_durations.size()) o.upper_durations = options.upper_durations.segment(phase, 1);
+    TemporalOptimizer optimizer(integrator, o);
+    const Controls controls = warm.phases[phase++].trajectory.controls();
+    TemporalSolution solution;
+    const TimeOptReport report = OptimizeDurations(method, optimizer, *sub, controls, bfgs, &solution);
+    reports->push_back(report);
+    if (solution.solution.trajectory.phases.empty()) {
+      IlqrSummary failed;
+      failed.termination = IlqrTermination::kFailure;
+      failed.message = "time optimization failed: " + report.termination;
+      return failed;
+    }
+    *sub = solution.problem;
+    *out = solution.solution;
+    return solution.inner_summary;
+  });
+}
+
+std::string Percent(double ours, double paper) {
+  char s[32];
+  std::snprintf(s, sizeof s, "%+.1f%%", 100.0 * (ours - paper) / std::abs(paper));
+  return s;
+}
+std::string Num(double v, int digits = 4) {
+  char s[32];
+  std::snprintf(s, sizeof s, "%.*g", digits, v);
+  return s;
+}
+
+// One event-based run: a controller, its gain scale, pushes or not, and the outcome.
+struct Run {
+  std::string id;
+  const Cycle* cycle;
+  double gain_scale;
+  bool push;
+  SimulationResult result;
+};
+
+// One line of explanation on each of the paper's ids, from the numbers just computed.
+void AddNotes(ResultFile* results, const std::vector<std::string>& integrators) {
+  const nlohmann::json& r = results->json();
+  auto value = [&](const std::string& id, const std::string& key) { return r.at(id).at(key); };
+  // The integrator named first in the note: cvodes_bdf when it ran.
+  std::vector<std::string> order = integrators;
+  std::stable_sort(order.begin(), order.end(),
+                   [](const std::string& a, const std::string& b) { return a == "cvodes_bdf" && b != "cvodes_bdf"; });
+  auto per_integrator = [&](const std::function<std::string(const std::string&)>& text) {
+    std::string s;
+    for (const std::string& name : order) s += (s.empty() ? "" : "; ") + name + ": " + text(name);
+    return s;
+  };
+  const std::vector<double> paper_T = PaperValue("hop.complete_timeopt.T");
+  const std::vector<double> passive_T = value("hop.passive.T", "all");
+
+  results->Set("hop.complete_timeopt.T", "note", per_integrator([&](const std::string& n) {
+    const std::vector<double> T = value("hop.complete_timeopt.T", n);
+    return "T_1 " + Percent(T[0], paper_T[0]) + ", T_f " + Percent(T[1], paper_T[1]) + " from the paper; from the "
+           "passive start T_1 moved " + Num(1e3 * (T[0] - passive_T[0]), 2) + " ms and the stance " +
+           Num(1e3 * ((T[1] - T[0]) - (passive_T[1] - passive_T[0])), 2) + " ms (to " + Num(1e3 * (T[1] - T[0]), 3) +
+           " ms against the paper's 77 ms); |dJ/dtau| " + Num(value("hop.complete_timeopt.gradient_norm", n).get<double>(), 2);
+  }) + "; passive gait (" + Num(passive_T[0], 3) + ", " + Num(passive_T[1], 3) + ") s");
+
+  results->Set("hop.complete_timeopt.J", "note", per_integrator([&](const std::string& n) {
+    const double J = value("hop.complete_timeopt.J", n);
+    auto part = [&](const char* what) { return 100 * value(std::string("hop.complete_timeopt.J_") + what, n).get<double>() / J; };
+    return "J " + Num(J) + " = running " + Num(part("running"), 3) + "% + via " + Num(part("via"), 2) +
+           "% + terminal " + Num(part("terminal"), 3) + "%";
+  }) + ". The paper's weights and robot parameters are unpublished; ours are ASSUMED (MODELS.md Sec. 3), so "
+       "only J's make-up and the comparison with the individual case are meaningful, not its size");
+
+  const std::string ind_note = per_integrator([&](const std::string& n) {
+    const std::vector<double> Ti = value("hop.ind_timeopt.T", n);
+    const std::vector<double> fixed_costs = value("hop.ind_fixed.phase_costs", n);
+    const std::vector<double> costs = value("hop.ind_timeopt.phase_costs", n);
+    return "flight cost " + Num(fixed_costs[0], 2) + " at T_1 = " + Num(passive_T[0], 3) + " s, " +
+           Num(costs[0], 2) + " at the optimized T_1 = " + Num(Ti[0], 3) + " s (touchdown leg angle " +
+           Num(value("hop.ind_timeopt.touchdown_leg_angle_deg", n).get<double>(), 3) +
+           " deg), and the stance from there costs " + Num(costs[1], 3);
+  });
+  std::string lbfgs_note;
+  if (r.contains("hop.ind_timeopt_lbfgs.T")) {
+    for (const auto& [n, T] : r.at("hop.ind_timeopt_lbfgs.T").items()) {
+      if (n == "paper") continue;
+      const std::vector<double> costs = value("hop.ind_timeopt_lbfgs.phase_costs", n);
+      lbfgs_note += ". The flight's cost is nearly flat in T_1 with local minima, so where the method stops decides "
+                    "the stance: the library's L-BFGS (" + n + ") stops at T_1 = " + Num(T[0].get<double>(), 4) +
+                    " s (flight cost " + Num(costs[0], 2) + ", touchdown leg angle " +
+                    Num(value("hop.ind_timeopt_lbfgs.touchdown_leg_angle_deg", n).get<double>(), 3) +
+                    " deg), stance " + Num(1e3 * (T[1].get<double>() - T[0].get<double>()), 3) + " ms, J " +
+                    Num(value("hop.ind_timeopt_lbfgs.J", n).get<double>(), 3) + " (hop.ind_timeopt_lbfgs)";
+    }
+  }
+  const std::string ind_why =
+      lbfgs_note + ". At the passive (= the paper's individual) durations the individual J is " +
+      per_integrator([&](const std::string& n) { return Num(value("hop.ind_fixed.J", n).get<double>()); }) +
+      " (hop.ind_fixed.J)";
+  for (const std::string id : {"hop.ind_timeopt.T", "hop.ind_timeopt.stance", "hop.ind_timeopt.J"}) {
+    results->Set(id, "note", ind_note + ind_why);
+  }
+
+  auto hops = [&](const std::string& run, const std::string& n) {
+    const auto& s = value("hop.multicycle." + run + "_run", n);
+    const int count = s["hops"];
+    if (s["termination"] == "time limit") {
+      return std::to_string(count) + " hops, runs on for the whole " + Num(s["final_time"].get<double>(), 3) +
+             " s" + (s.contains("mean_speed") ? " at " + Num(s["mean_speed"].get<double>(), 3) + " m/s" : "");
+    }
+    return "falls after " + std::to_string(count) + " hops (t = " + Num(s["final_time"].get<double>(), 3) + " s)";
+  };
+  auto radius = [&](const std::string& run, const std::string& n) {
+    const std::string id = "hop.multicycle." + run + "_time_based_radius";
+    return r.contains(id) && r.at(id).contains(n) ? Num(r.at(id).at(n).get<double>(), 3) : std::string("?");
+  };
+  auto min_radius = [&](const std::string& run) {
+    double m = std::numeric_limits<double>::infinity();
+    const std::string id = "hop.multicycle." + run + "_time_based_radius";
+    for (const std::string& n : order)
+      if (r.contains(id) && r.at(id).contains(n)) m = std::min(m, r.at(id).at(n).get<double>());
+    return m;
+  };
+  results->Set("hop.multicycle.complete_hops", "note",
+               "complete, time-optimized: " + per_integrator([&](const std::string& n) { return hops("complete_timeopt", n); }) +
+                   ". Complete at the passive durations: " +
+                   per_integrator([&](const std::string& n) { return hops("complete_fixed", n); }) +
+                   ". Unpowered: " + std::to_string(value("hop.multicycle.passive_hops", "simulator").get<int>()) +
+                   " hops. Spectral radius of the time-based closed-loop cycle map (< 1: stable): " +
+                   per_integrator([&](const std::string& n) { return radius("complete_timeopt", n); }) +
+                   (min_radius("complete_timeopt") > 1
+                        ? ", so even repeated with time-based switching the one-cycle design does not stabilize its cycle"
+                        : "") +
+                   ". The paper: runs on stably");
+  results->Set("hop.multicycle.individual_hops", "note",
+               "individual, time-optimized: " + per_integrator([&](const std::string& n) { return hops("ind_timeopt", n); }) +
+                   " (touchdown leg angle " +
+                   per_integrator([&](const std::string& n) {
+                     return Num(value("hop.ind_timeopt.touchdown_leg_angle_deg", n).get<double>(), 3) + " deg";
+                   }) + ")" + [&]() -> std::string {
+                     if (!r.contains("hop.multicycle.ind_timeopt_lbfgs_run")) return "";
+                     std::string t;
+                     for (const auto& [n, v] : r.at("hop.multicycle.ind_timeopt_lbfgs_run").items()) {
+                       if (n != "paper") t += "; with the library L-BFGS's individual durations (" + n + "): " + hops("ind_timeopt_lbfgs", n);
+                     }
+                     return t;
+                   }() + ". Individual at the passive durations: " +
+                   per_integrator([&](const std::string& n) { return hops("ind_fixed", n); }) +
+                   ". Spectral radius of the time-based closed-loop cycle map (the design's own model; < 1: stable): " +
+                   per_integrator([&](const std::string& n) { return radius("ind_fixed", n) + " individual, " +
+                                                                      radius("complete_fixed", n) + " complete, at the passive durations"; }) +
+                   ". The paper: falls after 25");
+  results->Set("hop.push.survived", "note", per_integrator([&](const std::string& n) {
+    const auto& s = value("hop.push.run", n);
+    const auto& f = value("hop.push.complete_fixed_run", n);
+    auto outcome = [](const nlohmann::json& run) {
+      return run["termination"] == "time limit" ? std::string("runs on")
+                                                : "falls at t = " + Num(run["final_time"].get<double>(), 3) + " s";
+    };
+    return "time-optimized controller " + outcome(s) + "; at the passive durations " + outcome(f);
+  }) + " (pushes at 1.0 s and 2.0 s)");
+}
+
+int Main(int argc, char** argv) {
+  namespace po = boost::program_options;
+  double multicycle_time = 60.0, push_time = 6.0;
+  double sim_rtol = 1e-10, sim_atol = 1e-12;
+  double inner_tolerance = 1e-7, learning_rate = 1e-4;
+  std::string method = "bfgs";
+  bool keep_x = false, no_gain_scan = false;
+  po::options_description extra("Hopper options");
+  extra.add_options()
+      ("multicycle-time", po::value<double>(&multicycle_time)->default_value(multicycle_time),
+       "length of the multi-cycle runs (s); they end earlier at a fall")
+      ("push-time", po::value<double>(&push_time)->default_value(push_time),
+       "length of the push runs (s); Fig. 7 shows 0-6 s")
+      ("sim-rtol", po::value<double>(&sim_rtol)->default_value(sim_rtol),
+       "relative tolerance of the event simulator (CVODES Adams with root finding)")
+      ("sim-atol", po::value<double>(&sim_atol)->default_value(sim_atol),
+       "absolute tolerance of the event simulator")
+      ("temporal-method", po::value<std::string>(&method)->default_value(method),
+       "time optimization: bfgs (the study's step-limited BFGS), lbfgs (the library's Ceres "
+       "L-BFGS) or gd (the library's paper descent (28))")
+      ("learning-rate", po::value<double>(&learning_rate)->default_value(learning_rate),
+       "eta of the paper's descent (28), for --temporal-method gd")
+      ("inner-tolerance", po::value<double>(&inner_tolerance)->default_value(inner_tolerance),
+       "iLQR function and expected-reduction tolerance of every solve (CVODES's J carries noise of "
+       "about 1e-7 at the default --rtol, below which line searches only fail)")
+      ("no-gain-scan", po::bool_switch(&no_gain_scan),
+       "skip the runs with the feedback gains scaled by 0, 0.5 and 2")
+      ("feedback-on-x", po::bool_switch(&keep_x),
+       "keep the absolute x in the feedback deviation (by default its entry is set to 0)");
+  StudyOptions options;
+  if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "cvodes_bdf"}, &extra, &options)) return 0;
+  if (method != "bfgs" && method != "lbfgs" && method != "gd") {
+    throw std::invalid_argument("--temporal-method '" + method + "': expected bfgs, lbfgs or gd");
+  }
+  for (const auto& [what, v] : {std::pair<const char*, double>{"--multicycle-time", multicycle_time},
+                                {"--push-time", push_time}, {"--inner-tolerance", inner_tolerance}}) {
+    if (!(v > 0) || !std::isfinite(v)) throw std::invalid_argument(std::string(what) + " = " + FormatNumber(v) + ": must be > 0");
+  }
+
+  const HopperParameters params;
+  HopperTaskParameters task;
+  if (options.dt > 0) task.dt = options.dt;
+  if (options.quick) {  // the test suite's sizes: 98 steps a cycle, short runs
+    task.dt = 5e-3;
+    multicycle_time = std::min(multicycle_time, 4.0);
+    push_time = std::min(push_time, 3.0);
+    no_gain_scan = true;
+  }
+  const auto study_start = std::chrono::steady_clock::now();
+
+  ResultFile results(kStudy);
+  Progress(kStudy, "passive initial condition (xd0 = 2 m/s, th0 = -6 deg), step " + FormatNumber(task.dt) + " s");
+  const HopperInitialCondition ic = ComputePassiveInitialCondition(params, task);
+  const HybridProblem problem = MakeHopperProblem(params, task, ic);
+  results.Set("hop.passive.k_h", "all", ic.k_h);
+  results.Set("hop.passive.k_r", "all", ic.k_r);
+  results.Set("hop.passive.T", "all", std::vector<double>{ic.flight_time, ic.flight_time + ic.stance_time});
+  results.Set("hop.step", "all", task.dt);
+  results.Set("hop.steps", "all", std::vector<int>{problem.phases[0].steps, problem.phases[1].steps});
+
+  EventSimulatorOptions sim_options;
+  sim_options.rtol = sim_rtol;
+  sim_options.atol = sim_atol;
+  sim_options.sample_interval = 0.01;
+  const FallPredicate fall = MakeHopperFallPredicate();
+  {  // The unpowered gait from the same lift-off state, for reference: one hold of u.
+    EventSimulatorOptions o = sim_options;
+    o.max_time = o.control_interval = multicycle_time;
+    const Vector u = ic.nominal_control();
+    const SimulationResult passive = MakeHopperSimulator(params, o).Simulate(
+        kHopperFlight, ic.state, [u](int, double, const Vector&) { return u; }, {}, fall);
+    results.Set("hop.multicycle.passive_hops", "simulator", passive.completed_cycles);
+    results.Set("hop.multicycle.passive_run", "simulator", RunSummary(passive, ic.state));
+    Progress(kStudy, "unpowered: " + passive.BriefReport());
+  }
+
+  const std::string csv_path = options.out_dir + "/fig7_hopper.csv";
+  const std::string cycle_path = options.out_dir + "/hopper_cycle.csv";
+  const std::string events_path = options.out_dir + "/hopper_events.csv";
+  auto csv = std::make_unique<CsvWriter>(csv_path, SampleColumns());
+  auto cycle_csv = std::make_unique<CsvWriter>(cycle_path, SampleColumns());
+  std::vector<std::string> event_columns = {"run", "integrator", "t", "event"};
+  for (const char* when : {"before_", "after_"})
+    for (const char* name : kStateNames) event_columns.push_back(std::string(when) + name);
+  auto events_csv = std::make_unique<CsvWriter>(events_path, event_columns);
+
+  std::vector<ForcePulse> pulses(2);
+  pulses[0] = {1.0, 0.05, (Vector(1) << 150.0).finished()};   // [PAPER]
+  pulses[1] = {2.0, 0.05, (Vector(1) << -250.0).finished()};  // [PAPER]
+  const Disturbance pushes = MakePulseDisturbance(pulses, MakeHopperPushInputMap(params));
+
+  for (const std::string& name : options.integrators) {
+    const auto integrator_start = std::chrono::steady_clock::now();
+    auto integrator = MakeIntegrator(name, options.integrator_options);
+    IlqrOptions ilqr = StudyIlqrOptions(options);
+    ilqr.function_tolerance = ilqr.expected_reduction_tolerance = inner_tolerance;
+    TemporalOptions temporal;
+    temporal.method = method == "gd" ? TemporalMethod::kGradientDescent : TemporalMethod::kLbfgs;
+    temporal.learning_rate = learning_rate;
+    temporal.inner = ilqr;
+    temporal.log_to_stderr = options.verbose;
+    BfgsOptions bfgs;
+    bfgs.log = options.verbose;
+    if (options.quick) temporal.max_iterations = bfgs.max_iterations = 4;
+
+    // Complete, at the passive durations; then with time optimization from there.
+    Progress(kStudy, name + ": complete cycle at the passive durations");
+    HybridIlqr solver(*integrator, ilqr);
+    IlqrSolution fixed;
+    const IlqrSummary fs = solver.Solve(problem, nullptr, &fixed);
+    if (!fs.IsSolutionUsable()) throw std::runtime_error(name + " complete, fixed durations: " + fs.BriefReport());
+    const Cycle complete_fixed = CycleOf(problem, fixed);
+    results.Set("hop.complete_fixed.T", name, ToJson(problem.switch_times()));
+    results.Set("hop.complete_fixed.J", name, fixed.cost());
+    SetCycleResults(&results, "hop.complete_fixed", name, params, complete_fixed);
+    results.Set("hop.complete_fixed.iterations", name, fs.iterations.size());
+    results.Set("hop.complete_fixed.wall_time", name, fs.total_time);
+
+    Progress(kStudy, name + ": complete cycle, time optimization (" + method + ")");
+    TemporalOptimizer optimizer(*integrator, temporal);
+    TemporalSolution timed;
+    const TimeOptReport cs = OptimizeDurations(method, optimizer, problem, fixed.trajectory.controls(), bfgs, &timed);
+    Progress(kStudy, "  " + cs.termination + ": J " + FormatNumber(cs.initial_cost) + " -> " +
+                         FormatNumber(cs.final_cost) + ", |dJ/dtau| " + FormatNumber(cs.gradient_norm) + ", " +
+                         std::to_string(cs.iterations) + " iterations, " + std::to_string(cs.inner_solves) +
+                         " inner solves, " + std::to_string(cs.inner_iterations) + " iLQR iterations, " +
+                         FormatNumber(cs.time) + " s");
+    if (timed.solution.trajectory.phases.empty()) throw std::runtime_error(name + " complete: " + cs.termination);
+    const Cycle complete = CycleOf(timed.problem, timed.solution);
+    const std::string c_id = "hop.complete_timeopt";
+    results.Set(c_id + ".T", name, ToJson(timed.problem.switch_times()));
+    results.Set(c_id + ".J", name, timed.solution.cost());
+    SetCycleResults(&results, c_id, name, params, complete);
+    results.Set(c_id + ".gradient_norm", name, cs.gradient_norm);
+    results.Set(c_id + ".outer_iterations", name, cs.iterations);
+    results.Set(c_id + ".inner_solves", name, cs.inner_solves);
+    results.Set(c_id + ".inner_iterations", name, cs.inner_iterations);
+    results.Set(c_id + ".wall_time", name, cs.time + fs.total_time);
+    results.Set(c_id + ".termination", name, cs.method + ": " + cs.termination);
+    if (!options.quick) {  // what kind of point it is: d2J*/dtau2 by differences of the exact gradient
+      const CurvatureReport curvature = AnalyzeCurvature(optimizer, timed);
+      results.Set(c_id + ".curvature", name, curvature.classification);
+      results.Set(c_id + ".hessian_eigenvalues", name, ToJson(curvature.eigenvalues));
+      // How far the stationary point is, by a Newton step (s): the measure of convergence that
+      // does not depend on J's scale.
+      const Vector newton = curvature.hessian.ldlt().solve(timed.gradient.duration);
+      results.Set(c_id + ".newton_step", name, ToJson(newton));
+    }
+
+    // Individual: flight, then stance from its end mapped through the touchdown; at the
+    // passive durations, then with each phase's duration optimized, warm-started from there.
+    Progress(kStudy, name + ": individual (flight, then stance) at the passive durations");
+    const IndividualSolution ind_fixed = SolveIndividually(problem, solver);
+    if (!ind_fixed.IsSolutionUsable()) throw std::runtime_error(name + ": individual optimization failed");
+    const Cycle individual_fixed = CycleOf(ind_fixed);
+    results.Set("hop.ind_fixed.T", name, ToJson(problem.switch_times()));
+    results.Set("hop.ind_fixed.J", name, ind_fixed.cost());
+    results.Set("hop.ind_fixed.phase_costs", name, ind_fixed.phase_costs);
+    SetCycleResults(&results, "hop.ind_fixed", name, params, individual_fixed);
+
+    Progress(kStudy, name + ": individual, time optimization of each phase (" + method + ")");
+    std::vector<TimeOptReport> phase_reports;
+    const IndividualSolution ind =
+        SolveIndividuallyTimed(problem, *integrator, temporal, method, bfgs, ind_fixed, &phase_reports);
+    if (!ind.IsSolutionUsable()) throw std::runtime_error(name + ": individual time optimization failed");
+    const Cycle individual = CycleOf(ind);
+    const Vector Ti = ind.problem.switch_times();
+    const std::string i_id = "hop.ind_timeopt";
+    results.Set(i_id + ".T", name, ToJson(Ti));
+    results.Set(i_id + ".stance", name, Ti[1] - Ti[0]);
+    results.Set(i_id + ".J", name, ind.cost());
+    results.Set(i_id + ".phase_costs", name, ind.phase_costs);
+    SetCycleResults(&results, i_id, name, params, individual);
+    nlohmann::json gradients = nlohmann::json::array(), iterations = nlohmann::json::array(),
+                   terminations = nlohmann::json::array();
+    double ind_time = 0.0;
+    for (const TimeOptReport& r : phase_reports) {
+      gradients.push_back(r.gradient_norm);
+      iterations.push_back(r.iterations);
+      terminations.push_back(r.method + ": " + r.termination);
+      ind_time += r.time;
+    }
+    results.Set(i_id + ".gradient_norm", name, gradients);
+    results.Set(i_id + ".outer_iterations", name, iterations);
+    results.Set(i_id + ".termination", name, terminations);
+    results.Set(i_id + ".wall_time", name, ind_time);
+    Progress(kStudy, "  complete T = " + FormatVector(timed.problem.switch_times()) + ", J = " +
+                         FormatNumber(timed.solution.cost()) + "; individual T = " + FormatVector(Ti) +
+                         ", J = " + FormatNumber(ind.cost()));
+
+    // The individual flight's cost is nearly flat in T_1, with local minima: which one a method
+    // stops in decides the stance. For comparison, the library's Ceres L-BFGS on the same
+    // individual problem, on Euler only (on cvodes_bdf it takes about 90 s).
+    std::unique_ptr<IndividualSolution> ind_lbfgs;
+    std::unique_ptr<Cycle> individual_lbfgs;
+    if (method == "bfgs" && name == "euler" && !options.quick) {
+      Progress(kStudy, name + ": individual, time optimization by the library's L-BFGS, for comparison");
+      std::vector<TimeOptReport> reports;
+      ind_lbfgs = std::make_unique<IndividualSolution>(
+          SolveIndividuallyTimed(problem, *integrator, temporal, "lbfgs", bfgs, ind_fixed, &reports));
+      if (ind_lbfgs->IsSolutionUsable()) {
+        individual_lbfgs = std::make_unique<Cycle>(CycleOf(*ind_lbfgs));
+        const Vector T = ind_lbfgs->problem.switch_times();
+        results.Set("hop.ind_timeopt_lbfgs.T", name, ToJson(T));
+        results.Set("hop.ind_timeopt_lbfgs.J", name, ind_lbfgs->cost());
+        results.Set("hop.ind_timeopt_lbfgs.phase_costs", name, ind_lbfgs->phase_costs);
+        SetCycleResults(&results, "hop.ind_timeopt_lbfgs", name, params, *individual_lbfgs);
+        nlohmann::json t = nlohmann::json::array(), g = nlohmann::json::array();
+        for (const TimeOptReport& r : reports) {
+          t.push_back(r.termination);
+          g.push_back(r.gradient_norm);
+        }
+        results.Set("hop.ind_timeopt_lbfgs.termination", name, t);
+        results.Set("hop.ind_timeopt_lbfgs.gradient_norm", name, g);
+      }
+    }
+
+    // The controllers on the event-based dynamics, two runs at a time.
+    std::vector<Run> runs = {{"complete_timeopt", &complete, 1.0, false, {}},
+                             {"ind_timeopt", &individual, 1.0, false, {}},
+                             {"complete_fixed", &complete_fixed, 1.0, false, {}},
+                             {"ind_fixed", &individual_fixed, 1.0, false, {}},
+                             {"complete_timeopt", &complete, 1.0, true, {}},
+                             {"complete_fixed", &complete_fixed, 1.0, true, {}}};
+    if (individual_lbfgs) runs.push_back({"ind_timeopt_lbfgs", individual_lbfgs.get(), 1.0, false, {}});
+    if (!no_gain_scan) {
+      for (const auto& [id, cycle] : {std::pair<std::string, const Cycle*>{"complete_timeopt", &complete},
+                                      {"complete_fixed", &complete_fixed}, {"ind_fixed", &individual_fixed}}) {
+        for (const double scale : {0.0, 0.5, 2.0}) runs.push_back({id, cycle, scale, false, {}});
+      }
+    }
+    Progress(kStudy, name + ": " + std::to_string(runs.size()) + " event-based runs (" +
+                         FormatNumber(multicycle_time) + " s, pushes " + FormatNumber(push_time) + " s)");
+    std::atomic<std::size_t> next{0};
+    auto worker = [&] {
+      for (std::size_t i; (i = next++) < runs.size();) {
+        Run& run = runs[i];
+        const CycleFeedbackLaw law(*run.cycle, !keep_x, run.gain_scale);
+        EventSimulatorOptions o = sim_options;
+        if (run.push) o.sample_interval = 0.0;  // the figure's resolution: every control sample
+        run.result = RunCycles(params, o, *run.cycle, std::cref(law), ic.state,
+                               run.push ? push_time : multicycle_time, run.push ? pushes : Disturbance{}, fall);
+      }
+    };
+    if (options.threads >= 2) {
+      std::thread second(worker);
+      worker();
+      second.join();
+    } else {
+      worker();
+    }
+    nlohmann::json scan = nlohmann::json::object();
+    for (const Run& run : runs) {
+      const std::string label = run.push ? "push_" + run.id : run.id;
+      if (run.gain_scale != 1.0) {
+        scan[run.id][Num(run.gain_scale)] = run.result.completed_cycles;
+        continue;
+      }
+      Progress(kStudy, "  " + label + ": " + run.result.BriefReport());
+      WriteEvents(events_csv.get(), run.push ? "push_" + run.id : "multicycle_" + run.id, name, run.result);
+      if (run.push) continue;
+      const std::string id = "hop.multicycle." + run.id;
+      results.Set(id + "_run", name, RunSummary(run.result, ic.state));
+      results.Set(id + "_first_events", name, FirstCycleEvents(run.result));
+      results.Set(id + "_final_time", name, run.result.final_time);  // the fall time, or the run's length
+      const double radius = TimeBasedRadius(*run.cycle);
+      if (std::isfinite(radius)) results.Set(id + "_time_based_radius", name, radius);
+      Progress(kStudy, "    time-based cycle map: spectral radius " + FormatNumber(radius));
+      results.Set(id + "_max_gain", name, MaxGain(*run.cycle));
+      results.Set(id + "_gain_x_column", name, MaxXColumn(*run.cycle));  // 0: x is not fed back
+    }
+    if (!scan.empty()) {
+      results.Set("hop.multicycle.gain_scan_hops", name, scan);
+      Progress(kStudy, "  hops with the gains scaled by 0, 0.5, 2: " + scan.dump());
+    }
+    results.Set("hop.multicycle.complete_hops", name, runs[0].result.completed_cycles);
+    results.Set("hop.multicycle.individual_hops", name, runs[1].result.completed_cycles);
+    results.Set("hop.multicycle.complete_fixed_hops", name, runs[2].result.completed_cycles);
+    results.Set("hop.multicycle.ind_fixed_hops", name, runs[3].result.completed_cycles);
+    if (individual_lbfgs) results.Set("hop.multicycle.ind_timeopt_lbfgs_hops", name, runs[6].result.completed_cycles);
+    for (const Run* run : {&runs[4], &runs[5]}) {
+      const SimulationResult& push = run->result;
+      const std::string prefix = run->id == "complete_timeopt" ? "hop.push." : "hop.push.complete_fixed_";
+      results.Set(prefix + "survived", name, push.termination == SimulationTermination::kTimeLimit);
+      results.Set(prefix + "run", name, RunSummary(push, ic.state));
+      results.Set(prefix + "final_time", name, push.final_time);
+      const double before = MeanSpeed(push, 0.0, 1.0), after = MeanSpeed(push, push_time - 2.0, push_time);
+      if (std::isfinite(before)) results.Set(prefix + "mean_speed_before", name, before);
+      if (std::isfinite(after)) results.Set(prefix + "mean_speed_last_2s", name, after);
+      WriteSamples(csv.get(), "push_" + run->id, name, push);
+    }
+    WriteSamples(csv.get(), "multicycle_complete_timeopt", name, runs[0].result);
+    WriteSamples(csv.get(), "multicycle_ind_timeopt", name, runs[1].result);
+    WriteCycle(cycle_csv.get(), "complete_timeopt", name, complete);
+    WriteCycle(cycle_csv.get(), "ind_timeopt", name, individual);
+    WriteCycle(cycle_csv.get(), "complete_fixed", name, complete_fixed);
+    WriteCycle(cycle_csv.get(), "ind_fixed", name, individual_fixed);
+    results.Set("hop.wall_time", name,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - integrator_start).count());
+  }
+  csv.reset();  // flushed and closed before the plots read them
+  cycle_csv.reset();
+  events_csv.reset();
+
+  const std::string png = options.out_dir + "/fig7_hopper.png";
+  const std::string strip = options.out_dir + "/fig7_hopper_strip.png";
+  results.Set("fig7.hopper", "figure", png);
+  results.Set("fig7.hopper", "strip", strip);
+  results.Set("fig7.hopper", "data", csv_path);
+  results.Set("fig7.hopper", "events", events_path);
+  results.Set("fig7.hopper", "cycles", cycle_path);
+  AddNotes(&results, options.integrators);
+  results.Set("hop.wall_time", "total",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - study_start).count());
+  results.Write(options.out);
+  if (options.plots) RunPlotScript("fig7_hopper.py", {csv_path, events_path, png, strip});
+
+  const nlohmann::json& r = results.json();
+  std::printf("\nHopper (Sec. IV-C), step %g s; event-based runs %g s\n", task.dt, multicycle_time);
+  std::printf("%-13s %-22s %-20s %10s %12s %12s\n", "integrator", "case", "(T_1, T_f) [s]", "J", "hops", "push");
+  for (const std::string& name : options.integrators) {
+    for (const auto& [label, id, run] : {std::tuple<const char*, const char*, const char*>{"complete, time opt.", "hop.complete_timeopt", "complete_timeopt"},
+                                          {"individual, time opt.", "hop.ind_timeopt", "ind_timeopt"},
+                                          {"complete, passive T", "hop.complete_fixed", "complete_fixed"},
+                                          {"individual, passive T", "hop.ind_fixed", "ind_fixed"}}) {
+      const std::vector<double> T = r.at(std::string(id) + ".T").at(name);
+      char Ts[48];
+      std::snprintf(Ts, sizeof Ts, "(%.4f, %.4f)", T[0], T[1]);
+      const auto& s = r.at("hop.multicycle." + std::string(run) + "_run").at(name);
+      std::string push = "-";
+      if (std::string(run) == "complete_timeopt") push = r.at("hop.push.survived").at(name).get<bool>() ? "survives" : "falls";
+      if (std::string(run) == "complete_fixed") push = r.at("hop.push.complete_fixed_survived").at(name).get<bool>() ? "survives" : "falls";
+      std::printf("%-13s %-22s %-20s %10.5g %8d%-4s %12s\n", name.c_str(), label, Ts,
+                  r.at(std::string(id) + ".J").at(name).get<double>(), s["hops"].get<int>(),
+                  s["termination"] == "time limit" ? "+" : "", push.c_str());
+    }
+  }
+  std::printf("(+: still running at the end; paper: complete (0.410, 0.487) J 1.624 runs on, survives the pushes; "
+              "individual (0.410, 0.490) J 1.686, falls after 25 hops)\nwritten: %s\n", options.out.c_str());
+  return 0;
+}
+
+}  // namespace
+}  // namespace studies
+}  // namespace multiphase
+
+int main(int argc, char** argv) { return multiphase::studies::RunStudy(multiphase::studies::Main, argc, argv); }
