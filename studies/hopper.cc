@@ -25,9 +25,9 @@
 // the cycle's start, the other choice, would feed back the distance travelled since lift-off,
 // which no cost asks for.)
 //
-// Time optimization: by default the study's step-limited BFGS on the durations (see
-// MinimizeDurations for why not the library's Ceres L-BFGS here), each inner iLQR warm-started
-// from the last accepted iterate; --temporal-method lbfgs or gd runs the library's methods.
+// Time optimization: the library's Ceres L-BFGS (--temporal-method gd: the paper's descent),
+// the complete case warm-started from the complete solution at the passive durations, each
+// individual phase from the individual solution there.
 // Inner tolerance 1e-7 (--inner-tolerance): below it CVODES's J (rtol 1e-8) is noise, and the
 // iLQR would spend its last iterations on line searches that cannot succeed.
 #include <algorithm>
@@ -319,119 +319,7 @@ struct TimeOptReport {
   double initial_cost = 0.0, final_cost = 0.0, gradient_norm = 0.0, time = 0.0;
 };
 
-// The study's outer method ("bfgs"): BFGS on the durations tau with an Armijo backtracking line
-// search, every inner solve warm-started from the last accepted iterate, the first step scaled
-// to move the duration of largest |dJ/dtau| by `initial_step` seconds, and no step longer than
-// `max_step_fraction` of a duration. Why not the library's Ceres L-BFGS by default here: its
-// first trial changes a log-duration by up to 1 (a factor e) while J*(tau) of the hopper is
-// stiff (d2J/dT_1^2 is about 7e4 for J of 0.035: a millisecond of flight moves the touchdown by
-// 2 mm), so its line searches spend inner solves far from the optimum (J of 1e5 at tau e). It
-// reaches the same complete optimum (--temporal-method lbfgs: J 0.0331670 on cvodes_bdf, in 14
-// inner solves and 18 s against 26 and 12 s here), but the individual stance, optimized from a
-// far-off touchdown, took it 90 s; this one keeps the whole study within its time budget.
-struct BfgsOptions {
-  int max_iterations = 40;
-  double initial_step = 1e-3;      // s
-  double max_step_fraction = 0.1;  // of each duration, per iteration
-  double gradient_tolerance = 1e-6;  // max |dJ/dtau| <= this * |J|
-  double function_tolerance = 1e-10; // an accepted step lowering J by less than this * |J|
-  int max_backtracks = 10;
-  bool log = false;
-};
-
-TimeOptReport MinimizeDurations(TemporalOptimizer& optimizer, const HybridProblem& problem,
-                                const Controls& warm, const BfgsOptions& o, TemporalSolution* best) {
-  const auto start = std::chrono::steady_clock::now();
-  TimeOptReport report;
-  report.method = "bfgs";
-  IlqrSummary inner;
-  auto evaluate = [&](const Vector& tau, const Controls& from, TemporalSolution* at) {
-    const bool ok = optimizer.Evaluate(problem, tau, &from, at, &inner);
-    ++report.inner_solves;
-    report.inner_iterations += static_cast<int>(inner.iterations.size());
-    return ok;
-  };
-  TemporalSolution at;
-  if (!evaluate(problem.durations(), warm, &at)) {
-    report.termination = "inner iLQR failed at the initial durations: " + inner.message;
-    return report;
-  }
-  const int n = problem.phase_count();
-  Vector tau = at.problem.durations(), g = at.gradient.duration;
-  double J = at.solution.cost();
-  report.initial_cost = J;
-  Matrix H = Matrix::Identity(n, n) * (o.initial_step / std::max(g.cwiseAbs().maxCoeff(), 1e-300));
-  bool scaled = false;
-  report.termination = "max_iterations reached";
-  for (int it = 1; it <= o.max_iterations; ++it) {
-    if (g.cwiseAbs().maxCoeff() <= o.gradient_tolerance * std::abs(J)) {
-      report.converged = true;
-      report.termination = "gradient tolerance reached";
-      break;
-    }
-    Vector p = -H * g;
-    if (!(g.dot(p) < 0)) {  // lost positive definiteness: restart from a scaled descent step
-      H = Matrix::Identity(n, n) * (o.initial_step / g.cwiseAbs().maxCoeff());
-      p = -H * g;
-    }
-    double cap = 1.0;
-    for (int j = 0; j < n; ++j) cap = std::min(cap, o.max_step_fraction * tau[j] / std::abs(p[j]));
-    p *= cap;
-    const Controls from = at.solution.trajectory.controls();
-    TemporalSolution trial;
-    bool accepted = false;
-    double alpha = 1.0;
-    for (int b = 0; b <= o.max_backtracks; ++b, alpha *= 0.5) {
-      if (evaluate(tau + alpha * p, from, &trial) &&
-          trial.solution.cost() <= J + 1e-4 * alpha * g.dot(p)) {
-        accepted = true;
-        break;
-      }
-    }
-    if (!accepted) {
-      report.termination = "line search found no decrease";
-      break;
-    }
-    const Vector s = trial.problem.durations() - tau;
-    const Vector y = trial.gradient.duration - g;
-    if (s.dot(y) > 1e-12 * s.norm() * y.norm()) {
-      if (!scaled) {  // the usual first-step rescaling of the inverse Hessian
-        H = Matrix::Identity(n, n) * (s.dot(y) / y.dot(y));
-        scaled = true;
-      }
-      const double rho = 1.0 / s.dot(y);
-      const Matrix V = Matrix::Identity(n, n) - rho * y * s.transpose();
-      H = V.transpose() * H * V + rho * s * s.transpose();
-    }
-    const double change = J - trial.solution.cost();
-    at = std::move(trial);
-    tau = at.problem.durations();
-    g = at.gradient.duration;
-    J = at.solution.cost();
-    report.iterations = it;
-    if (o.log) {
-      std::fprintf(stderr, "  bfgs %3d  J %.10g  |dJ/dtau| %.3e  tau %s  alpha %g\n", it, J,
-                   g.cwiseAbs().maxCoeff(), FormatVector(tau).c_str(), alpha);
-    }
-    if (change < o.function_tolerance * std::abs(J)) {
-      report.converged = true;
-      report.termination = "function tolerance reached";
-      break;
-    }
-  }
-  report.final_cost = J;
-  report.gradient_norm = g.cwiseAbs().maxCoeff();
-  report.time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  *best = std::move(at);
-  return report;
-}
-
-// Runs the chosen outer method from `problem`'s durations and `warm` controls.
-TimeOptReport OptimizeDurations(const std::string& method, TemporalOptimizer& optimizer,
-                                const HybridProblem& problem, const Controls& warm,
-                                const BfgsOptions& bfgs, TemporalSolution* solution) {
-  if (method == "bfgs") return MinimizeDurations(optimizer, problem, warm, bfgs, solution);
-  const TemporalSummary s = optimizer.Solve(problem, &warm, solution);
+TimeOptReport Report(const TemporalSummary& s) {
   TimeOptReport r;
   r.method = ToString(s.method);
   r.termination = std::string(ToString(s.termination)) + ": " + s.message;
@@ -445,36 +333,6 @@ TimeOptReport OptimizeDurations(const std::string& method, TemporalOptimizer& op
   r.time = s.total_time;
   if (!s.IsSolutionUsable()) r.termination = "FAILURE: " + s.message;
   return r;
-}
-
-// The individual optimization with each phase's duration optimized when that phase is
-// optimized (as SolveIndividuallyWithTimeOptimization), each phase warm-started from the
-// controls of `warm` (the individual solution at the initial durations).
-IndividualSolution SolveIndividuallyTimed(const HybridProblem& problem, const Integrator& integrator,
-                                          const TemporalOptions& options, const std::string& method,
-                                          const BfgsOptions& bfgs, const IndividualSolution& warm,
-                                          std::vector<TimeOptReport>* reports) {
-  int phase = 0;
-  return SolveIndividually(problem, integrator, [&](HybridProblem* sub, IlqrSolution* out) {
-    TemporalOptions o = options;
-    o.final_time = FinalTime::kFree;  // one phase: its duration is its final time
-    if (options.lower_durations.size()) o.lower_durations = options.lower_durations.segment(phase, 1);
-    if (options.upper_durations.size()) o.upper_durations = options.upper_durations.segment(phase, 1);
-    TemporalOptimizer optimizer(integrator, o);
-    const Controls controls = warm.phases[phase++].trajectory.controls();
-    TemporalSolution solution;
-    const TimeOptReport report = OptimizeDurations(method, optimizer, *sub, controls, bfgs, &solution);
-    reports->push_back(report);
-    if (solution.solution.trajectory.phases.empty()) {
-      IlqrSummary failed;
-      failed.termination = IlqrTermination::kFailure;
-      failed.message = "time optimization failed: " + report.termination;
-      return failed;
-    }
-    *sub = solution.problem;
-    *out = solution.solution;
-    return solution.inner_summary;
-  });
 }
 
 std::string Percent(double ours, double paper) {
@@ -538,21 +396,8 @@ void AddNotes(ResultFile* results, const std::vector<std::string>& integrators) 
            Num(value("hop.ind_timeopt.touchdown_leg_angle_deg", n).get<double>(), 3) +
            " deg), and the stance from there costs " + Num(costs[1], 3);
   });
-  std::string lbfgs_note;
-  if (r.contains("hop.ind_timeopt_lbfgs.T")) {
-    for (const auto& [n, T] : r.at("hop.ind_timeopt_lbfgs.T").items()) {
-      if (n == "paper") continue;
-      const std::vector<double> costs = value("hop.ind_timeopt_lbfgs.phase_costs", n);
-      lbfgs_note += ". The flight's cost is nearly flat in T_1 with local minima, so where the method stops decides "
-                    "the stance: the library's L-BFGS (" + n + ") stops at T_1 = " + Num(T[0].get<double>(), 4) +
-                    " s (flight cost " + Num(costs[0], 2) + ", touchdown leg angle " +
-                    Num(value("hop.ind_timeopt_lbfgs.touchdown_leg_angle_deg", n).get<double>(), 3) +
-                    " deg), stance " + Num(1e3 * (T[1].get<double>() - T[0].get<double>()), 3) + " ms, J " +
-                    Num(value("hop.ind_timeopt_lbfgs.J", n).get<double>(), 3) + " (hop.ind_timeopt_lbfgs)";
-    }
-  }
   const std::string ind_why =
-      lbfgs_note + ". At the passive (= the paper's individual) durations the individual J is " +
+      ". At the passive (= the paper's individual) durations the individual J is " +
       per_integrator([&](const std::string& n) { return Num(value("hop.ind_fixed.J", n).get<double>()); }) +
       " (hop.ind_fixed.J)";
   for (const std::string id : {"hop.ind_timeopt.T", "hop.ind_timeopt.stance", "hop.ind_timeopt.J"}) {
@@ -595,14 +440,7 @@ void AddNotes(ResultFile* results, const std::vector<std::string>& integrators) 
                    " (touchdown leg angle " +
                    per_integrator([&](const std::string& n) {
                      return Num(value("hop.ind_timeopt.touchdown_leg_angle_deg", n).get<double>(), 3) + " deg";
-                   }) + ")" + [&]() -> std::string {
-                     if (!r.contains("hop.multicycle.ind_timeopt_lbfgs_run")) return "";
-                     std::string t;
-                     for (const auto& [n, v] : r.at("hop.multicycle.ind_timeopt_lbfgs_run").items()) {
-                       if (n != "paper") t += "; with the library L-BFGS's individual durations (" + n + "): " + hops("ind_timeopt_lbfgs", n);
-                     }
-                     return t;
-                   }() + ". Individual at the passive durations: " +
+                   }) + "). Individual at the passive durations: " +
                    per_integrator([&](const std::string& n) { return hops("ind_fixed", n); }) +
                    ". Spectral radius of the time-based closed-loop cycle map (the design's own model; < 1: stable): " +
                    per_integrator([&](const std::string& n) { return radius("ind_fixed", n) + " individual, " +
@@ -624,7 +462,7 @@ int Main(int argc, char** argv) {
   double multicycle_time = 60.0, push_time = 6.0;
   double sim_rtol = 1e-10, sim_atol = 1e-12;
   double inner_tolerance = 1e-7, learning_rate = 1e-4;
-  std::string method = "bfgs";
+  std::string method = "lbfgs";
   bool keep_x = false, no_gain_scan = false;
   po::options_description extra("Hopper options");
   extra.add_options()
@@ -637,8 +475,7 @@ int Main(int argc, char** argv) {
       ("sim-atol", po::value<double>(&sim_atol)->default_value(sim_atol),
        "absolute tolerance of the event simulator")
       ("temporal-method", po::value<std::string>(&method)->default_value(method),
-       "time optimization: bfgs (the study's step-limited BFGS), lbfgs (the library's Ceres "
-       "L-BFGS) or gd (the library's paper descent (28))")
+       "time optimization: lbfgs (Ceres L-BFGS) or gd (the paper's descent (28))")
       ("learning-rate", po::value<double>(&learning_rate)->default_value(learning_rate),
        "eta of the paper's descent (28), for --temporal-method gd")
       ("inner-tolerance", po::value<double>(&inner_tolerance)->default_value(inner_tolerance),
@@ -650,8 +487,8 @@ int Main(int argc, char** argv) {
        "keep the absolute x in the feedback deviation (by default its entry is set to 0)");
   StudyOptions options;
   if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "cvodes_bdf"}, &extra, &options)) return 0;
-  if (method != "bfgs" && method != "lbfgs" && method != "gd") {
-    throw std::invalid_argument("--temporal-method '" + method + "': expected bfgs, lbfgs or gd");
+  if (method != "lbfgs" && method != "gd") {
+    throw std::invalid_argument("--temporal-method '" + method + "': expected lbfgs or gd");
   }
   for (const auto& [what, v] : {std::pair<const char*, double>{"--multicycle-time", multicycle_time},
                                 {"--push-time", push_time}, {"--inner-tolerance", inner_tolerance}}) {
@@ -720,9 +557,7 @@ int Main(int argc, char** argv) {
     temporal.learning_rate = learning_rate;
     temporal.inner = ilqr;
     temporal.log_to_stderr = options.verbose;
-    BfgsOptions bfgs;
-    bfgs.log = options.verbose;
-    if (options.quick) temporal.max_iterations = bfgs.max_iterations = 4;
+    if (options.quick) temporal.max_iterations = 4;
 
     // Complete, at the passive durations; then with time optimization from there.
     Progress(kStudy, name + ": complete cycle at the passive durations");
@@ -740,7 +575,8 @@ int Main(int argc, char** argv) {
     Progress(kStudy, name + ": complete cycle, time optimization (" + method + ")");
     TemporalOptimizer optimizer(*integrator, temporal);
     TemporalSolution timed;
-    const TimeOptReport cs = OptimizeDurations(method, optimizer, problem, fixed.trajectory.controls(), bfgs, &timed);
+    const Controls fixed_controls = fixed.trajectory.controls();
+    const TimeOptReport cs = Report(optimizer.Solve(problem, &fixed_controls, &timed));
     Progress(kStudy, "  " + cs.termination + ": J " + FormatNumber(cs.initial_cost) + " -> " +
                          FormatNumber(cs.final_cost) + ", |dJ/dtau| " + FormatNumber(cs.gradient_norm) + ", " +
                          std::to_string(cs.iterations) + " iterations, " + std::to_string(cs.inner_solves) +
@@ -780,9 +616,12 @@ int Main(int argc, char** argv) {
     SetCycleResults(&results, "hop.ind_fixed", name, params, individual_fixed);
 
     Progress(kStudy, name + ": individual, time optimization of each phase (" + method + ")");
+    std::vector<TemporalSummary> phase_summaries;
+    const Controls ind_fixed_controls = ind_fixed.combined.trajectory.controls();
+    const IndividualSolution ind = SolveIndividuallyWithTimeOptimization(
+        problem, optimizer, &phase_summaries, &ind_fixed_controls);
     std::vector<TimeOptReport> phase_reports;
-    const IndividualSolution ind =
-        SolveIndividuallyTimed(problem, *integrator, temporal, method, bfgs, ind_fixed, &phase_reports);
+    for (const TemporalSummary& s : phase_summaries) phase_reports.push_back(Report(s));
     if (!ind.IsSolutionUsable()) throw std::runtime_error(name + ": individual time optimization failed");
     const Cycle individual = CycleOf(ind);
     const Vector Ti = ind.problem.switch_times();
@@ -809,33 +648,6 @@ int Main(int argc, char** argv) {
                          FormatNumber(timed.solution.cost()) + "; individual T = " + FormatVector(Ti) +
                          ", J = " + FormatNumber(ind.cost()));
 
-    // The individual flight's cost is nearly flat in T_1, with local minima: which one a method
-    // stops in decides the stance. For comparison, the library's Ceres L-BFGS on the same
-    // individual problem, on Euler only (on cvodes_bdf it takes about 90 s).
-    std::unique_ptr<IndividualSolution> ind_lbfgs;
-    std::unique_ptr<Cycle> individual_lbfgs;
-    if (method == "bfgs" && name == "euler" && !options.quick) {
-      Progress(kStudy, name + ": individual, time optimization by the library's L-BFGS, for comparison");
-      std::vector<TimeOptReport> reports;
-      ind_lbfgs = std::make_unique<IndividualSolution>(
-          SolveIndividuallyTimed(problem, *integrator, temporal, "lbfgs", bfgs, ind_fixed, &reports));
-      if (ind_lbfgs->IsSolutionUsable()) {
-        individual_lbfgs = std::make_unique<Cycle>(CycleOf(*ind_lbfgs));
-        const Vector T = ind_lbfgs->problem.switch_times();
-        results.Set("hop.ind_timeopt_lbfgs.T", name, ToJson(T));
-        results.Set("hop.ind_timeopt_lbfgs.J", name, ind_lbfgs->cost());
-        results.Set("hop.ind_timeopt_lbfgs.phase_costs", name, ind_lbfgs->phase_costs);
-        SetCycleResults(&results, "hop.ind_timeopt_lbfgs", name, params, *individual_lbfgs);
-        nlohmann::json t = nlohmann::json::array(), g = nlohmann::json::array();
-        for (const TimeOptReport& r : reports) {
-          t.push_back(r.termination);
-          g.push_back(r.gradient_norm);
-        }
-        results.Set("hop.ind_timeopt_lbfgs.termination", name, t);
-        results.Set("hop.ind_timeopt_lbfgs.gradient_norm", name, g);
-      }
-    }
-
     // The controllers on the event-based dynamics, two runs at a time.
     std::vector<Run> runs = {{"complete_timeopt", &complete, 1.0, false, {}},
                              {"ind_timeopt", &individual, 1.0, false, {}},
@@ -843,7 +655,6 @@ int Main(int argc, char** argv) {
                              {"ind_fixed", &individual_fixed, 1.0, false, {}},
                              {"complete_timeopt", &complete, 1.0, true, {}},
                              {"complete_fixed", &complete_fixed, 1.0, true, {}}};
-    if (individual_lbfgs) runs.push_back({"ind_timeopt_lbfgs", individual_lbfgs.get(), 1.0, false, {}});
     if (!no_gain_scan) {
       for (const auto& [id, cycle] : {std::pair<std::string, const Cycle*>{"complete_timeopt", &complete},
                                       {"complete_fixed", &complete_fixed}, {"ind_fixed", &individual_fixed}}) {
@@ -898,7 +709,6 @@ int Main(int argc, char** argv) {
     results.Set("hop.multicycle.individual_hops", name, runs[1].result.completed_cycles);
     results.Set("hop.multicycle.complete_fixed_hops", name, runs[2].result.completed_cycles);
     results.Set("hop.multicycle.ind_fixed_hops", name, runs[3].result.completed_cycles);
-    if (individual_lbfgs) results.Set("hop.multicycle.ind_timeopt_lbfgs_hops", name, runs[6].result.completed_cycles);
     for (const Run* run : {&runs[4], &runs[5]}) {
       const SimulationResult& push = run->result;
       const std::string prefix = run->id == "complete_timeopt" ? "hop.push." : "hop.push.complete_fixed_";

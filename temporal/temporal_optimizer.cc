@@ -347,7 +347,9 @@ TemporalSummary TemporalOptimizer::Solve(const HybridProblem& problem,
 
 IndividualSolution SolveIndividuallyWithTimeOptimization(const HybridProblem& problem,
                                                          TemporalOptimizer& optimizer,
-                                                         std::vector<TemporalSummary>* summaries) {
+                                                         std::vector<TemporalSummary>* summaries,
+                                                         const Controls* initial_controls) {
+  if (initial_controls) CheckControls(problem, *initial_controls);
   const Integrator& integrator = optimizer.inner_solver().evaluator().integrator();
   const TemporalOptions& full = optimizer.options();
   int phase = 0;
@@ -356,10 +358,12 @@ IndividualSolution SolveIndividuallyWithTimeOptimization(const HybridProblem& pr
     options.final_time = FinalTime::kFree;  // one phase: its duration is its final time
     if (full.lower_durations.size()) options.lower_durations = full.lower_durations.segment(phase, 1);
     if (full.upper_durations.size()) options.upper_durations = full.upper_durations.segment(phase, 1);
+    const Controls warm = initial_controls ? Controls{(*initial_controls)[phase]} : Controls();
     ++phase;
     TemporalOptimizer phase_optimizer(integrator, options);
     TemporalSolution solution;
-    const TemporalSummary summary = phase_optimizer.Solve(*sub, nullptr, &solution);
+    const TemporalSummary summary =
+        phase_optimizer.Solve(*sub, initial_controls ? &warm : nullptr, &solution);
     if (summaries) summaries->push_back(summary);
     if (!summary.IsSolutionUsable()) {
       IlqrSummary failed = solution.inner_summary;

@@ -121,10 +121,11 @@ class TemporalOptimizer {
 
 // The individual (sequential) optimization with each phase's duration optimized when that
 // phase is optimized (Table I, row 2; the hopper's individual case). summaries, if not null,
-// receives the temporal summary of each phase.
+// receives the temporal summary of each phase; initial_controls, if not null, holds a warm start
+// per phase of `problem` (e.g. the individual solution at fixed durations).
 IndividualSolution SolveIndividuallyWithTimeOptimization(
     const HybridProblem& problem, TemporalOptimizer& optimizer,
-    std::vector<TemporalSummary>* summaries = nullptr);
+    std::vector<TemporalSummary>* summaries = nullptr, const Controls* initial_controls = nullptr);
 
 // How J*(tau) curves at a point: the Hessian by central differences of the exact gradient
 // (step `relative_step` * tau_j), and what the point is. It is stationary when
