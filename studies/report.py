@@ -122,6 +122,7 @@ def main():
     not_covered = [rid for rid, ref in reference.items() if ref.get("study") not in run]
     missing = [rid for rid in reference if rid not in results and rid not in not_covered]
     failures = []
+    known, reproduced_now = [], []  # documented mismatches with the paper, and ones that now pass
     acceptance = {}
     if args.acceptance and os.path.exists(args.acceptance):
         with open(args.acceptance) as f:
@@ -134,7 +135,12 @@ def main():
                 failures.append(f"{rid}: missing")
                 continue
             target = ref["check"].get("relative_to", ref.get("value"))
-            failures += [f"{rid}: {m}" for m in evaluate_check(ref["check"], results[rid], target)]
+            found = [f"{rid}: {m}" for m in evaluate_check(ref["check"], results[rid], target)]
+            if "known_mismatch" in ref["check"]:
+                (known if found else reproduced_now).extend(
+                    [f"{m} ({ref['check']['known_mismatch']})" for m in found] or [rid])
+            else:
+                failures += found
 
     timings = {}
     timings_path = os.path.join(args.results, "timings.json")
@@ -156,6 +162,8 @@ def main():
         lines += [f"Wall time of the whole run: {total:.0f} s (" +
                   ", ".join(f"{k} {v:.0f} s" for k, v in timings.get("studies", {}).items()) + ").", ""]
     status = "all checks passed" if not (missing or failures) else f"{len(missing)} ids missing, {len(failures)} checks failed"
+    if known:
+        status += f"; {len(known)} documented mismatches with the paper"
     lines += [f"**Status: {status}.**", ""]
     for m in not_covered:
         lines.append(f"- not covered: `{m}` (its study, {reference[m].get('study')}, is not part of this run)")
@@ -163,7 +171,11 @@ def main():
         lines.append(f"- missing: `{m}`")
     for m in failures:
         lines.append(f"- check failed: {m}")
-    if missing or failures or not_covered:
+    for m in known:
+        lines.append(f"- **not reproduced** (documented): {m}")
+    for m in reproduced_now:
+        lines.append(f"- a documented mismatch now passes its check: `{m}`")
+    if missing or failures or not_covered or known or reproduced_now:
         lines.append("")
 
     header = "| id | what | paper | " + " | ".join(integrators) + " | max rel. diff | explanation |"
