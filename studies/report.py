@@ -178,25 +178,29 @@ def main():
     if missing or failures or not_covered or known or reproduced_now:
         lines.append("")
 
-    header = "| id | what | paper | " + " | ".join(integrators) + " | max rel. diff | explanation |"
-    rule = "|" + "---|" * (5 + len(integrators))
     for prefix, title in SECTIONS:
         ids = [rid for rid in reference if rid.split(".")[0] == prefix]
         extra = sorted(rid for rid in results if rid.split(".")[0] == prefix and rid not in reference)
         if not ids and not extra:
             continue
-        lines += [f"## {title}", "", header, rule]
+        in_section = {k for rid in ids + extra for k in results.get(rid, {})}
+        columns = [i for i in integrators if i in in_section]
+        lines += [f"## {title}", "",
+                  "| id | what | paper | " + " | ".join(columns) + " | max rel. diff | explanation |",
+                  "|" + "---|" * (5 + len(columns))]
         for rid in ids + extra:
             entry = results.get(rid, {})
             ref = reference.get(rid, {})
             paper = ref.get("value") if rid in reference else None
-            cells = [fmt(entry.get(i)) if i in entry else "" for i in integrators]
-            diffs = [relative_difference(entry[i], paper) for i in integrators if i in entry]
+            cells = [fmt(entry.get(i)) if i in entry else "" for i in columns]
+            diffs = [relative_difference(entry[i], paper) for i in columns if i in entry]
             diffs = [d for d in diffs if d is not None]
             diff = f"{100 * max(diffs):.1f}%" if diffs else ""
             note = entry.get("note", "")
-            if not note and rid in reference and entry and not any(i in entry for i in integrators):
-                note = "; ".join(f"{k}: {fmt(v)}" for k, v in entry.items() if k not in META_KEYS)
+            others = "; ".join(f"{k}: {fmt(v)}" for k, v in entry.items()
+                               if k not in META_KEYS and k not in integrators)
+            if others and others not in note:
+                note = (note + "; " if note else "") + (others if len(others) < 300 else others[:300] + " ...")
             what = ref.get("what", "")
             name = f"`{rid}`" if rid in reference else f"`{rid}` (extra)"
             lines.append(f"| {name} | {what} | {fmt(paper)} | " + " | ".join(cells) + f" | {diff} | {note} |")

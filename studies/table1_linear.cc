@@ -76,6 +76,25 @@ void AddNotes(ResultFile* results, double step, double learning_rate, double gd_
                  "Ceres L-BFGS from the same start follows J* towards ever longer phases: with no time "
                  "cost there is no finite minimizer along this descent, only a flat stretch");
   }
+  for (const std::string row : {"table1.ind_timeopt", "table1.complete_timeopt"}) {
+    if (!both) break;
+    const std::vector<double> paper = PaperValue(row + ".T").get<std::vector<double>>();
+    auto worst = [&](const std::string& key) {
+      const std::vector<double> T = r.at(row + ".T").at(key).get<std::vector<double>>();
+      double w = 0;
+      for (size_t i = 0; i < T.size(); ++i) w = std::max(w, std::abs(T[i] - paper[i]) / paper[i]);
+      return w;
+    };
+    char line[400];
+    std::snprintf(line, sizeof line,
+                  "with accurate integration (cvodes_bdf) the paper's descent stops within %.1f%% of the "
+                  "paper's instants; on Euler at h = %g s (h grows with the phase) it stops %s",
+                  100 * worst("cvodes_bdf"), step,
+                  worst("euler") > 0.1 ? "elsewhere: Euler's J* landscape differs, and with no time cost "
+                                         "nothing holds the phases short"
+                                       : "close by too");
+    results->Set(row + ".T", "note", line);
+  }
   results->Set("table1.complete_timeopt.J_at_paper_T", "note",
                "J* at the paper's own switch times (1.43, 2.65, 4.05); its gradient is not zero");
 }
