@@ -191,4 +191,22 @@ HybridProblem MakeBrachiationProblem(const BrachiationParameters& parameters,
   return problem;
 }
 
+std::vector<Vector> BrachiationGuessControls(const Phase& phase, int index, const Vector& start,
+                                             const BrachiationFirstGuess& guess) {
+  CheckSize("brachiation guess start state", start.size(), 8);
+  std::vector<Vector> u(phase.steps);
+  const double h = phase.step_length();
+  for (int k = 0; k < phase.steps; ++k) {
+    const double t = k * h;
+    Vector v(2);
+    if (index == 0) {
+      v << guess.pump_amplitude * std::sin(guess.pump_frequency * t), guess.pump_pretension;
+    } else {
+      v << start[4] * std::cos(M_PI * t / phase.duration), start[5];
+    }
+    u[k] = ClampToBounds(phase, v);
+  }
+  return u;
+}
+
 }  // namespace multiphase

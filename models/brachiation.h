@@ -317,6 +317,22 @@ std::shared_ptr<const GripperTargetCost> MakeGripperTargetCost(
 HybridProblem MakeBrachiationProblem(const BrachiationParameters& parameters = {},
                                      const BrachiationTaskParameters& task = {});
 
+// A deterministic first guess for the commands (ASSUMED). Hanging at rest with zero commands is
+// an equilibrium where J's gradient in u is exactly zero, so iLQR cannot start there. The
+// swing-up pumps the lever just below the pendulum frequency (about 5.8 rad/s):
+// qm1 = A sin(omega t), qm2 = c; each later swing turns the lever from its post-grasp angle to
+// the mirrored one, qm1 = qm1(0+) cos(pi t / tau), with the pretension held at qm2(0+).
+struct BrachiationFirstGuess {
+  double pump_amplitude = 1.0;   // A, rad
+  double pump_frequency = 5.5;   // omega, rad/s
+  double pump_pretension = 0.8;  // c, rad
+};
+
+// The guess for phase `index` of a multi-swing problem, from the phase's start (post-jump)
+// state; clamped into the phase's bounds.
+std::vector<Vector> BrachiationGuessControls(const Phase& phase, int index, const Vector& start,
+                                             const BrachiationFirstGuess& guess = {});
+
 }  // namespace multiphase
 
 #endif  // MULTIPHASE_MODELS_BRACHIATION_H_

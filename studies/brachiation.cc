@@ -73,31 +73,6 @@ double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
 }
 
-// The first guess (ASSUMED; see the header).
-struct FirstGuess {
-  double pump_amplitude = 1.0;   // rad, qm1 command amplitude of the swing-up
-  double pump_frequency = 5.5;   // rad/s
-  double pump_pretension = 0.8;  // rad, qm2 command during the swing-up
-};
-
-// Phase `index` of the guess, from the phase's start state (post-jump).
-std::vector<Vector> GuessControls(const Phase& phase, int index, const Vector& start,
-                                  const FirstGuess& guess) {
-  std::vector<Vector> u(phase.steps);
-  const double h = phase.step_length();
-  for (int k = 0; k < phase.steps; ++k) {
-    const double t = k * h;
-    Vector v(2);
-    if (index == 0) {
-      v << guess.pump_amplitude * std::sin(guess.pump_frequency * t), guess.pump_pretension;
-    } else {
-      v << start[4] * std::cos(M_PI * t / phase.duration), start[5];
-    }
-    u[k] = ClampToBounds(phase, v);
-  }
-  return u;
-}
-
 // Controls of one phase on n steps, from controls on another grid of the same phase, in
 // normalized time (exact averages of the piecewise-constant source over each target step).
 std::vector<Vector> ResamplePhase(const std::vector<Vector>& source, int n) {
@@ -306,7 +281,7 @@ int Main(int argc, char** argv) {
   double ilqr_tolerance = 3e-6;
   int outer_iterations = 40, ilqr_iterations = 300;
   std::string method_name = "gradient_descent";
-  FirstGuess guess;
+  BrachiationFirstGuess guess;
   po::options_description extra("Brachiation options");
   extra.add_options()
       ("coarse-dt", po::value<double>(&coarse_dt)->default_value(coarse_dt),
@@ -441,7 +416,7 @@ int Main(int argc, char** argv) {
           const int j = phase_index++;
           const Controls u0 = {warm ? ResamplePhase(euler_cases["ind_fixed"].trajectory.phases[j].u,
                                                     sub->phases[0].steps)
-                                    : GuessControls(sub->phases[0], j, sub->initial_state, guess)};
+                                    : BrachiationGuessControls(sub->phases[0], j, sub->initial_state, guess)};
           const IlqrSummary s = solver.Solve(*sub, &u0, solution);
           ind_iterations += static_cast<int>(s.iterations.size());
           ind_termination += (j ? "; " : "") + std::string(ToString(s.termination));

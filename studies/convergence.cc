@@ -16,6 +16,8 @@
 #include "hybrid/ilqr.h"
 #include "integrators/integrator_factory.h"
 #include "integrators/validation.h"
+#include "hybrid/individual.h"
+#include "models/brachiation.h"
 #include "models/hopper.h"
 #include "models/linear_switching.h"
 #include "studies/study_support.h"
@@ -35,6 +37,12 @@ struct ProblemCase {
   double cvodes_step;                              // the grid of the tolerance study
   bool time_optimize;                              // optimize the durations too
   std::string description;
+  // Individual (sequential) optimization instead of complete, each phase started from
+  // phase_guess(subproblem, phase) unless warm-started.
+  bool individual = false;
+  std::function<std::vector<Vector>(const HybridProblem& subproblem, int phase)> phase_guess;
+  std::function<void(IlqrOptions*)> tune_ilqr;  // problem-specific iLQR settings, or null
+  std::vector<double> tolerances = {1e-4, 1e-6, 1e-8, 1e-10};  // CVODES rtol (atol = rtol/100)
 };
 
 struct Measurement {
@@ -62,12 +70,45 @@ Controls Resample(const HybridProblem& from, const Controls& u, const HybridProb
   return out;
 }
 
+Measurement SolveIndividual(const ProblemCase& c, Integrator& integrator, HybridProblem problem,
+                            const IlqrOptions& ilqr, const Measurement* warm) {
+  const auto start = std::chrono::steady_clock::now();
+  const Controls initial = warm ? Resample(warm->problem, warm->controls, problem) : Controls();
+  HybridIlqr solver(integrator, ilqr);
+  Measurement m;
+  int phase = 0;
+  const IndividualSolution ind =
+      SolveIndividually(problem, integrator, [&](HybridProblem* sub, IlqrSolution* out) {
+        const Controls guess = {warm ? initial[phase] : c.phase_guess(*sub, phase)};
+        ++phase;
+        const IlqrSummary s = solver.Solve(*sub, &guess, out);
+        m.iterations += static_cast<int>(s.iterations.size());
+        return s;
+      });
+  if (!ind.IsSolutionUsable()) throw std::runtime_error(c.name + " " + integrator.name() + ": individual optimization failed");
+  m.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  m.J = ind.cost();
+  m.T = problem.switch_times();
+  for (int j = 0; j < problem.phase_count(); ++j) {  // each phase's own dJ_j/dbeta_j
+    const double g = ComputeDurationGradient(ind.subproblems[j], *ind.phases[j].linearization).duration[0];
+    m.gradient_beta = std::max(m.gradient_beta, std::abs(problem.phases[j].duration * g));
+  }
+  m.controls = ind.combined.trajectory.controls();
+  m.problem = std::move(problem);
+  return m;
+}
+
 Measurement Solve(const ProblemCase& c, const std::string& integrator_name,
                   const IntegratorOptions& integrator_options, double step, const IlqrOptions& ilqr,
                   const Measurement* warm) {
   auto integrator = MakeIntegrator(integrator_name, integrator_options);
   HybridProblem problem = c.make(step);
   if (warm) problem.set_durations(warm->problem.durations());
+  if (c.individual) {
+    Measurement m = SolveIndividual(c, *integrator, problem, ilqr, warm);
+    m.setting = step;
+    return m;
+  }
   const Controls initial = warm ? Resample(warm->problem, warm->controls, problem) : NominalControls(problem);
   const auto start = std::chrono::steady_clock::now();
   Measurement m;
@@ -119,12 +160,15 @@ nlohmann::json Column(const std::vector<Measurement>& ms, double Measurement::*f
 int Main(int argc, char** argv) {
   namespace po = boost::program_options;
   po::options_description extra("Convergence options");
-  std::string problems_option = "linear,hopper";
+  const std::string all_problems = "linear,brachiation,hopper";
+  std::string problems_option = all_problems;
   extra.add_options()("problems", po::value<std::string>(&problems_option)->default_value(problems_option),
-                      "problems to study, comma-separated (linear, hopper)");
+                      "problems to study, comma-separated (linear, brachiation, hopper)");
   StudyOptions options;
   if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "rk4", "cvodes_bdf", "cvodes_adams"}, &extra, &options)) return 0;
 
+  // --quick (the test suite) leaves brachiation out unless asked for: its solves take seconds.
+  if (options.quick && problems_option == all_problems) problems_option = "linear,hopper";
   std::vector<ProblemCase> cases;
   if (problems_option.find("linear") != std::string::npos) {
     cases.push_back({"linear",
@@ -139,6 +183,32 @@ int Main(int argc, char** argv) {
                      },
                      {0.04, 0.02, 0.01, 0.005, 0.0025}, 0.01, 0.01, true,
                      "linear switching system with a unit time cost per phase, switch instants optimized"});
+  }
+  if (problems_option.find("brachiation") != std::string::npos) {
+    const BrachiationParameters bp;
+    const BrachiationTaskParameters task;
+    ProblemCase c{"brachiation",
+                  [bp, task](double step) {
+                    BrachiationTaskParameters t = task;
+                    t.step = step;
+                    return MakeBrachiationProblem(bp, t);
+                  },
+                  {0.004, 0.002, 0.001, 0.0005}, task.step, 0.01, false,
+                  "brachiation, individual optimization at the paper's fixed times (2.0, 2.6, 3.1, 3.75)"};
+    c.individual = true;
+    c.phase_guess = [](const HybridProblem& sub, int phase) {
+      return BrachiationGuessControls(sub.phases[0], phase, sub.initial_state);
+    };
+    c.steps = {0.004, 0.002, 0.001};
+    c.tolerances = {1e-4, 1e-6, 1e-8};
+    c.tune_ilqr = [](IlqrOptions* o) {  // as the brachiation study: short line searches
+      o->step_size_factor = 0.3;
+      o->min_step_size = 0.09;
+      o->initial_regularization = 1e-3;
+      o->regularization_factor = 2.0;
+      o->function_tolerance = 1e-9;
+    };
+    cases.push_back(c);
   }
   if (problems_option.find("hopper") != std::string::npos) {
     const HopperParameters hp;
@@ -158,6 +228,7 @@ int Main(int argc, char** argv) {
       c.steps = {c.steps[0], c.steps[1]};
       c.cvodes_step = c.steps[0];
       c.paper_step = c.steps[1];
+      c.tolerances = {1e-4, 1e-6};
     }
   }
 
@@ -167,20 +238,24 @@ int Main(int argc, char** argv) {
   auto csv = std::make_unique<CsvWriter>(
       csv_path, std::vector<std::string>{"problem", "integrator", "setting_kind", "setting", "J", "error",
                                          "T", "grad_beta", "wall_time", "iterations"});
-  const std::vector<double> tolerances = options.quick ? std::vector<double>{1e-4, 1e-6}
-                                                       : std::vector<double>{1e-4, 1e-6, 1e-8, 1e-10};
   for (const ProblemCase& c : cases) {
     const std::string id = "conv." + c.name;
+    const std::vector<double>& tolerances = c.tolerances;
+    IlqrOptions problem_ilqr = ilqr;
+    if (c.tune_ilqr) c.tune_ilqr(&problem_ilqr);
     Progress(kStudy, c.name + ": " + c.description);
-    // References.
+    // Every solve starts from one seed, rk4 on the coarsest grid, so that all of them (and the
+    // references) find the same local optimum.
     IntegratorOptions tight;
     tight.rtol = 1e-12;
     tight.atol = 1e-14;
+    Progress(kStudy, c.name + ": seed rk4 at step " + FormatNumber(c.steps.front()));
+    const Measurement seed = Solve(c, "rk4", tight, c.steps.front(), problem_ilqr, nullptr);
     const double finest = c.steps.back() / 2;
     Progress(kStudy, c.name + ": reference rk4 at step " + FormatNumber(finest));
-    const Measurement step_reference = Solve(c, "rk4", tight, finest, ilqr, nullptr);
+    const Measurement step_reference = Solve(c, "rk4", tight, finest, problem_ilqr, &seed);
     Progress(kStudy, c.name + ": reference cvodes_bdf at rtol 1e-12, step " + FormatNumber(c.cvodes_step));
-    const Measurement tolerance_reference = Solve(c, "cvodes_bdf", tight, c.cvodes_step, ilqr, &step_reference);
+    const Measurement tolerance_reference = Solve(c, "cvodes_bdf", tight, c.cvodes_step, problem_ilqr, &seed);
     results.Set(id + ".reference", "step", {{"integrator", "rk4"}, {"step", finest}, {"J", step_reference.J},
                                            {"T", ToJson(step_reference.T)}});
     results.Set(id + ".reference", "tolerance", {{"integrator", "cvodes_bdf"}, {"rtol", 1e-12},
@@ -199,7 +274,7 @@ int Main(int argc, char** argv) {
           o.rtol = tolerances[i];
           o.atol = tolerances[i] * 1e-2;
         }
-        Measurement m = Solve(c, name, o, step, ilqr, &step_reference);
+        Measurement m = Solve(c, name, o, step, problem_ilqr, &seed);
         m.setting = fixed_step ? step : tolerances[i];
         const double error = std::abs(m.J - reference.J);
         Progress(kStudy, c.name + " " + name + (fixed_step ? " step " : " rtol ") + FormatNumber(m.setting) +
