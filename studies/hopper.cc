@@ -464,6 +464,8 @@ int Main(int argc, char** argv) {
   double inner_tolerance = 1e-7, learning_rate = 1e-4;
   std::string method = "lbfgs";
   bool keep_x = false, no_gain_scan = false;
+  double terminal_weight_scale = 1.0;
+  std::string result_prefix = "hop";
   po::options_description extra("Hopper options");
   extra.add_options()
       ("multicycle-time", po::value<double>(&multicycle_time)->default_value(multicycle_time),
@@ -481,6 +483,10 @@ int Main(int argc, char** argv) {
       ("inner-tolerance", po::value<double>(&inner_tolerance)->default_value(inner_tolerance),
        "iLQR function and expected-reduction tolerance of every solve (CVODES's J carries noise of "
        "about 1e-7 at the default --rtol, below which line searches only fail)")
+      ("terminal-weight-scale", po::value<double>(&terminal_weight_scale)->default_value(1.0),
+       "multiplies the ASSUMED periodicity weight Q_Tf (a sensitivity study of that value)")
+      ("result-prefix", po::value<std::string>(&result_prefix)->default_value(result_prefix),
+       "prefix of the result ids (a variant's must differ from the main run's \"hop\")")
       ("no-gain-scan", po::bool_switch(&no_gain_scan),
        "skip the runs with the feedback gains scaled by 0, 0.5 and 2")
       ("feedback-on-x", po::bool_switch(&keep_x),
@@ -498,6 +504,10 @@ int Main(int argc, char** argv) {
   const HopperParameters params;
   HopperTaskParameters task;
   if (options.dt > 0) task.dt = options.dt;
+  if (!(terminal_weight_scale >= 0) || !std::isfinite(terminal_weight_scale)) {
+    throw std::invalid_argument("--terminal-weight-scale = " + FormatNumber(terminal_weight_scale) + ": must be >= 0");
+  }
+  task.Q_Tf *= terminal_weight_scale;
   if (options.quick) {  // the test suite's sizes: 98 steps a cycle, short runs
     task.dt = 5e-3;
     multicycle_time = std::min(multicycle_time, 4.0);
@@ -743,7 +753,15 @@ int Main(int argc, char** argv) {
   AddNotes(&results, options.integrators);
   results.Set("hop.wall_time", "total",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - study_start).count());
-  results.Write(options.out);
+  results.Set("hop.terminal_weight_scale", "all", terminal_weight_scale);
+  if (result_prefix == "hop") {
+    results.Write(options.out);
+  } else {  // a variant: its ids must not overwrite the main run's
+    ResultFile variant = results;
+    variant.RenamePrefix("hop.", result_prefix + ".");
+    variant.RenamePrefix("fig7.hopper", result_prefix + ".fig7");
+    variant.Write(options.out);
+  }
   if (options.plots) RunPlotScript("fig7_hopper.py", {csv_path, events_path, png, strip});
 
   const nlohmann::json& r = results.json();

@@ -23,14 +23,18 @@ SECTIONS = [
     ("fig5", "Fig. 5: brachiation cumulative running cost"),
     ("hop", "Hopper with variable-stiffness hip and leg (Sec. IV-C)"),
     ("fig7", "Fig. 7: hopper under pushes"),
+    ("hopsens_qtf100", "Hopper, sensitivity: the ASSUMED periodicity weight Q_Tf times 100 (cvodes_bdf)"),
     ("conv", "Convergence and accuracy studies"),
 ]
 META_KEYS = {"paper", "note"}
+# Figures of a section that live outside its prefix (a variant's own folder).
+SECTION_FIGURES = {"hopsens_qtf100": ["sensitivity/fig7_hopper.png", "sensitivity/fig7_hopper_strip.png"]}
 
 
 def merge(results_dir):
     merged = {}
-    for path in sorted(glob.glob(os.path.join(results_dir, "*.json"))):
+    for path in sorted(glob.glob(os.path.join(results_dir, "*.json")) +
+                       glob.glob(os.path.join(results_dir, "*", "*.json"))):
         name = os.path.basename(path)
         if name in ("results.json", "timings.json"):
             continue
@@ -205,8 +209,10 @@ def main():
             name = f"`{rid}`" if rid in reference else f"`{rid}` (extra)"
             lines.append(f"| {name} | {what} | {fmt(paper)} | " + " | ".join(cells) + f" | {diff} | {note} |")
         lines.append("")
-        for png in sorted(glob.glob(os.path.join(args.results, prefix + "*.png"))):
-            lines += [f"![{os.path.basename(png)}]({os.path.basename(png)})", ""]
+        figures = sorted(os.path.basename(p) for p in glob.glob(os.path.join(args.results, prefix + "*.png")))
+        figures += [f for f in SECTION_FIGURES.get(prefix, []) if os.path.exists(os.path.join(args.results, f))]
+        for png in figures:
+            lines += [f"![{png}]({png})", ""]
     with open(os.path.join(args.results, "report.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     print(f"[report] {os.path.join(args.results, 'report.md')}: {status}")

@@ -32,6 +32,23 @@ def main():
             print(f"[studies] {study} FAILED (exit {result.returncode}) after {timings[study]:.1f} s", file=sys.stderr)
             return 1
         print(f"[studies] {study} done in {timings[study]:.1f} s", flush=True)
+    # Variants: a study rerun with one ASSUMED value changed, into its own folder and ids.
+    variants = [("hopper", "sensitivity/hopper_qtf100.json",
+                 ["--integrator", "cvodes_bdf", "--no-gain-scan", "--terminal-weight-scale", "100",
+                  "--result-prefix", "hopsens_qtf100"])]
+    for study, out, extra in variants:
+        if study not in args.studies:
+            continue
+        path = os.path.join(args.out, out)
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        print(f"[studies] variant {study} {' '.join(extra)} ...", flush=True)
+        t0 = time.time()
+        result = subprocess.run([os.path.join(args.bin, study), "--out", path, *extra])
+        timings[f"{study} variant"] = time.time() - t0
+        if result.returncode != 0:
+            print(f"[studies] variant of {study} FAILED (exit {result.returncode})", file=sys.stderr)
+            return 1
+        print(f"[studies] variant done in {timings[study + ' variant']:.1f} s", flush=True)
     with open(os.path.join(args.out, "timings.json"), "w") as f:
         json.dump({"studies": timings, "total": time.time() - start}, f, indent=2)
 
