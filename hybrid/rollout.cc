@@ -1,5 +1,6 @@
 #include "hybrid/rollout.h"
 
+#include <cmath>
 #include <stdexcept>
 #include <thread>
 
@@ -180,6 +181,34 @@ Controls NominalControls(const HybridProblem& problem) {
     u[j].assign(phase.steps, ClampToBounds(phase, nominal));
   }
   return u;
+}
+
+std::vector<Vector> ResamplePhaseControls(const std::vector<Vector>& source, int n) {
+  if (source.empty()) throw std::invalid_argument("ResamplePhaseControls: source has no steps");
+  if (n <= 0) {
+    throw std::invalid_argument("ResamplePhaseControls: n = " + std::to_string(n) + ": must be > 0");
+  }
+  const int m = static_cast<int>(source.size());
+  std::vector<Vector> out(n, Vector::Zero(source.front().size()));
+  for (int k = 0; k < n; ++k) {
+    const double a = static_cast<double>(k) / n, b = static_cast<double>(k + 1) / n;
+    for (int i = std::max(0, static_cast<int>(std::floor(a * m)));
+         i < std::min(m, static_cast<int>(std::ceil(b * m))); ++i) {
+      const double overlap = std::min(b, (i + 1.0) / m) - std::max(a, static_cast<double>(i) / m);
+      if (overlap > 0) out[k] += overlap * source[i];
+    }
+    out[k] *= n;
+  }
+  return out;
+}
+
+Controls ResampleControls(const Controls& controls, const HybridProblem& target) {
+  CheckSize("controls (phases)", controls.size(), target.phase_count());
+  Controls out;
+  for (int j = 0; j < target.phase_count(); ++j) {
+    out.push_back(ResamplePhaseControls(controls[j], target.phases[j].steps));
+  }
+  return out;
 }
 
 void CheckControls(const HybridProblem& problem, const Controls& controls) {

@@ -57,6 +57,14 @@ class TrajectoryEvaluator {
 // Controls from each phase's nominal control (zero if none), clamped into the bounds.
 Controls NominalControls(const HybridProblem& problem);
 
+// One phase's controls moved onto n steps of the same phase, in time normalized by the phase's
+// duration: each target step gets the exact average of the piecewise-constant source over it
+// (a warm start across step sizes or durations). Throws std::invalid_argument on n <= 0 or an
+// empty source.
+std::vector<Vector> ResamplePhaseControls(const std::vector<Vector>& source, int n);
+// Every phase of `controls` resampled onto the step counts of `target`.
+Controls ResampleControls(const Controls& controls, const HybridProblem& target);
+
 // Throws std::invalid_argument unless controls has one entry per step of every phase, each of
 // the phase's control size and finite.
 void CheckControls(const HybridProblem& problem, const Controls& controls);

@@ -73,29 +73,6 @@ double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
 }
 
-// Controls of one phase on n steps, from controls on another grid of the same phase, in
-// normalized time (exact averages of the piecewise-constant source over each target step).
-std::vector<Vector> ResamplePhase(const std::vector<Vector>& source, int n) {
-  const int m = static_cast<int>(source.size());
-  std::vector<Vector> out(n, Vector::Zero(source.front().size()));
-  for (int k = 0; k < n; ++k) {
-    const double a = static_cast<double>(k) / n, b = static_cast<double>(k + 1) / n;
-    for (int i = std::max(0, static_cast<int>(std::floor(a * m)));
-         i < std::min(m, static_cast<int>(std::ceil(b * m))); ++i) {
-      const double overlap = std::min(b, (i + 1.0) / m) - std::max(a, static_cast<double>(i) / m);
-      if (overlap > 0) out[k] += overlap * source[i];
-    }
-    out[k] *= n;
-  }
-  return out;
-}
-
-Controls Resample(const Controls& source, const HybridProblem& target) {
-  Controls out;
-  for (int j = 0; j < target.phase_count(); ++j)
-    out.push_back(ResamplePhase(source[j], target.phases[j].steps));
-  return out;
-}
 
 // What the task asks for at each bar, and the rest of the report, at one trajectory.
 struct Measures {
@@ -414,7 +391,7 @@ int Main(int argc, char** argv) {
     const IndividualSolution ind = SolveIndividually(
         fixed_problem, *integrator, [&](HybridProblem* sub, IlqrSolution* solution) {
           const int j = phase_index++;
-          const Controls u0 = {warm ? ResamplePhase(euler_cases["ind_fixed"].trajectory.phases[j].u,
+          const Controls u0 = {warm ? ResamplePhaseControls(euler_cases["ind_fixed"].trajectory.phases[j].u,
                                                     sub->phases[0].steps)
                                     : BrachiationGuessControls(sub->phases[0], j, sub->initial_state, guess)};
           const IlqrSummary s = solver.Solve(*sub, &u0, solution);
@@ -443,7 +420,7 @@ int Main(int argc, char** argv) {
       const Vector tau = e.problem.durations();
       at.durations.assign(tau.data(), tau.data() + tau.size());
       start_problem = MakeBrachiationProblem(parameters, at);
-      start_controls = Resample(e.trajectory.controls(), start_problem);
+      start_controls = ResampleControls(e.trajectory.controls(), start_problem);
     }
     Progress(kStudy, name + ": complete optimization with time optimization from durations " +
                          FormatVector(start_problem.durations()));

@@ -56,24 +56,11 @@ struct Measurement {
   HybridProblem problem;
 };
 
-// u of `from` resampled onto the grid of `to`, phase by phase (piecewise constant in time).
-Controls Resample(const HybridProblem& from, const Controls& u, const HybridProblem& to) {
-  Controls out(to.phase_count());
-  for (int j = 0; j < to.phase_count(); ++j) {
-    const int n_from = from.phases[j].steps, n_to = to.phases[j].steps;
-    out[j].resize(n_to);
-    for (int k = 0; k < n_to; ++k) {
-      const int source = std::min(n_from - 1, static_cast<int>((k + 0.5) * n_from / n_to));
-      out[j][k] = u[j][source];
-    }
-  }
-  return out;
-}
 
 Measurement SolveIndividual(const ProblemCase& c, Integrator& integrator, HybridProblem problem,
                             const IlqrOptions& ilqr, const Measurement* warm) {
   const auto start = std::chrono::steady_clock::now();
-  const Controls initial = warm ? Resample(warm->problem, warm->controls, problem) : Controls();
+  const Controls initial = warm ? ResampleControls(warm->controls, problem) : Controls();
   HybridIlqr solver(integrator, ilqr);
   Measurement m;
   int phase = 0;
@@ -109,7 +96,7 @@ Measurement Solve(const ProblemCase& c, const std::string& integrator_name,
     m.setting = step;
     return m;
   }
-  const Controls initial = warm ? Resample(warm->problem, warm->controls, problem) : NominalControls(problem);
+  const Controls initial = warm ? ResampleControls(warm->controls, problem) : NominalControls(problem);
   const auto start = std::chrono::steady_clock::now();
   Measurement m;
   m.setting = step;
