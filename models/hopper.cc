@@ -242,9 +242,7 @@ HybridProblem MakeHopperProblem(const HopperParameters& params, const HopperTask
   const double flight_duration = task.flight_duration.value_or(initial.flight_time);
   const double stance_duration = task.stance_duration.value_or(initial.stance_time);
 
-  const auto running_cost =
-      std::make_shared<WeightedResidualCost<HopperControlResidual, kStates, kControls, kControls>>(
-          HopperControlResidual{}, task.R);
+  const auto running_cost = MakeHopperControlCost(task.R);
   auto make_phase = [&](const std::string& name, std::shared_ptr<const Dynamics> dynamics,
                         double duration) {
     Phase phase;
@@ -309,6 +307,43 @@ EventSimulator MakeHopperSimulator(const HopperParameters& params,
   liftoff.reset = MakeHopperLiftoffJump();
   liftoff.completes_cycle = true;
   return EventSimulator(std::move(modes), std::move(transitions), options);
+}
+
+std::shared_ptr<const RunningCost> MakeHopperControlCost(const Eigen::Vector4d& R) {
+  for (int i = 0; i < kControls; ++i) CheckPositive("hopper R[" + std::to_string(i) + "]", R[i]);
+  return std::make_shared<WeightedResidualCost<HopperControlResidual, kStates, kControls, kControls>>(
+      HopperControlResidual{}, R);
+}
+
+Eigen::Vector4d HopperBrysonWeights(const HopperTaskParameters& task) {
+  task.Validate();
+  Eigen::Vector4d R;
+  for (int i = 0; i < kControls; ++i) {
+    const double range = std::max(std::abs(task.u_lower[i]), std::abs(task.u_upper[i]));
+    CheckPositive("hopper largest |bound| of control " + std::to_string(i), range);
+    R[i] = 1.0 / (range * range);
+  }
+  return R;
+}
+
+CycleEvents MakeHopperCycleEvents(const HopperParameters& params, const Trajectory& cycle) {
+  CheckSize("hopper cycle phases", cycle.phases.size(), 2);
+  auto gradient = [&params](auto guard, const Vector& x) {
+    CheckSize("hopper cycle state", x.size(), kStates);
+    double g;
+    Matrix jacobian;
+    EvaluateWithJacobian<kStates, 1>([&](const auto* z, auto* y) { y[0] = guard(params, z); }, x.data(), &g,
+                                     &jacobian);
+    return Vector(jacobian.row(0).transpose());
+  };
+  CycleEvents events;
+  events.switch_guard_gradients = {gradient([](const auto& p, const auto* z) { return HopperTouchdownGuard(p, z); },
+                                            cycle.phases[0].x.back())};
+  events.end_guard_gradient =
+      gradient([](const auto& p, const auto* z) { return HopperLiftoffGuard(p, z); }, cycle.phases[1].x.back());
+  Vector unused;
+  MakeHopperLiftoffJump()->Evaluate(cycle.phases[1].x.back(), &unused, &events.closure_jacobian);
+  return events;
 }
 
 FallPredicate MakeHopperFallPredicate(const HopperFallLimits& limits) {

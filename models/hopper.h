@@ -42,6 +42,7 @@
 
 #include "hybrid/event_simulator.h"
 #include "hybrid/jumps.h"
+#include "hybrid/periodic_gains.h"
 #include "hybrid/problem.h"
 #include "integrators/autodiff.h"
 
@@ -365,6 +366,18 @@ HybridProblem MakeHopperProblem(const HopperParameters& params = {},
 enum HopperTransition : int { kHopperTouchdown = 0, kHopperLiftoff = 1 };
 EventSimulator MakeHopperSimulator(const HopperParameters& params,
                                    const EventSimulatorOptions& options = {});
+
+// The running cost u' R u (R diagonal, entries > 0, else std::invalid_argument).
+std::shared_ptr<const RunningCost> MakeHopperControlCost(const Eigen::Vector4d& R);
+// Bryson's rule (Bryson & Ho, Applied Optimal Control, 1975) for control weights: R_i = 1 / u_i,max^2 with
+// u_i,max the larger |bound| of control i, so every control costs 1 at its largest value.
+// Throws std::invalid_argument if a control's bounds are both 0 or infinite.
+Eigen::Vector4d HopperBrysonWeights(const HopperTaskParameters& task);
+
+// The hopping cycle's events for ComputePeriodicGains: touchdown ends the flight (phase 0) and
+// lift-off ends the stance, then the lift-off reset starts the next cycle; guard gradients at
+// the cycle's nominal states (a trajectory of MakeHopperProblem's problem).
+CycleEvents MakeHopperCycleEvents(const HopperParameters& params, const Trajectory& cycle);
 
 // Fall detection. ASSUMED thresholds (not in the paper).
 struct HopperFallLimits {

@@ -41,6 +41,7 @@
 #include <tuple>
 
 #include "hybrid/individual.h"
+#include "hybrid/periodic_gains.h"
 #include "hybrid/rollout.h"
 #include "integrators/integrator_factory.h"
 #include "integrators/validation.h"
@@ -66,6 +67,8 @@ struct Cycle {
   // Each phase's step derivatives (A, B): linearization[j]->steps[linearized_phase[j]].
   std::vector<std::shared_ptr<const Linearization>> linearization;
   std::vector<int> linearized_phase;
+  // For the bounded law (BoundedFeedbackControl): the Q-function blocks per phase per step.
+  std::vector<std::vector<Matrix>> quu, qux;
 };
 
 Cycle CycleOf(const HybridProblem& problem, const IlqrSolution& solution) {
@@ -82,6 +85,16 @@ Cycle CycleOf(const IndividualSolution& ind) {
     c.linearized_phase.push_back(0);
   }
   return c;
+}
+
+// The spectral radius of a lift-off-to-lift-off cycle map over the states that are free at
+// lift-off (x advances; r = r0 and rd = 0 there).
+double LiftoffRadius(const Matrix& M) {
+  const int free_states[] = {kY, kTh, kPhi, kXd, kYd, kThd, kPhid};
+  Matrix P(7, 7);
+  for (int i = 0; i < 7; ++i)
+    for (int j = 0; j < 7; ++j) P(i, j) = M(free_states[i], free_states[j]);
+  return P.eigenvalues().cwiseAbs().maxCoeff();
 }
 
 // The closed-loop cycle map of the time-based design, lift-off state -> next lift-off state,
@@ -103,11 +116,7 @@ double TimeBasedRadius(const Cycle& c) {
       M = Gamma * M;
     }
   }
-  const int free_states[] = {kY, kTh, kPhi, kXd, kYd, kThd, kPhid};
-  Matrix P(7, 7);
-  for (int i = 0; i < 7; ++i)
-    for (int j = 0; j < 7; ++j) P(i, j) = M(free_states[i], free_states[j]);
-  return P.eigenvalues().cwiseAbs().maxCoeff();
+  return LiftoffRadius(M);
 }
 
 // The time-indexed feedback law of one cycle on the event simulator's modes (flight = phase
@@ -128,6 +137,8 @@ class CycleFeedbackLaw {
     const int k = std::clamp(static_cast<int>(std::floor(time_in_mode / phase.step_length() + 1e-6)), 0, n - 1);
     Vector dx = x - pt.x[k];
     if (zero_x_) dx[kX] = 0.0;
+    if (!cycle_.quu.empty() && gain_scale_ == 1.0)
+      return BoundedFeedbackControl(phase, cycle_.quu[mode][k], cycle_.qux[mode][k], pt.u[k], dx);
     return ClampToBounds(phase, pt.u[k] + gain_scale_ * (cycle_.gains[mode][k] * dx));
   }
 
@@ -136,6 +147,35 @@ class CycleFeedbackLaw {
   bool zero_x_;
   double gain_scale_;
 };
+
+// The cycle's trajectory as one Trajectory of its problem.
+Trajectory TrajectoryOf(const Cycle& c) {
+  Trajectory t;
+  t.phases = c.phases;
+  t.cost = c.cost;
+  return t;
+}
+
+// The nominal cycle c with periodic, event-based gains (hybrid/periodic_gains.h) from the
+// costs of feedback_problem (c's problem, or the same with other weights), linearized afresh
+// as one problem (the individual design's phases were linearized as separate subproblems).
+Cycle WithPeriodicGains(const Cycle& c, const HybridProblem& feedback_problem, const CycleEvents& events,
+                        TrajectoryEvaluator* evaluator, PeriodicGainSummary* summary) {
+  const Trajectory trajectory = TrajectoryOf(c);
+  auto linearization = std::make_shared<Linearization>();
+  std::string error;
+  if (!evaluator->Linearize(feedback_problem, trajectory, linearization.get(), &error))
+    throw std::runtime_error("hopper periodic gains: " + error);
+  PeriodicFeedback feedback;
+  *summary = ComputePeriodicGains(feedback_problem, trajectory, *linearization, events, {}, &feedback);
+  Cycle p = c;
+  p.gains = feedback.gains;
+  p.quu = feedback.control_hessians;
+  p.qux = feedback.control_state_hessians;
+  p.linearization = {linearization, linearization};
+  p.linearized_phase = {0, 1};
+  return p;
+}
 
 double MaxXColumn(const Cycle& c) {
   double m = 0.0;
@@ -346,10 +386,21 @@ std::string Num(double v, int digits = 4) {
   return s;
 }
 
-// One event-based run: a controller, its gain scale, pushes or not, and the outcome.
+// The nominal cycles, in the order of every table of feedback designs.
+constexpr int kDesignCount = 4;
+const char* const kDesigns[kDesignCount] = {"complete_timeopt", "ind_timeopt", "complete_fixed", "ind_fixed"};
+
+// A feedback design: a law for each of the nominal cycles (kDesigns' order).
+struct FeedbackDesign {
+  std::string name;
+  std::vector<Cycle> cycles;
+};
+
+// One event-based run: a design's controller for one cycle, its gain scale, pushes or not,
+// and the outcome.
 struct Run {
-  std::string id;
-  const Cycle* cycle;
+  const FeedbackDesign* design;
+  int cycle;
   double gain_scale;
   bool push;
   SimulationResult result;
@@ -658,18 +709,48 @@ int Main(int argc, char** argv) {
                          FormatNumber(timed.solution.cost()) + "; individual T = " + FormatVector(Ti) +
                          ", J = " + FormatNumber(ind.cost()));
 
-    // The controllers on the event-based dynamics, two runs at a time.
-    std::vector<Run> runs = {{"complete_timeopt", &complete, 1.0, false, {}},
-                             {"ind_timeopt", &individual, 1.0, false, {}},
-                             {"complete_fixed", &complete_fixed, 1.0, false, {}},
-                             {"ind_fixed", &individual_fixed, 1.0, false, {}},
-                             {"complete_timeopt", &complete, 1.0, true, {}},
-                             {"complete_fixed", &complete_fixed, 1.0, true, {}}};
-    if (!no_gain_scan) {
-      for (const auto& [id, cycle] : {std::pair<std::string, const Cycle*>{"complete_timeopt", &complete},
-                                      {"complete_fixed", &complete_fixed}, {"ind_fixed", &individual_fixed}}) {
-        for (const double scale : {0.0, 0.5, 2.0}) runs.push_back({id, cycle, scale, false, {}});
+    // The feedback designs on the four nominal cycles (kDesigns' order): the iLQR's own gains
+    // (one_cycle, the paper's controller), and periodic event-based gains with the problem's
+    // control weights (periodic) or with Bryson's (periodic_bryson).
+    const std::vector<const Cycle*> one_cycle = {&complete, &individual, &complete_fixed, &individual_fixed};
+    std::vector<FeedbackDesign> designs = {{"one_cycle", {}}, {"periodic", {}}, {"periodic_bryson", {}}};
+    const Eigen::Vector4d bryson = HopperBrysonWeights(task);
+    nlohmann::json tables;  // per periodic design: "gains", "hops", "push_survived", per cycle
+    for (int d = 0; d < kDesignCount; ++d) {
+      const Cycle& c = *one_cycle[d];
+      designs[0].cycles.push_back(c);
+      const Trajectory trajectory = TrajectoryOf(c);
+      const CycleEvents events = MakeHopperCycleEvents(params, trajectory);
+      for (FeedbackDesign* design : {&designs[1], &designs[2]}) {
+        HybridProblem feedback_problem = c.problem;
+        if (design == &designs[2]) {
+          for (Phase& phase : feedback_problem.phases) phase.running_cost = MakeHopperControlCost(bryson);
+        }
+        PeriodicGainSummary summary;
+        design->cycles.push_back(WithPeriodicGains(c, feedback_problem, events, &solver.evaluator(), &summary));
+        const Cycle& p = design->cycles.back();
+        const double radius = LiftoffRadius(ClosedLoopCycleMap(c.problem, trajectory, *p.linearization[0], events, p.gains));
+        tables[design->name]["gains"][kDesigns[d]] = {{"converged", summary.converged}, {"cycles", summary.cycles},
+                                                      {"event_based_radius", radius}, {"max_gain", MaxGain(p)}};
+        Progress(kStudy, "  " + design->name + " gains, " + kDesigns[d] + ": " + summary.BriefReport() +
+                             "; event-based cycle map radius " + FormatNumber(radius));
+        if (design == &designs[1]) {  // the one-cycle gains in the same event-based model
+          const double one_cycle_radius =
+              LiftoffRadius(ClosedLoopCycleMap(c.problem, trajectory, *p.linearization[0], events, c.gains));
+          results.Set("hop.multicycle." + std::string(kDesigns[d]) + "_event_based_radius", name, one_cycle_radius);
+        }
       }
+    }
+
+    // The controllers on the event-based dynamics, two runs at a time: every design and cycle
+    // for 60 s and under the pushes; the one-cycle gains scaled, for what the feedback does.
+    std::vector<Run> runs;
+    for (const FeedbackDesign& design : designs)
+      for (int d = 0; d < kDesignCount; ++d)
+        for (const bool push : {false, true}) runs.push_back({&design, d, 1.0, push, {}});
+    if (!no_gain_scan) {
+      for (const int d : {0, 2, 3})
+        for (const double scale : {0.0, 0.5, 2.0}) runs.push_back({&designs[0], d, scale, false, {}});
     }
     Progress(kStudy, name + ": " + std::to_string(runs.size()) + " event-based runs (" +
                          FormatNumber(multicycle_time) + " s, pushes " + FormatNumber(push_time) + " s)");
@@ -677,11 +758,12 @@ int Main(int argc, char** argv) {
     auto worker = [&] {
       for (std::size_t i; (i = next++) < runs.size();) {
         Run& run = runs[i];
-        const CycleFeedbackLaw law(*run.cycle, !keep_x, run.gain_scale);
+        const Cycle& cycle = run.design->cycles[run.cycle];
+        const CycleFeedbackLaw law(cycle, !keep_x, run.gain_scale);
         EventSimulatorOptions o = sim_options;
         if (run.push) o.sample_interval = 0.0;  // the figure's resolution: every control sample
-        run.result = RunCycles(params, o, *run.cycle, std::cref(law), ic.state,
-                               run.push ? push_time : multicycle_time, run.push ? pushes : Disturbance{}, fall);
+        run.result = RunCycles(params, o, cycle, std::cref(law), ic.state, run.push ? push_time : multicycle_time,
+                               run.push ? pushes : Disturbance{}, fall);
       }
     };
     if (options.threads >= 2) {
@@ -693,45 +775,67 @@ int Main(int argc, char** argv) {
     }
     nlohmann::json scan = nlohmann::json::object();
     for (const Run& run : runs) {
-      const std::string label = run.push ? "push_" + run.id : run.id;
+      const std::string design = kDesigns[run.cycle];
+      const Cycle& cycle = run.design->cycles[run.cycle];
+      const bool paper = run.design->name == "one_cycle";
       if (run.gain_scale != 1.0) {
-        scan[run.id][Num(run.gain_scale)] = run.result.completed_cycles;
+        scan[design][Num(run.gain_scale)] = run.result.completed_cycles;
         continue;
       }
+      // File labels: the one-cycle runs keep their names; the others carry their design's.
+      const std::string label = (paper ? "" : run.design->name + "_") + (run.push ? "push_" : "multicycle_") + design;
       Progress(kStudy, "  " + label + ": " + run.result.BriefReport());
-      WriteEvents(events_csv.get(), run.push ? "push_" + run.id : "multicycle_" + run.id, name, run.result);
-      if (run.push) continue;
-      const std::string id = "hop.multicycle." + run.id;
+      WriteEvents(events_csv.get(), label, name, run.result);
+      if (run.push && (run.cycle == 0 || run.cycle == 2)) WriteSamples(csv.get(), label, name, run.result);
+      if (!paper) {
+        const std::string id = "hop." + run.design->name + ".";
+        results.Set(id + (run.push ? "push_" : "") + design + "_run", name, RunSummary(run.result, ic.state));
+        if (run.push) {
+          tables[run.design->name]["push_survived"][design] = run.result.termination == SimulationTermination::kTimeLimit;
+        } else {
+          tables[run.design->name]["hops"][design] = run.result.completed_cycles;
+        }
+        continue;
+      }
+      if (run.push) {
+        if (run.cycle != 0 && run.cycle != 2) continue;
+        const SimulationResult& push = run.result;
+        const std::string prefix = run.cycle == 0 ? "hop.push." : "hop.push.complete_fixed_";
+        results.Set(prefix + "survived", name, push.termination == SimulationTermination::kTimeLimit);
+        results.Set(prefix + "run", name, RunSummary(push, ic.state));
+        results.Set(prefix + "final_time", name, push.final_time);
+        const double before = MeanSpeed(push, 0.0, 1.0), after = MeanSpeed(push, push_time - 2.0, push_time);
+        if (std::isfinite(before)) results.Set(prefix + "mean_speed_before", name, before);
+        if (std::isfinite(after)) results.Set(prefix + "mean_speed_last_2s", name, after);
+        continue;
+      }
+      const std::string id = "hop.multicycle." + design;
       results.Set(id + "_run", name, RunSummary(run.result, ic.state));
       results.Set(id + "_first_events", name, FirstCycleEvents(run.result));
       results.Set(id + "_final_time", name, run.result.final_time);  // the fall time, or the run's length
-      const double radius = TimeBasedRadius(*run.cycle);
+      results.Set(id + "_hops", name, run.result.completed_cycles);
+      const double radius = TimeBasedRadius(cycle);
       if (std::isfinite(radius)) results.Set(id + "_time_based_radius", name, radius);
       Progress(kStudy, "    time-based cycle map: spectral radius " + FormatNumber(radius));
-      results.Set(id + "_max_gain", name, MaxGain(*run.cycle));
-      results.Set(id + "_gain_x_column", name, MaxXColumn(*run.cycle));  // 0: x is not fed back
+      results.Set(id + "_max_gain", name, MaxGain(cycle));
+      results.Set(id + "_gain_x_column", name, MaxXColumn(cycle));  // 0: x is not fed back
     }
     if (!scan.empty()) {
       results.Set("hop.multicycle.gain_scan_hops", name, scan);
       Progress(kStudy, "  hops with the gains scaled by 0, 0.5, 2: " + scan.dump());
     }
     results.Set("hop.multicycle.complete_hops", name, runs[0].result.completed_cycles);
-    results.Set("hop.multicycle.individual_hops", name, runs[1].result.completed_cycles);
-    results.Set("hop.multicycle.complete_fixed_hops", name, runs[2].result.completed_cycles);
-    results.Set("hop.multicycle.ind_fixed_hops", name, runs[3].result.completed_cycles);
-    for (const Run* run : {&runs[4], &runs[5]}) {
-      const SimulationResult& push = run->result;
-      const std::string prefix = run->id == "complete_timeopt" ? "hop.push." : "hop.push.complete_fixed_";
-      results.Set(prefix + "survived", name, push.termination == SimulationTermination::kTimeLimit);
-      results.Set(prefix + "run", name, RunSummary(push, ic.state));
-      results.Set(prefix + "final_time", name, push.final_time);
-      const double before = MeanSpeed(push, 0.0, 1.0), after = MeanSpeed(push, push_time - 2.0, push_time);
-      if (std::isfinite(before)) results.Set(prefix + "mean_speed_before", name, before);
-      if (std::isfinite(after)) results.Set(prefix + "mean_speed_last_2s", name, after);
-      WriteSamples(csv.get(), "push_" + run->id, name, push);
+    results.Set("hop.multicycle.individual_hops", name, runs[2].result.completed_cycles);
+    for (const FeedbackDesign* design : {&designs[1], &designs[2]}) {
+      const std::string id = "hop." + design->name + ".";
+      const nlohmann::json& t = tables[design->name];
+      for (const char* table : {"gains", "hops", "push_survived"}) results.Set(id + table, name, t[table]);
+      results.Set(id + "complete_hops", name, t["hops"]["complete_timeopt"]);
+      results.Set(id + "individual_hops", name, t["hops"]["ind_timeopt"]);
+      results.Set(id + "push.survived", name, t["push_survived"]["complete_timeopt"]);
     }
     WriteSamples(csv.get(), "multicycle_complete_timeopt", name, runs[0].result);
-    WriteSamples(csv.get(), "multicycle_ind_timeopt", name, runs[1].result);
+    WriteSamples(csv.get(), "multicycle_ind_timeopt", name, runs[2].result);
     WriteCycle(cycle_csv.get(), "complete_timeopt", name, complete);
     WriteCycle(cycle_csv.get(), "ind_timeopt", name, individual);
     WriteCycle(cycle_csv.get(), "complete_fixed", name, complete_fixed);
