@@ -1,10 +1,7 @@
 #include "hybrid/periodic_gains.h"
 
 #include <cmath>
-#include <limits>
 #include <stdexcept>
-
-#include "hybrid/box_qp.h"
 
 #include "integrators/validation.h"
 
@@ -107,10 +104,11 @@ std::string PeriodicGainSummary::BriefReport() const {
 
 PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Trajectory& trajectory,
                                          const Linearization& linearization, const CycleEvents& events,
-                                         const PeriodicGainOptions& options, PeriodicFeedback* feedback) {
+                                         const PeriodicGainOptions& options,
+                                         std::vector<std::vector<Matrix>>* gains) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("PeriodicGainOptions: " + error);
-  if (!feedback) throw std::invalid_argument("ComputePeriodicGains: feedback must not be null");
+  if (!gains) throw std::invalid_argument("ComputePeriodicGains: gains must not be null");
   const CycleModel model = MakeCycleModel(problem, trajectory, linearization, events);
   const int phases = problem.phase_count();
   const int n_last = problem.phases.back().dynamics->state_size();
@@ -129,15 +127,10 @@ PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Tra
     }
   }
 
-  std::vector<std::vector<Matrix>>* gains = &feedback->gains;
   gains->assign(phases, {});
-  feedback->control_hessians.assign(phases, {});
-  feedback->control_state_hessians.assign(phases, {});
   for (int j = 0; j < phases; ++j) {
     const int m = problem.phases[j].dynamics->control_size(), n = problem.phases[j].dynamics->state_size();
     (*gains)[j].assign(problem.phases[j].steps, Matrix::Zero(m, n));
-    feedback->control_hessians[j].assign(problem.phases[j].steps, Matrix::Zero(m, m));
-    feedback->control_state_hessians[j].assign(problem.phases[j].steps, Matrix::Zero(m, n));
   }
 
   PeriodicGainSummary summary;
@@ -156,8 +149,6 @@ PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Tra
         const Matrix Qxx = s.cost_xx + s.A.transpose() * SA;
         const Matrix Qux = s.cost_ux + s.B.transpose() * SA;
         const Matrix Quu = s.cost_uu + s.B.transpose() * S * s.B;
-        feedback->control_hessians[j][k] = Quu;
-        feedback->control_state_hessians[j][k] = Qux;
         const std::vector<int>& free = free_controls[j][k];
         Matrix& L = (*gains)[j][k];
         L.setZero();
@@ -210,23 +201,6 @@ PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Tra
     summary.message = "the cost-to-go did not settle: the repeated cycle may not be stabilizable";
   }
   return summary;
-}
-
-Vector BoundedFeedbackControl(const Phase& phase, const Matrix& control_hessian,
-                              const Matrix& control_state_hessian, const Vector& u_bar, const Vector& dx) {
-  const int m = static_cast<int>(u_bar.size());
-  CheckSize("Quu rows", control_hessian.rows(), m);
-  CheckSize("Quu columns", control_hessian.cols(), m);
-  CheckSize("Qux rows", control_state_hessian.rows(), m);
-  CheckSize("Qux columns", control_state_hessian.cols(), dx.size());
-  const double inf = std::numeric_limits<double>::infinity();
-  const Vector lower = phase.control_lower.size() ? Vector(phase.control_lower - u_bar) : Vector::Constant(m, -inf);
-  const Vector upper = phase.control_upper.size() ? Vector(phase.control_upper - u_bar) : Vector::Constant(m, inf);
-  BoxQpResult qp;
-  if (!SolveBoxQp(control_hessian, control_state_hessian * dx, lower, upper, Vector::Zero(m), &qp)) {
-    throw std::invalid_argument("BoundedFeedbackControl: Quu is not positive definite");
-  }
-  return ClampToBounds(phase, u_bar + qp.x);
 }
 
 Matrix ClosedLoopCycleMap(const HybridProblem& problem, const Trajectory& trajectory,

@@ -8,7 +8,11 @@
 //     dx at the nominal switch instant to the deviation at the event, P dx, with
 //       P = I - f- g_x' / (g_x' f-)   (f- the flow just before the switch):
 //     the part of dx along the flow only shifts the event in time, which the restarted clock
-//     absorbs (the saltation matrix of a hybrid system seen in event time).
+//     absorbs (the saltation matrix of a hybrid system seen in event time). This holds when a
+//     law run past its phase's end (a late event) keeps the nominal control to first order:
+//     e.g. u_opt,n-1 + L_n-1 (x - x_ref) with x_ref = x_opt,n + f- (t - T) extrapolated along
+//     the nominal flow. Holding the last x_opt,n-1 as the reference instead feeds back the
+//     nominal motion itself, an O(1) control over the O(dx) delay: a first-order change.
 //   - Repetition. The cost-to-go at the cycle's end is the next cycle's, not the terminal cost
 //     alone. The gains here are those of the cycle's quadratic model repeated indefinitely,
 //     every cycle paying the same running, via-point and terminal costs: the periodic Riccati
@@ -65,15 +69,7 @@ struct PeriodicGainSummary {
   std::string BriefReport() const;
 };
 
-// The periodic feedback of a cycle, per phase j and step k.
-struct PeriodicFeedback {
-  std::vector<std::vector<Matrix>> gains;  // L (m_j x n_j)
-  // The Q-function's blocks at the fixed point (Quu = c_uu + B' S B, Qux = c_ux + B' S A), for
-  // BoundedFeedbackControl.
-  std::vector<std::vector<Matrix>> control_hessians, control_state_hessians;
-};
-
-// The periodic feedback of `trajectory` (a solution of `problem`, with its
+// The periodic gains L[j][k] (m_j x n_j) of `trajectory` (a solution of `problem`, with its
 // `linearization`). Throws std::invalid_argument on sizes that do not match the problem
 // (trajectory, linearization, guards, closure) or bad options. A guard transversal to the
 // flow is required: |g_x' f-| <= 1e-12 |g_x| |f-| throws. On no convergence the gains of the
@@ -81,15 +77,8 @@ struct PeriodicFeedback {
 // the recursion the same way, with a message.
 PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Trajectory& trajectory,
                                          const Linearization& linearization, const CycleEvents& events,
-                                         const PeriodicGainOptions& options, PeriodicFeedback* feedback);
-
-// The control that minimizes the step's quadratic Q-function model within the phase's bounds:
-// argmin over lower <= u <= upper of 0.5 du' Quu du + du' Qux dx, du = u - u_bar. Where no
-// bound is active it is u_bar + L dx; where one is, the other controls make up for it as far
-// as the model says they can (the clamped law u_bar + L dx, clamped, does not). Throws
-// std::invalid_argument on sizes that do not match, or a Quu not positive definite.
-Vector BoundedFeedbackControl(const Phase& phase, const Matrix& control_hessian,
-                              const Matrix& control_state_hessian, const Vector& u_bar, const Vector& dx);
+                                         const PeriodicGainOptions& options,
+                                         std::vector<std::vector<Matrix>>* gains);
 
 // The linearized closed-loop cycle map dx_0 -> dx_0 of the next cycle under
 // u = u_opt + L (x - x_opt), with the events' projections (CycleEvents with empty guards: the

@@ -4,6 +4,17 @@
 // dynamics (CVODES root finding on touchdown and lift-off) for many cycles (hop.multicycle),
 // and the complete controller under the paper's two pushes (hop.push, Fig. 7).
 //
+// Feedback designs. The paper's controller is the iLQR's own gains (one_cycle: one cycle with
+// time-based switching, ending in the terminal cost). Ours, run beside it on the same nominal
+// cycles: periodic event-based gains (hybrid/periodic_gains.h: the cycle's quadratic model
+// repeated indefinitely, with the touchdown and lift-off events' projections), from the
+// problem's own costs (periodic) and with the control weights by Bryson's rule, 1/u_max^2 from
+// the ASSUMED bounds (periodic_bryson; u3's weight goes from 1e-7 to 1e-4. With MODELS.md's
+// weight the linear design leans on the cheap hip stiffness: after the -250 N push its u3
+// sits on the bound 0 for much of the next flight while the hip torque u1 hardly acts.) The nominal trajectories, and so T_1, T_f and J, are the same for all three;
+// only the gains differ. Ids: hop.multicycle.* and hop.push.* for one_cycle (the paper's),
+// hop.periodic.* and hop.periodic_bryson.* for ours.
+//
 // Extra cases, to separate what the durations do from what the gains do: the complete and the
 // individual optimization at the passive durations (hop.complete_fixed, hop.ind_fixed; the
 // passive flight and stance times, 0.410 s and 0.080 s, are also the paper's individual ones);
@@ -13,7 +24,9 @@
 // The time-indexed law on event-based dynamics. How the paper indexes
 // u = u_opt(k) + L(k) (x - x_opt(k)) there is not stated. ASSUMED (MODELS.md Sec. 3): k counts
 // the steps of the phase the robot is in, since the last lift-off in flight and since the last
-// touchdown in stance, the last stored step held past the end of a phase. The controller is
+// touchdown in stance, the last stored step held past the end of a phase (for the periodic
+// designs the reference past the end is extrapolated along the nominal flow instead, which
+// their event model assumes: periodic_gains.h). The controller is
 // sampled at each phase's own step h_j, in phase with the event that started the phase (one
 // event-simulator run per phase, chained: RunCycles), so that u is held exactly as in the
 // optimization. A single sample clock at the nominal 1 ms slides against h_j = tau_j / n_j by
@@ -37,6 +50,7 @@
 #include <cstdio>
 #include <functional>
 #include <limits>
+#include <map>
 #include <thread>
 #include <tuple>
 
@@ -67,8 +81,6 @@ struct Cycle {
   // Each phase's step derivatives (A, B): linearization[j]->steps[linearized_phase[j]].
   std::vector<std::shared_ptr<const Linearization>> linearization;
   std::vector<int> linearized_phase;
-  // For the bounded law (BoundedFeedbackControl): the Q-function blocks per phase per step.
-  std::vector<std::vector<Matrix>> quu, qux;
 };
 
 Cycle CycleOf(const HybridProblem& problem, const IlqrSolution& solution) {
@@ -125,8 +137,17 @@ double TimeBasedRadius(const Cycle& c) {
 // what the feedback contributes (0: the optimized controls open loop).
 class CycleFeedbackLaw {
  public:
-  CycleFeedbackLaw(const Cycle& cycle, bool zero_x, double gain_scale = 1.0)
-      : cycle_(cycle), zero_x_(zero_x), gain_scale_(gain_scale) {}
+  // extrapolate: past a phase's end the reference is x_opt(n) + f_n (t - tau_j), along the
+  // nominal final flow f_n = f(x_opt(n), u_opt(n-1)), instead of MODELS.md's held x_opt(n-1).
+  CycleFeedbackLaw(const Cycle& cycle, bool zero_x, double gain_scale, bool extrapolate)
+      : cycle_(cycle), zero_x_(zero_x), gain_scale_(gain_scale), extrapolate_(extrapolate) {
+    for (int j = 0; j < cycle.problem.phase_count(); ++j) {
+      Vector f;
+      cycle.problem.phases[j].dynamics->Evaluate(cycle.phases[j].x.back(), cycle.phases[j].u.back(), &f, nullptr,
+                                                 nullptr);
+      final_flows_.push_back(f);
+    }
+  }
 
   Vector operator()(int mode, double time_in_mode, const Vector& x) const {
     const PhaseTrajectory& pt = cycle_.phases.at(mode);
@@ -134,11 +155,11 @@ class CycleFeedbackLaw {
     const int n = static_cast<int>(pt.u.size());
     // Samples fall on multiples of h_j: the offset keeps one from rounding into the step
     // before.
-    const int k = std::clamp(static_cast<int>(std::floor(time_in_mode / phase.step_length() + 1e-6)), 0, n - 1);
+    const int step = static_cast<int>(std::floor(time_in_mode / phase.step_length() + 1e-6));
+    const int k = std::clamp(step, 0, n - 1);
     Vector dx = x - pt.x[k];
+    if (extrapolate_ && step >= n) dx = x - (pt.x[n] + final_flows_[mode] * (time_in_mode - phase.duration));
     if (zero_x_) dx[kX] = 0.0;
-    if (!cycle_.quu.empty() && gain_scale_ == 1.0)
-      return BoundedFeedbackControl(phase, cycle_.quu[mode][k], cycle_.qux[mode][k], pt.u[k], dx);
     return ClampToBounds(phase, pt.u[k] + gain_scale_ * (cycle_.gains[mode][k] * dx));
   }
 
@@ -146,6 +167,8 @@ class CycleFeedbackLaw {
   const Cycle& cycle_;
   bool zero_x_;
   double gain_scale_;
+  bool extrapolate_;
+  std::vector<Vector> final_flows_;
 };
 
 // The cycle's trajectory as one Trajectory of its problem.
@@ -166,12 +189,8 @@ Cycle WithPeriodicGains(const Cycle& c, const HybridProblem& feedback_problem, c
   std::string error;
   if (!evaluator->Linearize(feedback_problem, trajectory, linearization.get(), &error))
     throw std::runtime_error("hopper periodic gains: " + error);
-  PeriodicFeedback feedback;
-  *summary = ComputePeriodicGains(feedback_problem, trajectory, *linearization, events, {}, &feedback);
   Cycle p = c;
-  p.gains = feedback.gains;
-  p.quu = feedback.control_hessians;
-  p.qux = feedback.control_state_hessians;
+  *summary = ComputePeriodicGains(feedback_problem, trajectory, *linearization, events, {}, &p.gains);
   p.linearization = {linearization, linearization};
   p.linearized_phase = {0, 1};
   return p;
@@ -608,6 +627,7 @@ int Main(int argc, char** argv) {
   pulses[1] = {2.0, 0.05, (Vector(1) << -250.0).finished()};  // [PAPER]
   const Disturbance pushes = MakePulseDisturbance(pulses, MakeHopperPushInputMap(params));
 
+  std::map<std::string, nlohmann::json> design_tables;  // per integrator
   for (const std::string& name : options.integrators) {
     const auto integrator_start = std::chrono::steady_clock::now();
     auto integrator = MakeIntegrator(name, options.integrator_options);
@@ -715,7 +735,8 @@ int Main(int argc, char** argv) {
     const std::vector<const Cycle*> one_cycle = {&complete, &individual, &complete_fixed, &individual_fixed};
     std::vector<FeedbackDesign> designs = {{"one_cycle", {}}, {"periodic", {}}, {"periodic_bryson", {}}};
     const Eigen::Vector4d bryson = HopperBrysonWeights(task);
-    nlohmann::json tables;  // per periodic design: "gains", "hops", "push_survived", per cycle
+    // Per design: "gains" (periodic ones), "hops", "push_survived", "push_fall", per cycle.
+    nlohmann::json& tables = design_tables[name];
     for (int d = 0; d < kDesignCount; ++d) {
       const Cycle& c = *one_cycle[d];
       designs[0].cycles.push_back(c);
@@ -759,7 +780,8 @@ int Main(int argc, char** argv) {
       for (std::size_t i; (i = next++) < runs.size();) {
         Run& run = runs[i];
         const Cycle& cycle = run.design->cycles[run.cycle];
-        const CycleFeedbackLaw law(cycle, !keep_x, run.gain_scale);
+        // The periodic gains assume a late event keeps the nominal control (periodic_gains.h).
+        const CycleFeedbackLaw law(cycle, !keep_x, run.gain_scale, run.design->name != "one_cycle");
         EventSimulatorOptions o = sim_options;
         if (run.push) o.sample_interval = 0.0;  // the figure's resolution: every control sample
         run.result = RunCycles(params, o, cycle, std::cref(law), ic.state, run.push ? push_time : multicycle_time,
@@ -782,6 +804,14 @@ int Main(int argc, char** argv) {
         scan[design][Num(run.gain_scale)] = run.result.completed_cycles;
         continue;
       }
+      const bool ran_on = run.result.termination == SimulationTermination::kTimeLimit;
+      nlohmann::json& table = tables[run.design->name];
+      if (run.push) {
+        table["push_survived"][design] = ran_on;
+      } else {
+        table["hops"][design] = run.result.completed_cycles;
+        table["ran_on"][design] = ran_on;
+      }
       // File labels: the one-cycle runs keep their names; the others carry their design's.
       const std::string label = (paper ? "" : run.design->name + "_") + (run.push ? "push_" : "multicycle_") + design;
       Progress(kStudy, "  " + label + ": " + run.result.BriefReport());
@@ -790,11 +820,6 @@ int Main(int argc, char** argv) {
       if (!paper) {
         const std::string id = "hop." + run.design->name + ".";
         results.Set(id + (run.push ? "push_" : "") + design + "_run", name, RunSummary(run.result, ic.state));
-        if (run.push) {
-          tables[run.design->name]["push_survived"][design] = run.result.termination == SimulationTermination::kTimeLimit;
-        } else {
-          tables[run.design->name]["hops"][design] = run.result.completed_cycles;
-        }
         continue;
       }
       if (run.push) {
@@ -851,6 +876,10 @@ int Main(int argc, char** argv) {
   const std::string strip = options.out_dir + "/fig7_hopper_strip.png";
   results.Set("fig7.hopper", "figure", png);
   results.Set("fig7.hopper", "strip", strip);
+  const std::string periodic_png = options.out_dir + "/fig7_hopper_periodic_bryson.png";
+  const std::string periodic_strip = options.out_dir + "/fig7_hopper_periodic_bryson_strip.png";
+  results.Set("fig7.hopper", "periodic_bryson_figure", periodic_png);
+  results.Set("fig7.hopper", "periodic_bryson_strip", periodic_strip);
   results.Set("fig7.hopper", "data", csv_path);
   results.Set("fig7.hopper", "events", events_path);
   results.Set("fig7.hopper", "cycles", cycle_path);
@@ -866,26 +895,33 @@ int Main(int argc, char** argv) {
     variant.RenamePrefix("fig7.hopper", result_prefix + ".fig7");
     variant.Write(options.out);
   }
-  if (options.plots) RunPlotScript("fig7_hopper.py", {csv_path, events_path, png, strip});
+  if (options.plots) {
+    RunPlotScript("fig7_hopper.py", {csv_path, events_path, png, strip});
+    RunPlotScript("fig7_hopper.py", {csv_path, events_path, periodic_png, periodic_strip, "periodic_bryson",
+                                     "periodic event-based gains, Bryson weights (ours)"});
+  }
 
   const nlohmann::json& r = results.json();
   std::printf("\nHopper (Sec. IV-C), step %g s; event-based runs %g s\n", task.dt, multicycle_time);
-  std::printf("%-13s %-22s %-20s %10s %12s %12s\n", "integrator", "case", "(T_1, T_f) [s]", "J", "hops", "push");
+  std::printf("%-13s %-22s %-20s %9s | %-16s | %-16s | %-16s\n", "", "", "", "", "one-cycle gains", "periodic",
+              "periodic, Bryson");
+  std::printf("%-13s %-22s %-20s %9s | %-16s | %-16s | %-16s\n", "integrator", "case", "(T_1, T_f) [s]", "J",
+              "hops  push", "hops  push", "hops  push");
   for (const std::string& name : options.integrators) {
-    for (const auto& [label, id, run] : {std::tuple<const char*, const char*, const char*>{"complete, time opt.", "hop.complete_timeopt", "complete_timeopt"},
-                                          {"individual, time opt.", "hop.ind_timeopt", "ind_timeopt"},
-                                          {"complete, passive T", "hop.complete_fixed", "complete_fixed"},
-                                          {"individual, passive T", "hop.ind_fixed", "ind_fixed"}}) {
-      const std::vector<double> T = r.at(std::string(id) + ".T").at(name);
+    for (int d = 0; d < kDesignCount; ++d) {
+      const char* const labels[] = {"complete, time opt.", "individual, time opt.", "complete, passive T",
+                                    "individual, passive T"};
+      const char* const ids[] = {"hop.complete_timeopt", "hop.ind_timeopt", "hop.complete_fixed", "hop.ind_fixed"};
+      const std::vector<double> T = r.at(std::string(ids[d]) + ".T").at(name);
       char Ts[48];
       std::snprintf(Ts, sizeof Ts, "(%.4f, %.4f)", T[0], T[1]);
-      const auto& s = r.at("hop.multicycle." + std::string(run) + "_run").at(name);
-      std::string push = "-";
-      if (std::string(run) == "complete_timeopt") push = r.at("hop.push.survived").at(name).get<bool>() ? "survives" : "falls";
-      if (std::string(run) == "complete_fixed") push = r.at("hop.push.complete_fixed_survived").at(name).get<bool>() ? "survives" : "falls";
-      std::printf("%-13s %-22s %-20s %10.5g %8d%-4s %12s\n", name.c_str(), label, Ts,
-                  r.at(std::string(id) + ".J").at(name).get<double>(), s["hops"].get<int>(),
-                  s["termination"] == "time limit" ? "+" : "", push.c_str());
+      std::printf("%-13s %-22s %-20s %9.4g", name.c_str(), labels[d], Ts, r.at(std::string(ids[d]) + ".J").at(name).get<double>());
+      for (const char* design : {"one_cycle", "periodic", "periodic_bryson"}) {
+        const nlohmann::json& t = design_tables[name][design];
+        std::printf(" | %4d%-2s %-9s", t["hops"][kDesigns[d]].get<int>(), t["ran_on"][kDesigns[d]].get<bool>() ? "+" : "",
+                    t["push_survived"][kDesigns[d]].get<bool>() ? "survives" : "falls");
+      }
+      std::printf("\n");
     }
   }
   std::printf("(+: still running at the end; paper: complete (0.410, 0.487) J 1.624 runs on, survives the pushes; "

@@ -4,7 +4,11 @@ event-based dynamics under two pushes (+150 N at 1.0 s, -250 N at 2.0 s, 0.05 s 
   <figure>: (b) forward speed, body height, leg and hip angles; (c) u1 and u2, u3, u4; 0-6 s.
   <strip>:  (a) the movement as a stick-figure strip, 0.7-3.9 s (the paper's span).
 
-Usage: fig7_hopper.py <fig7_hopper.csv> <hopper_events.csv> <figure.png> <strip.png>
+Usage: fig7_hopper.py <fig7_hopper.csv> <hopper_events.csv> <figure.png> <strip.png> [<design> <label>]
+
+  <design>: the feedback design whose runs to draw, the prefix of their run names in the CSV
+            files ("" or one_cycle: the paper's controller; periodic, periodic_bryson: ours).
+  <label>:  its name in the titles.
 """
 import csv
 import math
@@ -61,7 +65,7 @@ def step(ax, t, v, **kw):
         ax.step([p[0] for p in pts], [p[1] for p in pts], where="post", **kw)
 
 
-def figure(series, reference, png_path):
+def figure(series, reference, png_path, label):
     """series: the time-optimized controller per integrator; reference: the complete controller at
     the passive durations (drawn in grey, the better-behaved one of the study's extra cases)."""
     fig, axes = plt.subplots(3, 2, figsize=(13, 8.5), sharex=True)
@@ -73,8 +77,8 @@ def figure(series, reference, png_path):
     for integrator, s, st, what in runs:
         t = s["t"]
         fell = t[-1] < t_end - 1e-6
-        label = f"{what}, {integrator}" + (f" (falls at {t[-1]:.2f} s)" if fell else " (runs on)")
-        axes[0, 0].plot(t, s["xd"], label=label, **st)
+        legend = f"{what}, {integrator}" + (f" (falls at {t[-1]:.2f} s)" if fell else " (runs on)")
+        axes[0, 0].plot(t, s["xd"], label=legend, **st)
         axes[1, 0].plot(t, s["y"], **st)
         axes[2, 0].plot(t, [math.degrees(v) for v in s["th"]], **st)
         phi_style = dict(st, lw=st["lw"] * 0.8, alpha=0.6, ls=":" if st["ls"] == "-" else "-.")
@@ -106,14 +110,14 @@ def figure(series, reference, png_path):
     axes[0, 0].legend(fontsize=8, loc="lower left")
     axes[0, 0].set_title("(b) state", fontsize=10)
     axes[0, 1].set_title("(c) commands", fontsize=10)
-    fig.suptitle("Fig. 7: complete time-optimized feedback controller on event-based dynamics; pushes "
-                 "+150 N at 1.0 s (green), -250 N at 2.0 s (red), 0.05 s each", fontsize=11)
+    fig.suptitle(f"Fig. 7: {label}, on event-based dynamics; pushes +150 N at 1.0 s (green), "
+                 "-250 N at 2.0 s (red), 0.05 s each", fontsize=11)
     fig.tight_layout()
     fig.savefig(png_path, dpi=110)
     plt.close(fig)
 
 
-def strip(series, events, png_path):
+def strip(series, events, png_path, label):
     integrator = "cvodes_bdf" if "cvodes_bdf" in series else sorted(series)[0]
     s = series[integrator]
     t0, t1 = STRIP_SPAN
@@ -160,7 +164,7 @@ def strip(series, events, png_path):
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     fell = s["t"][-1] < 6.0 - 1e-6
-    ax.set_title(f"Fig. 7(a): complete time-optimized controller ({integrator}), {t0:.1f}-{t1:.2f} s"
+    ax.set_title(f"Fig. 7(a): complete time-optimized cycle, {label} ({integrator}), {t0:.1f}-{t1:.2f} s"
                  + (f", falls at {s['t'][-1]:.2f} s" if fell else "") +
                  "\nblue: flight (every 50 ms), black: stance (every 20 ms), red: during a push; triangles: touchdowns",
                  fontsize=9)
@@ -169,17 +173,18 @@ def strip(series, events, png_path):
     plt.close(fig)
 
 
-def main(csv_path, events_path, png_path, strip_path):
-    series = load_runs(csv_path, "push_complete_timeopt")
-    reference = load_runs(csv_path, "push_complete_fixed")
-    events = load_events(events_path, "push_complete_timeopt")
+def main(csv_path, events_path, png_path, strip_path, design="", label="one-cycle iLQR gains (the paper's)"):
+    prefix = "" if design in ("", "one_cycle") else design + "_"
+    series = load_runs(csv_path, prefix + "push_complete_timeopt")
+    reference = load_runs(csv_path, prefix + "push_complete_fixed")
+    events = load_events(events_path, prefix + "push_complete_timeopt")
     if not series:
-        sys.exit("no push run in " + csv_path)
-    figure(series, reference, png_path)
-    strip(series, events, strip_path)
+        sys.exit(f"no run {prefix}push_complete_timeopt in {csv_path}")
+    figure(series, reference, png_path, label)
+    strip(series, events, strip_path, label)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 5:
+    if len(sys.argv) not in (5, 7):
         sys.exit(__doc__)
     main(*sys.argv[1:])

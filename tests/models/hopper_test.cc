@@ -59,6 +59,17 @@ void CheckDynamicsJacobians(const Dynamics& dynamics) {
   }
 }
 
+// Expects std::invalid_argument from make() with `name` in its message.
+template <class Make>
+void expect_message(Make make, const std::string& name) {
+  try {
+    make();
+    ADD_FAILURE() << "no exception for " << name;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+  }
+}
+
 TEST(Hopper, FlightJacobiansMatchCentralDifferences) {
   CheckDynamicsJacobians(HopperFlight(HopperFlightModel{}));
 }
@@ -437,14 +448,6 @@ TEST(Hopper, ProblemHasOneCycleWithTheCostsOfThePaper) {
 }
 
 TEST(Hopper, InvalidParametersThrowNamingTheValue) {
-  auto expect_message = [](auto make, const std::string& name) {
-    try {
-      make();
-      ADD_FAILURE() << "no exception for " << name;
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
-    }
-  };
   HopperParameters p;
   p.r0 = 0;
   expect_message([&] { p.Validate(); }, "r0");
@@ -463,6 +466,48 @@ TEST(Hopper, InvalidParametersThrowNamingTheValue) {
   task = {};
   task.dt = 0;
   expect_message([&] { task.Validate(); }, "dt");
+}
+
+TEST(Hopper, CycleEventsHoldTheGuardGradientsAndTheLiftoffReset) {
+  const HopperParameters p;
+  Trajectory cycle;
+  cycle.phases.resize(2);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> draw(-0.3, 0.3);
+  for (PhaseTrajectory& phase : cycle.phases) {
+    Vector x(kStates);
+    for (int i = 0; i < kStates; ++i) x[i] = draw(rng);
+    x[kY] += 0.7;
+    x[kR] += p.r0;
+    phase.x = {x, x};
+  }
+  const CycleEvents events = MakeHopperCycleEvents(p, cycle);
+  ASSERT_EQ(events.switch_guard_gradients.size(), 1u);
+  auto guard = [&](auto g) { return [&p, g](const Vector& x) { return Vector::Constant(1, g(p, x.data())); }; };
+  const Matrix touchdown = CentralDifferences(
+      guard([](const HopperParameters& q, const double* x) { return HopperTouchdownGuard(q, x); }), cycle.phases[0].x.back(), 1e-6);
+  const Matrix liftoff = CentralDifferences(
+      guard([](const HopperParameters& q, const double* x) { return HopperLiftoffGuard(q, x); }), cycle.phases[1].x.back(), 1e-6);
+  EXPECT_TRUE(MatricesClose(events.switch_guard_gradients[0].transpose(), touchdown, 1e-8));
+  EXPECT_TRUE(MatricesClose(events.end_guard_gradient.transpose(), liftoff, 1e-8));
+  Matrix reset = Matrix::Identity(kStates, kStates);
+  reset(kRd, kRd) = 0.0;
+  EXPECT_TRUE(MatricesClose(events.closure_jacobian, reset, 0.0));
+  cycle.phases.pop_back();
+  expect_message([&] { MakeHopperCycleEvents(p, cycle); }, "hopper cycle phases");
+}
+
+TEST(Hopper, BrysonWeightsMakeEveryControlCostOneAtItsLargestValue) {
+  HopperTaskParameters task;
+  const Eigen::Vector4d R = HopperBrysonWeights(task);
+  for (int i = 0; i < kControls; ++i) {
+    const double largest = std::max(std::abs(task.u_lower[i]), std::abs(task.u_upper[i]));
+    EXPECT_NEAR(R[i] * largest * largest, 1.0, 1e-14) << i;
+  }
+  EXPECT_NEAR(R[2], 1e-4, 1e-18);  // u3 in [0, 100]
+  task.u_lower[1] = task.u_upper[1] = 0.0;
+  expect_message([&] { HopperBrysonWeights(task); }, "control 1");
+  expect_message([&] { MakeHopperControlCost(Eigen::Vector4d(1, 1, 0, 1)); }, "R[2]");
 }
 
 }  // namespace
