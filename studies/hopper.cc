@@ -415,15 +415,24 @@ struct FeedbackDesign {
   std::vector<Cycle> cycles;
 };
 
-// One event-based run: a design's controller for one cycle, its gain scale, pushes or not,
-// and the outcome.
+// One event-based run: a design's controller for one cycle, its gain scale, the pushes (and
+// their scale) or none, and the outcome.
 struct Run {
   const FeedbackDesign* design;
   int cycle;
   double gain_scale;
   bool push;
   SimulationResult result;
+  double push_scale = 1.0;
 };
+
+// The paper's two pushes, both forces multiplied by `scale`.
+Disturbance PaperPushes(const HopperParameters& params, double scale) {
+  std::vector<ForcePulse> pulses(2);
+  pulses[0] = {1.0, 0.05, (Vector(1) << 150.0 * scale).finished()};   // [PAPER]
+  pulses[1] = {2.0, 0.05, (Vector(1) << -250.0 * scale).finished()};  // [PAPER]
+  return MakePulseDisturbance(pulses, MakeHopperPushInputMap(params));
+}
 
 // One line of explanation on each of the paper's ids, from the numbers just computed.
 void AddNotes(ResultFile* results, const std::vector<std::string>& integrators) {
@@ -516,6 +525,47 @@ void AddNotes(ResultFile* results, const std::vector<std::string>& integrators) 
                    per_integrator([&](const std::string& n) { return radius("ind_fixed", n) + " individual, " +
                                                                       radius("complete_fixed", n) + " complete, at the passive durations"; }) +
                    ". The paper: falls after 25");
+  for (const std::string design : {"periodic", "periodic_bryson"}) {
+    const std::string id = "hop." + design + ".";
+    if (!r.contains(id + "hops")) continue;
+    auto cases = [&](const std::string& n, const std::string& table,
+                     const std::function<std::string(const nlohmann::json&)>& text) {
+      std::string s;
+      for (const char* c : kDesigns) s += (s.empty() ? "" : ", ") + std::string(c) + " " + text(value(id + table, n).at(c));
+      return s;
+    };
+    results->Set(id + "complete_hops", "note", per_integrator([&](const std::string& n) {
+      return "hops in " + Num(value(id + "complete_timeopt_run", n)["final_time"].get<double>(), 3) + " s: " +
+             cases(n, "hops", [](const nlohmann::json& v) { return std::to_string(v.get<int>()); }) +
+             "; event-based cycle-map radius " +
+             cases(n, "gains", [](const nlohmann::json& v) { return Num(v["event_based_radius"].get<double>(), 2); });
+    }) + ". The same nominal cycles as hop.multicycle, other gains (the study's header)");
+    results->Set(id + "push.survived", "note", per_integrator([&](const std::string& n) {
+      return cases(n, "push_survived", [](const nlohmann::json& v) { return v.get<bool>() ? "runs on" : "falls"; });
+    }) + " (pushes at 1.0 s and 2.0 s; fall times in " + id + "push_<case>_run)");
+  }
+  if (r.contains("hop.push_scale_scan")) {
+    // The margin: the largest scale up to which every scale tried is survived.
+    results->Set("hop.push_scale_scan", "note", per_integrator([&](const std::string& n) {
+      std::string s;
+      const nlohmann::json scan = value("hop.push_scale_scan", n);  // items() must not outlive it
+      for (const auto& [design, cycles] : scan.items()) {
+        s += (s.empty() ? "" : "; ") + design + ":";
+        for (const char* c : kDesigns) {
+          std::vector<std::pair<double, bool>> outcomes;
+          for (const auto& [scale, survived] : cycles.at(c).items()) outcomes.push_back({std::stod(scale), survived.get<bool>()});
+          std::sort(outcomes.begin(), outcomes.end());
+          double margin = 0.0;
+          for (const auto& [scale, survived] : outcomes) {
+            if (!survived) break;
+            margin = scale;
+          }
+          s += std::string(" ") + c + " " + Num(margin, 3);
+        }
+      }
+      return s;
+    }) + " (push margin: the largest force scale up to which every scale tried, 0.25 to 2, is survived; 0: not even 0.25)");
+  }
   results->Set("hop.push.survived", "note", per_integrator([&](const std::string& n) {
     const auto& s = value("hop.push.run", n);
     const auto& f = value("hop.push.complete_fixed_run", n);
@@ -558,7 +608,7 @@ int Main(int argc, char** argv) {
       ("result-prefix", po::value<std::string>(&result_prefix)->default_value(result_prefix),
        "prefix of the result ids (a variant's must differ from the main run's \"hop\")")
       ("no-gain-scan", po::bool_switch(&no_gain_scan),
-       "skip the runs with the feedback gains scaled by 0, 0.5 and 2")
+       "skip the scans: runs with the one-cycle gains scaled by 0, 0.5 and 2, push runs with the forces scaled")
       ("feedback-on-x", po::bool_switch(&keep_x),
        "keep the absolute x in the feedback deviation (by default its entry is set to 0)");
   StudyOptions options;
@@ -622,10 +672,7 @@ int Main(int argc, char** argv) {
     for (const char* name : kStateNames) event_columns.push_back(std::string(when) + name);
   auto events_csv = std::make_unique<CsvWriter>(events_path, event_columns);
 
-  std::vector<ForcePulse> pulses(2);
-  pulses[0] = {1.0, 0.05, (Vector(1) << 150.0).finished()};   // [PAPER]
-  pulses[1] = {2.0, 0.05, (Vector(1) << -250.0).finished()};  // [PAPER]
-  const Disturbance pushes = MakePulseDisturbance(pulses, MakeHopperPushInputMap(params));
+  const Disturbance pushes = PaperPushes(params, 1.0);
 
   std::map<std::string, nlohmann::json> design_tables;  // per integrator
   for (const std::string& name : options.integrators) {
@@ -769,9 +816,14 @@ int Main(int argc, char** argv) {
     for (const FeedbackDesign& design : designs)
       for (int d = 0; d < kDesignCount; ++d)
         for (const bool push : {false, true}) runs.push_back({&design, d, 1.0, push, {}});
+    const std::vector<double> push_scales = {0.25, 0.5, 0.75, 1.25, 1.5, 2.0};
     if (!no_gain_scan) {
       for (const int d : {0, 2, 3})
         for (const double scale : {0.0, 0.5, 2.0}) runs.push_back({&designs[0], d, scale, false, {}});
+      // How far from the edge the push outcomes are: both forces scaled.
+      for (const FeedbackDesign& design : designs)
+        for (int d = 0; d < kDesignCount; ++d)
+          for (const double scale : push_scales) runs.push_back({&design, d, 1.0, true, {}, scale});
     }
     Progress(kStudy, name + ": " + std::to_string(runs.size()) + " event-based runs (" +
                          FormatNumber(multicycle_time) + " s, pushes " + FormatNumber(push_time) + " s)");
@@ -783,9 +835,10 @@ int Main(int argc, char** argv) {
         // The periodic gains assume a late event keeps the nominal control (periodic_gains.h).
         const CycleFeedbackLaw law(cycle, !keep_x, run.gain_scale, run.design->name != "one_cycle");
         EventSimulatorOptions o = sim_options;
-        if (run.push) o.sample_interval = 0.0;  // the figure's resolution: every control sample
+        if (run.push && run.push_scale == 1.0) o.sample_interval = 0.0;  // the figure's resolution
         run.result = RunCycles(params, o, cycle, std::cref(law), ic.state, run.push ? push_time : multicycle_time,
-                               run.push ? pushes : Disturbance{}, fall);
+                               !run.push ? Disturbance{} : run.push_scale == 1.0 ? pushes : PaperPushes(params, run.push_scale),
+                               fall);
       }
     };
     if (options.threads >= 2) {
@@ -795,9 +848,13 @@ int Main(int argc, char** argv) {
     } else {
       worker();
     }
-    nlohmann::json scan = nlohmann::json::object();
+    nlohmann::json scan = nlohmann::json::object(), push_scan = nlohmann::json::object();
     for (const Run& run : runs) {
       const std::string design = kDesigns[run.cycle];
+      if (run.push) {
+        push_scan[run.design->name][design][Num(run.push_scale)] = run.result.termination == SimulationTermination::kTimeLimit;
+        if (run.push_scale != 1.0) continue;
+      }
       const Cycle& cycle = run.design->cycles[run.cycle];
       const bool paper = run.design->name == "one_cycle";
       if (run.gain_scale != 1.0) {
@@ -844,6 +901,10 @@ int Main(int argc, char** argv) {
       Progress(kStudy, "    time-based cycle map: spectral radius " + FormatNumber(radius));
       results.Set(id + "_max_gain", name, MaxGain(cycle));
       results.Set(id + "_gain_x_column", name, MaxXColumn(cycle));  // 0: x is not fed back
+    }
+    if (!no_gain_scan) {
+      results.Set("hop.push_scale_scan", name, push_scan);
+      Progress(kStudy, "  push runs with both forces scaled (true: runs on): " + push_scan.dump());
     }
     if (!scan.empty()) {
       results.Set("hop.multicycle.gain_scan_hops", name, scan);
