@@ -37,6 +37,9 @@ CycleModel MakeCycleModel(const HybridProblem& problem, const Trajectory& trajec
   CheckSize("trajectory phases", trajectory.phases.size(), phases);
   CheckSize("linearization phases", linearization.steps.size(), phases);
   CheckSize("linearization jump Jacobians", linearization.jump_jacobians.size(), phases - 1);
+  CheckSize("linearization via-point Hessians", linearization.via_hessians.size(), phases - 1);
+  const int n_last = problem.phases.back().dynamics->state_size();
+  CheckSize("linearization terminal Hessian rows", linearization.terminal_hessian.rows(), n_last);
   CheckSize("switch guard gradients", events.switch_guard_gradients.size(), phases - 1);
   for (int j = 0; j < phases; ++j) {
     const std::string phase = "phase " + std::to_string(j);
@@ -57,7 +60,6 @@ CycleModel MakeCycleModel(const HybridProblem& problem, const Trajectory& trajec
   }
   model.end_projection = EventProjection("cycle end", events.end_guard_gradient, flow_at_end(phases - 1));
   const int n0 = problem.phases.front().dynamics->state_size();
-  const int n_last = problem.phases.back().dynamics->state_size();
   if (events.closure_jacobian.size() == 0) {
     CheckSize("closure: the first phase's state size against the last's", n0, n_last);
     model.closure = Matrix::Identity(n0, n_last);
@@ -111,9 +113,6 @@ PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Tra
   if (!gains) throw std::invalid_argument("ComputePeriodicGains: gains must not be null");
   const CycleModel model = MakeCycleModel(problem, trajectory, linearization, events);
   const int phases = problem.phase_count();
-  const int n_last = problem.phases.back().dynamics->state_size();
-  const Matrix zero_last = Matrix::Zero(n_last, n_last);
-  const Matrix& terminal = linearization.terminal_hessian.size() ? linearization.terminal_hessian : zero_last;
 
   // Which controls are clamped at each step (fixed: the nominal trajectory does not move).
   std::vector<std::vector<std::vector<int>>> free_controls(phases);
@@ -139,7 +138,8 @@ PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Tra
   for (summary.cycles = 1; summary.cycles <= options.max_cycles; ++summary.cycles) {
     // The cycle's end: this cycle's terminal cost and the next cycle's cost-to-go, both at the
     // end event.
-    Matrix S = model.end_projection.transpose() * (terminal + model.closure.transpose() * start * model.closure) *
+    Matrix S = model.end_projection.transpose() *
+               (linearization.terminal_hessian + model.closure.transpose() * start * model.closure) *
                model.end_projection;
     for (int j = phases - 1; j >= 0; --j) {
       const std::vector<StepResult>& steps = linearization.steps[j];
@@ -175,12 +175,8 @@ PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Tra
       }
       if (j > 0) {
         const Matrix& Gamma = linearization.jump_jacobians[j - 1];
-        const Matrix& via = linearization.via_hessians.size() > static_cast<std::size_t>(j - 1) &&
-                                    linearization.via_hessians[j - 1].size()
-                                ? linearization.via_hessians[j - 1]
-                                : Matrix::Zero(Gamma.cols(), Gamma.cols()).eval();
         const Matrix& P = model.switch_projections[j - 1];
-        S = P.transpose() * (via + Gamma.transpose() * S * Gamma) * P;
+        S = P.transpose() * (linearization.via_hessians[j - 1] + Gamma.transpose() * S * Gamma) * P;
       }
     }
     const double norm = S.norm();
