@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "hybrid/rollout.h"
+#include "integrators/integrator_factory.h"
 #include "tests/test_support.h"
 
 namespace multiphase {
@@ -495,6 +497,55 @@ TEST(Hopper, CycleEventsHoldTheGuardGradientsAndTheLiftoffReset) {
   EXPECT_TRUE(MatricesClose(events.closure_jacobian, reset, 0.0));
   cycle.phases.pop_back();
   expect_message([&] { MakeHopperCycleEvents(p, cycle); }, "hopper cycle phases");
+}
+
+// The event-based cycle map that ComputePeriodicGains designs for (touchdown and lift-off
+// projections, touchdown Jacobian, lift-off reset) against finite differences of the event
+// simulator over one unpowered cycle of the passive gait, whose time-based rollout at the
+// passive durations meets both guards at their nominal instants.
+TEST(Hopper, EventBasedCycleMapMatchesTheEventSimulator) {
+  const HopperParameters p;
+  const HopperInitialCondition& ic = DefaultInitialCondition();
+  const HybridProblem problem = MakeHopperProblem(p, {}, ic);
+  auto rk4 = MakeIntegrator("rk4");
+  TrajectoryEvaluator evaluator(*rk4, 1);
+  Trajectory cycle;
+  Linearization linearization;
+  std::string error;
+  ASSERT_TRUE(evaluator.Rollout(problem, NominalControls(problem), &cycle, &error)) << error;
+  ASSERT_TRUE(evaluator.Linearize(problem, cycle, &linearization, &error)) << error;
+  ASSERT_NEAR(HopperFootHeight(p, cycle.phases[0].x.back().data()), 0.0, 1e-7);  // RK4 at 1 ms
+  ASSERT_NEAR(HopperLiftoffGuard(p, cycle.phases[1].x.back().data()), 0.0, 1e-7);
+  std::vector<std::vector<Matrix>> open_loop(2);
+  for (int j = 0; j < 2; ++j) open_loop[j].assign(problem.phases[j].steps, Matrix::Zero(kControls, kStates));
+  const Matrix M = ClosedLoopCycleMap(problem, cycle, linearization, MakeHopperCycleEvents(p, cycle), open_loop);
+
+  EventSimulatorOptions options;
+  options.rtol = 1e-12;
+  options.atol = 1e-14;
+  options.max_events = 2;  // touchdown, lift-off
+  options.control_interval = options.max_time = 2.0;
+  const EventSimulator simulator = MakeHopperSimulator(p, options);
+  const Vector u = ic.nominal_control();
+  auto next_liftoff = [&](const Vector& x0) {
+    const SimulationResult r = simulator.Simulate(kHopperFlight, x0, [&u](int, double, const Vector&) { return u; });
+    EXPECT_EQ(r.termination, SimulationTermination::kEventLimit) << r.message;
+    return r.final_state;
+  };
+  // The nominal: the event-based cycle ends where the time-based one does.
+  EXPECT_TRUE(MatricesClose(next_liftoff(ic.state), HopperLiftoffReset(cycle.final_state()), 1e-7));
+  const Matrix fd = CentralDifferences(next_liftoff, ic.state, 1e-6);
+  // The states free at lift-off (r = r0 and rd = 0 there: perturbing them changes the guards).
+  for (const int i : {kX, kY, kTh, kPhi, kXd, kYd, kThd, kPhid}) {
+    EXPECT_TRUE(MatricesClose(M.col(i), fd.col(i), 2e-5)) << "column " << i << "\nmap " << M.col(i).transpose()
+                                                          << "\nfd  " << fd.col(i).transpose();
+  }
+  // The time-based map (switches at their instants) is a different one.
+  CycleEvents time_based;
+  time_based.switch_guard_gradients = {Vector()};
+  time_based.closure_jacobian = MakeHopperCycleEvents(p, cycle).closure_jacobian;
+  const Matrix T = ClosedLoopCycleMap(problem, cycle, linearization, time_based, open_loop);
+  EXPECT_GT((T - M).col(kY).cwiseAbs().maxCoeff(), 0.1);
 }
 
 TEST(Hopper, BrysonWeightsMakeEveryControlCostOneAtItsLargestValue) {
