@@ -8,9 +8,14 @@ add_executable(ilqr_bench ilqr_bench.cc)
 target_link_libraries(ilqr_bench PRIVATE Multiphase::hybrid Multiphase::models
                       benchmark::benchmark benchmark::benchmark_main)
 
+add_executable(hopper_bench hopper_bench.cc)
+target_link_libraries(hopper_bench PRIVATE Multiphase::hybrid Multiphase::models
+                      benchmark::benchmark benchmark::benchmark_main)
+
 add_custom_target(bench
   COMMAND integrator_bench --benchmark_min_time=0.2
   COMMAND ilqr_bench
-  DEPENDS integrator_bench ilqr_bench
+  COMMAND hopper_bench
+  DEPENDS integrator_bench ilqr_bench hopper_bench
   WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
   COMMENT "Benchmarks (Google Benchmark)" USES_TERMINAL)
