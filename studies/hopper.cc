@@ -782,7 +782,7 @@ int Main(int argc, char** argv) {
     const std::vector<const Cycle*> one_cycle = {&complete, &individual, &complete_fixed, &individual_fixed};
     std::vector<FeedbackDesign> designs = {{"one_cycle", {}}, {"periodic", {}}, {"periodic_bryson", {}}};
     const Eigen::Vector4d bryson = HopperBrysonWeights(task);
-    // Per design: "gains" (periodic ones), "hops", "push_survived", "push_fall", per cycle.
+    // Per design, per cycle: "gains" (periodic designs), "hops", "ran_on", "push_survived".
     nlohmann::json& tables = design_tables[name];
     for (int d = 0; d < kDesignCount; ++d) {
       const Cycle& c = *one_cycle[d];
@@ -883,7 +883,7 @@ int Main(int argc, char** argv) {
         if (run.cycle != 0 && run.cycle != 2) continue;
         const SimulationResult& push = run.result;
         const std::string prefix = run.cycle == 0 ? "hop.push." : "hop.push.complete_fixed_";
-        results.Set(prefix + "survived", name, push.termination == SimulationTermination::kTimeLimit);
+        results.Set(prefix + "survived", name, ran_on);
         results.Set(prefix + "run", name, RunSummary(push, ic.state));
         results.Set(prefix + "final_time", name, push.final_time);
         const double before = MeanSpeed(push, 0.0, 1.0), after = MeanSpeed(push, push_time - 2.0, push_time);
