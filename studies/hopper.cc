@@ -78,23 +78,17 @@ struct Cycle {
   std::vector<PhaseTrajectory> phases;
   std::vector<std::vector<Matrix>> gains;
   CostBreakdown cost;
-  // Each phase's step derivatives (A, B): linearization[j]->steps[linearized_phase[j]].
-  std::vector<std::shared_ptr<const Linearization>> linearization;
-  std::vector<int> linearized_phase;
 };
 
 Cycle CycleOf(const HybridProblem& problem, const IlqrSolution& solution) {
-  return {problem, solution.trajectory.phases, solution.gains, solution.trajectory.cost,
-          {solution.linearization, solution.linearization}, {0, 1}};
+  return {problem, solution.trajectory.phases, solution.gains, solution.trajectory.cost};
 }
 // The individual controller: each phase's own trajectory and gains.
 Cycle CycleOf(const IndividualSolution& ind) {
-  Cycle c{ind.problem, {}, {}, ind.combined.trajectory.cost, {}, {}};
+  Cycle c{ind.problem, {}, {}, ind.combined.trajectory.cost};
   for (const IlqrSolution& phase : ind.phases) {
     c.phases.push_back(phase.trajectory.phases[0]);
     c.gains.push_back(phase.gains[0]);
-    c.linearization.push_back(phase.linearization);
-    c.linearized_phase.push_back(0);
   }
   return c;
 }
@@ -107,28 +101,6 @@ double LiftoffRadius(const Matrix& M) {
   for (int i = 0; i < 7; ++i)
     for (int j = 0; j < 7; ++j) P(i, j) = M(free_states[i], free_states[j]);
   return P.eigenvalues().cwiseAbs().maxCoeff();
-}
-
-// The closed-loop cycle map of the time-based design, lift-off state -> next lift-off state,
-// in the optimization's own linear model: the product of A_k + B_k L_k over both phases, the
-// touchdown Jacobian between them and the lift-off reset (rd = 0) at the end, restricted to the
-// states that are free at lift-off (x advances; r = r0 and rd = 0 there). Its spectral radius
-// says whether the feedback stabilizes the cycle repeated with time-based switching (< 1); the
-// event-based runs add the switching-time mismatch on top.
-double TimeBasedRadius(const Cycle& c) {
-  Matrix M = Matrix::Identity(kStates, kStates);
-  for (int j = 0; j < c.problem.phase_count(); ++j) {
-    if (!c.linearization[j]) return std::nan("");
-    const std::vector<StepResult>& steps = c.linearization[j]->steps[c.linearized_phase[j]];
-    for (std::size_t k = 0; k < steps.size(); ++k) M = (steps[k].A + steps[k].B * c.gains[j][k]) * M;
-    if (j + 1 < c.problem.phase_count()) {
-      Vector x_plus;
-      Matrix Gamma;
-      c.problem.switches[j].jump->Evaluate(c.phases[j].x.back(), &x_plus, &Gamma);
-      M = Gamma * M;
-    }
-  }
-  return LiftoffRadius(M);
 }
 
 // The time-indexed feedback law of one cycle on the event simulator's modes (flight = phase
@@ -179,21 +151,15 @@ Trajectory TrajectoryOf(const Cycle& c) {
   return t;
 }
 
-// The nominal cycle c with periodic, event-based gains (hybrid/periodic_gains.h) from the
-// costs of feedback_problem (c's problem, or the same with other weights), linearized afresh
-// as one problem (the individual design's phases were linearized as separate subproblems).
-Cycle WithPeriodicGains(const Cycle& c, const HybridProblem& feedback_problem, const CycleEvents& events,
-                        TrajectoryEvaluator* evaluator, PeriodicGainSummary* summary) {
-  const Trajectory trajectory = TrajectoryOf(c);
-  auto linearization = std::make_shared<Linearization>();
+// The cycle's derivatives as one problem (the individual design's phases were linearized as
+// separate subproblems), with the costs of `problem`: c's, or the same with other weights.
+Linearization LinearizeCycle(const HybridProblem& problem, const Trajectory& trajectory,
+                             TrajectoryEvaluator* evaluator) {
+  Linearization linearization;
   std::string error;
-  if (!evaluator->Linearize(feedback_problem, trajectory, linearization.get(), &error))
-    throw std::runtime_error("hopper periodic gains: " + error);
-  Cycle p = c;
-  *summary = ComputePeriodicGains(feedback_problem, trajectory, *linearization, events, {}, &p.gains);
-  p.linearization = {linearization, linearization};
-  p.linearized_phase = {0, 1};
-  return p;
+  if (!evaluator->Linearize(problem, trajectory, &linearization, &error))
+    throw std::runtime_error("hopper cycle linearization: " + error);
+  return linearization;
 }
 
 double MaxXColumn(const Cycle& c) {
@@ -789,24 +755,37 @@ int Main(int argc, char** argv) {
       designs[0].cycles.push_back(c);
       const Trajectory trajectory = TrajectoryOf(c);
       const CycleEvents events = MakeHopperCycleEvents(params, trajectory);
+      const Linearization own = LinearizeCycle(c.problem, trajectory, &solver.evaluator());
+      // The one-cycle gains' lift-off-to-lift-off map in the time-based model they were designed
+      // in (< 1: they stabilize the cycle repeated with switches at their instants), and in the
+      // event-based one.
+      CycleEvents time_based;
+      time_based.switch_guard_gradients = {Vector()};
+      time_based.closure_jacobian = events.closure_jacobian;
+      const std::string id = "hop.multicycle." + std::string(kDesigns[d]);
+      const double time_radius = LiftoffRadius(ClosedLoopCycleMap(c.problem, trajectory, own, time_based, c.gains));
+      results.Set(id + "_time_based_radius", name, time_radius);
+      results.Set(id + "_event_based_radius", name,
+                  LiftoffRadius(ClosedLoopCycleMap(c.problem, trajectory, own, events, c.gains)));
+      Progress(kStudy, "  one-cycle gains, " + std::string(kDesigns[d]) + ": time-based cycle map radius " +
+                           FormatNumber(time_radius));
       for (FeedbackDesign* design : {&designs[1], &designs[2]}) {
         HybridProblem feedback_problem = c.problem;
-        if (design == &designs[2]) {
+        const bool reweighted = design == &designs[2];
+        if (reweighted) {
           for (Phase& phase : feedback_problem.phases) phase.running_cost = MakeHopperControlCost(bryson);
         }
-        PeriodicGainSummary summary;
-        design->cycles.push_back(WithPeriodicGains(c, feedback_problem, events, &solver.evaluator(), &summary));
-        const Cycle& p = design->cycles.back();
-        const double radius = LiftoffRadius(ClosedLoopCycleMap(c.problem, trajectory, *p.linearization[0], events, p.gains));
+        const Linearization linearization =
+            reweighted ? LinearizeCycle(feedback_problem, trajectory, &solver.evaluator()) : own;
+        Cycle p = c;
+        const PeriodicGainSummary summary =
+            ComputePeriodicGains(feedback_problem, trajectory, linearization, events, {}, &p.gains);
+        const double radius = LiftoffRadius(ClosedLoopCycleMap(c.problem, trajectory, linearization, events, p.gains));
         tables[design->name]["gains"][kDesigns[d]] = {{"converged", summary.converged}, {"cycles", summary.cycles},
                                                       {"event_based_radius", radius}, {"max_gain", MaxGain(p)}};
         Progress(kStudy, "  " + design->name + " gains, " + kDesigns[d] + ": " + summary.BriefReport() +
                              "; event-based cycle map radius " + FormatNumber(radius));
-        if (design == &designs[1]) {  // the one-cycle gains in the same event-based model
-          const double one_cycle_radius =
-              LiftoffRadius(ClosedLoopCycleMap(c.problem, trajectory, *p.linearization[0], events, c.gains));
-          results.Set("hop.multicycle." + std::string(kDesigns[d]) + "_event_based_radius", name, one_cycle_radius);
-        }
+        design->cycles.push_back(std::move(p));
       }
     }
 
@@ -896,9 +875,6 @@ int Main(int argc, char** argv) {
       results.Set(id + "_first_events", name, FirstCycleEvents(run.result));
       results.Set(id + "_final_time", name, run.result.final_time);  // the fall time, or the run's length
       results.Set(id + "_hops", name, run.result.completed_cycles);
-      const double radius = TimeBasedRadius(cycle);
-      if (std::isfinite(radius)) results.Set(id + "_time_based_radius", name, radius);
-      Progress(kStudy, "    time-based cycle map: spectral radius " + FormatNumber(radius));
       results.Set(id + "_max_gain", name, MaxGain(cycle));
       results.Set(id + "_gain_x_column", name, MaxXColumn(cycle));  // 0: x is not fed back
     }
