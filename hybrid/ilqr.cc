@@ -118,6 +118,10 @@ bool BackwardPass(const HybridProblem& problem, const Trajectory& trajectory,
           for (size_t a = 0; a < idx.size(); ++a) L[k].row(idx[a]) = L_free.row(a);
           for (int i : idx) out->gradient_norm = std::max(out->gradient_norm, std::abs(Qu[i]));
         }
+        // A clamped control still away from its bound is not optimal either.
+        for (int i = 0; i < m; ++i)
+          if (!qp.free[i] && l[k][i] != 0.0)
+            out->gradient_norm = std::max(out->gradient_norm, std::abs(Qu[i]));
       } else {
         const Eigen::LLT<Matrix> factor(H);
         if (factor.info() != Eigen::Success) return false;
@@ -152,6 +156,7 @@ bool IlqrOptions::IsValid(std::string* error) const {
   if (!(function_tolerance >= 0)) return fail("function_tolerance", function_tolerance, ">= 0");
   if (!(expected_reduction_tolerance >= 0))
     return fail("expected_reduction_tolerance", expected_reduction_tolerance, ">= 0");
+  if (!(gradient_tolerance >= 0)) return fail("gradient_tolerance", gradient_tolerance, ">= 0");
   if (!(initial_regularization >= 0))
     return fail("initial_regularization", initial_regularization, ">= 0");
   if (!(regularization_factor > 1)) return fail("regularization_factor", regularization_factor, "> 1");
@@ -201,6 +206,17 @@ HybridIlqr::HybridIlqr(const Integrator& integrator, const IlqrOptions& options)
         return options.num_threads;
       }()) {}
 
+void HybridIlqr::set_options(const IlqrOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument("iLQR options: " + error);
+  if (options.num_threads != evaluator_.num_threads()) {
+    throw std::invalid_argument("iLQR options: num_threads = " + std::to_string(options.num_threads) +
+                                ": must stay " + std::to_string(evaluator_.num_threads()) +
+                                " (set at construction)");
+  }
+  options_ = options;
+}
+
 IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* initial_controls,
                               IlqrSolution* solution) {
   const auto start = Clock::now();
@@ -226,7 +242,10 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
   solution->feedforward.assign(problem.phase_count(), {});
   auto lin = std::make_shared<Linearization>();
   Regularization lambda(options_);
+  // How well an adaptive integrator knows J, relative to 1 + |J| (0 for fixed-step ones).
+  const double noise_floor = evaluator_.integrator().relative_accuracy();
   bool need_linearization = true, small_change = false;
+  double previous_expected = std::numeric_limits<double>::infinity();
   auto finish_iteration = [&](const IlqrIteration& record) {
     summary.iterations.push_back(record);
     if (options_.callback) options_.callback(record);
@@ -275,9 +294,24 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
     record.cost = J;
 
     const double scale = 1.0 + std::abs(J);
-    if (small_change || record.expected_reduction < options_.expected_reduction_tolerance * scale) {
+    const char* converged = nullptr;
+    if (small_change) {
+      converged = "function tolerance reached by a full step";
+    } else if (record.gradient_norm <= options_.gradient_tolerance * scale) {
+      converged = "gradient tolerance reached (max |Qu| over the free controls)";
+    } else if (record.expected_reduction < options_.expected_reduction_tolerance * scale) {
+      converged = "expected reduction below tolerance";
+    } else if (record.expected_reduction < noise_floor * scale &&
+               record.expected_reduction > 0.5 * previous_expected) {
+      // Below J's noise the line search cannot tell steps apart, and the model no longer
+      // improves: what is left is the integrator's error, not the controls'.
+      converged = "expected reduction below the integrator's accuracy (relative_accuracy (1 + |J|)) "
+                  "and no longer falling";
+    }
+    previous_expected = record.expected_reduction;
+    if (converged) {
       summary.termination = IlqrTermination::kConvergence;
-      summary.message = small_change ? "function tolerance reached" : "expected reduction below tolerance";
+      summary.message = converged;
       finish_iteration(record);
       break;
     }
@@ -308,7 +342,12 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
       }
       const double actual = J - trial.cost.total();
       const double expected = -(alpha * backward.dV1 + alpha * alpha * backward.dV2);
-      if (expected > 0 ? actual >= options_.acceptance_ratio * expected : actual > 0) {
+      // Below the integrator's accuracy a decrease cannot be verified: a step that does not
+      // raise J by more than J's noise is taken (rejecting it would only raise lambda).
+      const double noise = noise_floor * scale;
+      const bool acceptable =
+          expected > 0 ? actual >= options_.acceptance_ratio * expected : actual > 0;
+      if (acceptable || (expected < noise && actual >= -noise && alpha == 1.0)) {
         accepted = true;
         record.step_size = alpha;
         record.cost = trial.cost.total();
@@ -322,7 +361,10 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
       current = std::move(trial);
       need_linearization = true;
       lambda.Decrease();
-      small_change = record.cost_change < options_.function_tolerance * std::abs(J);
+      // A change within J's noise (adaptive integrators) says nothing either.
+      small_change = record.step_size == 1.0 &&
+                     std::abs(record.cost_change) < options_.function_tolerance * std::abs(J) &&
+                     noise_floor * scale < options_.function_tolerance * std::abs(J);
     } else {
       lambda.Increase();
       if (lambda.exhausted()) {

@@ -32,11 +32,18 @@ namespace multiphase {
 struct IlqrOptions {
   // Iterations (linearization + backward pass + line search); >= 1.
   int max_iterations = 200;
-  // Converged when an accepted step changes J by less than function_tolerance * |J|; >= 0.
+  // Converged when an accepted full step (alpha = 1) changes J by less than
+  // function_tolerance * |J|; >= 0. A short step that changes J little says nothing about
+  // optimality (it is what a poor model gives), so it does not count.
   double function_tolerance = 1e-10;
   // Converged when the expected reduction -(dV1 + dV2) of a full step is below
-  // expected_reduction_tolerance * (1 + |J|); >= 0.
+  // expected_reduction_tolerance * (1 + |J|); >= 0. With an adaptive integrator the bound is
+  // at least its relative_accuracy() * (1 + |J|): J is known no better, and a reduction below
+  // that is noise that only costs line searches.
   double expected_reduction_tolerance = 1e-12;
+  // Converged when the controls are first-order optimal: max |Qu| over the free controls of
+  // all steps (IlqrIteration::gradient_norm) <= gradient_tolerance * (1 + |J|); >= 0.
+  double gradient_tolerance = 1e-10;
   // Regularization lambda (dimensionless, see the header): starts here (>= 0); on a failed
   // backward pass or line search it grows by a factor that itself grows by
   // regularization_factor (> 1) with each consecutive failure, and shrinks likewise on
@@ -77,7 +84,8 @@ struct IlqrIteration {
   double expected_reduction = 0.0;  // -(dV1 + dV2) of a full step
   double step_size = 0.0;           // alpha accepted (0: rejected)
   double regularization = 0.0;      // lambda used by the accepted backward pass
-  double gradient_norm = 0.0;       // max |Qu| over the free controls of all steps
+  double gradient_norm = 0.0;       // max |Qu| over the free controls (and the clamped
+                                    // ones not yet at their bound) of all steps
   int line_search_trials = 0;
   double linearization_time = 0.0, backward_time = 0.0, forward_time = 0.0;  // seconds
 };
@@ -122,6 +130,9 @@ class HybridIlqr {
                     IlqrSolution* solution);
 
   const IlqrOptions& options() const { return options_; }
+  // New options for the next solves (e.g. tolerances tightened by an outer loop); throws
+  // std::invalid_argument if !options.IsValid() or num_threads differs from the constructor's.
+  void set_options(const IlqrOptions& options);
   TrajectoryEvaluator& evaluator() { return evaluator_; }
 
  private:

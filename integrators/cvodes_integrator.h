@@ -29,6 +29,8 @@ class CvodesIntegrator : public Integrator {
 
   std::string name() const override;
   std::unique_ptr<Integrator> Clone() const override;
+  bool is_adaptive() const override { return true; }
+  double relative_accuracy() const override { return options_.rtol; }
   const IntegratorOptions& options() const { return options_; }
   // Internal CVODES steps taken by the last call of Step.
   long last_internal_steps() const { return last_internal_steps_; }

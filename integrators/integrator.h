@@ -65,6 +65,13 @@ class Integrator {
   virtual std::string name() const = 0;
   // An independent copy (own solver memory), for running steps on another thread.
   virtual std::unique_ptr<Integrator> Clone() const = 0;
+  // Whether a step is computed to a tolerance (error-controlled internal steps) rather than as
+  // one fixed discrete map whose derivatives are exact. Callers decide by this, never by name.
+  virtual bool is_adaptive() const { return false; }
+  // The relative accuracy of one step's value: the relative tolerance of an adaptive
+  // integrator, 0 for a fixed-step one (its step is the exact map being optimized). The
+  // optimizers take J and its gradients as known no better than this.
+  virtual double relative_accuracy() const { return 0.0; }
 
   // Advances one step. running_cost may be null (then c = 0). Throws std::invalid_argument on
   // sizes that do not match the dynamics, h <= 0, or NaN/Inf in x, u or h. Returns

@@ -66,16 +66,18 @@ void AddNotes(ResultFile* results, double step, double learning_rate, double gd_
   char note[512];
   std::snprintf(note, sizeof note,
                 "the paper's descent (28), eta = %g, stopped when an iteration lowers J by less than %g J; "
-                "not a stationary point: J* keeps falling as the phases lengthen (see the _lbfgs rows)",
+                "where it stops the gradient is not zero (see .gradient_norm): not an optimum",
                 learning_rate, gd_tolerance);
   for (const std::string row : {"table1.ind_timeopt", "table1.complete_timeopt"}) {
     results->Set(row + ".J", "note", note);
   }
-  for (const std::string row : {"table1.ind_timeopt_lbfgs", "table1.complete_timeopt_lbfgs"}) {
-    results->Set(row + ".J", "note",
-                 "Ceres L-BFGS from the same start follows J* towards ever longer phases: with no time "
-                 "cost there is no finite minimizer along this descent, only a flat stretch");
-  }
+  results->Set("table1.complete_timeopt_lbfgs.J", "note",
+               "Ceres L-BFGS with a Newton endgame from the same start: on accurate integration it "
+               "converges to the stationary point of the discretized problem (table1.stationary_point); "
+               "on Euler it runs off to T_1 > 50 s, an artifact of Euler's energy gain "
+               "(table1.euler_endpoint_accurate)");
+  results->Set("table1.ind_timeopt_lbfgs.J", "note",
+               "Ceres L-BFGS with a Newton endgame, phase by phase from the same start");
   for (const std::string row : {"table1.ind_timeopt", "table1.complete_timeopt"}) {
     if (!both) break;
     const std::vector<double> paper = PaperValue(row + ".T").get<std::vector<double>>();
@@ -96,7 +98,81 @@ void AddNotes(ResultFile* results, double step, double learning_rate, double gd_
     results->Set(row + ".T", "note", line);
   }
   results->Set("table1.complete_timeopt.J_at_paper_T", "note",
-               "J* at the paper's own switch times (1.43, 2.65, 4.05); its gradient is not zero");
+               "J* at the paper's own switch times (1.43, 2.65, 4.05): where its descent stopped; the "
+               "gradient there (gradient_at_paper_T) is not zero, so this is not an optimum");
+}
+
+// Row (4) as it is: the stationary point of the discretized complete problem against the steps
+// per phase, its flat direction, and J* along it. On rk4, whose step derivatives are exact and
+// whose steps agree with the exact flow to about 1e-9 here (the cvodes_bdf rows are the check).
+void AnalyzeStationaryPoint(const LinearSwitchingParameters& base, const StudyOptions& options,
+                            ResultFile* results) {
+  auto rk4 = MakeIntegrator("rk4");
+  TemporalOptions o;
+  o.inner = StudyIlqrOptions(options);
+  o.log_to_stderr = options.verbose;
+  TemporalOptimizer optimizer(*rk4, o);
+  const std::vector<int> steps_per_phase =
+      options.quick ? std::vector<int>{10, 20} : std::vector<int>{25, 50, 100, 200, 400};
+  nlohmann::json scan = nlohmann::json::array();
+  const std::string csv_path = options.out_dir + "/table1_stationary.csv";
+  CsvWriter csv(csv_path, {"kind", "steps_per_phase", "s", "J", "smallest_eigenvalue"});
+  for (const int n : steps_per_phase) {
+    LinearSwitchingParameters parameters = base;
+    parameters.step = 1.0 / n;
+    const HybridProblem problem = MakeLinearSwitchingProblem(parameters);
+    Progress(kStudy, "stationary point on rk4 with " + std::to_string(n) + " steps per phase");
+    TemporalSolution solution;
+    const TemporalSummary summary = optimizer.Solve(problem, nullptr, &solution);
+    if (!summary.IsSolutionUsable()) throw std::runtime_error(summary.BriefReport());
+    const CurvatureReport curvature = AnalyzeCurvature(optimizer, solution);
+    scan.push_back({{"steps_per_phase", n}, {"T", ToJson(solution.problem.switch_times())},
+                    {"J", solution.solution.cost()}, {"eigenvalues", ToJson(curvature.eigenvalues)},
+                    {"flat_direction", ToJson(curvature.eigenvectors.col(0))},
+                    {"termination", std::string(ToString(summary.termination)) + ": " + summary.message},
+                    {"curvature", curvature.classification}});
+    csv.Row({"eigenvalue", std::to_string(n), "", Cell(solution.solution.cost()),
+             Cell(curvature.eigenvalues[0])});
+    if (parameters.step != base.step) continue;
+    // At the study's own step: J* along the flat direction, and the row's record.
+    Vector direction = curvature.eigenvectors.col(0);
+    if (direction[0] < 0) direction = -direction;  // "lengthen phase 1"
+    const Vector tau = solution.problem.durations();
+    const Controls warm = solution.solution.trajectory.controls();
+    for (int i = -6; i <= 6; ++i) {
+      const double s = 0.05 * i;
+      TemporalSolution probe;
+      IlqrSummary inner;
+      if (!optimizer.Evaluate(problem, tau + s * direction, &warm, &probe, &inner)) continue;
+      csv.Row({"flat_direction", std::to_string(n), Cell(s), Cell(probe.solution.cost()), ""});
+    }
+    const double u0 = solution.solution.trajectory.phases[0].u[0][0];
+    results->Set("table1.stationary_point.T", "rk4", ToJson(solution.problem.switch_times()));
+    results->Set("table1.stationary_point.J", "rk4", solution.solution.cost());
+    results->Set("table1.stationary_point.termination", "rk4",
+                 std::string(ToString(summary.termination)) + ": " + summary.message);
+    results->Set("table1.stationary_point.hessian_eigenvalues", "rk4", ToJson(curvature.eigenvalues));
+    results->Set("table1.stationary_point.flat_direction", "rk4", ToJson(direction));
+    results->Set("table1.stationary_point.gradient", "rk4", ToJson(solution.gradient.duration));
+    // In continuous time a rest added at the start costs nothing to first order:
+    // dJ*/dtau_1 = -R u*(0)^2 <= 0 (the system starts at rest, so only the control's cost moves).
+    results->Set("table1.stationary_point.continuous_dJ_dtau1", "rk4",
+                 -base.control_weight * u0 * u0);
+  }
+  results->Set("table1.stationary_point.vs_steps", "rk4", scan);
+  results->Set("table1.stationary_point.vs_steps", "data", "table1_stationary.csv");
+  if (options.plots) results->Set("table1.stationary_point.vs_steps", "figure", "table1_stationary.png");
+  const double first = scan.front()["eigenvalues"][0].get<double>();
+  const double last = scan.back()["eigenvalues"][0].get<double>();
+  const double ratio = double(steps_per_phase.back()) / steps_per_phase.front();
+  results->Set("table1.stationary_point.vs_steps", "note",
+               "smallest Hessian eigenvalue " + FormatNumber(first) + " at " +
+                   std::to_string(steps_per_phase.front()) + " steps per phase, " + FormatNumber(last) +
+                   " at " + std::to_string(steps_per_phase.back()) + ": it shrinks by " +
+                   FormatNumber(first / last) + " for " + FormatNumber(ratio) +
+                   " times the steps (1/N would be " + FormatNumber(ratio) +
+                   "); its direction is 'lengthen phase 1', and in the continuous limit the point "
+                   "is an inflection, not a minimum");
 }
 
 int Main(int argc, char** argv) {
@@ -224,6 +300,28 @@ int Main(int argc, char** argv) {
       results.Set("table1.complete_timeopt.gradient_at_paper_T", name, ToJson(at_paper.gradient.duration));
     }
   }
+  // Euler's L-BFGS endpoint, evaluated on accurate integration at the same steps.
+  const nlohmann::json& r = results.json();
+  if (r.contains("table1.complete_timeopt_lbfgs.T") && r["table1.complete_timeopt_lbfgs.T"].contains("euler")) {
+    const std::vector<double> T = r["table1.complete_timeopt_lbfgs.T"]["euler"];
+    const Vector tau = DurationsFromSwitchTimes(Eigen::Map<const Vector>(T.data(), T.size()));
+    auto accurate = MakeIntegrator("cvodes_bdf");
+    TemporalOptions o;
+    o.inner = StudyIlqrOptions(options);
+    TemporalOptimizer probe(*accurate, o);
+    TemporalSolution at;
+    IlqrSummary inner;
+    if (probe.Evaluate(problem, tau, nullptr, &at, &inner)) {
+      results.Set("table1.euler_endpoint_accurate.J", "cvodes_bdf", at.solution.cost());
+      results.Set("table1.euler_endpoint_accurate.J", "euler",
+                  r["table1.complete_timeopt_lbfgs.J"]["euler"].get<double>());
+      results.Set("table1.euler_endpoint_accurate.J", "note",
+                  "J* at Euler's L-BFGS endpoint T = " + FormatVector(Eigen::Map<const Vector>(T.data(), T.size())) +
+                      " on Euler and on accurate integration (cvodes_bdf, same steps): explicit Euler at "
+                      "h = tau / n adds energy to the oscillators, which makes long phases look cheap");
+    }
+  }
+  AnalyzeStationaryPoint(parameters, options, &results);
   results.Set("table1.method_comparison", "runs", comparison);
   results.Set("table1.step", "all", parameters.step);
   AddNotes(&results, parameters.step, learning_rate, gd_tolerance);
@@ -245,6 +343,10 @@ int Main(int argc, char** argv) {
                 c["method"].get<std::string>().c_str(), c["outer_iterations"].get<int>(),
                 c["inner_iterations"].get<int>(), c["wall_time"].get<double>(), c["J"].get<double>(),
                 c["gradient_norm"].get<double>(), c["curvature"].get<std::string>().c_str());
+  }
+  if (options.plots) {
+    RunPlotScript("table1_stationary.py", {options.out_dir + "/table1_stationary.csv",
+                                           options.out_dir + "/table1_stationary.png"});
   }
   std::printf("\nwritten: %s\n", options.out.c_str());
   return 0;

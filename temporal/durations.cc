@@ -1,8 +1,10 @@
 #include "temporal/durations.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 #include "integrators/validation.h"
 
@@ -71,6 +73,47 @@ Vector DurationParametrization::Parameters(const Vector& tau) const {
     for (int j = 1; j < phase_count(); ++j) z[j - 1] = std::log((tau[j] - lower_[j]) / w0);
   }
   return z;
+}
+
+Vector ProjectOntoFeasibleDurations(FinalTime final_time, const Vector& lower_in,
+                                    const Vector& upper_in, double total, const Vector& y) {
+  const Eigen::Index n = y.size();
+  const Vector lower = lower_in.size() ? lower_in : Vector::Zero(n);
+  const Vector upper =
+      upper_in.size() ? upper_in : Vector::Constant(n, std::numeric_limits<double>::infinity());
+  CheckSize("lower durations", lower.size(), n);
+  CheckSize("upper durations", upper.size(), n);
+  if (final_time == FinalTime::kFree) return y.cwiseMax(lower).cwiseMin(upper);
+  // Onto {sum = total, tau >= lower}: tau = lower + max(w - theta, 0) with w = y - lower and
+  // theta from the sorted w (the simplex projection of Held, Wolfe & Crowder 1974).
+  const Vector w = y - lower;
+  const double free_total = total - lower.sum();
+  std::vector<double> sorted(w.data(), w.data() + w.size());
+  std::sort(sorted.rbegin(), sorted.rend());
+  double sum = 0.0, theta = 0.0;
+  for (size_t i = 0; i < sorted.size(); ++i) {
+    sum += sorted[i];
+    const double candidate = (sum - free_total) / static_cast<double>(i + 1);
+    if (sorted[i] - candidate > 0) theta = candidate;
+  }
+  return lower + (w.array() - theta).cwiseMax(0.0).matrix();
+}
+
+Vector ProjectedGradient(FinalTime final_time, const Vector& lower, const Vector& upper,
+                         const Vector& tau, const Vector& g) {
+  CheckSize("duration gradient", g.size(), tau.size());
+  return tau - ProjectOntoFeasibleDurations(final_time, lower, upper, tau.sum(), tau - g);
+}
+
+Vector DurationParametrization::ProjectedGradient(const Vector& tau, const Vector& g) const {
+  CheckSize("durations", tau.size(), phase_count());
+  return multiphase::ProjectedGradient(final_time_, lower_, upper_, tau, g);
+}
+
+bool DurationParametrization::IsActive(int j, const Vector& tau, const Vector& g) const {
+  if (final_time_ == FinalTime::kFixed) return false;
+  const double near = kOnBoundTolerance * (1.0 + std::abs(tau[j]));
+  return (tau[j] <= lower_[j] + near && g[j] > 0) || (tau[j] >= upper_[j] - near && g[j] < 0);
 }
 
 Vector DurationParametrization::Durations(const Vector& z) const {

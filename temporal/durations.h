@@ -34,6 +34,20 @@ class DurationParametrization {
   FinalTime final_time() const { return final_time_; }
   double total_duration() const { return total_; }
 
+  const Vector& lower() const { return lower_; }
+  const Vector& upper() const { return upper_; }
+
+  // The projected gradient of L-BFGS-B (Byrd, Lu, Nocedal & Zhu 1995), tau - P(tau - g) with P
+  // the projection onto the feasible durations (the box [lower, upper]; for a fixed final time
+  // also sum(tau) = T_f): zero exactly at a first-order optimum, on a bound or inside. Inside
+  // and with a free final time it is g itself; with a fixed one, g minus its mean.
+  Vector ProjectedGradient(const Vector& durations, const Vector& gradient) const;
+  // Whether duration j sits on one of its bounds (within kOnBoundTolerance (1 + tau_j)) with
+  // the gradient pushing into it: such a duration stays put in a Newton step. Always false
+  // for a fixed final time.
+  static constexpr double kOnBoundTolerance = 1e-8;
+  bool IsActive(int j, const Vector& durations, const Vector& gradient) const;
+
   Vector Parameters(const Vector& durations) const;  // z(tau)
   Vector Durations(const Vector& parameters) const;  // tau(z)
   Matrix Jacobian(const Vector& parameters) const;   // dtau/dz (phases x parameters)
@@ -43,6 +57,15 @@ class DurationParametrization {
   Vector lower_, upper_;
   double total_ = 0.0;  // T_f - T_0 for a fixed final time
 };
+
+// The closest point to y in the feasible durations: the box [lower, upper] (empty: [0, inf)),
+// and for a fixed final time also sum(tau) = total.
+Vector ProjectOntoFeasibleDurations(FinalTime final_time, const Vector& lower, const Vector& upper,
+                                    double total, const Vector& y);
+// The projected gradient of the member function for any durations in the closed feasible set
+// (on a bound too); lower/upper per phase or empty, total = sum(durations) for a fixed final time.
+Vector ProjectedGradient(FinalTime final_time, const Vector& lower, const Vector& upper,
+                         const Vector& durations, const Vector& gradient);
 
 // beta_j = tau0_j / tau_j and back; the gradient in beta from the gradient in tau.
 Vector ScalingFactors(const Vector& nominal_durations, const Vector& durations);

@@ -35,8 +35,14 @@ struct TemporalOptions {
   Vector lower_durations, upper_durations;
   // Outer iterations; >= 1.
   int max_iterations = 200;
-  // Converged when max_j |dJ/dtau_j| <= gradient_tolerance * |J| (in the fixed-final-time mode,
-  // the gradient projected on sum(dtau) = 0); >= 0.
+  // Converged when max_j |dJ/dtau_j| <= gradient_tolerance * |J|, with dJ/dtau the projected
+  // gradient (DurationParametrization::ProjectedGradient: on sum(dtau) = 0 for a fixed final
+  // time, and zero into an active duration bound); >= 0. kLbfgs also converges when its Newton
+  // endgame finds J* at a minimum to the accuracy J* is known (see CostAccuracy). The gradient
+  // has an error floor (tests/temporal/gradient_accuracy_test.cc, relative to 1 + |J|, at the
+  // inner tolerances the outer loop asks for near its end): below 3e-7 on euler and rk4, but
+  // about 1e-5 on cvodes_bdf at rtol 1e-8 (its sensitivities are not error-controlled by
+  // default), so there the Newton test usually decides.
   double gradient_tolerance = 1e-6;
   // Stop when an outer iteration changes J by less than function_tolerance * |J| (>= 0):
   // converged for kGradientDescent (the paper's rule); for kLbfgs only a stop (the gradient
@@ -83,6 +89,9 @@ struct TemporalSummary {
   int num_inner_solves = 0;
   int num_inner_iterations = 0;
   int num_failed_inner_solves = 0;
+  std::string last_inner_failure;  // BriefReport of the last failed inner solve
+  int num_restarts = 0;            // kLbfgs: runs of L-BFGS after the first (fresh memory)
+  int num_newton_steps = 0;        // kLbfgs: accepted steps of the Newton endgame
   double total_time = 0.0;  // seconds
 
   bool IsSolutionUsable() const { return termination != TemporalTermination::kFailure; }
@@ -107,16 +116,28 @@ class TemporalOptimizer {
                         TemporalSolution* solution);
 
   // J*(tau) and dJ*/dtau: the inner iLQR at `durations`, warm-started from `warm` (may be
-  // null). Returns false if the inner solve fails.
+  // null). Returns false if the inner solve fails or makes no iteration.
+  //
+  // gradient_accuracy > 0 asks for dJ*/dtau to that absolute accuracy: the envelope gradient
+  // at controls a Newton step short of optimal is off by about 10 sqrt(expected reduction)
+  // (measured on the pendulum and Table I problems; tests/temporal/gradient_accuracy_test.cc),
+  // so the inner tolerances are tightened to expected reduction <= (accuracy / 10)^2, down to
+  // 1e-16 (1 + |J|), J's round-off. 0 keeps options().inner as it is. An adaptive integrator
+  // adds its own error on top (its floor, in the same test).
   bool Evaluate(const HybridProblem& problem, const Vector& durations, const Controls* warm,
-                TemporalSolution* at, IlqrSummary* inner);
+                TemporalSolution* at, IlqrSummary* inner, double gradient_accuracy = 0.0);
 
   const TemporalOptions& options() const { return options_; }
   HybridIlqr& inner_solver() { return inner_; }
+  // How well J* is known, relative to 1 + |J|: the integrator's relative_accuracy() plus the
+  // inner iLQR's expected_reduction_tolerance.
+  double CostAccuracy() const;
 
  private:
   TemporalOptions options_;
   HybridIlqr inner_;
+  double integrator_accuracy_;
+  double last_cost_ = 0.0;  // J of the last usable inner solve (the scale of the tightening)
 };
 
 // The individual (sequential) optimization with each phase's duration optimized when that
@@ -128,12 +149,19 @@ IndividualSolution SolveIndividuallyWithTimeOptimization(
     std::vector<TemporalSummary>* summaries = nullptr, const Controls* initial_controls = nullptr);
 
 // How J*(tau) curves at a point: the Hessian by central differences of the exact gradient
-// (step `relative_step` * tau_j), and what the point is. It is stationary when
-// max |dJ/dtau| <= stationary_tolerance * |J| (projected for a fixed final time); the Hessian
-// has a flat direction when its smallest eigenvalue is within 1e-3 of its largest in size.
+// (step `relative_step` * tau_j), its error estimated by the asymmetry of the differences, and
+// what the point is. It is stationary when the projected max |dJ/dtau| <=
+// stationary_tolerance * |J|, or when the Hessian is positive definite and a Newton step would
+// lower J by no more than J* is known (TemporalOptimizer::CostAccuracy). An eigenvalue within
+// the Hessian's error of 0 is a flat direction; a positive definite Hessian, however badly
+// conditioned, makes a strict local minimum.
 struct CurvatureReport {
   Matrix hessian;          // d2J*/dtau2 (symmetrized)
+  double hessian_error = 0.0;  // max |H - H'| of the raw differences
   Vector eigenvalues;      // ascending (on sum(dtau) = 0 for a fixed final time)
+  Matrix eigenvectors;     // their directions in tau (columns, unit length)
+  double gradient_norm = 0.0;    // max |projected dJ/dtau|
+  double newton_decrease = 0.0;  // 0.5 g' |H|^-1 g on the feasible directions
   bool stationary = false;
   // Stationary: "strict local minimum", "flat stretch" or "saddle point". Otherwise
   // "not stationary (descent continues); Hessian positive definite", "... has a flat

@@ -44,7 +44,7 @@ TEST_P(DurationGradientTest, MatchesCentralDifferencesOfTheReoptimizedCost) {
   IlqrSummary inner;
   ASSERT_TRUE(optimizer.Evaluate(problem, tau, nullptr, &at, &inner)) << inner.BriefReport();
   const Controls warm = at.solution.trajectory.controls();
-  const bool adaptive = GetParam().integrator.rfind("cvodes", 0) == 0;
+  const bool adaptive = integrator->is_adaptive();
   const double step = adaptive ? 1e-4 : 1e-5;
   for (int j = 0; j < problem.phase_count(); ++j) {
     double J[2];

@@ -69,5 +69,33 @@ TEST(ScalingFactors, RoundTrip) {
   EXPECT_THROW(DurationsFromScaling(nominal, Eigen::Vector2d(1.0, 0.0)), std::invalid_argument);
 }
 
+TEST(DurationParametrization, ProjectedGradientIsZeroOnlyAtFirstOrderOptima) {
+  const Vector tau = Eigen::Vector3d(1.0, 0.5, 2.0);
+  const Vector g = Eigen::Vector3d(0.3, -0.2, 0.1);
+  // Inside the box and free: g itself.
+  const DurationParametrization free(FinalTime::kFree, tau);
+  EXPECT_TRUE(testing::MatricesClose(free.ProjectedGradient(tau, g), g, 1e-15));
+  // On a lower bound with g pushing into it: that component vanishes; pulling away: it stays.
+  const DurationParametrization bounded(FinalTime::kFree, Eigen::Vector3d(1.0 + 1e-12, 0.5, 2.0),
+                                        Eigen::Vector3d(1.0, 0.0, 0.0));
+  const Vector at_bound = Eigen::Vector3d(1.0, 0.5, 2.0);
+  EXPECT_NEAR(bounded.ProjectedGradient(at_bound, g)[0], 0.0, 1e-15);
+  EXPECT_NEAR(bounded.ProjectedGradient(at_bound, -g)[0], -0.3, 1e-15);
+  // Fixed final time, inside: g minus its mean (the gradient on sum(dtau) = 0).
+  const DurationParametrization fixed(FinalTime::kFixed, tau);
+  EXPECT_TRUE(testing::MatricesClose(fixed.ProjectedGradient(tau, g),
+                                     (g.array() - g.mean()).matrix(), 1e-15));
+  // Fixed final time with phase 1 on its lower bound and g pushing into it: only phases 0
+  // and 2 trade time, so the projected gradient is (g0 - g2) / 2 on them and 0 on phase 1.
+  const DurationParametrization fixed_bounded(FinalTime::kFixed, Eigen::Vector3d(1.0, 0.5 + 1e-9, 2.0 - 1e-9),
+                                              Eigen::Vector3d(0.0, 0.5, 0.0));
+  const Vector on_face = Eigen::Vector3d(1.0, 0.5, 2.0);
+  const Vector pushing = Eigen::Vector3d(0.1, 0.5, -0.1);
+  const Vector p = fixed_bounded.ProjectedGradient(on_face, pushing);
+  EXPECT_NEAR(p[0], 0.1, 1e-12);
+  EXPECT_NEAR(p[1], 0.0, 1e-12);
+  EXPECT_NEAR(p[2], -0.1, 1e-12);
+}
+
 }  // namespace
 }  // namespace multiphase

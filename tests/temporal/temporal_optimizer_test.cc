@@ -101,6 +101,91 @@ TEST(TemporalOptimizer, IndividualTimeOptimizationOptimizesEachPhase) {
   EXPECT_LT(individual.cost(), SolveIndividually(problem, fixed).cost());
 }
 
+// A start from which Ceres's line search used to stop ("Parameter tolerance reached. Relative
+// step_norm: 0") far from any stationary point, |dJ/dtau| = 11.4 at tau = (18.17, 1.49, 1.36),
+// where a small step along -g still lowered J from 1.217 to 0.748.
+TEST(TemporalOptimizer, LbfgsDoesNotStopAtAFailedLineSearch) {
+  auto euler = MakeIntegrator("euler");
+  TemporalOptimizer optimizer(*euler);
+  HybridProblem problem = MakeLinearSwitchingProblem();
+  problem.set_durations(Eigen::Vector3d(0.7330856429608027, 1.412710798926224, 1.2859364023717088));
+  TemporalSolution solution;
+  const TemporalSummary summary = optimizer.Solve(problem, nullptr, &solution);
+  ASSERT_EQ(summary.termination, TemporalTermination::kConvergence) << summary.BriefReport();
+  EXPECT_LE(summary.final_gradient_norm, 1e-6 * summary.final_cost) << summary.BriefReport();
+  EXPECT_LT(summary.final_cost, 0.748);
+}
+
+// Table I, row (4) on an exact-derivative discretization: every exact descent from (1, 2, 3)
+// ends at the stationary point near (1.509, 2.730, 4.135), J* = 6.5876 (rk4 is within 1e-9 of
+// the exact flow here), and says so.
+TEST(TemporalOptimizer, TableOneCompleteProblemConvergesToItsStationaryPoint) {
+  auto rk4 = MakeIntegrator("rk4");
+  TemporalOptimizer optimizer(*rk4);
+  TemporalSolution solution;
+  const TemporalSummary summary = optimizer.Solve(MakeLinearSwitchingProblem(), nullptr, &solution);
+  ASSERT_EQ(summary.termination, TemporalTermination::kConvergence) << summary.BriefReport();
+  EXPECT_NEAR(summary.final_cost, 6.58762, 1e-4);
+  const Vector T = solution.problem.switch_times();
+  EXPECT_NEAR(T[0], 1.509, 5e-3);
+  EXPECT_NEAR(T[1], 2.730, 5e-3);
+  EXPECT_NEAR(T[2], 4.135, 5e-3);
+  const CurvatureReport curvature = AnalyzeCurvature(optimizer, solution);
+  EXPECT_EQ(curvature.classification, "strict local minimum") << curvature.eigenvalues.transpose();
+  EXPECT_GT(curvature.eigenvalues[0], 0.0);
+}
+
+// An optimum on an active bound: phase 1 costs time heavily, so its duration goes to its
+// lower bound, where the gradient stays positive. The projected gradient is what vanishes.
+TEST(TemporalOptimizer, ConvergesOnAnActiveDurationBound) {
+  auto rk4 = MakeIntegrator("rk4");
+  TemporalOptions options;
+  options.lower_durations = Eigen::Vector3d(0.8, 0.1, 0.1);
+  TemporalOptimizer optimizer(*rk4, options);
+  HybridProblem problem = TimedLinearProblem();
+  problem.phases[0].time_cost_weight = 200.0;
+  TemporalSolution solution;
+  const TemporalSummary summary = optimizer.Solve(problem, nullptr, &solution);
+  ASSERT_EQ(summary.termination, TemporalTermination::kConvergence) << summary.BriefReport();
+  EXPECT_NEAR(solution.problem.durations()[0], 0.8, 1e-4);
+  EXPECT_GT(solution.gradient.duration[0], 1.0);  // pushing into the bound
+  EXPECT_LE(summary.final_gradient_norm, 1e-6 * summary.final_cost);
+}
+
+// An inner solve that fails on its first linearization has made no iteration: its J is that
+// of the initial controls, not J*(tau), so the evaluation fails and the solve says FAILURE
+// with the inner solve's reason instead of a converged J.
+TEST(TemporalOptimizer, AnInnerSolveWithoutIterationsIsAFailedEvaluation) {
+  IntegratorOptions hopeless;
+  hopeless.max_internal_steps = 1;
+  auto cvodes = MakeIntegrator("cvodes_bdf", hopeless);
+  for (const TemporalMethod method : {TemporalMethod::kLbfgs, TemporalMethod::kGradientDescent}) {
+    TemporalOptions options;
+    options.method = method;
+    TemporalOptimizer optimizer(*cvodes, options);
+    TemporalSolution solution;
+    const TemporalSummary summary = optimizer.Solve(MakeLinearSwitchingProblem(), nullptr, &solution);
+    EXPECT_EQ(summary.termination, TemporalTermination::kFailure) << summary.BriefReport();
+    EXPECT_NE(summary.message.find("iLQR"), std::string::npos) << summary.message;
+    EXPECT_GT(summary.num_failed_inner_solves, 0);
+  }
+}
+
+// Without a lower bound a phase that the optimum removes collapses towards 0; the message says
+// which one.
+TEST(TemporalOptimizer, NamesAPhaseWhoseDurationCollapses) {
+  auto rk4 = MakeIntegrator("rk4");
+  TemporalOptimizer optimizer(*rk4);
+  HybridProblem problem = TimedLinearProblem();
+  problem.phases[1].time_cost_weight = 1e7;
+  TemporalSolution solution;
+  const TemporalSummary summary = optimizer.Solve(problem, nullptr, &solution);
+  ASSERT_TRUE(summary.IsSolutionUsable()) << summary.BriefReport();
+  ASSERT_LT(solution.problem.durations()[1], 1e-6) << summary.BriefReport();
+  EXPECT_NE(summary.message.find("phase 1's duration collapsed"), std::string::npos)
+      << summary.message;
+}
+
 TEST(TemporalOptimizer, RejectsInvalidOptions) {
   auto euler = MakeIntegrator("euler");
   TemporalOptions options;
