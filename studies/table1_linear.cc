@@ -139,13 +139,20 @@ void AnalyzeStationaryPoint(const LinearSwitchingParameters& base, const StudyOp
     if (direction[0] < 0) direction = -direction;  // "lengthen phase 1"
     const Vector tau = solution.problem.durations();
     const Controls warm = solution.solution.trajectory.controls();
+    double lowest = solution.solution.cost(), lowest_s = 0.0;
     for (int i = -6; i <= 6; ++i) {
       const double s = 0.05 * i;
       TemporalSolution probe;
       IlqrSummary inner;
       if (!optimizer.Evaluate(problem, tau + s * direction, &warm, &probe, &inner)) continue;
       csv.Row({"flat_direction", std::to_string(n), Cell(s), Cell(probe.solution.cost()), ""});
+      if (probe.solution.cost() < lowest) lowest = probe.solution.cost(), lowest_s = s;
     }
+    results->Set("table1.stationary_point.J", "note",
+                 "the stationary point of the discretized problem, where every exact descent from "
+                 "(1, 2, 3) stops; a shallow local minimum: along its flat direction (lengthen phase 1) "
+                 "J* falls again further out, to " + FormatNumber(lowest) + " at s = " +
+                     FormatNumber(lowest_s) + " s (table1_stationary.png, b)");
     const double u0 = solution.solution.trajectory.phases[0].u[0][0];
     results->Set("table1.stationary_point.T", "rk4", ToJson(solution.problem.switch_times()));
     results->Set("table1.stationary_point.J", "rk4", solution.solution.cost());
@@ -178,7 +185,7 @@ void AnalyzeStationaryPoint(const LinearSwitchingParameters& base, const StudyOp
 int Main(int argc, char** argv) {
   namespace po = boost::program_options;
   double learning_rate = 3e-3, gd_tolerance = 1e-6;
-  int gd_iterations = 3000, lbfgs_iterations = 40;
+  int gd_iterations = 3000, lbfgs_iterations = 200;
   po::options_description extra("Table I options");
   extra.add_options()
       ("learning-rate", po::value<double>(&learning_rate)->default_value(learning_rate),
@@ -188,7 +195,7 @@ int Main(int argc, char** argv) {
       ("gd-iterations", po::value<int>(&gd_iterations)->default_value(gd_iterations),
        "iteration limit of the paper's descent")
       ("lbfgs-iterations", po::value<int>(&lbfgs_iterations)->default_value(lbfgs_iterations),
-       "iteration limit of the Ceres L-BFGS refinement (it follows J* towards ever longer phases)");
+       "iteration limit of the Ceres L-BFGS refinement (on Euler it follows J* towards ever longer phases)");
   StudyOptions options;
   if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "cvodes_bdf"}, &extra, &options)) return 0;
 
