@@ -3,8 +3,11 @@
 BUILD ?= build
 JOBS ?= 2
 CMAKE_FLAGS ?=
+CLANG_FORMAT ?= clang-format
+# Every C++ file under version control (the style is .clang-format's).
+CXX_SOURCES = $(shell git ls-files '*.h' '*.cc' 2>/dev/null)
 
-.PHONY: all deps configure build test test-fast studies bench sanitize clean
+.PHONY: all deps configure build test test-fast studies bench sanitize format format-check clean
 
 all: build
 
@@ -37,6 +40,17 @@ bench: build
 sanitize: deps
 	@$(MAKE) --no-print-directory test-fast BUILD=build-sanitize \
 	  CMAKE_FLAGS="-DMULTIPHASE_SANITIZE=ON -DMULTIPHASE_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo"
+
+# Rewrites every C++ file in the style of .clang-format.
+format: deps
+	@$(CLANG_FORMAT) -i $(CXX_SOURCES)
+
+# Fails (and lists the files) if any C++ file differs from what `make format` would write.
+format-check: deps
+	@$(CLANG_FORMAT) --dry-run -Werror $(CXX_SOURCES) 2>/dev/null || { \
+	  for f in $(CXX_SOURCES); do \
+	    $(CLANG_FORMAT) --dry-run -Werror $$f >/dev/null 2>&1 || echo "not formatted: $$f"; \
+	  done; echo "run 'make format'"; exit 1; }
 
 clean:
 	rm -rf $(BUILD) build-sanitize paper/generated

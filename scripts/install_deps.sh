@@ -7,7 +7,8 @@ packages=(
   build-essential cmake
   libeigen3-dev libsundials-dev libceres-dev libboost-dev libboost-program-options-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
-  python3 python3-matplotlib python3-numpy
+  python3 python3-matplotlib python3-numpy python3-pytest python3-jsonschema
+  clang-format
 )
 
 missing=()
