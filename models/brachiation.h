@@ -1,7 +1,7 @@
 // The two-link brachiating robot with a MACCEPA variable-stiffness actuator at the elbow, of
 // Nakanishi, Radulescu & Vijayakumar (IROS 2013), Sec. IV-B, eqs. (34)-(39), Figs. 3-5; the
 // model of Nakanishi & Vijayakumar (R:SS 2012) [6]; MACCEPA after Van Ham et al. (2007) [25].
-// Every value and equation is from shared/MODELS.md Sec. 2 and tagged there:
+// Every value and equation is from docs/models.md Sec. 2 and tagged there:
 //   [PAPER] the IROS 2013 text; [NAK] J. Nakanishi's 2012 MATLAB model files (public repository
 //   cambyse/PO-LGP, usr/MT/brachiation); ASSUMED: published nowhere, a reasoned choice that a
 //   user can change (every such value is a plain struct field below).
@@ -19,7 +19,7 @@
 //   M(q) qdd + C(q,qd) qd + g(q) + D qd = [0; tau],  qm_dd + 2 alpha qm_d + alpha^2 qm = alpha^2 u,
 //   a = qm1 - q2, gamma = sqrt(B^2 + C^2 - 2 B C cos a), l = gamma + r_d qm2,
 //   F = kappa (l - l0) (36), tau = (B C sin a / gamma) F (35), K = -dtau/dq2 (9).
-// The state-space form follows MODELS.md, not the paper's (11), which has two typos: the damping
+// The state-space form follows docs/models.md, not the paper's (11), which has two typos: the damping
 // term there reads D xdot_2 (it is D x_2 = D qd) and x_3 is written qd_m (it is q_m).
 // The mode switches at each grasp (links swap roles), sequence 1, 2, 1, 2, with the affine jump
 // (37)-(38) x+ = Gamma x- + gamma.

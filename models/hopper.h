@@ -1,6 +1,6 @@
 // One-legged hopper with a variable-stiffness hip and leg: Nakanishi, Radulescu & Vijayakumar,
 // "Spatio-temporal Optimization of Multi-phase Movements" (IROS 2013), Sec. IV-C, eqs.
-// (40)-(46), Table II; equations, derivations and parameters as in shared/MODELS.md Sec. 3.
+// (40)-(46), Table II; equations, derivations and parameters as in docs/models.md Sec. 3.
 //
 // Notation. q = [x, y, th, phi, r]: hip = centre of mass (x, y), leg angle th from the downward
 // vertical (the foot is at (x + r sin th, y - r cos th), so th > 0 puts the foot ahead), body
@@ -23,7 +23,7 @@
 //   rd+ = -s xd + c yd;   energy lost = 0.5 mu^2 M I_l / (I_l + M r0^2).
 // Lift-off when r rises through r0: rd = 0 (lossless).
 //
-// Where MODELS.md and the paper differ, MODELS.md is followed:
+// Where docs/models.md and the paper differ, docs/models.md is followed:
 //   - The paper takes the dynamics from its refs. [26] (Ahmadi & Buehler 1997) and [27], which
 //     carry a leg mass below the hip; its (46) (mu as the foot's velocity normal to the leg,
 //     with no energy lost when mu = 0) only holds if the whole centre of mass is at the hip and
@@ -31,7 +31,7 @@
 //   - The paper's (45) weighs mu with "Q_T2,2" and its Sec. IV-C-a prints J_ind = 0.490; these
 //     are typos for Q_T1,2 and J_ind = 1.686.
 // Every numerical parameter of [26], the weights, bounds and dt are not in the paper: the
-// values below are ASSUMED (MODELS.md Sec. 3), tuned so that the unpowered model reproduces
+// values below are ASSUMED (docs/models.md Sec. 3), tuned so that the unpowered model reproduces
 // the paper's timings (flight 0.410 s, stance 0.080 s at 2 m/s) and runs a few dozen hops.
 #ifndef MULTIPHASE_MODELS_HOPPER_H_
 #define MULTIPHASE_MODELS_HOPPER_H_
@@ -66,13 +66,13 @@ struct HopperParameters {
   double I_b = 0.6;   // Body inertia about the hip (kg m^2). ASSUMED.
   double I_l = 0.2;   // Leg inertia about the hip (kg m^2). ASSUMED.
   double r0 = 0.75;   // Leg rest length (m). ASSUMED.
-  double g = 9.81;    // Gravity (m/s^2). ASSUMED (the value MODELS.md tuned with).
-  // Nominal (passive) stiffnesses, ASSUMED: MODELS.md's values. They are the k_r search's
+  double g = 9.81;    // Gravity (m/s^2). ASSUMED (the value docs/models.md tuned with).
+  // Nominal (passive) stiffnesses, ASSUMED: docs/models.md's values. They are the k_r search's
   // first guess; the problem and the passive runs use what ComputePassiveInitialCondition
   // returns. With the default task it gives k_h = 24.6274 and k_r = 26964 N/m (its criterion,
   // th = th0 at lift-off, met to 1e-10 rad); 27069 misses it by 4.6e-4 rad, and that small
   // departure from the passive orbit decides when the unpowered gait falls: after 28 lift-offs
-  // (29 touchdowns, MODELS.md's "about 29 hops") with (24.63, 27069), after 52 with the
+  // (29 touchdowns, docs/models.md's "about 29 hops") with (24.63, 27069), after 52 with the
   // computed pair.
   double k_h_nominal = 24.63;  // Hip stiffness (N m/rad).
   double k_r_nominal = 27069;  // Leg stiffness (N/m).
@@ -260,7 +260,7 @@ void HopperPushTerm(const HopperParameters& p, int mode, const T* x, const T& fo
 // The same for doubles; throws std::invalid_argument on a bad mode or state size.
 Vector HopperPushTerm(const HopperParameters& p, int mode, const Vector& x, double force_x);
 
-// The touchdown map (43) with MODELS.md's derived velocities; the Jacobian (exact, by
+// The touchdown map (43) with docs/models.md's derived velocities; the Jacobian (exact, by
 // automatic differentiation) has a non-zero theta column in its lower-left block.
 struct HopperTouchdownMap {
   HopperParameters params;
@@ -338,7 +338,7 @@ struct HopperInitialCondition {
   Vector nominal_control() const;  // [0, 0, k_h, k_r]
 };
 
-// MODELS.md's passive-running initial condition [DERIVED, ASSUMED procedure]: r = r0,
+// docs/models.md's passive-running initial condition [DERIVED, ASSUMED procedure]: r = r0,
 // y0 = r0 cos th0, yd0 = g T_fl / 2, thd0 = -(xd0 cos th0 + yd0 sin th0) / r0 (no foot slip,
 // mu = 0), phi0 = -(I_l/I_b) th0, phid0 = -(I_l/I_b) thd0 (no angular momentum); k_h from the
 // hip oscillation omega_h = sqrt(k_h (1/I_b + 1/I_l)), omega_h T_fl / 2 = pi -

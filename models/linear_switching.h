@@ -1,5 +1,5 @@
 // The linear switching system of Nakanishi, Radulescu & Vijayakumar (IROS 2013), Sec. IV-A,
-// eqs. (31)-(33), Table I, Fig. 2 [PAPER; fully specified, see shared/MODELS.md Sec. 1]:
+// eqs. (31)-(33), Table I, Fig. 2 [PAPER; fully specified, see docs/models.md Sec. 1]:
 //   xdot = A_i x + B u, A_i = [[0, 1], [-k_i, 0]], B = [0, 1]', k = (1, 2, 5) for modes 1..3;
 //   jumps x+ = diag(1, 0.5) x- at T_1 and T_2;
 //   J = (x(T_f) - xf*)' Q_Tf (x(T_f) - xf*) + sum_j Q_Tj (x1(T_j-) - x1j*)^2 + int R u^2 dt

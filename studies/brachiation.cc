@@ -10,7 +10,7 @@
 // of the complete solution, joint and servo angles of both cases) and Fig. 5 (cumulative
 // running cost of both cases).
 //
-// ASSUMED (MODELS.md Sec. 2; the paper publishes none of them): the cost weights R1, R2,
+// ASSUMED (docs/models.md Sec. 2; the paper publishes none of them): the cost weights R1, R2,
 // Q_Tj = Q_Tf, w_T, the initial state (hanging at rest) and the nominal step (1 ms). They are
 // the defaults of BrachiationTaskParameters and are written into the result file.
 //
@@ -224,7 +224,7 @@ void AddNotes(ResultFile* results, const std::vector<std::string>& integrators) 
   results->Set("brach.J_ratio_without_time_cost", "note",
                "the same ratio without the time cost w_T T_1 (about 2 of each J here, with w_T = 1 ASSUMED)");
   const std::string weights =
-      "the cost weights are ASSUMED (MODELS.md Sec. 2; see brach.assumed), so absolute J is not "
+      "the cost weights are ASSUMED (docs/models.md Sec. 2; see brach.assumed), so absolute J is not "
       "comparable with the paper's; ";
   results->Set("brach.complete_timeopt.J", "note",
                weights + "what must hold is the ratio J_ind_fixed / J_complete_timeopt: " + ratios +
@@ -323,7 +323,7 @@ int Main(int argc, char** argv) {
   {
     char text[512];
     std::snprintf(text, sizeof text,
-                  "ASSUMED (MODELS.md Sec. 2), not published: R1 = diag(%g, %g), R2 = %g, Q_Tj = Q_Tf = "
+                  "ASSUMED (docs/models.md Sec. 2), not published: R1 = diag(%g, %g), R2 = %g, Q_Tj = Q_Tf = "
                   "diag(%g, %g, %g, %g), w_T = %g, x0 = 0 (hanging at rest), nominal step %g s; first guess "
                   "qm1 = %g sin(%g t), qm2 = %g for the swing-up, qm1 = qm1(0+) cos(pi t/tau), qm2 = qm2(0+) after",
                   nominal_task.R1[0], nominal_task.R1[1], nominal_task.R2, nominal_task.via_weights[0],

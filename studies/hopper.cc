@@ -9,7 +9,7 @@
 // cycles: periodic event-based gains (hybrid/periodic_gains.h: the cycle's quadratic model
 // repeated indefinitely, with the touchdown and lift-off events' projections), from the
 // problem's own costs (periodic) and with the control weights by Bryson's rule, 1/u_max^2 from
-// the ASSUMED bounds (periodic_bryson; u3's weight goes from 1e-7 to 1e-4. With MODELS.md's
+// the ASSUMED bounds (periodic_bryson; u3's weight goes from 1e-7 to 1e-4. With docs/models.md's
 // weight the linear design leans on the cheap hip stiffness: after the -250 N push its u3
 // sits on the bound 0 for much of the next flight while the hip torque u1 hardly acts.) The nominal trajectories, and so T_1, T_f and J, are the same for all three;
 // only the gains differ. Ids: hop.multicycle.* and hop.push.* for one_cycle (the paper's),
@@ -22,7 +22,7 @@
 // radius of each design's closed-loop cycle map in its own time-based linear model.
 //
 // The time-indexed law on event-based dynamics. How the paper indexes
-// u = u_opt(k) + L(k) (x - x_opt(k)) there is not stated. ASSUMED (MODELS.md Sec. 3): k counts
+// u = u_opt(k) + L(k) (x - x_opt(k)) there is not stated. ASSUMED (docs/models.md Sec. 3): k counts
 // the steps of the phase the robot is in, since the last lift-off in flight and since the last
 // touchdown in stance, the last stored step held past the end of a phase (for the periodic
 // designs the reference past the end is extrapolated along the nominal flow instead, which
@@ -110,7 +110,7 @@ double LiftoffRadius(const Matrix& M) {
 class CycleFeedbackLaw {
  public:
   // extrapolate: past a phase's end the reference is x_opt(n) + f_n (t - tau_j), along the
-  // nominal final flow f_n = f(x_opt(n), u_opt(n-1)), instead of MODELS.md's held x_opt(n-1).
+  // nominal final flow f_n = f(x_opt(n), u_opt(n-1)), instead of docs/models.md's held x_opt(n-1).
   CycleFeedbackLaw(const Cycle& cycle, bool zero_x, double gain_scale, bool extrapolate)
       : cycle_(cycle), zero_x_(zero_x), gain_scale_(gain_scale), extrapolate_(extrapolate) {
     for (int j = 0; j < cycle.problem.phase_count(); ++j) {
@@ -429,7 +429,7 @@ void AddNotes(ResultFile* results, const std::vector<std::string>& integrators) 
     auto part = [&](const char* what) { return 100 * value(std::string("hop.complete_timeopt.J_") + what, n).get<double>() / J; };
     return "J " + Num(J) + " = running " + Num(part("running"), 3) + "% + via " + Num(part("via"), 2) +
            "% + terminal " + Num(part("terminal"), 3) + "%";
-  }) + ". The paper's weights and robot parameters are unpublished; ours are ASSUMED (MODELS.md Sec. 3), so "
+  }) + ". The paper's weights and robot parameters are unpublished; ours are ASSUMED (docs/models.md Sec. 3), so "
        "only J's make-up and the comparison with the individual case are meaningful, not its size");
 
   const std::string ind_note = per_integrator([&](const std::string& n) {

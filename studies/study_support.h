@@ -1,5 +1,5 @@
 // What every study program shares: the common command line (Boost.Program_options), progress
-// lines on stderr, and the result file of shared/DESIGN.md ("Result files"): one JSON object
+// lines on stderr, and the result file of docs/design.md ("Result files"): one JSON object
 // keyed by result id, each value {"paper": <reported value or null>, "<integrator>": value}.
 #ifndef MULTIPHASE_STUDIES_STUDY_SUPPORT_H_
 #define MULTIPHASE_STUDIES_STUDY_SUPPORT_H_

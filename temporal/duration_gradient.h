@@ -1,4 +1,4 @@
-// The exact gradient of the optimal cost with respect to the phase durations (shared/MODELS.md
+// The exact gradient of the optimal cost with respect to the phase durations (docs/models.md
 // Sec. 5; the paper does not say how it computes grad_beta J).
 //
 // At a converged inner solution the envelope theorem makes dJ*/dh_j equal to the partial

@@ -1,4 +1,4 @@
-// The brachiation model (MODELS.md Sec. 2): exact derivatives of the dynamics, costs and jump;
+// The brachiation model (docs/models.md Sec. 2): exact derivatives of the dynamics, costs and jump;
 // energy bookkeeping of the passive and damped swings; the MACCEPA torque and stiffness; the
 // grasp's change of coordinates; the assembled four-swing problem and its input checks.
 #include "models/brachiation.h"
@@ -38,7 +38,7 @@ double Energy(const BrachiationParameters& p, int mode, const Vector& x) {
 }
 
 TEST(BrachiationParameters, ModeTwoIsModeOneSwapped) {
-  // MODELS.md: the mode-2 numbers are mode 1 seen from the other end, with the 8.2712e-4
+  // docs/models.md: the mode-2 numbers are mode 1 seen from the other end, with the 8.2712e-4
   // reflected motor inertia moved from the elbow link to the holding link's partner.
   const BrachiationParameters p;
   const double motor = 8.2712e-4;

@@ -1,4 +1,4 @@
-// The hopper model (MODELS.md Sec. 3): exact Jacobians of both modes and of the touchdown map,
+// The hopper model (docs/models.md Sec. 3): exact Jacobians of both modes and of the touchdown map,
 // the touchdown's physics (foot at rest, energy loss), conservation of energy, the push term,
 // the passive initial condition and the unpowered gait on the event simulator.
 #include "models/hopper.h"
@@ -261,9 +261,9 @@ TEST(Hopper, PassiveInitialConditionReproducesTheTimings) {
   const HopperParameters p;
   const HopperTaskParameters task;
   const HopperInitialCondition& ic = DefaultInitialCondition();
-  // MODELS.md: k_h ~ 24.63 N m/rad, k_r ~ 27069 N/m, flight ~0.410 s, stance ~0.080 s. The
+  // docs/models.md: k_h ~ 24.63 N m/rad, k_r ~ 27069 N/m, flight ~0.410 s, stance ~0.080 s. The
   // search solves its criterion to ~1e-10 rad and finds k_r = 26964 N/m, 0.39% below
-  // MODELS.md's value, which leaves a lift-off angle error of 4.6e-4 rad (see hopper.h).
+  // docs/models.md's value, which leaves a lift-off angle error of 4.6e-4 rad (see hopper.h).
   EXPECT_NEAR(ic.k_h, 24.63, 0.01);
   EXPECT_NEAR(ic.k_h, p.k_h_nominal, 1e-3 * p.k_h_nominal);
   EXPECT_NEAR(ic.k_r, p.k_r_nominal, 5e-3 * p.k_r_nominal);
@@ -333,7 +333,7 @@ TEST(Hopper, UnpoweredModelRunsAFewDozenHopsThenFalls) {
   const Vector& x1 = r.events[1].state_after;
   EXPECT_NEAR(x1[kTh], ic.state[kTh], 1e-8);
   EXPECT_NEAR(x1[kR], p.r0, 1e-9);
-  // MODELS.md: about 29 hops before the fall; the count rests on ASSUMED parameters, fall
+  // docs/models.md: about 29 hops before the fall; the count rests on ASSUMED parameters, fall
   // limits and how exactly the initial condition sits on the (unstable) passive orbit, so a
   // reasonable range is tested.
   EXPECT_GE(r.completed_cycles, 10);
@@ -354,8 +354,8 @@ TEST(Hopper, UnpoweredModelRunsAFewDozenHopsThenFalls) {
   }
 }
 
-// MODELS.md's rounded stiffnesses (24.63, 27069) from the same lift-off state: the orbit is
-// left sooner (MODELS.md's "about 29 hops").
+// docs/models.md's rounded stiffnesses (24.63, 27069) from the same lift-off state: the orbit is
+// left sooner (docs/models.md's "about 29 hops").
 TEST(Hopper, UnpoweredModelWithTheNominalStiffnessesFalls) {
   const HopperParameters p;
   const HopperInitialCondition& ic = DefaultInitialCondition();
