@@ -31,40 +31,57 @@ endif()
 target_compile_definitions(multiphase_study_support PUBLIC
   MULTIPHASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MULTIPHASE_PYTHON="${MULTIPHASE_PYTHON}")
 
-# One program per paper artifact; the list is also what `make studies` runs, in this order.
-set(MULTIPHASE_STUDIES "")
-foreach(study table1_linear fig2_linear brachiation hopper convergence)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${study}.cc)
-    list(APPEND MULTIPHASE_STUDIES ${study})
+# The studies, their order, outputs and ids live in one place, studies/manifest.json, read here
+# through studies/manifest.py (which also validates it).
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${CMAKE_CURRENT_SOURCE_DIR}/manifest.json ${CMAKE_CURRENT_SOURCE_DIR}/manifest.py)
+function(multiphase_manifest out)
+  execute_process(COMMAND ${MULTIPHASE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/manifest.py ${ARGN}
+                  OUTPUT_VARIABLE _value RESULT_VARIABLE _status ERROR_VARIABLE _error)
+  if(NOT _status EQUAL 0)
+    message(FATAL_ERROR "studies/manifest.py ${ARGN} failed:\n${_error}")
   endif()
-endforeach()
+  set(${out} "${_value}" PARENT_SCOPE)
+endfunction()
+
+# One program per study of the manifest.
+multiphase_manifest(MULTIPHASE_STUDIES programs)
 foreach(study ${MULTIPHASE_STUDIES})
   add_executable(${study} ${study}.cc)
   target_link_libraries(${study} PRIVATE multiphase_study_support)
 endforeach()
 set(MULTIPHASE_STUDIES ${MULTIPHASE_STUDIES} PARENT_SCOPE)
 
-# `make test` runs every study in its quick mode (figures included) so that none can rot.
-# Studies that read another's output (fig2_linear reads table1_linear) run after it.
+# `make test` runs every quick run of the manifest in --quick mode (figures included) so that
+# none can rot; a run that reads another's output runs after it; then the report checks them all.
 if(MULTIPHASE_BUILD_TESTS)
   set(_quick_dir ${PROJECT_BINARY_DIR}/quick-studies)
-  foreach(study ${MULTIPHASE_STUDIES})
-    add_test(NAME study_${study}_quick
-             COMMAND ${study} --quick --threads 1 --out ${_quick_dir}/${study}.json)
-    set_tests_properties(study_${study}_quick PROPERTIES LABELS fast FIXTURES_SETUP ${study})
+  multiphase_manifest(_quick_runs quick-runs)
+  foreach(run ${_quick_runs})
+    multiphase_manifest(_program program ${run})
+    multiphase_manifest(_args args ${run})
+    multiphase_manifest(_out out ${run})
+    multiphase_manifest(_needs needs ${run})
+    add_test(NAME study_${run}_quick
+             COMMAND ${_program} ${_args} --quick --threads 1 --out ${_quick_dir}/${_out})
+    set_tests_properties(study_${run}_quick PROPERTIES LABELS fast FIXTURES_SETUP ${run})
+    if(_needs)
+      set_tests_properties(study_${run}_quick PROPERTIES FIXTURES_REQUIRED "${_needs}")
+    endif()
   endforeach()
-  set_tests_properties(study_fig2_linear_quick PROPERTIES FIXTURES_REQUIRED table1_linear)
   add_test(NAME studies_report_quick
            COMMAND ${MULTIPHASE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/report.py --results ${_quick_dir}
-                   --reference ${PROJECT_SOURCE_DIR}/paper/reference.json --quick
-                   --studies ${MULTIPHASE_STUDIES})
-  set_tests_properties(studies_report_quick PROPERTIES LABELS fast FIXTURES_REQUIRED "${MULTIPHASE_STUDIES}")
+                   --quick --runs ${_quick_runs})
+  set_tests_properties(studies_report_quick PROPERTIES LABELS fast FIXTURES_REQUIRED "${_quick_runs}")
+  # The report's check rules and the contract's validators, on their own (pytest).
+  add_test(NAME studies_report_rules
+           COMMAND ${MULTIPHASE_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  set_tests_properties(studies_report_rules PROPERTIES LABELS fast)
 endif()
 
 add_custom_target(studies
   COMMAND ${MULTIPHASE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/run_studies.py
           --bin ${CMAKE_CURRENT_BINARY_DIR} --out ${PROJECT_SOURCE_DIR}/paper/generated
-          --reference ${PROJECT_SOURCE_DIR}/paper/reference.json --studies ${MULTIPHASE_STUDIES}
   DEPENDS ${MULTIPHASE_STUDIES}
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
   COMMENT "Rerunning every study of the paper into paper/generated/" USES_TERMINAL)

@@ -551,7 +551,6 @@ int Main(int argc, char** argv) {
   std::string method = "lbfgs";
   bool keep_x = false, no_gain_scan = false;
   double terminal_weight_scale = 1.0;
-  std::string result_prefix = "hop";
   po::options_description extra("Hopper options");
   extra.add_options()
       ("multicycle-time", po::value<double>(&multicycle_time)->default_value(multicycle_time),
@@ -571,8 +570,6 @@ int Main(int argc, char** argv) {
        "about 1e-7 at the default --rtol, below which line searches only fail)")
       ("terminal-weight-scale", po::value<double>(&terminal_weight_scale)->default_value(1.0),
        "multiplies the ASSUMED periodicity weight Q_Tf (a sensitivity study of that value)")
-      ("result-prefix", po::value<std::string>(&result_prefix)->default_value(result_prefix),
-       "prefix of the result ids (a variant's must differ from the main run's \"hop\")")
       ("no-gain-scan", po::bool_switch(&no_gain_scan),
        "skip the scans: runs with the one-cycle gains scaled by 0, 0.5 and 2, push runs with the forces scaled")
       ("feedback-on-x", po::bool_switch(&keep_x),
@@ -924,14 +921,7 @@ int Main(int argc, char** argv) {
   results.Set("hop.wall_time", "total",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - study_start).count());
   results.Set("hop.terminal_weight_scale", "all", terminal_weight_scale);
-  if (result_prefix == "hop") {
-    results.Write(options.out);
-  } else {  // a variant: its ids must not overwrite the main run's
-    ResultFile variant = results;
-    variant.RenamePrefix("hop.", result_prefix + ".");
-    variant.RenamePrefix("fig7.hopper", result_prefix + ".fig7");
-    variant.Write(options.out);
-  }
+  results.Write(options.out);  // a variant's ids are renamed when merged (studies/manifest.json)
   if (options.plots) {
     RunPlotScript("fig7_hopper.py", {csv_path, events_path, png, strip});
     RunPlotScript("fig7_hopper.py", {csv_path, events_path, periodic_png, periodic_strip, "periodic_bryson",

@@ -1,86 +1,110 @@
-"""Writes paper/generated/results.json and report.md from the studies' result files.
+"""Writes paper/generated/results.json, report.md and report_details.md from the studies' result
+files.
 
-For every id of paper/reference.json: the paper's value, each integrator's value side by side,
-the relative difference, and a line of explanation (the study's "note", or one derived here);
-the figures embedded. Exits non-zero if an id is missing or a value leaves the tolerance that
-reference.json documents for it ("check"). With --quick (the test suite's small sizes) only the
-presence of every id is checked.
+report.md answers first: a scorecard with one row per artifact of the paper (the paper's value,
+Euler, cvodes_bdf, a verdict), then what this project adds beyond the paper, then every figure
+once. report_details.md holds the per-id tables, every extra quantity included.
 
-Usage: report.py --results <dir> --reference <reference.json> [--quick]
+The run passes when every result file, paper/reference.json, paper/acceptance.json and the
+manifest keep their contract (studies/schema/), every id of reference.json owned by a study
+that ran is present, and every check holds (a check with "known_mismatch" is a documented
+mismatch with the paper: reported, not fatal). With --quick (the test suite's small sizes) the
+values are not checked. Exits 1 when the run does not pass.
+
+Usage: report.py --results <dir> [--reference paper/reference.json]
+                 [--acceptance paper/acceptance.json] [--runs <name> ...] [--quick]
 """
 import argparse
-import glob
 import json
 import math
 import os
 import sys
 
-SECTIONS = [
-    ("table1", "Table I: linear switching system (Sec. IV-A)"),
-    ("fig2", "Fig. 2: linear switching system trajectories"),
-    ("brach", "Brachiation with a MACCEPA actuator (Sec. IV-B)"),
-    ("fig4", "Fig. 4: brachiation movement and joint trajectories"),
-    ("fig5", "Fig. 5: brachiation cumulative running cost"),
-    ("hop", "Hopper with variable-stiffness hip and leg (Sec. IV-C)"),
-    ("fig7", "Fig. 7: hopper under pushes"),
-    ("hopsens_qtf100", "Hopper, sensitivity: the ASSUMED periodicity weight Q_Tf times 100 (cvodes_bdf)"),
-    ("conv", "Convergence and accuracy studies"),
-]
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import manifest as study_manifest  # noqa: E402
+
+ROOT = os.path.dirname(HERE)
+INTEGRATOR_ORDER = ("euler", "rk4", "cvodes_bdf", "cvodes_adams")
+SCORE_INTEGRATORS = ("euler", "cvodes_bdf")
 META_KEYS = {"paper", "note"}
-# Figures of a section that live outside its prefix (a variant's own folder).
-SECTION_FIGURES = {"hopsens_qtf100": ["sensitivity/fig7_hopper.png", "sensitivity/fig7_hopper_strip.png"]}
+# Relative differences up to this are "reproduced" without a qualifier.
+EXACT = 0.005
+
+# One row per artifact of the paper: (artifact, ids of reference.json shown and judged). Every
+# id of reference.json appears in exactly one row (tested in studies/tests).
+SCORECARD = [
+    ("Table I (1): individual, fixed T", ["table1.ind_fixed.T", "table1.ind_fixed.J"]),
+    ("Table I (2): individual, time opt.", ["table1.ind_timeopt.T", "table1.ind_timeopt.J"]),
+    ("Table I (3): complete, fixed T", ["table1.complete_fixed.T", "table1.complete_fixed.J"]),
+    ("Table I (4): complete, time opt.", ["table1.complete_timeopt.T", "table1.complete_timeopt.J"]),
+    ("Fig. 2: linear system trajectories", ["fig2.linear"]),
+    ("Brachiation: complete, time opt.", ["brach.complete_timeopt.T", "brach.complete_timeopt.J"]),
+    ("Brachiation: individual, fixed T", ["brach.ind_fixed.T", "brach.ind_fixed.J"]),
+    ("Fig. 4: brachiation movement", ["fig4.brachiation"]),
+    ("Fig. 5: brachiation running cost", ["fig5.brachiation"]),
+    ("Hopper: complete cycle, time opt.", ["hop.complete_timeopt.T", "hop.complete_timeopt.J"]),
+    ("Hopper: individual, time opt.", ["hop.ind_timeopt.T", "hop.ind_timeopt.stance", "hop.ind_timeopt.J"]),
+    ("Hopper: many cycles, event-based", ["hop.multicycle.complete_hops", "hop.multicycle.individual_hops"]),
+    ("Hopper: the two pushes", ["hop.push.survived"]),
+    ("Fig. 7: hopper under pushes", ["fig7.hopper"]),
+]
 
 
-def merge(results_dir):
-    merged = {}
-    for path in sorted(glob.glob(os.path.join(results_dir, "*.json")) +
-                       glob.glob(os.path.join(results_dir, "*", "*.json"))):
-        name = os.path.basename(path)
-        if name in ("results.json", "timings.json"):
-            continue
-        with open(path) as f:
-            for key, value in json.load(f).items():
-                merged.setdefault(key, {}).update(value)
-    return merged
+# ---- values ----
+
+def is_number(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
 def fmt(value):
+    """A short cell: numbers to 4 significant digits, booleans yes/no, numeric lists in parentheses."""
     if value is None:
         return "-"
     if isinstance(value, bool):
         return "yes" if value else "no"
-    if isinstance(value, (int, float)):
-        if isinstance(value, int) or float(value).is_integer() and abs(value) < 1e6:
-            return str(int(value)) if isinstance(value, int) else f"{value:.4g}"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
         return f"{value:.4g}"
     if isinstance(value, list):
-        if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
-            return "(" + ", ".join(f"{v:.4g}" for v in value) + ")"
+        if all(is_number(v) for v in value):
+            return "(" + ", ".join(fmt(v) for v in value) + ")"
         return ", ".join(fmt(v) for v in value)
     if isinstance(value, dict):
         return "; ".join(f"{k} {fmt(v)}" for k, v in value.items())
-    return str(value).replace("|", "/")
+    return str(value).replace("|", "/").replace("\n", " ")
 
 
 def numbers(value):
-    if isinstance(value, bool) or value is None:
-        return None
-    if isinstance(value, (int, float)):
+    if is_number(value):
         return [float(value)]
-    if isinstance(value, list) and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+    if isinstance(value, list) and value and all(is_number(v) for v in value):
         return [float(v) for v in value]
     return None
 
 
 def relative_difference(ours, paper):
+    """The largest elementwise relative difference, or None if the values do not compare."""
     a, b = numbers(ours), numbers(paper)
     if a is None or b is None or len(a) != len(b):
         return None
     return max(abs(x - y) / max(abs(y), 1e-12) for x, y in zip(a, b))
 
 
+def is_structured(value):
+    """A value that needs a small table of its own: a dict, or a list holding dicts or lists."""
+    return isinstance(value, dict) or (isinstance(value, list) and any(isinstance(v, (dict, list)) for v in value))
+
+
+# ---- the check rules ----
+
 def evaluate_check(check, entry, paper):
-    """Returns a list of failure messages (empty: passed)."""
+    """The failure messages of one check on one result entry (empty: passed).
+
+    check: the "check" object of reference.json or acceptance.json; entry: the result entry
+    {integrator: value, ...}; paper: the value to compare with (the paper's, or relative_to).
+    """
     failures = []
     integrators = check.get("integrators") or [k for k in entry if k not in META_KEYS]
     for integrator in integrators:
@@ -93,9 +117,9 @@ def evaluate_check(check, entry, paper):
             if diff is None or diff > check["relative"]:
                 failures.append(f"{integrator} {fmt(ours)} differs from the paper's {fmt(paper)} by "
                                 f"{'?' if diff is None else f'{100 * diff:.2f}%'} > {100 * check['relative']:.2f}%")
-        if check.get("at_most_paper") and numbers(ours) and numbers(paper):
-            slack = check.get("slack", 0.0)
-            if numbers(ours)[0] > numbers(paper)[0] * (1 + slack):
+        if check.get("at_most_paper"):
+            a, b = numbers(ours), numbers(paper)
+            if a is None or b is None or a[0] > b[0] * (1 + check.get("slack", 0.0)):
                 failures.append(f"{integrator} {fmt(ours)} is above the paper's {fmt(paper)}")
         if "at_most" in check and (numbers(ours) is None or max(numbers(ours)) > check["at_most"]):
             failures.append(f"{integrator} {fmt(ours)} is above {check['at_most']}")
@@ -106,83 +130,312 @@ def evaluate_check(check, entry, paper):
     return failures
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--results", required=True)
-    parser.add_argument("--reference", required=True)
-    parser.add_argument("--acceptance", default=None,
-                        help="checks on quantities the paper does not report (acceptance.json)")
-    parser.add_argument("--quick", action="store_true")
-    parser.add_argument("--studies", nargs="*", default=None,
-                        help="the studies that were run; ids of other studies are reported as not covered")
-    args = parser.parse_args()
-    with open(args.reference) as f:
-        reference = json.load(f)
-    results = merge(args.results)
-    with open(os.path.join(args.results, "results.json"), "w") as f:
-        json.dump(results, f, indent=2)
+def check_target(ref):
+    return ref["check"].get("relative_to", ref.get("value"))
 
-    run = set(args.studies) if args.studies is not None else {ref.get("study") for ref in reference.values()}
-    not_covered = [rid for rid, ref in reference.items() if ref.get("study") not in run]
-    missing = [rid for rid in reference if rid not in results and rid not in not_covered]
-    failures = []
-    known, reproduced_now = [], []  # documented mismatches with the paper, and ones that now pass
-    acceptance = {}
-    if args.acceptance and os.path.exists(args.acceptance):
-        with open(args.acceptance) as f:
-            acceptance = json.load(f)
-    if not args.quick:
-        for rid, ref in list(reference.items()) + list(acceptance.items()):
-            if "check" not in ref or ref.get("study") not in run:
-                continue
-            if rid not in results:
-                failures.append(f"{rid}: missing")
-                continue
-            target = ref["check"].get("relative_to", ref.get("value"))
-            found = [f"{rid}: {m}" for m in evaluate_check(ref["check"], results[rid], target)]
-            if "known_mismatch" in ref["check"]:
-                (known if found else reproduced_now).extend(
-                    [f"{m} ({ref['check']['known_mismatch']})" for m in found] or [rid])
+
+def evaluate(reference, acceptance, results, owner, ran, quick=False):
+    """Decides whether the run passes.
+
+    owner(id) -> the run owning the id; ran: the names of the runs that ran. Returns a dict:
+    not_covered (ids whose study did not run), missing (ids absent from the results), failures
+    (messages), known (documented mismatches, with their reasons), reproduced_now (documented
+    mismatches that now pass), outcome (id -> "pass" / "fail" / "known" / "missing").
+    """
+    out = {"not_covered": [], "missing": [], "failures": [], "known": [], "reproduced_now": [], "outcome": {}}
+    for rid in reference:
+        if owner(rid) not in ran:
+            out["not_covered"].append(rid)
+        elif rid not in results:
+            out["missing"].append(rid)
+            out["outcome"][rid] = "missing"
+    if quick:
+        return out
+    for rid, ref in list(reference.items()) + list(acceptance.items()):
+        if "check" not in ref or owner(rid) not in ran:
+            continue
+        if rid not in results:
+            if rid not in out["missing"]:
+                out["failures"].append(f"{rid}: missing")
+            out["outcome"][rid] = "missing"
+            continue
+        found = [f"{rid}: {m}" for m in evaluate_check(ref["check"], results[rid], check_target(ref))]
+        if "known_mismatch" in ref["check"]:
+            if found:
+                out["known"].append((rid, ref["check"]["known_mismatch"], found))
+                out["outcome"][rid] = "known"
             else:
-                failures += found
+                out["reproduced_now"].append(rid)
+                out["outcome"][rid] = "pass"
+        else:
+            out["failures"] += found
+            out["outcome"][rid] = "fail" if found else "pass"
+    return out
 
-    timings = {}
-    timings_path = os.path.join(args.results, "timings.json")
-    if os.path.exists(timings_path):
-        with open(timings_path) as f:
-            timings = json.load(f)
 
-    present = {k for entry in results.values() for k in entry}
-    integrators = [i for i in ("euler", "rk4", "cvodes_bdf", "cvodes_adams") if i in present]
-    lines = ["# Reproduction report", "",
-             "Nakanishi, Radulescu & Vijayakumar, *Spatio-temporal Optimization of Multi-phase Movements*, "
-             "IROS 2013, rerun by `make studies`. For each id of `paper/reference.json`: the paper's value, "
-             "the Euler baseline and the accurate integrators side by side, the largest relative difference "
-             "to the paper, and why they differ. ASSUMED values are listed in `paper/README.md`.", ""]
-    if args.quick:
-        lines += ["**Quick mode** (test-suite sizes): values are not comparable with the paper.", ""]
-    if timings:
-        total = timings.get("total", 0.0)
-        lines += [f"Wall time of the whole run: {total:.0f} s (" +
-                  ", ".join(f"{k} {v:.0f} s" for k, v in timings.get("studies", {}).items()) + ").", ""]
-    status = "all checks passed" if not (missing or failures) else f"{len(missing)} ids missing, {len(failures)} checks failed"
-    if known:
-        status += f"; {len(known)} documented mismatches with the paper"
-    lines += [f"**Status: {status}.**", ""]
-    for m in not_covered:
-        lines.append(f"- not covered: `{m}` (its study, {reference[m].get('study')}, is not part of this run)")
-    for m in missing:
-        lines.append(f"- missing: `{m}`")
-    for m in failures:
-        lines.append(f"- check failed: {m}")
-    for m in known:
-        lines.append(f"- **not reproduced** (documented): {m}")
-    for m in reproduced_now:
-        lines.append(f"- a documented mismatch now passes its check: `{m}`")
-    if missing or failures or not_covered or known or reproduced_now:
-        lines.append("")
+def passed(evaluation):
+    return not (evaluation["missing"] or evaluation["failures"])
 
-    for prefix, title in SECTIONS:
+
+# ---- merging ----
+
+def merge(results_dir, manifest, runs):
+    """Reads the result file of every run (validating it), applies the run's renames, and makes
+    paths relative to results_dir. Returns (merged results, contract errors)."""
+    merged, errors = {}, []
+    for run in runs:
+        path = os.path.join(results_dir, run["out"])
+        if not os.path.exists(path):
+            errors.append(f"{run['out']}: missing (run '{run['name']}' wrote no result file)")
+            continue
+        with open(path) as f:
+            try:
+                data = json.load(f)
+            except json.JSONDecodeError as e:
+                errors.append(f"{run['out']}: not JSON ({e})")
+                continue
+        try:
+            study_manifest.validate_result_file(data, run["out"])
+        except study_manifest.ContractError as e:
+            errors.append(str(e))
+            continue
+        subdir = os.path.dirname(run["out"])
+        for rid, entry in data.items():
+            new_id = study_manifest.rename_id(rid, run["rename"])
+            if new_id != rid:
+                entry = dict(entry, paper=None)  # a variant's ids are not the paper's
+            if subdir:
+                entry = relocate(entry, os.path.join(results_dir, subdir), subdir)
+            if manifest.owner(new_id) != run["name"]:
+                errors.append(f"{run['out']}: id {new_id} is not owned by run '{run['name']}' (studies/manifest.json)")
+            merged.setdefault(new_id, {}).update(entry)
+    return merged, errors
+
+
+def relocate(value, directory, subdir):
+    """Relative paths of files inside `directory` become relative to its parent results dir."""
+    if isinstance(value, dict):
+        return {k: relocate(v, directory, subdir) for k, v in value.items()}
+    if isinstance(value, list):
+        return [relocate(v, directory, subdir) for v in value]
+    if isinstance(value, str) and "/" not in value and "." in value and os.path.isfile(os.path.join(directory, value)):
+        return subdir + "/" + value
+    return value
+
+
+# ---- the scorecard ----
+
+def quantity(rid):
+    return rid.split(".")[-1].replace("_", " ")
+
+
+class Footnotes:
+    """Long reasons in the scorecard become numbered notes under it."""
+
+    def __init__(self, limit=70):
+        self.limit, self.notes = limit, []
+
+    def cite(self, text):
+        if len(text) <= self.limit:
+            return text
+        if text not in self.notes:
+            self.notes.append(text)
+        return f"[{self.notes.index(text) + 1}]"
+
+    def lines(self):
+        return [f"{i}. {note}" for i, note in enumerate(self.notes, 1)]
+
+
+def integrator_verdict(ref, entry, integrator):
+    """(kind, detail) of one integrator's value of one id. kind: reproduced, within (detail: the
+    relative difference), differs / not (detail: the reason), fails, figure, input, missing."""
+    if ref.get("value") is None and ref.get("reported", "").startswith("Fig."):
+        return ("figure", ref.get("unchecked", "")) if entry is not None else ("missing", None)
+    if entry is None or integrator not in entry:
+        return "missing", None
+    value = entry[integrator]
+    if "check" in ref:
+        check = ref["check"]
+        target = check_target(ref)
+        failures = evaluate_check(dict(check, integrators=[integrator]), entry, target)
+        diff = relative_difference(value, target)
+        if failures:
+            if integrator not in (check.get("integrators") or SCORE_INTEGRATORS):
+                return "differs", ref.get("unchecked", f"{integrator} is not checked")
+            if "known_mismatch" in check:
+                return "not", check["known_mismatch"]
+            return "fails", None
+        if check.get("at_most_paper") or diff is None or diff <= EXACT:
+            return ("reproduced", None) if diff is None or diff <= EXACT else ("within", diff)
+        return "within", diff
+    if ref.get("value") is None:
+        return "differs", ref.get("unchecked", "")
+    diff = relative_difference(value, ref["value"])
+    if diff is not None and diff <= 1e-9:
+        return "input", None
+    if diff is not None and diff <= EXACT:
+        return "reproduced", None
+    return "differs", ref.get("unchecked", "")
+
+
+def phrase(kind, detail, notes):
+    if kind == "reproduced":
+        return "reproduced"
+    if kind == "within":
+        return f"reproduced within {100 * detail:.1f}%"
+    if kind == "differs":
+        return "differs, because " + notes.cite(detail)
+    if kind == "not":
+        return "not reproduced, because " + notes.cite(detail)
+    if kind == "fails":
+        return "differs: its check fails"
+    if kind == "figure":
+        return "drawn below; " + detail.replace("a figure: ", "")
+    if kind == "input":
+        return "as given"
+    return "missing"
+
+
+def id_verdict(ref, entry, notes):
+    """The verdict of one id over the scorecard's integrators, and whether it is only an input."""
+    kinds = {i: integrator_verdict(ref, entry, i) for i in SCORE_INTEGRATORS}
+    present = {i: k for i, k in kinds.items() if k[0] != "missing"} or kinds
+    texts = {i: phrase(*k, notes) for i, k in present.items()}
+    only_input = all(k[0] == "input" for k in present.values())
+    if len(set(texts.values())) == 1:
+        return next(iter(texts.values())), only_input
+    names = {"euler": "Euler", "cvodes_bdf": "cvodes_bdf"}
+    return "; ".join(f"{names.get(i, i)} {t}" for i, t in texts.items()), only_input
+
+
+def row_verdict(ids, reference, results, notes):
+    """One verdict for a scorecard row from the verdicts of its ids (inputs left out)."""
+    parts = [(rid, *id_verdict(reference[rid], results.get(rid), notes)) for rid in ids]
+    shown = [p for p in parts if not p[2]] or parts
+    if len({text for _, text, _ in shown}) == 1:
+        return shown[0][1]
+    return "; ".join(f"{quantity(rid)}: {text}" for rid, text, _ in shown)
+
+
+def cell(ids, entry_of, key):
+    values = []
+    for rid in ids:
+        entry = entry_of(rid)
+        if entry is None or key not in entry:
+            continue
+        value = entry[key]
+        shown = "figure" if is_structured(value) else fmt(value)
+        values.append((quantity(rid) + " " if len(ids) > 1 else "") + shown)
+    return "; ".join(values) if values else "-"
+
+
+def paper_cell(ids, reference):
+    out = []
+    for rid in ids:
+        ref = reference[rid]
+        shown = ref.get("reported") if ref.get("value") is None else fmt(ref["value"])
+        out.append((quantity(rid) + " " if len(ids) > 1 else "") + (shown or "-"))
+    return "; ".join(out)
+
+
+def scorecard(reference, results, evaluation):
+    notes = Footnotes()
+    lines = ["| paper artifact | paper | Euler | cvodes_bdf | verdict |", "|---|---|---|---|---|"]
+    for artifact, ids in SCORECARD:
+        ids = [rid for rid in ids if rid in reference]
+        if not ids:
+            continue
+        if all(rid in evaluation["not_covered"] for rid in ids):
+            lines.append(f"| {artifact} | {paper_cell(ids, reference)} | | | not run |")
+            continue
+        euler = cell(ids, results.get, "euler")
+        cvodes = cell(ids, results.get, "cvodes_bdf")
+        if ids[0].startswith("fig"):
+            euler = cvodes = "see below"
+        verdict = row_verdict(ids, reference, results, notes)
+        lines.append(f"| {artifact} | {paper_cell(ids, reference)} | {euler} | {cvodes} | {verdict} |")
+    return lines + ([""] + notes.lines() if notes.notes else [])
+
+
+def value_of(results, rid, integrator="cvodes_bdf"):
+    entry = results.get(rid, {})
+    return entry.get(integrator)
+
+
+def beyond_the_paper(results):
+    """What the project adds, with a number each where the results hold it."""
+    def v(rid, integrator="cvodes_bdf"):
+        return fmt(value_of(results, rid, integrator))
+
+    lines = []
+    if any(r.startswith("conv.") for r in results):
+        bias = results.get("conv.hopper.euler_bias_at_paper_step", {})
+        extra = f" Euler's bias at the paper's step on the hopper's J*: {fmt(bias.get('euler'))}." if bias else ""
+        lines.append("- **Convergence and work-precision** (`conv.*`, Figs. `conv_*.png`): how J*, the switch "
+                     "instants and dJ/dbeta converge with the step (euler, rk4) and the tolerance (CVODES), with "
+                     f"observed orders.{extra}")
+    if "table1.complete_timeopt_lbfgs.T" in results:
+        lines.append("- **Stationary points of J*(T)** (`table1.*.curvature`, `*_lbfgs.*`): with no time cost the "
+                     "linear system's J* has no finite minimizer along the descent; Ceres L-BFGS from (1, 2, 3) "
+                     f"goes on to T = {v('table1.complete_timeopt_lbfgs.T', 'euler')} (Euler), J = "
+                     f"{v('table1.complete_timeopt_lbfgs.J', 'euler')}. Table I's time-optimized rows are where "
+                     "the paper's descent stops.")
+    if "hop.periodic_bryson.push.survived" in results:
+        lines.append("- **Periodic event-based gains** (`hybrid/periodic_gains.h`, `hop.periodic.*`, "
+                     "`hop.periodic_bryson.*`): on the same nominal hopping cycle, hops in 60 s "
+                     f"{v('hop.periodic.complete_hops')} (cvodes_bdf design) with the problem's own weights; "
+                     "with Bryson's control weights the complete time-optimized controller survives both "
+                     f"pushes: {v('hop.periodic_bryson.push.survived')} (cvodes_bdf), "
+                     f"{v('hop.periodic_bryson.push.survived', 'euler')} (Euler).")
+    if any(r.startswith("hopsens_qtf100.") for r in results):
+        lines.append("- **Sensitivity to an ASSUMED weight** (`hopsens_qtf100.*`): the hopper with the periodicity "
+                     f"weight Q_Tf times 100: complete controller hops {v('hopsens_qtf100.multicycle.complete_hops')}, "
+                     f"survives the pushes: {v('hopsens_qtf100.push.survived')}.")
+    lines.append("- **Accurate integration beside the paper's Euler** for every artifact (the columns above), "
+                 "and the exact gradient dJ*/dtau by the discrete adjoint (`docs/models.md` Sec. 5).")
+    return lines
+
+
+# ---- the details ----
+
+def flatten_rows(value, path=()):
+    """A nested value as table rows: (path, {column: scalar cell}). Dicts of scalars are one row;
+    deeper dicts and lists of dicts add a path component per level."""
+    if isinstance(value, dict):
+        scalars = {k: v for k, v in value.items() if not is_structured(v)}
+        rows = [(path, scalars)] if scalars else []
+        for k, v in value.items():
+            if is_structured(v):
+                rows += flatten_rows(v, path + (str(k),))
+        return rows
+    if isinstance(value, list):
+        rows = []
+        for i, v in enumerate(value):
+            rows += flatten_rows(v, path + (str(i),)) if is_structured(v) else [(path + (str(i),), {"value": v})]
+        return rows
+    return [(path, {"value": value})]
+
+
+def small_table(value):
+    rows = flatten_rows(value)
+    columns = []
+    for _, cells in rows:
+        columns += [c for c in cells if c not in columns]
+    depth = max((len(p) for p, _ in rows), default=0)
+    header = ["case"] if depth else []
+    lines = ["| " + " | ".join(header + columns) + " |", "|" + "---|" * (len(header) + len(columns))]
+    for path, cells in rows:
+        first = [" / ".join(path)] if depth else []
+        lines.append("| " + " | ".join(first + [fmt(cells[c]) if c in cells else "" for c in columns]) + " |")
+    return lines
+
+
+def details(manifest, reference, acceptance, results, integrators):
+    lines = ["# Reproduction report: every id", "",
+             "The per-id tables behind `report.md`: for each section, the ids of `paper/reference.json` "
+             "(with the paper's value and the largest relative difference to it), then every extra quantity "
+             "the studies report. Structured values follow each table as small tables.", ""]
+    for prefix, title, run in manifest.sections():
         ids = [rid for rid in reference if rid.split(".")[0] == prefix]
         extra = sorted(rid for rid in results if rid.split(".")[0] == prefix and rid not in reference)
         if not ids and not extra:
@@ -190,33 +443,135 @@ def main():
         in_section = {k for rid in ids + extra for k in results.get(rid, {})}
         columns = [i for i in integrators if i in in_section]
         lines += [f"## {title}", "",
-                  "| id | what | paper | " + " | ".join(columns) + " | max rel. diff | explanation |",
-                  "|" + "---|" * (5 + len(columns))]
+                  "| id | what | paper | " + " | ".join(columns) + " | other | max rel. diff | note |",
+                  "|" + "---|" * (6 + len(columns))]
+        structured = []
         for rid in ids + extra:
             entry = results.get(rid, {})
-            ref = reference.get(rid, {})
-            paper = ref.get("value") if rid in reference else None
-            cells = [fmt(entry.get(i)) if i in entry else "" for i in columns]
+            ref = reference.get(rid, acceptance.get(rid, {}))
+            paper = reference.get(rid, {}).get("value")
+            cells = []
+            for i in columns:
+                value = entry.get(i)
+                if i not in entry:
+                    cells.append("")
+                elif is_structured(value):
+                    cells.append("table below")
+                else:
+                    cells.append(fmt(value))
             diffs = [relative_difference(entry[i], paper) for i in columns if i in entry]
             diffs = [d for d in diffs if d is not None]
-            diff = f"{100 * max(diffs):.1f}%" if diffs else ""
-            note = entry.get("note", "")
-            others = "; ".join(f"{k}: {fmt(v)}" for k, v in entry.items()
-                               if k not in META_KEYS and k not in integrators)
-            if others and others not in note:
-                note = (note + "; " if note else "") + (others if len(others) < 300 else others[:300] + " ...")
-            what = ref.get("what", "")
+            others = {k: v for k, v in entry.items() if k not in META_KEYS and k not in columns}
+            if any(is_structured(v) for v in list(others.values()) + [entry.get(i) for i in columns]):
+                structured.append(rid)
+            other = "; ".join(f"{k} {'table below' if is_structured(v) else fmt(v)}" for k, v in others.items())
             name = f"`{rid}`" if rid in reference else f"`{rid}` (extra)"
-            lines.append(f"| {name} | {what} | {fmt(paper)} | " + " | ".join(cells) + f" | {diff} | {note} |")
+            lines.append(f"| {name} | {ref.get('what', '')} | {fmt(paper) if rid in reference else ''} | "
+                         + " | ".join(cells) + f" | {other} | {f'{100 * max(diffs):.2g}%' if diffs else ''} | "
+                         f"{fmt(entry.get('note', ''))} |")
         lines.append("")
-        figures = sorted(os.path.basename(p) for p in glob.glob(os.path.join(args.results, prefix + "*.png")))
-        figures += [f for f in SECTION_FIGURES.get(prefix, []) if os.path.exists(os.path.join(args.results, f))]
-        for png in figures:
-            lines += [f"![{png}]({png})", ""]
+        for rid in structured:
+            value = {k: v for k, v in results[rid].items() if k not in META_KEYS}
+            lines += [f"**`{rid}`**", ""] + small_table(value) + [""]
+    return lines
+
+
+# ---- main ----
+
+def load_json(path, what):
+    with open(path) as f:
+        try:
+            return json.load(f)
+        except json.JSONDecodeError as e:
+            raise study_manifest.ContractError(f"{what}: not JSON ({e})")
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--results", required=True)
+    parser.add_argument("--reference", default=os.path.join(ROOT, "paper", "reference.json"))
+    parser.add_argument("--acceptance", default=os.path.join(ROOT, "paper", "acceptance.json"),
+                        help="checks on quantities the paper does not report")
+    parser.add_argument("--manifest", default=study_manifest.MANIFEST)
+    parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--runs", nargs="*", default=None,
+                        help="the runs that ran (default: every run of the manifest); ids of others are not covered")
+    args = parser.parse_args(argv)
+
+    contract = []
+    manifest = study_manifest.Manifest.load(args.manifest)
+    reference = load_json(args.reference, "paper/reference.json")
+    acceptance = load_json(args.acceptance, "paper/acceptance.json") if os.path.exists(args.acceptance) else {}
+    for validate, data, what in ((study_manifest.validate_reference, reference, "paper/reference.json"),
+                                 (study_manifest.validate_acceptance, acceptance, "paper/acceptance.json")):
+        try:
+            validate(data, what)
+            manifest.check_ids(data, what)
+        except study_manifest.ContractError as e:
+            contract.append(str(e))
+    runs = manifest.runs if args.runs is None else [manifest.run(name) for name in args.runs]
+    ran = {run["name"] for run in runs}
+    results, errors = merge(args.results, manifest, runs)
+    contract += errors
+    with open(os.path.join(args.results, "results.json"), "w") as f:
+        json.dump(results, f, indent=2)
+
+    evaluation = evaluate(reference, acceptance, results, manifest.owner, ran, args.quick)
+    evaluation["failures"] = contract + evaluation["failures"]
+    timings = {}
+    timings_path = os.path.join(args.results, "timings.json")
+    if os.path.exists(timings_path):
+        with open(timings_path) as f:
+            timings = json.load(f)
+
+    present = {k for entry in results.values() for k in entry}
+    integrators = [i for i in INTEGRATOR_ORDER if i in present]
+    ok = passed(evaluation)
+    status = "all checks passed" if ok else \
+        f"{len(evaluation['missing'])} ids missing, {len(evaluation['failures'])} checks or contracts failed"
+    if evaluation["known"]:
+        status += f"; {len(evaluation['known'])} documented mismatches with the paper"
+
+    lines = ["# Reproduction report", "",
+             "Nakanishi, Radulescu & Vijayakumar, *Spatio-temporal Optimization of Multi-phase Movements*, "
+             "IROS 2013, rerun by `make studies` on the paper's Euler discretization and on CVODES (BDF). "
+             "ASSUMED values: `paper/README.md`, `docs/models.md`. Every id: `report_details.md`.", ""]
+    if args.quick:
+        lines += ["**Quick mode** (test-suite sizes): the values are not comparable with the paper.", ""]
+    lines += [f"**Status: {status}.**", ""]
+    lines += scorecard(reference, results, evaluation) + [""]
+    lines += ["## What this project adds", ""] + beyond_the_paper(results) + [""]
+
+    problems = ([f"- not covered: `{m}` (its study did not run)" for m in evaluation["not_covered"]] +
+                [f"- missing: `{m}`" for m in evaluation["missing"]] +
+                [f"- failed: {m}" for m in evaluation["failures"]] +
+                [f"- not reproduced (documented): {'; '.join(found)}" for _, _, found in evaluation["known"]] +
+                [f"- a documented mismatch now passes its check: `{m}`" for m in evaluation["reproduced_now"]])
+    if problems:
+        lines += ["## Checks", ""] + problems + [""]
+    if timings:
+        lines += ["## Run time", "",
+                  f"The whole run: {timings.get('total', 0.0):.0f} s (" +
+                  ", ".join(f"{k} {v:.0f} s" for k, v in timings.get("studies", {}).items()) + ").", ""]
+
+    lines += ["## Figures", ""]
+    for run in manifest.runs:
+        if run["name"] not in ran:
+            continue
+        for figure in run["figures"]:
+            png = figure["file"]
+            if os.path.exists(os.path.join(args.results, png)):
+                lines += [f"**{figure['caption']}** (`{png}`)", "", f"![{png}]({png})", ""]
+            else:
+                lines += [f"- not drawn: `{png}` ({figure['caption']})", ""]
     with open(os.path.join(args.results, "report.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
+    with open(os.path.join(args.results, "report_details.md"), "w") as f:
+        f.write("\n".join(details(manifest, reference, acceptance, results, integrators)) + "\n")
     print(f"[report] {os.path.join(args.results, 'report.md')}: {status}")
-    return 1 if (missing or failures) else 0
+    for m in evaluation["missing"] + evaluation["failures"]:
+        print(f"[report]   {m}", file=sys.stderr)
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":

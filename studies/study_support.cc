@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -146,6 +147,17 @@ void ResultFile::RenamePrefix(const std::string& from, const std::string& to) {
 void ResultFile::Write(const std::string& path) const {
   nlohmann::json out = results_;
   for (auto& [id, entry] : out.items()) entry["paper"] = PaperValue(id);
+  // Paths under the result file's directory are written relative to it (no machine paths).
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  const std::string dir = (parent.empty() ? std::string(".") : parent.string()) + "/";
+  std::function<void(nlohmann::json&)> relative = [&](nlohmann::json& v) {
+    if (v.is_structured()) {
+      for (auto& child : v) relative(child);
+    } else if (v.is_string() && v.get<std::string>().rfind(dir, 0) == 0) {
+      v = v.get<std::string>().substr(dir.size());
+    }
+  };
+  relative(out);
   std::ofstream file(path);
   if (!file) throw std::runtime_error("cannot write " + path);
   file << out.dump(2) << "\n";

@@ -1,0 +1,257 @@
+"""The rules that decide whether `make studies` passes (studies/report.py), and the contract of the
+result files (studies/manifest.py, studies/schema/). Run by ctest as studies_report_rules."""
+import json
+import os
+import sys
+
+import pytest
+
+STUDIES = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(STUDIES)
+sys.path.insert(0, STUDIES)
+
+import manifest as study_manifest  # noqa: E402
+import report  # noqa: E402
+
+
+def load(path):
+    with open(os.path.join(ROOT, path)) as f:
+        return json.load(f)
+
+
+# ---- evaluate_check: one check on one entry ----
+
+def test_relative_passes_within_and_fails_beyond_the_tolerance():
+    check = {"relative": 0.01, "integrators": ["euler"]}
+    assert report.evaluate_check(check, {"euler": 41.6}, 41.7) == []
+    failures = report.evaluate_check(check, {"euler": 40.0}, 41.7)
+    assert len(failures) == 1 and "euler" in failures[0] and "> 1.00%" in failures[0]
+
+
+def test_relative_is_elementwise_on_arrays_and_fails_on_a_size_mismatch():
+    check = {"relative": 0.05, "integrators": ["cvodes_bdf"]}
+    assert report.evaluate_check(check, {"cvodes_bdf": [3.06, 4.56, 5.97]}, [3.07, 4.57, 5.98]) == []
+    assert report.evaluate_check(check, {"cvodes_bdf": [3.06, 9.0, 5.97]}, [3.07, 4.57, 5.98])
+    assert report.evaluate_check(check, {"cvodes_bdf": [3.06, 4.56]}, [3.07, 4.57, 5.98])
+
+
+def test_a_missing_integrator_fails():
+    failures = report.evaluate_check({"relative": 0.1, "integrators": ["euler", "cvodes_bdf"]},
+                                     {"euler": 1.0}, 1.0)
+    assert failures == ["no value for cvodes_bdf"]
+
+
+def test_without_a_list_every_integrator_of_the_entry_is_checked_but_not_its_note():
+    entry = {"euler": 1.0, "rk4": 2.0, "note": "text", "paper": 1.0}
+    failures = report.evaluate_check({"relative": 0.1}, entry, 1.0)
+    assert len(failures) == 1 and failures[0].startswith("rk4")
+
+
+def test_at_most_paper_allows_lower_values_and_the_slack():
+    check = {"at_most_paper": True, "slack": 0.001, "integrators": ["euler"]}
+    assert report.evaluate_check(check, {"euler": 6.0}, 6.59) == []
+    assert report.evaluate_check(check, {"euler": 6.595}, 6.59) == []
+    assert report.evaluate_check(check, {"euler": 6.7}, 6.59)
+
+
+def test_at_most_at_least_and_equals():
+    assert report.evaluate_check({"at_most": 10}, {"euler": [3.0, 9.9]}, None) == []
+    assert report.evaluate_check({"at_most": 10}, {"euler": [3.0, 10.1]}, None)
+    assert report.evaluate_check({"at_least": 115}, {"euler": 122}, None) == []
+    assert report.evaluate_check({"at_least": 115}, {"euler": 4}, None)
+    assert report.evaluate_check({"at_least": 115}, {"euler": "many"}, None)  # not a number: fails
+    assert report.evaluate_check({"equals": True}, {"euler": True}, None) == []
+    assert report.evaluate_check({"equals": True}, {"euler": False}, None)
+
+
+def test_booleans_are_not_numbers():
+    assert report.numbers(True) is None
+    assert report.relative_difference(True, 1.0) is None
+    assert report.relative_difference(1.02, 1.0) == pytest.approx(0.02)
+
+
+# ---- evaluate: the whole run ----
+
+def owner(rid):
+    return {"a": "study_a", "b": "study_b"}.get(rid.split(".")[0])
+
+
+REFERENCE = {
+    "a.x": {"value": 1.0, "source": "s", "what": "w", "check": {"relative": 0.01, "integrators": ["euler"]}},
+    "a.claim": {"value": True, "source": "s", "what": "w",
+                "check": {"equals": True, "integrators": ["euler"], "known_mismatch": "documented reason"}},
+    "a.fig": {"value": None, "source": "s", "what": "w", "unchecked": "a figure: compare by eye"},
+    "b.y": {"value": 2.0, "source": "s", "what": "w", "check": {"relative": 0.01, "integrators": ["euler"]}},
+}
+ACCEPTANCE = {"a.extra": {"what": "w", "check": {"at_least": 1, "integrators": ["euler"]}}}
+
+
+def results(**overrides):
+    base = {"a.x": {"euler": 1.001}, "a.claim": {"euler": True}, "a.fig": {"figure": "f.png"},
+            "a.extra": {"euler": 3}}
+    base.update(overrides)
+    return {k: v for k, v in base.items() if v is not None}
+
+
+def test_a_run_passes_when_every_check_holds_and_ids_of_studies_not_run_are_not_covered():
+    e = report.evaluate(REFERENCE, ACCEPTANCE, results(), owner, {"study_a"})
+    assert report.passed(e)
+    assert e["not_covered"] == ["b.y"]
+    assert e["reproduced_now"] == ["a.claim"]  # a documented mismatch that now passes is reported
+
+
+def test_a_failed_check_fails_the_run():
+    e = report.evaluate(REFERENCE, ACCEPTANCE, results(**{"a.x": {"euler": 1.5}}), owner, {"study_a"})
+    assert not report.passed(e) and e["failures"][0].startswith("a.x:")
+    e = report.evaluate(REFERENCE, ACCEPTANCE, results(**{"a.extra": {"euler": 0}}), owner, {"study_a"})
+    assert not report.passed(e) and e["failures"][0].startswith("a.extra:")
+
+
+def test_a_known_mismatch_is_reported_but_not_fatal():
+    e = report.evaluate(REFERENCE, ACCEPTANCE, results(**{"a.claim": {"euler": False}}), owner, {"study_a"})
+    assert report.passed(e)
+    assert [k[0] for k in e["known"]] == ["a.claim"] and e["outcome"]["a.claim"] == "known"
+
+
+def test_a_missing_id_fails_the_run_even_in_quick_mode_where_values_are_not_checked():
+    e = report.evaluate(REFERENCE, ACCEPTANCE, results(**{"a.fig": None}), owner, {"study_a"}, quick=True)
+    assert not report.passed(e) and e["missing"] == ["a.fig"]
+    e = report.evaluate(REFERENCE, ACCEPTANCE, results(**{"a.x": {"euler": 99.0}}), owner, {"study_a"}, quick=True)
+    assert report.passed(e)
+
+
+# ---- the contract ----
+
+def test_the_repository_files_keep_their_contract():
+    manifest = study_manifest.Manifest.load()
+    reference, acceptance = load("paper/reference.json"), load("paper/acceptance.json")
+    study_manifest.validate_reference(reference)
+    study_manifest.validate_acceptance(acceptance)
+    manifest.check_ids(reference, "reference.json")
+    manifest.check_ids(acceptance, "acceptance.json")
+    for program in manifest.programs():
+        assert os.path.exists(os.path.join(STUDIES, program + ".cc")), program
+
+
+def test_every_reference_id_is_in_exactly_one_scorecard_row():
+    reference = load("paper/reference.json")
+    rows = [rid for _, ids in report.SCORECARD for rid in ids]
+    assert sorted(rows) == sorted(reference)
+
+
+def test_a_result_file_with_an_absolute_path_or_a_bad_id_breaks_the_contract():
+    good = {"fig2.linear": {"paper": None, "figure": "fig2_linear.png", "cvodes_bdf": {"J": 1.0}}}
+    study_manifest.validate_result_file(good)
+    with pytest.raises(study_manifest.ContractError, match="does not match|should not be valid|not valid"):
+        study_manifest.validate_result_file({"fig2.linear": {"paper": None, "figure": "/home/me/fig.png"}})
+    with pytest.raises(study_manifest.ContractError):
+        study_manifest.validate_result_file({"fig2.linear": {"paper": None, "x": [1, {"data": "/tmp/a.csv"}]}})
+    with pytest.raises(study_manifest.ContractError):
+        study_manifest.validate_result_file({"NoPrefix": {"paper": None, "euler": 1}})
+    with pytest.raises(study_manifest.ContractError):
+        study_manifest.validate_result_file({"a.b": {"euler": 1}})  # no "paper"
+
+
+def test_a_reference_entry_needs_a_check_or_a_reason_and_only_known_check_rules():
+    ok = {"a.b": {"value": 1, "source": "s", "what": "w", "unchecked": "why"}}
+    study_manifest.validate_reference(ok)
+    with pytest.raises(study_manifest.ContractError):
+        study_manifest.validate_reference({"a.b": {"value": 1, "source": "s", "what": "w"}})
+    with pytest.raises(study_manifest.ContractError):
+        study_manifest.validate_reference({"a.b": {"value": 1, "source": "s", "what": "w",
+                                                   "check": {"relative": 0.1, "approximately": True}}})
+    with pytest.raises(study_manifest.ContractError):
+        study_manifest.validate_acceptance({"a.b": {"what": "w"}})
+
+
+def manifest_data(**run_b):
+    runs = [{"name": "a", "artifact": "A", "out": "a.json", "owns": [{"prefix": "a", "title": "A"}], "figures": []},
+            dict({"name": "b", "artifact": "B", "out": "sub/b.json", "owns": [{"prefix": "b", "title": "B"}],
+                  "figures": []}, **run_b)]
+    return {"runs": runs}
+
+
+def test_the_manifest_rejects_a_prefix_owned_twice_and_a_need_that_runs_later():
+    study_manifest.Manifest(manifest_data())
+    with pytest.raises(study_manifest.ContractError, match="owned by both"):
+        study_manifest.Manifest(manifest_data(owns=[{"prefix": "a", "title": "again"}]))
+    data = manifest_data()
+    data["runs"][0]["needs"] = ["b"]
+    with pytest.raises(study_manifest.ContractError, match="does not run before"):
+        study_manifest.Manifest(data)
+
+
+def test_rename_uses_the_longest_matching_prefix():
+    rename = {"hop.": "hopsens.", "fig7.hopper": "hopsens.fig7"}
+    assert study_manifest.rename_id("hop.push.survived", rename) == "hopsens.push.survived"
+    assert study_manifest.rename_id("fig7.hopper", rename) == "hopsens.fig7"
+    assert study_manifest.rename_id("table1.x", rename) == "table1.x"
+
+
+def test_merge_renames_a_variant_relocates_its_paths_and_rejects_foreign_ids(tmp_path):
+    manifest = study_manifest.Manifest(manifest_data(rename={"a.": "b."}))
+    (tmp_path / "a.json").write_text(json.dumps({"a.x": {"paper": 1.0, "euler": 1.0}}))
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "f.png").write_bytes(b"")
+    (tmp_path / "sub" / "b.json").write_text(json.dumps({"a.x": {"paper": 1.0, "euler": 2.0, "figure": "f.png"}}))
+    merged, errors = report.merge(str(tmp_path), manifest, manifest.runs)
+    assert errors == []
+    assert merged["a.x"]["euler"] == 1.0
+    assert merged["b.x"] == {"paper": None, "euler": 2.0, "figure": "sub/f.png"}
+    (tmp_path / "a.json").write_text(json.dumps({"b.z": {"paper": None, "euler": 1.0}}))
+    _, errors = report.merge(str(tmp_path), manifest, manifest.runs)
+    assert any("not owned by run 'a'" in e for e in errors)
+
+
+# ---- the scorecard's verdicts ----
+
+def test_verdicts_name_the_tolerance_and_the_reasons():
+    notes = report.Footnotes(limit=1000)
+    ref = {"value": 34.4, "check": {"relative": 0.01, "integrators": ["euler", "cvodes_bdf"]}}
+    text, _ = report.id_verdict(ref, {"euler": 34.18, "cvodes_bdf": 34.405}, notes)
+    assert text == "Euler reproduced within 0.6%; cvodes_bdf reproduced"
+    ref = {"value": 33.1, "unchecked": "the weights are ASSUMED"}
+    text, _ = report.id_verdict(ref, {"euler": 4.3, "cvodes_bdf": 4.4}, notes)
+    assert text == "differs, because the weights are ASSUMED"
+    ref = {"value": True, "check": {"equals": True, "known_mismatch": "the gains are unstable"}}
+    text, _ = report.id_verdict(ref, {"euler": False, "cvodes_bdf": False}, notes)
+    assert text == "not reproduced, because the gains are unstable"
+    _, only_input = report.id_verdict({"value": [1, 2, 3], "unchecked": "an input"},
+                                      {"euler": [1, 2, 3], "cvodes_bdf": [1.0, 2.0, 3.0]}, notes)
+    assert only_input
+
+
+def test_long_reasons_become_numbered_notes_cited_once():
+    notes = report.Footnotes(limit=10)
+    assert notes.cite("short") == "short"
+    assert notes.cite("a much longer reason") == "[1]"
+    assert notes.cite("a much longer reason") == "[1]"
+    assert notes.lines() == ["1. a much longer reason"]
+
+
+def test_small_tables_flatten_nested_records():
+    lines = report.small_table({"euler": {"hops": 4, "final_time": 2.5}, "cvodes_bdf": {"hops": 6}})
+    assert lines[0] == "| case | hops | final_time |"
+    assert lines[2] == "| euler | 4 | 2.5 |" and lines[3] == "| cvodes_bdf | 6 |  |"
+
+
+# ---- end to end ----
+
+def test_main_writes_the_report_and_exits_non_zero_on_a_failed_check(tmp_path):
+    (tmp_path / "manifest.json").write_text(json.dumps(manifest_data()))
+    reference = {k: v for k, v in REFERENCE.items()}
+    (tmp_path / "reference.json").write_text(json.dumps(reference))
+    (tmp_path / "acceptance.json").write_text(json.dumps(ACCEPTANCE))
+    out = tmp_path / "generated"
+    (out / "sub").mkdir(parents=True)
+    with_paper = {k: dict(v, paper=REFERENCE.get(k, {}).get("value")) for k, v in results().items()}
+    (out / "a.json").write_text(json.dumps(with_paper))
+    (out / "sub" / "b.json").write_text(json.dumps({"b.y": {"paper": 2.0, "euler": 2.0}}))
+    args = ["--results", str(out), "--reference", str(tmp_path / "reference.json"),
+            "--acceptance", str(tmp_path / "acceptance.json"), "--manifest", str(tmp_path / "manifest.json")]
+    assert report.main(args) == 0
+    text = (out / "report.md").read_text()
+    assert text.startswith("# Reproduction report") and "| paper artifact |" in text
+    assert (out / "report_details.md").exists() and json.loads((out / "results.json").read_text())["b.y"]
+    (out / "sub" / "b.json").write_text(json.dumps({"b.y": {"paper": 2.0, "euler": 3.0}}))
+    assert report.main(args) == 1
