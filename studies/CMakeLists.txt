@@ -54,6 +54,10 @@ set(MULTIPHASE_STUDIES ${MULTIPHASE_STUDIES} PARENT_SCOPE)
 
 # `make test` runs every quick run of the manifest in --quick mode (figures included) so that
 # none can rot; a run that reads another's output runs after it; then the report checks them all.
+# A quick run's label comes from the manifest (quick_label: slow above about 10 s). The quick
+# report needs them all as fixtures, so it is slow too (a fast test requiring them would pull
+# them into `make test-fast`); the report's own rules and the repository's contract files are
+# checked by the fast studies_report_rules.
 if(MULTIPHASE_BUILD_TESTS)
   set(_quick_dir ${PROJECT_BINARY_DIR}/quick-studies)
   multiphase_manifest(_quick_runs quick-runs)
@@ -62,9 +66,10 @@ if(MULTIPHASE_BUILD_TESTS)
     multiphase_manifest(_args args ${run})
     multiphase_manifest(_out out ${run})
     multiphase_manifest(_needs needs ${run})
+    multiphase_manifest(_label quick-label ${run})
     add_test(NAME study_${run}_quick
              COMMAND ${_program} ${_args} --quick --threads 1 --out ${_quick_dir}/${_out})
-    set_tests_properties(study_${run}_quick PROPERTIES LABELS fast FIXTURES_SETUP ${run})
+    set_tests_properties(study_${run}_quick PROPERTIES LABELS ${_label} FIXTURES_SETUP ${run})
     if(_needs)
       set_tests_properties(study_${run}_quick PROPERTIES FIXTURES_REQUIRED "${_needs}")
     endif()
@@ -72,7 +77,7 @@ if(MULTIPHASE_BUILD_TESTS)
   add_test(NAME studies_report_quick
            COMMAND ${MULTIPHASE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/report.py --results ${_quick_dir}
                    --quick --runs ${_quick_runs})
-  set_tests_properties(studies_report_quick PROPERTIES LABELS fast FIXTURES_REQUIRED "${_quick_runs}")
+  set_tests_properties(studies_report_quick PROPERTIES LABELS slow FIXTURES_REQUIRED "${_quick_runs}")
   # The report's check rules and the contract's validators, on their own (pytest).
   add_test(NAME studies_report_rules
            COMMAND ${MULTIPHASE_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)

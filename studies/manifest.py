@@ -12,6 +12,7 @@ As a program (for CMake), prints a CMake list:
   manifest.py program <run>      the program of <run>
   manifest.py args <run>         the extra arguments of <run>
   manifest.py out <run>          the result file of <run>, relative to paper/generated/
+  manifest.py quick-label <run>  the ctest label of <run>'s quick test (fast or slow)
 """
 import json
 import os
@@ -71,6 +72,7 @@ class Manifest:
             run.setdefault("program", run["name"])
             run.setdefault("args", [])
             run.setdefault("quick", True)
+            run.setdefault("quick_label", "fast")
             run.setdefault("needs", [])
             run.setdefault("rename", {})
             if run["name"] in names:
@@ -143,8 +145,8 @@ def main(argv):
         values = [run["name"] for run in manifest.runs if run["quick"]]
     elif command == "needs" and len(argv) == 2:
         values = manifest.run(argv[1])["needs"]
-    elif command in ("program", "out") and len(argv) == 2:
-        values = [manifest.run(argv[1])[command]]
+    elif command in ("program", "out", "quick-label") and len(argv) == 2:
+        values = [manifest.run(argv[1])[command.replace("-", "_")]]
     elif command == "args" and len(argv) == 2:
         values = manifest.run(argv[1])["args"]
     else:

@@ -5,8 +5,13 @@ add_library(multiphase_test_support STATIC test_support.cc)
 target_include_directories(multiphase_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(multiphase_test_support PUBLIC Multiphase::integrators GTest::gtest)
 
-# Tests that take more than a few seconds; every other test is labelled fast.
+# Tests that take more than about 10 s are labelled slow (`make test-fast` skips them); every
+# other test is labelled fast. Whole executables:
 set(MULTIPHASE_SLOW_TESTS "")
+# Single slow tests of an otherwise fast executable, as <executable>=<gtest filter> (measured
+# with ctest: the re-optimized central differences on CVODES take 25-40 s each).
+set(MULTIPHASE_SLOW_TEST_FILTERS
+    "duration_gradient_test=*/DurationGradientTest.*/cvodes_*_pendulum")
 
 # tests/<folder>/<name>_test.cc mirrors <folder>/<name>.cc; one executable each.
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*_test.cc)
@@ -22,7 +27,18 @@ foreach(source ${TEST_SOURCES})
   if(name IN_LIST MULTIPHASE_SLOW_TESTS)
     set(label slow)
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  set(slow_filter "")
+  foreach(entry ${MULTIPHASE_SLOW_TEST_FILTERS})
+    if(entry MATCHES "^${name}=(.*)$")
+      set(slow_filter "${CMAKE_MATCH_1}")
+    endif()
+  endforeach()
+  if(slow_filter)
+    gtest_discover_tests(${name} TEST_FILTER "-${slow_filter}" PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(${name} TEST_FILTER "${slow_filter}" PROPERTIES LABELS slow DISCOVERY_TIMEOUT 60)
+  else()
+    gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  endif()
 endforeach()
 
 # The example project builds against this build tree through find_package(Multiphase) and runs.
