@@ -314,7 +314,13 @@ def row_verdict(ids, reference, results, notes):
     shown = [p for p in parts if not p[2]] or parts
     if len({text for _, text, _ in shown}) == 1:
         return shown[0][1]
-    return "; ".join(f"{quantity(rid)}: {text}" for rid, text, _ in shown)
+    groups = []  # consecutive ids with the same verdict share it
+    for rid, text, _ in shown:
+        if groups and groups[-1][1] == text:
+            groups[-1][0].append(quantity(rid))
+        else:
+            groups.append(([quantity(rid)], text))
+    return "; ".join(f"{', '.join(names)}: {text}" for names, text in groups)
 
 
 def cell(ids, entry_of, key):
@@ -369,8 +375,10 @@ def beyond_the_paper(results):
 
     lines = []
     if any(r.startswith("conv.") for r in results):
-        bias = results.get("conv.hopper.euler_bias_at_paper_step", {})
-        extra = f" Euler's bias at the paper's step on the hopper's J*: {fmt(bias.get('euler'))}." if bias else ""
+        biases = [(rid.split(".")[1], results[rid].get("euler")) for rid in sorted(results)
+                  if rid.startswith("conv.") and rid.endswith(".euler_bias_at_paper_step")]
+        biases = [f"{name} {100 * b:+.3g}%" for name, b in biases if is_number(b)]
+        extra = f" Euler's relative error on J* at the paper's steps: {', '.join(biases)}." if biases else ""
         lines.append("- **Convergence and work-precision** (`conv.*`, Figs. `conv_*.png`): how J*, the switch "
                      "instants and dJ/dbeta converge with the step (euler, rk4) and the tolerance (CVODES), with "
                      f"observed orders.{extra}")
