@@ -521,6 +521,11 @@ def main(argv=None):
     ran = {run["name"] for run in runs}
     results, errors = merge(args.results, manifest, runs)
     contract += errors
+    try:
+        if results:
+            study_manifest.validate_result_file(results, "results.json (merged)")
+    except study_manifest.ContractError as e:
+        contract.append(str(e))
     with open(os.path.join(args.results, "results.json"), "w") as f:
         json.dump(results, f, indent=2)
 
