@@ -31,9 +31,6 @@ struct OuterState {
   const DurationParametrization* parametrization = nullptr;
   TemporalSummary* summary = nullptr;
   Clock::time_point start;
-  // How well J* is known, relative to 1 + |J|: the integrator's accuracy plus the inner
-  // solve's own tolerance. Differences of J below this are noise.
-  double noise = 0.0;
   double gradient_tolerance = 0.0;  // TemporalOptions::gradient_tolerance
   TemporalSolution current;  // the warm start: the last accepted iterate
   bool have_current = false;
@@ -297,7 +294,7 @@ NewtonResult NewtonIteration(const TemporalOptions& options, OuterState* state,
   const int n = static_cast<int>(tau.size());
   // Differences of 1e-3 tau keep the truncation error small on fixed-step integrators; with
   // an adaptive one, the gradient's noise divided by the difference dominates, so 1e-2.
-  const double relative_step = state->noise > 1e-13 ? 1e-2 : 1e-3;
+  const double relative_step = state->optimizer->CostAccuracy() > 1e-13 ? 1e-2 : 1e-3;
   GradientHessian H;
   std::string failed_at;
   if (!HessianByGradientDifferences(
@@ -325,11 +322,13 @@ NewtonResult NewtonIteration(const TemporalOptions& options, OuterState* state,
   const Vector modified = c.eigenvalues.cwiseAbs().cwiseMax(std::max(c.threshold, 1e-300));
   const Vector step = -Z * (c.eigenvectors * g_reduced.cwiseQuotient(modified));
   const double predicted = 0.5 * g_reduced.dot(g_reduced.cwiseQuotient(modified));
-  const double noise = state->noise * (1.0 + std::abs(J));
+  // After the Hessian's solves, which asked for the accuracy the endgame needs.
+  const double accuracy = state->optimizer->CostAccuracy();
+  const double noise = accuracy * (1.0 + std::abs(J));
   if (c.shape == 0 && predicted <= noise) {
     *message = "stationary to the accuracy of J*: the Newton step would lower J by " +
                FormatNumber(predicted) + " <= " + FormatNumber(noise) +
-               " (relative accuracy " + FormatNumber(state->noise) + " of the integrator and the inner solve)";
+               " (relative accuracy " + FormatNumber(accuracy) + " of the integrator and the inner solve)";
     return NewtonResult::kConverged;
   }
   // Projected onto the feasible durations, a little inside the bounds (L-BFGS's parametrization
@@ -559,7 +558,8 @@ TemporalOptimizer::TemporalOptimizer(const Integrator& integrator, const Tempora
         if (!options.IsValid(&error)) throw std::invalid_argument("temporal options: " + error);
         return options.inner;
       }()),
-      integrator_accuracy_(integrator.relative_accuracy()) {}
+      integrator_accuracy_(integrator.relative_accuracy()),
+      last_expected_reduction_tolerance_(options_.inner.expected_reduction_tolerance) {}
 
 bool TemporalOptimizer::Evaluate(const HybridProblem& problem, const Vector& durations,
                                  const Controls* warm, TemporalSolution* at, IlqrSummary* inner,
@@ -576,6 +576,7 @@ bool TemporalOptimizer::Evaluate(const HybridProblem& problem, const Vector& dur
     tightened.function_tolerance = std::min(tightened.function_tolerance, target);
   }
   inner_.set_options(tightened);
+  last_expected_reduction_tolerance_ = tightened.expected_reduction_tolerance;
   *inner = inner_.Solve(at->problem, warm, &at->solution);
   inner_.set_options(options_.inner);
   if (inner->IsSolutionUsable()) last_cost_ = at->solution.cost();
@@ -597,7 +598,7 @@ bool TemporalOptimizer::Evaluate(const HybridProblem& problem, const Vector& dur
 }
 
 double TemporalOptimizer::CostAccuracy() const {
-  return integrator_accuracy_ + options_.inner.expected_reduction_tolerance;
+  return integrator_accuracy_ + last_expected_reduction_tolerance_;
 }
 
 TemporalSummary TemporalOptimizer::Solve(const HybridProblem& problem,
@@ -617,7 +618,7 @@ TemporalSummary TemporalOptimizer::Solve(const HybridProblem& problem,
   state.parametrization = &parametrization;
   state.summary = &summary;
   state.start = Clock::now();
-  state.noise = CostAccuracy();
+  last_expected_reduction_tolerance_ = options_.inner.expected_reduction_tolerance;
   state.gradient_tolerance = options_.gradient_tolerance;
   if (initial_controls) {  // Seed the warm start.
     state.current.solution.trajectory.phases.resize(problem.phase_count());

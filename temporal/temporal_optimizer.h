@@ -40,9 +40,9 @@ struct TemporalOptions {
   // time, and zero into an active duration bound); >= 0. kLbfgs also converges when its Newton
   // endgame finds J* at a minimum to the accuracy J* is known (see CostAccuracy). The gradient
   // has an error floor (tests/temporal/gradient_accuracy_test.cc, relative to 1 + |J|, at the
-  // inner tolerances the outer loop asks for near its end): below 3e-7 on euler and rk4, but
-  // about 1e-5 on cvodes_bdf at rtol 1e-8 (its sensitivities are not error-controlled by
-  // default), so there the Newton test usually decides.
+  // inner tolerances the outer loop asks for near its end): below 3e-7 on euler and rk4; on
+  // cvodes_bdf about 2e-4, 1e-5 and 5e-8 at rtol 1e-6, 1e-8 (the default) and 1e-10 (its
+  // sensitivities are not error-controlled by default), so there the Newton test decides.
   double gradient_tolerance = 1e-6;
   // Stop when an outer iteration changes J by less than function_tolerance * |J| (>= 0):
   // converged for kGradientDescent (the paper's rule); for kLbfgs only a stop (the gradient
@@ -130,7 +130,7 @@ class TemporalOptimizer {
   const TemporalOptions& options() const { return options_; }
   HybridIlqr& inner_solver() { return inner_; }
   // How well J* is known, relative to 1 + |J|: the integrator's relative_accuracy() plus the
-  // inner iLQR's expected_reduction_tolerance.
+  // expected_reduction_tolerance of the last inner solve (as tightened by Evaluate).
   double CostAccuracy() const;
 
  private:
@@ -138,6 +138,7 @@ class TemporalOptimizer {
   HybridIlqr inner_;
   double integrator_accuracy_;
   double last_cost_ = 0.0;  // J of the last usable inner solve (the scale of the tightening)
+  double last_expected_reduction_tolerance_;  // of the last inner solve
 };
 
 // The individual (sequential) optimization with each phase's duration optimized when that
