@@ -368,6 +368,12 @@ def value_of(results, rid, integrator="cvodes_bdf"):
     return entry.get(integrator)
 
 
+def short(text, limit=60):
+    """The head of a long status string (e.g. a termination with its reason)."""
+    text = str(text)
+    return text if len(text) <= limit else text[: limit - 3].rstrip() + "..."
+
+
 def beyond_the_paper(results):
     """What the project adds, with a number each where the results hold it."""
     def v(rid, integrator="cvodes_bdf"):
@@ -382,12 +388,20 @@ def beyond_the_paper(results):
         lines.append("- **Convergence and work-precision** (`conv.*`, Figs. `conv_*.png`): how J*, the switch "
                      "instants and dJ/dbeta converge with the step (euler, rk4) and the tolerance (CVODES), with "
                      f"observed orders.{extra}")
-    if "table1.complete_timeopt_lbfgs.T" in results:
-        lines.append("- **Stationary points of J*(T)** (`table1.*.curvature`, `*_lbfgs.*`): with no time cost the "
-                     "linear system's J* has no finite minimizer along the descent; Ceres L-BFGS from (1, 2, 3) "
-                     f"goes on to T = {v('table1.complete_timeopt_lbfgs.T', 'euler')} (Euler), J = "
-                     f"{v('table1.complete_timeopt_lbfgs.J', 'euler')}. Table I's time-optimized rows are where "
-                     "the paper's descent stops.")
+    if "table1.stationary_point.T" in results:
+        lines.append("- **What Table I's row (4) is** (`table1.stationary_point.*`, `table1_stationary.png`): the "
+                     "discretized complete problem (100 steps a phase) has a stationary point at T = "
+                     f"{v('table1.stationary_point.T', 'rk4')}, J* = {v('table1.stationary_point.J', 'rk4')}, where "
+                     "L-BFGS with its Newton endgame ends on accurate integration "
+                     f"({v('table1.complete_timeopt_lbfgs.T')}, J = {v('table1.complete_timeopt_lbfgs.J')}, "
+                     f"{short(value_of(results, 'table1.complete_timeopt_lbfgs.termination', 'cvodes_bdf'))}). Its flat "
+                     "direction is 'lengthen phase 1' and its smallest Hessian eigenvalue falls like 1/N with the "
+                     "steps: in continuous time the point is an inflection. The paper's (1.43, 2.65, 4.05) is where "
+                     "its gradient descent stops (gradient there: "
+                     f"{v('table1.complete_timeopt.gradient_at_paper_T')}). Euler's L-BFGS runs off to T = "
+                     f"{v('table1.complete_timeopt_lbfgs.T', 'euler')}: an artifact of Euler's energy gain, J* there "
+                     f"is {v('table1.euler_endpoint_accurate.J', 'euler')} on Euler but "
+                     f"{v('table1.euler_endpoint_accurate.J')} on accurate integration.")
     if "hop.periodic_bryson.push.survived" in results:
         lines.append("- **Periodic event-based gains** (`hybrid/periodic_gains.h`, `hop.periodic.*`, "
                      "`hop.periodic_bryson.*`): on the same nominal hopping cycle, hops in 60 s "
