@@ -4,6 +4,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
+#include <cmath>
 #include <stdexcept>
 
 #include "integrators/step_equations.h"
@@ -17,13 +18,56 @@ namespace {
 // that CVODES retries with a smaller step.
 struct CallbackData {
   const StepEquations* equations = nullptr;
+  // The step's model, control and length, for the sensitivity right-hand sides.
+  const Dynamics* dynamics = nullptr;
+  const RunningCost* running_cost = nullptr;
+  const Vector* u = nullptr;
+  double h = 0;
   int n = 0;                   // states of the model; the CVODES state may carry the cost after them
+  int m = 0;
   bool cost_in_state = false;  // see CvodesIntegrator::Workspace
   std::string error;
   Vector x, dx;
   Matrix S, dS;
   Eigen::RowVectorXd dqS;
   Matrix jacobian;
+  // f, fx, fu at model_x and lx, lu at cost_x. The staggered corrector calls the sensitivity
+  // right-hand side 2-3 times per internal step at one converged state: those calls reuse one
+  // evaluation (callgrind, 8 states: the AutoDiff Jacobians took 5% of a step, now half).
+  bool model_valid = false, cost_valid = false;
+  Vector model_x, f, cost_x, lx, lu;
+  Matrix fx, fu;
+  double l = 0;
+
+  void Invalidate() { model_valid = cost_valid = false; }
+  void ModelDerivatives(const Vector& at) {
+    if (model_valid && at == model_x) return;
+    dynamics->Evaluate(at, *u, &f, &fx, &fu);
+    model_x = at;
+    model_valid = true;
+  }
+  void CostDerivatives(const Vector& at) {
+    if (cost_valid && at == cost_x) return;
+    running_cost->Evaluate(at, *u, &l, &lx, &lu, nullptr, nullptr, nullptr);
+    cost_x = at;
+    cost_valid = true;
+  }
+  // dS/ds = h fx S + [0 | h fu] for the parameters (x_k, u_k); see DoStep for dF/dh.
+  void SensitivityRhs(const Vector& at, const Matrix& s, Matrix* ds) {
+    ModelDerivatives(at);
+    ds->noalias() = h * fx * s;
+    ds->rightCols(m) += h * fu;
+  }
+  // dqS/ds = h lx' S + [0 | h lu'].
+  void CostSensitivityRhs(const Vector& at, const Matrix& s, Eigen::RowVectorXd* dq) {
+    if (running_cost == nullptr) {
+      dq->setZero(s.cols());
+      return;
+    }
+    CostDerivatives(at);
+    dq->noalias() = h * lx.transpose() * s;
+    dq->tail(m) += h * lu.transpose();
+  }
 };
 
 Eigen::Map<Vector> View(N_Vector v) {
@@ -71,10 +115,10 @@ int SensitivityRhs(int count, realtype, N_Vector y, N_Vector, N_Vector* yS, N_Ve
   return Guarded(user_data, [&](CallbackData& d) {
     d.x = View(y).head(d.n);
     LoadSensitivities(yS, count, d.n, &d.S);
-    d.equations->SensitivityRhs(d.x, d.S, &d.dS);
+    d.SensitivityRhs(d.x, d.S, &d.dS);
     for (int i = 0; i < count; ++i) View(ySdot[i]).head(d.n) = d.dS.col(i);
     if (d.cost_in_state) {
-      d.equations->CostSensitivityRhs(d.x, d.S, &d.dqS);
+      d.CostSensitivityRhs(d.x, d.S, &d.dqS);
       for (int i = 0; i < count; ++i) View(ySdot[i])[d.n] = d.dqS[i];
       if (!d.dqS.allFinite()) return 1;
     }
@@ -87,7 +131,7 @@ int CostSensitivityRhs(int count, realtype, N_Vector y, N_Vector* yS, N_Vector,
   return Guarded(user_data, [&](CallbackData& d) {
     d.x = View(y).head(d.n);
     LoadSensitivities(yS, count, d.n, &d.S);
-    d.equations->CostSensitivityRhs(d.x, d.S, &d.dqS);
+    d.CostSensitivityRhs(d.x, d.S, &d.dqS);
     for (int i = 0; i < count; ++i) N_VGetArrayPointer(yQSdot[i])[0] = d.dqS[i];
     return d.dqS.allFinite() ? 0 : 1;
   });
@@ -111,6 +155,23 @@ void KeepErrorMessage(int, const char* module, const char* function, char* messa
                                                message);
 }
 
+void RecordStats(void* mem, bool sensitivities, CvodesIntegrator::Stats* stats) {
+  *stats = CvodesIntegrator::Stats();
+  CVodeGetNumSteps(mem, &stats->steps);
+  CVodeGetNumRhsEvals(mem, &stats->rhs_evals);
+  if (sensitivities) {
+    CVodeGetSensNumRhsEvals(mem, &stats->sensitivity_rhs_evals);
+    CVodeGetSensNumNonlinSolvIters(mem, &stats->sensitivity_nonlinear_iterations);
+  }
+  CVodeGetNumLinSolvSetups(mem, &stats->linear_setups);
+  CVodeGetNumJacEvals(mem, &stats->jacobian_evals);
+  CVodeGetNumNonlinSolvIters(mem, &stats->nonlinear_iterations);
+  CVodeGetNumErrTestFails(mem, &stats->error_test_failures);
+  CVodeGetLastOrder(mem, &stats->last_order);
+  CVodeGetActualInitStep(mem, &stats->first_step);
+  CVodeGetLastStep(mem, &stats->last_step);
+}
+
 }  // namespace
 
 // SUNDIALS objects for one (n, m); members are destroyed in reverse order, context last.
@@ -122,7 +183,7 @@ void KeepErrorMessage(int, const char* module, const char* function, char* messa
 // AddressSanitizer builds showed it, and wrong cost gradients with it), so that path is avoided.
 struct CvodesIntegrator::Workspace {
   Workspace(Method method, const IntegratorOptions& options, int n, int m)
-      : n(n), m(m), parameters(n + m + 1), cost_in_state(method == Method::kAdams) {
+      : n(n), m(m), parameters(n + m), cost_in_state(method == Method::kAdams) {
     const int size = n + (cost_in_state ? 1 : 0);
     state = MakeSerialVector(size, context.get());
     // Fused vector operations run the many small sensitivity-vector updates in single loops.
@@ -173,6 +234,7 @@ struct CvodesIntegrator::Workspace {
       CheckSundialsFlag(CVodeSetQuadSensErrCon(mem, errcon), "CVodeSetQuadSensErrCon");
     }
     data.n = n;
+    data.m = m;
     data.cost_in_state = cost_in_state;
     data.S.resize(n, parameters);
     data.dS.resize(n, parameters);
@@ -224,6 +286,11 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
   void* mem = ws.memory.get();
   const StepEquations equations(dynamics, running_cost, u, h);
   ws.data.equations = &equations;
+  ws.data.dynamics = &dynamics;
+  ws.data.running_cost = running_cost;
+  ws.data.u = &u;
+  ws.data.h = h;
+  ws.data.Invalidate();
   ws.data.error.clear();
   ws.solver_message.clear();
   const bool derivatives = output == StepOutput::kDerivatives;
@@ -237,11 +304,10 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
     CheckSundialsFlag(CVodeQuadReInit(mem, ws.cost.get()), "CVodeQuadReInit");
   }
   if (derivatives) {
-    const Matrix S0 = equations.InitialSensitivities();
-    for (int i = 0; i < ws.parameters; ++i) {
+    for (int i = 0; i < ws.parameters; ++i) {  // S(0) = [I | 0]
       auto column = View((*ws.state_sensitivities)[i]);
-      column.head(n) = S0.col(i);
-      if (ws.cost_in_state) column[n] = 0.0;
+      column.setZero();
+      if (i < n) column[i] = 1.0;
     }
     CheckSundialsFlag(CVodeSensReInit(mem, CV_STAGGERED, ws.state_sensitivities->get()),
                       "CVodeSensReInit");
@@ -255,12 +321,16 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
   }
   // The stop time keeps CVODES from stepping past s = 1, where u changes.
   CheckSundialsFlag(CVodeSetStopTime(mem, 1.0), "CVodeSetStopTime");
+  // No CVodeSetInitStep: CVODES's own first step is tiny (1e-9 of the step at rtol 1e-8, bound
+  // by the cost quadrature that starts at 0), but it may grow 10^4-fold after one step, and a
+  // first step estimated from x'' (tried) left the internal step counts unchanged (10 on the
+  // 8-state model at h = 1e-3, 16-18 on the linear oscillator at h = 0.01, rtol 1e-8): the
+  // order ramp after each restart (order 1, then one order up at most every q + 1 steps) is
+  // what costs the steps, not the first step.
 
   realtype s = 0.0;
   const int flag = CVode(mem, 1.0, ws.state.get(), &s, CV_NORMAL);
-  long steps = 0;
-  CVodeGetNumSteps(mem, &steps);
-  last_internal_steps_ = steps;
+  RecordStats(mem, derivatives, &last_stats_);
   ws.data.equations = nullptr;
   if (flag < 0) {
     result->message = name() + ": CVode failed: " + CvodeFlagName(flag);
@@ -292,11 +362,21 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
   }
   result->A = S.leftCols(n);
   result->B = S.middleCols(n, m);
-  result->F_h = S.col(n + m);
   result->cost_x = qS.head(n).transpose();
   result->cost_u = qS.segment(n, m).transpose();
-  result->cost_h = qS[n + m];
+  // h is not a sensitivity parameter. The model is autonomous and u is held, so x_next is the
+  // time-h flow phi_h(x_k) and c the integral of l over it: dF/dh = f(phi_h(x_k), u) and
+  // dc/dh = l(phi_h(x_k), u), evaluated at x_next (as accurate as the state, within the
+  // tolerance). One parameter fewer: 11 -> 10 sensitivities on 8 states, 4 -> 3 on the linear
+  // problem, at a callgrind cost of ~9% and ~25% of a derivative step.
+  dynamics.Evaluate(result->x_next, u, &result->F_h, nullptr, nullptr);
+  result->cost_h = 0.0;
+  if (running_cost != nullptr) {
+    running_cost->Evaluate(result->x_next, u, &result->cost_h, nullptr, nullptr, nullptr, nullptr,
+                           nullptr);
+  }
   return true;
 }
 
 }  // namespace multiphase
+

@@ -1,6 +1,7 @@
-// One step by SUNDIALS CVODES, with forward sensitivity analysis to p = (x_k, u_k, h) and the
+// One step by SUNDIALS CVODES, with forward sensitivity analysis to p = (x_k, u_k) and the
 // running cost as a quadrature with quadrature sensitivities (see step_equations.h), so that
-// x_next, A, B, F_h, c and its gradient all come from one adaptive solve on s in [0, 1].
+// x_next, A, B, c and its gradient all come from one adaptive solve on s in [0, 1]; F_h and
+// dc/dh are f and l at x_next (the model is autonomous: see DoStep).
 // (cvodes_adams carries the cost as an extra state instead: see the Workspace in the .cc.)
 //
 //   cvodes_bdf:   variable-order BDF with Newton iteration and a dense direct linear solver
@@ -31,7 +32,16 @@ class CvodesIntegrator : public Integrator {
   std::unique_ptr<Integrator> Clone() const override;
   const IntegratorOptions& options() const { return options_; }
   // Internal CVODES steps taken by the last call of Step.
-  long last_internal_steps() const { return last_internal_steps_; }
+  long last_internal_steps() const { return last_stats_.steps; }
+  // CVODES's counters for the last call of Step (for profiling and tests).
+  struct Stats {
+    long steps = 0, rhs_evals = 0, sensitivity_rhs_evals = 0, linear_setups = 0,
+         jacobian_evals = 0, nonlinear_iterations = 0, sensitivity_nonlinear_iterations = 0,
+         error_test_failures = 0;
+    int last_order = 0;
+    double first_step = 0, last_step = 0;
+  };
+  const Stats& last_stats() const { return last_stats_; }
 
  protected:
   bool DoStep(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
@@ -44,7 +54,7 @@ class CvodesIntegrator : public Integrator {
   Method method_;
   IntegratorOptions options_;
   std::unique_ptr<Workspace> workspace_;  // Created for the sizes of the first step.
-  long last_internal_steps_ = 0;
+  Stats last_stats_;
 };
 
 }  // namespace multiphase
