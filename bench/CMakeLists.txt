@@ -12,10 +12,15 @@ add_executable(hopper_bench hopper_bench.cc)
 target_link_libraries(hopper_bench PRIVATE Multiphase::hybrid Multiphase::models
                       benchmark::benchmark benchmark::benchmark_main)
 
+add_executable(work_precision_bench work_precision_bench.cc)
+target_link_libraries(work_precision_bench PRIVATE Multiphase::hybrid Multiphase::models
+                      benchmark::benchmark benchmark::benchmark_main)
+
 add_custom_target(bench
   COMMAND integrator_bench --benchmark_min_time=0.2
   COMMAND ilqr_bench
   COMMAND hopper_bench
-  DEPENDS integrator_bench ilqr_bench hopper_bench
+  COMMAND work_precision_bench
+  DEPENDS integrator_bench ilqr_bench hopper_bench work_precision_bench
   WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
   COMMENT "Benchmarks (Google Benchmark)" USES_TERMINAL)

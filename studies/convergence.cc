@@ -144,6 +144,45 @@ nlohmann::json Column(const std::vector<Measurement>& ms, double Measurement::*f
   return out;
 }
 
+// The work-precision target of the accurate path (issue 11): on one discretized problem (the
+// tolerance study's grid) and against its exact-flow J*, cvodes_bdf at the loosest tolerance
+// of the sweep with |J* - J_ref| <= 1e-6 |J_ref| costs at most 3x the wall time of rk4 on the
+// same grid. Both are warm-started from the same seed; one solve each, so the ratio carries
+// the machine's timing noise (bench/work_precision_bench repeats it).
+constexpr double kWorkPrecisionTarget = 1e-6, kWorkPrecisionRatio = 3.0;
+
+void RecordWorkPrecision(const ProblemCase& c, double J_ref, const Measurement& rk4,
+                         double rk4_error, const std::vector<Measurement>& bdf, ResultFile* results) {
+  const double bound = kWorkPrecisionTarget * std::abs(J_ref);
+  const Measurement* met = nullptr;
+  for (const Measurement& m : bdf) {  // loose to tight
+    if (std::abs(m.J - J_ref) <= bound) {
+      met = &m;
+      break;
+    }
+  }
+  const std::string wp = "conv.work_precision." + c.name, ratio_id = "conv.work_precision_ratio." + c.name;
+  results->Set(wp, "rk4", {{"step", c.cvodes_step}, {"relative_error", rk4_error / std::abs(J_ref)},
+                           {"wall_time", rk4.wall_time}, {"iterations", rk4.iterations}});
+  nlohmann::json ratio = nullptr;
+  std::string note;
+  if (met) {
+    results->Set(wp, "cvodes_bdf", {{"rtol", met->setting}, {"relative_error", std::abs(met->J - J_ref) / std::abs(J_ref)},
+                                    {"wall_time", met->wall_time}, {"iterations", met->iterations}});
+    ratio = met->wall_time / rk4.wall_time;
+    note = "wall time of cvodes_bdf at rtol " + FormatNumber(met->setting) + " over rk4's, both on the grid of step " +
+           FormatNumber(c.cvodes_step) + " s, reaching |J* - J_ref| <= 1e-6 |J_ref| (J_ref: cvodes_bdf at rtol 1e-12 on that grid)";
+  } else {
+    results->Set(wp, "cvodes_bdf", nullptr);
+    note = "cvodes_bdf reached 1e-6 |J_ref| at no tolerance of the sweep";
+  }
+  if (rk4_error > bound) note += "; rk4 on this grid misses 1e-6 |J_ref| (" + FormatNumber(rk4_error / std::abs(J_ref)) + ")";
+  results->Set(ratio_id, "cvodes_bdf", ratio);
+  results->Set(ratio_id, "target", kWorkPrecisionRatio);
+  results->Set(ratio_id, "note", note);
+  Progress(kStudy, c.name + " work-precision: " + note + ": " + (met ? FormatNumber(ratio.get<double>()) : "n/a"));
+}
+
 int Main(int argc, char** argv) {
   namespace po = boost::program_options;
   po::options_description extra("Convergence options");
@@ -170,6 +209,9 @@ int Main(int argc, char** argv) {
                      },
                      {0.04, 0.02, 0.01, 0.005, 0.0025}, 0.01, 0.01, true,
                      "linear switching system with a unit time cost per phase, switch instants optimized"});
+    // 1e-9 too: at 1e-8 the error of J* is 0.9e-6 |J_ref|, too close to the work-precision
+    // target (1e-6) to count on.
+    cases.back().tolerances = {1e-4, 1e-6, 1e-8, 1e-9, 1e-10};
   }
   if (problems_option.find("brachiation") != std::string::npos) {
     const BrachiationParameters bp;
@@ -209,6 +251,8 @@ int Main(int argc, char** argv) {
                      },
                      {0.004, 0.002, 0.001, 0.0005}, task.dt, 0.002, false,
                      "hopper cycle at the passive flight and stance durations"});
+    // 1e-11 too: J* is small (0.036), and at rtol 1e-10 its error is still 1.1e-6 |J_ref|.
+    cases.back().tolerances = {1e-4, 1e-6, 1e-8, 1e-10, 1e-11};
   }
   if (options.quick) {
     for (ProblemCase& c : cases) {
@@ -243,6 +287,17 @@ int Main(int argc, char** argv) {
     const Measurement step_reference = Solve(c, "rk4", tight, finest, problem_ilqr, &seed);
     Progress(kStudy, c.name + ": reference cvodes_bdf at rtol 1e-12, step " + FormatNumber(c.cvodes_step));
     const Measurement tolerance_reference = Solve(c, "cvodes_bdf", tight, c.cvodes_step, problem_ilqr, &seed);
+    // Work-precision on one discretized problem: rk4 on the tolerance study's grid, against the
+    // same reference as CVODES (the exact flow on that grid).
+    Progress(kStudy, c.name + ": rk4 on the tolerance study's grid, step " + FormatNumber(c.cvodes_step));
+    const Measurement grid_rk4 = Solve(c, "rk4", tight, c.cvodes_step, problem_ilqr, &seed);
+    const double grid_rk4_error = std::abs(grid_rk4.J - tolerance_reference.J);
+    {
+      std::string T;
+      for (int k = 0; k < grid_rk4.T.size(); ++k) T += (k ? ";" : "") + Cell(grid_rk4.T[k]);
+      csv->Row({c.name, "rk4", "grid", Cell(c.cvodes_step), Cell(grid_rk4.J), Cell(grid_rk4_error), T,
+                Cell(grid_rk4.gradient_beta), Cell(grid_rk4.wall_time), std::to_string(grid_rk4.iterations)});
+    }
     results.Set(id + ".reference", "step", {{"integrator", "rk4"}, {"step", finest}, {"J", step_reference.J},
                                            {"T", ToJson(step_reference.T)}});
     results.Set(id + ".reference", "tolerance", {{"integrator", "cvodes_bdf"}, {"rtol", 1e-12},
@@ -284,6 +339,9 @@ int Main(int argc, char** argv) {
       results.Set(id + ".wall_time", name, times);
       if (c.time_optimize) results.Set(id + ".T_error", name, T_errors);
       results.Set(id + ".observed_order", name, Slope(settings, errors));
+      if (name == "cvodes_bdf") {
+        RecordWorkPrecision(c, tolerance_reference.J, grid_rk4, grid_rk4_error, ms, &results);
+      }
       if (fixed_step) {
         for (const Measurement& m : ms) {
           if (name == "euler" && std::abs(m.setting - c.paper_step) < 1e-12) {

@@ -1,5 +1,7 @@
 """Convergence figure of one problem: |J* - J_ref| against the step (euler, rk4), against the
-tolerance (cvodes_bdf, cvodes_adams), and against wall time (work-precision).
+tolerance (cvodes_bdf, cvodes_adams), against wall time (work-precision), and the work-precision
+on one grid (the tolerance study's): rk4 on that grid (setting_kind "grid") and the CVODES
+tolerance sweeps against the same exact-flow reference, with the 1e-6 |J_ref| target.
 
 Usage: convergence.py <conv_data.csv> <problem> <output.png>
 """
@@ -29,20 +31,35 @@ def slope(xs, ys, points=3):
 
 def main(csv_path, problem, png_path):
     data = defaultdict(lambda: defaultdict(list))
+    grid = {}  # rk4 on the tolerance study's grid
     with open(csv_path) as f:
         for row in csv.DictReader(f):
             if row["problem"] != problem:
+                continue
+            if row["setting_kind"] == "grid":
+                grid = {k: float(row[k]) for k in ("setting", "J", "error", "wall_time")}
                 continue
             d = data[row["integrator"]]
             d["kind"] = row["setting_kind"]
             for key in ("setting", "error", "wall_time"):
                 d[key].append(float(row[key]))
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4))
+    fig, axes = plt.subplots(1, 4, figsize=(18, 4))
     for name, d in data.items():
         err = [max(e, 1e-16) for e in d["error"]]
         ax = axes[0] if d["kind"] == "step" else axes[1]
         ax.loglog(d["setting"], err, "o-", color=COLORS.get(name), label=f"{name} (slope {slope(d['setting'], d['error']):.2f})")
         axes[2].loglog(d["wall_time"], err, "o-", color=COLORS.get(name), label=name)
+    if grid:
+        target = 1e-6 * abs(grid["J"])  # |J_ref| to 1e-6 relative, as good as the study's
+        for name, d in data.items():
+            if d["kind"] != "step":
+                axes[3].loglog(d["wall_time"], [max(e, 1e-16) for e in d["error"]], "o-", color=COLORS.get(name),
+                               label=f"{name} (rtol sweep)")
+        axes[3].loglog([grid["wall_time"]], [max(grid["error"], 1e-16)], "s", ms=9, color=COLORS["rk4"],
+                       label=f"rk4, step {grid['setting']:g}")
+        axes[3].axhline(target, color="k", ls="--", lw=1, label="1e-6 |J_ref|")
+        axes[3].set_xlabel("wall time per solve [s]")
+        axes[3].set_title(f"one grid (step {grid['setting']:g}): vs its exact-flow J*")
     axes[0].set_xlabel("step h [s]"); axes[0].set_title("fixed step: error of J* vs h")
     axes[1].set_xlabel("rtol (atol = rtol/100)"); axes[1].set_title("CVODES on a fixed grid: error vs tolerance")
     axes[2].set_xlabel("wall time per solve [s]"); axes[2].set_title("work-precision")
