@@ -205,6 +205,12 @@ struct CvodesIntegrator::Workspace {
     AttachCorrector(mem, method == Method::kBdf, state.get(), context.get(), &corrector);
     if (method == Method::kBdf) CheckSundialsFlag(CVodeSetJacFn(mem, RhsJacobian), "CVodeSetJacFn");
 
+    // The staggered corrector (the sensitivities corrected after the state has converged,
+    // with the state's Newton matrix): CV_SIMULTANEOUS took 16% more instructions per step
+    // with derivatives (callgrind, 8 states, rtol 1e-8), its iterations running until the
+    // state converged. CVODES's defaults for the linear-solver setup were kept: a
+    // CVodeSetDeltaGammaMaxLSetup of 0.5 changed nothing and 2 cost 24% more (stale Newton
+    // matrices took more sensitivity iterations), and the LU and Jacobian together are ~2%.
     CheckSundialsFlag(CVodeSensInit(mem, parameters, CV_STAGGERED, SensitivityRhs,
                                     state_sensitivities->get()),
                       "CVodeSensInit");
@@ -321,6 +327,15 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
   }
   // The stop time keeps CVODES from stepping past s = 1, where u changes.
   CheckSundialsFlag(CVodeSetStopTime(mem, 1.0), "CVodeSetStopTime");
+  // Every step restarts, value steps too. A rollout's value steps could continue one
+  // integration across the step boundaries instead (tried: the step from x_next on the same
+  // model and h kept the BDF history, the stop time at each boundary, the cost as the growth of
+  // one quadrature). With u held constant that took 1.4 internal steps per step against 14.8,
+  // but with u changing at every boundary the history across the jump of f left errors of
+  // 1e3 to 1e11 tolerances against the exact flow (linear oscillator, 100 steps of 0.01,
+  // rtol 1e-8 and 1e-10) where the restarted steps stayed within 3e3 (the global error of
+  // the 100 steps): CVODES must be reinitialized where the right-hand side jumps.
+  //
   // No CVodeSetInitStep: CVODES's own first step is tiny (1e-9 of the step at rtol 1e-8, bound
   // by the cost quadrature that starts at 0), but it may grow 10^4-fold after one step, and a
   // first step estimated from x'' (tried) left the internal step counts unchanged (10 on the
