@@ -1,5 +1,6 @@
 // Work-precision of the accurate path (issue 11): on each problem's grid, the wall time of
-// cvodes_bdf at the loosest tolerance with |J* - J_ref| <= 1e-6 |J_ref| against rk4's on the
+// cvodes_bdf at the cheapest tolerance with |J* - J_ref| <= 1e-6 |J_ref| (of a few, timed once
+// each; loose tolerances may cost iterations) against rk4's on the
 // same grid, J_ref being J* with cvodes_bdf at rtol 1e-12 on that grid (the exact flow). Target:
 // ratio <= 3. The problems and grids are the convergence study's tolerance grids (linear
 // switching at fixed durations, brachiation individually at the paper's times, the hopper
@@ -126,11 +127,21 @@ void BM_WorkPrecision(benchmark::State& state, const std::function<Case()>& make
   auto rk4 = MakeIntegrator("rk4");
   double rk4_J = 0, bdf_J = 0, rtol = 0;
   std::unique_ptr<Integrator> bdf;
-  for (double tol : c.tolerances) {  // the loosest tolerance that meets the bound
-    bdf = Bdf(tol);
-    bdf_J = c.solve(problem, *bdf);
-    rtol = tol;
-    if (std::abs(bdf_J - J_ref) <= bound) break;
+  double fastest = 1e300;
+  for (double tol : c.tolerances) {  // the cheapest tolerance that meets the bound
+    auto candidate = Bdf(tol);
+    double J = 0;
+    const double seconds = Seconds([&] { J = c.solve(problem, *candidate); });
+    if (std::abs(J - J_ref) <= bound && seconds < fastest) {
+      fastest = seconds;
+      bdf = std::move(candidate);
+      rtol = tol;
+      bdf_J = J;
+    }
+  }
+  if (!bdf) {
+    state.SkipWithError("cvodes_bdf missed 1e-6 |J_ref| at every tolerance");
+    return;
   }
   for (auto _ : state) {
     double rk4_s = 1e300, bdf_s = 1e300;
@@ -148,7 +159,6 @@ void BM_WorkPrecision(benchmark::State& state, const std::function<Case()>& make
   state.counters["bdf_rtol"] = rtol;
   state.counters["bdf_rel_error"] = std::abs(bdf_J - J_ref) / std::abs(J_ref);
   state.counters["rk4_rel_error"] = std::abs(rk4_J - J_ref) / std::abs(J_ref);
-  if (std::abs(bdf_J - J_ref) > bound) state.SkipWithError("cvodes_bdf missed 1e-6 |J_ref| at every tolerance");
 }
 
 void RegisterAll() {

@@ -52,13 +52,14 @@ struct CallbackData {
     cost_x = at;
     cost_valid = true;
   }
-  // dS/ds = h fx S + [0 | h fu] for the parameters (x_k, u_k); see DoStep for dF/dh.
+  // dS/ds = h fx S + [0 | h fu | f] for the parameters (x_k, u_k, h).
   void SensitivityRhs(const Vector& at, const Matrix& s, Matrix* ds) {
     ModelDerivatives(at);
     ds->noalias() = h * fx * s;
-    ds->rightCols(m) += h * fu;
+    ds->middleCols(n, m) += h * fu;
+    ds->col(n + m) += f;
   }
-  // dqS/ds = h lx' S + [0 | h lu'].
+  // dqS/ds = h lx' S + [0 | h lu' | l].
   void CostSensitivityRhs(const Vector& at, const Matrix& s, Eigen::RowVectorXd* dq) {
     if (running_cost == nullptr) {
       dq->setZero(s.cols());
@@ -66,7 +67,8 @@ struct CallbackData {
     }
     CostDerivatives(at);
     dq->noalias() = h * lx.transpose() * s;
-    dq->tail(m) += h * lu.transpose();
+    dq->segment(n, m) += h * lu.transpose();
+    (*dq)(n + m) += l;
   }
 };
 
@@ -183,7 +185,7 @@ void RecordStats(void* mem, bool sensitivities, CvodesIntegrator::Stats* stats) 
 // AddressSanitizer builds showed it, and wrong cost gradients with it), so that path is avoided.
 struct CvodesIntegrator::Workspace {
   Workspace(Method method, const IntegratorOptions& options, int n, int m)
-      : n(n), m(m), parameters(n + m), cost_in_state(method == Method::kAdams) {
+      : n(n), m(m), parameters(n + m + 1), cost_in_state(method == Method::kAdams) {
     const int size = n + (cost_in_state ? 1 : 0);
     state = MakeSerialVector(size, context.get());
     // Fused vector operations run the many small sensitivity-vector updates in single loops.
@@ -310,7 +312,7 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
     CheckSundialsFlag(CVodeQuadReInit(mem, ws.cost.get()), "CVodeQuadReInit");
   }
   if (derivatives) {
-    for (int i = 0; i < ws.parameters; ++i) {  // S(0) = [I | 0]
+    for (int i = 0; i < ws.parameters; ++i) {  // S(0) = [I | 0 | 0]
       auto column = View((*ws.state_sensitivities)[i]);
       column.setZero();
       if (i < n) column[i] = 1.0;
@@ -379,17 +381,15 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
   result->B = S.middleCols(n, m);
   result->cost_x = qS.head(n).transpose();
   result->cost_u = qS.segment(n, m).transpose();
-  // h is not a sensitivity parameter. The model is autonomous and u is held, so x_next is the
-  // time-h flow phi_h(x_k) and c the integral of l over it: dF/dh = f(phi_h(x_k), u) and
-  // dc/dh = l(phi_h(x_k), u), evaluated at x_next (as accurate as the state, within the
-  // tolerance). One parameter fewer: 11 -> 10 sensitivities on 8 states, 4 -> 3 on the linear
-  // problem, at a callgrind cost of ~9% and ~25% of a derivative step.
-  dynamics.Evaluate(result->x_next, u, &result->F_h, nullptr, nullptr);
-  result->cost_h = 0.0;
-  if (running_cost != nullptr) {
-    running_cost->Evaluate(result->x_next, u, &result->cost_h, nullptr, nullptr, nullptr, nullptr,
-                           nullptr);
-  }
+  // F_h and dc/dh are sensitivities too, although the model is autonomous and the exact flow
+  // gives dF/dh = f(x_next, u), dc/dh = l(x_next, u) without one (tried: 10 sensitivities
+  // instead of 11 on 8 states, 9% fewer instructions per step). Those are the derivatives of
+  // the exact flow; the sensitivity, on CVODES's own steps, is the derivative of the map it
+  // computed, and the outer loop needs the gradient of the J it sees: on the linear problem
+  // with its durations optimized, rtol 1e-8 and 1e-9 took 50 and 46 iterations with f(x_next)
+  // against 23 and 24 with the sensitivity (convergence study, linear).
+  result->F_h = S.col(n + m);
+  result->cost_h = qS[n + m];
   return true;
 }
 

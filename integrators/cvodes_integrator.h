@@ -1,7 +1,6 @@
-// One step by SUNDIALS CVODES, with forward sensitivity analysis to p = (x_k, u_k) and the
+// One step by SUNDIALS CVODES, with forward sensitivity analysis to p = (x_k, u_k, h) and the
 // running cost as a quadrature with quadrature sensitivities (see step_equations.h), so that
-// x_next, A, B, c and its gradient all come from one adaptive solve on s in [0, 1]; F_h and
-// dc/dh are f and l at x_next (the model is autonomous: see DoStep).
+// x_next, A, B, F_h, c and its gradient all come from one adaptive solve on s in [0, 1].
 // (cvodes_adams carries the cost as an extra state instead: see the Workspace in the .cc.)
 //
 //   cvodes_bdf:   variable-order BDF with Newton iteration and a dense direct linear solver

@@ -145,21 +145,20 @@ nlohmann::json Column(const std::vector<Measurement>& ms, double Measurement::*f
 }
 
 // The work-precision target of the accurate path (issue 11): on one discretized problem (the
-// tolerance study's grid) and against its exact-flow J*, cvodes_bdf at the loosest tolerance
+// tolerance study's grid) and against its exact-flow J*, cvodes_bdf at the cheapest tolerance
 // of the sweep with |J* - J_ref| <= 1e-6 |J_ref| costs at most 3x the wall time of rk4 on the
-// same grid. Both are warm-started from the same seed; one solve each, so the ratio carries
-// the machine's timing noise (bench/work_precision_bench repeats it).
+// same grid. The cheapest, not the loosest: noise in J* and in the gradients at loose
+// tolerances costs iterations (linear, time-optimized: rtol 1e-8 took 12 s, 1e-10 4 s). Both
+// are warm-started from the same seed; one solve each, so the ratio carries the machine's
+// timing noise (bench/work_precision_bench repeats it).
 constexpr double kWorkPrecisionTarget = 1e-6, kWorkPrecisionRatio = 3.0;
 
-void RecordWorkPrecision(const ProblemCase& c, double J_ref, const Measurement& rk4,
-                         double rk4_error, const std::vector<Measurement>& bdf, ResultFile* results) {
+void RecordWorkPrecision(const ProblemCase& c, double J_ref, const Measurement& rk4, double rk4_error,
+                         const std::vector<Measurement>& bdf, ResultFile* results) {
   const double bound = kWorkPrecisionTarget * std::abs(J_ref);
   const Measurement* met = nullptr;
-  for (const Measurement& m : bdf) {  // loose to tight
-    if (std::abs(m.J - J_ref) <= bound) {
-      met = &m;
-      break;
-    }
+  for (const Measurement& m : bdf) {
+    if (std::abs(m.J - J_ref) <= bound && (!met || m.wall_time < met->wall_time)) met = &m;
   }
   const std::string wp = "conv.work_precision." + c.name, ratio_id = "conv.work_precision_ratio." + c.name;
   results->Set(wp, "rk4", {{"step", c.cvodes_step}, {"relative_error", rk4_error / std::abs(J_ref)},
@@ -170,8 +169,9 @@ void RecordWorkPrecision(const ProblemCase& c, double J_ref, const Measurement& 
     results->Set(wp, "cvodes_bdf", {{"rtol", met->setting}, {"relative_error", std::abs(met->J - J_ref) / std::abs(J_ref)},
                                     {"wall_time", met->wall_time}, {"iterations", met->iterations}});
     ratio = met->wall_time / rk4.wall_time;
-    note = "wall time of cvodes_bdf at rtol " + FormatNumber(met->setting) + " over rk4's, both on the grid of step " +
-           FormatNumber(c.cvodes_step) + " s, reaching |J* - J_ref| <= 1e-6 |J_ref| (J_ref: cvodes_bdf at rtol 1e-12 on that grid)";
+    note = "wall time of cvodes_bdf at rtol " + FormatNumber(met->setting) +
+           " (the cheapest of the sweep with |J* - J_ref| <= 1e-6 |J_ref|) over rk4's, both on the grid of step " +
+           FormatNumber(c.cvodes_step) + " s (J_ref: cvodes_bdf at rtol 1e-12 on that grid)";
   } else {
     results->Set(wp, "cvodes_bdf", nullptr);
     note = "cvodes_bdf reached 1e-6 |J_ref| at no tolerance of the sweep";
