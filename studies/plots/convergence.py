@@ -59,7 +59,10 @@ def main(csv_path, problem, png_path):
                        label=f"rk4, step {grid['setting']:g}")
         axes[3].axhline(target, color="k", ls="--", lw=1, label="1e-6 |J_ref|")
         axes[3].set_xlabel("wall time per solve [s]")
-        axes[3].set_title(f"one grid (step {grid['setting']:g}): vs its exact-flow J*")
+        bdf = data.get("cvodes_bdf", {})
+        passing = [t for e, t in zip(bdf.get("error", []), bdf.get("wall_time", [])) if e <= target]
+        ratio = f"cvodes_bdf/rk4 = {min(passing) / grid['wall_time']:.1f}x" if passing else "cvodes_bdf misses 1e-6"
+        axes[3].set_title(f"one grid (step {grid['setting']:g}) vs its exact-flow J*: {ratio}", fontsize=9)
     axes[0].set_xlabel("step h [s]"); axes[0].set_title("fixed step: error of J* vs h")
     axes[1].set_xlabel("rtol (atol = rtol/100)"); axes[1].set_title("CVODES on a fixed grid: error vs tolerance")
     axes[2].set_xlabel("wall time per solve [s]"); axes[2].set_title("work-precision")
