@@ -33,7 +33,16 @@ class CvodesIntegrator : public Integrator {
   double relative_accuracy() const override { return options_.rtol; }
   const IntegratorOptions& options() const { return options_; }
   // Internal CVODES steps taken by the last call of Step.
-  long last_internal_steps() const { return last_internal_steps_; }
+  long last_internal_steps() const { return last_stats_.steps; }
+  // CVODES's counters for the last call of Step (for profiling and tests).
+  struct Stats {
+    long steps = 0, rhs_evals = 0, sensitivity_rhs_evals = 0, linear_setups = 0,
+         jacobian_evals = 0, nonlinear_iterations = 0, sensitivity_nonlinear_iterations = 0,
+         error_test_failures = 0;
+    int last_order = 0;
+    double first_step = 0, last_step = 0;
+  };
+  const Stats& last_stats() const { return last_stats_; }
 
  protected:
   bool DoStep(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
@@ -46,7 +55,7 @@ class CvodesIntegrator : public Integrator {
   Method method_;
   IntegratorOptions options_;
   std::unique_ptr<Workspace> workspace_;  // Created for the sizes of the first step.
-  long last_internal_steps_ = 0;
+  Stats last_stats_;
 };
 
 }  // namespace multiphase
