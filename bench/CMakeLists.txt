@@ -8,6 +8,10 @@ add_executable(ilqr_bench ilqr_bench.cc)
 target_link_libraries(ilqr_bench PRIVATE Multiphase::hybrid Multiphase::models
                       benchmark::benchmark benchmark::benchmark_main)
 
+add_executable(ilqr_core_bench ilqr_core_bench.cc)
+target_link_libraries(ilqr_core_bench PRIVATE Multiphase::hybrid Multiphase::models
+                      benchmark::benchmark benchmark::benchmark_main)
+
 add_executable(hopper_bench hopper_bench.cc)
 target_link_libraries(hopper_bench PRIVATE Multiphase::hybrid Multiphase::models
                       benchmark::benchmark benchmark::benchmark_main)
@@ -15,7 +19,8 @@ target_link_libraries(hopper_bench PRIVATE Multiphase::hybrid Multiphase::models
 add_custom_target(bench
   COMMAND integrator_bench --benchmark_min_time=0.2
   COMMAND ilqr_bench
+  COMMAND ilqr_core_bench
   COMMAND hopper_bench
-  DEPENDS integrator_bench ilqr_bench hopper_bench
+  DEPENDS integrator_bench ilqr_bench ilqr_core_bench hopper_bench
   WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
   COMMENT "Benchmarks (Google Benchmark)" USES_TERMINAL)

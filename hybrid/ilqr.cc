@@ -1,11 +1,13 @@
 #include "hybrid/ilqr.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "hybrid/box_qp.h"
 #include "integrators/validation.h"
@@ -23,28 +25,62 @@ bool HasBounds(const Phase& phase) {
   return finite(phase.control_lower) || finite(phase.control_upper);
 }
 
-Vector LowerBound(const Phase& phase, int m) {
-  return phase.control_lower.size() ? phase.control_lower
-                                    : Vector::Constant(m, -std::numeric_limits<double>::infinity());
+void SetLowerBound(const Phase& phase, int m, Vector* lower) {
+  if (phase.control_lower.size()) {
+    *lower = phase.control_lower;
+  } else {
+    lower->setConstant(m, -std::numeric_limits<double>::infinity());
+  }
 }
-Vector UpperBound(const Phase& phase, int m) {
-  return phase.control_upper.size() ? phase.control_upper
-                                    : Vector::Constant(m, std::numeric_limits<double>::infinity());
+void SetUpperBound(const Phase& phase, int m, Vector* upper) {
+  if (phase.control_upper.size()) {
+    *upper = phase.control_upper;
+  } else {
+    upper->setConstant(m, std::numeric_limits<double>::infinity());
+  }
 }
 
-// Quu with negative eigenvalues clipped to zero, plus lambda times its (floored) diagonal.
-Matrix RegularizedHessian(const Matrix& Quu, double lambda) {
-  const Matrix symmetric = 0.5 * (Quu + Quu.transpose());
-  Eigen::SelfAdjointEigenSolver<Matrix> eigen(symmetric);
-  const Vector clipped = eigen.eigenvalues().cwiseMax(0.0);
-  Matrix H = eigen.eigenvectors() * clipped.asDiagonal() * eigen.eigenvectors().transpose();
-  if (lambda > 0.0) {
-    const double largest = H.diagonal().maxCoeff();
-    const double floor = largest > 0.0 ? 1e-12 * largest : 1.0;
-    H.diagonal() += lambda * H.diagonal().cwiseMax(floor);
+// The regularized Hessian of the step's QP: Quu (symmetrized) with its negative eigenvalues
+// clipped to zero, plus lambda times its diagonal floored at 1e-12 of the largest entry (1 if
+// that is not positive). When the Cholesky factorization of the symmetrized Quu succeeds, Quu is
+// positive definite and the clipping leaves it unchanged, so the eigendecomposition is skipped
+// and H = Quu + lambda diag (the same matrix up to rounding: the eigen-reconstruction
+// V max(D, 0) V' of a positive definite matrix only adds rounding errors). Only an indefinite
+// or singular Quu pays for the eigendecomposition. No allocation once the workspace is sized.
+class RegularizedHessian {
+ public:
+  // Writes H; returns true if H went through the eigenvalue clipping.
+  bool Compute(const Matrix& Quu, double lambda, Matrix* H) {
+    H->resize(Quu.rows(), Quu.cols());
+    *H = 0.5 * (Quu + Quu.transpose());
+    bool clipped = false;
+    if (H->rows() == 1) {
+      if (!((*H)(0, 0) > 0.0)) {
+        (*H)(0, 0) = std::max((*H)(0, 0), 0.0);  // the eigenvalue of a 1 x 1 matrix
+        clipped = true;
+      }
+    } else {
+      llt_.compute(*H);
+      if (llt_.info() != Eigen::Success) {
+        eigen_.compute(*H);
+        clipped_ = eigen_.eigenvalues().cwiseMax(0.0);
+        *H = eigen_.eigenvectors() * clipped_.asDiagonal() * eigen_.eigenvectors().transpose();
+        clipped = true;
+      }
+    }
+    if (lambda > 0.0) {
+      const double largest = H->diagonal().maxCoeff();
+      const double floor = largest > 0.0 ? 1e-12 * largest : 1.0;
+      H->diagonal() += lambda * H->diagonal().cwiseMax(floor);
+    }
+    return clipped;
   }
-  return H;
-}
+
+ private:
+  Eigen::LLT<Matrix> llt_;
+  Eigen::SelfAdjointEigenSolver<Matrix> eigen_;
+  Vector clipped_;
+};
 
 // Tassa's schedule (Tassa, Erez & Todorov, IROS 2012): consecutive increases multiply the
 // factor itself, so lambda reaches its maximum in a handful of failures instead of one decade
@@ -75,37 +111,74 @@ struct BackwardPassResult {
   double gradient_norm = 0.0;
 };
 
+// Everything the backward pass computes per step, sized at the first pass and reused: with it the
+// pass allocates nothing (on unbounded phases; the box QP of bounded ones keeps its own vectors).
+// Every product is written into a buffer with noalias() and sums are accumulated in the order
+// Eigen evaluates the expressions "a + b * c + ..." of the earlier version, so the arithmetic is
+// unchanged.
+struct BackwardWorkspace {
+  Vector Vx, Qx, Qu, t, Vx_next;
+  Matrix Vxx, VxxA, Qxx, BtVxx, Quu, Qux, H, LtQuu, GtVxx, Vxx_next;
+  Eigen::LLT<Matrix> factor;
+  RegularizedHessian regularized;
+  Vector lower, upper, qp_lower, qp_upper, warm;
+};
+
 // Fills gains and feedforward; returns false if a step's Hessian is not positive definite.
 bool BackwardPass(const HybridProblem& problem, const Trajectory& trajectory,
                   const Linearization& lin, double lambda,
                   std::vector<std::vector<Matrix>>* gains,
-                  std::vector<std::vector<Vector>>* feedforward, BackwardPassResult* out) {
+                  std::vector<std::vector<Vector>>* feedforward, BackwardWorkspace* w,
+                  BackwardPassResult* out) {
   *out = BackwardPassResult();
-  Vector Vx = lin.terminal_gradient;
-  Matrix Vxx = lin.terminal_hessian;
+  Vector& Vx = w->Vx;
+  Matrix& Vxx = w->Vxx;
+  Vx = lin.terminal_gradient;
+  Vxx = lin.terminal_hessian;
   for (int j = problem.phase_count() - 1; j >= 0; --j) {
     const Phase& phase = problem.phases[j];
     const int m = phase.dynamics->control_size();
     const bool bounded = HasBounds(phase);
-    const Vector lower = LowerBound(phase, m), upper = UpperBound(phase, m);
+    if (bounded) {
+      SetLowerBound(phase, m, &w->lower);
+      SetUpperBound(phase, m, &w->upper);
+    }
     auto& L = (*gains)[j];
     auto& l = (*feedforward)[j];
-    L.resize(phase.steps);
-    l.resize(phase.steps, Vector::Zero(m));
+    if (static_cast<int>(L.size()) != phase.steps) L.resize(phase.steps);
+    if (static_cast<int>(l.size()) != phase.steps) l.resize(phase.steps, Vector::Zero(m));
     for (int k = phase.steps - 1; k >= 0; --k) {
       const StepResult& s = lin.steps[j][k];
-      const Vector Qx = s.cost_x + s.A.transpose() * Vx;
-      const Vector Qu = s.cost_u + s.B.transpose() * Vx;
-      const Matrix VxxA = Vxx * s.A;
-      const Matrix Qxx = s.cost_xx + s.A.transpose() * VxxA;
-      const Matrix Quu = s.cost_uu + s.B.transpose() * Vxx * s.B;
-      const Matrix Qux = s.cost_ux + s.B.transpose() * VxxA;
-      const Matrix H = RegularizedHessian(Quu, lambda);
+      Vector& Qx = w->Qx;
+      Vector& Qu = w->Qu;
+      Matrix& Qxx = w->Qxx;
+      Matrix& Quu = w->Quu;
+      Matrix& Qux = w->Qux;
+      Qx = s.cost_x;
+      Qx.noalias() += s.A.transpose() * Vx;
+      Qu = s.cost_u;
+      Qu.noalias() += s.B.transpose() * Vx;
+      w->VxxA.noalias() = Vxx * s.A;
+      Qxx = s.cost_xx;
+      Qxx.noalias() += s.A.transpose() * w->VxxA;
+      w->BtVxx.noalias() = s.B.transpose() * Vxx;
+      Quu = s.cost_uu;
+      Quu.noalias() += w->BtVxx * s.B;
+      Qux = s.cost_ux;
+      Qux.noalias() += s.B.transpose() * w->VxxA;
+      Matrix& H = w->H;
+      w->regularized.Compute(Quu, lambda, &H);
       const Vector& u = trajectory.phases[j].u[k];
       if (bounded) {
         BoxQpResult qp;
-        const Vector warm = l[k].size() == m ? l[k] : Vector::Zero(m);
-        if (!SolveBoxQp(H, Qu, lower - u, upper - u, warm, &qp)) return false;
+        if (l[k].size() == m) {
+          w->warm = l[k];
+        } else {
+          w->warm.setZero(m);
+        }
+        w->qp_lower = w->lower - u;
+        w->qp_upper = w->upper - u;
+        if (!SolveBoxQp(H, Qu, w->qp_lower, w->qp_upper, w->warm, &qp)) return false;
         l[k] = qp.x;
         L[k].setZero(m, Qux.cols());
         if (qp.free.any()) {
@@ -119,23 +192,37 @@ bool BackwardPass(const HybridProblem& problem, const Trajectory& trajectory,
           for (int i : idx) out->gradient_norm = std::max(out->gradient_norm, std::abs(Qu[i]));
         }
       } else {
-        const Eigen::LLT<Matrix> factor(H);
-        if (factor.info() != Eigen::Success) return false;
-        l[k] = -factor.solve(Qu);
-        L[k] = -factor.solve(Qux);
+        w->factor.compute(H);
+        if (w->factor.info() != Eigen::Success) return false;
+        l[k] = w->factor.solve(Qu);
+        l[k] = -l[k];
+        L[k] = w->factor.solve(Qux);
+        L[k] = -L[k];
         out->gradient_norm = std::max(out->gradient_norm, Qu.cwiseAbs().maxCoeff());
       }
       out->dV1 += l[k].dot(Qu);
-      out->dV2 += 0.5 * l[k].dot(Quu * l[k]);
-      const Matrix LtQuu = L[k].transpose() * Quu;
-      Vx = Qx + LtQuu * l[k] + L[k].transpose() * Qu + Qux.transpose() * l[k];
-      Vxx = Qxx + LtQuu * L[k] + L[k].transpose() * Qux + Qux.transpose() * L[k];
-      Vxx = 0.5 * (Vxx + Vxx.transpose());
+      w->t.noalias() = Quu * l[k];
+      out->dV2 += 0.5 * l[k].dot(w->t);
+      w->LtQuu.noalias() = L[k].transpose() * Quu;
+      Vx = Qx;
+      Vx.noalias() += w->LtQuu * l[k];
+      Vx.noalias() += L[k].transpose() * Qu;
+      Vx.noalias() += Qux.transpose() * l[k];
+      Vxx = Qxx;
+      Vxx.noalias() += w->LtQuu * L[k];
+      Vxx.noalias() += L[k].transpose() * Qux;
+      Vxx.noalias() += Qux.transpose() * L[k];
+      Vxx = 0.5 * (Vxx + Vxx.transpose());  // in place, as the earlier version wrote it
     }
     if (j > 0) {  // Through the jump into phase j, (23)-(24).
       const Matrix& Gamma = lin.jump_jacobians[j - 1];
-      Vx = lin.via_gradients[j - 1] + Gamma.transpose() * Vx;
-      Vxx = lin.via_hessians[j - 1] + Gamma.transpose() * Vxx * Gamma;
+      w->Vx_next = lin.via_gradients[j - 1];
+      w->Vx_next.noalias() += Gamma.transpose() * Vx;
+      Vx.swap(w->Vx_next);
+      w->GtVxx.noalias() = Gamma.transpose() * Vxx;
+      w->Vxx_next = lin.via_hessians[j - 1];
+      w->Vxx_next.noalias() += w->GtVxx * Gamma;
+      Vxx.swap(w->Vxx_next);
     }
   }
   return true;
@@ -204,27 +291,32 @@ HybridIlqr::HybridIlqr(const Integrator& integrator, const IlqrOptions& options)
 IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* initial_controls,
                               IlqrSolution* solution) {
   const auto start = Clock::now();
+  // Everything is validated here, once; the loops below trust their own buffers.
   problem.Validate();
   IlqrSummary summary;
+  // Records up to a bound reserved at once, so that iterations do not reallocate.
+  summary.iterations.reserve(std::min(options_.max_iterations, 1000));
   Controls controls = initial_controls ? *initial_controls : NominalControls(problem);
   CheckControls(problem, controls);
   for (int j = 0; j < problem.phase_count(); ++j)
     for (auto& u : controls[j]) u = ClampToBounds(problem.phases[j], u);
 
   std::string error;
-  Trajectory current;
+  Trajectory current, trial;  // the accepted trajectory and the line search's candidate
   ++summary.num_rollouts;
-  if (!evaluator_.Rollout(problem, controls, &current, &error)) {
+  if (!evaluator_.RolloutUnchecked(problem, controls, &current, &error)) {
     summary.termination = IlqrTermination::kFailure;
     summary.message = "initial rollout failed: " + error;
     summary.num_failed_rollouts = 1;
     summary.total_time = Seconds(start);
     return summary;
   }
+  trial = current;  // sizes the candidate's buffers
   summary.initial_cost = summary.final_cost = current.cost.total();
   solution->gains.assign(problem.phase_count(), {});
   solution->feedforward.assign(problem.phase_count(), {});
   auto lin = std::make_shared<Linearization>();
+  BackwardWorkspace workspace;
   Regularization lambda(options_);
   bool need_linearization = true, small_change = false;
   auto finish_iteration = [&](const IlqrIteration& record) {
@@ -259,7 +351,7 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
     t0 = Clock::now();
     BackwardPassResult backward;
     while (!BackwardPass(problem, current, *lin, lambda.value(), &solution->gains,
-                         &solution->feedforward, &backward)) {
+                         &solution->feedforward, &workspace, &backward)) {
       lambda.Increase();
       if (lambda.exhausted()) break;
     }
@@ -290,19 +382,13 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
 
     // Forward pass with backtracking on alpha.
     t0 = Clock::now();
-    Trajectory trial;
     bool accepted = false;
     for (double alpha = 1.0; alpha >= options_.min_step_size * (1 - 1e-12);
          alpha *= options_.step_size_factor) {
       ++record.line_search_trials;
       ++summary.num_rollouts;
-      const auto& gains = solution->gains;
-      const auto& ff = solution->feedforward;
-      const ControlLaw law = [&](int j, int k, const Vector& x) -> Vector {
-        const PhaseTrajectory& pt = current.phases[j];
-        return pt.u[k] + alpha * ff[j][k] + gains[j][k] * (x - pt.x[k]);
-      };
-      if (!evaluator_.Rollout(problem, law, &trial, &error)) {
+      if (!evaluator_.RolloutFeedback(problem, current, solution->feedforward, solution->gains,
+                                      alpha, &trial, &error)) {
         ++summary.num_failed_rollouts;
         continue;
       }
@@ -319,7 +405,7 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
     record.forward_time = Seconds(t0);
 
     if (accepted) {
-      current = std::move(trial);
+      std::swap(current, trial);  // the old trajectory's buffers serve the next line search
       need_linearization = true;
       lambda.Decrease();
       small_change = record.cost_change < options_.function_tolerance * std::abs(J);

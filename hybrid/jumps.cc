@@ -13,7 +13,13 @@ AffineJump AffineJump::Identity(int n) {
 }
 
 void AffineJump::Evaluate(const Vector& x_minus, Vector* x_plus, Matrix* jacobian) const {
-  *x_plus = Gamma_ * x_minus + gamma_;
+  if (x_plus == &x_minus) {
+    *x_plus = Gamma_ * x_minus + gamma_;
+  } else {  // In place: no temporary (rollouts jump at every switch).
+    x_plus->resize(Gamma_.rows());
+    x_plus->noalias() = Gamma_ * x_minus;
+    *x_plus += gamma_;
+  }
   if (jacobian) *jacobian = Gamma_;
 }
 

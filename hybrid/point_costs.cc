@@ -16,6 +16,20 @@ void CheckWeightMatrix(const std::string& what, const Matrix& W, Eigen::Index si
   }
 }
 
+// e' W e with e = v - ref, and W e into We when not null; by loops over the (small) sizes so
+// that no temporary is allocated (the costs run on every step of every rollout).
+double QuadraticForm(const Matrix& W, const Vector& v, const Vector& ref, Vector* We) {
+  const Eigen::Index n = v.size();
+  double value = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double row = 0.0;
+    for (Eigen::Index j = 0; j < n; ++j) row += W(i, j) * (v[j] - ref[j]);
+    value += (v[i] - ref[i]) * row;
+    if (We) (*We)[i] = row;
+  }
+  return value;
+}
+
 }  // namespace
 
 QuadraticPointCost::QuadraticPointCost(const Matrix& Q, const Vector& target)
@@ -26,10 +40,13 @@ QuadraticPointCost::QuadraticPointCost(const Matrix& Q, const Vector& target)
 
 void QuadraticPointCost::Evaluate(const Vector& x, double* value, Vector* gradient,
                                   Matrix* hessian) const {
-  const Vector e = x - target_;
-  const Vector Qe = Q_ * e;
-  *value = e.dot(Qe);
-  if (gradient) *gradient = 2.0 * Qe;
+  if (gradient) {
+    gradient->resize(target_.size());
+    *value = QuadraticForm(Q_, x, target_, gradient);
+    *gradient *= 2.0;
+  } else {
+    *value = QuadraticForm(Q_, x, target_, nullptr);
+  }
   if (hessian) *hessian = 2.0 * Q_;
 }
 
@@ -44,11 +61,11 @@ QuadraticRunningCost::QuadraticRunningCost(const Matrix& Q, const Vector& x_ref,
 
 void QuadraticRunningCost::Evaluate(const Vector& x, const Vector& u, double* l, Vector* lx,
                                     Vector* lu, Matrix* lxx, Matrix* lux, Matrix* luu) const {
-  const Vector ex = x - x_ref_, eu = u - u_ref_;
-  const Vector Qe = Q_ * ex, Re = R_ * eu;
-  *l = ex.dot(Qe) + eu.dot(Re);
-  if (lx) *lx = 2.0 * Qe;
-  if (lu) *lu = 2.0 * Re;
+  if (lx) lx->resize(x_ref_.size());
+  if (lu) lu->resize(u_ref_.size());
+  *l = QuadraticForm(Q_, x, x_ref_, lx) + QuadraticForm(R_, u, u_ref_, lu);
+  if (lx) *lx *= 2.0;
+  if (lu) *lu *= 2.0;
   if (lxx) *lxx = 2.0 * Q_;
   if (lux) lux->setZero(u_ref_.size(), x_ref_.size());
   if (luu) *luu = 2.0 * R_;

@@ -57,9 +57,10 @@ class WeightedResidualPointCost : public PointCost {
     if (gradient == nullptr && hessian == nullptr) {
       residual_(x.data(), r.data());
     } else {
-      Matrix jacobian;
+      // Fixed sizes: no heap allocation once the outputs have their size.
+      Eigen::Matrix<double, kResiduals, kStates> jacobian;
       EvaluateWithJacobian<kStates, kResiduals>(residual_, x.data(), r.data(), &jacobian);
-      const Matrix wj = weights_.asDiagonal() * jacobian;
+      const Eigen::Matrix<double, kResiduals, kStates> wj = weights_.asDiagonal() * jacobian;
       if (gradient) *gradient = 2.0 * wj.transpose() * r;
       if (hessian) *hessian = 2.0 * jacobian.transpose() * wj;
     }

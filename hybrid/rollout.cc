@@ -1,8 +1,9 @@
 #include "hybrid/rollout.h"
 
+#include <chrono>
 #include <cmath>
+#include <exception>
 #include <stdexcept>
-#include <thread>
 
 #include "integrators/validation.h"
 
@@ -14,25 +15,53 @@ Controls Trajectory::controls() const {
   return u;
 }
 
-TrajectoryEvaluator::TrajectoryEvaluator(const Integrator& integrator, int num_threads) {
-  if (num_threads < 1) {
-    throw std::invalid_argument("num_threads = " + std::to_string(num_threads) +
-                                ": must be >= 1");
-  }
+namespace {
+
+// The smallest expected one-thread linearization time for which the pool is used. Measured with
+// bench/ilqr_core_bench.cc on the project's 2-core machine: waking the worker and joining it
+// costs about ... (see kDefaultMinParallelSeconds's measurement note in paper/README.md).
+constexpr double kDefaultMinParallelSeconds = 100e-6;
+
+using Clock = std::chrono::steady_clock;
+
+// u clamped into the phase's bounds, in place (as ClampToBounds).
+void ClampInPlace(const Phase& phase, Vector* u) {
+  if (phase.control_lower.size()) *u = u->cwiseMax(phase.control_lower);
+  if (phase.control_upper.size()) *u = u->cwiseMin(phase.control_upper);
+}
+
+}  // namespace
+
+TrajectoryEvaluator::TrajectoryEvaluator(const Integrator& integrator, int num_threads)
+    : pool_([num_threads] {
+        if (num_threads < 1) {
+          throw std::invalid_argument("num_threads = " + std::to_string(num_threads) +
+                                      ": must be >= 1");
+        }
+        return num_threads;
+      }()),
+      min_parallel_seconds_(kDefaultMinParallelSeconds),
+      errors_(num_threads),
+      exceptions_(num_threads) {
   for (int i = 0; i < num_threads; ++i) integrators_.push_back(integrator.Clone());
 }
 
-bool TrajectoryEvaluator::Rollout(const HybridProblem& problem, const ControlLaw& law,
-                                  Trajectory* trajectory, std::string* error) {
+// The rollout under control(j, k, x, &u), which writes the step's control into u (sized).
+template <class ControlFunction>
+bool TrajectoryEvaluator::RolloutImpl(const HybridProblem& problem,
+                                      const ControlFunction& control, Trajectory* trajectory,
+                                      std::string* error) {
   Integrator& integrator = *integrators_.front();
   const int phases = problem.phase_count();
   trajectory->phases.resize(phases);
   CostBreakdown& cost = trajectory->cost;
-  cost = CostBreakdown();
+  // Reset in place (keeps the vectors' storage).
+  cost.running = cost.via = cost.terminal = cost.time = 0.0;
   cost.phase_running.assign(phases, 0.0);
   cost.switch_via.assign(phases - 1, 0.0);
-  Vector x = problem.initial_state;
-  StepResult step;
+  Vector& x = x_;
+  x = problem.initial_state;
+  StepResult& step = step_;
   for (int j = 0; j < phases; ++j) {
     const Phase& phase = problem.phases[j];
     PhaseTrajectory& pt = trajectory->phases[j];
@@ -42,7 +71,8 @@ bool TrajectoryEvaluator::Rollout(const HybridProblem& problem, const ControlLaw
     pt.step_cost.resize(phase.steps);
     pt.x[0] = x;
     for (int k = 0; k < phase.steps; ++k) {
-      pt.u[k] = ClampToBounds(phase, law(j, k, pt.x[k]));
+      control(j, k, pt.x[k], &pt.u[k]);
+      ClampInPlace(phase, &pt.u[k]);
       if (!pt.u[k].allFinite()) {
         *error = "phase " + std::to_string(j) + " step " + std::to_string(k) +
                  ": non-finite control " + FormatVector(pt.u[k]);
@@ -88,52 +118,110 @@ bool TrajectoryEvaluator::Rollout(const HybridProblem& problem, const ControlLaw
   return true;
 }
 
+bool TrajectoryEvaluator::Rollout(const HybridProblem& problem, const ControlLaw& law,
+                                  Trajectory* trajectory, std::string* error) {
+  return RolloutImpl(
+      problem, [&law](int j, int k, const Vector& x, Vector* u) { *u = law(j, k, x); },
+      trajectory, error);
+}
+
 bool TrajectoryEvaluator::Rollout(const HybridProblem& problem, const Controls& controls,
                                   Trajectory* trajectory, std::string* error) {
   CheckControls(problem, controls);
-  return Rollout(
-      problem, [&controls](int j, int k, const Vector&) { return controls[j][k]; }, trajectory,
-      error);
+  return RolloutUnchecked(problem, controls, trajectory, error);
+}
+
+bool TrajectoryEvaluator::RolloutUnchecked(const HybridProblem& problem,
+                                           const Controls& controls, Trajectory* trajectory,
+                                           std::string* error) {
+  return RolloutImpl(
+      problem, [&controls](int j, int k, const Vector&, Vector* u) { *u = controls[j][k]; },
+      trajectory, error);
+}
+
+bool TrajectoryEvaluator::RolloutFeedback(const HybridProblem& problem,
+                                          const Trajectory& reference,
+                                          const std::vector<std::vector<Vector>>& feedforward,
+                                          const std::vector<std::vector<Matrix>>& gains,
+                                          double alpha, Trajectory* trajectory,
+                                          std::string* error) {
+  // The same arithmetic as u_ref + alpha l + L (x - x_ref) written as one expression.
+  return RolloutImpl(
+      problem,
+      [&](int j, int k, const Vector& x, Vector* u) {
+        const PhaseTrajectory& ref = reference.phases[j];
+        dx_ = x - ref.x[k];
+        feedback_.noalias() = gains[j][k] * dx_;
+        *u = ref.u[k] + alpha * feedforward[j][k] + feedback_;
+      },
+      trajectory, error);
 }
 
 bool TrajectoryEvaluator::Linearize(const HybridProblem& problem, const Trajectory& trajectory,
                                     Linearization* lin, std::string* error) {
   const int phases = problem.phase_count();
-  // Flatten the steps so that each thread gets a contiguous share of equal size.
-  std::vector<std::pair<int, int>> work;
   lin->steps.resize(phases);
+  phase_begin_.resize(phases + 1);
+  phase_begin_[0] = 0;
   for (int j = 0; j < phases; ++j) {
     lin->steps[j].resize(problem.phases[j].steps);
-    for (int k = 0; k < problem.phases[j].steps; ++k) work.emplace_back(j, k);
+    phase_begin_[j + 1] = phase_begin_[j] + problem.phases[j].steps;
   }
-  const int threads = std::min<int>(num_threads(), std::max<size_t>(1, work.size()));
-  std::vector<std::string> errors(threads);
+  const int total = phase_begin_[phases];
+  // Each thread gets a contiguous share of equal size of the flattened steps.
+  int threads = std::min(num_threads(), std::max(1, total));
+  // The first linearization runs on one thread and measures the time per step.
+  if (threads > 1 &&
+      !(seconds_per_step_ >= 0.0 && seconds_per_step_ * total >= min_parallel_seconds_)) {
+    threads = 1;
+  }
   auto run = [&](int t) {
-    const size_t begin = work.size() * t / threads, end = work.size() * (t + 1) / threads;
-    for (size_t i = begin; i < end; ++i) {
-      const auto [j, k] = work[i];
+    std::string& thread_error = errors_[t];
+    thread_error.clear();
+    const int begin = static_cast<int>(static_cast<long>(total) * t / threads);
+    const int end = static_cast<int>(static_cast<long>(total) * (t + 1) / threads);
+    int j = 0;
+    while (phase_begin_[j + 1] <= begin && j + 1 < phases) ++j;
+    for (int i = begin; i < end; ++i) {
+      while (i >= phase_begin_[j + 1]) ++j;
+      const int k = i - phase_begin_[j];
       const Phase& phase = problem.phases[j];
       StepResult& r = lin->steps[j][k];
       if (!integrators_[t]->Step(*phase.dynamics, phase.running_cost.get(),
                                  trajectory.phases[j].x[k], trajectory.phases[j].u[k],
                                  phase.step_length(), StepOutput::kDerivatives, &r)) {
-        errors[t] = "phase " + std::to_string(j) + " step " + std::to_string(k) + ": " +
-                    r.message;
+        thread_error = "phase " + std::to_string(j) + " step " + std::to_string(k) + ": " +
+                       r.message;
         return;
       }
     }
   };
+  const auto start = Clock::now();
   if (threads == 1) {
     run(0);
   } else {
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(run, t);
-    run(0);
-    for (auto& thread : pool) thread.join();
+    // A model's exception on a worker is carried to this thread (as on one thread).
+    std::vector<std::exception_ptr>& caught = exceptions_;
+    pool_.Run(threads, [&](int t) {
+      try {
+        run(t);
+      } catch (...) {
+        caught[t] = std::current_exception();
+      }
+    });
+    for (auto& e : caught) {
+      if (e) {
+        std::exception_ptr rethrow = e;
+        for (auto& c : caught) c = nullptr;
+        std::rethrow_exception(rethrow);
+      }
+    }
   }
-  for (const auto& e : errors) {
-    if (!e.empty()) {
-      *error = e;
+  const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+  if (total > 0) seconds_per_step_ = elapsed * threads / total;
+  for (int t = 0; t < threads; ++t) {
+    if (!errors_[t].empty()) {
+      *error = errors_[t];
       return false;
     }
   }
@@ -146,8 +234,7 @@ bool TrajectoryEvaluator::Linearize(const HybridProblem& problem, const Trajecto
     const Switch& s = problem.switches[j];
     const int n = static_cast<int>(x_minus.size());
     if (s.jump) {
-      Vector x_plus;
-      s.jump->Evaluate(x_minus, &x_plus, &lin->jump_jacobians[j]);
+      s.jump->Evaluate(x_minus, &x_plus_, &lin->jump_jacobians[j]);
     } else {
       lin->jump_jacobians[j].setIdentity(n, n);
     }

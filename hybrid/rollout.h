@@ -1,10 +1,11 @@
 // Rollouts and linearizations of a hybrid problem through any integrator of the factory.
 // The running cost of each step is integrated by the same integrator as the state; via-point
 // costs use the pre-jump state. Linearization runs the (independent) steps on several threads,
-// each with its own clone of the integrator.
+// each with its own clone of the integrator, on a pool of threads started once.
 #ifndef MULTIPHASE_HYBRID_ROLLOUT_H_
 #define MULTIPHASE_HYBRID_ROLLOUT_H_
 
+#include <exception>
 #include <functional>
 #include <memory>
 #include <string>
@@ -12,6 +13,7 @@
 
 #include "hybrid/problem.h"
 #include "hybrid/trajectory.h"
+#include "hybrid/worker_pool.h"
 #include "integrators/integrator.h"
 
 namespace multiphase {
@@ -39,19 +41,49 @@ class TrajectoryEvaluator {
   // numerical failure returns false with *error set (the trajectory is then incomplete).
   bool Rollout(const HybridProblem& problem, const ControlLaw& law, Trajectory* trajectory,
                std::string* error);
-  // Open-loop rollout of given controls.
+  // Open-loop rollout of given controls (checked first with CheckControls).
   bool Rollout(const HybridProblem& problem, const Controls& controls, Trajectory* trajectory,
                std::string* error);
+  // The same without the check of the controls, for callers that checked them once.
+  bool RolloutUnchecked(const HybridProblem& problem, const Controls& controls,
+                        Trajectory* trajectory, std::string* error);
+  // The iLQR forward pass: u = u_ref + alpha l + L (x - x_ref) at each step, clamped into the
+  // bounds, with u_ref, x_ref from `reference` (a trajectory of the problem) and l, L per phase
+  // per step. No heap allocation once `trajectory` has the problem's sizes.
+  bool RolloutFeedback(const HybridProblem& problem, const Trajectory& reference,
+                       const std::vector<std::vector<Vector>>& feedforward,
+                       const std::vector<std::vector<Matrix>>& gains, double alpha,
+                       Trajectory* trajectory, std::string* error);
 
-  // Derivatives at a trajectory of the problem (from Rollout). Returns false on failure.
+  // Derivatives at a trajectory of the problem (from Rollout). Returns false on failure. No
+  // heap allocation once `linearization` has the problem's sizes.
   bool Linearize(const HybridProblem& problem, const Trajectory& trajectory,
                  Linearization* linearization, std::string* error);
 
   Integrator& integrator() { return *integrators_.front(); }
   int num_threads() const { return static_cast<int>(integrators_.size()); }
 
+  // A linearization runs on the threads only when one thread is expected to take at least this
+  // long (from the time per step of the previous linearization): below it the wake-up and join
+  // of the pool cost more than the second thread saves. Chosen from the crossover measured in
+  // bench/ilqr_core_bench.cc (see the comment at kDefaultMinParallelSeconds in rollout.cc).
+  void set_min_parallel_seconds(double seconds) { min_parallel_seconds_ = seconds; }
+
  private:
+  template <class ControlFunction>
+  bool RolloutImpl(const HybridProblem& problem, const ControlFunction& control,
+                   Trajectory* trajectory, std::string* error);
+
   std::vector<std::unique_ptr<Integrator>> integrators_;  // one per thread
+  WorkerPool pool_;
+  double min_parallel_seconds_;
+  double seconds_per_step_ = -1.0;  // of one thread, from the last linearization (< 0: none yet)
+  // Scratch reused by every call.
+  StepResult step_;
+  Vector x_, dx_, feedback_, x_plus_;
+  std::vector<std::string> errors_;  // one per thread
+  std::vector<std::exception_ptr> exceptions_;  // one per thread
+  std::vector<int> phase_begin_;     // flat index of each phase's first step
 };
 
 // Controls from each phase's nominal control (zero if none), clamped into the bounds.

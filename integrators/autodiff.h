@@ -19,9 +19,11 @@
 namespace multiphase {
 
 // y = g(z) and J = dy/dz for z in R^kInputs, y in R^kOutputs, where g is a functor
-// template <typename T> void operator()(const T* z, T* y) const.
-template <int kInputs, int kOutputs, class Function>
-void EvaluateWithJacobian(const Function& g, const double* z, double* y, Matrix* jacobian) {
+// template <typename T> void operator()(const T* z, T* y) const. `jacobian` is a MatrixXd
+// (resized if needed: no allocation once it has the size) or a fixed-size kOutputs x kInputs
+// matrix.
+template <int kInputs, int kOutputs, class Function, class Jacobian>
+void EvaluateWithJacobian(const Function& g, const double* z, double* y, Jacobian* jacobian) {
   using Jet = ceres::Jet<double, kInputs>;
   std::array<Jet, kInputs> zj;
   for (int i = 0; i < kInputs; ++i) zj[i] = Jet(z[i], i);
@@ -53,12 +55,13 @@ class AutoDiffDynamics : public Dynamics {
     std::array<double, kStates + kControls> z;
     std::copy(x.data(), x.data() + kStates, z.begin());
     std::copy(u.data(), u.data() + kControls, z.begin() + kStates);
-    Matrix jacobian;
+    // Fixed size: no heap allocation here, and none in the copies once fx and fu have their size.
+    Eigen::Matrix<double, kStates, kStates + kControls> jacobian;
     EvaluateWithJacobian<kStates + kControls, kStates>(
         [this](const auto* zz, auto* y) { model_(zz, zz + kStates, y); }, z.data(), f->data(),
         &jacobian);
-    if (fx != nullptr) *fx = jacobian.leftCols(kStates);
-    if (fu != nullptr) *fu = jacobian.rightCols(kControls);
+    if (fx != nullptr) *fx = jacobian.template leftCols<kStates>();
+    if (fu != nullptr) *fu = jacobian.template rightCols<kControls>();
   }
 
  private:
@@ -96,20 +99,22 @@ class WeightedResidualCost : public RunningCost {
     std::array<double, kStates + kControls> z;
     std::copy(x.data(), x.data() + kStates, z.begin());
     std::copy(u.data(), u.data() + kControls, z.begin() + kStates);
-    Matrix jacobian;
-    EvaluateWithJacobian<kStates + kControls, kResiduals>(
+    // Fixed sizes throughout: no heap allocation once the outputs have their size.
+    constexpr int kInputs = kStates + kControls;
+    Eigen::Matrix<double, kResiduals, kInputs> jacobian;
+    EvaluateWithJacobian<kInputs, kResiduals>(
         [this](const auto* zz, auto* y) { residual_(zz, zz + kStates, y); }, z.data(), r.data(),
         &jacobian);
     *l = r.dot(weights_.cwiseProduct(r));
-    const Matrix wj = weights_.asDiagonal() * jacobian;
-    const Vector gradient = 2.0 * wj.transpose() * r;
-    if (lx) *lx = gradient.head(kStates);
-    if (lu) *lu = gradient.tail(kControls);
+    const Eigen::Matrix<double, kResiduals, kInputs> wj = weights_.asDiagonal() * jacobian;
+    const Eigen::Matrix<double, kInputs, 1> gradient = 2.0 * wj.transpose() * r;
+    if (lx) *lx = gradient.template head<kStates>();
+    if (lu) *lu = gradient.template tail<kControls>();
     if (lxx || lux || luu) {
-      const Matrix hessian = 2.0 * jacobian.transpose() * wj;
-      if (lxx) *lxx = hessian.topLeftCorner(kStates, kStates);
-      if (lux) *lux = hessian.bottomLeftCorner(kControls, kStates);
-      if (luu) *luu = hessian.bottomRightCorner(kControls, kControls);
+      const Eigen::Matrix<double, kInputs, kInputs> hessian = 2.0 * jacobian.transpose() * wj;
+      if (lxx) *lxx = hessian.template topLeftCorner<kStates, kStates>();
+      if (lux) *lux = hessian.template bottomLeftCorner<kControls, kStates>();
+      if (luu) *luu = hessian.template bottomRightCorner<kControls, kControls>();
     }
   }
 

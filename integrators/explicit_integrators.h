@@ -1,9 +1,14 @@
-// Fixed-step explicit integrators: one step of a Boost.Odeint stepper on the step's equations
-// (step_equations.h) with ds = 1. Applying an explicit Runge-Kutta scheme to the variational
-// equations gives the exact derivatives of the discrete map, so A, B and F_h are those of the
-// step actually taken:
+// Fixed-step explicit integrators with the exact derivatives of the discrete map, in closed form
+// (differentiating the scheme's stages is the same as applying the scheme to the variational
+// equations of step_equations.h, which an earlier version did through Boost.Odeint; the tests
+// compare the two to 1e-14):
 //   euler: F = x + h f, A = I + h fx, B = h fu, F_h = f, c = h l  (the paper's (17), (19)).
-//   rk4:   classic fourth-order Runge-Kutta, cost by the same stages.
+//   rk4:   classic fourth-order Runge-Kutta, the cost by the same stages; stage i has
+//          k_i = h f(x_i) and dk_i/d(x, u, h) = h fx(x_i) S_i + [0 | h fu(x_i) | f(x_i)], with
+//          S_i = dx_i/d(x, u, h), so A, B and F_h come in one pass over the four stages.
+// The state and cost arithmetic is that of Odeint's steppers operation for operation, so rollouts
+// are unchanged to the bit. Each object keeps its scratch (no allocation after the first step
+// of a size); use one object per thread (Clone()).
 #ifndef MULTIPHASE_INTEGRATORS_EXPLICIT_INTEGRATORS_H_
 #define MULTIPHASE_INTEGRATORS_EXPLICIT_INTEGRATORS_H_
 
@@ -19,6 +24,11 @@ class EulerIntegrator : public Integrator {
  protected:
   bool DoStep(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
               const Vector& u, double h, StepOutput output, StepResult* result) override;
+  bool fills_cost_hessians() const override { return true; }
+
+ private:
+  Vector f_, lx_, lu_;
+  Matrix fx_, fu_;
 };
 
 class Rk4Integrator : public Integrator {
@@ -29,6 +39,11 @@ class Rk4Integrator : public Integrator {
  protected:
   bool DoStep(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
               const Vector& u, double h, StepOutput output, StepResult* result) override;
+  bool fills_cost_hessians() const override { return true; }
+
+ private:
+  Vector stage_x_, k_, f_, lx_, lu_, cost_sensitivity_, stage_cost_sensitivity_;
+  Matrix fx_, fu_, S_, K_, sensitivity_;
 };
 
 }  // namespace multiphase

@@ -38,18 +38,21 @@ bool Integrator::Step(const Dynamics& dynamics, const RunningCost* running_cost,
                       StepResult* result) {
   const int n = dynamics.state_size();
   const int m = dynamics.control_size();
-  CheckSize("state x", x.size(), n);
-  CheckSize("control u", u.size(), m);
-  if (running_cost != nullptr) {
+  // Cheap tests first: the messages (strings) are built only when a check fails, since this
+  // runs on every step of every rollout.
+  if (x.size() != n) CheckSize("state x", x.size(), n);
+  if (u.size() != m) CheckSize("control u", u.size(), m);
+  if (running_cost != nullptr &&
+      (running_cost->state_size() != n || running_cost->control_size() != m)) {
     CheckSize("running cost state size", running_cost->state_size(), n);
     CheckSize("running cost control size", running_cost->control_size(), m);
   }
-  CheckFinite("state x", x);
-  CheckFinite("control u", u);
-  CheckPositive("step length h", h);
+  if (!x.allFinite()) CheckFinite("state x", x);
+  if (!u.allFinite()) CheckFinite("control u", u);
+  if (!(h > 0.0) || !std::isfinite(h)) CheckPositive("step length h", h);
 
   result->ok = true;
-  result->message.clear();
+  if (!result->message.empty()) result->message.clear();
   if (!DoStep(dynamics, running_cost, x, u, h, output, result)) {
     result->ok = false;
     if (result->message.empty()) result->message = name() + ": step failed";
@@ -70,14 +73,14 @@ bool Integrator::Step(const Dynamics& dynamics, const RunningCost* running_cost,
     }
   }
   if (output == StepOutput::kDerivatives) {
-    if (running_cost != nullptr) {
+    if (running_cost != nullptr && !fills_cost_hessians()) {
       double l = 0.0;
       running_cost->Evaluate(x, u, &l, nullptr, nullptr, &result->cost_xx, &result->cost_ux,
                              &result->cost_uu);
       result->cost_xx *= h;
       result->cost_ux *= h;
       result->cost_uu *= h;
-    } else {
+    } else if (running_cost == nullptr) {
       result->cost_xx.setZero(n, n);
       result->cost_ux.setZero(m, n);
       result->cost_uu.setZero(m, m);

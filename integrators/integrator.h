@@ -78,6 +78,9 @@ class Integrator {
   virtual bool DoStep(const Dynamics& dynamics, const RunningCost* running_cost,
                       const Vector& x, const Vector& u, double h, StepOutput output,
                       StepResult* result) = 0;
+  // Whether DoStep also fills cost_xx, cost_ux and cost_uu for kDerivatives (h times the
+  // Hessian of l at (x_k, u_k)), sparing Step a second evaluation of the running cost.
+  virtual bool fills_cost_hessians() const { return false; }
 };
 
 }  // namespace multiphase

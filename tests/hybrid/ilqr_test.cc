@@ -279,16 +279,19 @@ TEST(HybridIlqr, LinearizationIsTheSameOnOneAndTwoThreads) {
   const HybridProblem problem = testing::PendulumSwingProblem();
   auto cvodes = MakeIntegrator("cvodes_bdf");
   TrajectoryEvaluator one(*cvodes, 1), two(*cvodes, 2);
+  two.set_min_parallel_seconds(0.0);  // threads however small the problem (after the first call)
   Trajectory t;
   std::string error;
   ASSERT_TRUE(one.Rollout(problem, NominalControls(problem), &t, &error));
   Linearization a, b;
   ASSERT_TRUE(one.Linearize(problem, t, &a, &error));
-  ASSERT_TRUE(two.Linearize(problem, t, &b, &error));
-  for (int j = 0; j < 2; ++j) {
-    for (int k = 0; k < problem.phases[j].steps; ++k) {
-      EXPECT_EQ(a.steps[j][k].A, b.steps[j][k].A);
-      EXPECT_EQ(a.steps[j][k].F_h, b.steps[j][k].F_h);
+  for (int call = 0; call < 3; ++call) {  // the first call measures on one thread; then two
+    ASSERT_TRUE(two.Linearize(problem, t, &b, &error));
+    for (int j = 0; j < 2; ++j) {
+      for (int k = 0; k < problem.phases[j].steps; ++k) {
+        EXPECT_EQ(a.steps[j][k].A, b.steps[j][k].A);
+        EXPECT_EQ(a.steps[j][k].F_h, b.steps[j][k].F_h);
+      }
     }
   }
 }

@@ -9,7 +9,9 @@
 
 #include "integrators/integrator_factory.h"
 #include "models/linear_switching.h"
+#include "hybrid/point_costs.h"
 #include "models/test_models.h"
+#include "tests/integrators/odeint_reference.h"
 #include "tests/test_support.h"
 
 namespace multiphase {
@@ -112,6 +114,80 @@ TEST_P(ConvergenceOrder, StateAndCostOnANonlinearPendulum) {
   EXPECT_NEAR(LogLogSlope(steps, state_errors), GetParam().order, 0.2);
   EXPECT_NEAR(LogLogSlope(steps, cost_errors), GetParam().order, 0.2);
 }
+
+struct TensionLikeResidual {  // nonlinear in x and u
+  template <typename T>
+  void operator()(const T* x, const T* u, T* r) const {
+    using std::cos;
+    r[0] = cos(x[1] - x[0]) * (1.0 + u[1]) / (2.0 + x[2] * x[2]);
+    r[1] = u[0] * x[3];
+    r[2] = u[1];
+  }
+};
+
+// |a - b| <= tolerance (1 + max |b|), entrywise over the whole block.
+::testing::AssertionResult Close(const Matrix& a, const Matrix& b, double tolerance) {
+  if (a.rows() != b.rows() || a.cols() != b.cols()) return ::testing::AssertionFailure() << "sizes";
+  const double error = (a - b).cwiseAbs().maxCoeff();
+  if (error <= tolerance * (1.0 + b.cwiseAbs().maxCoeff())) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "max error " << error << "\n" << a << "\nvs\n" << b;
+}
+
+class ClosedForm : public ::testing::TestWithParam<std::string> {};
+
+// The closed-form steps against the Odeint steps of the augmented sensitivity system they
+// replaced: equal to 1e-14 with derivatives, and to the bit without (the state and cost
+// arithmetic is the same), with and without a running cost, on a nonlinear 8-state model.
+TEST_P(ClosedForm, MatchesTheOdeintStepOfTheAugmentedSystem) {
+  const CoupledPendula dynamics(CoupledPendulaModel{9.81, 3.0, 0.1});
+  const WeightedResidualCost<TensionLikeResidual, 8, 2, 3> residual_cost(
+      {}, Eigen::Vector3d(0.5, 0.2, 0.1));
+  const QuadraticRunningCost quadratic_cost(Matrix::Identity(8, 8), Vector::Constant(8, 0.1),
+                                            2.0 * Matrix::Identity(2, 2), Vector::Zero(2));
+  const RunningCost* costs[] = {&residual_cost, &quadratic_cost, nullptr};
+  auto integrator = MakeIntegrator(GetParam());
+  std::srand(7);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Vector x = Vector::Random(8), u = 2.0 * Vector::Random(2);
+    const double h = trial % 2 ? 1e-3 : 0.05;
+    for (const RunningCost* cost : costs) {
+      StepResult closed, reference, value;
+      ASSERT_TRUE(integrator->Step(dynamics, cost, x, u, h, StepOutput::kDerivatives, &closed));
+      ASSERT_TRUE(integrator->Step(dynamics, cost, x, u, h, StepOutput::kValue, &value));
+      testing::OdeintReferenceStep(GetParam(), dynamics, cost, x, u, h, StepOutput::kDerivatives,
+                                   &reference);
+      EXPECT_TRUE(Close(closed.x_next, reference.x_next, 1e-14));
+      EXPECT_TRUE(Close(closed.A, reference.A, 1e-14));
+      EXPECT_TRUE(Close(closed.B, reference.B, 1e-14));
+      EXPECT_TRUE(Close(closed.F_h, reference.F_h, 1e-14));
+      if (cost == nullptr) {
+        EXPECT_EQ(closed.cost, 0.0);
+        EXPECT_TRUE(closed.cost_x.isZero(0.0) && closed.cost_u.isZero(0.0));
+        EXPECT_TRUE(closed.cost_xx.isZero(0.0) && closed.cost_uu.isZero(0.0));
+        continue;
+      }
+      EXPECT_NEAR(closed.cost, reference.cost, 1e-14 * (1.0 + std::abs(reference.cost)));
+      EXPECT_TRUE(Close(closed.cost_x, reference.cost_x, 1e-14));
+      EXPECT_TRUE(Close(closed.cost_u, reference.cost_u, 1e-14));
+      EXPECT_NEAR(closed.cost_h, reference.cost_h, 1e-14 * (1.0 + std::abs(reference.cost_h)));
+      // The Hessian blocks are h times those of l at (x_k, u_k).
+      double l;
+      Matrix lxx, lux, luu;
+      cost->Evaluate(x, u, &l, nullptr, nullptr, &lxx, &lux, &luu);
+      EXPECT_TRUE(Close(closed.cost_xx, h * lxx, 1e-15));
+      EXPECT_TRUE(Close(closed.cost_ux, h * lux, 1e-15));
+      EXPECT_TRUE(Close(closed.cost_uu, h * luu, 1e-15));
+      // Rollouts (values only) are those of Odeint to the bit.
+      StepResult reference_value;
+      testing::OdeintReferenceStep(GetParam(), dynamics, cost, x, u, h, StepOutput::kValue,
+                                   &reference_value);
+      EXPECT_TRUE(value.x_next == reference_value.x_next) << value.x_next.transpose();
+      EXPECT_EQ(value.cost, reference_value.cost);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Explicit, ClosedForm, ::testing::Values("euler", "rk4"));
 
 INSTANTIATE_TEST_SUITE_P(FixedStep, ConvergenceOrder,
                          ::testing::Values(OrderCase{"euler", 1.0}, OrderCase{"rk4", 4.0}),
