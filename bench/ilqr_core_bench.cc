@@ -14,6 +14,7 @@
 // side-by-side ratios.
 #include <atomic>
 #include <cstdlib>
+#include <functional>
 #include <new>
 
 #include <benchmark/benchmark.h>
@@ -97,7 +98,12 @@ struct Case {
   IlqrOptions options;
 };
 
-void BM_Solve(benchmark::State& state, const Case& c, const std::string& integrator_name) {
+// Built on first use (so that a filtered run does not build every problem).
+using CaseFactory = std::function<Case()>;
+
+void BM_Solve(benchmark::State& state, const CaseFactory& factory,
+              const std::string& integrator_name) {
+  const Case c = factory();
   auto integrator = MakeIntegrator(integrator_name);
   IlqrOptions options = c.options;
   options.num_threads = static_cast<int>(state.range(0));
@@ -133,27 +139,31 @@ void BM_Solve(benchmark::State& state, const Case& c, const std::string& integra
   state.SetLabel(ToString(summary.termination));
 }
 
-void Register(const std::string& name, const Case& c, const std::string& integrator,
+void Register(const std::string& name, const CaseFactory& factory, const std::string& integrator,
               std::vector<int> threads = {1, 2}) {
-  auto* b = benchmark::RegisterBenchmark((name + "/" + integrator).c_str(),
-                                         [c, integrator](benchmark::State& s) { BM_Solve(s, c, integrator); });
+  auto* b = benchmark::RegisterBenchmark(
+      (name + "/" + integrator).c_str(),
+      [factory, integrator](benchmark::State& s) { BM_Solve(s, factory, integrator); });
   for (int t : threads) b->Arg(t);
   b->ArgName("threads")->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 }
 
 void RegisterAll() {
   for (int n : {100, 300, 1000, 10000}) {
-    Case c{Table1Problem(n), {}, {}};
-    Register("table1/N" + std::to_string(n), c, "euler");
-    if (n <= 1000) Register("table1/N" + std::to_string(n), c, "rk4");
+    const CaseFactory table1 = [n] { return Case{Table1Problem(n), {}, {}}; };
+    Register("table1/N" + std::to_string(n), table1, "euler");
+    if (n <= 1000) Register("table1/N" + std::to_string(n), table1, "rk4");
   }
   for (int n : {100, 1000}) {
-    Case c{Pendulum3Problem(n), {}, {}};
-    c.options.max_iterations = 50;
-    Register("pendulum3/N" + std::to_string(n), c, "euler");
-    Register("pendulum3/N" + std::to_string(n), c, "rk4");
+    const CaseFactory pendulum3 = [n] {
+      Case c{Pendulum3Problem(n), {}, {}};
+      c.options.max_iterations = 50;
+      return c;
+    };
+    Register("pendulum3/N" + std::to_string(n), pendulum3, "euler");
+    Register("pendulum3/N" + std::to_string(n), pendulum3, "rk4");
   }
-  {
+  const CaseFactory brachiation = [] {
     Case c;
     c.problem = MakeBrachiationProblem();
     auto euler = MakeIntegrator("euler");
@@ -165,8 +175,9 @@ void RegisterAll() {
     c.options.min_step_size = 0.09;
     c.options.regularization_factor = 2.0;
     c.options.min_regularization = 1e-3;
-    Register("brachiation", c, "euler");
-  }
+    return c;
+  };
+  Register("brachiation", brachiation, "euler");
 }
 
 const int kRegistered = (RegisterAll(), 0);

@@ -9,64 +9,78 @@ constexpr double kBacktrack = 0.6;
 constexpr double kMinStep = 1e-12;
 constexpr double kRelativeImprovement = 1e-14;
 
-Matrix Restrict(const Matrix& H, const Eigen::Array<bool, Eigen::Dynamic, 1>& free) {
-  std::vector<int> idx;
-  for (int i = 0; i < free.size(); ++i)
-    if (free[i]) idx.push_back(i);
-  Matrix Hff(idx.size(), idx.size());
-  for (size_t a = 0; a < idx.size(); ++a)
-    for (size_t b = 0; b < idx.size(); ++b) Hff(a, b) = H(idx[a], idx[b]);
-  return Hff;
+// H on the free set, embedded with the identity on the clamped components.
+void Restrict(const Matrix& H, const Eigen::Array<bool, Eigen::Dynamic, 1>& free, Matrix* Hff) {
+  *Hff = H;
+  for (Eigen::Index i = 0; i < free.size(); ++i) {
+    if (free[i]) continue;
+    Hff->row(i).setZero();
+    Hff->col(i).setZero();
+    (*Hff)(i, i) = 1.0;
+  }
 }
 
-Vector Gather(const Vector& v, const Eigen::Array<bool, Eigen::Dynamic, 1>& free) {
-  Vector out(free.count());
-  for (int i = 0, a = 0; i < free.size(); ++i)
-    if (free[i]) out[a++] = v[i];
-  return out;
+// v with the clamped components zeroed.
+void Mask(const Vector& v, const Eigen::Array<bool, Eigen::Dynamic, 1>& free, Vector* out) {
+  *out = v;
+  for (Eigen::Index i = 0; i < free.size(); ++i)
+    if (!free[i]) (*out)[i] = 0.0;
+}
+
+double Value(const Matrix& H, const Vector& g, const Vector& x, Vector* Hx) {
+  Hx->noalias() = H * x;
+  return 0.5 * x.dot(*Hx) + g.dot(x);
 }
 
 }  // namespace
 
+void ZeroClampedRows(const Eigen::Array<bool, Eigen::Dynamic, 1>& free, Matrix* b) {
+  for (Eigen::Index i = 0; i < free.size(); ++i)
+    if (!free[i]) b->row(i).setZero();
+}
+
 bool SolveBoxQp(const Matrix& H, const Vector& g, const Vector& lower, const Vector& upper,
                 const Vector& x0, BoxQpResult* result) {
   const int n = static_cast<int>(g.size());
-  auto value = [&](const Vector& x) { return 0.5 * x.dot(H * x) + g.dot(x); };
-  Vector x = x0.cwiseMax(lower).cwiseMin(upper);
-  double f = value(x);
-  Eigen::Array<bool, Eigen::Dynamic, 1> free(n), previous_free(n);
+  BoxQpResult& r = *result;
+  Vector& x = r.x;
+  x = x0.cwiseMax(lower).cwiseMin(upper);
+  double f = Value(H, g, x, &r.Hx);
+  auto& free = r.free;
+  auto& previous_free = r.previous_free;
+  free.resize(n);
+  previous_free.resize(n);
   bool factored = false;
-  result->iterations = 0;
+  r.iterations = 0;
   for (int it = 0; it < kMaxIterations; ++it) {
-    result->iterations = it + 1;
-    const Vector grad = g + H * x;
+    r.iterations = it + 1;
+    r.grad = g;
+    r.grad.noalias() += H * x;
     for (int i = 0; i < n; ++i) {
-      const bool at_lower = x[i] <= lower[i] && grad[i] > 0;
-      const bool at_upper = x[i] >= upper[i] && grad[i] < 0;
+      const bool at_lower = x[i] <= lower[i] && r.grad[i] > 0;
+      const bool at_upper = x[i] >= upper[i] && r.grad[i] < 0;
       free[i] = !(at_lower || at_upper);
     }
     if (!free.any()) break;
     if (!factored || (free != previous_free).any()) {
-      result->free_factor.compute(Restrict(H, free));
-      if (result->free_factor.info() != Eigen::Success) return false;
+      Restrict(H, free, &r.free_hessian);
+      r.free_factor.compute(r.free_hessian);
+      if (r.free_factor.info() != Eigen::Success) return false;
       factored = true;
       previous_free = free;
     }
-    const Vector grad_free = Gather(grad, free);
-    if (grad_free.norm() < 1e-13 * (1.0 + g.norm())) break;
-    // Newton step on the free components, clamped ones held.
-    const Vector step_free = -result->free_factor.solve(grad_free);
-    Vector direction = Vector::Zero(n);
-    for (int i = 0, a = 0; i < n; ++i)
-      if (free[i]) direction[i] = step_free[a++];
-    const double expected = grad.dot(direction);  // < 0
+    Mask(r.grad, free, &r.rhs);
+    if (r.rhs.norm() < 1e-13 * (1.0 + g.norm())) break;
+    // Newton step on the free components, clamped ones held (their rows of rhs are zero).
+    r.direction = r.free_factor.solve(r.rhs);
+    r.direction = -r.direction;
+    const double expected = r.grad.dot(r.direction);  // < 0
     double step = 1.0;
     bool accepted = false;
-    Vector x_try;
     double f_try = f;
     while (step > kMinStep) {
-      x_try = (x + step * direction).cwiseMax(lower).cwiseMin(upper);
-      f_try = value(x_try);
+      r.x_try = (x + step * r.direction).cwiseMax(lower).cwiseMin(upper);
+      f_try = Value(H, g, r.x_try, &r.Hx);
       if ((f - f_try) >= -kArmijo * step * expected) {
         accepted = true;
         break;
@@ -75,21 +89,21 @@ bool SolveBoxQp(const Matrix& H, const Vector& g, const Vector& lower, const Vec
     }
     if (!accepted) break;
     const double improvement = f - f_try;
-    x = x_try;
+    x.swap(r.x_try);
     f = f_try;
     if (improvement < kRelativeImprovement * (1.0 + std::abs(f))) break;
   }
   // The free set and its factor at the solution, for the gains.
-  const Vector grad = g + H * x;
+  r.grad = g;
+  r.grad.noalias() += H * x;
   for (int i = 0; i < n; ++i) {
-    free[i] = !((x[i] <= lower[i] && grad[i] > 0) || (x[i] >= upper[i] && grad[i] < 0));
+    free[i] = !((x[i] <= lower[i] && r.grad[i] > 0) || (x[i] >= upper[i] && r.grad[i] < 0));
   }
   if (free.any()) {
-    result->free_factor.compute(Restrict(H, free));
-    if (result->free_factor.info() != Eigen::Success) return false;
+    Restrict(H, free, &r.free_hessian);
+    r.free_factor.compute(r.free_hessian);
+    if (r.free_factor.info() != Eigen::Success) return false;
   }
-  result->x = x;
-  result->free = free;
   return true;
 }
 

@@ -40,48 +40,6 @@ void SetUpperBound(const Phase& phase, int m, Vector* upper) {
   }
 }
 
-// The regularized Hessian of the step's QP: Quu (symmetrized) with its negative eigenvalues
-// clipped to zero, plus lambda times its diagonal floored at 1e-12 of the largest entry (1 if
-// that is not positive). When the Cholesky factorization of the symmetrized Quu succeeds, Quu is
-// positive definite and the clipping leaves it unchanged, so the eigendecomposition is skipped
-// and H = Quu + lambda diag (the same matrix up to rounding: the eigen-reconstruction
-// V max(D, 0) V' of a positive definite matrix only adds rounding errors). Only an indefinite
-// or singular Quu pays for the eigendecomposition. No allocation once the workspace is sized.
-class RegularizedHessian {
- public:
-  // Writes H; returns true if H went through the eigenvalue clipping.
-  bool Compute(const Matrix& Quu, double lambda, Matrix* H) {
-    H->resize(Quu.rows(), Quu.cols());
-    *H = 0.5 * (Quu + Quu.transpose());
-    bool clipped = false;
-    if (H->rows() == 1) {
-      if (!((*H)(0, 0) > 0.0)) {
-        (*H)(0, 0) = std::max((*H)(0, 0), 0.0);  // the eigenvalue of a 1 x 1 matrix
-        clipped = true;
-      }
-    } else {
-      llt_.compute(*H);
-      if (llt_.info() != Eigen::Success) {
-        eigen_.compute(*H);
-        clipped_ = eigen_.eigenvalues().cwiseMax(0.0);
-        *H = eigen_.eigenvectors() * clipped_.asDiagonal() * eigen_.eigenvectors().transpose();
-        clipped = true;
-      }
-    }
-    if (lambda > 0.0) {
-      const double largest = H->diagonal().maxCoeff();
-      const double floor = largest > 0.0 ? 1e-12 * largest : 1.0;
-      H->diagonal() += lambda * H->diagonal().cwiseMax(floor);
-    }
-    return clipped;
-  }
-
- private:
-  Eigen::LLT<Matrix> llt_;
-  Eigen::SelfAdjointEigenSolver<Matrix> eigen_;
-  Vector clipped_;
-};
-
 // Tassa's schedule (Tassa, Erez & Todorov, IROS 2012): consecutive increases multiply the
 // factor itself, so lambda reaches its maximum in a handful of failures instead of one decade
 // per iteration; each success divides it back.
@@ -111,18 +69,174 @@ struct BackwardPassResult {
   double gradient_norm = 0.0;
 };
 
-// Everything the backward pass computes per step, sized at the first pass and reused: with it the
-// pass allocates nothing (on unbounded phases; the box QP of bounded ones keeps its own vectors).
-// Every product is written into a buffer with noalias() and sums are accumulated in the order
-// Eigen evaluates the expressions "a + b * c + ..." of the earlier version, so the arithmetic is
-// unchanged.
-struct BackwardWorkspace {
-  Vector Vx, Qx, Qu, t, Vx_next;
-  Matrix Vxx, VxxA, Qxx, BtVxx, Quu, Qux, H, LtQuu, GtVxx, Vxx_next;
-  Eigen::LLT<Matrix> factor;
-  RegularizedHessian regularized;
-  Vector lower, upper, qp_lower, qp_upper, warm;
+// One step of the backward pass, with the numbers of states N and controls M fixed at compile
+// time (the common model sizes, so that Eigen works on registers and unrolled loops: the pass on
+// Table I's 2-state, 1-control problem takes a fraction of the dynamic-size time) or Eigen::Dynamic
+// (any size). Every buffer is a member, sized at the first step and reused, so that the pass
+// allocates nothing; bounded phases go through the box QP's reused buffers.
+template <int N, int M>
+class BackwardKernel {
+ public:
+  using VectorN = Eigen::Matrix<double, N, 1>;
+  using VectorM = Eigen::Matrix<double, M, 1>;
+  using MatrixNN = Eigen::Matrix<double, N, N>;
+  using MatrixMM = Eigen::Matrix<double, M, M>;
+  using MatrixMN = Eigen::Matrix<double, M, N>;
+  using MatrixNM = Eigen::Matrix<double, N, M>;
+
+  // The cost-to-go entering the phase's last step, and leaving its first.
+  void Load(const Vector& Vx, const Matrix& Vxx) {
+    Vx_ = Vx;
+    Vxx_ = Vxx;
+  }
+  void Store(Vector* Vx, Matrix* Vxx) const {
+    *Vx = Vx_;
+    *Vxx = Vxx_;
+  }
+
+  // Step k: l and L (sized m and m x n) from the step's derivatives and V' = (Vx_, Vxx_), then
+  // V of the step. lower_u, upper_u are the bounds minus u (null: unbounded). Returns false if
+  // the regularized Quu is not positive definite (on the free set).
+  bool Step(const StepResult& s, double lambda, const Vector* lower_u, const Vector* upper_u,
+            Vector* l, Matrix* L, BackwardPassResult* out) {
+    const Eigen::Index n = s.A.rows(), m = s.B.cols();
+    const Eigen::Map<const MatrixNN> A(s.A.data(), n, n);
+    const Eigen::Map<const MatrixNM> B(s.B.data(), n, m);
+    const Eigen::Map<const VectorN> cx(s.cost_x.data(), n);
+    const Eigen::Map<const VectorM> cu(s.cost_u.data(), m);
+    const Eigen::Map<const MatrixNN> cxx(s.cost_xx.data(), n, n);
+    const Eigen::Map<const MatrixMN> cux(s.cost_ux.data(), m, n);
+    const Eigen::Map<const MatrixMM> cuu(s.cost_uu.data(), m, m);
+    Qx_ = cx;
+    Qx_.noalias() += A.transpose() * Vx_;
+    Qu_ = cu;
+    Qu_.noalias() += B.transpose() * Vx_;
+    VxxA_.noalias() = Vxx_ * A;
+    Qxx_ = cxx;
+    Qxx_.noalias() += A.transpose() * VxxA_;
+    BtVxx_.noalias() = B.transpose() * Vxx_;
+    Quu_ = cuu;
+    Quu_.noalias() += BtVxx_ * B;
+    Qux_ = cux;
+    Qux_.noalias() += B.transpose() * VxxA_;
+    Regularize(lambda);
+    if (l->size() != m) l->setZero(m);
+    if (L->rows() != m || L->cols() != n) L->resize(m, n);
+    Eigen::Map<VectorM> lk(l->data(), m);
+    Eigen::Map<MatrixMN> Lk(L->data(), m, n);
+    if (lower_u != nullptr) {
+      H_dynamic_ = H_;
+      Qu_dynamic_ = Qu_;
+      warm_ = *l;  // the previous pass's l at this step (zero at the first)
+      if (!SolveBoxQp(H_dynamic_, Qu_dynamic_, *lower_u, *upper_u, warm_, &qp_)) return false;
+      lk = qp_.x;
+      Lk.setZero();
+      if (qp_.free.any()) {
+        Qux_dynamic_ = Qux_;
+        ZeroClampedRows(qp_.free, &Qux_dynamic_);
+        L_dynamic_ = qp_.free_factor.solve(Qux_dynamic_);
+        Lk = -L_dynamic_;
+        for (Eigen::Index i = 0; i < m; ++i) {
+          if (qp_.free[i]) out->gradient_norm = std::max(out->gradient_norm, std::abs(Qu_[i]));
+        }
+      }
+    } else {
+      factor_.compute(H_);
+      if (factor_.info() != Eigen::Success) return false;
+      lk = factor_.solve(Qu_);
+      lk = -lk;
+      Lk = factor_.solve(Qux_);
+      Lk = -Lk;
+      out->gradient_norm = std::max(out->gradient_norm, Qu_.cwiseAbs().maxCoeff());
+    }
+    out->dV1 += lk.dot(Qu_);
+    t_.noalias() = Quu_ * lk;
+    out->dV2 += 0.5 * lk.dot(t_);
+    LtQuu_.noalias() = Lk.transpose() * Quu_;
+    Vx_ = Qx_;
+    Vx_.noalias() += LtQuu_ * lk;
+    Vx_.noalias() += Lk.transpose() * Qu_;
+    Vx_.noalias() += Qux_.transpose() * lk;
+    Vxx_ = Qxx_;
+    Vxx_.noalias() += LtQuu_ * Lk;
+    Vxx_.noalias() += Lk.transpose() * Qux_;
+    Vxx_.noalias() += Qux_.transpose() * Lk;
+    Vxx_ = 0.5 * (Vxx_ + Vxx_.transpose());  // in place, as the earlier version wrote it
+    return true;
+  }
+
+ private:
+  // H_: Quu_ (symmetrized) with its negative eigenvalues clipped to zero, plus lambda times its
+  // diagonal floored at 1e-12 of the largest entry (1 if that is not positive). When the
+  // Cholesky factorization of the symmetrized Quu succeeds, Quu is positive definite and the
+  // clipping leaves it unchanged, so the eigendecomposition is skipped and H = Quu + lambda
+  // diag (the same matrix up to rounding: the reconstruction V max(D, 0) V' of a positive
+  // definite matrix only adds rounding errors). Only an indefinite or singular Quu pays for the
+  // eigendecomposition (tests/hybrid/ilqr_test.cc checks both cases against the definition).
+  void Regularize(double lambda) {
+    H_ = 0.5 * (Quu_ + Quu_.transpose());
+    if (H_.rows() == 1) {
+      H_(0, 0) = std::max(H_(0, 0), 0.0);  // its eigenvalue; NaN stays NaN
+    } else {
+      factor_.compute(H_);
+      if (factor_.info() != Eigen::Success) {
+        eigen_.compute(H_);
+        clipped_ = eigen_.eigenvalues().cwiseMax(0.0);
+        H_ = eigen_.eigenvectors() * clipped_.asDiagonal() * eigen_.eigenvectors().transpose();
+      }
+    }
+    if (lambda > 0.0) {
+      const double largest = H_.diagonal().maxCoeff();
+      const double floor = largest > 0.0 ? 1e-12 * largest : 1.0;
+      H_.diagonal() += lambda * H_.diagonal().cwiseMax(floor);
+    }
+  }
+
+  VectorN Vx_, Qx_;
+  MatrixNN Vxx_, VxxA_, Qxx_;
+  VectorM Qu_, t_, clipped_;
+  MatrixMM Quu_, H_;
+  MatrixMN Qux_, BtVxx_;
+  MatrixNM LtQuu_;
+  Eigen::LLT<MatrixMM> factor_;
+  Eigen::SelfAdjointEigenSolver<MatrixMM> eigen_;
+  // For the box QP, which works on dynamic sizes.
+  Matrix H_dynamic_, Qux_dynamic_, L_dynamic_;
+  Vector Qu_dynamic_, warm_;
+  BoxQpResult qp_;
 };
+
+// The kernels of the sizes with a fixed-size path (the models of the project: the linear
+// switching system and the pendulum 2 x 1, the brachiation model and the coupled pendula 8 x 2)
+// and the general one, and what the pass needs around them. Reused from pass to pass.
+struct BackwardWorkspace {
+  BackwardKernel<2, 1> kernel_2x1;
+  BackwardKernel<8, 2> kernel_8x2;
+  BackwardKernel<Eigen::Dynamic, Eigen::Dynamic> kernel_dynamic;
+  Vector Vx, Vx_next;
+  Matrix Vxx, GtVxx, Vxx_next;
+  Vector lower, upper, lower_u, upper_u;
+};
+
+template <int N, int M>
+bool BackwardPhase(const Phase& phase, const PhaseTrajectory& trajectory,
+                   const std::vector<StepResult>& steps, double lambda, bool bounded,
+                   BackwardWorkspace* w, BackwardKernel<N, M>* kernel, std::vector<Matrix>* L,
+                   std::vector<Vector>* l, BackwardPassResult* out) {
+  kernel->Load(w->Vx, w->Vxx);
+  for (int k = phase.steps - 1; k >= 0; --k) {
+    if (bounded) {
+      w->lower_u = w->lower - trajectory.u[k];
+      w->upper_u = w->upper - trajectory.u[k];
+    }
+    if (!kernel->Step(steps[k], lambda, bounded ? &w->lower_u : nullptr,
+                      bounded ? &w->upper_u : nullptr, &(*l)[k], &(*L)[k], out)) {
+      return false;
+    }
+  }
+  kernel->Store(&w->Vx, &w->Vxx);
+  return true;
+}
 
 // Fills gains and feedforward; returns false if a step's Hessian is not positive definite.
 bool BackwardPass(const HybridProblem& problem, const Trajectory& trajectory,
@@ -131,12 +245,11 @@ bool BackwardPass(const HybridProblem& problem, const Trajectory& trajectory,
                   std::vector<std::vector<Vector>>* feedforward, BackwardWorkspace* w,
                   BackwardPassResult* out) {
   *out = BackwardPassResult();
-  Vector& Vx = w->Vx;
-  Matrix& Vxx = w->Vxx;
-  Vx = lin.terminal_gradient;
-  Vxx = lin.terminal_hessian;
+  w->Vx = lin.terminal_gradient;
+  w->Vxx = lin.terminal_hessian;
   for (int j = problem.phase_count() - 1; j >= 0; --j) {
     const Phase& phase = problem.phases[j];
+    const int n = phase.dynamics->state_size();
     const int m = phase.dynamics->control_size();
     const bool bounded = HasBounds(phase);
     if (bounded) {
@@ -146,83 +259,27 @@ bool BackwardPass(const HybridProblem& problem, const Trajectory& trajectory,
     auto& L = (*gains)[j];
     auto& l = (*feedforward)[j];
     if (static_cast<int>(L.size()) != phase.steps) L.resize(phase.steps);
-    if (static_cast<int>(l.size()) != phase.steps) l.resize(phase.steps, Vector::Zero(m));
-    for (int k = phase.steps - 1; k >= 0; --k) {
-      const StepResult& s = lin.steps[j][k];
-      Vector& Qx = w->Qx;
-      Vector& Qu = w->Qu;
-      Matrix& Qxx = w->Qxx;
-      Matrix& Quu = w->Quu;
-      Matrix& Qux = w->Qux;
-      Qx = s.cost_x;
-      Qx.noalias() += s.A.transpose() * Vx;
-      Qu = s.cost_u;
-      Qu.noalias() += s.B.transpose() * Vx;
-      w->VxxA.noalias() = Vxx * s.A;
-      Qxx = s.cost_xx;
-      Qxx.noalias() += s.A.transpose() * w->VxxA;
-      w->BtVxx.noalias() = s.B.transpose() * Vxx;
-      Quu = s.cost_uu;
-      Quu.noalias() += w->BtVxx * s.B;
-      Qux = s.cost_ux;
-      Qux.noalias() += s.B.transpose() * w->VxxA;
-      Matrix& H = w->H;
-      w->regularized.Compute(Quu, lambda, &H);
-      const Vector& u = trajectory.phases[j].u[k];
-      if (bounded) {
-        BoxQpResult qp;
-        if (l[k].size() == m) {
-          w->warm = l[k];
-        } else {
-          w->warm.setZero(m);
-        }
-        w->qp_lower = w->lower - u;
-        w->qp_upper = w->upper - u;
-        if (!SolveBoxQp(H, Qu, w->qp_lower, w->qp_upper, w->warm, &qp)) return false;
-        l[k] = qp.x;
-        L[k].setZero(m, Qux.cols());
-        if (qp.free.any()) {
-          std::vector<int> idx;
-          for (int i = 0; i < m; ++i)
-            if (qp.free[i]) idx.push_back(i);
-          Matrix Qux_free(idx.size(), Qux.cols());
-          for (size_t a = 0; a < idx.size(); ++a) Qux_free.row(a) = Qux.row(idx[a]);
-          const Matrix L_free = -qp.free_factor.solve(Qux_free);
-          for (size_t a = 0; a < idx.size(); ++a) L[k].row(idx[a]) = L_free.row(a);
-          for (int i : idx) out->gradient_norm = std::max(out->gradient_norm, std::abs(Qu[i]));
-        }
-      } else {
-        w->factor.compute(H);
-        if (w->factor.info() != Eigen::Success) return false;
-        l[k] = w->factor.solve(Qu);
-        l[k] = -l[k];
-        L[k] = w->factor.solve(Qux);
-        L[k] = -L[k];
-        out->gradient_norm = std::max(out->gradient_norm, Qu.cwiseAbs().maxCoeff());
-      }
-      out->dV1 += l[k].dot(Qu);
-      w->t.noalias() = Quu * l[k];
-      out->dV2 += 0.5 * l[k].dot(w->t);
-      w->LtQuu.noalias() = L[k].transpose() * Quu;
-      Vx = Qx;
-      Vx.noalias() += w->LtQuu * l[k];
-      Vx.noalias() += L[k].transpose() * Qu;
-      Vx.noalias() += Qux.transpose() * l[k];
-      Vxx = Qxx;
-      Vxx.noalias() += w->LtQuu * L[k];
-      Vxx.noalias() += L[k].transpose() * Qux;
-      Vxx.noalias() += Qux.transpose() * L[k];
-      Vxx = 0.5 * (Vxx + Vxx.transpose());  // in place, as the earlier version wrote it
+    if (static_cast<int>(l.size()) != phase.steps) l.resize(phase.steps);
+    const PhaseTrajectory& pt = trajectory.phases[j];
+    const std::vector<StepResult>& steps = lin.steps[j];
+    bool ok;
+    if (n == 2 && m == 1) {
+      ok = BackwardPhase(phase, pt, steps, lambda, bounded, w, &w->kernel_2x1, &L, &l, out);
+    } else if (n == 8 && m == 2) {
+      ok = BackwardPhase(phase, pt, steps, lambda, bounded, w, &w->kernel_8x2, &L, &l, out);
+    } else {
+      ok = BackwardPhase(phase, pt, steps, lambda, bounded, w, &w->kernel_dynamic, &L, &l, out);
     }
+    if (!ok) return false;
     if (j > 0) {  // Through the jump into phase j, (23)-(24).
       const Matrix& Gamma = lin.jump_jacobians[j - 1];
       w->Vx_next = lin.via_gradients[j - 1];
-      w->Vx_next.noalias() += Gamma.transpose() * Vx;
-      Vx.swap(w->Vx_next);
-      w->GtVxx.noalias() = Gamma.transpose() * Vxx;
+      w->Vx_next.noalias() += Gamma.transpose() * w->Vx;
+      w->Vx.swap(w->Vx_next);
+      w->GtVxx.noalias() = Gamma.transpose() * w->Vxx;
       w->Vxx_next = lin.via_hessians[j - 1];
       w->Vxx_next.noalias() += w->GtVxx * Gamma;
-      Vxx.swap(w->Vxx_next);
+      w->Vxx.swap(w->Vxx_next);
     }
   }
   return true;
@@ -302,7 +359,8 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
     for (auto& u : controls[j]) u = ClampToBounds(problem.phases[j], u);
 
   std::string error;
-  Trajectory current, trial;  // the accepted trajectory and the line search's candidate
+  Trajectory current;  // the accepted trajectory; trial_ is the line search's candidate
+  Trajectory& trial = trial_;
   ++summary.num_rollouts;
   if (!evaluator_.RolloutUnchecked(problem, controls, &current, &error)) {
     summary.termination = IlqrTermination::kFailure;
@@ -311,11 +369,16 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
     summary.total_time = Seconds(start);
     return summary;
   }
-  trial = current;  // sizes the candidate's buffers
+  if (trial.phases.size() != current.phases.size()) trial = current;  // sizes its buffers
   summary.initial_cost = summary.final_cost = current.cost.total();
   solution->gains.assign(problem.phase_count(), {});
   solution->feedforward.assign(problem.phase_count(), {});
-  auto lin = std::make_shared<Linearization>();
+  // The linearization of the previous solve is reused (its buffers have the sizes already)
+  // unless its solution still holds it.
+  if (!linearization_ || linearization_.use_count() > 1) {
+    linearization_ = std::make_shared<Linearization>();
+  }
+  std::shared_ptr<Linearization> lin = linearization_;
   BackwardWorkspace workspace;
   Regularization lambda(options_);
   bool need_linearization = true, small_change = false;
@@ -369,14 +432,14 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
     const double scale = 1.0 + std::abs(J);
     if (small_change || record.expected_reduction < options_.expected_reduction_tolerance * scale) {
       summary.termination = IlqrTermination::kConvergence;
+      finish_iteration(record);  // before the message, which allocates: the callback sees none
       summary.message = small_change ? "function tolerance reached" : "expected reduction below tolerance";
-      finish_iteration(record);
       break;
     }
     if (iteration >= options_.max_iterations) {
       summary.termination = IlqrTermination::kNoConvergence;
-      summary.message = "max_iterations reached";
       finish_iteration(record);
+      summary.message = "max_iterations reached";
       break;
     }
 

@@ -127,6 +127,9 @@ class HybridIlqr {
  private:
   IlqrOptions options_;
   TrajectoryEvaluator evaluator_;
+  // Buffers kept from one solve to the next (no allocation on a problem of the same sizes).
+  std::shared_ptr<Linearization> linearization_;
+  Trajectory trial_;
 };
 
 }  // namespace multiphase

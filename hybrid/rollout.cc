@@ -301,12 +301,19 @@ Controls ResampleControls(const Controls& controls, const HybridProblem& target)
 void CheckControls(const HybridProblem& problem, const Controls& controls) {
   CheckSize("controls (phases)", controls.size(), problem.phase_count());
   for (int j = 0; j < problem.phase_count(); ++j) {
-    const std::string label = "controls of phase " + std::to_string(j);
-    CheckSize(label + " (steps)", controls[j].size(), problem.phases[j].steps);
+    // The labels (strings) are built only for a failing check.
+    auto label = [j] { return "controls of phase " + std::to_string(j); };
+    const int m = problem.phases[j].dynamics->control_size();
+    if (controls[j].size() != static_cast<size_t>(problem.phases[j].steps)) {
+      CheckSize(label() + " (steps)", controls[j].size(), problem.phases[j].steps);
+    }
     for (size_t k = 0; k < controls[j].size(); ++k) {
-      CheckSize(label + " step " + std::to_string(k), controls[j][k].size(),
-                problem.phases[j].dynamics->control_size());
-      CheckFinite(label + " step " + std::to_string(k), controls[j][k]);
+      if (controls[j][k].size() != m) {
+        CheckSize(label() + " step " + std::to_string(k), controls[j][k].size(), m);
+      }
+      if (!controls[j][k].allFinite()) {
+        CheckFinite(label() + " step " + std::to_string(k), controls[j][k]);
+      }
     }
   }
 }
