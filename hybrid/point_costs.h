@@ -62,7 +62,7 @@ class WeightedResidualPointCost : public PointCost {
       EvaluateWithJacobian<kStates, kResiduals>(residual_, x.data(), r.data(), &jacobian);
       const Eigen::Matrix<double, kResiduals, kStates> wj = weights_.asDiagonal() * jacobian;
       if (gradient) *gradient = 2.0 * wj.transpose() * r;
-      if (hessian) *hessian = 2.0 * jacobian.transpose() * wj;
+      if (hessian) *hessian = 2.0 * jacobian.transpose().lazyProduct(wj);
     }
     *value = r.dot(weights_.cwiseProduct(r));
   }

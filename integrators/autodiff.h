@@ -111,7 +111,9 @@ class WeightedResidualCost : public RunningCost {
     if (lx) *lx = gradient.template head<kStates>();
     if (lu) *lu = gradient.template tail<kControls>();
     if (lxx || lux || luu) {
-      const Eigen::Matrix<double, kInputs, kInputs> hessian = 2.0 * jacobian.transpose() * wj;
+      // Coefficient-based product: cheaper than the blocked one at these sizes.
+      const Eigen::Matrix<double, kInputs, kInputs> hessian =
+          2.0 * jacobian.transpose().lazyProduct(wj);
       if (lxx) *lxx = hessian.template topLeftCorner<kStates, kStates>();
       if (lux) *lux = hessian.template bottomLeftCorner<kControls, kStates>();
       if (luu) *luu = hessian.template bottomRightCorner<kControls, kControls>();

@@ -44,68 +44,144 @@ std::unique_ptr<Integrator> Rk4Integrator::Clone() const {
   return std::make_unique<Rk4Integrator>();
 }
 
+namespace {
+
+// The derivative pass of RK4 with n = N states and m = M controls fixed at compile time (or
+// Eigen::Dynamic): the stage products h fx S_i (n x n times n x (n + m + 1)) are then unrolled
+// instead of going through Eigen's general matrix product, which costs more than the product
+// itself at these sizes. The stage states and the cost are computed as in the value pass.
+// Its buffers: on the stack for fixed sizes, kept in the integrator for dynamic ones.
+template <int N, int M>
+struct Rk4Buffers {
+  static constexpr int P = (N == Eigen::Dynamic || M == Eigen::Dynamic) ? Eigen::Dynamic
+                                                                        : N + M + 1;
+  // sensitivity accumulates S(1) = [A | B | F_h]; S is the current stage's S_i, K its dk_i/dp.
+  Eigen::Matrix<double, N, P> sensitivity, S, K;
+  Eigen::Matrix<double, P, 1> cost_sensitivity, stage_cost_sensitivity;
+  Eigen::Matrix<double, N, 1> x_next, k;
+};
+
+template <int N, int M>
+void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
+                    const Vector& u, double h, Vector* f, Matrix* fx, Matrix* fu, Vector* lx,
+                    Vector* lu, Vector* stage_x, Rk4Buffers<N, M>* buffers, StepResult* result) {
+  using MatrixNN = Eigen::Matrix<double, N, N>;
+  using MatrixNM = Eigen::Matrix<double, N, M>;
+  using VectorN = Eigen::Matrix<double, N, 1>;
+  constexpr double kB[4] = {1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0};
+  constexpr double kA[4] = {0.0, 0.5, 0.5, 1.0};
+  const int n = static_cast<int>(x.size()), m = static_cast<int>(u.size()), p = n + m + 1;
+  auto& sensitivity = buffers->sensitivity;
+  auto& S = buffers->S;
+  auto& K = buffers->K;
+  auto& cost_sensitivity = buffers->cost_sensitivity;
+  auto& stage_cost_sensitivity = buffers->stage_cost_sensitivity;
+  auto& x_next = buffers->x_next;
+  auto& k = buffers->k;
+  sensitivity.setZero(n, p);
+  sensitivity.leftCols(n).setIdentity();
+  S = sensitivity;
+  K.resize(n, p);
+  cost_sensitivity.setZero(p);
+  stage_cost_sensitivity.resize(p);
+  x_next = x;
+  k.resize(n);
+  double cost = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const Vector& xi = i == 0 ? x : *stage_x;
+    dynamics.Evaluate(xi, u, f, fx, fu);
+    const Eigen::Map<const MatrixNN> fxm(fx->data(), n, n);
+    const Eigen::Map<const MatrixNM> fum(fu->data(), n, m);
+    const Eigen::Map<const VectorN> fm(f->data(), n);
+    double l = 0.0;
+    if (running_cost) {
+      // The cost Hessian of the backward pass is h times that of l at (x_k, u_k): stage 1.
+      if (i == 0) {
+        running_cost->Evaluate(xi, u, &l, lx, lu, &result->cost_xx, &result->cost_ux,
+                               &result->cost_uu);
+        result->cost_xx *= h;
+        result->cost_ux *= h;
+        result->cost_uu *= h;
+      } else {
+        running_cost->Evaluate(xi, u, &l, lx, lu, nullptr, nullptr, nullptr);
+      }
+    }
+    // K_i = h fx S_i + [0 | h fu | f]; at stage 1, S_1 = [I | 0 | 0].
+    if (i == 0) {
+      K.leftCols(n) = h * fxm;
+      K.middleCols(n, m) = h * fum;
+      K.col(n + m) = fm;
+    } else {
+      // Coefficient-based: at these sizes the blocked general product costs several times more.
+      K.noalias() = (h * fxm).lazyProduct(S);
+      K.middleCols(n, m) += h * fum;
+      K.col(n + m) += fm;
+    }
+    if (running_cost) {
+      stage_cost_sensitivity.noalias() = S.transpose().lazyProduct(h * Eigen::Map<const VectorN>(lx->data(), n));
+      stage_cost_sensitivity.segment(n, m) += h * *lu;
+      stage_cost_sensitivity[n + m] += l;
+      cost_sensitivity += kB[i] * stage_cost_sensitivity;
+    }
+    sensitivity += kB[i] * K;
+    if (i < 3) {  // S_{i+1} = [I | 0 | 0] + a K_i
+      S = kA[i + 1] * K;
+      S.leftCols(n).diagonal().array() += 1.0;
+    }
+    k = h * fm;
+    x_next += kB[i] * k;
+    cost += kB[i] * (h * l);
+    if (i < 3) *stage_x = x + kA[i + 1] * k;
+  }
+  result->x_next = x_next;
+  result->cost = cost;
+  result->A = sensitivity.leftCols(n);
+  result->B = sensitivity.middleCols(n, m);
+  result->F_h = sensitivity.col(n + m);
+  if (running_cost) {
+    result->cost_x = cost_sensitivity.head(n);
+    result->cost_u = cost_sensitivity.segment(n, m);
+    result->cost_h = cost_sensitivity[n + m];
+  }
+}
+
+}  // namespace
+
+struct Rk4Integrator::DynamicBuffers : Rk4Buffers<Eigen::Dynamic, Eigen::Dynamic> {};
+
 bool Rk4Integrator::DoStep(const Dynamics& dynamics, const RunningCost* running_cost,
                            const Vector& x, const Vector& u, double h, StepOutput output,
                            StepResult* result) {
-  const bool derivatives = output == StepOutput::kDerivatives;
-  const int n = static_cast<int>(x.size()), m = static_cast<int>(u.size()), p = n + m + 1;
+  const int n = static_cast<int>(x.size()), m = static_cast<int>(u.size());
+  if (output == StepOutput::kDerivatives) {
+    // Fixed-size paths for the project's model sizes (2 x 1: the linear switching system and
+    // the pendulum; 8 x 2: brachiation and the coupled pendula).
+    if (n == 2 && m == 1) {
+      Rk4Buffers<2, 1> buffers;
+      Rk4Derivatives(dynamics, running_cost, x, u, h, &f_, &fx_, &fu_, &lx_, &lu_, &stage_x_,
+                     &buffers, result);
+    } else if (n == 8 && m == 2) {
+      Rk4Buffers<8, 2> buffers;
+      Rk4Derivatives(dynamics, running_cost, x, u, h, &f_, &fx_, &fu_, &lx_, &lu_, &stage_x_,
+                     &buffers, result);
+    } else {
+      if (!dynamic_buffers_) dynamic_buffers_ = std::make_shared<DynamicBuffers>();
+      Rk4Derivatives(dynamics, running_cost, x, u, h, &f_, &fx_, &fu_, &lx_, &lu_, &stage_x_,
+                     dynamic_buffers_.get(), result);
+    }
+    return true;
+  }
   // Odeint's classic RK4 tableau, with the step ds = 1 of the normalized step.
   constexpr double kB[4] = {1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0};
   constexpr double kA[4] = {0.0, 0.5, 0.5, 1.0};  // stage i starts at x + kA[i] k_{i-1}
-
   double cost = 0.0;
   result->x_next = x;
-  if (derivatives) {
-    // sensitivity_ accumulates S(1) = [A | B | F_h]; S_ is the current stage's S_i.
-    sensitivity_.setZero(n, p);
-    sensitivity_.leftCols(n).setIdentity();
-    S_ = sensitivity_;
-    cost_sensitivity_.setZero(p);
-  }
   for (int i = 0; i < 4; ++i) {
     const Vector& xi = i == 0 ? x : stage_x_;
     double l = 0.0;
-    if (!derivatives) {
-      dynamics.Evaluate(xi, u, &f_, nullptr, nullptr);
-      if (running_cost) {
-        running_cost->Evaluate(xi, u, &l, nullptr, nullptr, nullptr, nullptr, nullptr);
-      }
-    } else {
-      dynamics.Evaluate(xi, u, &f_, &fx_, &fu_);
-      if (running_cost) {
-        // The cost Hessian of the backward pass is h times that of l at (x_k, u_k): stage 1.
-        if (i == 0) {
-          running_cost->Evaluate(xi, u, &l, &lx_, &lu_, &result->cost_xx, &result->cost_ux,
-                                 &result->cost_uu);
-          result->cost_xx *= h;
-          result->cost_ux *= h;
-          result->cost_uu *= h;
-        } else {
-          running_cost->Evaluate(xi, u, &l, &lx_, &lu_, nullptr, nullptr, nullptr);
-        }
-      }
-      // K_i = dk_i/dp = h fx S_i + [0 | h fu | f]; at stage 1, S_1 = [I | 0 | 0].
-      if (i == 0) {
-        K_.resize(n, p);
-        K_.leftCols(n) = h * fx_;
-        K_.middleCols(n, m) = h * fu_;
-        K_.col(n + m) = f_;
-      } else {
-        K_.noalias() = h * fx_ * S_;
-        K_.middleCols(n, m) += h * fu_;
-        K_.col(n + m) += f_;
-      }
-      if (running_cost) {
-        stage_cost_sensitivity_.noalias() = h * S_.transpose() * lx_;
-        stage_cost_sensitivity_.segment(n, m) += h * lu_;
-        stage_cost_sensitivity_[n + m] += l;
-        cost_sensitivity_ += kB[i] * stage_cost_sensitivity_;
-      }
-      sensitivity_ += kB[i] * K_;
-      if (i < 3) {  // S_{i+1} = [I | 0 | 0] + a K_i
-        S_ = kA[i + 1] * K_;
-        S_.leftCols(n).diagonal().array() += 1.0;
-      }
+    dynamics.Evaluate(xi, u, &f_, nullptr, nullptr);
+    if (running_cost) {
+      running_cost->Evaluate(xi, u, &l, nullptr, nullptr, nullptr, nullptr, nullptr);
     }
     k_ = h * f_;
     result->x_next += kB[i] * k_;
@@ -113,16 +189,6 @@ bool Rk4Integrator::DoStep(const Dynamics& dynamics, const RunningCost* running_
     if (i < 3) stage_x_ = x + kA[i + 1] * k_;
   }
   result->cost = cost;
-  if (derivatives) {
-    result->A = sensitivity_.leftCols(n);
-    result->B = sensitivity_.middleCols(n, m);
-    result->F_h = sensitivity_.col(n + m);
-    if (running_cost) {
-      result->cost_x = cost_sensitivity_.head(n);
-      result->cost_u = cost_sensitivity_.segment(n, m);
-      result->cost_h = cost_sensitivity_[n + m];
-    }
-  }
   return true;
 }
 

@@ -42,8 +42,10 @@ class Rk4Integrator : public Integrator {
   bool fills_cost_hessians() const override { return true; }
 
  private:
-  Vector stage_x_, k_, f_, lx_, lu_, cost_sensitivity_, stage_cost_sensitivity_;
-  Matrix fx_, fu_, S_, K_, sensitivity_;
+  struct DynamicBuffers;  // the derivative pass's buffers for sizes without a fixed-size path
+  std::shared_ptr<DynamicBuffers> dynamic_buffers_;
+  Vector stage_x_, k_, f_, lx_, lu_;
+  Matrix fx_, fu_;
 };
 
 }  // namespace multiphase

@@ -4,12 +4,13 @@
 #include "integrators/explicit_integrators.h"
 
 #include <cmath>
+#include <cstdlib>
 
 #include <gtest/gtest.h>
 
+#include "hybrid/point_costs.h"
 #include "integrators/integrator_factory.h"
 #include "models/linear_switching.h"
-#include "hybrid/point_costs.h"
 #include "models/test_models.h"
 #include "tests/integrators/odeint_reference.h"
 #include "tests/test_support.h"
@@ -133,7 +134,46 @@ struct TensionLikeResidual {  // nonlinear in x and u
   return ::testing::AssertionFailure() << "max error " << error << "\n" << a << "\nvs\n" << b;
 }
 
+// A 3-state, 1-control model: a size without a fixed-size path (Rk4Integrator's dynamic one).
+struct Spinning {
+  template <typename T>
+  void operator()(const T* x, const T* u, T* xdot) const {
+    using std::sin;
+    xdot[0] = x[1] * x[2] + u[0];
+    xdot[1] = -sin(x[0]) * x[2];
+    xdot[2] = x[0] * x[1] / (1.0 + x[2] * x[2]);
+  }
+};
+struct SpinningCost {
+  template <typename T>
+  void operator()(const T* x, const T* u, T* r) const {
+    r[0] = x[0] * x[1] + u[0];
+    r[1] = x[2];
+  }
+};
+
 class ClosedForm : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ClosedForm, MatchesTheOdeintStepOnADynamicSize) {
+  const AutoDiffDynamics<Spinning, 3, 1> dynamics(Spinning{});
+  const WeightedResidualCost<SpinningCost, 3, 1, 2> cost({}, Eigen::Vector2d(0.5, 2.0));
+  auto integrator = MakeIntegrator(GetParam());
+  std::srand(3);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Vector x = Vector::Random(3), u = Vector::Random(1);
+    StepResult closed, reference;
+    ASSERT_TRUE(integrator->Step(dynamics, &cost, x, u, 0.02, StepOutput::kDerivatives, &closed));
+    testing::OdeintReferenceStep(GetParam(), dynamics, &cost, x, u, 0.02,
+                                 StepOutput::kDerivatives, &reference);
+    EXPECT_TRUE(Close(closed.x_next, reference.x_next, 1e-14));
+    EXPECT_TRUE(Close(closed.A, reference.A, 1e-14));
+    EXPECT_TRUE(Close(closed.B, reference.B, 1e-14));
+    EXPECT_TRUE(Close(closed.F_h, reference.F_h, 1e-14));
+    EXPECT_TRUE(Close(closed.cost_x, reference.cost_x, 1e-14));
+    EXPECT_TRUE(Close(closed.cost_u, reference.cost_u, 1e-14));
+    EXPECT_NEAR(closed.cost_h, reference.cost_h, 1e-14 * (1.0 + std::abs(reference.cost_h)));
+  }
+}
 
 // The closed-form steps against the Odeint steps of the augmented sensitivity system they
 // replaced: equal to 1e-14 with derivatives, and to the bit without (the state and cost
