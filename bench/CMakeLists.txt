@@ -12,6 +12,10 @@ add_executable(ilqr_core_bench ilqr_core_bench.cc)
 target_link_libraries(ilqr_core_bench PRIVATE Multiphase::hybrid Multiphase::models
                       benchmark::benchmark benchmark::benchmark_main)
 
+add_executable(linearize_bench linearize_bench.cc)
+target_link_libraries(linearize_bench PRIVATE Multiphase::hybrid Multiphase::models
+                      benchmark::benchmark benchmark::benchmark_main)
+
 add_executable(hopper_bench hopper_bench.cc)
 target_link_libraries(hopper_bench PRIVATE Multiphase::hybrid Multiphase::models
                       benchmark::benchmark benchmark::benchmark_main)
@@ -20,7 +24,8 @@ add_custom_target(bench
   COMMAND integrator_bench --benchmark_min_time=0.2
   COMMAND ilqr_bench
   COMMAND ilqr_core_bench
+  COMMAND linearize_bench
   COMMAND hopper_bench
-  DEPENDS integrator_bench ilqr_bench ilqr_core_bench hopper_bench
+  DEPENDS integrator_bench ilqr_bench ilqr_core_bench linearize_bench hopper_bench
   WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
   COMMENT "Benchmarks (Google Benchmark)" USES_TERMINAL)

@@ -17,10 +17,14 @@ Controls Trajectory::controls() const {
 
 namespace {
 
-// The smallest expected one-thread linearization time for which the pool is used. Measured with
-// bench/ilqr_core_bench.cc on the project's 2-core machine: waking the worker and joining it
-// costs about ... (see kDefaultMinParallelSeconds's measurement note in paper/README.md).
-constexpr double kDefaultMinParallelSeconds = 100e-6;
+// The smallest expected one-thread linearization time for which the pool is used. Measured by
+// bench/linearize_bench.cc on the project's 2-core machine (Table I, euler): a parallel
+// linearization costs about 20 us more than the serial one when there is nothing to share
+// (N = 30 steps per phase: 35 us against 14 us), the wake-up and the join of the worker, so two
+// threads can only win above about 40 us of serial work; the default asks for five times that,
+// because on a shared machine the second core is often busy (with a load of 9 on 2 cores, two
+// threads merely broke even at 1000 steps per phase: 681 us against 692 us).
+constexpr double kDefaultMinParallelSeconds = 200e-6;
 
 using Clock = std::chrono::steady_clock;
 
@@ -170,9 +174,10 @@ bool TrajectoryEvaluator::Linearize(const HybridProblem& problem, const Trajecto
   const int total = phase_begin_[phases];
   // Each thread gets a contiguous share of equal size of the flattened steps.
   int threads = std::min(num_threads(), std::max(1, total));
-  // The first linearization runs on one thread and measures the time per step.
-  if (threads > 1 &&
-      !(seconds_per_step_ >= 0.0 && seconds_per_step_ * total >= min_parallel_seconds_)) {
+  // The first linearization runs on every thread (which sizes each thread's buffers) and
+  // measures the time per step; later ones use the threads only when it pays.
+  if (threads > 1 && seconds_per_step_ >= 0.0 &&
+      seconds_per_step_ * total < min_parallel_seconds_) {
     threads = 1;
   }
   auto run = [&](int t) {

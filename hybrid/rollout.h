@@ -66,7 +66,7 @@ class TrajectoryEvaluator {
   // A linearization runs on the threads only when one thread is expected to take at least this
   // long (from the time per step of the previous linearization): below it the wake-up and join
   // of the pool cost more than the second thread saves. Chosen from the crossover measured in
-  // bench/ilqr_core_bench.cc (see the comment at kDefaultMinParallelSeconds in rollout.cc).
+  // bench/linearize_bench.cc (see kDefaultMinParallelSeconds in rollout.cc).
   void set_min_parallel_seconds(double seconds) { min_parallel_seconds_ = seconds; }
 
  private:

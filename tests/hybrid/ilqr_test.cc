@@ -285,7 +285,7 @@ TEST(HybridIlqr, LinearizationIsTheSameOnOneAndTwoThreads) {
   ASSERT_TRUE(one.Rollout(problem, NominalControls(problem), &t, &error));
   Linearization a, b;
   ASSERT_TRUE(one.Linearize(problem, t, &a, &error));
-  for (int call = 0; call < 3; ++call) {  // the first call measures on one thread; then two
+  for (int call = 0; call < 3; ++call) {
     ASSERT_TRUE(two.Linearize(problem, t, &b, &error));
     for (int j = 0; j < 2; ++j) {
       for (int k = 0; k < problem.phases[j].steps; ++k) {
