@@ -1,8 +1,10 @@
 // One step of each integrator on an 8-state, 2-input nonlinear model (the brachiation size),
-// with and without all sensitivities (A, B, dF/dh, running cost and its gradient).
+// with and without all sensitivities (A, B, dF/dh, running cost and its gradient); and on
+// Table I's 2-state, 1-control oscillator.
 #include <benchmark/benchmark.h>
 
 #include "integrators/integrator_factory.h"
+#include "models/linear_switching.h"
 #include "models/test_models.h"
 
 namespace multiphase {
@@ -34,12 +36,34 @@ void BM_Step(benchmark::State& state, const std::string& name, StepOutput output
   if (!r.ok) state.SkipWithError(r.message.c_str());
 }
 
+// The same on Table I's size (2 states, 1 control): the linear oscillator of the first mode with
+// its quadratic running cost.
+void BM_StepTable1(benchmark::State& state, const std::string& name, StepOutput output) {
+  const HybridProblem problem = MakeLinearSwitchingProblem();
+  const Phase& phase = problem.phases[0];
+  auto integrator = MakeIntegrator(name);
+  const Vector x = Eigen::Vector2d(0.3, -0.2);
+  const Vector u = Vector::Constant(1, 0.7);
+  StepResult r;
+  for (auto _ : state) {
+    integrator->Step(*phase.dynamics, phase.running_cost.get(), x, u, 1e-2, output, &r);
+    benchmark::DoNotOptimize(r.x_next.data());
+  }
+  if (!r.ok) state.SkipWithError(r.message.c_str());
+}
+
 void RegisterAll() {
   for (const std::string name : {"euler", "rk4", "cvodes_bdf", "cvodes_adams"}) {
     benchmark::RegisterBenchmark(("Step/" + name + "/value").c_str(), BM_Step, name,
                                  StepOutput::kValue);
     benchmark::RegisterBenchmark(("Step/" + name + "/derivatives").c_str(), BM_Step, name,
                                  StepOutput::kDerivatives);
+  }
+  for (const std::string name : {"euler", "rk4"}) {
+    benchmark::RegisterBenchmark(("StepTable1/" + name + "/value").c_str(), BM_StepTable1, name,
+                                 StepOutput::kValue);
+    benchmark::RegisterBenchmark(("StepTable1/" + name + "/derivatives").c_str(), BM_StepTable1,
+                                 name, StepOutput::kDerivatives);
   }
 }
 
