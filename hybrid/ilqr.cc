@@ -69,6 +69,35 @@ struct BackwardPassResult {
   double gradient_norm = 0.0;
 };
 
+// H: Quu (symmetrized) with its negative eigenvalues clipped to zero, plus lambda times its
+// diagonal floored at 1e-12 of the largest entry (1 if that is not positive). When the Cholesky
+// factorization of the symmetrized Quu succeeds, Quu is positive definite and the clipping leaves
+// it unchanged, so the eigendecomposition is skipped and H = Quu + lambda diag (the same matrix
+// up to rounding: the reconstruction V max(D, 0) V' of a positive definite matrix only adds
+// rounding errors). Only an indefinite or singular Quu pays for the eigendecomposition. The
+// factor, solver and vector are the caller's buffers (no allocation once sized).
+template <class MatrixType, class VectorType>
+void RegularizeQuu(const MatrixType& Quu, double lambda, Eigen::LLT<MatrixType>* factor,
+                   Eigen::SelfAdjointEigenSolver<MatrixType>* eigen, VectorType* clipped,
+                   MatrixType* H) {
+  *H = 0.5 * (Quu + Quu.transpose());
+  if (H->rows() == 1) {
+    (*H)(0, 0) = std::max((*H)(0, 0), 0.0);  // its eigenvalue; NaN stays NaN
+  } else {
+    factor->compute(*H);
+    if (factor->info() != Eigen::Success) {
+      eigen->compute(*H);
+      *clipped = eigen->eigenvalues().cwiseMax(0.0);
+      *H = eigen->eigenvectors() * clipped->asDiagonal() * eigen->eigenvectors().transpose();
+    }
+  }
+  if (lambda > 0.0) {
+    const double largest = H->diagonal().maxCoeff();
+    const double floor = largest > 0.0 ? 1e-12 * largest : 1.0;
+    H->diagonal() += lambda * H->diagonal().cwiseMax(floor);
+  }
+}
+
 // One step of the backward pass, with the numbers of states N and controls M fixed at compile
 // time (the common model sizes, so that Eigen works on registers and unrolled loops: the pass on
 // Table I's 2-state, 1-control problem takes a fraction of the dynamic-size time) or Eigen::Dynamic
@@ -166,30 +195,8 @@ class BackwardKernel {
   }
 
  private:
-  // H_: Quu_ (symmetrized) with its negative eigenvalues clipped to zero, plus lambda times its
-  // diagonal floored at 1e-12 of the largest entry (1 if that is not positive). When the
-  // Cholesky factorization of the symmetrized Quu succeeds, Quu is positive definite and the
-  // clipping leaves it unchanged, so the eigendecomposition is skipped and H = Quu + lambda
-  // diag (the same matrix up to rounding: the reconstruction V max(D, 0) V' of a positive
-  // definite matrix only adds rounding errors). Only an indefinite or singular Quu pays for the
-  // eigendecomposition (tests/hybrid/ilqr_test.cc checks both cases against the definition).
   void Regularize(double lambda) {
-    H_ = 0.5 * (Quu_ + Quu_.transpose());
-    if (H_.rows() == 1) {
-      H_(0, 0) = std::max(H_(0, 0), 0.0);  // its eigenvalue; NaN stays NaN
-    } else {
-      factor_.compute(H_);
-      if (factor_.info() != Eigen::Success) {
-        eigen_.compute(H_);
-        clipped_ = eigen_.eigenvalues().cwiseMax(0.0);
-        H_ = eigen_.eigenvectors() * clipped_.asDiagonal() * eigen_.eigenvectors().transpose();
-      }
-    }
-    if (lambda > 0.0) {
-      const double largest = H_.diagonal().maxCoeff();
-      const double floor = largest > 0.0 ? 1e-12 * largest : 1.0;
-      H_.diagonal() += lambda * H_.diagonal().cwiseMax(floor);
-    }
+    RegularizeQuu(Quu_, lambda, &factor_, &eigen_, &clipped_, &H_);
   }
 
   VectorN Vx_, Qx_;
@@ -328,6 +335,15 @@ std::string IlqrSummary::BriefReport() const {
       << " in " << iterations.size() << " iterations (" << num_rollouts << " rollouts, "
       << num_failed_rollouts << " failed), " << total_time << " s: " << message;
   return out.str();
+}
+
+Matrix RegularizedHessian(const Matrix& Quu, double lambda) {
+  Eigen::LLT<Matrix> factor;
+  Eigen::SelfAdjointEigenSolver<Matrix> eigen;
+  Vector clipped;
+  Matrix H;
+  RegularizeQuu(Quu, lambda, &factor, &eigen, &clipped, &H);
+  return H;
 }
 
 Vector IlqrSolution::Control(const HybridProblem& problem, int phase, int step,

@@ -12,6 +12,8 @@
 // Regularization: Quu's negative eigenvalues are clipped to 0 (as in the Edinburgh group's
 // code) and lambda * diag(Quu) is added (Marquardt scaling, so that lambda is dimensionless and
 // controls of very different units, like the hopper's torque and stiffness, are treated alike).
+// The eigendecomposition is computed only when the Cholesky factorization of Quu fails: on a
+// positive definite Quu the clipping changes nothing (RegularizedHessian below).
 // The forward pass u = u_bar + alpha l + L (x - x_bar) is accepted by a backtracking line
 // search on the ratio of actual to expected cost reduction.
 #ifndef MULTIPHASE_HYBRID_ILQR_H_
@@ -109,6 +111,12 @@ struct IlqrSolution {
   Vector Control(const HybridProblem& problem, int phase, int step, const Vector& x) const;
   double cost() const { return trajectory.cost.total(); }
 };
+
+// The backward pass's regularized Quu: symmetrized, negative eigenvalues clipped to 0, plus
+// lambda times its diagonal floored at 1e-12 of the largest entry (1 if none is positive). A
+// positive definite Quu (its Cholesky factorization succeeds) is used as it is, without the
+// eigendecomposition.
+Matrix RegularizedHessian(const Matrix& Quu, double lambda);
 
 class HybridIlqr {
  public:

@@ -296,6 +296,39 @@ TEST(HybridIlqr, LinearizationIsTheSameOnOneAndTwoThreads) {
   }
 }
 
+// The definition: V max(D, 0) V' + lambda diag(max(diag, floor)), with floor 1e-12 of the
+// largest diagonal entry (1 if none is positive).
+Matrix ClippedMarquardt(const Matrix& Quu, double lambda) {
+  const Eigen::SelfAdjointEigenSolver<Matrix> eigen(0.5 * (Quu + Quu.transpose()));
+  Matrix H = eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).asDiagonal() *
+             eigen.eigenvectors().transpose();
+  const double largest = H.diagonal().maxCoeff();
+  const double floor = largest > 0.0 ? 1e-12 * largest : 1.0;
+  if (lambda > 0) H.diagonal() += lambda * H.diagonal().cwiseMax(floor);
+  return H;
+}
+
+TEST(HybridIlqr, RegularizedHessianClipsOnlyWhatIsNotPositiveDefinite) {
+  Matrix pd(2, 2), indefinite(2, 2);
+  pd << 2.0, 0.5, 0.5, 1.0;
+  indefinite << 1.0, 2.0, 2.0, 1.0;  // eigenvalues 3 and -1
+  for (double lambda : {0.0, 1e-3, 10.0}) {
+    // Positive definite: Quu + lambda diag(Quu) exactly, the definition to rounding.
+    Matrix expected = pd;
+    expected.diagonal() += lambda * pd.diagonal();
+    EXPECT_EQ(RegularizedHessian(pd, lambda), expected);
+    EXPECT_TRUE(testing::MatricesClose(RegularizedHessian(pd, lambda), ClippedMarquardt(pd, lambda), 1e-14));
+    // Indefinite: the negative eigenvalue is clipped first (this changes H; plain Marquardt
+    // would keep it).
+    EXPECT_TRUE(testing::MatricesClose(RegularizedHessian(indefinite, lambda),
+                                       ClippedMarquardt(indefinite, lambda), 1e-14));
+    EXPECT_GT((RegularizedHessian(indefinite, lambda) - indefinite).norm(), 0.5);
+  }
+  // 1 x 1: a negative curvature becomes 0, then the floor 1 times lambda.
+  EXPECT_EQ(RegularizedHessian(Matrix::Constant(1, 1, -2.0), 0.5)(0, 0), 0.5);
+  EXPECT_EQ(RegularizedHessian(Matrix::Constant(1, 1, 3.0), 0.5)(0, 0), 4.5);
+}
+
 TEST(HybridIlqr, RejectsInvalidOptionsAndControls) {
   auto euler = MakeIntegrator("euler");
   auto with = [](auto change) {
