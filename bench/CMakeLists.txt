@@ -8,6 +8,14 @@ add_executable(ilqr_bench ilqr_bench.cc)
 target_link_libraries(ilqr_bench PRIVATE Multiphase::hybrid Multiphase::models
                       benchmark::benchmark benchmark::benchmark_main)
 
+add_executable(ilqr_core_bench ilqr_core_bench.cc)
+target_link_libraries(ilqr_core_bench PRIVATE Multiphase::hybrid Multiphase::models
+                      benchmark::benchmark benchmark::benchmark_main)
+
+add_executable(linearize_bench linearize_bench.cc)
+target_link_libraries(linearize_bench PRIVATE Multiphase::hybrid Multiphase::models
+                      benchmark::benchmark benchmark::benchmark_main)
+
 add_executable(hopper_bench hopper_bench.cc)
 target_link_libraries(hopper_bench PRIVATE Multiphase::hybrid Multiphase::models
                       benchmark::benchmark benchmark::benchmark_main)
@@ -19,8 +27,11 @@ target_link_libraries(work_precision_bench PRIVATE Multiphase::hybrid Multiphase
 add_custom_target(bench
   COMMAND integrator_bench --benchmark_min_time=0.2
   COMMAND ilqr_bench
+  COMMAND ilqr_core_bench
+  COMMAND linearize_bench
   COMMAND hopper_bench
   COMMAND work_precision_bench
-  DEPENDS integrator_bench ilqr_bench hopper_bench work_precision_bench
+  DEPENDS integrator_bench ilqr_bench ilqr_core_bench linearize_bench hopper_bench
+          work_precision_bench
   WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
   COMMENT "Benchmarks (Google Benchmark)" USES_TERMINAL)

@@ -1,11 +1,13 @@
 #include "hybrid/ilqr.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "hybrid/box_qp.h"
 #include "integrators/validation.h"
@@ -23,27 +25,19 @@ bool HasBounds(const Phase& phase) {
   return finite(phase.control_lower) || finite(phase.control_upper);
 }
 
-Vector LowerBound(const Phase& phase, int m) {
-  return phase.control_lower.size() ? phase.control_lower
-                                    : Vector::Constant(m, -std::numeric_limits<double>::infinity());
-}
-Vector UpperBound(const Phase& phase, int m) {
-  return phase.control_upper.size() ? phase.control_upper
-                                    : Vector::Constant(m, std::numeric_limits<double>::infinity());
-}
-
-// Quu with negative eigenvalues clipped to zero, plus lambda times its (floored) diagonal.
-Matrix RegularizedHessian(const Matrix& Quu, double lambda) {
-  const Matrix symmetric = 0.5 * (Quu + Quu.transpose());
-  Eigen::SelfAdjointEigenSolver<Matrix> eigen(symmetric);
-  const Vector clipped = eigen.eigenvalues().cwiseMax(0.0);
-  Matrix H = eigen.eigenvectors() * clipped.asDiagonal() * eigen.eigenvectors().transpose();
-  if (lambda > 0.0) {
-    const double largest = H.diagonal().maxCoeff();
-    const double floor = largest > 0.0 ? 1e-12 * largest : 1.0;
-    H.diagonal() += lambda * H.diagonal().cwiseMax(floor);
+void SetLowerBound(const Phase& phase, int m, Vector* lower) {
+  if (phase.control_lower.size()) {
+    *lower = phase.control_lower;
+  } else {
+    lower->setConstant(m, -std::numeric_limits<double>::infinity());
   }
-  return H;
+}
+void SetUpperBound(const Phase& phase, int m, Vector* upper) {
+  if (phase.control_upper.size()) {
+    *upper = phase.control_upper;
+  } else {
+    upper->setConstant(m, std::numeric_limits<double>::infinity());
+  }
 }
 
 // Tassa's schedule (Tassa, Erez & Todorov, IROS 2012): consecutive increases multiply the
@@ -75,71 +69,228 @@ struct BackwardPassResult {
   double gradient_norm = 0.0;
 };
 
+// H: Quu (symmetrized) with its negative eigenvalues clipped to zero, plus lambda times its
+// diagonal floored at 1e-12 of the largest entry (1 if that is not positive). When the Cholesky
+// factorization of the symmetrized Quu succeeds, Quu is positive definite and the clipping leaves
+// it unchanged, so the eigendecomposition is skipped and H = Quu + lambda diag (the same matrix
+// up to rounding: the reconstruction V max(D, 0) V' of a positive definite matrix only adds
+// rounding errors). Only an indefinite or singular Quu pays for the eigendecomposition. The
+// factor, solver and vector are the caller's buffers (no allocation once sized).
+template <class MatrixType, class VectorType>
+void RegularizeQuu(const MatrixType& Quu, double lambda, Eigen::LLT<MatrixType>* factor,
+                   Eigen::SelfAdjointEigenSolver<MatrixType>* eigen, VectorType* clipped,
+                   MatrixType* H) {
+  *H = 0.5 * (Quu + Quu.transpose());
+  if (H->rows() == 1) {
+    (*H)(0, 0) = std::max((*H)(0, 0), 0.0);  // its eigenvalue; NaN stays NaN
+  } else {
+    factor->compute(*H);
+    if (factor->info() != Eigen::Success) {
+      eigen->compute(*H);
+      *clipped = eigen->eigenvalues().cwiseMax(0.0);
+      *H = eigen->eigenvectors() * clipped->asDiagonal() * eigen->eigenvectors().transpose();
+    }
+  }
+  if (lambda > 0.0) {
+    const double largest = H->diagonal().maxCoeff();
+    const double floor = largest > 0.0 ? 1e-12 * largest : 1.0;
+    H->diagonal() += lambda * H->diagonal().cwiseMax(floor);
+  }
+}
+
+// One step of the backward pass, with the numbers of states N and controls M fixed at compile
+// time (the common model sizes, so that Eigen works on registers and unrolled loops: the pass on
+// Table I's 2-state, 1-control problem takes a fraction of the dynamic-size time) or Eigen::Dynamic
+// (any size). Every buffer is a member, sized at the first step and reused, so that the pass
+// allocates nothing; bounded phases go through the box QP's reused buffers.
+template <int N, int M>
+class BackwardKernel {
+ public:
+  using VectorN = Eigen::Matrix<double, N, 1>;
+  using VectorM = Eigen::Matrix<double, M, 1>;
+  using MatrixNN = Eigen::Matrix<double, N, N>;
+  using MatrixMM = Eigen::Matrix<double, M, M>;
+  using MatrixMN = Eigen::Matrix<double, M, N>;
+  using MatrixNM = Eigen::Matrix<double, N, M>;
+
+  // The cost-to-go entering the phase's last step, and leaving its first.
+  void Load(const Vector& Vx, const Matrix& Vxx) {
+    Vx_ = Vx;
+    Vxx_ = Vxx;
+  }
+  void Store(Vector* Vx, Matrix* Vxx) const {
+    *Vx = Vx_;
+    *Vxx = Vxx_;
+  }
+
+  // Step k: l and L (sized m and m x n) from the step's derivatives and V' = (Vx_, Vxx_), then
+  // V of the step. lower_u, upper_u are the bounds minus u (null: unbounded). Returns false if
+  // the regularized Quu is not positive definite (on the free set).
+  bool Step(const StepResult& s, double lambda, const Vector* lower_u, const Vector* upper_u,
+            Vector* l, Matrix* L, BackwardPassResult* out) {
+    const Eigen::Index n = s.A.rows(), m = s.B.cols();
+    const Eigen::Map<const MatrixNN> A(s.A.data(), n, n);
+    const Eigen::Map<const MatrixNM> B(s.B.data(), n, m);
+    const Eigen::Map<const VectorN> cx(s.cost_x.data(), n);
+    const Eigen::Map<const VectorM> cu(s.cost_u.data(), m);
+    const Eigen::Map<const MatrixNN> cxx(s.cost_xx.data(), n, n);
+    const Eigen::Map<const MatrixMN> cux(s.cost_ux.data(), m, n);
+    const Eigen::Map<const MatrixMM> cuu(s.cost_uu.data(), m, m);
+    Qx_ = cx;
+    Qx_.noalias() += A.transpose() * Vx_;
+    Qu_ = cu;
+    Qu_.noalias() += B.transpose() * Vx_;
+    VxxA_.noalias() = Vxx_ * A;
+    Qxx_ = cxx;
+    Qxx_.noalias() += A.transpose() * VxxA_;
+    BtVxx_.noalias() = B.transpose() * Vxx_;
+    Quu_ = cuu;
+    Quu_.noalias() += BtVxx_ * B;
+    Qux_ = cux;
+    Qux_.noalias() += B.transpose() * VxxA_;
+    Regularize(lambda);
+    if (l->size() != m) l->setZero(m);
+    if (L->rows() != m || L->cols() != n) L->resize(m, n);
+    Eigen::Map<VectorM> lk(l->data(), m);
+    Eigen::Map<MatrixMN> Lk(L->data(), m, n);
+    if (lower_u != nullptr) {
+      H_dynamic_ = H_;
+      Qu_dynamic_ = Qu_;
+      warm_ = *l;  // the previous pass's l at this step (zero at the first)
+      if (!SolveBoxQp(H_dynamic_, Qu_dynamic_, *lower_u, *upper_u, warm_, &qp_)) return false;
+      lk = qp_.x;
+      Lk.setZero();
+      if (qp_.free.any()) {
+        Qux_dynamic_ = Qux_;
+        ZeroClampedRows(qp_.free, &Qux_dynamic_);
+        L_dynamic_ = qp_.free_factor.solve(Qux_dynamic_);
+        Lk = -L_dynamic_;
+      }
+      // Free controls, and clamped ones still away from their bound, are not optimal while
+      // their |Qu| is large.
+      for (Eigen::Index i = 0; i < m; ++i) {
+        if (qp_.free[i] || lk[i] != 0.0) {
+          out->gradient_norm = std::max(out->gradient_norm, std::abs(Qu_[i]));
+        }
+      }
+    } else {
+      factor_.compute(H_);
+      if (factor_.info() != Eigen::Success) return false;
+      lk = factor_.solve(Qu_);
+      lk = -lk;
+      Lk = factor_.solve(Qux_);
+      Lk = -Lk;
+      out->gradient_norm = std::max(out->gradient_norm, Qu_.cwiseAbs().maxCoeff());
+    }
+    out->dV1 += lk.dot(Qu_);
+    t_.noalias() = Quu_ * lk;
+    out->dV2 += 0.5 * lk.dot(t_);
+    LtQuu_.noalias() = Lk.transpose() * Quu_;
+    Vx_ = Qx_;
+    Vx_.noalias() += LtQuu_ * lk;
+    Vx_.noalias() += Lk.transpose() * Qu_;
+    Vx_.noalias() += Qux_.transpose() * lk;
+    Vxx_ = Qxx_;
+    Vxx_.noalias() += LtQuu_ * Lk;
+    Vxx_.noalias() += Lk.transpose() * Qux_;
+    Vxx_.noalias() += Qux_.transpose() * Lk;
+    Vxx_ = 0.5 * (Vxx_ + Vxx_.transpose());  // in place, as the earlier version wrote it
+    return true;
+  }
+
+ private:
+  void Regularize(double lambda) {
+    RegularizeQuu(Quu_, lambda, &factor_, &eigen_, &clipped_, &H_);
+  }
+
+  VectorN Vx_, Qx_;
+  MatrixNN Vxx_, VxxA_, Qxx_;
+  VectorM Qu_, t_, clipped_;
+  MatrixMM Quu_, H_;
+  MatrixMN Qux_, BtVxx_;
+  MatrixNM LtQuu_;
+  Eigen::LLT<MatrixMM> factor_;
+  Eigen::SelfAdjointEigenSolver<MatrixMM> eigen_;
+  // For the box QP, which works on dynamic sizes.
+  Matrix H_dynamic_, Qux_dynamic_, L_dynamic_;
+  Vector Qu_dynamic_, warm_;
+  BoxQpResult qp_;
+};
+
+// The kernels of the sizes with a fixed-size path (the models of the project: the linear
+// switching system and the pendulum 2 x 1, the brachiation model and the coupled pendula 8 x 2)
+// and the general one, and what the pass needs around them. Reused from pass to pass.
+struct BackwardWorkspace {
+  BackwardKernel<2, 1> kernel_2x1;
+  BackwardKernel<8, 2> kernel_8x2;
+  BackwardKernel<Eigen::Dynamic, Eigen::Dynamic> kernel_dynamic;
+  Vector Vx, Vx_next;
+  Matrix Vxx, GtVxx, Vxx_next;
+  Vector lower, upper, lower_u, upper_u;
+};
+
+template <int N, int M>
+bool BackwardPhase(const Phase& phase, const PhaseTrajectory& trajectory,
+                   const std::vector<StepResult>& steps, double lambda, bool bounded,
+                   BackwardWorkspace* w, BackwardKernel<N, M>* kernel, std::vector<Matrix>* L,
+                   std::vector<Vector>* l, BackwardPassResult* out) {
+  kernel->Load(w->Vx, w->Vxx);
+  for (int k = phase.steps - 1; k >= 0; --k) {
+    if (bounded) {
+      w->lower_u = w->lower - trajectory.u[k];
+      w->upper_u = w->upper - trajectory.u[k];
+    }
+    if (!kernel->Step(steps[k], lambda, bounded ? &w->lower_u : nullptr,
+                      bounded ? &w->upper_u : nullptr, &(*l)[k], &(*L)[k], out)) {
+      return false;
+    }
+  }
+  kernel->Store(&w->Vx, &w->Vxx);
+  return true;
+}
+
 // Fills gains and feedforward; returns false if a step's Hessian is not positive definite.
 bool BackwardPass(const HybridProblem& problem, const Trajectory& trajectory,
                   const Linearization& lin, double lambda,
                   std::vector<std::vector<Matrix>>* gains,
-                  std::vector<std::vector<Vector>>* feedforward, BackwardPassResult* out) {
+                  std::vector<std::vector<Vector>>* feedforward, BackwardWorkspace* w,
+                  BackwardPassResult* out) {
   *out = BackwardPassResult();
-  Vector Vx = lin.terminal_gradient;
-  Matrix Vxx = lin.terminal_hessian;
+  w->Vx = lin.terminal_gradient;
+  w->Vxx = lin.terminal_hessian;
   for (int j = problem.phase_count() - 1; j >= 0; --j) {
     const Phase& phase = problem.phases[j];
+    const int n = phase.dynamics->state_size();
     const int m = phase.dynamics->control_size();
     const bool bounded = HasBounds(phase);
-    const Vector lower = LowerBound(phase, m), upper = UpperBound(phase, m);
+    if (bounded) {
+      SetLowerBound(phase, m, &w->lower);
+      SetUpperBound(phase, m, &w->upper);
+    }
     auto& L = (*gains)[j];
     auto& l = (*feedforward)[j];
-    L.resize(phase.steps);
-    l.resize(phase.steps, Vector::Zero(m));
-    for (int k = phase.steps - 1; k >= 0; --k) {
-      const StepResult& s = lin.steps[j][k];
-      const Vector Qx = s.cost_x + s.A.transpose() * Vx;
-      const Vector Qu = s.cost_u + s.B.transpose() * Vx;
-      const Matrix VxxA = Vxx * s.A;
-      const Matrix Qxx = s.cost_xx + s.A.transpose() * VxxA;
-      const Matrix Quu = s.cost_uu + s.B.transpose() * Vxx * s.B;
-      const Matrix Qux = s.cost_ux + s.B.transpose() * VxxA;
-      const Matrix H = RegularizedHessian(Quu, lambda);
-      const Vector& u = trajectory.phases[j].u[k];
-      if (bounded) {
-        BoxQpResult qp;
-        const Vector warm = l[k].size() == m ? l[k] : Vector::Zero(m);
-        if (!SolveBoxQp(H, Qu, lower - u, upper - u, warm, &qp)) return false;
-        l[k] = qp.x;
-        L[k].setZero(m, Qux.cols());
-        if (qp.free.any()) {
-          std::vector<int> idx;
-          for (int i = 0; i < m; ++i)
-            if (qp.free[i]) idx.push_back(i);
-          Matrix Qux_free(idx.size(), Qux.cols());
-          for (size_t a = 0; a < idx.size(); ++a) Qux_free.row(a) = Qux.row(idx[a]);
-          const Matrix L_free = -qp.free_factor.solve(Qux_free);
-          for (size_t a = 0; a < idx.size(); ++a) L[k].row(idx[a]) = L_free.row(a);
-          for (int i : idx) out->gradient_norm = std::max(out->gradient_norm, std::abs(Qu[i]));
-        }
-        // A clamped control still away from its bound is not optimal either.
-        for (int i = 0; i < m; ++i)
-          if (!qp.free[i] && l[k][i] != 0.0)
-            out->gradient_norm = std::max(out->gradient_norm, std::abs(Qu[i]));
-      } else {
-        const Eigen::LLT<Matrix> factor(H);
-        if (factor.info() != Eigen::Success) return false;
-        l[k] = -factor.solve(Qu);
-        L[k] = -factor.solve(Qux);
-        out->gradient_norm = std::max(out->gradient_norm, Qu.cwiseAbs().maxCoeff());
-      }
-      out->dV1 += l[k].dot(Qu);
-      out->dV2 += 0.5 * l[k].dot(Quu * l[k]);
-      const Matrix LtQuu = L[k].transpose() * Quu;
-      Vx = Qx + LtQuu * l[k] + L[k].transpose() * Qu + Qux.transpose() * l[k];
-      Vxx = Qxx + LtQuu * L[k] + L[k].transpose() * Qux + Qux.transpose() * L[k];
-      Vxx = 0.5 * (Vxx + Vxx.transpose());
+    if (static_cast<int>(L.size()) != phase.steps) L.resize(phase.steps);
+    if (static_cast<int>(l.size()) != phase.steps) l.resize(phase.steps);
+    const PhaseTrajectory& pt = trajectory.phases[j];
+    const std::vector<StepResult>& steps = lin.steps[j];
+    bool ok;
+    if (n == 2 && m == 1) {
+      ok = BackwardPhase(phase, pt, steps, lambda, bounded, w, &w->kernel_2x1, &L, &l, out);
+    } else if (n == 8 && m == 2) {
+      ok = BackwardPhase(phase, pt, steps, lambda, bounded, w, &w->kernel_8x2, &L, &l, out);
+    } else {
+      ok = BackwardPhase(phase, pt, steps, lambda, bounded, w, &w->kernel_dynamic, &L, &l, out);
     }
+    if (!ok) return false;
     if (j > 0) {  // Through the jump into phase j, (23)-(24).
       const Matrix& Gamma = lin.jump_jacobians[j - 1];
-      Vx = lin.via_gradients[j - 1] + Gamma.transpose() * Vx;
-      Vxx = lin.via_hessians[j - 1] + Gamma.transpose() * Vxx * Gamma;
+      w->Vx_next = lin.via_gradients[j - 1];
+      w->Vx_next.noalias() += Gamma.transpose() * w->Vx;
+      w->Vx.swap(w->Vx_next);
+      w->GtVxx.noalias() = Gamma.transpose() * w->Vxx;
+      w->Vxx_next = lin.via_hessians[j - 1];
+      w->Vxx_next.noalias() += w->GtVxx * Gamma;
+      w->Vxx.swap(w->Vxx_next);
     }
   }
   return true;
@@ -191,6 +342,15 @@ std::string IlqrSummary::BriefReport() const {
   return out.str();
 }
 
+Matrix RegularizedHessian(const Matrix& Quu, double lambda) {
+  Eigen::LLT<Matrix> factor;
+  Eigen::SelfAdjointEigenSolver<Matrix> eigen;
+  Vector clipped;
+  Matrix H;
+  RegularizeQuu(Quu, lambda, &factor, &eigen, &clipped, &H);
+  return H;
+}
+
 Vector IlqrSolution::Control(const HybridProblem& problem, int phase, int step,
                              const Vector& x) const {
   const PhaseTrajectory& pt = trajectory.phases.at(phase);
@@ -220,27 +380,38 @@ void HybridIlqr::set_options(const IlqrOptions& options) {
 IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* initial_controls,
                               IlqrSolution* solution) {
   const auto start = Clock::now();
+  // Everything is validated here, once; the loops below trust their own buffers.
   problem.Validate();
   IlqrSummary summary;
+  // Records up to a bound reserved at once, so that iterations do not reallocate.
+  summary.iterations.reserve(std::min(options_.max_iterations, 1000));
   Controls controls = initial_controls ? *initial_controls : NominalControls(problem);
   CheckControls(problem, controls);
   for (int j = 0; j < problem.phase_count(); ++j)
     for (auto& u : controls[j]) u = ClampToBounds(problem.phases[j], u);
 
   std::string error;
-  Trajectory current;
+  Trajectory current;  // the accepted trajectory; trial_ is the line search's candidate
+  Trajectory& trial = trial_;
   ++summary.num_rollouts;
-  if (!evaluator_.Rollout(problem, controls, &current, &error)) {
+  if (!evaluator_.RolloutUnchecked(problem, controls, &current, &error)) {
     summary.termination = IlqrTermination::kFailure;
     summary.message = "initial rollout failed: " + error;
     summary.num_failed_rollouts = 1;
     summary.total_time = Seconds(start);
     return summary;
   }
+  if (trial.phases.size() != current.phases.size()) trial = current;  // sizes its buffers
   summary.initial_cost = summary.final_cost = current.cost.total();
   solution->gains.assign(problem.phase_count(), {});
   solution->feedforward.assign(problem.phase_count(), {});
-  auto lin = std::make_shared<Linearization>();
+  // The linearization of the previous solve is reused (its buffers have the sizes already)
+  // unless its solution still holds it.
+  if (!linearization_ || linearization_.use_count() > 1) {
+    linearization_ = std::make_shared<Linearization>();
+  }
+  std::shared_ptr<Linearization> lin = linearization_;
+  BackwardWorkspace workspace;
   Regularization lambda(options_);
   // How well an adaptive integrator knows J, relative to 1 + |J| (0 for fixed-step ones).
   const double noise_floor = evaluator_.integrator().relative_accuracy();
@@ -278,7 +449,7 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
     t0 = Clock::now();
     BackwardPassResult backward;
     while (!BackwardPass(problem, current, *lin, lambda.value(), &solution->gains,
-                         &solution->feedforward, &backward)) {
+                         &solution->feedforward, &workspace, &backward)) {
       lambda.Increase();
       if (lambda.exhausted()) break;
     }
@@ -311,32 +482,26 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
     previous_expected = record.expected_reduction;
     if (converged) {
       summary.termination = IlqrTermination::kConvergence;
+      finish_iteration(record);  // before the message, which allocates: the callback sees none
       summary.message = converged;
-      finish_iteration(record);
       break;
     }
     if (iteration >= options_.max_iterations) {
       summary.termination = IlqrTermination::kNoConvergence;
-      summary.message = "max_iterations reached";
       finish_iteration(record);
+      summary.message = "max_iterations reached";
       break;
     }
 
     // Forward pass with backtracking on alpha.
     t0 = Clock::now();
-    Trajectory trial;
     bool accepted = false;
     for (double alpha = 1.0; alpha >= options_.min_step_size * (1 - 1e-12);
          alpha *= options_.step_size_factor) {
       ++record.line_search_trials;
       ++summary.num_rollouts;
-      const auto& gains = solution->gains;
-      const auto& ff = solution->feedforward;
-      const ControlLaw law = [&](int j, int k, const Vector& x) -> Vector {
-        const PhaseTrajectory& pt = current.phases[j];
-        return pt.u[k] + alpha * ff[j][k] + gains[j][k] * (x - pt.x[k]);
-      };
-      if (!evaluator_.Rollout(problem, law, &trial, &error)) {
+      if (!evaluator_.RolloutFeedback(problem, current, solution->feedforward, solution->gains,
+                                      alpha, &trial, &error)) {
         ++summary.num_failed_rollouts;
         continue;
       }
@@ -358,7 +523,7 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
     record.forward_time = Seconds(t0);
 
     if (accepted) {
-      current = std::move(trial);
+      std::swap(current, trial);  // the old trajectory's buffers serve the next line search
       need_linearization = true;
       lambda.Decrease();
       // A change within J's noise (adaptive integrators) says nothing either.

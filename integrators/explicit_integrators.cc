@@ -1,93 +1,6 @@
 #include "integrators/explicit_integrators.h"
 
-#include <boost/numeric/odeint.hpp>
-#include <boost/numeric/odeint/external/eigen/eigen.hpp>
-
-#include "integrators/step_equations.h"
-
 namespace multiphase {
-namespace {
-
-namespace odeint = boost::numeric::odeint;
-using EulerStepper = odeint::euler<Vector, double, Vector, double, odeint::vector_space_algebra>;
-using Rk4Stepper =
-    odeint::runge_kutta4<Vector, double, Vector, double, odeint::vector_space_algebra>;
-
-// The augmented state z = [x (n) | q (1) | vec(S) (n P) | qS (P)]; the sensitivity part is
-// present only when derivatives are requested.
-class AugmentedSystem {
- public:
-  AugmentedSystem(const StepEquations& equations, bool sensitivities)
-      : eq_(equations), sensitivities_(sensitivities) {}
-
-  int size() const {
-    const int n = eq_.state_size(), p = eq_.parameter_count();
-    return n + 1 + (sensitivities_ ? n * p + p : 0);
-  }
-
-  Vector Initial(const Vector& x) const {
-    Vector z = Vector::Zero(size());
-    const int n = eq_.state_size();
-    z.head(n) = x;
-    if (sensitivities_) {
-      const Matrix S0 = eq_.InitialSensitivities();
-      z.segment(n + 1, S0.size()) = Eigen::Map<const Vector>(S0.data(), S0.size());
-    }
-    return z;
-  }
-
-  void operator()(const Vector& z, Vector& dz, double /*s*/) const {
-    const int n = eq_.state_size(), p = eq_.parameter_count();
-    dz.resize(z.size());
-    x_ = z.head(n);
-    eq_.StateRhs(x_, &dx_);
-    dz.head(n) = dx_;
-    dz[n] = eq_.CostRhs(x_);
-    if (!sensitivities_) return;
-    S_ = Eigen::Map<const Matrix>(z.data() + n + 1, n, p);
-    dS_.resize(n, p);
-    eq_.SensitivityRhs(x_, S_, &dS_);
-    eq_.CostSensitivityRhs(x_, S_, &dqS_);
-    Eigen::Map<Matrix>(dz.data() + n + 1, n, p) = dS_;
-    dz.tail(p) = dqS_.transpose();
-  }
-
-  void Extract(const Vector& z, StepResult* r) const {
-    const int n = eq_.state_size(), m = eq_.control_size(), p = eq_.parameter_count();
-    r->x_next = z.head(n);
-    r->cost = z[n];
-    if (!sensitivities_) return;
-    const Eigen::Map<const Matrix> S(z.data() + n + 1, n, p);
-    r->A = S.leftCols(n);
-    r->B = S.middleCols(n, m);
-    r->F_h = S.col(n + m);
-    const auto qS = z.tail(p);
-    r->cost_x = qS.head(n);
-    r->cost_u = qS.segment(n, m);
-    r->cost_h = qS[n + m];
-  }
-
- private:
-  const StepEquations& eq_;
-  const bool sensitivities_;
-  mutable Vector x_, dx_;
-  mutable Matrix S_, dS_;
-  mutable Eigen::RowVectorXd dqS_;
-};
-
-template <class Stepper>
-bool OdeintStep(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
-                const Vector& u, double h, StepOutput output, StepResult* result) {
-  const StepEquations equations(dynamics, running_cost, u, h);
-  const AugmentedSystem system(equations, output == StepOutput::kDerivatives);
-  Vector z = system.Initial(x);
-  Stepper stepper;
-  stepper.do_step(std::cref(system), z, 0.0, 1.0);
-  system.Extract(z, result);
-  return true;
-}
-
-}  // namespace
 
 std::unique_ptr<Integrator> EulerIntegrator::Clone() const {
   return std::make_unique<EulerIntegrator>();
@@ -96,17 +9,187 @@ std::unique_ptr<Integrator> EulerIntegrator::Clone() const {
 bool EulerIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* running_cost,
                              const Vector& x, const Vector& u, double h, StepOutput output,
                              StepResult* result) {
-  return OdeintStep<EulerStepper>(dynamics, running_cost, x, u, h, output, result);
+  if (output == StepOutput::kValue) {
+    dynamics.Evaluate(x, u, &f_, nullptr, nullptr);
+    result->x_next = x + h * f_;
+    double l = 0.0;
+    if (running_cost) {
+      running_cost->Evaluate(x, u, &l, nullptr, nullptr, nullptr, nullptr, nullptr);
+    }
+    result->cost = h * l;
+    return true;
+  }
+  dynamics.Evaluate(x, u, &f_, &fx_, &fu_);
+  result->x_next = x + h * f_;
+  result->A = h * fx_;
+  result->A.diagonal().array() += 1.0;
+  result->B = h * fu_;
+  result->F_h = f_;
+  if (running_cost) {
+    double l = 0.0;
+    running_cost->Evaluate(x, u, &l, &lx_, &lu_, &result->cost_xx, &result->cost_ux,
+                           &result->cost_uu);
+    result->cost = h * l;
+    result->cost_x = h * lx_;
+    result->cost_u = h * lu_;
+    result->cost_h = l;
+    result->cost_xx *= h;
+    result->cost_ux *= h;
+    result->cost_uu *= h;
+  }  // else Integrator::Step zeroes the cost terms.
+  return true;
 }
 
 std::unique_ptr<Integrator> Rk4Integrator::Clone() const {
   return std::make_unique<Rk4Integrator>();
 }
 
+namespace {
+
+// The derivative pass of RK4 with n = N states and m = M controls fixed at compile time (or
+// Eigen::Dynamic): the stage products h fx S_i (n x n times n x (n + m + 1)) are then unrolled
+// instead of going through Eigen's general matrix product, which costs more than the product
+// itself at these sizes. The stage states and the cost are computed as in the value pass.
+// Its buffers: on the stack for fixed sizes, kept in the integrator for dynamic ones.
+template <int N, int M>
+struct Rk4Buffers {
+  static constexpr int P = (N == Eigen::Dynamic || M == Eigen::Dynamic) ? Eigen::Dynamic
+                                                                        : N + M + 1;
+  // sensitivity accumulates S(1) = [A | B | F_h]; S is the current stage's S_i, K its dk_i/dp.
+  Eigen::Matrix<double, N, P> sensitivity, S, K;
+  Eigen::Matrix<double, P, 1> cost_sensitivity, stage_cost_sensitivity;
+  Eigen::Matrix<double, N, 1> x_next, k;
+};
+
+template <int N, int M>
+void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
+                    const Vector& u, double h, Vector* f, Matrix* fx, Matrix* fu, Vector* lx,
+                    Vector* lu, Vector* stage_x, Rk4Buffers<N, M>* buffers, StepResult* result) {
+  using MatrixNN = Eigen::Matrix<double, N, N>;
+  using MatrixNM = Eigen::Matrix<double, N, M>;
+  using VectorN = Eigen::Matrix<double, N, 1>;
+  constexpr double kB[4] = {1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0};
+  constexpr double kA[4] = {0.0, 0.5, 0.5, 1.0};
+  const int n = static_cast<int>(x.size()), m = static_cast<int>(u.size()), p = n + m + 1;
+  auto& sensitivity = buffers->sensitivity;
+  auto& S = buffers->S;
+  auto& K = buffers->K;
+  auto& cost_sensitivity = buffers->cost_sensitivity;
+  auto& stage_cost_sensitivity = buffers->stage_cost_sensitivity;
+  auto& x_next = buffers->x_next;
+  auto& k = buffers->k;
+  sensitivity.setZero(n, p);
+  sensitivity.leftCols(n).setIdentity();
+  S = sensitivity;
+  K.resize(n, p);
+  cost_sensitivity.setZero(p);
+  stage_cost_sensitivity.resize(p);
+  x_next = x;
+  k.resize(n);
+  double cost = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const Vector& xi = i == 0 ? x : *stage_x;
+    dynamics.Evaluate(xi, u, f, fx, fu);
+    const Eigen::Map<const MatrixNN> fxm(fx->data(), n, n);
+    const Eigen::Map<const MatrixNM> fum(fu->data(), n, m);
+    const Eigen::Map<const VectorN> fm(f->data(), n);
+    double l = 0.0;
+    if (running_cost) {
+      // The cost Hessian of the backward pass is h times that of l at (x_k, u_k): stage 1.
+      if (i == 0) {
+        running_cost->Evaluate(xi, u, &l, lx, lu, &result->cost_xx, &result->cost_ux,
+                               &result->cost_uu);
+        result->cost_xx *= h;
+        result->cost_ux *= h;
+        result->cost_uu *= h;
+      } else {
+        running_cost->Evaluate(xi, u, &l, lx, lu, nullptr, nullptr, nullptr);
+      }
+    }
+    // K_i = h fx S_i + [0 | h fu | f]; at stage 1, S_1 = [I | 0 | 0].
+    if (i == 0) {
+      K.leftCols(n) = h * fxm;
+      K.middleCols(n, m) = h * fum;
+      K.col(n + m) = fm;
+    } else {
+      // Coefficient-based: at these sizes the blocked general product costs several times more.
+      K.noalias() = (h * fxm).lazyProduct(S);
+      K.middleCols(n, m) += h * fum;
+      K.col(n + m) += fm;
+    }
+    if (running_cost) {
+      stage_cost_sensitivity.noalias() = S.transpose().lazyProduct(h * Eigen::Map<const VectorN>(lx->data(), n));
+      stage_cost_sensitivity.segment(n, m) += h * *lu;
+      stage_cost_sensitivity[n + m] += l;
+      cost_sensitivity += kB[i] * stage_cost_sensitivity;
+    }
+    sensitivity += kB[i] * K;
+    if (i < 3) {  // S_{i+1} = [I | 0 | 0] + a K_i
+      S = kA[i + 1] * K;
+      S.leftCols(n).diagonal().array() += 1.0;
+    }
+    k = h * fm;
+    x_next += kB[i] * k;
+    cost += kB[i] * (h * l);
+    if (i < 3) *stage_x = x + kA[i + 1] * k;
+  }
+  result->x_next = x_next;
+  result->cost = cost;
+  result->A = sensitivity.leftCols(n);
+  result->B = sensitivity.middleCols(n, m);
+  result->F_h = sensitivity.col(n + m);
+  if (running_cost) {
+    result->cost_x = cost_sensitivity.head(n);
+    result->cost_u = cost_sensitivity.segment(n, m);
+    result->cost_h = cost_sensitivity[n + m];
+  }
+}
+
+}  // namespace
+
+struct Rk4Integrator::DynamicBuffers : Rk4Buffers<Eigen::Dynamic, Eigen::Dynamic> {};
+
 bool Rk4Integrator::DoStep(const Dynamics& dynamics, const RunningCost* running_cost,
                            const Vector& x, const Vector& u, double h, StepOutput output,
                            StepResult* result) {
-  return OdeintStep<Rk4Stepper>(dynamics, running_cost, x, u, h, output, result);
+  const int n = static_cast<int>(x.size()), m = static_cast<int>(u.size());
+  if (output == StepOutput::kDerivatives) {
+    // Fixed-size paths for the project's model sizes (2 x 1: the linear switching system and
+    // the pendulum; 8 x 2: brachiation and the coupled pendula).
+    if (n == 2 && m == 1) {
+      Rk4Buffers<2, 1> buffers;
+      Rk4Derivatives(dynamics, running_cost, x, u, h, &f_, &fx_, &fu_, &lx_, &lu_, &stage_x_,
+                     &buffers, result);
+    } else if (n == 8 && m == 2) {
+      Rk4Buffers<8, 2> buffers;
+      Rk4Derivatives(dynamics, running_cost, x, u, h, &f_, &fx_, &fu_, &lx_, &lu_, &stage_x_,
+                     &buffers, result);
+    } else {
+      if (!dynamic_buffers_) dynamic_buffers_ = std::make_shared<DynamicBuffers>();
+      Rk4Derivatives(dynamics, running_cost, x, u, h, &f_, &fx_, &fu_, &lx_, &lu_, &stage_x_,
+                     dynamic_buffers_.get(), result);
+    }
+    return true;
+  }
+  // Odeint's classic RK4 tableau, with the step ds = 1 of the normalized step.
+  constexpr double kB[4] = {1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0};
+  constexpr double kA[4] = {0.0, 0.5, 0.5, 1.0};  // stage i starts at x + kA[i] k_{i-1}
+  double cost = 0.0;
+  result->x_next = x;
+  for (int i = 0; i < 4; ++i) {
+    const Vector& xi = i == 0 ? x : stage_x_;
+    double l = 0.0;
+    dynamics.Evaluate(xi, u, &f_, nullptr, nullptr);
+    if (running_cost) {
+      running_cost->Evaluate(xi, u, &l, nullptr, nullptr, nullptr, nullptr, nullptr);
+    }
+    k_ = h * f_;
+    result->x_next += kB[i] * k_;
+    cost += kB[i] * (h * l);
+    if (i < 3) stage_x_ = x + kA[i + 1] * k_;
+  }
+  result->cost = cost;
+  return true;
 }
 
 }  // namespace multiphase
