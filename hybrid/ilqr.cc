@@ -273,6 +273,12 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
     record.gradient_norm = backward.gradient_norm;
     record.expected_reduction = -(backward.dV1 + backward.dV2);
     record.cost = J;
+    if (!std::isfinite(record.expected_reduction)) {  // would pass or fail every test below
+      summary.termination = IlqrTermination::kFailure;
+      summary.message = "backward pass: non-finite expected reduction " +
+                        FormatNumber(record.expected_reduction);
+      break;
+    }
 
     const double scale = 1.0 + std::abs(J);
     if (small_change || record.expected_reduction < options_.expected_reduction_tolerance * scale) {
@@ -292,6 +298,7 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
     t0 = Clock::now();
     Trajectory trial;
     bool accepted = false;
+    int failed_trials = 0;
     for (double alpha = 1.0; alpha >= options_.min_step_size * (1 - 1e-12);
          alpha *= options_.step_size_factor) {
       ++record.line_search_trials;
@@ -304,6 +311,7 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
       };
       if (!evaluator_.Rollout(problem, law, &trial, &error)) {
         ++summary.num_failed_rollouts;
+        ++failed_trials;
         continue;
       }
       const double actual = J - trial.cost.total();
@@ -317,6 +325,15 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
       }
     }
     record.forward_time = Seconds(t0);
+    if (failed_trials == record.line_search_trials) {
+      // Not even the smallest step could be simulated: more regularization only shortens the
+      // step further, so this is the integrator's or the model's failure, not a lack of decrease.
+      finish_iteration(record);
+      summary.termination = IlqrTermination::kFailure;
+      summary.message = "line search: all " + std::to_string(failed_trials) +
+                        " trial rollouts failed; last: " + error;
+      break;
+    }
 
     if (accepted) {
       current = std::move(trial);

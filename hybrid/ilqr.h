@@ -65,7 +65,10 @@ enum class IlqrTermination {
   kConvergence,    // a tolerance was met
   kNoConvergence,  // max_iterations reached, or no decrease even at max regularization (the
                    // best trajectory found is returned)
-  kFailure,        // numerical failure: rollout or linearization failed, Quu not positive
+  kFailure,        // numerical failure: the initial rollout or a linearization failed (a
+                   // step, a non-finite or wrongly sized derivative, a model that threw), every
+                   // trial rollout of a line search failed (the message carries the last one's
+                   // error), the expected reduction is not finite, or Quu is not positive
                    // definite at max regularization
 };
 const char* ToString(IlqrTermination termination);

@@ -22,7 +22,8 @@ HybridProblem PhaseSubproblem(const HybridProblem& problem, int phase, const Vec
 bool IndividualSolution::IsSolutionUsable() const {
   for (const auto& s : summaries)
     if (!s.IsSolutionUsable()) return false;
-  return !summaries.empty();
+  return !summaries.empty() && summaries.size() == subproblems.size() &&
+         combined.trajectory.phases.size() == problem.phases.size();
 }
 
 IndividualSolution SolveIndividually(const HybridProblem& problem, const Integrator& integrator,
@@ -35,15 +36,29 @@ IndividualSolution SolveIndividually(const HybridProblem& problem, const Integra
     HybridProblem sub = PhaseSubproblem(result.problem, j, start);
     IlqrSolution solution;
     result.summaries.push_back(phase_solver(&sub, &solution));
+    if (!result.summaries.back().IsSolutionUsable()) {
+      // A failed solve leaves no trajectory to start the next phase from: the sequence ends
+      // here, and the stitched solution stays empty.
+      IlqrSummary& failed = result.summaries.back();
+      const std::string& name = problem.phases[j].name;
+      failed.message = "phase " + std::to_string(j) + (name.empty() ? "" : " (" + name + ")") +
+                       ": " + failed.message;
+      result.message = "individual optimization stopped: " + failed.message;
+      result.subproblems.push_back(std::move(sub));
+      result.phases.push_back(std::move(solution));
+      return result;
+    }
     result.problem.phases[j].duration = sub.phases[0].duration;
     result.phase_costs.push_back(solution.cost());
     const Vector& end = solution.trajectory.final_state();
     if (j + 1 < problem.phase_count()) {
-      const Switch& s = problem.switches[j];
-      if (s.jump) {
-        s.jump->Evaluate(end, &start, nullptr);
-      } else {
-        start = end;
+      std::string error;
+      if (!EvaluateSwitch(problem, j, end, &start, nullptr, &error)) {
+        result.message = "individual optimization stopped after phase " + std::to_string(j) +
+                         ": " + error;
+        result.subproblems.push_back(std::move(sub));
+        result.phases.push_back(std::move(solution));
+        return result;
       }
     }
     result.subproblems.push_back(std::move(sub));

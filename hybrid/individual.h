@@ -7,6 +7,7 @@
 #define MULTIPHASE_HYBRID_INDIVIDUAL_H_
 
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "hybrid/ilqr.h"
@@ -30,13 +31,17 @@ struct IndividualSolution {
   // The stitched solution on the full problem: trajectory and costs from a rollout of the
   // stitched controls, gains those of each phase's own optimization.
   IlqrSolution combined;
+  // Empty on success; otherwise why the sequence stopped, naming the phase.
+  std::string message;
 
   double cost() const { return combined.cost(); }
   bool IsSolutionUsable() const;
 };
 
-// Runs phase_solver on each phase in sequence. Throws std::runtime_error if the stitched
-// rollout fails.
+// Runs phase_solver on each phase in sequence. A phase whose solve fails (its summary not
+// usable) ends the sequence: no later phase is attempted, that summary's message is prefixed
+// with the phase, `message` says why, `combined` stays empty and IsSolutionUsable() is false.
+// Throws std::runtime_error if the stitched rollout fails.
 IndividualSolution SolveIndividually(const HybridProblem& problem, const Integrator& integrator,
                                      const PhaseSolver& phase_solver);
 // Fixed durations: plain iLQR on each phase.

@@ -8,6 +8,96 @@
 
 namespace multiphase {
 
+namespace {
+
+// Calls a point cost (via or terminal) as user code: a throw, a wrongly sized result or a
+// non-finite value becomes false with a message naming `label` and the interface.
+bool CallPointCost(const PointCost& cost, const std::string& label, const Vector& x,
+                   double* value, Vector* gradient, Matrix* hessian, std::string* error) {
+  try {
+    cost.Evaluate(x, value, gradient, hessian);
+    const int n = cost.state_size();
+    if (gradient) CheckSize("PointCost::Evaluate: gradient", gradient->size(), n);
+    if (hessian) CheckSize("PointCost::Evaluate: Hessian", *hessian, n, n);
+  } catch (const std::exception& e) {
+    *error = label + ": " + e.what();
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool EvaluateSwitch(const HybridProblem& problem, int j, const Vector& x_minus, Vector* x_plus,
+                    Matrix* jacobian, std::string* error) {
+  const std::string label = "switch " + std::to_string(j) + " jump";
+  const JumpMap* jump = problem.switches.at(j).jump.get();
+  const Eigen::Index n = x_minus.size();
+  if (!jump) {
+    *x_plus = x_minus;
+    if (jacobian) jacobian->setIdentity(n, n);
+    return true;
+  }
+  try {
+    jump->Evaluate(x_minus, x_plus, jacobian);
+    CheckSize("JumpMap::Evaluate: x_plus", x_plus->size(), jump->output_size());
+    if (jacobian) {
+      CheckSize("JumpMap::Evaluate: Jacobian", *jacobian, jump->output_size(),
+                jump->input_size());
+    }
+  } catch (const std::exception& e) {
+    *error = label + ": " + e.what();
+    return false;
+  }
+  if (!x_plus->allFinite()) {
+    *error = label + ": non-finite state after the jump " + FormatVector(*x_plus) +
+             " from x- = " + FormatVector(x_minus);
+    return false;
+  }
+  return true;
+}
+
+bool CheckLinearization(const HybridProblem& problem, const Linearization& lin,
+                        std::string* error) {
+  // Names the first non-finite entry of a term, e.g. "phase 1 step 3: cost_xx[0,1] = nan".
+  auto finite = [error](const std::string& what, const Matrix& value) {
+    for (Eigen::Index c = 0; c < value.cols(); ++c) {
+      for (Eigen::Index r = 0; r < value.rows(); ++r) {
+        if (!std::isfinite(value(r, c))) {
+          *error = what + "[" + std::to_string(r) +
+                   (value.cols() > 1 ? "," + std::to_string(c) : std::string()) +
+                   "] = " + FormatNumber(value(r, c)) + ": derivatives must be finite";
+          return false;
+        }
+      }
+    }
+    return true;
+  };
+  for (int j = 0; j < problem.phase_count(); ++j) {
+    for (int k = 0; k < problem.phases[j].steps; ++k) {
+      const StepResult& r = lin.steps[j][k];
+      const std::string at = "phase " + std::to_string(j) + " step " + std::to_string(k) + ": ";
+      if (!finite(at + "A", r.A) || !finite(at + "B", r.B) || !finite(at + "F_h", r.F_h) ||
+          !finite(at + "cost_x", r.cost_x) || !finite(at + "cost_u", r.cost_u) ||
+          !finite(at + "cost_h", Matrix::Constant(1, 1, r.cost_h)) ||
+          !finite(at + "cost_xx", r.cost_xx) || !finite(at + "cost_ux", r.cost_ux) ||
+          !finite(at + "cost_uu", r.cost_uu)) {
+        return false;
+      }
+    }
+  }
+  for (int j = 0; j + 1 < problem.phase_count(); ++j) {
+    const std::string at = "switch " + std::to_string(j) + ": ";
+    if (!finite(at + "jump Jacobian", lin.jump_jacobians[j]) ||
+        !finite(at + "via cost gradient", lin.via_gradients[j]) ||
+        !finite(at + "via cost Hessian", lin.via_hessians[j])) {
+      return false;
+    }
+  }
+  return finite("terminal cost gradient", lin.terminal_gradient) &&
+         finite("terminal cost Hessian", lin.terminal_hessian);
+}
+
 Controls Trajectory::controls() const {
   Controls u(phases.size());
   for (size_t j = 0; j < phases.size(); ++j) u[j] = phases[j].u;
@@ -63,23 +153,19 @@ bool TrajectoryEvaluator::Rollout(const HybridProblem& problem, const ControlLaw
     if (j + 1 < phases) {
       const Switch& s = problem.switches[j];
       if (s.via_cost) {
-        s.via_cost->Evaluate(pt.x.back(), &cost.switch_via[j], nullptr, nullptr);
+        if (!CallPointCost(*s.via_cost, "switch " + std::to_string(j) + " via cost",
+                           pt.x.back(), &cost.switch_via[j], nullptr, nullptr, error)) {
+          return false;
+        }
         cost.via += cost.switch_via[j];
       }
-      if (s.jump) {
-        s.jump->Evaluate(pt.x.back(), &x, nullptr);
-      } else {
-        x = pt.x.back();
-      }
-      if (!x.allFinite()) {
-        *error = "switch " + std::to_string(j) + ": non-finite state after the jump";
-        return false;
-      }
+      if (!EvaluateSwitch(problem, j, pt.x.back(), &x, nullptr, error)) return false;
     }
   }
-  if (problem.terminal_cost) {
-    problem.terminal_cost->Evaluate(trajectory->final_state(), &cost.terminal, nullptr,
-                                    nullptr);
+  if (problem.terminal_cost &&
+      !CallPointCost(*problem.terminal_cost, "terminal cost", trajectory->final_state(),
+                     &cost.terminal, nullptr, nullptr, error)) {
+    return false;
   }
   if (!std::isfinite(cost.total())) {
     *error = "non-finite cost " + FormatNumber(cost.total());
@@ -145,15 +231,16 @@ bool TrajectoryEvaluator::Linearize(const HybridProblem& problem, const Trajecto
     const Vector& x_minus = trajectory.phases[j].x.back();
     const Switch& s = problem.switches[j];
     const int n = static_cast<int>(x_minus.size());
-    if (s.jump) {
-      Vector x_plus;
-      s.jump->Evaluate(x_minus, &x_plus, &lin->jump_jacobians[j]);
-    } else {
-      lin->jump_jacobians[j].setIdentity(n, n);
+    Vector x_plus;
+    if (!EvaluateSwitch(problem, j, x_minus, &x_plus, &lin->jump_jacobians[j], error)) {
+      return false;
     }
     if (s.via_cost) {
       double value;
-      s.via_cost->Evaluate(x_minus, &value, &lin->via_gradients[j], &lin->via_hessians[j]);
+      if (!CallPointCost(*s.via_cost, "switch " + std::to_string(j) + " via cost", x_minus,
+                         &value, &lin->via_gradients[j], &lin->via_hessians[j], error)) {
+        return false;
+      }
     } else {
       lin->via_gradients[j].setZero(n);
       lin->via_hessians[j].setZero(n, n);
@@ -162,13 +249,15 @@ bool TrajectoryEvaluator::Linearize(const HybridProblem& problem, const Trajecto
   const int n = static_cast<int>(trajectory.final_state().size());
   if (problem.terminal_cost) {
     double value;
-    problem.terminal_cost->Evaluate(trajectory.final_state(), &value, &lin->terminal_gradient,
-                                    &lin->terminal_hessian);
+    if (!CallPointCost(*problem.terminal_cost, "terminal cost", trajectory.final_state(),
+                       &value, &lin->terminal_gradient, &lin->terminal_hessian, error)) {
+      return false;
+    }
   } else {
     lin->terminal_gradient.setZero(n);
     lin->terminal_hessian.setZero(n, n);
   }
-  return true;
+  return CheckLinearization(problem, *lin, error);
 }
 
 Controls NominalControls(const HybridProblem& problem) {

@@ -36,14 +36,17 @@ class TrajectoryEvaluator {
   TrajectoryEvaluator(const Integrator& integrator, int num_threads);
 
   // Simulates the problem from its initial state under `law` and evaluates every cost. On a
-  // numerical failure returns false with *error set (the trajectory is then incomplete).
+  // numerical failure returns false with *error set (the trajectory is then incomplete); so
+  // does model code (dynamics, costs, jumps) that throws or returns a wrongly sized result.
   bool Rollout(const HybridProblem& problem, const ControlLaw& law, Trajectory* trajectory,
                std::string* error);
   // Open-loop rollout of given controls.
   bool Rollout(const HybridProblem& problem, const Controls& controls, Trajectory* trajectory,
                std::string* error);
 
-  // Derivatives at a trajectory of the problem (from Rollout). Returns false on failure.
+  // Derivatives at a trajectory of the problem (from Rollout). Returns false on failure: a
+  // failed step, user code (a jump or point cost) that throws or returns a wrongly sized
+  // result, or a non-finite entry anywhere (CheckLinearization).
   bool Linearize(const HybridProblem& problem, const Trajectory& trajectory,
                  Linearization* linearization, std::string* error);
 
@@ -53,6 +56,19 @@ class TrajectoryEvaluator {
  private:
   std::vector<std::unique_ptr<Integrator>> integrators_;  // one per thread
 };
+
+// Switch j applied to the pre-jump state (the identity if it has no jump), and Gamma when
+// jacobian is not null. The jump is user code: a throw, an x_plus or Jacobian whose size is not
+// the JumpMap's, or a non-finite x_plus returns false with *error naming the switch.
+bool EvaluateSwitch(const HybridProblem& problem, int j, const Vector& x_minus, Vector* x_plus,
+                    Matrix* jacobian, std::string* error);
+
+// Returns false, naming the term and its first NaN/Inf entry (e.g. "phase 1 step 3:
+// cost_xx[0,1] = nan"), unless every matrix of the linearization is finite: the step
+// derivatives and cost Hessians, the jump Jacobians, the via and terminal gradients and
+// Hessians. Linearize calls it on every linearization.
+bool CheckLinearization(const HybridProblem& problem, const Linearization& linearization,
+                        std::string* error);
 
 // Controls from each phase's nominal control (zero if none), clamped into the bounds.
 Controls NominalControls(const HybridProblem& problem);

@@ -37,6 +37,15 @@ class RunningCost {
                         Matrix* lxx, Matrix* lux, Matrix* luu) const = 0;
 };
 
+// What every caller of user code checks once per call: the outputs that were asked for have
+// the sizes of the interface (else a wrong size would read or write past a buffer later).
+// Throw std::invalid_argument naming the interface, the output and both sizes, e.g.
+// "Dynamics::Evaluate: f has size 1: expected 2".
+void CheckDynamicsOutput(const Dynamics& dynamics, const Vector* f, const Matrix* fx,
+                         const Matrix* fu);
+void CheckRunningCostOutput(const RunningCost& cost, const Vector* lx, const Vector* lu,
+                            const Matrix* lxx, const Matrix* lux, const Matrix* luu);
+
 }  // namespace multiphase
 
 #endif  // MULTIPHASE_INTEGRATORS_DYNAMICS_H_

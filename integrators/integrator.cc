@@ -1,14 +1,18 @@
 #include "integrators/integrator.h"
 
 #include <cmath>
+#include <exception>
 
 #include "integrators/validation.h"
 
 namespace multiphase {
 
 bool IntegratorOptions::IsValid(std::string* error) const {
-  if (!(rtol > 0.0 && rtol < 1.0)) {
-    *error = "rtol = " + FormatNumber(rtol) + ": must be in (0, 1)";
+  // CVODES stops with CV_TOO_MUCH_ACC once rtol nears the unit roundoff (2.2e-16); 1e-15
+  // leaves it a margin of a few roundoffs.
+  if (!(rtol >= kMinRelativeTolerance && rtol < 1.0)) {
+    *error = "rtol = " + FormatNumber(rtol) + ": must be in [" +
+             FormatNumber(kMinRelativeTolerance) + ", 1)";
     return false;
   }
   if (!(atol > 0.0) || !std::isfinite(atol)) {
@@ -50,7 +54,18 @@ bool Integrator::Step(const Dynamics& dynamics, const RunningCost* running_cost,
 
   result->ok = true;
   result->message.clear();
-  if (!DoStep(dynamics, running_cost, x, u, h, output, result)) {
+  // The one place where an exception from the model (dynamics or running cost, a wrongly sized
+  // output included) becomes a failed step with its message, as CVODES's callbacks already do,
+  // so that a solve ends with FAILURE on every integrator (and no exception leaves a thread).
+  bool ok = false;
+  try {
+    ok = DoStep(dynamics, running_cost, x, u, h, output, result);
+  } catch (const std::exception& e) {
+    result->ok = false;
+    result->message = name() + ": " + e.what();
+    return false;
+  }
+  if (!ok) {
     result->ok = false;
     if (result->message.empty()) result->message = name() + ": step failed";
     return false;
@@ -72,8 +87,16 @@ bool Integrator::Step(const Dynamics& dynamics, const RunningCost* running_cost,
   if (output == StepOutput::kDerivatives) {
     if (running_cost != nullptr) {
       double l = 0.0;
-      running_cost->Evaluate(x, u, &l, nullptr, nullptr, &result->cost_xx, &result->cost_ux,
-                             &result->cost_uu);
+      try {
+        running_cost->Evaluate(x, u, &l, nullptr, nullptr, &result->cost_xx, &result->cost_ux,
+                               &result->cost_uu);
+        CheckRunningCostOutput(*running_cost, nullptr, nullptr, &result->cost_xx,
+                               &result->cost_ux, &result->cost_uu);
+      } catch (const std::exception& e) {
+        result->ok = false;
+        result->message = name() + ": " + e.what();
+        return false;
+      }
       result->cost_xx *= h;
       result->cost_ux *= h;
       result->cost_uu *= h;

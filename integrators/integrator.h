@@ -40,10 +40,14 @@ struct StepResult {
   std::string message;
 };
 
+// The smallest rtol IntegratorOptions accepts: CVODES cannot meet tolerances near the unit
+// roundoff (it fails with CV_TOO_MUCH_ACC).
+constexpr double kMinRelativeTolerance = 1e-15;
+
 // Settings of the adaptive (CVODES) integrators; the fixed-step ones ignore them.
 struct IntegratorOptions {
   // Relative and absolute tolerances on the state, the running-cost quadrature and (estimated
-  // from these) the sensitivities. Must be > 0; rtol must be < 1.
+  // from these) the sensitivities. rtol in [kMinRelativeTolerance, 1); atol > 0 and finite.
   double rtol = 1e-8;
   double atol = 1e-10;
   // Largest number of internal steps CVODES may take within one step; must be > 0.
@@ -69,6 +73,9 @@ class Integrator {
   // Advances one step. running_cost may be null (then c = 0). Throws std::invalid_argument on
   // sizes that do not match the dynamics, h <= 0, or NaN/Inf in x, u or h. Returns
   // result->ok; a numerical failure is not an exception: it is reported in result->message.
+  // So is an exception thrown by the dynamics or the running cost, and an output of theirs
+  // with the wrong size (see CheckDynamicsOutput): the step fails with that message, on every
+  // integrator.
   bool Step(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
             const Vector& u, double h, StepOutput output, StepResult* result);
 

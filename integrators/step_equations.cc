@@ -1,5 +1,7 @@
 #include "integrators/step_equations.h"
 
+#include "integrators/validation.h"
+
 namespace multiphase {
 
 StepEquations::StepEquations(const Dynamics& dynamics, const RunningCost* running_cost,
@@ -13,6 +15,7 @@ StepEquations::StepEquations(const Dynamics& dynamics, const RunningCost* runnin
 
 void StepEquations::StateRhs(const Vector& x, Vector* dx) const {
   dynamics_.Evaluate(x, u_, &f_, nullptr, nullptr);
+  CheckDynamicsOutput(dynamics_, &f_, nullptr, nullptr);
   *dx = h_ * f_;
 }
 
@@ -25,6 +28,7 @@ double StepEquations::CostRhs(const Vector& x) const {
 
 void StepEquations::SensitivityRhs(const Vector& x, const Matrix& S, Matrix* dS) const {
   dynamics_.Evaluate(x, u_, &f_, &fx_, &fu_);
+  CheckDynamicsOutput(dynamics_, &f_, &fx_, &fu_);
   dS->noalias() = h_ * fx_ * S;
   dS->middleCols(n_, m_) += h_ * fu_;
   dS->col(n_ + m_) += f_;
@@ -36,6 +40,7 @@ void StepEquations::CostSensitivityRhs(const Vector& x, const Matrix& S,
   if (running_cost_ == nullptr) return;
   double l = 0.0;
   running_cost_->Evaluate(x, u_, &l, &lx_, &lu_, nullptr, nullptr, nullptr);
+  CheckRunningCostOutput(*running_cost_, &lx_, &lu_, nullptr, nullptr, nullptr);
   dqS->noalias() = h_ * lx_.transpose() * S;
   dqS->segment(n_, m_) += h_ * lu_.transpose();
   (*dqS)(n_ + m_) += l;
@@ -43,6 +48,7 @@ void StepEquations::CostSensitivityRhs(const Vector& x, const Matrix& S,
 
 void StepEquations::RhsJacobian(const Vector& x, Matrix* jacobian) const {
   dynamics_.Evaluate(x, u_, &f_, &fx_, nullptr);
+  CheckDynamicsOutput(dynamics_, &f_, &fx_, nullptr);
   *jacobian = h_ * fx_;
 }
 

@@ -1,5 +1,7 @@
 #include "integrators/validation.h"
 
+#include "integrators/dynamics.h"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -10,6 +12,15 @@ void CheckSize(const std::string& what, Eigen::Index actual, Eigen::Index expect
   if (actual != expected) {
     throw std::invalid_argument(what + " has size " + std::to_string(actual) + ": expected " +
                                 std::to_string(expected));
+  }
+}
+
+void CheckSize(const std::string& what, const Eigen::MatrixXd& actual, Eigen::Index rows,
+               Eigen::Index cols) {
+  if (actual.rows() != rows || actual.cols() != cols) {
+    throw std::invalid_argument(what + " has size " + std::to_string(actual.rows()) + "x" +
+                                std::to_string(actual.cols()) + ": expected " +
+                                std::to_string(rows) + "x" + std::to_string(cols));
   }
 }
 
@@ -50,6 +61,24 @@ std::string FormatVector(const Eigen::Ref<const Eigen::VectorXd>& v) {
   std::string s = "[";
   for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + FormatNumber(v[i]);
   return s + "]";
+}
+
+void CheckDynamicsOutput(const Dynamics& dynamics, const Vector* f, const Matrix* fx,
+                         const Matrix* fu) {
+  const int n = dynamics.state_size(), m = dynamics.control_size();
+  if (f) CheckSize("Dynamics::Evaluate: f", f->size(), n);
+  if (fx) CheckSize("Dynamics::Evaluate: fx", *fx, n, n);
+  if (fu) CheckSize("Dynamics::Evaluate: fu", *fu, n, m);
+}
+
+void CheckRunningCostOutput(const RunningCost& cost, const Vector* lx, const Vector* lu,
+                            const Matrix* lxx, const Matrix* lux, const Matrix* luu) {
+  const int n = cost.state_size(), m = cost.control_size();
+  if (lx) CheckSize("RunningCost::Evaluate: lx", lx->size(), n);
+  if (lu) CheckSize("RunningCost::Evaluate: lu", lu->size(), m);
+  if (lxx) CheckSize("RunningCost::Evaluate: lxx", *lxx, n, n);
+  if (lux) CheckSize("RunningCost::Evaluate: lux", *lux, m, n);
+  if (luu) CheckSize("RunningCost::Evaluate: luu", *luu, m, m);
 }
 
 }  // namespace multiphase

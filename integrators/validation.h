@@ -11,6 +11,9 @@ namespace multiphase {
 
 // "what has size 3: expected 2".
 void CheckSize(const std::string& what, Eigen::Index actual, Eigen::Index expected);
+// "what has size 3x3: expected 2x2".
+void CheckSize(const std::string& what, const Eigen::MatrixXd& actual, Eigen::Index rows,
+               Eigen::Index cols);
 // Throws if any entry is NaN or Inf, naming the first offending index and its value.
 void CheckFinite(const std::string& what, const Eigen::Ref<const Eigen::MatrixXd>& value);
 void CheckFinite(const std::string& what, double value);

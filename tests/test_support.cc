@@ -40,6 +40,11 @@ Matrix CentralDifferences(const std::function<Vector(const Vector&)>& g, const V
   return ::testing::AssertionSuccess();
 }
 
+::testing::AssertionResult Contains(const std::string& text, const std::string& part) {
+  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
+}
+
 double LogLogSlope(const std::vector<double>& steps, const std::vector<double>& errors) {
   const int n = static_cast<int>(steps.size());
   double sx = 0, sy = 0, sxx = 0, sxy = 0;

@@ -20,6 +20,9 @@ Matrix CentralDifferences(const std::function<Vector(const Vector&)>& g, const V
 ::testing::AssertionResult MatricesClose(const Matrix& actual, const Matrix& expected,
                                          double tolerance);
 
+// Whether `text` contains `part` (a message check that prints the whole message on failure).
+::testing::AssertionResult Contains(const std::string& text, const std::string& part);
+
 // Slope of log(error) against log(step) by least squares.
 double LogLogSlope(const std::vector<double>& steps, const std::vector<double>& errors);
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <memory>
+#include <stdexcept>
 
 #include "hybrid/problem.h"
 #include "models/test_models.h"
@@ -44,6 +45,38 @@ inline HybridProblem PendulumSwingProblem(int steps_per_phase = 100) {
   problem.switches.push_back(s);
   problem.terminal_cost = std::make_shared<QuadraticPointCost>(
       Eigen::Vector2d(100.0, 10.0).asDiagonal(), Eigen::Vector2d(2.0, 0.0));
+  return problem;
+}
+
+// Wraps a phase's dynamics and misbehaves as user code may: a wrong output size, a throw, or
+// a NaN right-hand side as soon as the control leaves zero (so that the initial rollout and
+// the linearization at u = 0 succeed, and every line-search trial fails).
+class FaultyDynamics : public Dynamics {
+ public:
+  enum class Fault { kNone, kShortF, kLargeFx, kThrows, kNanAwayFromZeroControl };
+  FaultyDynamics(std::shared_ptr<const Dynamics> inner, Fault fault)
+      : inner_(std::move(inner)), fault_(fault) {}
+  int state_size() const override { return inner_->state_size(); }
+  int control_size() const override { return inner_->control_size(); }
+  void Evaluate(const Vector& x, const Vector& u, Vector* f, Matrix* fx,
+                Matrix* fu) const override {
+    if (fault_ == Fault::kThrows) throw std::runtime_error("model exploded");
+    inner_->Evaluate(x, u, f, fx, fu);
+    if (fault_ == Fault::kShortF) f->resize(1);
+    if (fault_ == Fault::kLargeFx && fx) fx->setZero(3, 3);
+    if (fault_ == Fault::kNanAwayFromZeroControl && u.norm() > 0) f->setConstant(NAN);
+  }
+
+ private:
+  std::shared_ptr<const Dynamics> inner_;
+  Fault fault_;
+};
+
+// The problem with phase `phase`'s dynamics wrapped in FaultyDynamics.
+inline HybridProblem WithFaultyDynamics(HybridProblem problem, int phase,
+                                        FaultyDynamics::Fault fault) {
+  problem.phases[phase].dynamics =
+      std::make_shared<FaultyDynamics>(problem.phases[phase].dynamics, fault);
   return problem;
 }
 

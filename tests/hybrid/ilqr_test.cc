@@ -344,5 +344,144 @@ TEST(HybridIlqr, ReportsProgressAndIterations) {
   EXPECT_NE(summary.BriefReport().find("CONVERGENCE"), std::string::npos);
 }
 
+// ---- Failure paths: a failure is a FAILURE with its cause, never a usable result. ----
+
+using testing::Contains;
+using testing::FaultyDynamics;
+using testing::WithFaultyDynamics;
+
+IlqrSummary SolveWith(const std::string& integrator, const HybridProblem& problem) {
+  auto integ = MakeIntegrator(integrator);
+  HybridIlqr solver(*integ);
+  IlqrSolution solution;
+  return solver.Solve(problem, nullptr, &solution);
+}
+
+TEST(HybridIlqrFailures, EveryTrialFailingIsAFailureWithTheLastRolloutsMessage) {
+  // The initial rollout and linearization (u = 0) succeed; every trial (u != 0) gives a NaN.
+  const IlqrSummary s =
+      SolveWith("euler", WithFaultyDynamics(MakeLinearSwitchingProblem(), 0,
+                                            FaultyDynamics::Fault::kNanAwayFromZeroControl));
+  EXPECT_EQ(s.termination, IlqrTermination::kFailure) << s.BriefReport();
+  EXPECT_FALSE(s.IsSolutionUsable());
+  EXPECT_TRUE(Contains(s.message, "line search: all 14 trial rollouts failed; last: phase 0 "
+                                   "step 0: euler: non-finite result"));
+  EXPECT_EQ(s.iterations.size(), 1u);
+  EXPECT_EQ(s.num_failed_rollouts, 14);
+}
+
+// A point cost whose gradient is finite but so large that the expected reduction overflows.
+class HugeGradientCost : public PointCost {
+ public:
+  int state_size() const override { return 2; }
+  void Evaluate(const Vector&, double* value, Vector* gradient, Matrix* hessian) const override {
+    *value = 0.0;
+    if (gradient) *gradient = Vector::Constant(2, 1e300);
+    if (hessian) hessian->setZero(2, 2);
+  }
+};
+
+TEST(HybridIlqrFailures, NonFiniteExpectedReductionIsAFailure) {
+  HybridProblem problem = MakeLinearSwitchingProblem();
+  problem.terminal_cost = std::make_shared<HugeGradientCost>();
+  const IlqrSummary s = SolveWith("euler", problem);
+  EXPECT_EQ(s.termination, IlqrTermination::kFailure) << s.BriefReport();
+  EXPECT_TRUE(Contains(s.message, "backward pass: non-finite expected reduction"));
+}
+
+struct AbsoluteValueJump {  // sqrt(x0^2): its derivative at x0 = 0 is 0/0
+  template <typename T>
+  void operator()(const T* x, T* y) const {
+    using std::sqrt;
+    y[0] = sqrt(x[0] * x[0]);
+    y[1] = x[1];
+  }
+};
+
+struct NormResidual {  // |x|: its gradient at 0 is 0/0
+  template <typename T>
+  void operator()(const T* x, T* r) const {
+    using std::sqrt;
+    r[0] = sqrt(x[0] * x[0] + x[1] * x[1]);
+  }
+};
+
+TEST(HybridIlqrFailures, NaNDerivativesAnywhereAreAFailureNamingTheTerm) {
+  // From x0 = 0 under u = 0 the linear problem stays at x = 0: at every switch and at the end.
+  HybridProblem problem = MakeLinearSwitchingProblem();
+  problem.switches[0].jump = std::make_shared<AutoDiffJump<AbsoluteValueJump, 2>>(AbsoluteValueJump{});
+  IlqrSummary s = SolveWith("euler", problem);
+  EXPECT_EQ(s.termination, IlqrTermination::kFailure) << s.BriefReport();
+  EXPECT_TRUE(Contains(s.message, "linearization failed: switch 0: jump Jacobian[0,0] = "));
+
+  problem = MakeLinearSwitchingProblem();
+  problem.terminal_cost = std::make_shared<WeightedResidualPointCost<NormResidual, 2, 1>>(
+      NormResidual{}, Eigen::Matrix<double, 1, 1>(1.0));
+  s = SolveWith("euler", problem);
+  EXPECT_EQ(s.termination, IlqrTermination::kFailure) << s.BriefReport();
+  EXPECT_TRUE(Contains(s.message, "linearization failed: terminal cost gradient[0] = "));
+}
+
+// A 2-to-2 jump that returns a 3x3 Jacobian (read past its end by the backward pass).
+class OversizedJacobianJump : public JumpMap {
+ public:
+  int input_size() const override { return 2; }
+  int output_size() const override { return 2; }
+  void Evaluate(const Vector& x, Vector* x_plus, Matrix* jacobian) const override {
+    *x_plus = x;
+    if (jacobian) jacobian->setIdentity(3, 3);
+  }
+};
+
+class OversizedGradientCost : public PointCost {
+ public:
+  int state_size() const override { return 2; }
+  void Evaluate(const Vector& x, double* value, Vector* gradient, Matrix* hessian) const override {
+    *value = x.squaredNorm();
+    if (gradient) *gradient = Vector::Zero(5);
+    if (hessian) hessian->setIdentity(2, 2);
+  }
+};
+
+TEST(HybridIlqrFailures, WronglySizedUserResultsAreAFailureNamingTheInterface) {
+  HybridProblem problem = MakeLinearSwitchingProblem();
+  problem.switches[1].jump = std::make_shared<OversizedJacobianJump>();
+  IlqrSummary s = SolveWith("euler", problem);
+  EXPECT_EQ(s.termination, IlqrTermination::kFailure) << s.BriefReport();
+  EXPECT_TRUE(Contains(s.message, "switch 1 jump: JumpMap::Evaluate: Jacobian has size 3x3: "
+                                   "expected 2x2"));
+
+  problem = MakeLinearSwitchingProblem();
+  problem.terminal_cost = std::make_shared<OversizedGradientCost>();
+  s = SolveWith("euler", problem);
+  EXPECT_EQ(s.termination, IlqrTermination::kFailure) << s.BriefReport();
+  EXPECT_TRUE(Contains(s.message, "terminal cost: PointCost::Evaluate: gradient has size 5: "
+                                   "expected 2"));
+
+  for (const std::string name : {"euler", "rk4", "cvodes_bdf"}) {
+    s = SolveWith(name, WithFaultyDynamics(MakeLinearSwitchingProblem(), 1,
+                                           FaultyDynamics::Fault::kShortF));
+    EXPECT_EQ(s.termination, IlqrTermination::kFailure) << name << ": " << s.BriefReport();
+    EXPECT_TRUE(Contains(s.message, "phase 1 step 0: " + name));
+    EXPECT_TRUE(Contains(s.message, "Dynamics::Evaluate: f has size 1: expected 2"));
+    s = SolveWith(name, WithFaultyDynamics(MakeLinearSwitchingProblem(), 2,
+                                           FaultyDynamics::Fault::kLargeFx));
+    EXPECT_EQ(s.termination, IlqrTermination::kFailure) << name << ": " << s.BriefReport();
+    EXPECT_TRUE(Contains(s.message, "Dynamics::Evaluate: fx has size 3x3: expected 2x2"));
+  }
+}
+
+TEST(HybridIlqrFailures, AModelThatThrowsIsAFailureWithItsMessageOnEveryIntegrator) {
+  for (const std::string name : {"euler", "rk4", "cvodes_bdf", "cvodes_adams"}) {
+    IlqrSummary s;
+    ASSERT_NO_THROW(s = SolveWith(name, WithFaultyDynamics(MakeLinearSwitchingProblem(), 0,
+                                                           FaultyDynamics::Fault::kThrows)))
+        << name;
+    EXPECT_EQ(s.termination, IlqrTermination::kFailure) << name;
+    EXPECT_TRUE(Contains(s.message, "initial rollout failed: phase 0 step 0: " + name)) << name;
+    EXPECT_TRUE(Contains(s.message, "model exploded")) << name;
+  }
+}
+
 }  // namespace
 }  // namespace multiphase

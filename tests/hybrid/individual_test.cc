@@ -5,6 +5,7 @@
 #include "integrators/integrator_factory.h"
 #include "models/linear_switching.h"
 #include "tests/hybrid/hybrid_test_problems.h"
+#include "tests/test_support.h"
 
 namespace multiphase {
 namespace {
@@ -37,6 +38,33 @@ TEST(IndividualOptimization, SubproblemUsesTheViaCostAsTerminal) {
   EXPECT_DOUBLE_EQ(sub.initial_time, 1.0);
   EXPECT_EQ(PhaseSubproblem(problem, 2, Eigen::Vector2d(0, 0)).terminal_cost, problem.terminal_cost);
   EXPECT_THROW(PhaseSubproblem(problem, 3, Eigen::Vector2d(0, 0)), std::invalid_argument);
+}
+
+TEST(IndividualOptimization, AFailedPhaseEndsTheSequenceNamingThePhase) {
+  // One internal CVODES step per step: the first phase's initial rollout fails (this crashed).
+  IntegratorOptions io;
+  io.max_internal_steps = 1;
+  auto integrator = MakeIntegrator("cvodes_bdf", io);
+  HybridIlqr solver(*integrator);
+  const IndividualSolution ind = SolveIndividually(MakeLinearSwitchingProblem(), solver);
+  EXPECT_FALSE(ind.IsSolutionUsable());
+  ASSERT_EQ(ind.summaries.size(), 1u);  // no later phase attempted
+  EXPECT_EQ(ind.summaries[0].termination, IlqrTermination::kFailure);
+  EXPECT_TRUE(testing::Contains(ind.summaries[0].message, "phase 0 (mode 1): initial rollout failed"));
+  EXPECT_TRUE(testing::Contains(ind.message, "individual optimization stopped: phase 0 (mode 1)"));
+  EXPECT_TRUE(ind.combined.trajectory.phases.empty());
+
+  // A failure in a later phase: the earlier phases are kept, the failed one is the last.
+  HybridProblem problem = testing::WithFaultyDynamics(MakeLinearSwitchingProblem(), 1,
+                                                      testing::FaultyDynamics::Fault::kThrows);
+  auto euler = MakeIntegrator("euler");
+  HybridIlqr euler_solver(*euler);
+  const IndividualSolution later = SolveIndividually(problem, euler_solver);
+  EXPECT_FALSE(later.IsSolutionUsable());
+  ASSERT_EQ(later.summaries.size(), 2u);
+  EXPECT_TRUE(later.summaries[0].IsSolutionUsable());
+  EXPECT_TRUE(testing::Contains(later.summaries[1].message, "phase 1 (mode 2): "));
+  EXPECT_TRUE(testing::Contains(later.summaries[1].message, "model exploded"));
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "integrators/explicit_integrators.h"
+#include "integrators/validation.h"
 
 namespace multiphase {
 namespace {
@@ -37,6 +38,16 @@ TEST(IntegratorFactory, RejectsInvalidTolerances) {
     options.atol = atol;
     EXPECT_THROW(MakeIntegrator("cvodes_adams", options), std::invalid_argument);
   }
+  // Tolerances CVODES cannot meet (CV_TOO_MUCH_ACC in every step), e.g. --rtol 1e-300.
+  for (double rtol : {1e-300, 1e-16}) {
+    options = {};
+    options.rtol = rtol;
+    EXPECT_FALSE(options.IsValid(&error));
+    EXPECT_EQ(error, "rtol = " + FormatNumber(rtol) + ": must be in [1e-15, 1)");
+  }
+  options = {};
+  options.rtol = kMinRelativeTolerance;
+  EXPECT_TRUE(options.IsValid(&error));
   options = {};
   options.max_internal_steps = 0;
   try {
