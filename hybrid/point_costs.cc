@@ -1,5 +1,6 @@
 #include "hybrid/point_costs.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace multiphase {
@@ -13,6 +14,15 @@ void CheckWeightMatrix(const std::string& what, const Matrix& W, Eigen::Index si
   if (asymmetry > 1e-12 * (1.0 + W.cwiseAbs().maxCoeff())) {
     throw std::invalid_argument(what + " is not symmetric: max |W - W'| = " +
                                 FormatNumber(asymmetry));
+  }
+  // A negative eigenvalue makes J unbounded below (iLQR then runs to J = -1e10 and beyond).
+  if (size == 0) return;
+  const Vector eigenvalues = Eigen::SelfAdjointEigenSolver<Matrix>(W, Eigen::EigenvaluesOnly)
+                                 .eigenvalues();
+  const double scale = std::max(1.0, eigenvalues.cwiseAbs().maxCoeff());
+  if (eigenvalues.minCoeff() < -1e-12 * scale) {
+    throw std::invalid_argument(what + " is not positive semidefinite: smallest eigenvalue " +
+                                FormatNumber(eigenvalues.minCoeff()));
   }
 }
 

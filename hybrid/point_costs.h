@@ -22,7 +22,8 @@ class PointCost {
 // (x - target)' Q (x - target), Q symmetric positive semidefinite.
 class QuadraticPointCost : public PointCost {
  public:
-  // Throws std::invalid_argument on mismatched sizes, an asymmetric or non-finite Q.
+  // Throws std::invalid_argument on mismatched sizes, an asymmetric or non-finite Q, or a Q
+  // with a negative eigenvalue.
   QuadraticPointCost(const Matrix& Q, const Vector& target);
   int state_size() const override { return static_cast<int>(target_.size()); }
   void Evaluate(const Vector& x, double* value, Vector* gradient,
@@ -71,10 +72,12 @@ class WeightedResidualPointCost : public PointCost {
   Weights weights_;
 };
 
-// (x - x_ref)' Q (x - x_ref) + (u - u_ref)' R (u - u_ref); exact Hessian.
+// (x - x_ref)' Q (x - x_ref) + (u - u_ref)' R (u - u_ref), Q and R symmetric positive
+// semidefinite; exact Hessian.
 class QuadraticRunningCost : public RunningCost {
  public:
-  // Throws std::invalid_argument on mismatched sizes, an asymmetric or non-finite Q or R.
+  // Throws std::invalid_argument on mismatched sizes, an asymmetric or non-finite Q or R, or
+  // one with a negative eigenvalue.
   QuadraticRunningCost(const Matrix& Q, const Vector& x_ref, const Matrix& R,
                        const Vector& u_ref);
   int state_size() const override { return static_cast<int>(x_ref_.size()); }

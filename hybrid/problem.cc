@@ -26,6 +26,12 @@ void CheckBounds(const std::string& label, const Vector& lower, const Vector& up
       throw std::invalid_argument(label + " control bound " + std::to_string(i) + ": lower " +
                                   FormatNumber(lo) + " is above upper " + FormatNumber(hi));
     }
+    // lower = upper = +inf (or both -inf) admits no finite control.
+    if (lo == INFINITY || hi == -INFINITY) {
+      throw std::invalid_argument(label + " control bound " + std::to_string(i) + ": lower " +
+                                  FormatNumber(lo) + ", upper " + FormatNumber(hi) +
+                                  ": expected lower < +inf and upper > -inf");
+    }
   }
 }
 

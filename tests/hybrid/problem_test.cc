@@ -58,6 +58,15 @@ TEST(HybridProblem, RejectsEachKindOfBadInput) {
   p.phases[0].control_upper = Vector::Constant(1, 1.0);
   ExpectInvalid(p, "phase 0 (mode 1) control bound 0: lower 2 is above upper 1");
   p = good;
+  p.phases[0].control_lower = Vector::Constant(1, INFINITY);
+  p.phases[0].control_upper = Vector::Constant(1, INFINITY);
+  ExpectInvalid(p, "phase 0 (mode 1) control bound 0: lower inf, upper inf: expected lower < "
+                   "+inf and upper > -inf");
+  p = good;
+  p.phases[0].control_upper = Vector::Constant(1, -INFINITY);
+  ExpectInvalid(p, "phase 0 (mode 1) control bound 0: lower -inf, upper -inf: expected lower < "
+                   "+inf and upper > -inf");
+  p = good;
   p.phases[1].control_upper = Vector::Ones(2);
   ExpectInvalid(p, "phase 1 (mode 2) control_upper has size 2: expected 1");
   p = good;
@@ -100,6 +109,20 @@ TEST(PointCosts, RejectBadWeights) {
   EXPECT_THROW(QuadraticPointCost(asymmetric, Vector::Zero(2)), std::invalid_argument);
   EXPECT_THROW(QuadraticPointCost(Matrix::Identity(2, 2), Vector::Zero(3)), std::invalid_argument);
   EXPECT_THROW(AffineJump(Matrix::Identity(2, 2), Vector::Zero(3)), std::invalid_argument);
+  // Documented as positive semidefinite: Q = -1000 I ran to J = -1.4e10.
+  try {
+    QuadraticPointCost(-1000.0 * Matrix::Identity(2, 2), Vector::Zero(2));
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "point cost Q is not positive semidefinite: smallest eigenvalue -1000");
+  }
+  Matrix indefinite(2, 2);
+  indefinite << 1, 2, 2, 1;  // eigenvalues 3 and -1
+  EXPECT_THROW(QuadraticPointCost(indefinite, Vector::Zero(2)), std::invalid_argument);
+  EXPECT_THROW(QuadraticRunningCost(Matrix::Identity(2, 2), Vector::Zero(2),
+                                    -Matrix::Identity(1, 1), Vector::Zero(1)),
+               std::invalid_argument);
+  EXPECT_NO_THROW(QuadraticPointCost(Matrix::Zero(2, 2), Vector::Zero(2)));  // semidefinite
 }
 
 TEST(LinearSwitchingParameters, RejectBadValues) {
