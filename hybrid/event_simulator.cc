@@ -97,6 +97,7 @@ int Rhs(realtype t, N_Vector y, N_Vector ydot, void* user_data) {
   return Guarded(user_data, [&](CallbackData& d) {
     d.x = View(y);
     d.dynamics->Evaluate(d.x, d.u, &d.f, nullptr, nullptr);
+    CheckDynamicsOutput(*d.dynamics, &d.f, nullptr, nullptr);
     if (d.disturbance != nullptr && *d.disturbance) {
       // Keep the disturbance's time strictly inside the segment, so that a step at a
       // breakpoint (both ends of every segment) is seen from the segment's own side.
@@ -225,6 +226,10 @@ bool EventSimulatorOptions::IsValid(std::string* error) const {
   if (!(max_step >= 0.0) || !std::isfinite(max_step)) {
     return fail("max_step = " + FormatNumber(max_step) + ": must be >= 0 and finite");
   }
+  if (!(min_event_interval >= 0.0) || !std::isfinite(min_event_interval)) {
+    return fail("min_event_interval = " + FormatNumber(min_event_interval) +
+                ": must be >= 0 and finite");
+  }
   return true;
 }
 
@@ -238,6 +243,8 @@ std::string ToString(SimulationTermination termination) {
       return "event limit";
     case SimulationTermination::kNumericalFailure:
       return "numerical failure";
+    case SimulationTermination::kZeno:
+      return "Zeno";
   }
   return "unknown";
 }
@@ -364,6 +371,9 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
   long sample_index = 0;  // Control samples since t_entry.
   double last_record = -std::numeric_limits<double>::infinity();
   bool finished = false;
+  // A transition back into its own mode whose reset is checked at the next control sample
+  // (where the control the state moves under is known); -1: none.
+  int check_reset = -1;
 
   auto finish = [&](SimulationTermination termination, const std::string& message) {
     result.termination = termination;
@@ -479,6 +489,31 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
                                                              ModeLabel(modes_, mode));
         break;
       }
+      if (check_reset >= 0) {
+        // The guard just crossed is active again. CVODES fires it only on a sign change in its
+        // direction, so a state on its far side (or on it) that moves further in is never
+        // caught again: the ball falls through the floor and the run would end "normally".
+        const ModeTransition& tr = transitions_[check_reset];
+        const double side = tr.direction == CrossingDirection::kFalling ? 1.0 : -1.0;
+        const double g = tr.guard(x);
+        Vector f;
+        modes_[mode].dynamics->Evaluate(x, u, &f, nullptr, nullptr);
+        CheckDynamicsOutput(*modes_[mode].dynamics, &f, nullptr, nullptr);
+        double rate = 0.0;  // dg/dt along f, by a central difference
+        if (f.allFinite() && f.lpNorm<Eigen::Infinity>() > 0.0) {
+          const double eps = 1e-7 * (1.0 + x.lpNorm<Eigen::Infinity>()) / f.lpNorm<Eigen::Infinity>();
+          rate = (tr.guard(x + eps * f) - tr.guard(x - eps * f)) / (2.0 * eps);
+        }
+        check_reset = -1;
+        if (side * g <= 0.0 && side * rate <= 0.0) {
+          finish(SimulationTermination::kZeno,
+                 TransitionLabel(transitions_, result.events.back().transition) +
+                     ": the reset at t = " + FormatNumber(t) + " left the state on the far side " +
+                     "of the guard it crossed and moving into it (g = " + FormatNumber(g) +
+                     ", dg/dt = " + FormatNumber(rate) + "): the guard would be lost");
+          break;
+        }
+      }
       if (options_.sample_interval == 0.0 ||
           t >= last_record + options_.sample_interval - TimeTolerance(t)) {
         result.samples.push_back({t, mode, x, u});
@@ -514,10 +549,16 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
         record.state_before = x;
         if (tr.reset) {
           tr.reset->Evaluate(x, &record.state_after, nullptr);
+          CheckSize(TransitionLabel(transitions_, outcome.transition) +
+                        " reset JumpMap::Evaluate: x_plus",
+                    record.state_after.size(), modes_[tr.to_mode].dynamics->state_size());
         } else {
           record.state_after = x;
         }
         x = record.state_after;
+        const double since_previous =
+            result.events.empty() ? std::numeric_limits<double>::infinity()
+                                  : t - result.events.back().time;
         result.events.push_back(record);
         if (tr.completes_cycle) ++result.completed_cycles;
         mode = tr.to_mode;
@@ -526,9 +567,17 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
           finish(SimulationTermination::kNumericalFailure,
                  TransitionLabel(transitions_, outcome.transition) + " reset returned " +
                      FormatVector(x) + " at t = " + FormatNumber(t));
+        } else if (since_previous < options_.min_event_interval) {
+          finish(SimulationTermination::kZeno,
+                 "events accumulating: " + TransitionLabel(transitions_, outcome.transition) +
+                     " at t = " + FormatNumber(t) + ", " + FormatNumber(since_previous) +
+                     " s after the previous event (min_event_interval = " +
+                     FormatNumber(options_.min_event_interval) + ")");
         } else if (static_cast<int>(result.events.size()) >= options_.max_events) {
           finish(SimulationTermination::kEventLimit,
                  std::to_string(result.events.size()) + " events");
+        } else if (tr.to_mode == tr.from_mode && tr.direction != CrossingDirection::kEither) {
+          check_reset = outcome.transition;
         }
       }
       if (!event) ++sample_index;

@@ -11,9 +11,11 @@
 //     at each event. CVODES is re-initialized at every sample and at every disturbance
 //     breakpoint, so the right-hand side it integrates is smooth on each segment.
 //   - A fall predicate, checked at every control sample and after every event, ends the run.
+//   - Zeno behaviour (a guard that a reset leaves behind, events that accumulate) ends the run
+//     with kZeno instead of a silent loss of the guard.
 // A numerical failure (a CVODES error, a non-finite control or state) is recorded in the result,
-// never thrown; bad input (invalid options, inconsistent modes or transitions, wrong sizes)
-// throws std::invalid_argument.
+// never thrown; bad input (invalid options, inconsistent modes or transitions, wrong sizes, also
+// of what the dynamics, the law and the resets return) throws std::invalid_argument.
 #ifndef MULTIPHASE_HYBRID_EVENT_SIMULATOR_H_
 #define MULTIPHASE_HYBRID_EVENT_SIMULATOR_H_
 
@@ -106,6 +108,9 @@ struct EventSimulatorOptions {
   // Largest internal step; 0: no limit; >= 0 and finite. A guard that crosses zero and back
   // within one internal step is missed: bound the step when guards oscillate fast.
   double max_step = 0.0;
+  // An event less than this after the previous one ends the run as kZeno (events
+  // accumulating, as a bouncing ball's do); >= 0 and finite; 0 disables the test.
+  double min_event_interval = 1e-9;
 
   bool IsValid(std::string* error) const;
 };
@@ -115,6 +120,11 @@ enum class SimulationTermination {
   kFall,              // The fall predicate returned true.
   kEventLimit,        // max_events events fired.
   kNumericalFailure,  // CVODES failed, or the law or the state became non-finite.
+  kZeno,              // The guard would be lost or events accumulate: a transition back into
+                      // its own mode whose reset leaves the state on the far side of (or on)
+                      // the guard it just crossed and moving into it, so that CVODES could see
+                      // no further crossing; or an event within min_event_interval of the
+                      // previous one.
 };
 std::string ToString(SimulationTermination termination);
 

@@ -51,6 +51,7 @@ CycleModel MakeCycleModel(const HybridProblem& problem, const Trajectory& trajec
     Vector f;
     problem.phases[j].dynamics->Evaluate(trajectory.phases[j].x.back(), trajectory.phases[j].u.back(), &f,
                                          nullptr, nullptr);
+    CheckDynamicsOutput(*problem.phases[j].dynamics, &f, nullptr, nullptr);
     return f;
   };
   CycleModel model;

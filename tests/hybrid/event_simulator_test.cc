@@ -321,6 +321,63 @@ TEST(EventSimulator, InvalidOptionsThrowNamingTheOption) {
   ExpectInvalidOption("max_events", with([](auto& o) { o.max_events = 0; }));
   ExpectInvalidOption("max_internal_steps", with([](auto& o) { o.max_internal_steps = 0; }));
   ExpectInvalidOption("max_step", with([](auto& o) { o.max_step = -0.1; }));
+  ExpectInvalidOption("min_event_interval", with([](auto& o) { o.min_event_interval = -1.0; }));
+}
+
+// Zeno: with restitution 0.8 and the default options, the bounces shrink until (after 63 of
+// them) CVODES locates a crossing where the ball already moves up on the far side of the
+// floor; the reset sends it down, CVODES sees no further sign change, and the run used to end
+// "time limit at t = 10" with the ball at y = -172 m.
+TEST(EventSimulator, AResetThatLosesTheGuardIsZeno) {
+  const SimulationResult r =
+      BouncingBall(0.8, EventSimulatorOptions{}).Simulate(0, State(1.0, 0.0), ZeroLaw());
+  EXPECT_EQ(r.termination, SimulationTermination::kZeno) << r.BriefReport();
+  EXPECT_NE(r.message.find("transition 0 (bounce): the reset at t = "), std::string::npos)
+      << r.message;
+  EXPECT_NE(r.message.find("the guard would be lost"), std::string::npos) << r.message;
+  EXPECT_GT(r.final_state[0], -1e-9);  // stopped at the floor, not below it
+  EXPECT_LT(r.final_time, 4.1);        // the bounces accumulate at t = 4.064
+  EXPECT_EQ(ToString(r.termination), "Zeno");
+}
+
+TEST(EventSimulator, AccumulatingEventsAreZeno) {
+  EventSimulatorOptions options;
+  options.min_event_interval = 1e-3;  // flights shrink below 1 ms after about 30 bounces
+  const SimulationResult r = BouncingBall(0.8, options).Simulate(0, State(1.0, 0.0), ZeroLaw());
+  EXPECT_EQ(r.termination, SimulationTermination::kZeno) << r.BriefReport();
+  EXPECT_NE(r.message.find("events accumulating: transition 0 (bounce)"), std::string::npos)
+      << r.message;
+  ASSERT_GE(r.events.size(), 2u);
+  EXPECT_LT(r.events.back().time - r.events[r.events.size() - 2].time, 1e-3);
+  EXPECT_GT(r.events.size(), 25u);
+  EXPECT_LT(r.events.size(), 40u);
+}
+
+// A reset returning one entry for two states threw nothing and read past the buffer.
+class ShortReset : public JumpMap {
+ public:
+  int input_size() const override { return 2; }
+  int output_size() const override { return 2; }
+  void Evaluate(const Vector& x, Vector* x_plus, Matrix*) const override {
+    *x_plus = x.head(1);
+  }
+};
+
+TEST(EventSimulator, AWronglySizedResetThrowsNamingTheTransition) {
+  std::vector<SimulatedMode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})}};
+  ModeTransition bounce;
+  bounce.name = "bounce";
+  bounce.guard = [](const Vector& x) { return x[0]; };
+  bounce.direction = CrossingDirection::kFalling;
+  bounce.reset = std::make_shared<ShortReset>();
+  const EventSimulator simulator(modes, {bounce}, TightOptions());
+  try {
+    simulator.Simulate(0, State(1.0, 0.0), ZeroLaw());
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(),
+                 "transition 0 (bounce) reset JumpMap::Evaluate: x_plus has size 1: expected 2");
+  }
 }
 
 TEST(EventSimulator, InconsistentSystemsThrow) {
