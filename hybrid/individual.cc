@@ -36,6 +36,10 @@ IndividualSolution SolveIndividually(const HybridProblem& problem, const Integra
     HybridProblem sub = PhaseSubproblem(result.problem, j, start);
     IlqrSolution solution;
     result.summaries.push_back(phase_solver(&sub, &solution));
+    if (result.summaries.back().IsSolutionUsable() && solution.trajectory.phases.size() != 1) {
+      result.summaries.back().termination = IlqrTermination::kFailure;
+      result.summaries.back().message = "the phase solver returned no trajectory";
+    }
     if (!result.summaries.back().IsSolutionUsable()) {
       // A failed solve leaves no trajectory to start the next phase from: the sequence ends
       // here, and the stitched solution stays empty.

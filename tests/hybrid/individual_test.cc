@@ -4,6 +4,7 @@
 
 #include "integrators/integrator_factory.h"
 #include "models/linear_switching.h"
+#include "temporal/temporal_optimizer.h"
 #include "tests/hybrid/hybrid_test_problems.h"
 #include "tests/test_support.h"
 
@@ -53,6 +54,15 @@ TEST(IndividualOptimization, AFailedPhaseEndsTheSequenceNamingThePhase) {
   EXPECT_TRUE(testing::Contains(ind.summaries[0].message, "phase 0 (mode 1): initial rollout failed"));
   EXPECT_TRUE(testing::Contains(ind.message, "individual optimization stopped: phase 0 (mode 1)"));
   EXPECT_TRUE(ind.combined.trajectory.phases.empty());
+  // The same with time optimization of each phase (it crashed the same way).
+  TemporalOptimizer optimizer(*integrator);
+  std::vector<TemporalSummary> phase_summaries;
+  const IndividualSolution timed =
+      SolveIndividuallyWithTimeOptimization(MakeLinearSwitchingProblem(), optimizer, &phase_summaries);
+  EXPECT_FALSE(timed.IsSolutionUsable());
+  EXPECT_EQ(timed.summaries.size(), 1u);
+  EXPECT_EQ(phase_summaries.size(), 1u);
+  EXPECT_TRUE(testing::Contains(timed.message, "phase 0 (mode 1): time optimization failed"));
 
   // A failure in a later phase: the earlier phases are kept, the failed one is the last.
   HybridProblem problem = testing::WithFaultyDynamics(MakeLinearSwitchingProblem(), 1,
