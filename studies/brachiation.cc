@@ -288,6 +288,20 @@ int Main(int argc, char** argv) {
   const TemporalMethod method =
       method_name == "lbfgs" ? TemporalMethod::kLbfgs : TemporalMethod::kGradientDescent;
   if (!(coarse_dt > 0)) throw std::invalid_argument("--coarse-dt = " + FormatNumber(coarse_dt) + ": must be > 0");
+  // Every option is checked here, before the first solve: not after the Euler run.
+  RequirePositive("--learning-rate", learning_rate);
+  RequireAtLeastOne("--outer-iterations", outer_iterations);
+  RequireNonNegative("--ilqr-tolerance", ilqr_tolerance);
+  RequireAtLeastOne("--ilqr-iterations", ilqr_iterations);
+  RequirePositive("--min-duration", min_duration);
+  if (method != TemporalMethod::kLbfgs && options.given.count("min-duration")) {
+    throw std::invalid_argument("--min-duration = " + FormatNumber(min_duration) +
+                                ": applies only to --temporal-method lbfgs (the paper's gradient "
+                                "descent takes no duration bounds)");
+  }
+  CheckFinite("--pump-amplitude", guess.pump_amplitude);
+  CheckFinite("--pump-frequency", guess.pump_frequency);
+  CheckFinite("--pump-pretension", guess.pump_pretension);
 
   // CVODES tolerances: this study's defaults are rtol 1e-6, atol 1e-8 unless --rtol / --atol
   // are given. Measured on this task: J changes by 5e-6 relative from rtol 1e-8 to 1e-6, while
@@ -400,7 +414,7 @@ int Main(int argc, char** argv) {
           Progress(kStudy, "  swing " + std::to_string(j + 1) + ": " + s.BriefReport());
           return s;
         });
-    if (!ind.IsSolutionUsable()) throw std::runtime_error(name + ": individual optimization failed");
+    if (!ind.IsSolutionUsable()) throw std::runtime_error(name + ": individual optimization failed: " + ind.message);
     CaseResult ind_case;
     ind_case.problem = ind.problem;
     ind_case.trajectory = ind.combined.trajectory;
@@ -478,14 +492,26 @@ int Main(int argc, char** argv) {
       summary_lines.push_back(line);
     }
   }
-  csv.reset();  // flushed and closed before the plots read it
+  csv->Commit();  // written before the plots read it
 
   const std::string fig4 = options.out_dir + "/fig4_brachiation", fig5 = options.out_dir + "/fig5_brachiation.png";
   for (const std::string& name : options.integrators) {
-    results.Set("fig4.brachiation", name, {{"figure", fig4 + "_" + name + ".png"}, {"data", csv_path}});
-    results.Set("fig5.brachiation", name, {{"figure", fig5}, {"data", csv_path}});
+    // --no-plots: no figure is drawn, so none is named.
+    nlohmann::json fig4_entry = {{"data", csv_path}}, fig5_entry = {{"data", csv_path}};
+    if (options.plots) {
+      fig4_entry["figure"] = fig4 + "_" + name + ".png";
+      fig5_entry["figure"] = fig5;
+    }
+    results.Set("fig4.brachiation", name, fig4_entry);
+    results.Set("fig5.brachiation", name, fig5_entry);
   }
   AddNotes(&results, options.integrators);
+  // The results are written before the figures are drawn, so that a plot failure loses none.
+  const double total = Seconds(study_start);
+  results.Set("brach.study_wall_time", "all", total);
+  results.Set("brach.study_wall_time", "note",
+              Format("the whole study (every integrator, figures excluded): %.1f s", total));
+  results.Write(options.out);
   if (options.plots) {
     std::vector<std::string> fig4_arguments = {csv_path};
     for (const std::string& name : options.integrators) {
@@ -495,11 +521,6 @@ int Main(int argc, char** argv) {
     RunPlotScript("fig4_brachiation.py", fig4_arguments);
     RunPlotScript("fig5_brachiation.py", {csv_path, fig5});
   }
-  const double total = Seconds(study_start);
-  results.Set("brach.study_wall_time", "all", total);
-  results.Set("brach.study_wall_time", "note",
-              Format("the whole study (every integrator, figures included): %.1f s", total));
-  results.Write(options.out);
 
   std::printf("\nBrachiation (Sec. IV-B): ASSUMED weights R1 = diag(%g, %g), R2 = %g, Q_Tj = Q_Tf = diag(%g, %g, %g, %g), w_T = %g\n",
               nominal_task.R1[0], nominal_task.R1[1], nominal_task.R2, nominal_task.via_weights[0],

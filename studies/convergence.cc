@@ -12,6 +12,9 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <set>
+#include <sstream>
+#include <stdexcept>
 
 #include "hybrid/ilqr.h"
 #include "integrators/integrator_factory.h"
@@ -72,7 +75,7 @@ Measurement SolveIndividual(const ProblemCase& c, Integrator& integrator, Hybrid
         m.iterations += static_cast<int>(s.iterations.size());
         return s;
       });
-  if (!ind.IsSolutionUsable()) throw std::runtime_error(c.name + " " + integrator.name() + ": individual optimization failed");
+  if (!ind.IsSolutionUsable()) throw std::runtime_error(c.name + " " + integrator.name() + ": individual optimization failed: " + ind.message);
   m.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   m.J = ind.cost();
   m.T = problem.switch_times();
@@ -156,8 +159,24 @@ int Main(int argc, char** argv) {
 
   // --quick (the test suite) leaves brachiation out unless asked for: its solves take seconds.
   if (options.quick && problems_option == all_problems) problems_option = "linear,hopper";
+  // Whole names only (not substrings), each known, at least one: checked before any work.
+  std::set<std::string> problems;
+  {
+    std::stringstream list(problems_option);
+    for (std::string name; std::getline(list, name, ',');) {
+      if (name.empty()) continue;
+      if (name != "linear" && name != "brachiation" && name != "hopper") {
+        throw std::invalid_argument("--problems: unknown problem '" + name +
+                                    "'; known: linear, brachiation, hopper");
+      }
+      problems.insert(name);
+    }
+    if (problems.empty()) {
+      throw std::invalid_argument("--problems '" + problems_option + "': expected at least one name");
+    }
+  }
   std::vector<ProblemCase> cases;
-  if (problems_option.find("linear") != std::string::npos) {
+  if (problems.count("linear")) {
     cases.push_back({"linear",
                      [](double step) {
                        LinearSwitchingParameters p;
@@ -171,7 +190,7 @@ int Main(int argc, char** argv) {
                      {0.04, 0.02, 0.01, 0.005, 0.0025}, 0.01, 0.01, true,
                      "linear switching system with a unit time cost per phase, switch instants optimized"});
   }
-  if (problems_option.find("brachiation") != std::string::npos) {
+  if (problems.count("brachiation")) {
     const BrachiationParameters bp;
     const BrachiationTaskParameters task;
     ProblemCase c{"brachiation",
@@ -197,7 +216,7 @@ int Main(int argc, char** argv) {
     };
     cases.push_back(c);
   }
-  if (problems_option.find("hopper") != std::string::npos) {
+  if (problems.count("hopper")) {
     const HopperParameters hp;
     const HopperTaskParameters task;
     const HopperInitialCondition ic = ComputePassiveInitialCondition(hp, task);
@@ -296,7 +315,7 @@ int Main(int argc, char** argv) {
       }
     }
   }
-  csv.reset();
+  csv->Commit();
   results.Set("conv.data", "csv", csv_path);
   results.Write(options.out);
   if (options.plots) {

@@ -43,7 +43,11 @@ int Main(int argc, char** argv) {
        "(default: table1_linear.json beside --out)");
   StudyOptions options;
   if (!ParseStudyOptions(argc, argv, kStudy, {"cvodes_bdf"}, &extra, &options)) return 0;
-  if (times_from.empty()) times_from = options.out_dir + "/table1_linear.json";
+  if (times_from.empty()) {
+    times_from = options.out_dir + "/table1_linear.json";  // recomputed if absent
+  } else if (!std::filesystem::is_regular_file(times_from)) {
+    throw std::invalid_argument("--times-from '" + times_from + "': no such file");
+  }
 
   LinearSwitchingParameters parameters;
   if (options.dt > 0) parameters.step = options.dt;
@@ -59,7 +63,8 @@ int Main(int argc, char** argv) {
     auto integrator = MakeIntegrator(name, options.integrator_options);
     HybridIlqr solver(*integrator, StudyIlqrOptions(options));
     IlqrSolution fixed;
-    solver.Solve(problem, nullptr, &fixed);
+    const IlqrSummary fixed_summary = solver.Solve(problem, nullptr, &fixed);
+    if (!fixed_summary.IsSolutionUsable()) throw std::runtime_error(fixed_summary.BriefReport());
     WriteTrajectory(csv.get(), "complete_fixed", name, problem, fixed);
 
     TemporalOptions temporal;
@@ -91,9 +96,9 @@ int Main(int argc, char** argv) {
     results.Set("fig2.linear", name, {{"J_fixed", fixed.cost()}, {"J_timeopt", timed.solution.cost()},
                                       {"T_timeopt", ToJson(timed.problem.switch_times())}});
   }
-  csv.reset();  // flushed and closed before the plot reads it
+  csv->Commit();  // written before the plot reads it
   results.Set("fig2.linear", "data", csv_path);
-  results.Set("fig2.linear", "figure", options.out_dir + "/fig2_linear.png");
+  if (options.plots) results.Set("fig2.linear", "figure", options.out_dir + "/fig2_linear.png");
   results.Write(options.out);
   if (options.plots) {
     RunPlotScript("fig2_linear.py", {csv_path, options.out_dir + "/fig2_linear.png"});

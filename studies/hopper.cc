@@ -702,7 +702,7 @@ int Main(int argc, char** argv) {
     // passive durations, then with each phase's duration optimized, warm-started from there.
     Progress(kStudy, name + ": individual (flight, then stance) at the passive durations");
     const IndividualSolution ind_fixed = SolveIndividually(problem, solver);
-    if (!ind_fixed.IsSolutionUsable()) throw std::runtime_error(name + ": individual optimization failed");
+    if (!ind_fixed.IsSolutionUsable()) throw std::runtime_error(name + ": individual optimization failed: " + ind_fixed.message);
     const Cycle individual_fixed = CycleOf(ind_fixed);
     results.Set("hop.ind_fixed.T", name, ToJson(problem.switch_times()));
     results.Set("hop.ind_fixed.J", name, ind_fixed.cost());
@@ -716,7 +716,7 @@ int Main(int argc, char** argv) {
         problem, optimizer, &phase_summaries, &ind_fixed_controls);
     std::vector<TimeOptReport> phase_reports;
     for (const TemporalSummary& s : phase_summaries) phase_reports.push_back(Report(s));
-    if (!ind.IsSolutionUsable()) throw std::runtime_error(name + ": individual time optimization failed");
+    if (!ind.IsSolutionUsable()) throw std::runtime_error(name + ": individual time optimization failed: " + ind.message);
     const Cycle individual = CycleOf(ind);
     const Vector Ti = ind.problem.switch_times();
     const std::string i_id = "hop.ind_timeopt";
@@ -905,18 +905,20 @@ int Main(int argc, char** argv) {
     results.Set("hop.wall_time", name,
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - integrator_start).count());
   }
-  csv.reset();  // flushed and closed before the plots read them
-  cycle_csv.reset();
-  events_csv.reset();
+  csv->Commit();  // written before the plots read them
+  cycle_csv->Commit();
+  events_csv->Commit();
 
   const std::string png = options.out_dir + "/fig7_hopper.png";
   const std::string strip = options.out_dir + "/fig7_hopper_strip.png";
-  results.Set("fig7.hopper", "figure", png);
-  results.Set("fig7.hopper", "strip", strip);
   const std::string periodic_png = options.out_dir + "/fig7_hopper_periodic_bryson.png";
   const std::string periodic_strip = options.out_dir + "/fig7_hopper_periodic_bryson_strip.png";
-  results.Set("fig7.hopper", "periodic_bryson_figure", periodic_png);
-  results.Set("fig7.hopper", "periodic_bryson_strip", periodic_strip);
+  if (options.plots) {  // --no-plots: no figure is drawn, so none is named
+    results.Set("fig7.hopper", "figure", png);
+    results.Set("fig7.hopper", "strip", strip);
+    results.Set("fig7.hopper", "periodic_bryson_figure", periodic_png);
+    results.Set("fig7.hopper", "periodic_bryson_strip", periodic_strip);
+  }
   results.Set("fig7.hopper", "data", csv_path);
   results.Set("fig7.hopper", "events", events_path);
   results.Set("fig7.hopper", "cycles", cycle_path);

@@ -1,15 +1,24 @@
 #include "studies/study_support.h"
 
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "integrators/integrator_factory.h"
 #include "integrators/validation.h"
+
+extern char** environ;  // the environment the plot scripts inherit
 
 #ifndef MULTIPHASE_SOURCE_DIR
 #error "MULTIPHASE_SOURCE_DIR must be defined by the build"
@@ -52,7 +61,10 @@ bool ParseStudyOptions(int argc, char** argv, const std::string& study,
   if (extra) all.add(*extra);
   po::variables_map vm;
   try {
-    po::store(po::parse_command_line(argc, argv, all), vm);
+    // No positional options: a stray word ("--quick extra") is an error, not ignored.
+    const po::positional_options_description no_positionals;
+    po::store(po::command_line_parser(argc, argv).options(all).positional(no_positionals).run(),
+              vm);
     po::notify(vm);
   } catch (const po::error& e) {
     throw std::invalid_argument(std::string(e.what()) + " (see --help)");
@@ -61,6 +73,9 @@ bool ParseStudyOptions(int argc, char** argv, const std::string& study,
     std::cout << all << "\n";
     return false;
   }
+  options->given.clear();
+  for (const auto& [name, value] : vm)
+    if (!value.defaulted()) options->given.insert(name);
   options->plots = !no_plots;
   options->rtol_given = !vm["rtol"].defaulted();
   options->atol_given = !vm["atol"].defaulted();
@@ -80,10 +95,32 @@ bool ParseStudyOptions(int argc, char** argv, const std::string& study,
   if (options->threads < 1) {
     throw std::invalid_argument("--threads = " + std::to_string(options->threads) + ": must be >= 1");
   }
+  // More threads than cores only adds switching; allowed (results do not depend on it), said once.
+  const unsigned cores = std::thread::hardware_concurrency();
+  if (cores > 0 && static_cast<unsigned>(options->threads) > cores) {
+    std::cerr << study << ": warning: --threads = " << options->threads << " is above the "
+              << cores << " hardware threads of this machine\n";
+  }
   const std::filesystem::path out(options->out);
   options->out_dir = out.has_parent_path() ? out.parent_path().string() : ".";
   std::filesystem::create_directories(options->out_dir);
   return true;
+}
+
+void RequirePositive(const std::string& option, double value) {
+  if (!(value > 0.0) || !std::isfinite(value)) {
+    throw std::invalid_argument(option + " = " + FormatNumber(value) + ": must be > 0 and finite");
+  }
+}
+
+void RequireNonNegative(const std::string& option, double value) {
+  if (!(value >= 0.0) || !std::isfinite(value)) {
+    throw std::invalid_argument(option + " = " + FormatNumber(value) + ": must be >= 0 and finite");
+  }
+}
+
+void RequireAtLeastOne(const std::string& option, int value) {
+  if (value < 1) throw std::invalid_argument(option + " = " + std::to_string(value) + ": must be >= 1");
 }
 
 int RunStudy(int (*body)(int, char**), int argc, char** argv) {
@@ -146,9 +183,41 @@ void ResultFile::RenamePrefix(const std::string& from, const std::string& to) {
 void ResultFile::Write(const std::string& path) const {
   nlohmann::json out = results_;
   for (auto& [id, entry] : out.items()) entry["paper"] = PaperValue(id);
-  std::ofstream file(path);
-  if (!file) throw std::runtime_error("cannot write " + path);
-  file << out.dump(2) << "\n";
+  WriteFileAtomically(path, out.dump(2) + "\n");
+}
+
+void WriteFileAtomically(const std::string& path, const std::string& content) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  // A device or pipe (/dev/stdout, /dev/full) cannot be replaced by a rename: write it in place.
+  const bool in_place = fs::exists(status) && !fs::is_regular_file(status);
+  const std::string target = in_place ? path : path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream file(target, std::ios::binary | std::ios::trunc);
+    if (!file) {
+      throw std::runtime_error("cannot write " + target + ": " + std::strerror(errno));
+    }
+    file << content;
+    file.flush();
+    if (!file) {
+      const std::string reason = std::strerror(errno);
+      file.close();
+      if (!in_place) fs::remove(target, ec);
+      throw std::runtime_error("writing " + path + " failed: " + reason);
+    }
+    file.close();
+    if (file.fail()) {
+      if (!in_place) fs::remove(target, ec);
+      throw std::runtime_error("closing " + path + " failed");
+    }
+  }
+  if (in_place) return;
+  fs::rename(target, path, ec);
+  if (ec) {
+    fs::remove(target, ec);
+    throw std::runtime_error("cannot replace " + path + ": " + ec.message());
+  }
 }
 
 nlohmann::json ToJson(const Eigen::VectorXd& v) {
@@ -156,37 +225,69 @@ nlohmann::json ToJson(const Eigen::VectorXd& v) {
 }
 
 void RunPlotScript(const std::string& script, const std::vector<std::string>& arguments) {
-  std::string command = std::string("\"") + MULTIPHASE_PYTHON + "\" \"" + MULTIPHASE_SOURCE_DIR +
-                        "/studies/plots/" + script + "\"";
-  for (const auto& a : arguments) command += " \"" + a + "\"";
-  const int status = std::system(command.c_str());
-  if (status != 0) {
-    throw std::runtime_error("plot script failed (status " + std::to_string(status) + "): " + command);
+  // An argument vector, no shell: paths may hold $, `, " or \ (e.g. from --out).
+  std::vector<std::string> words = {MULTIPHASE_PYTHON,
+                                    std::string(MULTIPHASE_SOURCE_DIR) + "/studies/plots/" + script};
+  words.insert(words.end(), arguments.begin(), arguments.end());
+  std::vector<char*> argv;
+  for (auto& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  std::string command;
+  for (const auto& w : words) command += (command.empty() ? "" : " ") + w;
+  std::fflush(nullptr);  // the child shares stdout and stderr
+  pid_t pid = 0;
+  const int spawned = ::posix_spawnp(&pid, argv[0], nullptr, nullptr, argv.data(), environ);
+  if (spawned != 0) {
+    throw std::runtime_error("cannot start the plot script (" + std::string(std::strerror(spawned)) +
+                             "): " + command);
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) {
+      throw std::runtime_error("waiting for the plot script failed (" +
+                               std::string(std::strerror(errno)) + "): " + command);
+    }
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    const std::string how = WIFEXITED(status) ? "exit code " + std::to_string(WEXITSTATUS(status))
+                                              : "signal " + std::to_string(WTERMSIG(status));
+    throw std::runtime_error("plot script failed (" + how + "): " + command);
   }
 }
 
 struct CsvWriter::Impl {
-  std::ofstream file;
+  std::string path;
+  std::ostringstream text;
   size_t columns;
+  bool committed = false;
 };
 
 CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& columns)
     : impl_(std::make_unique<Impl>()) {
-  impl_->file.open(path);
-  if (!impl_->file) throw std::runtime_error("cannot write " + path);
+  impl_->path = path;
   impl_->columns = columns.size();
   Row(columns);
 }
 
-CsvWriter::~CsvWriter() = default;
+CsvWriter::~CsvWriter() {
+  // Uncommitted rows are dropped: a run that fails leaves the previous file in place.
+  if (!impl_->committed && std::uncaught_exceptions() == 0) {
+    std::cerr << "warning: " << impl_->path << " was not written (CsvWriter::Commit not called)\n";
+  }
+}
 
 void CsvWriter::Row(const std::vector<std::string>& cells) {
   if (cells.size() != impl_->columns) {
     throw std::logic_error("CSV row has " + std::to_string(cells.size()) + " cells: expected " +
                            std::to_string(impl_->columns));
   }
-  for (size_t i = 0; i < cells.size(); ++i) impl_->file << (i ? "," : "") << cells[i];
-  impl_->file << "\n";
+  for (size_t i = 0; i < cells.size(); ++i) impl_->text << (i ? "," : "") << cells[i];
+  impl_->text << "\n";
+}
+
+void CsvWriter::Commit() {
+  WriteFileAtomically(impl_->path, impl_->text.str());
+  impl_->committed = true;
 }
 
 std::string Cell(double value) {

@@ -5,6 +5,7 @@
 #define MULTIPHASE_STUDIES_STUDY_SUPPORT_H_
 
 #include <map>
+#include <set>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,6 +30,7 @@ struct StudyOptions {
   bool plots = true;                     // --no-plots: skip the figures
   std::string out;                       // --out: the result file
   std::string out_dir;                   // directory of `out` (for CSV and figures)
+  std::set<std::string> given;           // options set on the command line (not defaulted)
 };
 
 // Parses the common options and those of `extra`. Returns false when --help was printed.
@@ -37,6 +39,13 @@ bool ParseStudyOptions(int argc, char** argv, const std::string& study,
                        const std::vector<std::string>& default_integrators,
                        boost::program_options::options_description* extra,
                        StudyOptions* options);
+
+// Checks of a study's own options, before any work: each throws std::invalid_argument
+// ("--learning-rate = 0: must be > 0 and finite") unless value > 0 and finite, >= 0 and
+// finite, or >= 1.
+void RequirePositive(const std::string& option, double value);
+void RequireNonNegative(const std::string& option, double value);
+void RequireAtLeastOne(const std::string& option, int value);
 
 // Runs body, turning exceptions into a message on stderr and exit code 1 (2 for bad input).
 int RunStudy(int (*body)(int, char**), int argc, char** argv);
@@ -53,7 +62,8 @@ class ResultFile {
   explicit ResultFile(std::string study);
   void Set(const std::string& id, const std::string& key, const nlohmann::json& value);
   const nlohmann::json& json() const { return results_; }
-  // Writes the results; every id gets "paper" from the reference (null if not reported).
+  // Writes the results (WriteFileAtomically); every id gets "paper" from the reference (null
+  // if not reported). Throws std::runtime_error if the file cannot be written.
   void Write(const std::string& path) const;
   // Ids starting with `from` are written starting with `to` instead (for a variant of a study
   // whose results must not overwrite the main run's), and get no "paper" value.
@@ -72,16 +82,26 @@ nlohmann::json PaperValue(const std::string& id);
 
 nlohmann::json ToJson(const Eigen::VectorXd& v);
 
-// Runs studies/plots/<script> with the configured Python (one that imports matplotlib).
-// Throws std::runtime_error if it fails.
+// Writes content to path so that the old file stays whole until the new one is: into a
+// temporary file beside it, flushed and checked, then renamed over it (a path that exists and is
+// not a regular file, e.g. /dev/full, is written in place). Throws std::runtime_error naming
+// the path and the reason on any failure (a full disk, a missing directory).
+void WriteFileAtomically(const std::string& path, const std::string& content);
+
+// Runs studies/plots/<script> with the configured Python (one that imports matplotlib), from an
+// argument vector (posix_spawnp, no shell). Throws std::runtime_error if it fails.
 void RunPlotScript(const std::string& script, const std::vector<std::string>& arguments);
 
-// Writes a CSV file with a header; rows of numbers and strings.
+// A CSV file with a header; rows of numbers and strings. The rows are kept in memory and
+// written by Commit() (WriteFileAtomically), so that a study that fails before it leaves the
+// previous file untouched.
 class CsvWriter {
  public:
   CsvWriter(const std::string& path, const std::vector<std::string>& columns);
   ~CsvWriter();
   void Row(const std::vector<std::string>& cells);
+  // Writes the file; throws std::runtime_error on failure.
+  void Commit();
 
  private:
   struct Impl;

@@ -115,6 +115,10 @@ int Main(int argc, char** argv) {
        "iteration limit of the Ceres L-BFGS refinement (it follows J* towards ever longer phases)");
   StudyOptions options;
   if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "cvodes_bdf"}, &extra, &options)) return 0;
+  RequirePositive("--learning-rate", learning_rate);
+  RequireNonNegative("--gd-function-tolerance", gd_tolerance);
+  RequireAtLeastOne("--gd-iterations", gd_iterations);
+  RequireAtLeastOne("--lbfgs-iterations", lbfgs_iterations);
 
   LinearSwitchingParameters parameters;
   if (options.dt > 0) parameters.step = options.dt;
@@ -141,7 +145,7 @@ int Main(int argc, char** argv) {
     SetRow(&results, &rows, "table1.complete_fixed", name, problem.switch_times(), complete.cost());
     results.Set("table1.complete_fixed.iterations", name, complete_summary.iterations.size());
     const IndividualSolution individual = SolveIndividually(problem, solver);
-    if (!individual.IsSolutionUsable()) throw std::runtime_error("individual optimization failed");
+    if (!individual.IsSolutionUsable()) throw std::runtime_error("individual optimization failed: " + individual.message);
     SetRow(&results, &rows, "table1.ind_fixed", name, problem.switch_times(), individual.cost());
     results.Set("table1.ind_fixed.phase_costs", name, individual.phase_costs);
 
@@ -168,7 +172,7 @@ int Main(int argc, char** argv) {
       Progress(kStudy, name + ": individual, time optimization by " + ToString(method));
       std::vector<TemporalSummary> phase_summaries;
       const IndividualSolution ind = SolveIndividuallyWithTimeOptimization(problem, optimizer, &phase_summaries);
-      if (!ind.IsSolutionUsable()) throw std::runtime_error("individual time optimization failed");
+      if (!ind.IsSolutionUsable()) throw std::runtime_error("individual time optimization failed: " + ind.message);
       const std::string ind_id = "table1.ind_timeopt" + suffix;
       SetRow(&results, &rows, ind_id, name, ind.problem.switch_times(), ind.cost());
       nlohmann::json gradients = nlohmann::json::array(), curvatures = nlohmann::json::array(),

@@ -10,6 +10,9 @@ set(MULTIPHASE_SLOW_TESTS "")
 
 # tests/<folder>/<name>_test.cc mirrors <folder>/<name>.cc; one executable each.
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*_test.cc)
+if(NOT TARGET multiphase_study_support)  # tests/studies need the studies' support library
+  list(FILTER TEST_SOURCES EXCLUDE REGEX "/studies/[^/]*_test\\.cc$")
+endif()
 foreach(source ${TEST_SOURCES})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
@@ -17,6 +20,9 @@ foreach(source ${TEST_SOURCES})
                         Multiphase::models Multiphase::hybrid)
   if(TARGET multiphase_temporal)
     target_link_libraries(${name} PRIVATE Multiphase::temporal)
+  endif()
+  if(source MATCHES "/studies/")
+    target_link_libraries(${name} PRIVATE multiphase_study_support)
   endif()
   set(label fast)
   if(name IN_LIST MULTIPHASE_SLOW_TESTS)
@@ -33,3 +39,12 @@ add_test(NAME example_custom_problem
                  --build-options -DMultiphase_DIR=${PROJECT_BINARY_DIR} -DCMAKE_BUILD_TYPE=Release
                  --test-command custom_problem)
 set_tests_properties(example_custom_problem PROPERTIES LABELS slow TIMEOUT 600)
+
+# The study programs' command lines on bad input (exit code 2 before any work, the result file
+# untouched) and on an unwritable result file.
+if(TARGET table1_linear AND TARGET fig2_linear AND TARGET brachiation AND TARGET convergence)
+  add_test(NAME studies_cli_failures
+           COMMAND ${MULTIPHASE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/studies/cli_test.py
+                   $<TARGET_FILE_DIR:table1_linear> ${PROJECT_BINARY_DIR}/cli-test)
+  set_tests_properties(studies_cli_failures PROPERTIES LABELS fast TIMEOUT 300)
+endif()
