@@ -18,6 +18,10 @@ option(MULTIPHASE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSan
 if(MULTIPHASE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen's assertions (sizes, indices) on: the sanitizer tree checks what Release trusts.
+  foreach(config RELEASE RELWITHDEBINFO MINSIZEREL)
+    string(REGEX REPLACE "(^| )-DNDEBUG( |$)" " " CMAKE_CXX_FLAGS_${config} "${CMAKE_CXX_FLAGS_${config}}")
+  endforeach()
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

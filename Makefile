@@ -33,10 +33,11 @@ studies: build
 bench: build
 	@cmake --build $(BUILD) --target bench
 
-# The fast tests under AddressSanitizer + UndefinedBehaviorSanitizer, in their own build tree.
+# The fast tests under AddressSanitizer + UndefinedBehaviorSanitizer with Eigen's assertions on
+# (no NDEBUG), in their own build tree; CMAKE_FLAGS given to make are passed on.
 sanitize: deps
 	@$(MAKE) --no-print-directory test-fast BUILD=build-sanitize \
-	  CMAKE_FLAGS="-DMULTIPHASE_SANITIZE=ON -DMULTIPHASE_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo"
+	  CMAKE_FLAGS="$(CMAKE_FLAGS) -DMULTIPHASE_SANITIZE=ON -DMULTIPHASE_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo"
 
 clean:
 	rm -rf $(BUILD) build-sanitize paper/generated
