@@ -443,8 +443,50 @@ class OversizedGradientCost : public PointCost {
   }
 };
 
+// A 2-to-2 jump whose x_plus has 3 entries (it surfaced one step later as "state x has size 3").
+class OversizedStateJump : public JumpMap {
+ public:
+  int input_size() const override { return 2; }
+  int output_size() const override { return 2; }
+  void Evaluate(const Vector& x, Vector* x_plus, Matrix* jacobian) const override {
+    *x_plus = Vector::Zero(3);
+    x_plus->head(2) = x;
+    if (jacobian) jacobian->setIdentity(2, 2);
+  }
+};
+
+// A running cost whose Hessian block lxx is 3x3 for n = 2.
+class OversizedHessianCost : public RunningCost {
+ public:
+  int state_size() const override { return 2; }
+  int control_size() const override { return 1; }
+  void Evaluate(const Vector&, const Vector& u, double* l, Vector* lx, Vector* lu, Matrix* lxx,
+                Matrix* lux, Matrix* luu) const override {
+    *l = u.squaredNorm();
+    if (lx) lx->setZero(2);
+    if (lu) *lu = 2.0 * u;
+    if (lxx) lxx->setZero(3, 3);
+    if (lux) lux->setZero(1, 2);
+    if (luu) luu->setConstant(1, 1, 2.0);
+  }
+};
+
 TEST(HybridIlqrFailures, WronglySizedUserResultsAreAFailureNamingTheInterface) {
   HybridProblem problem = MakeLinearSwitchingProblem();
+  problem.switches[0].jump = std::make_shared<OversizedStateJump>();
+  IlqrSummary s0 = SolveWith("euler", problem);
+  EXPECT_EQ(s0.termination, IlqrTermination::kFailure) << s0.BriefReport();
+  EXPECT_TRUE(Contains(s0.message, "initial rollout failed: switch 0 jump: JumpMap::Evaluate: "
+                                   "x_plus has size 3: expected 2"));
+
+  problem = MakeLinearSwitchingProblem();
+  problem.phases[2].running_cost = std::make_shared<OversizedHessianCost>();
+  s0 = SolveWith("rk4", problem);
+  EXPECT_EQ(s0.termination, IlqrTermination::kFailure) << s0.BriefReport();
+  EXPECT_TRUE(Contains(s0.message, "linearization failed: phase 2 step 0: rk4: "
+                                   "RunningCost::Evaluate: lxx has size 3x3: expected 2x2"));
+
+  problem = MakeLinearSwitchingProblem();
   problem.switches[1].jump = std::make_shared<OversizedJacobianJump>();
   IlqrSummary s = SolveWith("euler", problem);
   EXPECT_EQ(s.termination, IlqrTermination::kFailure) << s.BriefReport();
