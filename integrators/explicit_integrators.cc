@@ -1,5 +1,7 @@
 #include "integrators/explicit_integrators.h"
 
+#include "integrators/validation.h"
+
 namespace multiphase {
 
 std::unique_ptr<Integrator> EulerIntegrator::Clone() const {
@@ -11,6 +13,7 @@ bool EulerIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runnin
                              StepResult* result) {
   if (output == StepOutput::kValue) {
     dynamics.Evaluate(x, u, &f_, nullptr, nullptr);
+    CheckDynamicsOutput(dynamics, &f_, nullptr, nullptr);
     result->x_next = x + h * f_;
     double l = 0.0;
     if (running_cost) {
@@ -20,6 +23,7 @@ bool EulerIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runnin
     return true;
   }
   dynamics.Evaluate(x, u, &f_, &fx_, &fu_);
+  CheckDynamicsOutput(dynamics, &f_, &fx_, &fu_);
   result->x_next = x + h * f_;
   result->A = h * fx_;
   result->A.diagonal().array() += 1.0;
@@ -28,6 +32,8 @@ bool EulerIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runnin
   if (running_cost) {
     double l = 0.0;
     running_cost->Evaluate(x, u, &l, &lx_, &lu_, &result->cost_xx, &result->cost_ux,
+                           &result->cost_uu);
+    CheckRunningCostOutput(*running_cost, &lx_, &lu_, &result->cost_xx, &result->cost_ux,
                            &result->cost_uu);
     result->cost = h * l;
     result->cost_x = h * lx_;
@@ -90,6 +96,7 @@ void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
   for (int i = 0; i < 4; ++i) {
     const Vector& xi = i == 0 ? x : *stage_x;
     dynamics.Evaluate(xi, u, f, fx, fu);
+    CheckDynamicsOutput(dynamics, f, fx, fu);  // before the fixed-size maps read them
     const Eigen::Map<const MatrixNN> fxm(fx->data(), n, n);
     const Eigen::Map<const MatrixNM> fum(fu->data(), n, m);
     const Eigen::Map<const VectorN> fm(f->data(), n);
@@ -99,11 +106,14 @@ void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
       if (i == 0) {
         running_cost->Evaluate(xi, u, &l, lx, lu, &result->cost_xx, &result->cost_ux,
                                &result->cost_uu);
+        CheckRunningCostOutput(*running_cost, lx, lu, &result->cost_xx, &result->cost_ux,
+                               &result->cost_uu);
         result->cost_xx *= h;
         result->cost_ux *= h;
         result->cost_uu *= h;
       } else {
         running_cost->Evaluate(xi, u, &l, lx, lu, nullptr, nullptr, nullptr);
+        CheckRunningCostOutput(*running_cost, lx, lu, nullptr, nullptr, nullptr);
       }
     }
     // K_i = h fx S_i + [0 | h fu | f]; at stage 1, S_1 = [I | 0 | 0].
@@ -180,6 +190,7 @@ bool Rk4Integrator::DoStep(const Dynamics& dynamics, const RunningCost* running_
     const Vector& xi = i == 0 ? x : stage_x_;
     double l = 0.0;
     dynamics.Evaluate(xi, u, &f_, nullptr, nullptr);
+    CheckDynamicsOutput(dynamics, &f_, nullptr, nullptr);
     if (running_cost) {
       running_cost->Evaluate(xi, u, &l, nullptr, nullptr, nullptr, nullptr, nullptr);
     }
