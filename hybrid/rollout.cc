@@ -69,8 +69,33 @@ bool EvaluateSwitch(const HybridProblem& problem, int j, const Vector& x_minus, 
   return true;
 }
 
+namespace {
+
+// The fast pass of CheckLinearization: no strings, no allocation (it runs every iteration).
+bool AllFinite(const Linearization& lin) {
+  for (const auto& phase : lin.steps) {
+    for (const StepResult& r : phase) {
+      if (!r.A.allFinite() || !r.B.allFinite() || !r.F_h.allFinite() || !r.cost_x.allFinite() ||
+          !r.cost_u.allFinite() || !std::isfinite(r.cost_h) || !r.cost_xx.allFinite() ||
+          !r.cost_ux.allFinite() || !r.cost_uu.allFinite()) {
+        return false;
+      }
+    }
+  }
+  for (size_t j = 0; j < lin.jump_jacobians.size(); ++j) {
+    if (!lin.jump_jacobians[j].allFinite() || !lin.via_gradients[j].allFinite() ||
+        !lin.via_hessians[j].allFinite()) {
+      return false;
+    }
+  }
+  return lin.terminal_gradient.allFinite() && lin.terminal_hessian.allFinite();
+}
+
+}  // namespace
+
 bool CheckLinearization(const HybridProblem& problem, const Linearization& lin,
                         std::string* error) {
+  if (AllFinite(lin)) return true;
   // Names the first non-finite entry of a term, e.g. "phase 1 step 3: cost_xx[0,1] = nan".
   auto finite = [error](const std::string& what, const Matrix& value) {
     for (Eigen::Index c = 0; c < value.cols(); ++c) {
