@@ -1,4 +1,4 @@
-// Work-precision of the accurate path (issue 11): on each problem's grid, the wall time of
+// Work-precision of the accurate path: on each problem's grid, the wall time of
 // cvodes_bdf at the cheapest tolerance with |J* - J_ref| <= 1e-6 |J_ref| (of a few, timed once
 // each; loose tolerances may cost iterations) against rk4's on the
 // same grid, J_ref being J* with cvodes_bdf at rtol 1e-12 on that grid (the exact flow). Target:

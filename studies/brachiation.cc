@@ -370,7 +370,7 @@ int Main(int argc, char** argv) {
 
   for (const std::string& name : options.integrators) {
     auto integrator = MakeIntegrator(name, options.integrator_options);
-    const bool adaptive = name.rfind("cvodes", 0) == 0;
+    const bool adaptive = integrator->is_adaptive();
     BrachiationTaskParameters task = nominal_task;
     task.step = adaptive ? coarse_dt : fine_dt;
     const bool warm = adaptive && euler_cases.count("ind_fixed");

@@ -147,7 +147,7 @@ nlohmann::json Column(const std::vector<Measurement>& ms, double Measurement::*f
   return out;
 }
 
-// The work-precision target of the accurate path (issue 11): on one discretized problem (the
+// The work-precision target of the accurate path: on one discretized problem (the
 // tolerance study's grid) and against its exact-flow J*, cvodes_bdf at the cheapest tolerance
 // of the sweep with |J* - J_ref| <= 1e-6 |J_ref| costs at most 3x the wall time of rk4 on the
 // same grid. The cheapest, not the loosest: noise in J* and in the gradients at loose

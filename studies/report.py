@@ -388,6 +388,14 @@ def beyond_the_paper(results):
         lines.append("- **Convergence and work-precision** (`conv.*`, Figs. `conv_*.png`): how J*, the switch "
                      "instants and dJ/dbeta converge with the step (euler, rk4) and the tolerance (CVODES), with "
                      f"observed orders.{extra}")
+    ratios = [(rid.split(".")[-1], results[rid].get("cvodes_bdf")) for rid in sorted(results)
+              if rid.startswith("conv.work_precision_ratio.")]
+    if ratios:
+        shown = ", ".join(f"{name} {fmt(r)}x" if is_number(r) else f"{name} not reached" for name, r in ratios)
+        lines.append("- **Accurate integration at a price** (`conv.work_precision_ratio.*`): on the same grid, "
+                     "cvodes_bdf at its cheapest tolerance within 1e-6 |J_ref| costs, in wall time, "
+                     f"{shown} that of rk4 (target 3x, not met: each control step restarts BDF at order 1, "
+                     "10-30 internal steps where rk4 takes one; `integrators/cvodes_integrator.cc`).")
     if "table1.stationary_point.T" in results:
         lines.append("- **What Table I's row (4) is** (`table1.stationary_point.*`, `table1_stationary.png`): the "
                      "discretized complete problem (100 steps a phase) has a stationary point at T = "

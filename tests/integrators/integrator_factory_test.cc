@@ -14,6 +14,25 @@ TEST(IntegratorFactory, MakesEveryBuiltInByName) {
   }
 }
 
+// Callers tell integrators apart by their capabilities, never by name (a registered adaptive
+// integrator must not be taken for a fixed-step one).
+TEST(IntegratorFactory, CapabilitiesSayWhatKindOfStepItIs) {
+  IntegratorOptions options;
+  options.rtol = 1e-7;
+  for (const std::string name : {"euler", "rk4"}) {
+    const auto integrator = MakeIntegrator(name, options);
+    EXPECT_FALSE(integrator->is_adaptive()) << name;
+    EXPECT_EQ(integrator->relative_accuracy(), 0.0) << name;
+    EXPECT_FALSE(integrator->Clone()->is_adaptive()) << name;
+  }
+  for (const std::string name : {"cvodes_bdf", "cvodes_adams"}) {
+    const auto integrator = MakeIntegrator(name, options);
+    EXPECT_TRUE(integrator->is_adaptive()) << name;
+    EXPECT_EQ(integrator->relative_accuracy(), 1e-7) << name;
+    EXPECT_EQ(integrator->Clone()->relative_accuracy(), 1e-7) << name;
+  }
+}
+
 TEST(IntegratorFactory, UnknownNameListsTheKnownOnes) {
   try {
     MakeIntegrator("rk5");

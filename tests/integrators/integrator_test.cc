@@ -41,7 +41,7 @@ IntegratorOptions TightOptions() {
   return options;
 }
 
-bool IsAdaptive(const std::string& name) { return name.rfind("cvodes", 0) == 0; }
+bool IsAdaptive(const std::string& name) { return MakeIntegrator(name)->is_adaptive(); }
 
 class IntegratorContract : public ::testing::TestWithParam<std::string> {
  protected:
