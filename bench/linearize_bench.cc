@@ -1,7 +1,9 @@
 // The thread crossover of the linearization: the wall time of TrajectoryEvaluator::Linearize on
 // Table I's problem with N steps per phase, on one thread and on two with the pool forced on
 // (set_min_parallel_seconds(0)), for euler and rk4. The per-step counter shows where two threads
-// start to pay; the default min_parallel_seconds (hybrid/rollout.cc) comes from it.
+// start to pay; the default min_parallel_seconds (hybrid/rollout.cc) comes from it. "auto:1" runs
+// two threads with the defaults, which measure both paths and keep the faster one: it must never
+// be much slower than one thread.
 #include <benchmark/benchmark.h>
 
 #include "hybrid/rollout.h"
@@ -13,12 +15,13 @@ namespace {
 
 void BM_Linearize(benchmark::State& state, const std::string& name) {
   const int n = static_cast<int>(state.range(0)), threads = static_cast<int>(state.range(1));
+  const bool automatic = state.range(2) != 0;
   LinearSwitchingParameters p;
   p.step = 1.0 / n;
   const HybridProblem problem = MakeLinearSwitchingProblem(p);
   auto integrator = MakeIntegrator(name);
   TrajectoryEvaluator evaluator(*integrator, threads);
-  evaluator.set_min_parallel_seconds(0.0);
+  if (!automatic) evaluator.set_min_parallel_seconds(0.0);
   Trajectory trajectory;
   std::string error;
   evaluator.Rollout(problem, NominalControls(problem), &trajectory, &error);
@@ -36,8 +39,11 @@ void RegisterAll() {
   for (const std::string name : {"euler", "rk4"}) {
     auto* b = benchmark::RegisterBenchmark(("Linearize/table1/" + name).c_str(), BM_Linearize, name);
     for (int n : {30, 100, 300, 1000, 3000})
-      for (int threads : {1, 2}) b->Args({n, threads});
-    b->ArgNames({"N", "threads"})->Unit(benchmark::kMicrosecond)->UseRealTime();
+      for (int threads : {1, 2}) {
+        b->Args({n, threads, 0});
+        if (threads == 2) b->Args({n, threads, 1});
+      }
+    b->ArgNames({"N", "threads", "auto"})->Unit(benchmark::kMicrosecond)->UseRealTime();
   }
 }
 

@@ -297,10 +297,20 @@ bool TrajectoryEvaluator::Linearize(const HybridProblem& problem, const Trajecto
   // Each thread gets a contiguous share of equal size of the flattened steps.
   int threads = std::min(num_threads(), std::max(1, total));
   // The first linearization runs on every thread (which sizes each thread's buffers) and
-  // measures the time per step; later ones use the threads only when it pays.
-  if (threads > 1 && seconds_per_step_ >= 0.0 &&
-      seconds_per_step_ * total < min_parallel_seconds_) {
-    threads = 1;
+  // measures the parallel wall time per step, the second runs on one thread and measures the
+  // serial one; later ones use the threads only when that was faster by 10% and the serial
+  // work is above min_parallel_seconds. Measured rather than assumed: on this project's 2-core
+  // virtual machine, even idle, two threads were slower than one for Table I at every size
+  // (linearize_bench, 2026-12: euler 3000 steps 691 us on one thread, 1508 us on two; rk4
+  // 2072 us against 2437 us), while on a real 2-core machine they halve large linearizations.
+  // The serial path is probed again every 32 calls, so a changed load is noticed.
+  ++linearizations_;
+  if (threads > 1 && parallel_seconds_per_step_ >= 0.0 && min_parallel_seconds_ > 0.0) {
+    const bool probe = serial_seconds_per_step_ < 0.0;
+    const bool reprobe_parallel = linearizations_ % 32 == 0;
+    const bool worth_it = serial_seconds_per_step_ * total >= min_parallel_seconds_ &&
+                          parallel_seconds_per_step_ < 0.9 * serial_seconds_per_step_;
+    if (probe || (!worth_it && !reprobe_parallel)) threads = 1;
   }
   auto run = [&](int t) {
     std::string& thread_error = errors_[t];
@@ -345,7 +355,11 @@ bool TrajectoryEvaluator::Linearize(const HybridProblem& problem, const Trajecto
     }
   }
   const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-  if (total > 0) seconds_per_step_ = elapsed * threads / total;
+  if (total > 0) {
+    double& measured = threads == 1 ? serial_seconds_per_step_ : parallel_seconds_per_step_;
+    const double now = elapsed / total;
+    measured = measured < 0.0 ? now : 0.5 * (measured + now);
+  }
   for (int t = 0; t < threads; ++t) {
     if (!errors_[t].empty()) {
       *error = errors_[t];

@@ -67,9 +67,10 @@ class TrajectoryEvaluator {
   int num_threads() const { return static_cast<int>(integrators_.size()); }
 
   // A linearization runs on the threads only when one thread is expected to take at least this
-  // long (from the time per step of the previous linearization): below it the wake-up and join
-  // of the pool cost more than the second thread saves. Chosen from the crossover measured in
-  // bench/linearize_bench.cc (see kDefaultMinParallelSeconds in rollout.cc).
+  // long and the threads were measured to be faster (see Linearize): below it the wake-up and
+  // join of the pool cost more than the second thread saves. Chosen from the crossover measured
+  // in bench/linearize_bench.cc (see kDefaultMinParallelSeconds in rollout.cc). 0 forces the
+  // threads on every linearization (for benchmarks).
   void set_min_parallel_seconds(double seconds) { min_parallel_seconds_ = seconds; }
 
  private:
@@ -80,7 +81,10 @@ class TrajectoryEvaluator {
   std::vector<std::unique_ptr<Integrator>> integrators_;  // one per thread
   WorkerPool pool_;
   double min_parallel_seconds_;
-  double seconds_per_step_ = -1.0;  // of one thread, from the last linearization (< 0: none yet)
+  // Wall time per step of the linearization on one thread and on all of them (averaged over
+  // the runs of each; < 0: not measured yet), and the number of linearizations so far.
+  double serial_seconds_per_step_ = -1.0, parallel_seconds_per_step_ = -1.0;
+  long linearizations_ = 0;
   // Scratch reused by every call.
   StepResult step_;
   Vector x_, dx_, feedback_, x_plus_;
