@@ -14,6 +14,14 @@ option(MULTIPHASE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MULTIPHASE_BUILD_STUDIES "Build the studies that rerun the paper" ON)
 option(MULTIPHASE_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(MULTIPHASE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MULTIPHASE_WERROR "Treat compiler warnings as errors (CI's sanitizer build)" OFF)
+
+# The same warnings on every target of the project (libraries, studies, tests, benchmarks);
+# the dependencies' headers are system headers, so their warnings stay out.
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
+if(MULTIPHASE_WERROR)
+  add_compile_options(-Werror)
+endif()
 
 if(MULTIPHASE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -44,7 +52,6 @@ function(multiphase_library name)
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/multiphase>)
   target_link_libraries(multiphase_${name} PUBLIC ${ARG_PUBLIC_LIBS})
-  target_compile_options(multiphase_${name} PRIVATE -Wall -Wextra -Wpedantic)
   install(TARGETS multiphase_${name} EXPORT MultiphaseTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

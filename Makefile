@@ -37,10 +37,10 @@ bench: build
 	@cmake --build $(BUILD) --target bench
 
 # The fast tests under AddressSanitizer + UndefinedBehaviorSanitizer with Eigen's assertions on
-# (no NDEBUG), in their own build tree; CMAKE_FLAGS given to make are passed on.
+# (no NDEBUG) and warnings as errors, in their own build tree; CMAKE_FLAGS given to make are passed on.
 sanitize: deps
 	@$(MAKE) --no-print-directory test-fast BUILD=build-sanitize \
-	  CMAKE_FLAGS="$(CMAKE_FLAGS) -DMULTIPHASE_SANITIZE=ON -DMULTIPHASE_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo"
+	  CMAKE_FLAGS="$(CMAKE_FLAGS) -DMULTIPHASE_SANITIZE=ON -DMULTIPHASE_WERROR=ON -DMULTIPHASE_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo"
 
 # Rewrites every C++ file in the style of .clang-format.
 format: deps

@@ -46,9 +46,9 @@ void BM_PeriodicGains(benchmark::State& state) {
     benchmark::DoNotOptimize(gains);
   }
   state.counters["cycles"] = summary.cycles;
-  state.counters["per_step_per_cycle"] =
-      benchmark::Counter(c.problem.total_steps() * summary.cycles, benchmark::Counter::kIsIterationInvariantRate |
-                                                                       benchmark::Counter::kInvert);
+  state.counters["per_step_per_cycle"] = benchmark::Counter(
+      c.problem.total_steps() * summary.cycles,
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_PeriodicGains)->Unit(benchmark::kMillisecond);
 
@@ -64,14 +64,14 @@ void BM_EventSimulationPerSecond(benchmark::State& state) {
   const Matrix L = Matrix::Constant(hopper::kControls, hopper::kStates, 1e-9);
   double simulated = 0.0;
   for (auto _ : state) {
-    const SimulationResult r =
-        simulator.Simulate(kHopperFlight, x0, [&](int, double, const Vector& x) { return Vector(u + L * (x - x0)); });
+    const SimulationResult r = simulator.Simulate(
+        kHopperFlight, x0, [&](int, double, const Vector& x) { return Vector(u + L * (x - x0)); });
     simulated = r.final_time;
     benchmark::DoNotOptimize(r.final_state);
   }
   state.counters["simulated_s"] = simulated;
-  state.counters["wall_per_simulated_s"] =
-      benchmark::Counter(simulated, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["wall_per_simulated_s"] = benchmark::Counter(
+      simulated, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_EventSimulationPerSecond)->Unit(benchmark::kMillisecond);
 

@@ -23,8 +23,9 @@ HybridProblem LinearProblem(int steps) {
 HybridProblem PendulaProblem(int steps) {
   HybridProblem problem;
   problem.initial_state = Vector::Zero(8);
-  const auto cost = std::make_shared<QuadraticRunningCost>(0.1 * Matrix::Identity(8, 8), Vector::Zero(8),
-                                                           0.01 * Matrix::Identity(2, 2), Vector::Zero(2));
+  const auto cost =
+      std::make_shared<QuadraticRunningCost>(0.1 * Matrix::Identity(8, 8), Vector::Zero(8),
+                                             0.01 * Matrix::Identity(2, 2), Vector::Zero(2));
   for (double coupling : {4.0, 2.0}) {
     Phase phase;
     phase.dynamics = std::make_shared<CoupledPendula>(CoupledPendulaModel{9.81, coupling, 0.05});
@@ -34,9 +35,11 @@ HybridProblem PendulaProblem(int steps) {
     problem.phases.push_back(phase);
   }
   Switch s;
-  s.via_cost = std::make_shared<QuadraticPointCost>(10.0 * Matrix::Identity(8, 8), Vector::Constant(8, 0.3));
+  s.via_cost =
+      std::make_shared<QuadraticPointCost>(10.0 * Matrix::Identity(8, 8), Vector::Constant(8, 0.3));
   problem.switches.push_back(s);
-  problem.terminal_cost = std::make_shared<QuadraticPointCost>(10.0 * Matrix::Identity(8, 8), Vector::Constant(8, -0.2));
+  problem.terminal_cost = std::make_shared<QuadraticPointCost>(10.0 * Matrix::Identity(8, 8),
+                                                               Vector::Constant(8, -0.2));
   return problem;
 }
 
@@ -69,7 +72,8 @@ void BM_IlqrIteration(benchmark::State& state, const std::string& integrator_nam
 void RegisterAll() {
   for (const bool nonlinear : {false, true}) {
     for (const std::string name : {"euler", "cvodes_bdf"}) {
-      const std::string label = std::string("IlqrIteration/") + (nonlinear ? "pendula8x2" : "linear2x1") + "/" + name;
+      const std::string label =
+          std::string("IlqrIteration/") + (nonlinear ? "pendula8x2" : "linear2x1") + "/" + name;
       auto* b = benchmark::RegisterBenchmark(label.c_str(), BM_IlqrIteration, name, nonlinear);
       const int max_steps = name == "euler" ? 100000 : 10000;
       for (int n = 100; n <= max_steps; n *= 10)

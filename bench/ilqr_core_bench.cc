@@ -12,19 +12,18 @@
 //
 // Only the public API of HybridIlqr is used, so the same file builds against an older tree for
 // side-by-side ratios.
+#include <benchmark/benchmark.h>
+
 #include <atomic>
 #include <cstdlib>
 #include <functional>
 #include <new>
-
-#include <benchmark/benchmark.h>
 
 #include "hybrid/ilqr.h"
 #include "integrators/integrator_factory.h"
 #include "models/brachiation.h"
 #include "models/linear_switching.h"
 #include "models/test_models.h"
-
 #include "tests/counting_allocator.h"
 
 namespace multiphase {
@@ -41,12 +40,14 @@ HybridProblem Table1Problem(int steps_per_phase) {
 HybridProblem Pendulum3Problem(int steps_per_phase) {
   HybridProblem problem;
   problem.initial_state = Eigen::Vector2d(0.2, 0.0);
-  const auto cost = std::make_shared<QuadraticRunningCost>(
-      0.1 * Matrix::Identity(2, 2), Vector::Zero(2), 0.05 * Matrix::Identity(1, 1), Vector::Zero(1));
+  const auto cost =
+      std::make_shared<QuadraticRunningCost>(0.1 * Matrix::Identity(2, 2), Vector::Zero(2),
+                                             0.05 * Matrix::Identity(1, 1), Vector::Zero(1));
   const double stiffness[3] = {9.81, 4.0, 16.0}, damping[3] = {0.1, 0.3, 0.05};
   for (int j = 0; j < 3; ++j) {
     Phase phase;
-    phase.dynamics = std::make_shared<DampedPendulum>(DampedPendulumModel{stiffness[j], damping[j], 1.0});
+    phase.dynamics =
+        std::make_shared<DampedPendulum>(DampedPendulumModel{stiffness[j], damping[j], 1.0});
     phase.running_cost = cost;
     phase.steps = steps_per_phase;
     phase.duration = 1.0;
@@ -56,8 +57,9 @@ HybridProblem Pendulum3Problem(int steps_per_phase) {
   for (int j = 0; j < 2; ++j) {
     Switch s;
     s.jump = std::make_shared<AffineJump>(Gamma, Vector::Zero(2));
-    s.via_cost = std::make_shared<QuadraticPointCost>(
-        (Matrix(2, 2) << 200.0, 0.0, 0.0, 1.0).finished(), Eigen::Vector2d(j == 0 ? 1.5 : -1.0, 0.0));
+    s.via_cost =
+        std::make_shared<QuadraticPointCost>((Matrix(2, 2) << 200.0, 0.0, 0.0, 1.0).finished(),
+                                             Eigen::Vector2d(j == 0 ? 1.5 : -1.0, 0.0));
     problem.switches.push_back(s);
   }
   problem.terminal_cost = std::make_shared<QuadraticPointCost>(200.0 * Matrix::Identity(2, 2),
@@ -115,13 +117,15 @@ void BM_Solve(benchmark::State& state, const CaseFactory& factory,
   const double iterations = static_cast<double>(summary.iterations.size());
   state.counters["iterations"] = iterations;
   // Inverted rates: seconds per (iteration * 1e-3) = ms per iteration, and us per step.
-  state.counters["per_iteration_ms"] = benchmark::Counter(
-      1e-3 * iterations, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["per_iteration_ms"] =
+      benchmark::Counter(1e-3 * iterations, benchmark::Counter::kIsIterationInvariantRate |
+                                                benchmark::Counter::kInvert);
   state.counters["per_step_us"] = benchmark::Counter(
       1e-6 * iterations * c.problem.total_steps(),
       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["allocs_per_iteration"] =
-      records > 1 ? static_cast<double>(allocations_at_last - allocations_at_first) / (records - 1) : 0.0;
+      records > 1 ? static_cast<double>(allocations_at_last - allocations_at_first) / (records - 1)
+                  : 0.0;
   state.counters["J"] = J;
   state.SetLabel(ToString(summary.termination));
 }

@@ -23,7 +23,7 @@ struct TensionLikeResidual {  // Nonlinear in x and u, like R2 F^2 + u' R1 u.
 void BM_Step(benchmark::State& state, const std::string& name, StepOutput output) {
   const CoupledPendula dynamics(CoupledPendulaModel{});
   const WeightedResidualCost<TensionLikeResidual, 8, 2, 3> cost({},
-                                                              Eigen::Vector3d(0.01, 1e-4, 1e-4));
+                                                                Eigen::Vector3d(0.01, 1e-4, 1e-4));
   auto integrator = MakeIntegrator(name);
   Vector x(8);
   x << 0.3, -0.2, 0.5, 0.1, 0.4, -0.6, 0.2, 0.9;

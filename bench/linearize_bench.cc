@@ -37,7 +37,8 @@ void BM_Linearize(benchmark::State& state, const std::string& name) {
 
 void RegisterAll() {
   for (const std::string name : {"euler", "rk4"}) {
-    auto* b = benchmark::RegisterBenchmark(("Linearize/table1/" + name).c_str(), BM_Linearize, name);
+    auto* b =
+        benchmark::RegisterBenchmark(("Linearize/table1/" + name).c_str(), BM_Linearize, name);
     for (int n : {30, 100, 300, 1000, 3000})
       for (int threads : {1, 2}) {
         b->Args({n, threads, 0});

@@ -33,11 +33,13 @@ struct Case {
 
 int g_iterations = 0;  // iLQR iterations of the last solve
 
-double SolveComplete(const HybridProblem& problem, const Integrator& integrator, const IlqrOptions& options) {
+double SolveComplete(const HybridProblem& problem, const Integrator& integrator,
+                     const IlqrOptions& options) {
   HybridIlqr solver(integrator, options);
   IlqrSolution solution;
   const IlqrSummary summary = solver.Solve(problem, nullptr, &solution);
-  if (!summary.IsSolutionUsable()) throw std::runtime_error(integrator.name() + ": " + summary.BriefReport());
+  if (!summary.IsSolutionUsable())
+    throw std::runtime_error(integrator.name() + ": " + summary.BriefReport());
   g_iterations = static_cast<int>(summary.iterations.size());
   return solution.cost();
 }
@@ -93,12 +95,14 @@ Case BrachiationCase() {
     g_iterations = 0;
     const IndividualSolution ind =
         SolveIndividually(problem, integrator, [&](HybridProblem* sub, IlqrSolution* out) {
-          const Controls guess = {BrachiationGuessControls(sub->phases[0], phase++, sub->initial_state)};
+          const Controls guess = {
+              BrachiationGuessControls(sub->phases[0], phase++, sub->initial_state)};
           const IlqrSummary summary = solver.Solve(*sub, &guess, out);
           g_iterations += static_cast<int>(summary.iterations.size());
           return summary;
         });
-    if (!ind.IsSolutionUsable()) throw std::runtime_error(integrator.name() + ": individual optimization failed");
+    if (!ind.IsSolutionUsable())
+      throw std::runtime_error(integrator.name() + ": individual optimization failed");
     return ind.cost();
   };
   c.tolerances = {1e-7, 1e-8, 1e-9};

@@ -4,7 +4,7 @@ namespace multiphase {
 namespace {
 
 constexpr int kMaxIterations = 100;
-constexpr double kArmijo = 0.1;         // sufficient-decrease fraction of the projected step
+constexpr double kArmijo = 0.1;  // sufficient-decrease fraction of the projected step
 constexpr double kBacktrack = 0.6;
 constexpr double kMinStep = 1e-12;
 constexpr double kRelativeImprovement = 1e-14;

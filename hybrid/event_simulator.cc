@@ -141,7 +141,8 @@ void KeepErrorMessage(int error_code, const char* module, const char* function, 
 
 // CVODES objects for one state size; members are destroyed in reverse order, context last.
 struct Workspace {
-  Workspace(const EventSimulatorOptions& options, int n, CallbackData* data) : n(n) {
+  Workspace(const EventSimulatorOptions& options, int state_size, CallbackData* data)
+      : n(state_size) {
     state = MakeSerialVector(n, context.get());
     N_VConst(0.0, state.get());
     const bool bdf = options.method == EventSimulatorOptions::Method::kBdf;
@@ -501,7 +502,8 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
         CheckDynamicsOutput(*modes_[mode].dynamics, &f, nullptr, nullptr);
         double rate = 0.0;  // dg/dt along f, by a central difference
         if (f.allFinite() && f.lpNorm<Eigen::Infinity>() > 0.0) {
-          const double eps = 1e-7 * (1.0 + x.lpNorm<Eigen::Infinity>()) / f.lpNorm<Eigen::Infinity>();
+          const double eps =
+              1e-7 * (1.0 + x.lpNorm<Eigen::Infinity>()) / f.lpNorm<Eigen::Infinity>();
           rate = (tr.guard(x + eps * f) - tr.guard(x - eps * f)) / (2.0 * eps);
         }
         check_reset = -1;
@@ -556,9 +558,9 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
           record.state_after = x;
         }
         x = record.state_after;
-        const double since_previous =
-            result.events.empty() ? std::numeric_limits<double>::infinity()
-                                  : t - result.events.back().time;
+        const double since_previous = result.events.empty()
+                                          ? std::numeric_limits<double>::infinity()
+                                          : t - result.events.back().time;
         result.events.push_back(record);
         if (tr.completes_cycle) ++result.completed_cycles;
         mode = tr.to_mode;

@@ -199,9 +199,7 @@ class BackwardKernel {
   }
 
  private:
-  void Regularize(double lambda) {
-    RegularizeQuu(Quu_, lambda, &factor_, &eigen_, &clipped_, &H_);
-  }
+  void Regularize(double lambda) { RegularizeQuu(Quu_, lambda, &factor_, &eigen_, &clipped_, &H_); }
 
   VectorN Vx_, Qx_;
   MatrixNN Vxx_, VxxA_, Qxx_;
@@ -251,8 +249,7 @@ bool BackwardPhase(const Phase& phase, const PhaseTrajectory& trajectory,
 
 // Fills gains and feedforward; returns false if a step's Hessian is not positive definite.
 bool BackwardPass(const HybridProblem& problem, const Trajectory& trajectory,
-                  const Linearization& lin, double lambda,
-                  std::vector<std::vector<Matrix>>* gains,
+                  const Linearization& lin, double lambda, std::vector<std::vector<Matrix>>* gains,
                   std::vector<std::vector<Vector>>* feedforward, BackwardWorkspace* w,
                   BackwardPassResult* out) {
   *out = BackwardPassResult();
@@ -310,7 +307,8 @@ bool IlqrOptions::IsValid(std::string* error) const {
   if (!(gradient_tolerance >= 0)) return fail("gradient_tolerance", gradient_tolerance, ">= 0");
   if (!(initial_regularization >= 0))
     return fail("initial_regularization", initial_regularization, ">= 0");
-  if (!(regularization_factor > 1)) return fail("regularization_factor", regularization_factor, "> 1");
+  if (!(regularization_factor > 1))
+    return fail("regularization_factor", regularization_factor, "> 1");
   if (!(min_regularization > 0)) return fail("min_regularization", min_regularization, "> 0");
   if (!(max_regularization > min_regularization))
     return fail("max_regularization", max_regularization, "> min_regularization");
@@ -326,9 +324,12 @@ bool IlqrOptions::IsValid(std::string* error) const {
 
 const char* ToString(IlqrTermination termination) {
   switch (termination) {
-    case IlqrTermination::kConvergence: return "CONVERGENCE";
-    case IlqrTermination::kNoConvergence: return "NO_CONVERGENCE";
-    case IlqrTermination::kFailure: return "FAILURE";
+    case IlqrTermination::kConvergence:
+      return "CONVERGENCE";
+    case IlqrTermination::kNoConvergence:
+      return "NO_CONVERGENCE";
+    case IlqrTermination::kFailure:
+      return "FAILURE";
   }
   return "UNKNOWN";
 }
@@ -359,8 +360,7 @@ Vector IlqrSolution::Control(const HybridProblem& problem, int phase, int step,
 }
 
 HybridIlqr::HybridIlqr(const Integrator& integrator, const IlqrOptions& options)
-    : options_(options),
-      evaluator_(integrator, [&options] {
+    : options_(options), evaluator_(integrator, [&options] {
         std::string error;
         if (!options.IsValid(&error)) throw std::invalid_argument("iLQR options: " + error);
         return options.num_threads;
@@ -370,9 +370,9 @@ void HybridIlqr::set_options(const IlqrOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("iLQR options: " + error);
   if (options.num_threads != evaluator_.num_threads()) {
-    throw std::invalid_argument("iLQR options: num_threads = " + std::to_string(options.num_threads) +
-                                ": must stay " + std::to_string(evaluator_.num_threads()) +
-                                " (set at construction)");
+    throw std::invalid_argument(
+        "iLQR options: num_threads = " + std::to_string(options.num_threads) + ": must stay " +
+        std::to_string(evaluator_.num_threads()) + " (set at construction)");
   }
   options_ = options;
 }
@@ -465,8 +465,8 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
     record.cost = J;
     if (!std::isfinite(record.expected_reduction)) {  // would pass or fail every test below
       summary.termination = IlqrTermination::kFailure;
-      summary.message = "backward pass: non-finite expected reduction " +
-                        FormatNumber(record.expected_reduction);
+      summary.message =
+          "backward pass: non-finite expected reduction " + FormatNumber(record.expected_reduction);
       break;
     }
 
@@ -482,8 +482,9 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
                record.expected_reduction > 0.5 * previous_expected) {
       // Below J's noise the line search cannot tell steps apart, and the model no longer
       // improves: what is left is the integrator's error, not the controls'.
-      converged = "expected reduction below the integrator's accuracy (relative_accuracy (1 + |J|)) "
-                  "and no longer falling";
+      converged =
+          "expected reduction below the integrator's accuracy (relative_accuracy (1 + |J|)) "
+          "and no longer falling";
     }
     previous_expected = record.expected_reduction;
     if (converged) {
@@ -554,9 +555,11 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
         // No decrease is possible. The trajectory is the best found (J only ever decreased);
         // with an adaptive integrator this is usually J's own noise, a few tolerances of J.
         summary.termination = IlqrTermination::kNoConvergence;
-        summary.message = "line search found no decrease at maximum regularization (expected "
-                          "reduction " + FormatNumber(record.expected_reduction) +
-                          ", relative " + FormatNumber(record.expected_reduction / scale) + ")";
+        summary.message =
+            "line search found no decrease at maximum regularization (expected "
+            "reduction " +
+            FormatNumber(record.expected_reduction) + ", relative " +
+            FormatNumber(record.expected_reduction / scale) + ")";
         break;
       }
     }

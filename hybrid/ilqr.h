@@ -111,8 +111,8 @@ struct IlqrSummary {
 };
 
 struct IlqrSolution {
-  Trajectory trajectory;                     // x_opt, u_opt and the cost parts
-  std::vector<std::vector<Matrix>> gains;    // L_opt per phase per step (m x n)
+  Trajectory trajectory;                         // x_opt, u_opt and the cost parts
+  std::vector<std::vector<Matrix>> gains;        // L_opt per phase per step (m x n)
   std::vector<std::vector<Vector>> feedforward;  // l of the last backward pass
   // The derivatives at `trajectory` (the last backward pass used them).
   std::shared_ptr<const Linearization> linearization;

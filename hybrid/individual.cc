@@ -13,8 +13,8 @@ HybridProblem PhaseSubproblem(const HybridProblem& problem, int phase, const Vec
   sub.initial_state = start_state;
   sub.initial_time = problem.switch_times()[phase] - problem.phases[phase].duration;
   sub.phases = {problem.phases[phase]};
-  sub.terminal_cost = phase + 1 < problem.phase_count() ? problem.switches[phase].via_cost
-                                                        : problem.terminal_cost;
+  sub.terminal_cost =
+      phase + 1 < problem.phase_count() ? problem.switches[phase].via_cost : problem.terminal_cost;
   sub.Validate();
   return sub;
 }
@@ -58,8 +58,8 @@ IndividualSolution SolveIndividually(const HybridProblem& problem, const Integra
     if (j + 1 < problem.phase_count()) {
       std::string error;
       if (!EvaluateSwitch(problem, j, end, &start, nullptr, &error)) {
-        result.message = "individual optimization stopped after phase " + std::to_string(j) +
-                         ": " + error;
+        result.message =
+            "individual optimization stopped after phase " + std::to_string(j) + ": " + error;
         result.subproblems.push_back(std::move(sub));
         result.phases.push_back(std::move(solution));
         return result;

@@ -23,11 +23,11 @@ HybridProblem PhaseSubproblem(const HybridProblem& problem, int phase, const Vec
 using PhaseSolver = std::function<IlqrSummary(HybridProblem* subproblem, IlqrSolution* solution)>;
 
 struct IndividualSolution {
-  HybridProblem problem;                  // the full problem with the phase durations used
+  HybridProblem problem;  // the full problem with the phase durations used
   std::vector<HybridProblem> subproblems;
-  std::vector<IlqrSolution> phases;       // each phase's own solution
+  std::vector<IlqrSolution> phases;  // each phase's own solution
   std::vector<IlqrSummary> summaries;
-  std::vector<double> phase_costs;        // J_j of (13)-(14)
+  std::vector<double> phase_costs;  // J_j of (13)-(14)
   // The stitched solution on the full problem: trajectory and costs from a rollout of the
   // stitched controls, gains those of each phase's own optimization.
   IlqrSolution combined;

@@ -17,8 +17,9 @@ Matrix EventProjection(const std::string& what, const Vector& guard_gradient, co
   CheckFinite(what + " guard gradient", guard_gradient);
   const double transversality = guard_gradient.dot(flow);
   if (!(std::abs(transversality) > 1e-12 * guard_gradient.norm() * flow.norm())) {
-    throw std::invalid_argument(what + ": the guard is tangent to the flow (g_x' f = " +
-                                FormatNumber(transversality) + "); the event time is not a function of the state");
+    throw std::invalid_argument(
+        what + ": the guard is tangent to the flow (g_x' f = " + FormatNumber(transversality) +
+        "); the event time is not a function of the state");
   }
   return Matrix::Identity(n, n) - flow * guard_gradient.transpose() / transversality;
 }
@@ -43,23 +44,27 @@ CycleModel MakeCycleModel(const HybridProblem& problem, const Trajectory& trajec
   CheckSize("switch guard gradients", events.switch_guard_gradients.size(), phases - 1);
   for (int j = 0; j < phases; ++j) {
     const std::string phase = "phase " + std::to_string(j);
-    CheckSize(phase + " trajectory controls", trajectory.phases[j].u.size(), problem.phases[j].steps);
-    CheckSize(phase + " trajectory states", trajectory.phases[j].x.size(), problem.phases[j].steps + 1);
-    CheckSize(phase + " linearization steps", linearization.steps[j].size(), problem.phases[j].steps);
+    CheckSize(phase + " trajectory controls", trajectory.phases[j].u.size(),
+              problem.phases[j].steps);
+    CheckSize(phase + " trajectory states", trajectory.phases[j].x.size(),
+              problem.phases[j].steps + 1);
+    CheckSize(phase + " linearization steps", linearization.steps[j].size(),
+              problem.phases[j].steps);
   }
   auto flow_at_end = [&](int j) {
     Vector f;
-    problem.phases[j].dynamics->Evaluate(trajectory.phases[j].x.back(), trajectory.phases[j].u.back(), &f,
-                                         nullptr, nullptr);
+    problem.phases[j].dynamics->Evaluate(trajectory.phases[j].x.back(),
+                                         trajectory.phases[j].u.back(), &f, nullptr, nullptr);
     CheckDynamicsOutput(*problem.phases[j].dynamics, &f, nullptr, nullptr);
     return f;
   };
   CycleModel model;
   for (int j = 0; j + 1 < phases; ++j) {
-    model.switch_projections.push_back(EventProjection("switch " + std::to_string(j),
-                                                       events.switch_guard_gradients[j], flow_at_end(j)));
+    model.switch_projections.push_back(EventProjection(
+        "switch " + std::to_string(j), events.switch_guard_gradients[j], flow_at_end(j)));
   }
-  model.end_projection = EventProjection("cycle end", events.end_guard_gradient, flow_at_end(phases - 1));
+  model.end_projection =
+      EventProjection("cycle end", events.end_guard_gradient, flow_at_end(phases - 1));
   const int n0 = problem.phases.front().dynamics->state_size();
   if (events.closure_jacobian.size() == 0) {
     CheckSize("closure: the first phase's state size against the last's", n0, n_last);
@@ -101,12 +106,14 @@ bool PeriodicGainOptions::IsValid(std::string* error) const {
 }
 
 std::string PeriodicGainSummary::BriefReport() const {
-  return std::string(converged ? "converged" : "not converged") + " after " + std::to_string(cycles) +
-         " cycles, relative change " + FormatNumber(relative_change) + (message.empty() ? "" : ": " + message);
+  return std::string(converged ? "converged" : "not converged") + " after " +
+         std::to_string(cycles) + " cycles, relative change " + FormatNumber(relative_change) +
+         (message.empty() ? "" : ": " + message);
 }
 
 PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Trajectory& trajectory,
-                                         const Linearization& linearization, const CycleEvents& events,
+                                         const Linearization& linearization,
+                                         const CycleEvents& events,
                                          const PeriodicGainOptions& options,
                                          std::vector<std::vector<Matrix>>* gains) {
   std::string error;
@@ -129,7 +136,8 @@ PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Tra
 
   gains->assign(phases, {});
   for (int j = 0; j < phases; ++j) {
-    const int m = problem.phases[j].dynamics->control_size(), n = problem.phases[j].dynamics->state_size();
+    const int m = problem.phases[j].dynamics->control_size(),
+              n = problem.phases[j].dynamics->state_size();
     (*gains)[j].assign(problem.phases[j].steps, Matrix::Zero(m, n));
   }
 
@@ -139,9 +147,10 @@ PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Tra
   for (summary.cycles = 1; summary.cycles <= options.max_cycles; ++summary.cycles) {
     // The cycle's end: this cycle's terminal cost and the next cycle's cost-to-go, both at the
     // end event.
-    Matrix S = model.end_projection.transpose() *
-               (linearization.terminal_hessian + model.closure.transpose() * start * model.closure) *
-               model.end_projection;
+    Matrix S =
+        model.end_projection.transpose() *
+        (linearization.terminal_hessian + model.closure.transpose() * start * model.closure) *
+        model.end_projection;
     for (int j = phases - 1; j >= 0; --j) {
       const std::vector<StepResult>& steps = linearization.steps[j];
       for (int k = problem.phases[j].steps - 1; k >= 0; --k) {
@@ -162,8 +171,9 @@ PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Tra
           }
           const Eigen::LLT<Matrix> llt(Quu_f);
           if (llt.info() != Eigen::Success) {
-            summary.message = "Quu is not positive definite at step " + std::to_string(k) + " of phase " +
-                              std::to_string(j) + " in cycle " + std::to_string(summary.cycles);
+            summary.message = "Quu is not positive definite at step " + std::to_string(k) +
+                              " of phase " + std::to_string(j) + " in cycle " +
+                              std::to_string(summary.cycles);
             summary.start_hessian = start;
             return summary;
           }
@@ -184,7 +194,8 @@ PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Tra
     summary.relative_change = (S - start).norm() / std::max(norm, 1e-300);
     start = S;
     if (!std::isfinite(norm)) {
-      summary.message = "the cost-to-go became non-finite in cycle " + std::to_string(summary.cycles);
+      summary.message =
+          "the cost-to-go became non-finite in cycle " + std::to_string(summary.cycles);
       break;
     }
     if (summary.relative_change < options.tolerance) {

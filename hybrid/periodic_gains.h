@@ -76,7 +76,8 @@ struct PeriodicGainSummary {
 // last cycle are returned with converged = false; a Quu that is not positive definite ends
 // the recursion the same way, with a message.
 PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Trajectory& trajectory,
-                                         const Linearization& linearization, const CycleEvents& events,
+                                         const Linearization& linearization,
+                                         const CycleEvents& events,
                                          const PeriodicGainOptions& options,
                                          std::vector<std::vector<Matrix>>* gains);
 

@@ -12,13 +12,13 @@ void CheckWeightMatrix(const std::string& what, const Matrix& W, Eigen::Index si
   CheckFinite(what, W);
   const double asymmetry = (W - W.transpose()).cwiseAbs().maxCoeff();
   if (asymmetry > 1e-12 * (1.0 + W.cwiseAbs().maxCoeff())) {
-    throw std::invalid_argument(what + " is not symmetric: max |W - W'| = " +
-                                FormatNumber(asymmetry));
+    throw std::invalid_argument(what +
+                                " is not symmetric: max |W - W'| = " + FormatNumber(asymmetry));
   }
   // A negative eigenvalue makes J unbounded below (iLQR then runs to J = -1e10 and beyond).
   if (size == 0) return;
-  const Vector eigenvalues = Eigen::SelfAdjointEigenSolver<Matrix>(W, Eigen::EigenvaluesOnly)
-                                 .eigenvalues();
+  const Vector eigenvalues =
+      Eigen::SelfAdjointEigenSolver<Matrix>(W, Eigen::EigenvaluesOnly).eigenvalues();
   const double scale = std::max(1.0, eigenvalues.cwiseAbs().maxCoeff());
   if (eigenvalues.minCoeff() < -1e-12 * scale) {
     throw std::invalid_argument(what + " is not positive semidefinite: smallest eigenvalue " +
@@ -60,8 +60,8 @@ void QuadraticPointCost::Evaluate(const Vector& x, double* value, Vector* gradie
   if (hessian) *hessian = 2.0 * Q_;
 }
 
-QuadraticRunningCost::QuadraticRunningCost(const Matrix& Q, const Vector& x_ref,
-                                           const Matrix& R, const Vector& u_ref)
+QuadraticRunningCost::QuadraticRunningCost(const Matrix& Q, const Vector& x_ref, const Matrix& R,
+                                           const Vector& u_ref)
     : Q_(Q), R_(R), x_ref_(x_ref), u_ref_(u_ref) {
   CheckFinite("running cost x_ref", x_ref_);
   CheckFinite("running cost u_ref", u_ref_);

@@ -26,8 +26,7 @@ class QuadraticPointCost : public PointCost {
   // with a negative eigenvalue.
   QuadraticPointCost(const Matrix& Q, const Vector& target);
   int state_size() const override { return static_cast<int>(target_.size()); }
-  void Evaluate(const Vector& x, double* value, Vector* gradient,
-                Matrix* hessian) const override;
+  void Evaluate(const Vector& x, double* value, Vector* gradient, Matrix* hessian) const override;
 
  private:
   Matrix Q_;
@@ -52,8 +51,7 @@ class WeightedResidualPointCost : public PointCost {
   int state_size() const override { return kStates; }
   const Residual& residual() const { return residual_; }
 
-  void Evaluate(const Vector& x, double* value, Vector* gradient,
-                Matrix* hessian) const override {
+  void Evaluate(const Vector& x, double* value, Vector* gradient, Matrix* hessian) const override {
     Eigen::Matrix<double, kResiduals, 1> r;
     if (gradient == nullptr && hessian == nullptr) {
       residual_(x.data(), r.data());
@@ -79,12 +77,11 @@ class QuadraticRunningCost : public RunningCost {
  public:
   // Throws std::invalid_argument on mismatched sizes, an asymmetric or non-finite Q or R, or
   // one with a negative eigenvalue.
-  QuadraticRunningCost(const Matrix& Q, const Vector& x_ref, const Matrix& R,
-                       const Vector& u_ref);
+  QuadraticRunningCost(const Matrix& Q, const Vector& x_ref, const Matrix& R, const Vector& u_ref);
   int state_size() const override { return static_cast<int>(x_ref_.size()); }
   int control_size() const override { return static_cast<int>(u_ref_.size()); }
-  void Evaluate(const Vector& x, const Vector& u, double* l, Vector* lx, Vector* lu,
-                Matrix* lxx, Matrix* lux, Matrix* luu) const override;
+  void Evaluate(const Vector& x, const Vector& u, double* l, Vector* lx, Vector* lu, Matrix* lxx,
+                Matrix* lux, Matrix* luu) const override;
 
  private:
   Matrix Q_, R_;

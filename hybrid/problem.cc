@@ -52,8 +52,7 @@ void HybridProblem::Validate() const {
     if (!p.dynamics) throw std::invalid_argument(label + " has no dynamics");
     const int n = p.dynamics->state_size(), m = p.dynamics->control_size();
     if (p.steps <= 0) {
-      throw std::invalid_argument(label + " steps = " + std::to_string(p.steps) +
-                                  ": must be > 0");
+      throw std::invalid_argument(label + " steps = " + std::to_string(p.steps) + ": must be > 0");
     }
     if (!(p.duration > 0.0) || !std::isfinite(p.duration)) {
       throw std::invalid_argument(label + " duration = " + FormatNumber(p.duration) +

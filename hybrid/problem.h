@@ -20,14 +20,14 @@
 namespace multiphase {
 
 struct Phase {
-  std::string name;                                  // For messages and result files.
-  std::shared_ptr<const Dynamics> dynamics;          // Required.
-  std::shared_ptr<const RunningCost> running_cost;   // Null: no running cost.
-  int steps = 0;                                     // n_j > 0.
-  double duration = 0.0;                             // tau_j > 0.
-  double time_cost_weight = 0.0;                     // w_j: adds w_j tau_j to J.
-  Vector control_lower, control_upper;               // Empty: unbounded. Entries may be -/+inf.
-  Vector nominal_control;                            // First guess; empty: zero (clamped).
+  std::string name;                                 // For messages and result files.
+  std::shared_ptr<const Dynamics> dynamics;         // Required.
+  std::shared_ptr<const RunningCost> running_cost;  // Null: no running cost.
+  int steps = 0;                                    // n_j > 0.
+  double duration = 0.0;                            // tau_j > 0.
+  double time_cost_weight = 0.0;                    // w_j: adds w_j tau_j to J.
+  Vector control_lower, control_upper;              // Empty: unbounded. Entries may be -/+inf.
+  Vector nominal_control;                           // First guess; empty: zero (clamped).
 
   double step_length() const { return duration / steps; }
 };

@@ -52,10 +52,9 @@ bool EvaluateSwitch(const HybridProblem& problem, int j, const Vector& x_minus, 
     if (x_plus->size() != jump->output_size()) {
       CheckSize("JumpMap::Evaluate: x_plus", x_plus->size(), jump->output_size());
     }
-    if (jacobian && (jacobian->rows() != jump->output_size() ||
-                     jacobian->cols() != jump->input_size())) {
-      CheckSize("JumpMap::Evaluate: Jacobian", *jacobian, jump->output_size(),
-                jump->input_size());
+    if (jacobian &&
+        (jacobian->rows() != jump->output_size() || jacobian->cols() != jump->input_size())) {
+      CheckSize("JumpMap::Evaluate: Jacobian", *jacobian, jump->output_size(), jump->input_size());
     }
   } catch (const std::exception& e) {
     *error = label() + ": " + e.what();
@@ -178,9 +177,8 @@ TrajectoryEvaluator::TrajectoryEvaluator(const Integrator& integrator, int num_t
 
 // The rollout under control(j, k, x, &u), which writes the step's control into u (sized).
 template <class ControlFunction>
-bool TrajectoryEvaluator::RolloutImpl(const HybridProblem& problem,
-                                      const ControlFunction& control, Trajectory* trajectory,
-                                      std::string* error) {
+bool TrajectoryEvaluator::RolloutImpl(const HybridProblem& problem, const ControlFunction& control,
+                                      Trajectory* trajectory, std::string* error) {
   Integrator& integrator = *integrators_.front();
   const int phases = problem.phase_count();
   trajectory->phases.resize(phases);
@@ -210,8 +208,7 @@ bool TrajectoryEvaluator::RolloutImpl(const HybridProblem& problem,
       }
       if (!integrator.Step(*phase.dynamics, phase.running_cost.get(), pt.x[k], pt.u[k], h,
                            StepOutput::kValue, &step)) {
-        *error = "phase " + std::to_string(j) + " step " + std::to_string(k) + ": " +
-                 step.message;
+        *error = "phase " + std::to_string(j) + " step " + std::to_string(k) + ": " + step.message;
         return false;
       }
       pt.x[k + 1] = step.x_next;
@@ -223,8 +220,8 @@ bool TrajectoryEvaluator::RolloutImpl(const HybridProblem& problem,
     if (j + 1 < phases) {
       const Switch& s = problem.switches[j];
       if (s.via_cost) {
-        if (!CallPointCost(*s.via_cost, j,
-                           pt.x.back(), &cost.switch_via[j], nullptr, nullptr, error)) {
+        if (!CallPointCost(*s.via_cost, j, pt.x.back(), &cost.switch_via[j], nullptr, nullptr,
+                           error)) {
           return false;
         }
         cost.via += cost.switch_via[j];
@@ -232,9 +229,8 @@ bool TrajectoryEvaluator::RolloutImpl(const HybridProblem& problem,
       if (!EvaluateSwitch(problem, j, pt.x.back(), &x, nullptr, error)) return false;
     }
   }
-  if (problem.terminal_cost &&
-      !CallPointCost(*problem.terminal_cost, -1, trajectory->final_state(),
-                     &cost.terminal, nullptr, nullptr, error)) {
+  if (problem.terminal_cost && !CallPointCost(*problem.terminal_cost, -1, trajectory->final_state(),
+                                              &cost.terminal, nullptr, nullptr, error)) {
     return false;
   }
   if (!std::isfinite(cost.total())) {
@@ -247,8 +243,8 @@ bool TrajectoryEvaluator::RolloutImpl(const HybridProblem& problem,
 bool TrajectoryEvaluator::Rollout(const HybridProblem& problem, const ControlLaw& law,
                                   Trajectory* trajectory, std::string* error) {
   return RolloutImpl(
-      problem, [&law](int j, int k, const Vector& x, Vector* u) { *u = law(j, k, x); },
-      trajectory, error);
+      problem, [&law](int j, int k, const Vector& x, Vector* u) { *u = law(j, k, x); }, trajectory,
+      error);
 }
 
 bool TrajectoryEvaluator::Rollout(const HybridProblem& problem, const Controls& controls,
@@ -257,16 +253,14 @@ bool TrajectoryEvaluator::Rollout(const HybridProblem& problem, const Controls& 
   return RolloutUnchecked(problem, controls, trajectory, error);
 }
 
-bool TrajectoryEvaluator::RolloutUnchecked(const HybridProblem& problem,
-                                           const Controls& controls, Trajectory* trajectory,
-                                           std::string* error) {
+bool TrajectoryEvaluator::RolloutUnchecked(const HybridProblem& problem, const Controls& controls,
+                                           Trajectory* trajectory, std::string* error) {
   return RolloutImpl(
       problem, [&controls](int j, int k, const Vector&, Vector* u) { *u = controls[j][k]; },
       trajectory, error);
 }
 
-bool TrajectoryEvaluator::RolloutFeedback(const HybridProblem& problem,
-                                          const Trajectory& reference,
+bool TrajectoryEvaluator::RolloutFeedback(const HybridProblem& problem, const Trajectory& reference,
                                           const std::vector<std::vector<Vector>>& feedforward,
                                           const std::vector<std::vector<Matrix>>& gains,
                                           double alpha, Trajectory* trajectory,
@@ -327,8 +321,8 @@ bool TrajectoryEvaluator::Linearize(const HybridProblem& problem, const Trajecto
       if (!integrators_[t]->Step(*phase.dynamics, phase.running_cost.get(),
                                  trajectory.phases[j].x[k], trajectory.phases[j].u[k],
                                  phase.step_length(), StepOutput::kDerivatives, &r)) {
-        thread_error = "phase " + std::to_string(j) + " step " + std::to_string(k) + ": " +
-                       r.message;
+        thread_error =
+            "phase " + std::to_string(j) + " step " + std::to_string(k) + ": " + r.message;
         return;
       }
     }
@@ -379,8 +373,8 @@ bool TrajectoryEvaluator::Linearize(const HybridProblem& problem, const Trajecto
     }
     if (s.via_cost) {
       double value;
-      if (!CallPointCost(*s.via_cost, j, x_minus,
-                         &value, &lin->via_gradients[j], &lin->via_hessians[j], error)) {
+      if (!CallPointCost(*s.via_cost, j, x_minus, &value, &lin->via_gradients[j],
+                         &lin->via_hessians[j], error)) {
         return false;
       }
     } else {
@@ -391,8 +385,8 @@ bool TrajectoryEvaluator::Linearize(const HybridProblem& problem, const Trajecto
   const int n = static_cast<int>(trajectory.final_state().size());
   if (problem.terminal_cost) {
     double value;
-    if (!CallPointCost(*problem.terminal_cost, -1, trajectory.final_state(),
-                       &value, &lin->terminal_gradient, &lin->terminal_hessian, error)) {
+    if (!CallPointCost(*problem.terminal_cost, -1, trajectory.final_state(), &value,
+                       &lin->terminal_gradient, &lin->terminal_hessian, error)) {
       return false;
     }
   } else {
@@ -417,7 +411,8 @@ Controls NominalControls(const HybridProblem& problem) {
 std::vector<Vector> ResamplePhaseControls(const std::vector<Vector>& source, int n) {
   if (source.empty()) throw std::invalid_argument("ResamplePhaseControls: source has no steps");
   if (n <= 0) {
-    throw std::invalid_argument("ResamplePhaseControls: n = " + std::to_string(n) + ": must be > 0");
+    throw std::invalid_argument("ResamplePhaseControls: n = " + std::to_string(n) +
+                                ": must be > 0");
   }
   const int m = static_cast<int>(source.size());
   std::vector<Vector> out(n, Vector::Zero(source.front().size()));

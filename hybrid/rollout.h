@@ -88,9 +88,9 @@ class TrajectoryEvaluator {
   // Scratch reused by every call.
   StepResult step_;
   Vector x_, dx_, feedback_, x_plus_;
-  std::vector<std::string> errors_;  // one per thread
+  std::vector<std::string> errors_;             // one per thread
   std::vector<std::exception_ptr> exceptions_;  // one per thread
-  std::vector<int> phase_begin_;     // flat index of each phase's first step
+  std::vector<int> phase_begin_;                // flat index of each phase's first step
 };
 
 // Switch j applied to the pre-jump state (the identity if it has no jump), and Gamma when

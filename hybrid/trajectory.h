@@ -14,10 +14,10 @@ namespace multiphase {
 using Controls = std::vector<std::vector<Vector>>;
 
 struct CostBreakdown {
-  double running = 0.0;   // sum of the integrals of l over all phases
-  double via = 0.0;       // sum of psi_j(x(T_j-))
-  double terminal = 0.0;  // phi(x(T_f))
-  double time = 0.0;      // sum of w_j tau_j
+  double running = 0.0;               // sum of the integrals of l over all phases
+  double via = 0.0;                   // sum of psi_j(x(T_j-))
+  double terminal = 0.0;              // phi(x(T_f))
+  double time = 0.0;                  // sum of w_j tau_j
   std::vector<double> phase_running;  // running cost of each phase
   std::vector<double> switch_via;     // psi_j of each switch (0 where there is none)
 

@@ -26,7 +26,8 @@ class WorkerPool {
   // returns when all have returned. task must not throw. No allocation.
   template <class Task>
   void Run(int count, const Task& task) {
-    RunErased(count, [](const void* f, int t) { (*static_cast<const Task*>(f))(t); }, &task);
+    RunErased(
+        count, [](const void* f, int t) { (*static_cast<const Task*>(f))(t); }, &task);
   }
 
  private:

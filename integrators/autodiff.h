@@ -8,10 +8,10 @@
 #ifndef MULTIPHASE_INTEGRATORS_AUTODIFF_H_
 #define MULTIPHASE_INTEGRATORS_AUTODIFF_H_
 
+#include <ceres/jet.h>
+
 #include <array>
 #include <utility>
-
-#include <ceres/jet.h>
 
 #include "integrators/dynamics.h"
 #include "integrators/validation.h"
@@ -87,8 +87,8 @@ class WeightedResidualCost : public RunningCost {
   int state_size() const override { return kStates; }
   int control_size() const override { return kControls; }
 
-  void Evaluate(const Vector& x, const Vector& u, double* l, Vector* lx, Vector* lu,
-                Matrix* lxx, Matrix* lux, Matrix* luu) const override {
+  void Evaluate(const Vector& x, const Vector& u, double* l, Vector* lx, Vector* lu, Matrix* lxx,
+                Matrix* lux, Matrix* luu) const override {
     Eigen::Matrix<double, kResiduals, 1> r;
     const bool derivatives = lx || lu || lxx || lux || luu;
     if (!derivatives) {

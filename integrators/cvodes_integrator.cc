@@ -23,7 +23,7 @@ struct CallbackData {
   const RunningCost* running_cost = nullptr;
   const Vector* u = nullptr;
   double h = 0;
-  int n = 0;                   // states of the model; the CVODES state may carry the cost after them
+  int n = 0;  // states of the model; the CVODES state may carry the cost after them
   int m = 0;
   bool cost_in_state = false;  // see CvodesIntegrator::Workspace
   std::string error;
@@ -128,8 +128,8 @@ int SensitivityRhs(int count, realtype, N_Vector y, N_Vector, N_Vector* yS, N_Ve
   });
 }
 
-int CostSensitivityRhs(int count, realtype, N_Vector y, N_Vector* yS, N_Vector,
-                       N_Vector* yQSdot, void* user_data, N_Vector, N_Vector) {
+int CostSensitivityRhs(int count, realtype, N_Vector y, N_Vector* yS, N_Vector, N_Vector* yQSdot,
+                       void* user_data, N_Vector, N_Vector) {
   return Guarded(user_data, [&](CallbackData& d) {
     d.x = View(y).head(d.n);
     LoadSensitivities(yS, count, d.n, &d.S);
@@ -139,8 +139,8 @@ int CostSensitivityRhs(int count, realtype, N_Vector y, N_Vector* yS, N_Vector,
   });
 }
 
-int RhsJacobian(realtype, N_Vector y, N_Vector, SUNMatrix J, void* user_data, N_Vector,
-                N_Vector, N_Vector) {
+int RhsJacobian(realtype, N_Vector y, N_Vector, SUNMatrix J, void* user_data, N_Vector, N_Vector,
+                N_Vector) {
   return Guarded(user_data, [&](CallbackData& d) {
     d.x = View(y);
     d.equations->RhsJacobian(d.x, &d.jacobian);
@@ -184,8 +184,11 @@ void RecordStats(void* mem, bool sensitivities, CvodesIntegrator::Stats* stats) 
 // uninitialized quadrature-sensitivity history when it raises the order (valgrind and
 // AddressSanitizer builds showed it, and wrong cost gradients with it), so that path is avoided.
 struct CvodesIntegrator::Workspace {
-  Workspace(Method method, const IntegratorOptions& options, int n, int m)
-      : n(n), m(m), parameters(n + m + 1), cost_in_state(method == Method::kAdams) {
+  Workspace(Method method, const IntegratorOptions& options, int state_size, int control_size)
+      : n(state_size),
+        m(control_size),
+        parameters(state_size + control_size + 1),
+        cost_in_state(method == Method::kAdams) {
     const int size = n + (cost_in_state ? 1 : 0);
     state = MakeSerialVector(size, context.get());
     // Fused vector operations run the many small sensitivity-vector updates in single loops.
@@ -202,8 +205,7 @@ struct CvodesIntegrator::Workspace {
     CheckSundialsFlag(CVodeInit(mem, StateRhs, 0.0, state.get()), "CVodeInit");
     CheckSundialsFlag(CVodeSetUserData(mem, &data), "CVodeSetUserData");
     CheckSundialsFlag(CVodeSStolerances(mem, options.rtol, options.atol), "CVodeSStolerances");
-    CheckSundialsFlag(CVodeSetMaxNumSteps(mem, options.max_internal_steps),
-                      "CVodeSetMaxNumSteps");
+    CheckSundialsFlag(CVodeSetMaxNumSteps(mem, options.max_internal_steps), "CVodeSetMaxNumSteps");
     AttachCorrector(mem, method == Method::kBdf, state.get(), context.get(), &corrector);
     if (method == Method::kBdf) CheckSundialsFlag(CVodeSetJacFn(mem, RhsJacobian), "CVodeSetJacFn");
 
@@ -213,9 +215,9 @@ struct CvodesIntegrator::Workspace {
     // state converged. CVODES's defaults for the linear-solver setup were kept: a
     // CVodeSetDeltaGammaMaxLSetup of 0.5 changed nothing and 2 cost 24% more (stale Newton
     // matrices took more sensitivity iterations), and the LU and Jacobian together are ~2%.
-    CheckSundialsFlag(CVodeSensInit(mem, parameters, CV_STAGGERED, SensitivityRhs,
-                                    state_sensitivities->get()),
-                      "CVodeSensInit");
+    CheckSundialsFlag(
+        CVodeSensInit(mem, parameters, CV_STAGGERED, SensitivityRhs, state_sensitivities->get()),
+        "CVodeSensInit");
     CheckSundialsFlag(CVodeSensEEtolerances(mem), "CVodeSensEEtolerances");
     const booleantype errcon = options.sensitivity_error_control ? SUNTRUE : SUNFALSE;
     CheckSundialsFlag(CVodeSetSensErrCon(mem, errcon), "CVodeSetSensErrCon");
@@ -371,8 +373,7 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
   if (ws.cost_in_state) {
     for (int i = 0; i < ws.parameters; ++i) qS[i] = View((*ws.state_sensitivities)[i])[n];
   } else {
-    CheckSundialsFlag(CVodeGetQuadSens(mem, &s, ws.cost_sensitivities->get()),
-                      "CVodeGetQuadSens");
+    CheckSundialsFlag(CVodeGetQuadSens(mem, &s, ws.cost_sensitivities->get()), "CVodeGetQuadSens");
     for (int i = 0; i < ws.parameters; ++i) {
       qS[i] = N_VGetArrayPointer((*ws.cost_sensitivities)[i])[0];
     }
@@ -394,4 +395,3 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
 }
 
 }  // namespace multiphase
-

@@ -8,8 +8,8 @@
 //   cvodes_adams: variable-order Adams-Moulton with fixed-point (functional) iteration, the
 //                 usual choice for non-stiff problems.
 // State and quadrature are in the error test; the sensitivities, by default, are not (see
-// IntegratorOptions::sensitivity_error_control). Every SUNDIALS flag goes through CheckSundialsFlag; a failed solve (e.g.
-// CV_TOO_MUCH_WORK) is reported in StepResult, not thrown.
+// IntegratorOptions::sensitivity_error_control). Every SUNDIALS flag goes through
+// CheckSundialsFlag; a failed solve (e.g. CV_TOO_MUCH_WORK) is reported in StepResult, not thrown.
 #ifndef MULTIPHASE_INTEGRATORS_CVODES_INTEGRATOR_H_
 #define MULTIPHASE_INTEGRATORS_CVODES_INTEGRATOR_H_
 
@@ -36,9 +36,8 @@ class CvodesIntegrator : public Integrator {
   long last_internal_steps() const { return last_stats_.steps; }
   // CVODES's counters for the last call of Step (for profiling and tests).
   struct Stats {
-    long steps = 0, rhs_evals = 0, sensitivity_rhs_evals = 0, linear_setups = 0,
-         jacobian_evals = 0, nonlinear_iterations = 0, sensitivity_nonlinear_iterations = 0,
-         error_test_failures = 0;
+    long steps = 0, rhs_evals = 0, sensitivity_rhs_evals = 0, linear_setups = 0, jacobian_evals = 0,
+         nonlinear_iterations = 0, sensitivity_nonlinear_iterations = 0, error_test_failures = 0;
     int last_order = 0;
     double first_step = 0, last_step = 0;
   };

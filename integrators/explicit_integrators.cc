@@ -59,8 +59,8 @@ namespace {
 // Its buffers: on the stack for fixed sizes, kept in the integrator for dynamic ones.
 template <int N, int M>
 struct Rk4Buffers {
-  static constexpr int P = (N == Eigen::Dynamic || M == Eigen::Dynamic) ? Eigen::Dynamic
-                                                                        : N + M + 1;
+  static constexpr int P =
+      (N == Eigen::Dynamic || M == Eigen::Dynamic) ? Eigen::Dynamic : N + M + 1;
   // sensitivity accumulates S(1) = [A | B | F_h]; S is the current stage's S_i, K its dk_i/dp.
   Eigen::Matrix<double, N, P> sensitivity, S, K;
   Eigen::Matrix<double, P, 1> cost_sensitivity, stage_cost_sensitivity;
@@ -128,7 +128,8 @@ void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
       K.col(n + m) += fm;
     }
     if (running_cost) {
-      stage_cost_sensitivity.noalias() = S.transpose().lazyProduct(h * Eigen::Map<const VectorN>(lx->data(), n));
+      stage_cost_sensitivity.noalias() =
+          S.transpose().lazyProduct(h * Eigen::Map<const VectorN>(lx->data(), n));
       stage_cost_sensitivity.segment(n, m) += h * *lu;
       stage_cost_sensitivity[n + m] += l;
       cost_sensitivity += kB[i] * stage_cost_sensitivity;

@@ -37,9 +37,8 @@ bool AllFinite(const StepResult& r, StepOutput output) {
 
 }  // namespace
 
-bool Integrator::Step(const Dynamics& dynamics, const RunningCost* running_cost,
-                      const Vector& x, const Vector& u, double h, StepOutput output,
-                      StepResult* result) {
+bool Integrator::Step(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
+                      const Vector& u, double h, StepOutput output, StepResult* result) {
   const int n = dynamics.state_size();
   const int m = dynamics.control_size();
   // Cheap tests first: the messages (strings) are built only when a check fails, since this
@@ -93,8 +92,8 @@ bool Integrator::Step(const Dynamics& dynamics, const RunningCost* running_cost,
       try {
         running_cost->Evaluate(x, u, &l, nullptr, nullptr, &result->cost_xx, &result->cost_ux,
                                &result->cost_uu);
-        CheckRunningCostOutput(*running_cost, nullptr, nullptr, &result->cost_xx,
-                               &result->cost_ux, &result->cost_uu);
+        CheckRunningCostOutput(*running_cost, nullptr, nullptr, &result->cost_xx, &result->cost_ux,
+                               &result->cost_uu);
       } catch (const std::exception& e) {
         result->ok = false;
         result->message = name() + ": " + e.what();

@@ -24,11 +24,11 @@ struct StepResult {
   double cost = 0.0;  // c = integral of l over the step (0 without a running cost).
 
   // Filled for StepOutput::kDerivatives.
-  Matrix A;          // dF/dx (n x n).
-  Matrix B;          // dF/du (n x m).
-  Vector F_h;        // dF/dh (n).
-  Vector cost_x;     // dc/dx (n).
-  Vector cost_u;     // dc/du (m).
+  Matrix A;             // dF/dx (n x n).
+  Matrix B;             // dF/du (n x m).
+  Vector F_h;           // dF/dh (n).
+  Vector cost_x;        // dc/dx (n).
+  Vector cost_u;        // dc/du (m).
   double cost_h = 0.0;  // dc/dh.
   // Hessian blocks of c for the backward pass: h times the Hessian of l at (x_k, u_k) (exact
   // for Euler; for exact flows a Gauss-Newton-like approximation that only affects the speed
@@ -89,9 +89,8 @@ class Integrator {
  protected:
   // Fills x_next and cost, and for kDerivatives A, B, F_h, cost_x, cost_u, cost_h. Inputs
   // are validated. Returns false with result->message on a numerical failure.
-  virtual bool DoStep(const Dynamics& dynamics, const RunningCost* running_cost,
-                      const Vector& x, const Vector& u, double h, StepOutput output,
-                      StepResult* result) = 0;
+  virtual bool DoStep(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
+                      const Vector& u, double h, StepOutput output, StepResult* result) = 0;
   // Whether DoStep also fills cost_xx, cost_ux and cost_uu for kDerivatives (h times the
   // Hessian of l at (x_k, u_k)), sparing Step a second evaluation of the running cost.
   virtual bool fills_cost_hessians() const { return false; }

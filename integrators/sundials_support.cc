@@ -1,14 +1,14 @@
 #include "integrators/sundials_support.h"
 
-#include <algorithm>
-#include <cmath>
-#include <cstdlib>
-#include <vector>
-
 #include <cvodes/cvodes.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <vector>
 
 namespace multiphase {
 

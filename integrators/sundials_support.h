@@ -3,23 +3,22 @@
 #ifndef MULTIPHASE_INTEGRATORS_SUNDIALS_SUPPORT_H_
 #define MULTIPHASE_INTEGRATORS_SUNDIALS_SUPPORT_H_
 
-#include <memory>
-#include <stdexcept>
-#include <string>
-
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sundials/sundials_linearsolver.h>
 #include <sundials/sundials_matrix.h>
 #include <sundials/sundials_nonlinearsolver.h>
 
+#include <memory>
+#include <stdexcept>
+#include <string>
+
 namespace multiphase {
 
 // A SUNDIALS call returned a negative flag.
 class SundialsError : public std::runtime_error {
  public:
-  SundialsError(int flag, const std::string& message)
-      : std::runtime_error(message), flag_(flag) {}
+  SundialsError(int flag, const std::string& message) : std::runtime_error(message), flag_(flag) {}
   int flag() const { return flag_; }
 
  private:

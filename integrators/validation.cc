@@ -1,10 +1,10 @@
 #include "integrators/validation.h"
 
-#include "integrators/dynamics.h"
-
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+
+#include "integrators/dynamics.h"
 
 namespace multiphase {
 
@@ -28,9 +28,8 @@ void CheckFinite(const std::string& what, const Eigen::Ref<const Eigen::MatrixXd
   for (Eigen::Index j = 0; j < value.cols(); ++j) {
     for (Eigen::Index i = 0; i < value.rows(); ++i) {
       if (!std::isfinite(value(i, j))) {
-        const std::string index = value.cols() == 1
-                                      ? std::to_string(i)
-                                      : std::to_string(i) + "," + std::to_string(j);
+        const std::string index =
+            value.cols() == 1 ? std::to_string(i) : std::to_string(i) + "," + std::to_string(j);
         throw std::invalid_argument(what + "[" + index + "] = " + FormatNumber(value(i, j)) +
                                     ": must be finite");
       }

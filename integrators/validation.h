@@ -3,9 +3,8 @@
 #ifndef MULTIPHASE_INTEGRATORS_VALIDATION_H_
 #define MULTIPHASE_INTEGRATORS_VALIDATION_H_
 
-#include <string>
-
 #include <Eigen/Dense>
+#include <string>
 
 namespace multiphase {
 

@@ -11,8 +11,7 @@ namespace {
 
 void CheckNonNegative(const std::string& what, double value) {
   if (!(value >= 0.0) || !std::isfinite(value)) {
-    throw std::invalid_argument(what + " = " + FormatNumber(value) +
-                                ": must be >= 0 and finite");
+    throw std::invalid_argument(what + " = " + FormatNumber(value) + ": must be >= 0 and finite");
   }
 }
 
@@ -41,8 +40,8 @@ void MaccepaParameters::Validate(const std::string& what) const {
   CheckNonNegative(what + ".l0", l0);
   // A little slack for l0 = C - B written as a rounded number.
   if (l0 > (C - B) * (1.0 + 1e-12)) {
-    throw std::invalid_argument(what + ".l0 = " + FormatNumber(l0) + ": must be <= C - B = " +
-                                FormatNumber(C - B) +
+    throw std::invalid_argument(what + ".l0 = " + FormatNumber(l0) +
+                                ": must be <= C - B = " + FormatNumber(C - B) +
                                 " (the model has no slack spring: F must stay >= 0)");
   }
 }
@@ -50,8 +49,7 @@ void MaccepaParameters::Validate(const std::string& what) const {
 const BrachiationLinkParameters& BrachiationParameters::links(int mode) const {
   if (mode == 1) return mode1;
   if (mode == 2) return mode2;
-  throw std::invalid_argument("brachiation mode = " + std::to_string(mode) +
-                              ": expected 1 or 2");
+  throw std::invalid_argument("brachiation mode = " + std::to_string(mode) + ": expected 1 or 2");
 }
 
 void BrachiationParameters::Validate() const {
@@ -145,8 +143,7 @@ std::shared_ptr<const GripperTargetCost> MakeGripperTargetCost(
     const BrachiationLinkParameters& links, double distance, const Eigen::Vector4d& weights) {
   links.Validate("gripper target cost links");
   CheckFinite("gripper target distance", distance);
-  return std::make_shared<const GripperTargetCost>(GripperTargetResidual{links, distance},
-                                                   weights);
+  return std::make_shared<const GripperTargetCost>(GripperTargetResidual{links, distance}, weights);
 }
 
 HybridProblem MakeBrachiationProblem(const BrachiationParameters& parameters,
@@ -154,8 +151,8 @@ HybridProblem MakeBrachiationProblem(const BrachiationParameters& parameters,
   parameters.Validate();
   task.Validate();
   const int phases = static_cast<int>(task.bar_distances.size());
-  std::shared_ptr<const BrachiationDynamics> dynamics[2] = {
-      MakeBrachiationDynamics(parameters, 1), MakeBrachiationDynamics(parameters, 2)};
+  std::shared_ptr<const BrachiationDynamics> dynamics[2] = {MakeBrachiationDynamics(parameters, 1),
+                                                            MakeBrachiationDynamics(parameters, 2)};
   const auto running_cost = MakeBrachiationEffortCost(parameters, task);
   const auto jump = MakeBrachiationGraspJump();
   const Vector lower = parameters.command_lower, upper = parameters.command_upper;
@@ -178,9 +175,9 @@ HybridProblem MakeBrachiationProblem(const BrachiationParameters& parameters,
     phase.nominal_control = Vector::Zero(2).cwiseMax(lower).cwiseMin(upper);
     problem.phases.push_back(phase);
 
-    const auto target = MakeGripperTargetCost(
-        parameters.links(mode), task.bar_distances[j],
-        j + 1 < phases ? task.via_weights : task.terminal_weights);
+    const auto target =
+        MakeGripperTargetCost(parameters.links(mode), task.bar_distances[j],
+                              j + 1 < phases ? task.via_weights : task.terminal_weights);
     if (j + 1 < phases) {
       problem.switches.push_back(Switch{jump, target});  // via cost on the pre-grasp state
     } else {

@@ -19,9 +19,9 @@
 //   M(q) qdd + C(q,qd) qd + g(q) + D qd = [0; tau],  qm_dd + 2 alpha qm_d + alpha^2 qm = alpha^2 u,
 //   a = qm1 - q2, gamma = sqrt(B^2 + C^2 - 2 B C cos a), l = gamma + r_d qm2,
 //   F = kappa (l - l0) (36), tau = (B C sin a / gamma) F (35), K = -dtau/dq2 (9).
-// The state-space form follows docs/models.md, not the paper's (11), which has two typos: the damping
-// term there reads D xdot_2 (it is D x_2 = D qd) and x_3 is written qd_m (it is q_m).
-// The mode switches at each grasp (links swap roles), sequence 1, 2, 1, 2, with the affine jump
+// The state-space form follows docs/models.md, not the paper's (11), which has two typos: the
+// damping term there reads D xdot_2 (it is D x_2 = D qd) and x_3 is written qd_m (it is q_m). The
+// mode switches at each grasp (links swap roles), sequence 1, 2, 1, 2, with the affine jump
 // (37)-(38) x+ = Gamma x- + gamma.
 #ifndef MULTIPHASE_MODELS_BRACHIATION_H_
 #define MULTIPHASE_MODELS_BRACHIATION_H_
@@ -40,14 +40,14 @@ namespace multiphase {
 
 // The links of one mode. Defaults: mode 1, link 1 (the heavier) holds the bar [NAK].
 struct BrachiationLinkParameters {
-  double m1 = 0.42;             // kg [NAK]
-  double m2 = 0.23;             // kg [NAK]
-  double l1 = 0.25;             // m [NAK]
-  double l2 = 0.25;             // m [NAK]
-  double lc1 = 0.135;           // m [NAK]
-  double lc2 = 0.0983478261;    // m [NAK]
-  double I1 = 2.184448e-3;      // kg m^2 [NAK]
-  double I2 = 1.7791702e-3;     // kg m^2 [NAK]; includes 8.2712e-4 reflected motor inertia
+  double m1 = 0.42;           // kg [NAK]
+  double m2 = 0.23;           // kg [NAK]
+  double l1 = 0.25;           // m [NAK]
+  double l2 = 0.25;           // m [NAK]
+  double lc1 = 0.135;         // m [NAK]
+  double lc2 = 0.0983478261;  // m [NAK]
+  double I1 = 2.184448e-3;    // kg m^2 [NAK]
+  double I2 = 1.7791702e-3;   // kg m^2 [NAK]; includes 8.2712e-4 reflected motor inertia
 
   // Throws std::invalid_argument naming `what`.field unless masses, lengths and inertias are
   // > 0 and finite and 0 <= lc_i (finite).
@@ -58,14 +58,14 @@ struct BrachiationLinkParameters {
 // moved to the second link [NAK].
 inline BrachiationLinkParameters DefaultBrachiationMode2Links() {
   BrachiationLinkParameters p;
-  p.m1 = 0.23;          // [NAK]
-  p.m2 = 0.42;          // [NAK]
-  p.l1 = 0.25;          // [NAK]
-  p.l2 = 0.25;          // [NAK]
-  p.lc1 = 0.1516522;    // [NAK] = l2 - lc2 of mode 1
-  p.lc2 = 0.115;        // [NAK] = l1 - lc1 of mode 1
-  p.I1 = 9.520502e-4;   // [NAK] = I2 of mode 1 minus the motor inertia
-  p.I2 = 3.011568e-3;   // [NAK] = I1 of mode 1 plus the motor inertia
+  p.m1 = 0.23;         // [NAK]
+  p.m2 = 0.42;         // [NAK]
+  p.l1 = 0.25;         // [NAK]
+  p.l2 = 0.25;         // [NAK]
+  p.lc1 = 0.1516522;   // [NAK] = l2 - lc2 of mode 1
+  p.lc2 = 0.115;       // [NAK] = l1 - lc1 of mode 1
+  p.I1 = 9.520502e-4;  // [NAK] = I2 of mode 1 minus the motor inertia
+  p.I2 = 3.011568e-3;  // [NAK] = I1 of mode 1 plus the motor inertia
   return p;
 }
 
@@ -84,7 +84,7 @@ struct MaccepaParameters {
 };
 
 struct BrachiationParameters {
-  BrachiationLinkParameters mode1;                                 // [NAK]
+  BrachiationLinkParameters mode1;                                   // [NAK]
   BrachiationLinkParameters mode2 = DefaultBrachiationMode2Links();  // [NAK]
   Eigen::Vector2d damping = Eigen::Vector2d(0.01, 0.01);  // D, N m s/rad, both modes [NAK]
   double gravity = 9.80665;                               // m/s^2 [NAK]
@@ -142,8 +142,7 @@ T MaccepaTension(const MaccepaParameters& p, const T& q2, const T& qm1, const T&
 template <typename T>
 T MaccepaTorque(const MaccepaParameters& p, const T& q2, const T& qm1, const T& qm2) {
   using std::sin;
-  return p.B * p.C * sin(qm1 - q2) / MaccepaGamma(p, q2, qm1) *
-         MaccepaTension(p, q2, qm1, qm2);
+  return p.B * p.C * sin(qm1 - q2) / MaccepaGamma(p, q2, qm1) * MaccepaTension(p, q2, qm1, qm2);
 }
 
 // Joint stiffness K = -dtau/dq2 = dtau/da in closed form:
@@ -196,8 +195,8 @@ void BrachiationMassMatrix(const BrachiationLinkParameters& p, const T& q2, T* m
   const T coupling = p.m2 * p.l1 * p.lc2 * cos(q2);
   *m22 = T(p.I2 + p.m2 * p.lc2 * p.lc2);
   *m12 = *m22 + coupling;
-  *m11 = T(p.I1 + p.I2 + p.m1 * p.lc1 * p.lc1 + p.m2 * (p.l1 * p.l1 + p.lc2 * p.lc2)) +
-         2.0 * coupling;
+  *m11 =
+      T(p.I1 + p.I2 + p.m1 * p.lc1 * p.lc1 + p.m2 * (p.l1 * p.l1 + p.lc2 * p.lc2)) + 2.0 * coupling;
 }
 
 // Kinetic energy of the links 0.5 qd' M qd plus their potential energy in gravity (zero with
@@ -210,8 +209,8 @@ T BrachiationEnergy(const BrachiationLinkParameters& p, const MaccepaParameters&
   T m11, m12, m22;
   BrachiationMassMatrix(p, x[1], &m11, &m12, &m22);
   const T kinetic = 0.5 * (m11 * x[2] * x[2] + 2.0 * m12 * x[2] * x[3] + m22 * x[3] * x[3]);
-  const T potential = -gravity * (p.m1 * p.lc1 * cos(x[0]) +
-                                  p.m2 * (p.l1 * cos(x[0]) + p.lc2 * cos(x[0] + x[1])));
+  const T potential =
+      -gravity * (p.m1 * p.lc1 * cos(x[0]) + p.m2 * (p.l1 * cos(x[0]) + p.lc2 * cos(x[0] + x[1])));
   return kinetic + potential + MaccepaSpringEnergy(maccepa, x[1], x[4], x[5]);
 }
 

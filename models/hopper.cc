@@ -311,7 +311,8 @@ EventSimulator MakeHopperSimulator(const HopperParameters& params,
 
 std::shared_ptr<const RunningCost> MakeHopperControlCost(const Eigen::Vector4d& R) {
   for (int i = 0; i < kControls; ++i) CheckPositive("hopper R[" + std::to_string(i) + "]", R[i]);
-  return std::make_shared<WeightedResidualCost<HopperControlResidual, kStates, kControls, kControls>>(
+  return std::make_shared<
+      WeightedResidualCost<HopperControlResidual, kStates, kControls, kControls>>(
       HopperControlResidual{}, R);
 }
 
@@ -332,15 +333,17 @@ CycleEvents MakeHopperCycleEvents(const HopperParameters& params, const Trajecto
     CheckSize("hopper cycle state", x.size(), kStates);
     double g;
     Matrix jacobian;
-    EvaluateWithJacobian<kStates, 1>([&](const auto* z, auto* y) { y[0] = guard(params, z); }, x.data(), &g,
-                                     &jacobian);
+    EvaluateWithJacobian<kStates, 1>([&](const auto* z, auto* y) { y[0] = guard(params, z); },
+                                     x.data(), &g, &jacobian);
     return Vector(jacobian.row(0).transpose());
   };
   CycleEvents events;
-  events.switch_guard_gradients = {gradient([](const auto& p, const auto* z) { return HopperTouchdownGuard(p, z); },
-                                            cycle.phases[0].x.back())};
+  events.switch_guard_gradients = {
+      gradient([](const auto& p, const auto* z) { return HopperTouchdownGuard(p, z); },
+               cycle.phases[0].x.back())};
   events.end_guard_gradient =
-      gradient([](const auto& p, const auto* z) { return HopperLiftoffGuard(p, z); }, cycle.phases[1].x.back());
+      gradient([](const auto& p, const auto* z) { return HopperLiftoffGuard(p, z); },
+               cycle.phases[1].x.back());
   Vector unused;
   MakeHopperLiftoffJump()->Evaluate(cycle.phases[1].x.back(), &unused, &events.closure_jacobian);
   return events;

@@ -369,9 +369,9 @@ EventSimulator MakeHopperSimulator(const HopperParameters& params,
 
 // The running cost u' R u (R diagonal, entries > 0, else std::invalid_argument).
 std::shared_ptr<const RunningCost> MakeHopperControlCost(const Eigen::Vector4d& R);
-// Bryson's rule (Bryson & Ho, Applied Optimal Control, 1975) for control weights: R_i = 1 / u_i,max^2 with
-// u_i,max the larger |bound| of control i, so every control costs 1 at its largest value.
-// Throws std::invalid_argument if a control's bounds are both 0 or infinite.
+// Bryson's rule (Bryson & Ho, Applied Optimal Control, 1975) for control weights: R_i = 1 /
+// u_i,max^2 with u_i,max the larger |bound| of control i, so every control costs 1 at its largest
+// value. Throws std::invalid_argument if a control's bounds are both 0 or infinite.
 Eigen::Vector4d HopperBrysonWeights(const HopperTaskParameters& task);
 
 // The hopping cycle's events for ComputePeriodicGains: touchdown ends the flight (phase 0) and

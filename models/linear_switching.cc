@@ -56,8 +56,8 @@ HybridProblem MakeLinearSwitchingProblem(const LinearSwitchingParameters& p) {
     s.via_cost = std::make_shared<QuadraticPointCost>(via_Q, Eigen::Vector2d(p.via_targets[j], 0));
     problem.switches.push_back(s);
   }
-  problem.terminal_cost = std::make_shared<QuadraticPointCost>(
-      p.final_weight * Matrix::Identity(2, 2), p.final_target);
+  problem.terminal_cost =
+      std::make_shared<QuadraticPointCost>(p.final_weight * Matrix::Identity(2, 2), p.final_target);
   problem.Validate();
   return problem;
 }

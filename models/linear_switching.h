@@ -33,16 +33,16 @@ using LinearOscillator = AutoDiffDynamics<LinearOscillatorModel, 2, 1>;
 Vector LinearOscillatorFlow(double stiffness, const Vector& x0, double u, double t);
 
 struct LinearSwitchingParameters {
-  std::array<double, 3> stiffness = {1.0, 2.0, 5.0};  // k_1..k_3 [PAPER]
-  std::array<double, 2> jump_diagonal = {1.0, 0.5};   // Gamma = diag(1, 0.5) [PAPER]
-  Vector initial_state = Vector::Zero(2);              // x0 [PAPER]
-  std::array<double, 2> via_targets = {2.0, 5.0};      // x1,1*, x1,2* [PAPER]
+  std::array<double, 3> stiffness = {1.0, 2.0, 5.0};          // k_1..k_3 [PAPER]
+  std::array<double, 2> jump_diagonal = {1.0, 0.5};           // Gamma = diag(1, 0.5) [PAPER]
+  Vector initial_state = Vector::Zero(2);                     // x0 [PAPER]
+  std::array<double, 2> via_targets = {2.0, 5.0};             // x1,1*, x1,2* [PAPER]
   Vector final_target = (Vector(2) << -5.0, 0.0).finished();  // xf* [PAPER]
-  double via_weight = 500.0;                           // Q_Tj [PAPER]
-  double final_weight = 500.0;                         // Q_Tf = diag(500, 500) [PAPER]
-  double control_weight = 0.1;                         // R [PAPER]
-  std::array<double, 3> durations = {1.0, 1.0, 1.0};   // (T_1, T_2, T_f) = (1, 2, 3) [PAPER]
-  double step = 0.01;                                  // ASSUMED (not in the paper)
+  double via_weight = 500.0;                                  // Q_Tj [PAPER]
+  double final_weight = 500.0;                                // Q_Tf = diag(500, 500) [PAPER]
+  double control_weight = 0.1;                                // R [PAPER]
+  std::array<double, 3> durations = {1.0, 1.0, 1.0};          // (T_1, T_2, T_f) = (1, 2, 3) [PAPER]
+  double step = 0.01;                                         // ASSUMED (not in the paper)
 
   // Throws std::invalid_argument naming the offending parameter.
   void Validate() const;

@@ -48,6 +48,8 @@
 //     their rollouts on tiny steps here); stop when an accepted step changes J by less than
 //     3e-6 J (--ilqr-tolerance). The outer loop stops at |dJ/dtau| <= 0.01 J (about 0.04 /s,
 //     i.e. about 0.1 ms from the optimum at the curvature measured along tau_2, ~370 /s^2).
+#include "models/brachiation.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -58,7 +60,6 @@
 #include "hybrid/individual.h"
 #include "integrators/integrator_factory.h"
 #include "integrators/validation.h"
-#include "models/brachiation.h"
 #include "studies/study_support.h"
 #include "temporal/temporal_optimizer.h"
 
@@ -73,16 +74,15 @@ double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
 }
 
-
 // What the task asks for at each bar, and the rest of the report, at one trajectory.
 struct Measures {
-  Vector T;                          // T_1, T_2, T_3, T_f
+  Vector T;  // T_1, T_2, T_3, T_f
   CostBreakdown cost;
-  std::vector<double> error_mm;      // |r - r*| at each bar, mm (pre-grasp; the end)
-  std::vector<double> speed;         // |rdot| there, m/s
-  double peak_tension = 0.0;         // max F, N
-  double max_abs_q2 = 0.0;           // rad; >= pi would put link 2 through link 1 (no joint limit)
-  double bound_violation = 0.0;      // max distance of a command outside its bounds
+  std::vector<double> error_mm;  // |r - r*| at each bar, mm (pre-grasp; the end)
+  std::vector<double> speed;     // |rdot| there, m/s
+  double peak_tension = 0.0;     // max F, N
+  double max_abs_q2 = 0.0;       // rad; >= pi would put link 2 through link 1 (no joint limit)
+  double bound_violation = 0.0;  // max distance of a command outside its bounds
   std::vector<int> steps;
 };
 
@@ -101,7 +101,8 @@ Measures Measure(const BrachiationParameters& parameters, const BrachiationTaskP
     m.error_mm.push_back(1e3 * std::hypot(r[0] - task.bar_distances[j], r[1]));
     m.speed.push_back(std::hypot(rd[0], rd[1]));
     for (const Vector& s : pt.x) {
-      m.peak_tension = std::max(m.peak_tension, MaccepaTension(parameters.maccepa, s[1], s[4], s[5]));
+      m.peak_tension =
+          std::max(m.peak_tension, MaccepaTension(parameters.maccepa, s[1], s[4], s[5]));
       m.max_abs_q2 = std::max(m.max_abs_q2, std::abs(s[1]));
     }
     const Phase& phase = problem.phases[j];
@@ -164,9 +165,8 @@ void Store(ResultFile* results, const std::string& id, const std::string& integr
 // handhold of phase j is bar j, at the sum of the earlier distances), joint and servo angles,
 // commands, tension and the cumulative running cost.
 void WriteTrajectory(CsvWriter* csv, const std::string& case_name, const std::string& integrator,
-                     const BrachiationParameters& parameters,
-                     const BrachiationTaskParameters& task, const HybridProblem& problem,
-                     const Trajectory& trajectory) {
+                     const BrachiationParameters& parameters, const BrachiationTaskParameters& task,
+                     const HybridProblem& problem, const Trajectory& trajectory) {
   double t0 = problem.initial_time, handhold = 0.0, cumulative = 0.0;
   for (int j = 0; j < problem.phase_count(); ++j) {
     const BrachiationLinkParameters& links = parameters.links(j % 2 == 0 ? 1 : 2);
@@ -213,22 +213,28 @@ void AddNotes(ResultFile* results, const std::vector<std::string>& integrators) 
     results->Set("brach.J_ratio", name, individual / complete);
     results->Set("brach.J_ratio_without_time_cost", name, individual_rest / complete_rest);
     ratios += (ratios.empty() ? "" : ", ") + name + Format(" %.2f", individual / complete);
-    effort_ratios += (effort_ratios.empty() ? "" : ", ") + name + Format(" %.2f", individual_rest / complete_rest);
+    effort_ratios += (effort_ratios.empty() ? "" : ", ") + name +
+                     Format(" %.2f", individual_rest / complete_rest);
     const auto& T = results->json().at("brach.complete_timeopt.T").at(name);
     tf += (tf.empty() ? "" : ", ") + name + Format(" %.3f s", T.back().get<double>());
-    errors += (errors.empty() ? "" : ", ") + name +
-              Format(" %.1f mm", Number(*results, "brach.complete_timeopt.max_gripper_error_mm", name));
+    errors +=
+        (errors.empty() ? "" : ", ") + name +
+        Format(" %.1f mm", Number(*results, "brach.complete_timeopt.max_gripper_error_mm", name));
   }
-  results->Set("brach.J_ratio", "note",
-               Format("J_ind_fixed / J_complete_timeopt; the paper's 94.65 / 33.10 = %.2f", paper_ratio));
+  results->Set(
+      "brach.J_ratio", "note",
+      Format("J_ind_fixed / J_complete_timeopt; the paper's 94.65 / 33.10 = %.2f", paper_ratio));
   results->Set("brach.J_ratio_without_time_cost", "note",
-               "the same ratio without the time cost w_T T_1 (about 2 of each J here, with w_T = 1 ASSUMED)");
+               "the same ratio without the time cost w_T T_1 (about 2 of each J here, with w_T = 1 "
+               "ASSUMED)");
   const std::string weights =
-      "the cost weights are ASSUMED (docs/models.md Sec. 2; see brach.assumed), so absolute J is not "
+      "the cost weights are ASSUMED (docs/models.md Sec. 2; see brach.assumed), so absolute J is "
+      "not "
       "comparable with the paper's; ";
   results->Set("brach.complete_timeopt.J", "note",
                weights + "what must hold is the ratio J_ind_fixed / J_complete_timeopt: " + ratios +
-                   Format(" (paper %.2f); without the time cost w_T T_1: ", paper_ratio) + effort_ratios);
+                   Format(" (paper %.2f); without the time cost w_T T_1: ", paper_ratio) +
+                   effort_ratios);
   results->Set("brach.ind_fixed.J", "note",
                weights + "same fixed switch times as the paper; ratio to the complete solution " +
                    ratios + Format(" (paper %.2f)", paper_ratio));
@@ -242,13 +248,16 @@ void AddNotes(ResultFile* results, const std::vector<std::string>& integrators) 
   for (const std::string& name : integrators) {
     const auto& tau = results->json().at("brach.complete_timeopt.start_durations").at(name);
     start += (start.empty() ? "" : "; ") + name +
-             Format(" %.4f at durations (%.3f, %.3f, ", Number(*results, "brach.complete_timeopt.J_at_start_times", name),
+             Format(" %.4f at durations (%.3f, %.3f, ",
+                    Number(*results, "brach.complete_timeopt.J_at_start_times", name),
                     tau[0].get<double>(), tau[1].get<double>()) +
              Format("%.3f, %.3f)", tau[2].get<double>(), tau[3].get<double>());
   }
   results->Set("brach.complete_timeopt.J_at_start_times", "note",
-               "J* of the complete optimization where the time optimization started (the paper's fixed times, "
-               "or euler's optimized durations for a warm-started integrator): " + start);
+               "J* of the complete optimization where the time optimization started (the paper's "
+               "fixed times, "
+               "or euler's optimized durations for a warm-started integrator): " +
+                   start);
 }
 
 int Main(int argc, char** argv) {
@@ -260,34 +269,39 @@ int Main(int argc, char** argv) {
   std::string method_name = "gradient_descent";
   BrachiationFirstGuess guess;
   po::options_description extra("Brachiation options");
-  extra.add_options()
-      ("coarse-dt", po::value<double>(&coarse_dt)->default_value(coarse_dt),
-       "control step of the adaptive integrators (cvodes_*), s; --dt sets Euler's and RK4's")
-      ("temporal-method", po::value<std::string>(&method_name)->default_value(method_name),
-       "time optimization: gradient_descent (the paper's (28)) or lbfgs (Ceres)")
-      ("learning-rate", po::value<double>(&learning_rate)->default_value(learning_rate),
-       "eta of the paper's gradient descent on beta (28)")
-      ("outer-iterations", po::value<int>(&outer_iterations)->default_value(outer_iterations),
-       "iteration limit of the time optimization")
-      ("ilqr-tolerance", po::value<double>(&ilqr_tolerance)->default_value(ilqr_tolerance),
-       "iLQR stops when an accepted step changes J by less than this times J")
-      ("ilqr-iterations", po::value<int>(&ilqr_iterations)->default_value(ilqr_iterations),
-       "iteration limit of each iLQR solve")
-      ("min-duration", po::value<double>(&min_duration)->default_value(min_duration),
-       "lbfgs: lower bound on each phase duration, s")
-      ("pump-amplitude", po::value<double>(&guess.pump_amplitude)->default_value(guess.pump_amplitude),
-       "first guess: qm1 command amplitude of the swing-up, rad")
-      ("pump-frequency", po::value<double>(&guess.pump_frequency)->default_value(guess.pump_frequency),
-       "first guess: frequency of the swing-up's qm1 command, rad/s")
-      ("pump-pretension", po::value<double>(&guess.pump_pretension)->default_value(guess.pump_pretension),
-       "first guess: qm2 command during the swing-up, rad");
+  extra.add_options()(
+      "coarse-dt", po::value<double>(&coarse_dt)->default_value(coarse_dt),
+      "control step of the adaptive integrators (cvodes_*), s; --dt sets Euler's and RK4's")(
+      "temporal-method", po::value<std::string>(&method_name)->default_value(method_name),
+      "time optimization: gradient_descent (the paper's (28)) or lbfgs (Ceres)")(
+      "learning-rate", po::value<double>(&learning_rate)->default_value(learning_rate),
+      "eta of the paper's gradient descent on beta (28)")(
+      "outer-iterations", po::value<int>(&outer_iterations)->default_value(outer_iterations),
+      "iteration limit of the time optimization")(
+      "ilqr-tolerance", po::value<double>(&ilqr_tolerance)->default_value(ilqr_tolerance),
+      "iLQR stops when an accepted step changes J by less than this times J")(
+      "ilqr-iterations", po::value<int>(&ilqr_iterations)->default_value(ilqr_iterations),
+      "iteration limit of each iLQR solve")(
+      "min-duration", po::value<double>(&min_duration)->default_value(min_duration),
+      "lbfgs: lower bound on each phase duration, s")(
+      "pump-amplitude",
+      po::value<double>(&guess.pump_amplitude)->default_value(guess.pump_amplitude),
+      "first guess: qm1 command amplitude of the swing-up, rad")(
+      "pump-frequency",
+      po::value<double>(&guess.pump_frequency)->default_value(guess.pump_frequency),
+      "first guess: frequency of the swing-up's qm1 command, rad/s")(
+      "pump-pretension",
+      po::value<double>(&guess.pump_pretension)->default_value(guess.pump_pretension),
+      "first guess: qm2 command during the swing-up, rad");
   StudyOptions options;
   if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "cvodes_bdf"}, &extra, &options)) return 0;
   if (method_name != "gradient_descent" && method_name != "lbfgs")
-    throw std::invalid_argument("--temporal-method '" + method_name + "': expected gradient_descent or lbfgs");
+    throw std::invalid_argument("--temporal-method '" + method_name +
+                                "': expected gradient_descent or lbfgs");
   const TemporalMethod method =
       method_name == "lbfgs" ? TemporalMethod::kLbfgs : TemporalMethod::kGradientDescent;
-  if (!(coarse_dt > 0)) throw std::invalid_argument("--coarse-dt = " + FormatNumber(coarse_dt) + ": must be > 0");
+  if (!(coarse_dt > 0))
+    throw std::invalid_argument("--coarse-dt = " + FormatNumber(coarse_dt) + ": must be > 0");
   // Every option is checked here, before the first solve: not after the Euler run.
   RequirePositive("--learning-rate", learning_rate);
   RequireAtLeastOne("--outer-iterations", outer_iterations);
@@ -323,48 +337,57 @@ int Main(int argc, char** argv) {
   }
 
   ResultFile results(kStudy);
-  nlohmann::json assumed = {
-      {"R1", ToJson(nominal_task.R1)}, {"R2", nominal_task.R2},
-      {"Q_Tj", ToJson(nominal_task.via_weights)}, {"Q_Tf", ToJson(nominal_task.terminal_weights)},
-      {"w_T", nominal_task.time_weight}, {"x0", ToJson(nominal_task.initial_state)},
-      {"nominal_step", nominal_task.step},
-      {"first_guess", {{"swing_up", "qm1 = A sin(omega t), qm2 = c"}, {"A", guess.pump_amplitude},
-                       {"omega", guess.pump_frequency}, {"c", guess.pump_pretension},
-                       {"later_swings", "qm1 = qm1(0+) cos(pi t / tau), qm2 = qm2(0+)"}}}};
+  nlohmann::json assumed = {{"R1", ToJson(nominal_task.R1)},
+                            {"R2", nominal_task.R2},
+                            {"Q_Tj", ToJson(nominal_task.via_weights)},
+                            {"Q_Tf", ToJson(nominal_task.terminal_weights)},
+                            {"w_T", nominal_task.time_weight},
+                            {"x0", ToJson(nominal_task.initial_state)},
+                            {"nominal_step", nominal_task.step},
+                            {"first_guess",
+                             {{"swing_up", "qm1 = A sin(omega t), qm2 = c"},
+                              {"A", guess.pump_amplitude},
+                              {"omega", guess.pump_frequency},
+                              {"c", guess.pump_pretension},
+                              {"later_swings", "qm1 = qm1(0+) cos(pi t / tau), qm2 = qm2(0+)"}}}};
   results.Set("brach.assumed", "all", assumed);
-  results.Set("brach.cvodes_tolerances", "all",
-              {{"rtol", options.integrator_options.rtol}, {"atol", options.integrator_options.atol}});
+  results.Set(
+      "brach.cvodes_tolerances", "all",
+      {{"rtol", options.integrator_options.rtol}, {"atol", options.integrator_options.atol}});
   {
     char text[512];
-    std::snprintf(text, sizeof text,
-                  "ASSUMED (docs/models.md Sec. 2), not published: R1 = diag(%g, %g), R2 = %g, Q_Tj = Q_Tf = "
-                  "diag(%g, %g, %g, %g), w_T = %g, x0 = 0 (hanging at rest), nominal step %g s; first guess "
-                  "qm1 = %g sin(%g t), qm2 = %g for the swing-up, qm1 = qm1(0+) cos(pi t/tau), qm2 = qm2(0+) after",
-                  nominal_task.R1[0], nominal_task.R1[1], nominal_task.R2, nominal_task.via_weights[0],
-                  nominal_task.via_weights[1], nominal_task.via_weights[2], nominal_task.via_weights[3],
-                  nominal_task.time_weight, nominal_task.step, guess.pump_amplitude, guess.pump_frequency,
-                  guess.pump_pretension);
+    std::snprintf(
+        text, sizeof text,
+        "ASSUMED (docs/models.md Sec. 2), not published: R1 = diag(%g, %g), R2 = %g, Q_Tj = Q_Tf = "
+        "diag(%g, %g, %g, %g), w_T = %g, x0 = 0 (hanging at rest), nominal step %g s; first guess "
+        "qm1 = %g sin(%g t), qm2 = %g for the swing-up, qm1 = qm1(0+) cos(pi t/tau), qm2 = qm2(0+) "
+        "after",
+        nominal_task.R1[0], nominal_task.R1[1], nominal_task.R2, nominal_task.via_weights[0],
+        nominal_task.via_weights[1], nominal_task.via_weights[2], nominal_task.via_weights[3],
+        nominal_task.time_weight, nominal_task.step, guess.pump_amplitude, guess.pump_frequency,
+        guess.pump_pretension);
     results.Set("brach.assumed", "note", text);
   }
   results.Set("brach.cvodes_tolerances", "note",
               "rtol " + FormatNumber(options.integrator_options.rtol) + ", atol " +
                   FormatNumber(options.integrator_options.atol));
   const std::string strategy =
-              "euler at " + FormatNumber(fine_dt) + " s; adaptive integrators on a " + FormatNumber(coarse_dt) +
-                  " s control grid, warm-started from the euler solution resampled; complete case started "
-                  "from the individual solution at the paper's times; time optimization by " +
-                  (method == TemporalMethod::kGradientDescent
-                       ? "the paper's gradient descent on beta (28), eta = " + FormatNumber(learning_rate)
-                       : std::string("Ceres L-BFGS")) +
-                  " (free final time), alternating with warm-started iLQR";
+      "euler at " + FormatNumber(fine_dt) + " s; adaptive integrators on a " +
+      FormatNumber(coarse_dt) +
+      " s control grid, warm-started from the euler solution resampled; complete case started "
+      "from the individual solution at the paper's times; time optimization by " +
+      (method == TemporalMethod::kGradientDescent
+           ? "the paper's gradient descent on beta (28), eta = " + FormatNumber(learning_rate)
+           : std::string("Ceres L-BFGS")) +
+      " (free final time), alternating with warm-started iLQR";
   results.Set("brach.strategy", "all", strategy);
   results.Set("brach.strategy", "note", strategy);
 
   const std::string csv_path = options.out_dir + "/brachiation_trajectories.csv";
   auto csv = std::make_unique<CsvWriter>(
-      csv_path, std::vector<std::string>{"case", "integrator", "phase", "t", "q1", "q2", "qm1", "qm2",
-                                         "u1", "u2", "F", "cum_running", "bar_x", "target_x", "elbow_x",
-                                         "elbow_y", "gripper_x", "gripper_y"});
+      csv_path, std::vector<std::string>{"case", "integrator", "phase", "t", "q1", "q2", "qm1",
+                                         "qm2", "u1", "u2", "F", "cum_running", "bar_x", "target_x",
+                                         "elbow_x", "elbow_y", "gripper_x", "gripper_y"});
   std::map<std::string, CaseResult> euler_cases;  // warm starts for the adaptive integrators
   std::vector<std::string> summary_lines;
 
@@ -385,19 +408,22 @@ int Main(int argc, char** argv) {
 
     // ---- Individual optimization at the paper's fixed times ----
     const HybridProblem fixed_problem = MakeBrachiationProblem(parameters, task);
-    Progress(kStudy, name + ": individual optimization at the fixed times (2.0, 2.6, 3.1, 3.75), step " +
-                         FormatNumber(task.step) + " s" + (warm ? ", warm-started from euler" : ""));
+    Progress(kStudy,
+             name + ": individual optimization at the fixed times (2.0, 2.6, 3.1, 3.75), step " +
+                 FormatNumber(task.step) + " s" + (warm ? ", warm-started from euler" : ""));
     HybridIlqr solver(*integrator, ilqr);
     {  // Why a first guess is needed: the swing-up alone from u = 0, the nominal control.
       const HybridProblem swing_up = PhaseSubproblem(fixed_problem, 0, fixed_problem.initial_state);
       IlqrSolution zero;
       const IlqrSummary s = solver.Solve(swing_up, nullptr, &zero);
       results.Set("brach.zero_first_guess", name,
-                  {{"J", zero.cost()}, {"iterations", s.iterations.size()},
+                  {{"J", zero.cost()},
+                   {"iterations", s.iterations.size()},
                    {"max_abs_Qu", s.iterations.empty() ? 0.0 : s.iterations.back().gradient_norm},
                    {"termination", std::string(ToString(s.termination)) + ": " + s.message}});
       results.Set("brach.zero_first_guess", "note",
-                  "the swing-up alone from u = 0 (hanging at rest): a stationary point of J, iLQR stops at once");
+                  "the swing-up alone from u = 0 (hanging at rest): a stationary point of J, iLQR "
+                  "stops at once");
     }
     auto t0 = Clock::now();
     int phase_index = 0, ind_iterations = 0;
@@ -405,16 +431,18 @@ int Main(int argc, char** argv) {
     const IndividualSolution ind = SolveIndividually(
         fixed_problem, *integrator, [&](HybridProblem* sub, IlqrSolution* solution) {
           const int j = phase_index++;
-          const Controls u0 = {warm ? ResamplePhaseControls(euler_cases["ind_fixed"].trajectory.phases[j].u,
-                                                    sub->phases[0].steps)
-                                    : BrachiationGuessControls(sub->phases[0], j, sub->initial_state, guess)};
+          const Controls u0 = {
+              warm ? ResamplePhaseControls(euler_cases["ind_fixed"].trajectory.phases[j].u,
+                                           sub->phases[0].steps)
+                   : BrachiationGuessControls(sub->phases[0], j, sub->initial_state, guess)};
           const IlqrSummary s = solver.Solve(*sub, &u0, solution);
           ind_iterations += static_cast<int>(s.iterations.size());
           ind_termination += (j ? "; " : "") + std::string(ToString(s.termination));
           Progress(kStudy, "  swing " + std::to_string(j + 1) + ": " + s.BriefReport());
           return s;
         });
-    if (!ind.IsSolutionUsable()) throw std::runtime_error(name + ": individual optimization failed: " + ind.message);
+    if (!ind.IsSolutionUsable())
+      throw std::runtime_error(name + ": individual optimization failed: " + ind.message);
     CaseResult ind_case;
     ind_case.problem = ind.problem;
     ind_case.trajectory = ind.combined.trajectory;
@@ -457,7 +485,8 @@ int Main(int argc, char** argv) {
     CaseResult complete_case;
     complete_case.problem = complete.problem;
     complete_case.trajectory = complete.solution.trajectory;
-    complete_case.measures = Measure(parameters, task, complete.problem, complete.solution.trajectory);
+    complete_case.measures =
+        Measure(parameters, task, complete.problem, complete.solution.trajectory);
     complete_case.time_optimized = true;
     complete_case.outer_iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
     complete_case.ilqr_iterations = summary.num_inner_iterations;
@@ -468,7 +497,8 @@ int Main(int argc, char** argv) {
     Store(&results, "brach.complete_timeopt", name, complete_case);
     results.Set("brach.complete_timeopt.gradient_norm", name, summary.final_gradient_norm);
 
-    WriteTrajectory(csv.get(), "ind_fixed", name, parameters, task, ind_case.problem, ind_case.trajectory);
+    WriteTrajectory(csv.get(), "ind_fixed", name, parameters, task, ind_case.problem,
+                    ind_case.trajectory);
     WriteTrajectory(csv.get(), "complete_timeopt", name, parameters, task, complete_case.problem,
                     complete_case.trajectory);
     results.Set("brach.control_step", name, task.step);
@@ -477,24 +507,28 @@ int Main(int argc, char** argv) {
       euler_cases["ind_fixed"] = ind_case;
       euler_cases["complete_timeopt"] = complete_case;
     }
-    for (const auto& [id, c] : {std::pair<std::string, const CaseResult*>{"brach.ind_fixed", &ind_case},
-                                {"brach.complete_timeopt", &complete_case}}) {
+    for (const auto& [id, c] :
+         {std::pair<std::string, const CaseResult*>{"brach.ind_fixed", &ind_case},
+          {"brach.complete_timeopt", &complete_case}}) {
       const Measures& m = c->measures;
       char line[512];
-      std::snprintf(line, sizeof line,
-                    "%-23s %-11s J %8.4f (run %.4f via %.4f term %.4f time %.4f)  T (%.3f, %.3f, %.3f, %.3f)\n"
-                    "%35s error [mm] (%.1f, %.1f, %.1f, %.1f)  speed [m/s] (%.3f, %.3f, %.3f, %.3f)  "
-                    "F_max %.1f N  iLQR it %d  outer %d  %.1f s",
-                    id.c_str(), name.c_str(), m.cost.total(), m.cost.running, m.cost.via, m.cost.terminal,
-                    m.cost.time, m.T[0], m.T[1], m.T[2], m.T[3], "", m.error_mm[0], m.error_mm[1],
-                    m.error_mm[2], m.error_mm[3], m.speed[0], m.speed[1], m.speed[2], m.speed[3],
-                    m.peak_tension, c->ilqr_iterations, c->outer_iterations, c->wall_time);
+      std::snprintf(
+          line, sizeof line,
+          "%-23s %-11s J %8.4f (run %.4f via %.4f term %.4f time %.4f)  T (%.3f, %.3f, %.3f, "
+          "%.3f)\n"
+          "%35s error [mm] (%.1f, %.1f, %.1f, %.1f)  speed [m/s] (%.3f, %.3f, %.3f, %.3f)  "
+          "F_max %.1f N  iLQR it %d  outer %d  %.1f s",
+          id.c_str(), name.c_str(), m.cost.total(), m.cost.running, m.cost.via, m.cost.terminal,
+          m.cost.time, m.T[0], m.T[1], m.T[2], m.T[3], "", m.error_mm[0], m.error_mm[1],
+          m.error_mm[2], m.error_mm[3], m.speed[0], m.speed[1], m.speed[2], m.speed[3],
+          m.peak_tension, c->ilqr_iterations, c->outer_iterations, c->wall_time);
       summary_lines.push_back(line);
     }
   }
   csv->Commit();  // written before the plots read it
 
-  const std::string fig4 = options.out_dir + "/fig4_brachiation", fig5 = options.out_dir + "/fig5_brachiation.png";
+  const std::string fig4 = options.out_dir + "/fig4_brachiation",
+                    fig5 = options.out_dir + "/fig5_brachiation.png";
   for (const std::string& name : options.integrators) {
     // --no-plots: no figure is drawn, so none is named.
     nlohmann::json fig4_entry = {{"data", csv_path}}, fig5_entry = {{"data", csv_path}};
@@ -522,14 +556,17 @@ int Main(int argc, char** argv) {
     RunPlotScript("fig5_brachiation.py", {csv_path, fig5});
   }
 
-  std::printf("\nBrachiation (Sec. IV-B): ASSUMED weights R1 = diag(%g, %g), R2 = %g, Q_Tj = Q_Tf = diag(%g, %g, %g, %g), w_T = %g\n",
-              nominal_task.R1[0], nominal_task.R1[1], nominal_task.R2, nominal_task.via_weights[0],
-              nominal_task.via_weights[1], nominal_task.via_weights[2], nominal_task.via_weights[3],
-              nominal_task.time_weight);
+  std::printf(
+      "\nBrachiation (Sec. IV-B): ASSUMED weights R1 = diag(%g, %g), R2 = %g, Q_Tj = Q_Tf = "
+      "diag(%g, %g, %g, %g), w_T = %g\n",
+      nominal_task.R1[0], nominal_task.R1[1], nominal_task.R2, nominal_task.via_weights[0],
+      nominal_task.via_weights[1], nominal_task.via_weights[2], nominal_task.via_weights[3],
+      nominal_task.time_weight);
   std::printf("paper: complete_timeopt J %.2f T %s; ind_fixed J %.2f T %s\n",
               PaperValue("brach.complete_timeopt.J").get<double>(),
               PaperValue("brach.complete_timeopt.T").dump().c_str(),
-              PaperValue("brach.ind_fixed.J").get<double>(), PaperValue("brach.ind_fixed.T").dump().c_str());
+              PaperValue("brach.ind_fixed.J").get<double>(),
+              PaperValue("brach.ind_fixed.T").dump().c_str());
   for (const auto& line : summary_lines) std::printf("%s\n", line.c_str());
   std::printf("total %.1f s; written: %s\n", total, options.out.c_str());
   return 0;
@@ -539,4 +576,6 @@ int Main(int argc, char** argv) {
 }  // namespace studies
 }  // namespace multiphase
 
-int main(int argc, char** argv) { return multiphase::studies::RunStudy(multiphase::studies::Main, argc, argv); }
+int main(int argc, char** argv) {
+  return multiphase::studies::RunStudy(multiphase::studies::Main, argc, argv);
+}

@@ -17,9 +17,9 @@
 #include <stdexcept>
 
 #include "hybrid/ilqr.h"
+#include "hybrid/individual.h"
 #include "integrators/integrator_factory.h"
 #include "integrators/validation.h"
-#include "hybrid/individual.h"
 #include "models/brachiation.h"
 #include "models/hopper.h"
 #include "models/linear_switching.h"
@@ -43,8 +43,9 @@ struct ProblemCase {
   // Individual (sequential) optimization instead of complete, each phase started from
   // phase_guess(subproblem, phase) unless warm-started.
   bool individual = false;
-  std::function<std::vector<Vector>(const HybridProblem& subproblem, int phase)> phase_guess;
-  std::function<void(IlqrOptions*)> tune_ilqr;  // problem-specific iLQR settings, or null
+  std::function<std::vector<Vector>(const HybridProblem& subproblem, int phase)> phase_guess =
+      nullptr;
+  std::function<void(IlqrOptions*)> tune_ilqr = nullptr;       // problem-specific iLQR settings
   std::vector<double> tolerances = {1e-4, 1e-6, 1e-8, 1e-10};  // CVODES rtol (atol = rtol/100)
 };
 
@@ -58,7 +59,6 @@ struct Measurement {
   Controls controls;
   HybridProblem problem;
 };
-
 
 Measurement SolveIndividual(const ProblemCase& c, Integrator& integrator, HybridProblem problem,
                             const IlqrOptions& ilqr, const Measurement* warm) {
@@ -75,12 +75,15 @@ Measurement SolveIndividual(const ProblemCase& c, Integrator& integrator, Hybrid
         m.iterations += static_cast<int>(s.iterations.size());
         return s;
       });
-  if (!ind.IsSolutionUsable()) throw std::runtime_error(c.name + " " + integrator.name() + ": individual optimization failed: " + ind.message);
+  if (!ind.IsSolutionUsable())
+    throw std::runtime_error(c.name + " " + integrator.name() +
+                             ": individual optimization failed: " + ind.message);
   m.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   m.J = ind.cost();
   m.T = problem.switch_times();
   for (int j = 0; j < problem.phase_count(); ++j) {  // each phase's own dJ_j/dbeta_j
-    const double g = ComputeDurationGradient(ind.subproblems[j], *ind.phases[j].linearization).duration[0];
+    const double g =
+        ComputeDurationGradient(ind.subproblems[j], *ind.phases[j].linearization).duration[0];
     m.gradient_beta = std::max(m.gradient_beta, std::abs(problem.phases[j].duration * g));
   }
   m.controls = ind.combined.trajectory.controls();
@@ -99,7 +102,8 @@ Measurement Solve(const ProblemCase& c, const std::string& integrator_name,
     m.setting = step;
     return m;
   }
-  const Controls initial = warm ? ResampleControls(warm->controls, problem) : NominalControls(problem);
+  const Controls initial =
+      warm ? ResampleControls(warm->controls, problem) : NominalControls(problem);
   const auto start = std::chrono::steady_clock::now();
   Measurement m;
   m.setting = step;
@@ -109,7 +113,8 @@ Measurement Solve(const ProblemCase& c, const std::string& integrator_name,
   TemporalSolution solution;
   if (c.time_optimize) {
     const TemporalSummary s = optimizer.Solve(problem, &initial, &solution);
-    if (!s.IsSolutionUsable()) throw std::runtime_error(c.name + " " + integrator_name + ": " + s.BriefReport());
+    if (!s.IsSolutionUsable())
+      throw std::runtime_error(c.name + " " + integrator_name + ": " + s.BriefReport());
     m.iterations = s.num_inner_iterations;
   } else {
     IlqrSummary inner;
@@ -122,7 +127,9 @@ Measurement Solve(const ProblemCase& c, const std::string& integrator_name,
   m.J = solution.solution.cost();
   m.T = solution.problem.switch_times();
   const Vector tau = solution.problem.durations();
-  m.gradient_beta = ScalingGradient(tau, Vector::Ones(tau.size()), solution.gradient.duration).cwiseAbs().maxCoeff();
+  m.gradient_beta = ScalingGradient(tau, Vector::Ones(tau.size()), solution.gradient.duration)
+                        .cwiseAbs()
+                        .maxCoeff();
   m.controls = solution.solution.trajectory.controls();
   m.problem = solution.problem;
   return m;
@@ -156,34 +163,46 @@ nlohmann::json Column(const std::vector<Measurement>& ms, double Measurement::*f
 // timing noise (bench/work_precision_bench repeats it).
 constexpr double kWorkPrecisionTarget = 1e-6, kWorkPrecisionRatio = 3.0;
 
-void RecordWorkPrecision(const ProblemCase& c, double J_ref, const Measurement& rk4, double rk4_error,
-                         const std::vector<Measurement>& bdf, ResultFile* results) {
+void RecordWorkPrecision(const ProblemCase& c, double J_ref, const Measurement& rk4,
+                         double rk4_error, const std::vector<Measurement>& bdf,
+                         ResultFile* results) {
   const double bound = kWorkPrecisionTarget * std::abs(J_ref);
   const Measurement* met = nullptr;
   for (const Measurement& m : bdf) {
     if (std::abs(m.J - J_ref) <= bound && (!met || m.wall_time < met->wall_time)) met = &m;
   }
-  const std::string wp = "conv.work_precision." + c.name, ratio_id = "conv.work_precision_ratio." + c.name;
-  results->Set(wp, "rk4", {{"step", c.cvodes_step}, {"relative_error", rk4_error / std::abs(J_ref)},
-                           {"wall_time", rk4.wall_time}, {"iterations", rk4.iterations}});
+  const std::string wp = "conv.work_precision." + c.name,
+                    ratio_id = "conv.work_precision_ratio." + c.name;
+  results->Set(wp, "rk4",
+               {{"step", c.cvodes_step},
+                {"relative_error", rk4_error / std::abs(J_ref)},
+                {"wall_time", rk4.wall_time},
+                {"iterations", rk4.iterations}});
   nlohmann::json ratio = nullptr;
   std::string note;
   if (met) {
-    results->Set(wp, "cvodes_bdf", {{"rtol", met->setting}, {"relative_error", std::abs(met->J - J_ref) / std::abs(J_ref)},
-                                    {"wall_time", met->wall_time}, {"iterations", met->iterations}});
+    results->Set(wp, "cvodes_bdf",
+                 {{"rtol", met->setting},
+                  {"relative_error", std::abs(met->J - J_ref) / std::abs(J_ref)},
+                  {"wall_time", met->wall_time},
+                  {"iterations", met->iterations}});
     ratio = met->wall_time / rk4.wall_time;
     note = "wall time of cvodes_bdf at rtol " + FormatNumber(met->setting) +
-           " (the cheapest of the sweep with |J* - J_ref| <= 1e-6 |J_ref|) over rk4's, both on the grid of step " +
+           " (the cheapest of the sweep with |J* - J_ref| <= 1e-6 |J_ref|) over rk4's, both on the "
+           "grid of step " +
            FormatNumber(c.cvodes_step) + " s (J_ref: cvodes_bdf at rtol 1e-12 on that grid)";
   } else {
     results->Set(wp, "cvodes_bdf", nullptr);
     note = "cvodes_bdf reached 1e-6 |J_ref| at no tolerance of the sweep";
   }
-  if (rk4_error > bound) note += "; rk4 on this grid misses 1e-6 |J_ref| (" + FormatNumber(rk4_error / std::abs(J_ref)) + ")";
+  if (rk4_error > bound)
+    note += "; rk4 on this grid misses 1e-6 |J_ref| (" + FormatNumber(rk4_error / std::abs(J_ref)) +
+            ")";
   results->Set(ratio_id, "cvodes_bdf", ratio);
   results->Set(ratio_id, "target", kWorkPrecisionRatio);
   results->Set(ratio_id, "note", note);
-  Progress(kStudy, c.name + " work-precision: " + note + ": " + (met ? FormatNumber(ratio.get<double>()) : "n/a"));
+  Progress(kStudy, c.name + " work-precision: " + note + ": " +
+                       (met ? FormatNumber(ratio.get<double>()) : "n/a"));
 }
 
 int Main(int argc, char** argv) {
@@ -191,10 +210,13 @@ int Main(int argc, char** argv) {
   po::options_description extra("Convergence options");
   const std::string all_problems = "linear,brachiation,hopper";
   std::string problems_option = all_problems;
-  extra.add_options()("problems", po::value<std::string>(&problems_option)->default_value(problems_option),
+  extra.add_options()("problems",
+                      po::value<std::string>(&problems_option)->default_value(problems_option),
                       "problems to study, comma-separated (linear, brachiation, hopper)");
   StudyOptions options;
-  if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "rk4", "cvodes_bdf", "cvodes_adams"}, &extra, &options)) return 0;
+  if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "rk4", "cvodes_bdf", "cvodes_adams"}, &extra,
+                         &options))
+    return 0;
 
   // --quick (the test suite) leaves brachiation out unless asked for: its solves take seconds.
   if (options.quick && problems_option == all_problems) problems_option = "linear,hopper";
@@ -211,23 +233,28 @@ int Main(int argc, char** argv) {
       problems.insert(name);
     }
     if (problems.empty()) {
-      throw std::invalid_argument("--problems '" + problems_option + "': expected at least one name");
+      throw std::invalid_argument("--problems '" + problems_option +
+                                  "': expected at least one name");
     }
   }
   std::vector<ProblemCase> cases;
   if (problems.count("linear")) {
-    cases.push_back({"linear",
-                     [](double step) {
-                       LinearSwitchingParameters p;
-                       p.step = step;
-                       HybridProblem problem = MakeLinearSwitchingProblem(p);
-                       // A unit time cost on every phase makes the optimal switch instants a
-                       // strict local minimum (without it J* keeps falling; see table1_linear).
-                       for (Phase& phase : problem.phases) phase.time_cost_weight = 1.0;
-                       return problem;
-                     },
-                     {0.04, 0.02, 0.01, 0.005, 0.0025}, 0.01, 0.01, true,
-                     "linear switching system with a unit time cost per phase, switch instants optimized"});
+    cases.push_back(
+        {"linear",
+         [](double step) {
+           LinearSwitchingParameters p;
+           p.step = step;
+           HybridProblem problem = MakeLinearSwitchingProblem(p);
+           // A unit time cost on every phase makes the optimal switch instants a
+           // strict local minimum (without it J* keeps falling; see table1_linear).
+           for (Phase& phase : problem.phases) phase.time_cost_weight = 1.0;
+           return problem;
+         },
+         {0.04, 0.02, 0.01, 0.005, 0.0025},
+         0.01,
+         0.01,
+         true,
+         "linear switching system with a unit time cost per phase, switch instants optimized"});
     // 1e-9 too: at 1e-8 the error of J* is 0.9e-6 |J_ref|, too close to the work-precision
     // target (1e-6) to count on.
     cases.back().tolerances = {1e-4, 1e-6, 1e-8, 1e-9, 1e-10};
@@ -235,14 +262,18 @@ int Main(int argc, char** argv) {
   if (problems.count("brachiation")) {
     const BrachiationParameters bp;
     const BrachiationTaskParameters task;
-    ProblemCase c{"brachiation",
-                  [bp, task](double step) {
-                    BrachiationTaskParameters t = task;
-                    t.step = step;
-                    return MakeBrachiationProblem(bp, t);
-                  },
-                  {0.004, 0.002, 0.001, 0.0005}, task.step, 0.01, false,
-                  "brachiation, individual optimization at the paper's fixed times (2.0, 2.6, 3.1, 3.75)"};
+    ProblemCase c{
+        "brachiation",
+        [bp, task](double step) {
+          BrachiationTaskParameters t = task;
+          t.step = step;
+          return MakeBrachiationProblem(bp, t);
+        },
+        {0.004, 0.002, 0.001, 0.0005},
+        task.step,
+        0.01,
+        false,
+        "brachiation, individual optimization at the paper's fixed times (2.0, 2.6, 3.1, 3.75)"};
     c.individual = true;
     c.phase_guess = [](const HybridProblem& sub, int phase) {
       return BrachiationGuessControls(sub.phases[0], phase, sub.initial_state);
@@ -268,7 +299,10 @@ int Main(int argc, char** argv) {
                        t.dt = step;
                        return MakeHopperProblem(hp, t, ic);
                      },
-                     {0.004, 0.002, 0.001, 0.0005}, task.dt, 0.002, false,
+                     {0.004, 0.002, 0.001, 0.0005},
+                     task.dt,
+                     0.002,
+                     false,
                      "hopper cycle at the passive flight and stance durations"});
     // 1e-11 too: J* is small (0.036), and at rtol 1e-10 its error is still 1.1e-6 |J_ref|.
     cases.back().tolerances = {1e-4, 1e-6, 1e-8, 1e-10, 1e-11};
@@ -286,8 +320,8 @@ int Main(int argc, char** argv) {
   ResultFile results(kStudy);
   const std::string csv_path = options.out_dir + "/conv_data.csv";
   auto csv = std::make_unique<CsvWriter>(
-      csv_path, std::vector<std::string>{"problem", "integrator", "setting_kind", "setting", "J", "error",
-                                         "T", "grad_beta", "wall_time", "iterations"});
+      csv_path, std::vector<std::string>{"problem", "integrator", "setting_kind", "setting", "J",
+                                         "error", "T", "grad_beta", "wall_time", "iterations"});
   for (const ProblemCase& c : cases) {
     const std::string id = "conv." + c.name;
     const std::vector<double>& tolerances = c.tolerances;
@@ -304,23 +338,33 @@ int Main(int argc, char** argv) {
     const double finest = c.steps.back() / 2;
     Progress(kStudy, c.name + ": reference rk4 at step " + FormatNumber(finest));
     const Measurement step_reference = Solve(c, "rk4", tight, finest, problem_ilqr, &seed);
-    Progress(kStudy, c.name + ": reference cvodes_bdf at rtol 1e-12, step " + FormatNumber(c.cvodes_step));
-    const Measurement tolerance_reference = Solve(c, "cvodes_bdf", tight, c.cvodes_step, problem_ilqr, &seed);
+    Progress(kStudy,
+             c.name + ": reference cvodes_bdf at rtol 1e-12, step " + FormatNumber(c.cvodes_step));
+    const Measurement tolerance_reference =
+        Solve(c, "cvodes_bdf", tight, c.cvodes_step, problem_ilqr, &seed);
     // Work-precision on one discretized problem: rk4 on the tolerance study's grid, against the
     // same reference as CVODES (the exact flow on that grid).
-    Progress(kStudy, c.name + ": rk4 on the tolerance study's grid, step " + FormatNumber(c.cvodes_step));
+    Progress(kStudy,
+             c.name + ": rk4 on the tolerance study's grid, step " + FormatNumber(c.cvodes_step));
     const Measurement grid_rk4 = Solve(c, "rk4", tight, c.cvodes_step, problem_ilqr, &seed);
     const double grid_rk4_error = std::abs(grid_rk4.J - tolerance_reference.J);
     {
       std::string T;
       for (int k = 0; k < grid_rk4.T.size(); ++k) T += (k ? ";" : "") + Cell(grid_rk4.T[k]);
-      csv->Row({c.name, "rk4", "grid", Cell(c.cvodes_step), Cell(grid_rk4.J), Cell(grid_rk4_error), T,
-                Cell(grid_rk4.gradient_beta), Cell(grid_rk4.wall_time), std::to_string(grid_rk4.iterations)});
+      csv->Row({c.name, "rk4", "grid", Cell(c.cvodes_step), Cell(grid_rk4.J), Cell(grid_rk4_error),
+                T, Cell(grid_rk4.gradient_beta), Cell(grid_rk4.wall_time),
+                std::to_string(grid_rk4.iterations)});
     }
-    results.Set(id + ".reference", "step", {{"integrator", "rk4"}, {"step", finest}, {"J", step_reference.J},
-                                           {"T", ToJson(step_reference.T)}});
-    results.Set(id + ".reference", "tolerance", {{"integrator", "cvodes_bdf"}, {"rtol", 1e-12},
-                                                {"step", c.cvodes_step}, {"J", tolerance_reference.J}});
+    results.Set(id + ".reference", "step",
+                {{"integrator", "rk4"},
+                 {"step", finest},
+                 {"J", step_reference.J},
+                 {"T", ToJson(step_reference.T)}});
+    results.Set(id + ".reference", "tolerance",
+                {{"integrator", "cvodes_bdf"},
+                 {"rtol", 1e-12},
+                 {"step", c.cvodes_step},
+                 {"J", tolerance_reference.J}});
     for (const std::string& name : options.integrators) {
       const bool fixed_step = name == "euler" || name == "rk4";
       std::vector<Measurement> ms;
@@ -338,13 +382,15 @@ int Main(int argc, char** argv) {
         Measurement m = Solve(c, name, o, step, problem_ilqr, &seed);
         m.setting = fixed_step ? step : tolerances[i];
         const double error = std::abs(m.J - reference.J);
-        Progress(kStudy, c.name + " " + name + (fixed_step ? " step " : " rtol ") + FormatNumber(m.setting) +
-                             ": J " + FormatNumber(m.J) + ", |J - J_ref| " + FormatNumber(error) + ", " +
+        Progress(kStudy, c.name + " " + name + (fixed_step ? " step " : " rtol ") +
+                             FormatNumber(m.setting) + ": J " + FormatNumber(m.J) +
+                             ", |J - J_ref| " + FormatNumber(error) + ", " +
                              FormatNumber(m.wall_time) + " s");
         std::string T;
         for (int k = 0; k < m.T.size(); ++k) T += (k ? ";" : "") + Cell(m.T[k]);
-        csv->Row({c.name, name, fixed_step ? "step" : "rtol", Cell(m.setting), Cell(m.J), Cell(error), T,
-                  Cell(m.gradient_beta), Cell(m.wall_time), std::to_string(m.iterations)});
+        csv->Row({c.name, name, fixed_step ? "step" : "rtol", Cell(m.setting), Cell(m.J),
+                  Cell(error), T, Cell(m.gradient_beta), Cell(m.wall_time),
+                  std::to_string(m.iterations)});
         settings.push_back(m.setting);
         errors.push_back(error);
         times.push_back(m.wall_time);
@@ -364,9 +410,11 @@ int Main(int argc, char** argv) {
       if (fixed_step) {
         for (const Measurement& m : ms) {
           if (name == "euler" && std::abs(m.setting - c.paper_step) < 1e-12) {
-            results.Set(id + ".euler_bias_at_paper_step", "euler", (m.J - step_reference.J) / step_reference.J);
+            results.Set(id + ".euler_bias_at_paper_step", "euler",
+                        (m.J - step_reference.J) / step_reference.J);
             results.Set(id + ".euler_bias_at_paper_step", "note",
-                        "relative error of Euler's J* at the paper's step " + FormatNumber(c.paper_step) +
+                        "relative error of Euler's J* at the paper's step " +
+                            FormatNumber(c.paper_step) +
                             " s against the continuous-time reference");
           }
         }
@@ -378,7 +426,8 @@ int Main(int argc, char** argv) {
   results.Write(options.out);
   if (options.plots) {
     for (const ProblemCase& c : cases) {
-      RunPlotScript("convergence.py", {csv_path, c.name, options.out_dir + "/conv_" + c.name + ".png"});
+      RunPlotScript("convergence.py",
+                    {csv_path, c.name, options.out_dir + "/conv_" + c.name + ".png"});
     }
   }
   std::printf("written: %s\n", options.out.c_str());
@@ -389,4 +438,6 @@ int Main(int argc, char** argv) {
 }  // namespace studies
 }  // namespace multiphase
 
-int main(int argc, char** argv) { return multiphase::studies::RunStudy(multiphase::studies::Main, argc, argv); }
+int main(int argc, char** argv) {
+  return multiphase::studies::RunStudy(multiphase::studies::Main, argc, argv);
+}

@@ -37,10 +37,9 @@ int Main(int argc, char** argv) {
   namespace po = boost::program_options;
   std::string times_from;
   po::options_description extra("Fig. 2 options");
-  extra.add_options()
-      ("times-from", po::value<std::string>(&times_from)->default_value(""),
-       "table1_linear result file to take the time-optimized switch instants from "
-       "(default: table1_linear.json beside --out)");
+  extra.add_options()("times-from", po::value<std::string>(&times_from)->default_value(""),
+                      "table1_linear result file to take the time-optimized switch instants from "
+                      "(default: table1_linear.json beside --out)");
   StudyOptions options;
   if (!ParseStudyOptions(argc, argv, kStudy, {"cvodes_bdf"}, &extra, &options)) return 0;
   if (times_from.empty()) {
@@ -54,11 +53,13 @@ int Main(int argc, char** argv) {
   if (options.quick) parameters.step = 0.05;
   const HybridProblem problem = MakeLinearSwitchingProblem(parameters);
   nlohmann::json table1;
-  if (std::filesystem::exists(times_from)) table1 = nlohmann::json::parse(std::ifstream(times_from));
+  if (std::filesystem::exists(times_from))
+    table1 = nlohmann::json::parse(std::ifstream(times_from));
 
   ResultFile results(kStudy);
   const std::string csv_path = options.out_dir + "/fig2_linear.csv";
-  auto csv = std::make_unique<CsvWriter>(csv_path, std::vector<std::string>{"case", "integrator", "phase", "t", "x1", "x2", "u"});
+  auto csv = std::make_unique<CsvWriter>(
+      csv_path, std::vector<std::string>{"case", "integrator", "phase", "t", "x1", "x2", "u"});
   for (const std::string& name : options.integrators) {
     auto integrator = MakeIntegrator(name, options.integrator_options);
     HybridIlqr solver(*integrator, StudyIlqrOptions(options));
@@ -71,18 +72,21 @@ int Main(int argc, char** argv) {
     temporal.inner = StudyIlqrOptions(options);
     TemporalOptimizer optimizer(*integrator, temporal);
     TemporalSolution timed;
-    const auto& entry = table1.is_object() ? table1.value("table1.complete_timeopt.T", nlohmann::json())
-                                           : nlohmann::json();
-    if (entry.is_object() && entry.contains(name) && table1.value("table1.step", nlohmann::json())
-                                                          .value("all", 0.0) == parameters.step) {
+    const auto& entry = table1.is_object()
+                            ? table1.value("table1.complete_timeopt.T", nlohmann::json())
+                            : nlohmann::json();
+    if (entry.is_object() && entry.contains(name) &&
+        table1.value("table1.step", nlohmann::json()).value("all", 0.0) == parameters.step) {
       const std::vector<double> T = entry[name];
       Vector tau(3);
       tau << T[0], T[1] - T[0], T[2] - T[1];
       Progress(kStudy, name + ": complete solution at the switch times of " + times_from);
       IlqrSummary inner;
-      if (!optimizer.Evaluate(problem, tau, nullptr, &timed, &inner)) throw std::runtime_error(inner.BriefReport());
+      if (!optimizer.Evaluate(problem, tau, nullptr, &timed, &inner))
+        throw std::runtime_error(inner.BriefReport());
     } else {
-      Progress(kStudy, name + ": rerunning the paper's descent (no table1_linear result at this step)");
+      Progress(kStudy,
+               name + ": rerunning the paper's descent (no table1_linear result at this step)");
       TemporalOptions descent = temporal;
       descent.method = TemporalMethod::kGradientDescent;
       descent.learning_rate = 3e-3;
@@ -93,8 +97,10 @@ int Main(int argc, char** argv) {
       if (!summary.IsSolutionUsable()) throw std::runtime_error(summary.BriefReport());
     }
     WriteTrajectory(csv.get(), "complete_timeopt", name, timed.problem, timed.solution);
-    results.Set("fig2.linear", name, {{"J_fixed", fixed.cost()}, {"J_timeopt", timed.solution.cost()},
-                                      {"T_timeopt", ToJson(timed.problem.switch_times())}});
+    results.Set("fig2.linear", name,
+                {{"J_fixed", fixed.cost()},
+                 {"J_timeopt", timed.solution.cost()},
+                 {"T_timeopt", ToJson(timed.problem.switch_times())}});
   }
   csv->Commit();  // written before the plot reads it
   results.Set("fig2.linear", "data", csv_path);
@@ -111,4 +117,6 @@ int Main(int argc, char** argv) {
 }  // namespace studies
 }  // namespace multiphase
 
-int main(int argc, char** argv) { return multiphase::studies::RunStudy(multiphase::studies::Main, argc, argv); }
+int main(int argc, char** argv) {
+  return multiphase::studies::RunStudy(multiphase::studies::Main, argc, argv);
+}

@@ -11,9 +11,10 @@
 // problem's own costs (periodic) and with the control weights by Bryson's rule, 1/u_max^2 from
 // the ASSUMED bounds (periodic_bryson; u3's weight goes from 1e-7 to 1e-4. With docs/models.md's
 // weight the linear design leans on the cheap hip stiffness: after the -250 N push its u3
-// sits on the bound 0 for much of the next flight while the hip torque u1 hardly acts.) The nominal trajectories, and so T_1, T_f and J, are the same for all three;
-// only the gains differ. Ids: hop.multicycle.* and hop.push.* for one_cycle (the paper's),
-// hop.periodic.* and hop.periodic_bryson.* for ours.
+// sits on the bound 0 for much of the next flight while the hip torque u1 hardly acts.) The nominal
+// trajectories, and so T_1, T_f and J, are the same for all three; only the gains differ. Ids:
+// hop.multicycle.* and hop.push.* for one_cycle (the paper's), hop.periodic.* and
+// hop.periodic_bryson.* for ours.
 //
 // Extra cases, to separate what the durations do from what the gains do: the complete and the
 // individual optimization at the passive durations (hop.complete_fixed, hop.ind_fixed; the
@@ -43,6 +44,8 @@
 // individual phase from the individual solution there.
 // Inner tolerance 1e-7 (--inner-tolerance): below it CVODES's J (rtol 1e-8) is noise, and the
 // iLQR would spend its last iterations on line searches that cannot succeed.
+#include "models/hopper.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -59,7 +62,6 @@
 #include "hybrid/rollout.h"
 #include "integrators/integrator_factory.h"
 #include "integrators/validation.h"
-#include "models/hopper.h"
 #include "studies/study_support.h"
 #include "temporal/temporal_optimizer.h"
 
@@ -115,8 +117,8 @@ class CycleFeedbackLaw {
       : cycle_(cycle), zero_x_(zero_x), gain_scale_(gain_scale), extrapolate_(extrapolate) {
     for (int j = 0; j < cycle.problem.phase_count(); ++j) {
       Vector f;
-      cycle.problem.phases[j].dynamics->Evaluate(cycle.phases[j].x.back(), cycle.phases[j].u.back(), &f, nullptr,
-                                                 nullptr);
+      cycle.problem.phases[j].dynamics->Evaluate(cycle.phases[j].x.back(), cycle.phases[j].u.back(),
+                                                 &f, nullptr, nullptr);
       final_flows_.push_back(f);
     }
   }
@@ -130,7 +132,8 @@ class CycleFeedbackLaw {
     const int step = static_cast<int>(std::floor(time_in_mode / phase.step_length() + 1e-6));
     const int k = std::clamp(step, 0, n - 1);
     Vector dx = x - pt.x[k];
-    if (extrapolate_ && step >= n) dx = x - (pt.x[n] + final_flows_[mode] * (time_in_mode - phase.duration));
+    if (extrapolate_ && step >= n)
+      dx = x - (pt.x[n] + final_flows_[mode] * (time_in_mode - phase.duration));
     if (zero_x_) dx[kX] = 0.0;
     return ClampToBounds(phase, pt.u[k] + gain_scale_ * (cycle_.gains[mode][k] * dx));
   }
@@ -258,8 +261,10 @@ std::vector<double> LiftoffDeviations(const SimulationResult& r, const Vector& x
 }
 
 nlohmann::json RunSummary(const SimulationResult& r, const Vector& x0) {
-  nlohmann::json j = {{"termination", ToString(r.termination)}, {"final_time", r.final_time},
-                      {"hops", r.completed_cycles}, {"touchdowns", Touchdowns(r)},
+  nlohmann::json j = {{"termination", ToString(r.termination)},
+                      {"final_time", r.final_time},
+                      {"hops", r.completed_cycles},
+                      {"touchdowns", Touchdowns(r)},
                       {"wall_time", r.wall_time_seconds}};
   const std::vector<double> d = LiftoffDeviations(r, x0);
   if (!d.empty()) {
@@ -310,7 +315,8 @@ void SampleRow(CsvWriter* csv, const std::string& run, const std::string& integr
 }
 void WriteSamples(CsvWriter* csv, const std::string& run, const std::string& integrator,
                   const SimulationResult& r) {
-  for (const SimulationSample& s : r.samples) SampleRow(csv, run, integrator, s.time, s.mode, s.x, s.u);
+  for (const SimulationSample& s : r.samples)
+    SampleRow(csv, run, integrator, s.time, s.mode, s.x, s.u);
 }
 // The optimized cycle (time-based switching), one row per step (u of the step it starts).
 void WriteCycle(CsvWriter* csv, const std::string& case_name, const std::string& integrator,
@@ -320,7 +326,8 @@ void WriteCycle(CsvWriter* csv, const std::string& case_name, const std::string&
     const PhaseTrajectory& pt = c.phases[j];
     const double h = c.problem.phases[j].step_length();
     for (std::size_t k = 0; k < pt.x.size(); ++k) {
-      SampleRow(csv, case_name, integrator, t0 + k * h, j, pt.x[k], pt.u[std::min(k, pt.u.size() - 1)]);
+      SampleRow(csv, case_name, integrator, t0 + k * h, j, pt.x[k],
+                pt.u[std::min(k, pt.u.size() - 1)]);
     }
     t0 += c.problem.phases[j].duration;
   }
@@ -373,7 +380,8 @@ std::string Num(double v, int digits = 4) {
 
 // The nominal cycles, in the order of every table of feedback designs.
 constexpr int kDesignCount = 4;
-const char* const kDesigns[kDesignCount] = {"complete_timeopt", "ind_timeopt", "complete_fixed", "ind_fixed"};
+const char* const kDesigns[kDesignCount] = {"complete_timeopt", "ind_timeopt", "complete_fixed",
+                                            "ind_fixed"};
 
 // A feedback design: a law for each of the nominal cycles (kDesigns' order).
 struct FeedbackDesign {
@@ -406,8 +414,9 @@ void AddNotes(ResultFile* results, const std::vector<std::string>& integrators) 
   auto value = [&](const std::string& id, const std::string& key) { return r.at(id).at(key); };
   // The integrator named first in the note: cvodes_bdf when it ran.
   std::vector<std::string> order = integrators;
-  std::stable_sort(order.begin(), order.end(),
-                   [](const std::string& a, const std::string& b) { return a == "cvodes_bdf" && b != "cvodes_bdf"; });
+  std::stable_sort(order.begin(), order.end(), [](const std::string& a, const std::string& b) {
+    return a == "cvodes_bdf" && b != "cvodes_bdf";
+  });
   auto per_integrator = [&](const std::function<std::string(const std::string&)>& text) {
     std::string s;
     for (const std::string& name : order) s += (s.empty() ? "" : "; ") + name + ": " + text(name);
@@ -416,36 +425,50 @@ void AddNotes(ResultFile* results, const std::vector<std::string>& integrators) 
   const std::vector<double> paper_T = PaperValue("hop.complete_timeopt.T");
   const std::vector<double> passive_T = value("hop.passive.T", "all");
 
-  results->Set("hop.complete_timeopt.T", "note", per_integrator([&](const std::string& n) {
-    const std::vector<double> T = value("hop.complete_timeopt.T", n);
-    return "T_1 " + Percent(T[0], paper_T[0]) + ", T_f " + Percent(T[1], paper_T[1]) + " from the paper; from the "
-           "passive start T_1 moved " + Num(1e3 * (T[0] - passive_T[0]), 2) + " ms and the stance " +
-           Num(1e3 * ((T[1] - T[0]) - (passive_T[1] - passive_T[0])), 2) + " ms (to " + Num(1e3 * (T[1] - T[0]), 3) +
-           " ms against the paper's 77 ms); |dJ/dtau| " + Num(value("hop.complete_timeopt.gradient_norm", n).get<double>(), 2);
-  }) + "; passive gait (" + Num(passive_T[0], 3) + ", " + Num(passive_T[1], 3) + ") s");
+  results->Set("hop.complete_timeopt.T", "note",
+               per_integrator([&](const std::string& n) {
+                 const std::vector<double> T = value("hop.complete_timeopt.T", n);
+                 return "T_1 " + Percent(T[0], paper_T[0]) + ", T_f " + Percent(T[1], paper_T[1]) +
+                        " from the paper; from the "
+                        "passive start T_1 moved " +
+                        Num(1e3 * (T[0] - passive_T[0]), 2) + " ms and the stance " +
+                        Num(1e3 * ((T[1] - T[0]) - (passive_T[1] - passive_T[0])), 2) + " ms (to " +
+                        Num(1e3 * (T[1] - T[0]), 3) + " ms against the paper's 77 ms); |dJ/dtau| " +
+                        Num(value("hop.complete_timeopt.gradient_norm", n).get<double>(), 2);
+               }) + "; passive gait (" +
+                   Num(passive_T[0], 3) + ", " + Num(passive_T[1], 3) + ") s");
 
-  results->Set("hop.complete_timeopt.J", "note", per_integrator([&](const std::string& n) {
-    const double J = value("hop.complete_timeopt.J", n);
-    auto part = [&](const char* what) { return 100 * value(std::string("hop.complete_timeopt.J_") + what, n).get<double>() / J; };
-    return "J " + Num(J) + " = running " + Num(part("running"), 3) + "% + via " + Num(part("via"), 2) +
-           "% + terminal " + Num(part("terminal"), 3) + "%";
-  }) + ". The paper's weights and robot parameters are unpublished; ours are ASSUMED (docs/models.md Sec. 3), so "
-       "only J's make-up and the comparison with the individual case are meaningful, not its size");
+  results->Set("hop.complete_timeopt.J", "note",
+               per_integrator([&](const std::string& n) {
+                 const double J = value("hop.complete_timeopt.J", n);
+                 auto part = [&](const char* what) {
+                   return 100 *
+                          value(std::string("hop.complete_timeopt.J_") + what, n).get<double>() / J;
+                 };
+                 return "J " + Num(J) + " = running " + Num(part("running"), 3) + "% + via " +
+                        Num(part("via"), 2) + "% + terminal " + Num(part("terminal"), 3) + "%";
+               }) + ". The paper's weights and robot parameters are unpublished; ours are ASSUMED "
+                    "(docs/models.md Sec. 3), so "
+                    "only J's make-up and the comparison with the individual case are meaningful, "
+                    "not its size");
 
   const std::string ind_note = per_integrator([&](const std::string& n) {
     const std::vector<double> Ti = value("hop.ind_timeopt.T", n);
     const std::vector<double> fixed_costs = value("hop.ind_fixed.phase_costs", n);
     const std::vector<double> costs = value("hop.ind_timeopt.phase_costs", n);
     return "flight cost " + Num(fixed_costs[0], 2) + " at T_1 = " + Num(passive_T[0], 3) + " s, " +
-           Num(costs[0], 2) + " at the optimized T_1 = " + Num(Ti[0], 3) + " s (touchdown leg angle " +
+           Num(costs[0], 2) + " at the optimized T_1 = " + Num(Ti[0], 3) +
+           " s (touchdown leg angle " +
            Num(value("hop.ind_timeopt.touchdown_leg_angle_deg", n).get<double>(), 3) +
            " deg), and the stance from there costs " + Num(costs[1], 3);
   });
   const std::string ind_why =
       ". At the passive (= the paper's individual) durations the individual J is " +
-      per_integrator([&](const std::string& n) { return Num(value("hop.ind_fixed.J", n).get<double>()); }) +
+      per_integrator(
+          [&](const std::string& n) { return Num(value("hop.ind_fixed.J", n).get<double>()); }) +
       " (hop.ind_fixed.J)";
-  for (const std::string id : {"hop.ind_timeopt.T", "hop.ind_timeopt.stance", "hop.ind_timeopt.J"}) {
+  for (const std::string id :
+       {"hop.ind_timeopt.T", "hop.ind_timeopt.stance", "hop.ind_timeopt.J"}) {
     results->Set(id, "note", ind_note + ind_why);
   }
 
@@ -453,14 +476,18 @@ void AddNotes(ResultFile* results, const std::vector<std::string>& integrators) 
     const auto& s = value("hop.multicycle." + run + "_run", n);
     const int count = s["hops"];
     if (s["termination"] == "time limit") {
-      return std::to_string(count) + " hops, runs on for the whole " + Num(s["final_time"].get<double>(), 3) +
-             " s" + (s.contains("mean_speed") ? " at " + Num(s["mean_speed"].get<double>(), 3) + " m/s" : "");
+      return std::to_string(count) + " hops, runs on for the whole " +
+             Num(s["final_time"].get<double>(), 3) + " s" +
+             (s.contains("mean_speed") ? " at " + Num(s["mean_speed"].get<double>(), 3) + " m/s"
+                                       : "");
     }
-    return "falls after " + std::to_string(count) + " hops (t = " + Num(s["final_time"].get<double>(), 3) + " s)";
+    return "falls after " + std::to_string(count) +
+           " hops (t = " + Num(s["final_time"].get<double>(), 3) + " s)";
   };
   auto radius = [&](const std::string& run, const std::string& n) {
     const std::string id = "hop.multicycle." + run + "_time_based_radius";
-    return r.contains(id) && r.at(id).contains(n) ? Num(r.at(id).at(n).get<double>(), 3) : std::string("?");
+    return r.contains(id) && r.at(id).contains(n) ? Num(r.at(id).at(n).get<double>(), 3)
+                                                  : std::string("?");
   };
   auto min_radius = [&](const std::string& run) {
     double m = std::numeric_limits<double>::infinity();
@@ -469,27 +496,36 @@ void AddNotes(ResultFile* results, const std::vector<std::string>& integrators) 
       if (r.contains(id) && r.at(id).contains(n)) m = std::min(m, r.at(id).at(n).get<double>());
     return m;
   };
-  results->Set("hop.multicycle.complete_hops", "note",
-               "complete, time-optimized: " + per_integrator([&](const std::string& n) { return hops("complete_timeopt", n); }) +
-                   ". Complete at the passive durations: " +
-                   per_integrator([&](const std::string& n) { return hops("complete_fixed", n); }) +
-                   ". Unpowered: " + std::to_string(value("hop.multicycle.passive_hops", "simulator").get<int>()) +
-                   " hops. Spectral radius of the time-based closed-loop cycle map (< 1: stable): " +
-                   per_integrator([&](const std::string& n) { return radius("complete_timeopt", n); }) +
-                   (min_radius("complete_timeopt") > 1
-                        ? ", so even repeated with time-based switching the one-cycle design does not stabilize its cycle"
-                        : "") +
-                   ". The paper: runs on stably");
+  results->Set(
+      "hop.multicycle.complete_hops", "note",
+      "complete, time-optimized: " + per_integrator([&](const std::string& n) {
+        return hops("complete_timeopt", n);
+      }) + ". Complete at the passive durations: " +
+          per_integrator([&](const std::string& n) { return hops("complete_fixed", n); }) +
+          ". Unpowered: " +
+          std::to_string(value("hop.multicycle.passive_hops", "simulator").get<int>()) +
+          " hops. Spectral radius of the time-based closed-loop cycle map (< 1: stable): " +
+          per_integrator([&](const std::string& n) { return radius("complete_timeopt", n); }) +
+          (min_radius("complete_timeopt") > 1 ? ", so even repeated with time-based switching the "
+                                                "one-cycle design does not stabilize its cycle"
+                                              : "") +
+          ". The paper: runs on stably");
   results->Set("hop.multicycle.individual_hops", "note",
-               "individual, time-optimized: " + per_integrator([&](const std::string& n) { return hops("ind_timeopt", n); }) +
-                   " (touchdown leg angle " +
-                   per_integrator([&](const std::string& n) {
-                     return Num(value("hop.ind_timeopt.touchdown_leg_angle_deg", n).get<double>(), 3) + " deg";
-                   }) + "). Individual at the passive durations: " +
+               "individual, time-optimized: " +
+                   per_integrator([&](const std::string& n) { return hops("ind_timeopt", n); }) +
+                   " (touchdown leg angle " + per_integrator([&](const std::string& n) {
+                     return Num(value("hop.ind_timeopt.touchdown_leg_angle_deg", n).get<double>(),
+                                3) +
+                            " deg";
+                   }) +
+                   "). Individual at the passive durations: " +
                    per_integrator([&](const std::string& n) { return hops("ind_fixed", n); }) +
-                   ". Spectral radius of the time-based closed-loop cycle map (the design's own model; < 1: stable): " +
-                   per_integrator([&](const std::string& n) { return radius("ind_fixed", n) + " individual, " +
-                                                                      radius("complete_fixed", n) + " complete, at the passive durations"; }) +
+                   ". Spectral radius of the time-based closed-loop cycle map (the design's own "
+                   "model; < 1: stable): " +
+                   per_integrator([&](const std::string& n) {
+                     return radius("ind_fixed", n) + " individual, " + radius("complete_fixed", n) +
+                            " complete, at the passive durations";
+                   }) +
                    ". The paper: falls after 25");
   for (const std::string design : {"periodic", "periodic_bryson"}) {
     const std::string id = "hop." + design + ".";
@@ -497,50 +533,68 @@ void AddNotes(ResultFile* results, const std::vector<std::string>& integrators) 
     auto cases = [&](const std::string& n, const std::string& table,
                      const std::function<std::string(const nlohmann::json&)>& text) {
       std::string s;
-      for (const char* c : kDesigns) s += (s.empty() ? "" : ", ") + std::string(c) + " " + text(value(id + table, n).at(c));
+      for (const char* c : kDesigns)
+        s += (s.empty() ? "" : ", ") + std::string(c) + " " + text(value(id + table, n).at(c));
       return s;
     };
-    results->Set(id + "complete_hops", "note", per_integrator([&](const std::string& n) {
-      return "hops in " + Num(value(id + "complete_timeopt_run", n)["final_time"].get<double>(), 3) + " s: " +
-             cases(n, "hops", [](const nlohmann::json& v) { return std::to_string(v.get<int>()); }) +
-             "; event-based cycle-map radius " +
-             cases(n, "gains", [](const nlohmann::json& v) { return Num(v["event_based_radius"].get<double>(), 2); });
-    }) + ". The same nominal cycles as hop.multicycle, other gains (the study's header)");
-    results->Set(id + "push.survived", "note", per_integrator([&](const std::string& n) {
-      return cases(n, "push_survived", [](const nlohmann::json& v) { return v.get<bool>() ? "runs on" : "falls"; });
-    }) + " (pushes at 1.0 s and 2.0 s; fall times in " + id + "push_<case>_run)");
+    results->Set(
+        id + "complete_hops", "note",
+        per_integrator([&](const std::string& n) {
+          return "hops in " +
+                 Num(value(id + "complete_timeopt_run", n)["final_time"].get<double>(), 3) +
+                 " s: " +
+                 cases(n, "hops",
+                       [](const nlohmann::json& v) { return std::to_string(v.get<int>()); }) +
+                 "; event-based cycle-map radius " + cases(n, "gains", [](const nlohmann::json& v) {
+                   return Num(v["event_based_radius"].get<double>(), 2);
+                 });
+        }) + ". The same nominal cycles as hop.multicycle, other gains (the study's header)");
+    results->Set(id + "push.survived", "note",
+                 per_integrator([&](const std::string& n) {
+                   return cases(n, "push_survived", [](const nlohmann::json& v) {
+                     return v.get<bool>() ? "runs on" : "falls";
+                   });
+                 }) + " (pushes at 1.0 s and 2.0 s; fall times in " +
+                     id + "push_<case>_run)");
   }
   if (r.contains("hop.push_scale_scan")) {
     // The margin: the largest scale up to which every scale tried is survived.
-    results->Set("hop.push_scale_scan", "note", per_integrator([&](const std::string& n) {
-      std::string s;
-      const nlohmann::json scan = value("hop.push_scale_scan", n);  // items() must not outlive it
-      for (const auto& [design, cycles] : scan.items()) {
-        s += (s.empty() ? "" : "; ") + design + ":";
-        for (const char* c : kDesigns) {
-          std::vector<std::pair<double, bool>> outcomes;
-          for (const auto& [scale, survived] : cycles.at(c).items()) outcomes.push_back({std::stod(scale), survived.get<bool>()});
-          std::sort(outcomes.begin(), outcomes.end());
-          double margin = 0.0;
-          for (const auto& [scale, survived] : outcomes) {
-            if (!survived) break;
-            margin = scale;
-          }
-          s += std::string(" ") + c + " " + Num(margin, 3);
-        }
-      }
-      return s;
-    }) + " (push margin: the largest force scale up to which every scale tried, 0.25 to 2, is survived; 0: not even 0.25)");
+    results->Set("hop.push_scale_scan", "note",
+                 per_integrator([&](const std::string& n) {
+                   std::string s;
+                   const nlohmann::json scan =
+                       value("hop.push_scale_scan", n);  // items() must not outlive it
+                   for (const auto& [design, cycles] : scan.items()) {
+                     s += (s.empty() ? "" : "; ") + design + ":";
+                     for (const char* c : kDesigns) {
+                       std::vector<std::pair<double, bool>> outcomes;
+                       for (const auto& [scale, survived] : cycles.at(c).items())
+                         outcomes.push_back({std::stod(scale), survived.get<bool>()});
+                       std::sort(outcomes.begin(), outcomes.end());
+                       double margin = 0.0;
+                       for (const auto& [scale, survived] : outcomes) {
+                         if (!survived) break;
+                         margin = scale;
+                       }
+                       s += std::string(" ") + c + " " + Num(margin, 3);
+                     }
+                   }
+                   return s;
+                 }) + " (push margin: the largest force scale up to which every scale tried, 0.25 "
+                      "to 2, is survived; 0: not even 0.25)");
   }
-  results->Set("hop.push.survived", "note", per_integrator([&](const std::string& n) {
-    const auto& s = value("hop.push.run", n);
-    const auto& f = value("hop.push.complete_fixed_run", n);
-    auto outcome = [](const nlohmann::json& run) {
-      return run["termination"] == "time limit" ? std::string("runs on")
-                                                : "falls at t = " + Num(run["final_time"].get<double>(), 3) + " s";
-    };
-    return "time-optimized controller " + outcome(s) + "; at the passive durations " + outcome(f);
-  }) + " (pushes at 1.0 s and 2.0 s)");
+  results->Set("hop.push.survived", "note",
+               per_integrator([&](const std::string& n) {
+                 const auto& s = value("hop.push.run", n);
+                 const auto& f = value("hop.push.complete_fixed_run", n);
+                 auto outcome = [](const nlohmann::json& run) {
+                   return run["termination"] == "time limit"
+                              ? std::string("runs on")
+                              : "falls at t = " + Num(run["final_time"].get<double>(), 3) + " s";
+                 };
+                 return "time-optimized controller " + outcome(s) + "; at the passive durations " +
+                        outcome(f);
+               }) + " (pushes at 1.0 s and 2.0 s)");
 }
 
 int Main(int argc, char** argv) {
@@ -552,43 +606,48 @@ int Main(int argc, char** argv) {
   bool keep_x = false, no_gain_scan = false;
   double terminal_weight_scale = 1.0;
   po::options_description extra("Hopper options");
-  extra.add_options()
-      ("multicycle-time", po::value<double>(&multicycle_time)->default_value(multicycle_time),
-       "length of the multi-cycle runs (s); they end earlier at a fall")
-      ("push-time", po::value<double>(&push_time)->default_value(push_time),
-       "length of the push runs (s); Fig. 7 shows 0-6 s")
-      ("sim-rtol", po::value<double>(&sim_rtol)->default_value(sim_rtol),
-       "relative tolerance of the event simulator (CVODES Adams with root finding)")
-      ("sim-atol", po::value<double>(&sim_atol)->default_value(sim_atol),
-       "absolute tolerance of the event simulator")
-      ("temporal-method", po::value<std::string>(&method)->default_value(method),
-       "time optimization: lbfgs (Ceres L-BFGS) or gd (the paper's descent (28))")
-      ("learning-rate", po::value<double>(&learning_rate)->default_value(learning_rate),
-       "eta of the paper's descent (28), for --temporal-method gd")
-      ("inner-tolerance", po::value<double>(&inner_tolerance)->default_value(inner_tolerance),
-       "iLQR function and expected-reduction tolerance of every solve (CVODES's J carries noise of "
-       "about 1e-7 at the default --rtol, below which line searches only fail)")
-      ("terminal-weight-scale", po::value<double>(&terminal_weight_scale)->default_value(1.0),
-       "multiplies the ASSUMED periodicity weight Q_Tf (a sensitivity study of that value)")
-      ("no-gain-scan", po::bool_switch(&no_gain_scan),
-       "skip the scans: runs with the one-cycle gains scaled by 0, 0.5 and 2, push runs with the forces scaled")
-      ("feedback-on-x", po::bool_switch(&keep_x),
-       "keep the absolute x in the feedback deviation (by default its entry is set to 0)");
+  extra.add_options()("multicycle-time",
+                      po::value<double>(&multicycle_time)->default_value(multicycle_time),
+                      "length of the multi-cycle runs (s); they end earlier at a fall")(
+      "push-time", po::value<double>(&push_time)->default_value(push_time),
+      "length of the push runs (s); Fig. 7 shows 0-6 s")(
+      "sim-rtol", po::value<double>(&sim_rtol)->default_value(sim_rtol),
+      "relative tolerance of the event simulator (CVODES Adams with root finding)")(
+      "sim-atol", po::value<double>(&sim_atol)->default_value(sim_atol),
+      "absolute tolerance of the event simulator")(
+      "temporal-method", po::value<std::string>(&method)->default_value(method),
+      "time optimization: lbfgs (Ceres L-BFGS) or gd (the paper's descent (28))")(
+      "learning-rate", po::value<double>(&learning_rate)->default_value(learning_rate),
+      "eta of the paper's descent (28), for --temporal-method gd")(
+      "inner-tolerance", po::value<double>(&inner_tolerance)->default_value(inner_tolerance),
+      "iLQR function and expected-reduction tolerance of every solve (CVODES's J carries noise of "
+      "about 1e-7 at the default --rtol, below which line searches only fail)")(
+      "terminal-weight-scale", po::value<double>(&terminal_weight_scale)->default_value(1.0),
+      "multiplies the ASSUMED periodicity weight Q_Tf (a sensitivity study of that value)")(
+      "no-gain-scan", po::bool_switch(&no_gain_scan),
+      "skip the scans: runs with the one-cycle gains scaled by 0, 0.5 and 2, push runs with the "
+      "forces scaled")(
+      "feedback-on-x", po::bool_switch(&keep_x),
+      "keep the absolute x in the feedback deviation (by default its entry is set to 0)");
   StudyOptions options;
   if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "cvodes_bdf"}, &extra, &options)) return 0;
   if (method != "lbfgs" && method != "gd") {
     throw std::invalid_argument("--temporal-method '" + method + "': expected lbfgs or gd");
   }
-  for (const auto& [what, v] : {std::pair<const char*, double>{"--multicycle-time", multicycle_time},
-                                {"--push-time", push_time}, {"--inner-tolerance", inner_tolerance}}) {
-    if (!(v > 0) || !std::isfinite(v)) throw std::invalid_argument(std::string(what) + " = " + FormatNumber(v) + ": must be > 0");
+  for (const auto& [what, v] :
+       {std::pair<const char*, double>{"--multicycle-time", multicycle_time},
+        {"--push-time", push_time},
+        {"--inner-tolerance", inner_tolerance}}) {
+    if (!(v > 0) || !std::isfinite(v))
+      throw std::invalid_argument(std::string(what) + " = " + FormatNumber(v) + ": must be > 0");
   }
 
   const HopperParameters params;
   HopperTaskParameters task;
   if (options.dt > 0) task.dt = options.dt;
   if (!(terminal_weight_scale >= 0) || !std::isfinite(terminal_weight_scale)) {
-    throw std::invalid_argument("--terminal-weight-scale = " + FormatNumber(terminal_weight_scale) + ": must be >= 0");
+    throw std::invalid_argument("--terminal-weight-scale = " + FormatNumber(terminal_weight_scale) +
+                                ": must be >= 0");
   }
   task.Q_Tf *= terminal_weight_scale;
   if (options.quick) {  // the test suite's sizes: 98 steps a cycle, short runs
@@ -600,14 +659,17 @@ int Main(int argc, char** argv) {
   const auto study_start = std::chrono::steady_clock::now();
 
   ResultFile results(kStudy);
-  Progress(kStudy, "passive initial condition (xd0 = 2 m/s, th0 = -6 deg), step " + FormatNumber(task.dt) + " s");
+  Progress(kStudy, "passive initial condition (xd0 = 2 m/s, th0 = -6 deg), step " +
+                       FormatNumber(task.dt) + " s");
   const HopperInitialCondition ic = ComputePassiveInitialCondition(params, task);
   const HybridProblem problem = MakeHopperProblem(params, task, ic);
   results.Set("hop.passive.k_h", "all", ic.k_h);
   results.Set("hop.passive.k_r", "all", ic.k_r);
-  results.Set("hop.passive.T", "all", std::vector<double>{ic.flight_time, ic.flight_time + ic.stance_time});
+  results.Set("hop.passive.T", "all",
+              std::vector<double>{ic.flight_time, ic.flight_time + ic.stance_time});
   results.Set("hop.step", "all", task.dt);
-  results.Set("hop.steps", "all", std::vector<int>{problem.phases[0].steps, problem.phases[1].steps});
+  results.Set("hop.steps", "all",
+              std::vector<int>{problem.phases[0].steps, problem.phases[1].steps});
 
   EventSimulatorOptions sim_options;
   sim_options.rtol = sim_rtol;
@@ -655,7 +717,8 @@ int Main(int argc, char** argv) {
     HybridIlqr solver(*integrator, ilqr);
     IlqrSolution fixed;
     const IlqrSummary fs = solver.Solve(problem, nullptr, &fixed);
-    if (!fs.IsSolutionUsable()) throw std::runtime_error(name + " complete, fixed durations: " + fs.BriefReport());
+    if (!fs.IsSolutionUsable())
+      throw std::runtime_error(name + " complete, fixed durations: " + fs.BriefReport());
     const Cycle complete_fixed = CycleOf(problem, fixed);
     results.Set("hop.complete_fixed.T", name, ToJson(problem.switch_times()));
     results.Set("hop.complete_fixed.J", name, fixed.cost());
@@ -669,11 +732,13 @@ int Main(int argc, char** argv) {
     const Controls fixed_controls = fixed.trajectory.controls();
     const TimeOptReport cs = Report(optimizer.Solve(problem, &fixed_controls, &timed));
     Progress(kStudy, "  " + cs.termination + ": J " + FormatNumber(cs.initial_cost) + " -> " +
-                         FormatNumber(cs.final_cost) + ", |dJ/dtau| " + FormatNumber(cs.gradient_norm) + ", " +
-                         std::to_string(cs.iterations) + " iterations, " + std::to_string(cs.inner_solves) +
-                         " inner solves, " + std::to_string(cs.inner_iterations) + " iLQR iterations, " +
+                         FormatNumber(cs.final_cost) + ", |dJ/dtau| " +
+                         FormatNumber(cs.gradient_norm) + ", " + std::to_string(cs.iterations) +
+                         " iterations, " + std::to_string(cs.inner_solves) + " inner solves, " +
+                         std::to_string(cs.inner_iterations) + " iLQR iterations, " +
                          FormatNumber(cs.time) + " s");
-    if (timed.solution.trajectory.phases.empty()) throw std::runtime_error(name + " complete: " + cs.termination);
+    if (timed.solution.trajectory.phases.empty())
+      throw std::runtime_error(name + " complete: " + cs.termination);
     const Cycle complete = CycleOf(timed.problem, timed.solution);
     const std::string c_id = "hop.complete_timeopt";
     results.Set(c_id + ".T", name, ToJson(timed.problem.switch_times()));
@@ -685,7 +750,8 @@ int Main(int argc, char** argv) {
     results.Set(c_id + ".inner_iterations", name, cs.inner_iterations);
     results.Set(c_id + ".wall_time", name, cs.time + fs.total_time);
     results.Set(c_id + ".termination", name, cs.method + ": " + cs.termination);
-    if (!options.quick) {  // what kind of point it is: d2J*/dtau2 by differences of the exact gradient
+    if (!options
+             .quick) {  // what kind of point it is: d2J*/dtau2 by differences of the exact gradient
       const CurvatureReport curvature = AnalyzeCurvature(optimizer, timed);
       results.Set(c_id + ".curvature", name, curvature.classification);
       results.Set(c_id + ".hessian_eigenvalues", name, ToJson(curvature.eigenvalues));
@@ -699,7 +765,8 @@ int Main(int argc, char** argv) {
     // passive durations, then with each phase's duration optimized, warm-started from there.
     Progress(kStudy, name + ": individual (flight, then stance) at the passive durations");
     const IndividualSolution ind_fixed = SolveIndividually(problem, solver);
-    if (!ind_fixed.IsSolutionUsable()) throw std::runtime_error(name + ": individual optimization failed: " + ind_fixed.message);
+    if (!ind_fixed.IsSolutionUsable())
+      throw std::runtime_error(name + ": individual optimization failed: " + ind_fixed.message);
     const Cycle individual_fixed = CycleOf(ind_fixed);
     results.Set("hop.ind_fixed.T", name, ToJson(problem.switch_times()));
     results.Set("hop.ind_fixed.J", name, ind_fixed.cost());
@@ -713,7 +780,8 @@ int Main(int argc, char** argv) {
         problem, optimizer, &phase_summaries, &ind_fixed_controls);
     std::vector<TimeOptReport> phase_reports;
     for (const TemporalSummary& s : phase_summaries) phase_reports.push_back(Report(s));
-    if (!ind.IsSolutionUsable()) throw std::runtime_error(name + ": individual time optimization failed: " + ind.message);
+    if (!ind.IsSolutionUsable())
+      throw std::runtime_error(name + ": individual time optimization failed: " + ind.message);
     const Cycle individual = CycleOf(ind);
     const Vector Ti = ind.problem.switch_times();
     const std::string i_id = "hop.ind_timeopt";
@@ -735,15 +803,17 @@ int Main(int argc, char** argv) {
     results.Set(i_id + ".outer_iterations", name, iterations);
     results.Set(i_id + ".termination", name, terminations);
     results.Set(i_id + ".wall_time", name, ind_time);
-    Progress(kStudy, "  complete T = " + FormatVector(timed.problem.switch_times()) + ", J = " +
-                         FormatNumber(timed.solution.cost()) + "; individual T = " + FormatVector(Ti) +
-                         ", J = " + FormatNumber(ind.cost()));
+    Progress(kStudy, "  complete T = " + FormatVector(timed.problem.switch_times()) +
+                         ", J = " + FormatNumber(timed.solution.cost()) + "; individual T = " +
+                         FormatVector(Ti) + ", J = " + FormatNumber(ind.cost()));
 
     // The feedback designs on the four nominal cycles (kDesigns' order): the iLQR's own gains
     // (one_cycle, the paper's controller), and periodic event-based gains with the problem's
     // control weights (periodic) or with Bryson's (periodic_bryson).
-    const std::vector<const Cycle*> one_cycle = {&complete, &individual, &complete_fixed, &individual_fixed};
-    std::vector<FeedbackDesign> designs = {{"one_cycle", {}}, {"periodic", {}}, {"periodic_bryson", {}}};
+    const std::vector<const Cycle*> one_cycle = {&complete, &individual, &complete_fixed,
+                                                 &individual_fixed};
+    std::vector<FeedbackDesign> designs = {
+        {"one_cycle", {}}, {"periodic", {}}, {"periodic_bryson", {}}};
     const Eigen::Vector4d bryson = HopperBrysonWeights(task);
     // Per design, per cycle: "gains" (periodic designs), "hops", "ran_on", "push_survived".
     nlohmann::json& tables = design_tables[name];
@@ -760,28 +830,34 @@ int Main(int argc, char** argv) {
       time_based.switch_guard_gradients = {Vector()};
       time_based.closure_jacobian = events.closure_jacobian;
       const std::string id = "hop.multicycle." + std::string(kDesigns[d]);
-      const double time_radius = LiftoffRadius(ClosedLoopCycleMap(c.problem, trajectory, own, time_based, c.gains));
+      const double time_radius =
+          LiftoffRadius(ClosedLoopCycleMap(c.problem, trajectory, own, time_based, c.gains));
       results.Set(id + "_time_based_radius", name, time_radius);
       results.Set(id + "_event_based_radius", name,
                   LiftoffRadius(ClosedLoopCycleMap(c.problem, trajectory, own, events, c.gains)));
-      Progress(kStudy, "  one-cycle gains, " + std::string(kDesigns[d]) + ": time-based cycle map radius " +
-                           FormatNumber(time_radius));
+      Progress(kStudy, "  one-cycle gains, " + std::string(kDesigns[d]) +
+                           ": time-based cycle map radius " + FormatNumber(time_radius));
       for (FeedbackDesign* design : {&designs[1], &designs[2]}) {
         HybridProblem feedback_problem = c.problem;
         const bool reweighted = design == &designs[2];
         if (reweighted) {
-          for (Phase& phase : feedback_problem.phases) phase.running_cost = MakeHopperControlCost(bryson);
+          for (Phase& phase : feedback_problem.phases)
+            phase.running_cost = MakeHopperControlCost(bryson);
         }
         const Linearization linearization =
             reweighted ? LinearizeCycle(feedback_problem, trajectory, &solver.evaluator()) : own;
         Cycle p = c;
         const PeriodicGainSummary summary =
             ComputePeriodicGains(feedback_problem, trajectory, linearization, events, {}, &p.gains);
-        const double radius = LiftoffRadius(ClosedLoopCycleMap(c.problem, trajectory, linearization, events, p.gains));
-        tables[design->name]["gains"][kDesigns[d]] = {{"converged", summary.converged}, {"cycles", summary.cycles},
-                                                      {"event_based_radius", radius}, {"max_gain", MaxGain(p)}};
-        Progress(kStudy, "  " + design->name + " gains, " + kDesigns[d] + ": " + summary.BriefReport() +
-                             "; event-based cycle map radius " + FormatNumber(radius));
+        const double radius = LiftoffRadius(
+            ClosedLoopCycleMap(c.problem, trajectory, linearization, events, p.gains));
+        tables[design->name]["gains"][kDesigns[d]] = {{"converged", summary.converged},
+                                                      {"cycles", summary.cycles},
+                                                      {"event_based_radius", radius},
+                                                      {"max_gain", MaxGain(p)}};
+        Progress(kStudy, "  " + design->name + " gains, " + kDesigns[d] + ": " +
+                             summary.BriefReport() + "; event-based cycle map radius " +
+                             FormatNumber(radius));
         design->cycles.push_back(std::move(p));
       }
     }
@@ -795,14 +871,16 @@ int Main(int argc, char** argv) {
     const std::vector<double> push_scales = {0.25, 0.5, 0.75, 1.25, 1.5, 2.0};
     if (!no_gain_scan) {
       for (const int d : {0, 2, 3})
-        for (const double scale : {0.0, 0.5, 2.0}) runs.push_back({&designs[0], d, scale, false, {}});
+        for (const double scale : {0.0, 0.5, 2.0})
+          runs.push_back({&designs[0], d, scale, false, {}});
       // How far from the edge the push outcomes are: both forces scaled.
       for (const FeedbackDesign& design : designs)
         for (int d = 0; d < kDesignCount; ++d)
           for (const double scale : push_scales) runs.push_back({&design, d, 1.0, true, {}, scale});
     }
     Progress(kStudy, name + ": " + std::to_string(runs.size()) + " event-based runs (" +
-                         FormatNumber(multicycle_time) + " s, pushes " + FormatNumber(push_time) + " s)");
+                         FormatNumber(multicycle_time) + " s, pushes " + FormatNumber(push_time) +
+                         " s)");
     std::atomic<std::size_t> next{0};
     auto worker = [&] {
       for (std::size_t i; (i = next++) < runs.size();) {
@@ -812,8 +890,11 @@ int Main(int argc, char** argv) {
         const CycleFeedbackLaw law(cycle, !keep_x, run.gain_scale, run.design->name != "one_cycle");
         EventSimulatorOptions o = sim_options;
         if (run.push && run.push_scale == 1.0) o.sample_interval = 0.0;  // the figure's resolution
-        run.result = RunCycles(params, o, cycle, std::cref(law), ic.state, run.push ? push_time : multicycle_time,
-                               !run.push ? Disturbance{} : run.push_scale == 1.0 ? pushes : PaperPushes(params, run.push_scale),
+        run.result = RunCycles(params, o, cycle, std::cref(law), ic.state,
+                               run.push ? push_time : multicycle_time,
+                               !run.push               ? Disturbance{}
+                               : run.push_scale == 1.0 ? pushes
+                                                       : PaperPushes(params, run.push_scale),
                                fall);
       }
     };
@@ -828,7 +909,8 @@ int Main(int argc, char** argv) {
     for (const Run& run : runs) {
       const std::string design = kDesigns[run.cycle];
       if (run.push) {
-        push_scan[run.design->name][design][Num(run.push_scale)] = run.result.termination == SimulationTermination::kTimeLimit;
+        push_scan[run.design->name][design][Num(run.push_scale)] =
+            run.result.termination == SimulationTermination::kTimeLimit;
         if (run.push_scale != 1.0) continue;
       }
       const Cycle& cycle = run.design->cycles[run.cycle];
@@ -846,13 +928,16 @@ int Main(int argc, char** argv) {
         table["ran_on"][design] = ran_on;
       }
       // File labels: the one-cycle runs keep their names; the others carry their design's.
-      const std::string label = (paper ? "" : run.design->name + "_") + (run.push ? "push_" : "multicycle_") + design;
+      const std::string label =
+          (paper ? "" : run.design->name + "_") + (run.push ? "push_" : "multicycle_") + design;
       Progress(kStudy, "  " + label + ": " + run.result.BriefReport());
       WriteEvents(events_csv.get(), label, name, run.result);
-      if (run.push && (run.cycle == 0 || run.cycle == 2)) WriteSamples(csv.get(), label, name, run.result);
+      if (run.push && (run.cycle == 0 || run.cycle == 2))
+        WriteSamples(csv.get(), label, name, run.result);
       if (!paper) {
         const std::string id = "hop." + run.design->name + ".";
-        results.Set(id + (run.push ? "push_" : "") + design + "_run", name, RunSummary(run.result, ic.state));
+        results.Set(id + (run.push ? "push_" : "") + design + "_run", name,
+                    RunSummary(run.result, ic.state));
         continue;
       }
       if (run.push) {
@@ -862,7 +947,8 @@ int Main(int argc, char** argv) {
         results.Set(prefix + "survived", name, ran_on);
         results.Set(prefix + "run", name, RunSummary(push, ic.state));
         results.Set(prefix + "final_time", name, push.final_time);
-        const double before = MeanSpeed(push, 0.0, 1.0), after = MeanSpeed(push, push_time - 2.0, push_time);
+        const double before = MeanSpeed(push, 0.0, 1.0),
+                     after = MeanSpeed(push, push_time - 2.0, push_time);
         if (std::isfinite(before)) results.Set(prefix + "mean_speed_before", name, before);
         if (std::isfinite(after)) results.Set(prefix + "mean_speed_last_2s", name, after);
         continue;
@@ -870,7 +956,8 @@ int Main(int argc, char** argv) {
       const std::string id = "hop.multicycle." + design;
       results.Set(id + "_run", name, RunSummary(run.result, ic.state));
       results.Set(id + "_first_events", name, FirstCycleEvents(run.result));
-      results.Set(id + "_final_time", name, run.result.final_time);  // the fall time, or the run's length
+      results.Set(id + "_final_time", name,
+                  run.result.final_time);  // the fall time, or the run's length
       results.Set(id + "_hops", name, run.result.completed_cycles);
       results.Set(id + "_max_gain", name, MaxGain(cycle));
       results.Set(id + "_gain_x_column", name, MaxXColumn(cycle));  // 0: x is not fed back
@@ -888,7 +975,8 @@ int Main(int argc, char** argv) {
     for (const FeedbackDesign* design : {&designs[1], &designs[2]}) {
       const std::string id = "hop." + design->name + ".";
       const nlohmann::json& t = tables[design->name];
-      for (const char* table : {"gains", "hops", "push_survived"}) results.Set(id + table, name, t[table]);
+      for (const char* table : {"gains", "hops", "push_survived"})
+        results.Set(id + table, name, t[table]);
       results.Set(id + "complete_hops", name, t["hops"]["complete_timeopt"]);
       results.Set(id + "individual_hops", name, t["hops"]["ind_timeopt"]);
       results.Set(id + "push.survived", name, t["push_survived"]["complete_timeopt"]);
@@ -899,8 +987,9 @@ int Main(int argc, char** argv) {
     WriteCycle(cycle_csv.get(), "ind_timeopt", name, individual);
     WriteCycle(cycle_csv.get(), "complete_fixed", name, complete_fixed);
     WriteCycle(cycle_csv.get(), "ind_fixed", name, individual_fixed);
-    results.Set("hop.wall_time", name,
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - integrator_start).count());
+    results.Set(
+        "hop.wall_time", name,
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - integrator_start).count());
   }
   csv->Commit();  // written before the plots read them
   cycle_csv->Commit();
@@ -920,41 +1009,49 @@ int Main(int argc, char** argv) {
   results.Set("fig7.hopper", "events", events_path);
   results.Set("fig7.hopper", "cycles", cycle_path);
   AddNotes(&results, options.integrators);
-  results.Set("hop.wall_time", "total",
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - study_start).count());
+  results.Set(
+      "hop.wall_time", "total",
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - study_start).count());
   results.Set("hop.terminal_weight_scale", "all", terminal_weight_scale);
   results.Write(options.out);  // a variant's ids are renamed when merged (studies/manifest.json)
   if (options.plots) {
     RunPlotScript("fig7_hopper.py", {csv_path, events_path, png, strip});
-    RunPlotScript("fig7_hopper.py", {csv_path, events_path, periodic_png, periodic_strip, "periodic_bryson",
-                                     "periodic event-based gains, Bryson weights (ours)"});
+    RunPlotScript("fig7_hopper.py",
+                  {csv_path, events_path, periodic_png, periodic_strip, "periodic_bryson",
+                   "periodic event-based gains, Bryson weights (ours)"});
   }
 
   const nlohmann::json& r = results.json();
   std::printf("\nHopper (Sec. IV-C), step %g s; event-based runs %g s\n", task.dt, multicycle_time);
-  std::printf("%-13s %-22s %-20s %9s | %-16s | %-16s | %-16s\n", "", "", "", "", "one-cycle gains", "periodic",
-              "periodic, Bryson");
-  std::printf("%-13s %-22s %-20s %9s | %-16s | %-16s | %-16s\n", "integrator", "case", "(T_1, T_f) [s]", "J",
-              "hops  push", "hops  push", "hops  push");
+  std::printf("%-13s %-22s %-20s %9s | %-16s | %-16s | %-16s\n", "", "", "", "", "one-cycle gains",
+              "periodic", "periodic, Bryson");
+  std::printf("%-13s %-22s %-20s %9s | %-16s | %-16s | %-16s\n", "integrator", "case",
+              "(T_1, T_f) [s]", "J", "hops  push", "hops  push", "hops  push");
   for (const std::string& name : options.integrators) {
     for (int d = 0; d < kDesignCount; ++d) {
-      const char* const labels[] = {"complete, time opt.", "individual, time opt.", "complete, passive T",
-                                    "individual, passive T"};
-      const char* const ids[] = {"hop.complete_timeopt", "hop.ind_timeopt", "hop.complete_fixed", "hop.ind_fixed"};
+      const char* const labels[] = {"complete, time opt.", "individual, time opt.",
+                                    "complete, passive T", "individual, passive T"};
+      const char* const ids[] = {"hop.complete_timeopt", "hop.ind_timeopt", "hop.complete_fixed",
+                                 "hop.ind_fixed"};
       const std::vector<double> T = r.at(std::string(ids[d]) + ".T").at(name);
       char Ts[48];
       std::snprintf(Ts, sizeof Ts, "(%.4f, %.4f)", T[0], T[1]);
-      std::printf("%-13s %-22s %-20s %9.4g", name.c_str(), labels[d], Ts, r.at(std::string(ids[d]) + ".J").at(name).get<double>());
+      std::printf("%-13s %-22s %-20s %9.4g", name.c_str(), labels[d], Ts,
+                  r.at(std::string(ids[d]) + ".J").at(name).get<double>());
       for (const char* design : {"one_cycle", "periodic", "periodic_bryson"}) {
         const nlohmann::json& t = design_tables[name][design];
-        std::printf(" | %4d%-2s %-9s", t["hops"][kDesigns[d]].get<int>(), t["ran_on"][kDesigns[d]].get<bool>() ? "+" : "",
+        std::printf(" | %4d%-2s %-9s", t["hops"][kDesigns[d]].get<int>(),
+                    t["ran_on"][kDesigns[d]].get<bool>() ? "+" : "",
                     t["push_survived"][kDesigns[d]].get<bool>() ? "survives" : "falls");
       }
       std::printf("\n");
     }
   }
-  std::printf("(+: still running at the end; paper: complete (0.410, 0.487) J 1.624 runs on, survives the pushes; "
-              "individual (0.410, 0.490) J 1.686, falls after 25 hops)\nwritten: %s\n", options.out.c_str());
+  std::printf(
+      "(+: still running at the end; paper: complete (0.410, 0.487) J 1.624 runs on, survives the "
+      "pushes; "
+      "individual (0.410, 0.490) J 1.686, falls after 25 hops)\nwritten: %s\n",
+      options.out.c_str());
   return 0;
 }
 
@@ -962,4 +1059,6 @@ int Main(int argc, char** argv) {
 }  // namespace studies
 }  // namespace multiphase
 
-int main(int argc, char** argv) { return multiphase::studies::RunStudy(multiphase::studies::Main, argc, argv); }
+int main(int argc, char** argv) {
+  return multiphase::studies::RunStudy(multiphase::studies::Main, argc, argv);
+}

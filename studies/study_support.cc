@@ -9,8 +9,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
@@ -39,24 +39,24 @@ bool ParseStudyOptions(int argc, char** argv, const std::string& study,
   for (const auto& name : default_integrators)
     joined_defaults += (joined_defaults.empty() ? "" : ",") + name;
   po::options_description common("Common study options");
-  common.add_options()
-      ("help", "print this help")
-      ("integrator", po::value<std::string>(&integrators)->default_value(joined_defaults),
-       "integrators to run, comma-separated (euler, rk4, cvodes_bdf, cvodes_adams)")
-      ("dt", po::value<double>(&options->dt)->default_value(0.0),
-       "nominal step length in seconds (0: the study's default)")
-      ("rtol", po::value<double>(&options->integrator_options.rtol)->default_value(1e-8),
-       "CVODES relative tolerance")
-      ("atol", po::value<double>(&options->integrator_options.atol)->default_value(1e-10),
-       "CVODES absolute tolerance")
-      ("threads", po::value<int>(&options->threads)->default_value(2),
-       "threads for the linearization")
-      ("quick", po::bool_switch(&options->quick), "small sizes, for the test suite")
-      ("verbose", po::bool_switch(&options->verbose), "a progress line per iLQR iteration")
-      ("no-plots", po::bool_switch(&no_plots), "do not draw the figures")
-      ("out", po::value<std::string>(&options->out)->default_value(
-                  std::string(MULTIPHASE_SOURCE_DIR) + "/paper/generated/" + study + ".json"),
-       "result file (JSON); CSV data and figures go beside it");
+  common.add_options()("help", "print this help")(
+      "integrator", po::value<std::string>(&integrators)->default_value(joined_defaults),
+      "integrators to run, comma-separated (euler, rk4, cvodes_bdf, cvodes_adams)")(
+      "dt", po::value<double>(&options->dt)->default_value(0.0),
+      "nominal step length in seconds (0: the study's default)")(
+      "rtol", po::value<double>(&options->integrator_options.rtol)->default_value(1e-8),
+      "CVODES relative tolerance")(
+      "atol", po::value<double>(&options->integrator_options.atol)->default_value(1e-10),
+      "CVODES absolute tolerance")("threads", po::value<int>(&options->threads)->default_value(2),
+                                   "threads for the linearization")(
+      "quick", po::bool_switch(&options->quick), "small sizes, for the test suite")(
+      "verbose", po::bool_switch(&options->verbose), "a progress line per iLQR iteration")(
+      "no-plots", po::bool_switch(&no_plots), "do not draw the figures")(
+      "out",
+      po::value<std::string>(&options->out)
+          ->default_value(std::string(MULTIPHASE_SOURCE_DIR) + "/paper/generated/" + study +
+                          ".json"),
+      "result file (JSON); CSV data and figures go beside it");
   po::options_description all(study + " options");
   all.add(common);
   if (extra) all.add(*extra);
@@ -94,13 +94,14 @@ bool ParseStudyOptions(int argc, char** argv, const std::string& study,
     throw std::invalid_argument("--dt = " + FormatNumber(options->dt) + ": must be >= 0");
   }
   if (options->threads < 1) {
-    throw std::invalid_argument("--threads = " + std::to_string(options->threads) + ": must be >= 1");
+    throw std::invalid_argument("--threads = " + std::to_string(options->threads) +
+                                ": must be >= 1");
   }
   // More threads than cores only adds switching; allowed (results do not depend on it), said once.
   const unsigned cores = std::thread::hardware_concurrency();
   if (cores > 0 && static_cast<unsigned>(options->threads) > cores) {
-    std::cerr << study << ": warning: --threads = " << options->threads << " is above the "
-              << cores << " hardware threads of this machine\n";
+    std::cerr << study << ": warning: --threads = " << options->threads << " is above the " << cores
+              << " hardware threads of this machine\n";
   }
   const std::filesystem::path out(options->out);
   options->out_dir = out.has_parent_path() ? out.parent_path().string() : ".";
@@ -121,7 +122,8 @@ void RequireNonNegative(const std::string& option, double value) {
 }
 
 void RequireAtLeastOne(const std::string& option, int value) {
-  if (value < 1) throw std::invalid_argument(option + " = " + std::to_string(value) + ": must be >= 1");
+  if (value < 1)
+    throw std::invalid_argument(option + " = " + std::to_string(value) + ": must be >= 1");
 }
 
 int RunStudy(int (*body)(int, char**), int argc, char** argv) {
@@ -238,8 +240,8 @@ nlohmann::json ToJson(const Eigen::VectorXd& v) {
 
 void RunPlotScript(const std::string& script, const std::vector<std::string>& arguments) {
   // An argument vector, no shell: paths may hold $, `, " or \ (e.g. from --out).
-  std::vector<std::string> words = {MULTIPHASE_PYTHON,
-                                    std::string(MULTIPHASE_SOURCE_DIR) + "/studies/plots/" + script};
+  std::vector<std::string> words = {
+      MULTIPHASE_PYTHON, std::string(MULTIPHASE_SOURCE_DIR) + "/studies/plots/" + script};
   words.insert(words.end(), arguments.begin(), arguments.end());
   std::vector<char*> argv;
   for (auto& w : words) argv.push_back(w.data());
@@ -250,8 +252,8 @@ void RunPlotScript(const std::string& script, const std::vector<std::string>& ar
   pid_t pid = 0;
   const int spawned = ::posix_spawnp(&pid, argv[0], nullptr, nullptr, argv.data(), environ);
   if (spawned != 0) {
-    throw std::runtime_error("cannot start the plot script (" + std::string(std::strerror(spawned)) +
-                             "): " + command);
+    throw std::runtime_error("cannot start the plot script (" +
+                             std::string(std::strerror(spawned)) + "): " + command);
   }
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0) {

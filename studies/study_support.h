@@ -4,14 +4,13 @@
 #ifndef MULTIPHASE_STUDIES_STUDY_SUPPORT_H_
 #define MULTIPHASE_STUDIES_STUDY_SUPPORT_H_
 
+#include <boost/program_options.hpp>
 #include <map>
-#include <set>
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <vector>
-
-#include <boost/program_options.hpp>
-#include <nlohmann/json.hpp>
 
 #include "hybrid/ilqr.h"
 #include "integrators/integrator.h"
@@ -20,25 +19,24 @@ namespace multiphase {
 namespace studies {
 
 struct StudyOptions {
-  std::vector<std::string> integrators;  // --integrator, repeatable or comma-separated
-  IntegratorOptions integrator_options;  // --rtol, --atol
+  std::vector<std::string> integrators;         // --integrator, repeatable or comma-separated
+  IntegratorOptions integrator_options;         // --rtol, --atol
   bool rtol_given = false, atol_given = false;  // set on the command line (else the defaults)
-  double dt = 0.0;                       // --dt; 0: the study's default step
-  int threads = 2;                       // --threads (linearization)
-  bool quick = false;                    // --quick: small sizes, for the test suite
-  bool verbose = false;                  // --verbose: a line per iLQR iteration
-  bool plots = true;                     // --no-plots: skip the figures
-  std::string out;                       // --out: the result file
-  std::string out_dir;                   // directory of `out` (for CSV and figures)
-  std::set<std::string> given;           // options set on the command line (not defaulted)
+  double dt = 0.0;                              // --dt; 0: the study's default step
+  int threads = 2;                              // --threads (linearization)
+  bool quick = false;                           // --quick: small sizes, for the test suite
+  bool verbose = false;                         // --verbose: a line per iLQR iteration
+  bool plots = true;                            // --no-plots: skip the figures
+  std::string out;                              // --out: the result file
+  std::string out_dir;                          // directory of `out` (for CSV and figures)
+  std::set<std::string> given;                  // options set on the command line (not defaulted)
 };
 
 // Parses the common options and those of `extra`. Returns false when --help was printed.
 // Throws std::invalid_argument on bad values (unknown integrator, non-positive dt, ...).
 bool ParseStudyOptions(int argc, char** argv, const std::string& study,
                        const std::vector<std::string>& default_integrators,
-                       boost::program_options::options_description* extra,
-                       StudyOptions* options);
+                       boost::program_options::options_description* extra, StudyOptions* options);
 
 // Checks of a study's own options, before any work: each throws std::invalid_argument
 // ("--learning-rate = 0: must be > 0 and finite") unless value > 0 and finite, >= 0 and

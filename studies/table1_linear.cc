@@ -56,26 +56,30 @@ void AddNotes(ResultFile* results, double step, double learning_rate, double gd_
                     r.at("table1.complete_fixed.J").contains("cvodes_bdf");
   for (const std::string row : {"table1.ind_fixed", "table1.complete_fixed"}) {
     if (!both) break;
-    const double euler = Number(r, row + ".J", "euler"), cvodes = Number(r, row + ".J", "cvodes_bdf");
+    const double euler = Number(r, row + ".J", "euler"),
+                 cvodes = Number(r, row + ".J", "cvodes_bdf");
     const double paper = PaperValue(row + ".J").get<double>();
     results->Set(row + ".J", "note",
-                 "the paper's value is " + Percent(paper, cvodes) + " from accurate integration (cvodes_bdf) and " +
-                     Percent(paper, euler) + " from Euler at h = " + FormatNumber(step) +
-                     " s, whose O(h) bias is " + Percent(euler, cvodes));
+                 "the paper's value is " + Percent(paper, cvodes) +
+                     " from accurate integration (cvodes_bdf) and " + Percent(paper, euler) +
+                     " from Euler at h = " + FormatNumber(step) + " s, whose O(h) bias is " +
+                     Percent(euler, cvodes));
   }
   char note[512];
-  std::snprintf(note, sizeof note,
-                "the paper's descent (28), eta = %g, stopped when an iteration lowers J by less than %g J; "
-                "where it stops the gradient is not zero (see .gradient_norm): not an optimum",
-                learning_rate, gd_tolerance);
+  std::snprintf(
+      note, sizeof note,
+      "the paper's descent (28), eta = %g, stopped when an iteration lowers J by less than %g J; "
+      "where it stops the gradient is not zero (see .gradient_norm): not an optimum",
+      learning_rate, gd_tolerance);
   for (const std::string row : {"table1.ind_timeopt", "table1.complete_timeopt"}) {
     results->Set(row + ".J", "note", note);
   }
-  results->Set("table1.complete_timeopt_lbfgs.J", "note",
-               "Ceres L-BFGS with a Newton endgame from the same start: on accurate integration it "
-               "converges to the stationary point of the discretized problem (table1.stationary_point); "
-               "on Euler it runs off to T_1 > 50 s, an artifact of Euler's energy gain "
-               "(table1.euler_endpoint_accurate)");
+  results->Set(
+      "table1.complete_timeopt_lbfgs.J", "note",
+      "Ceres L-BFGS with a Newton endgame from the same start: on accurate integration it "
+      "converges to the stationary point of the discretized problem (table1.stationary_point); "
+      "on Euler it runs off to T_1 > 50 s, an artifact of Euler's energy gain "
+      "(table1.euler_endpoint_accurate)");
   results->Set("table1.ind_timeopt_lbfgs.J", "note",
                "Ceres L-BFGS with a Newton endgame, phase by phase from the same start");
   for (const std::string row : {"table1.ind_timeopt", "table1.complete_timeopt"}) {
@@ -88,18 +92,20 @@ void AddNotes(ResultFile* results, double step, double learning_rate, double gd_
       return w;
     };
     char line[400];
-    std::snprintf(line, sizeof line,
-                  "with accurate integration (cvodes_bdf) the paper's descent stops within %.1f%% of the "
-                  "paper's instants; on Euler at h = %g s (h grows with the phase) it stops %s",
-                  100 * worst("cvodes_bdf"), step,
-                  worst("euler") > 0.1 ? "elsewhere: Euler's J* landscape differs, and with no time cost "
-                                         "nothing holds the phases short"
-                                       : "close by too");
+    std::snprintf(
+        line, sizeof line,
+        "with accurate integration (cvodes_bdf) the paper's descent stops within %.1f%% of the "
+        "paper's instants; on Euler at h = %g s (h grows with the phase) it stops %s",
+        100 * worst("cvodes_bdf"), step,
+        worst("euler") > 0.1 ? "elsewhere: Euler's J* landscape differs, and with no time cost "
+                               "nothing holds the phases short"
+                             : "close by too");
     results->Set(row + ".T", "note", line);
   }
-  results->Set("table1.complete_timeopt.J_at_paper_T", "note",
-               "J* at the paper's own switch times (1.43, 2.65, 4.05): where its descent stopped; the "
-               "gradient there (gradient_at_paper_T) is not zero, so this is not an optimum");
+  results->Set(
+      "table1.complete_timeopt.J_at_paper_T", "note",
+      "J* at the paper's own switch times (1.43, 2.65, 4.05): where its descent stopped; the "
+      "gradient there (gradient_at_paper_T) is not zero, so this is not an optimum");
 }
 
 // Row (4) as it is: the stationary point of the discretized complete problem against the steps
@@ -126,11 +132,14 @@ void AnalyzeStationaryPoint(const LinearSwitchingParameters& base, const StudyOp
     const TemporalSummary summary = optimizer.Solve(problem, nullptr, &solution);
     if (!summary.IsSolutionUsable()) throw std::runtime_error(summary.BriefReport());
     const CurvatureReport curvature = AnalyzeCurvature(optimizer, solution);
-    scan.push_back({{"steps_per_phase", n}, {"T", ToJson(solution.problem.switch_times())},
-                    {"J", solution.solution.cost()}, {"eigenvalues", ToJson(curvature.eigenvalues)},
-                    {"flat_direction", ToJson(curvature.eigenvectors.col(0))},
-                    {"termination", std::string(ToString(summary.termination)) + ": " + summary.message},
-                    {"curvature", curvature.classification}});
+    scan.push_back(
+        {{"steps_per_phase", n},
+         {"T", ToJson(solution.problem.switch_times())},
+         {"J", solution.solution.cost()},
+         {"eigenvalues", ToJson(curvature.eigenvalues)},
+         {"flat_direction", ToJson(curvature.eigenvectors.col(0))},
+         {"termination", std::string(ToString(summary.termination)) + ": " + summary.message},
+         {"curvature", curvature.classification}});
     csv.Row({"eigenvalue", std::to_string(n), "", Cell(solution.solution.cost()),
              Cell(curvature.eigenvalues[0])});
     if (parameters.step != base.step) continue;
@@ -148,17 +157,20 @@ void AnalyzeStationaryPoint(const LinearSwitchingParameters& base, const StudyOp
       csv.Row({"flat_direction", std::to_string(n), Cell(s), Cell(probe.solution.cost()), ""});
       if (probe.solution.cost() < lowest) lowest = probe.solution.cost(), lowest_s = s;
     }
-    results->Set("table1.stationary_point.J", "note",
-                 "the stationary point of the discretized problem, where every exact descent from "
-                 "(1, 2, 3) stops; a shallow local minimum: along its flat direction (lengthen phase 1) "
-                 "J* falls again further out, to " + FormatNumber(lowest) + " at s = " +
-                     FormatNumber(lowest_s) + " s (table1_stationary.png, b)");
+    results->Set(
+        "table1.stationary_point.J", "note",
+        "the stationary point of the discretized problem, where every exact descent from "
+        "(1, 2, 3) stops; a shallow local minimum: along its flat direction (lengthen phase 1) "
+        "J* falls again further out, to " +
+            FormatNumber(lowest) + " at s = " + FormatNumber(lowest_s) +
+            " s (table1_stationary.png, b)");
     const double u0 = solution.solution.trajectory.phases[0].u[0][0];
     results->Set("table1.stationary_point.T", "rk4", ToJson(solution.problem.switch_times()));
     results->Set("table1.stationary_point.J", "rk4", solution.solution.cost());
     results->Set("table1.stationary_point.termination", "rk4",
                  std::string(ToString(summary.termination)) + ": " + summary.message);
-    results->Set("table1.stationary_point.hessian_eigenvalues", "rk4", ToJson(curvature.eigenvalues));
+    results->Set("table1.stationary_point.hessian_eigenvalues", "rk4",
+                 ToJson(curvature.eigenvalues));
     results->Set("table1.stationary_point.flat_direction", "rk4", ToJson(direction));
     results->Set("table1.stationary_point.gradient", "rk4", ToJson(solution.gradient.duration));
     // In continuous time a rest added at the start costs nothing to first order:
@@ -169,15 +181,16 @@ void AnalyzeStationaryPoint(const LinearSwitchingParameters& base, const StudyOp
   csv.Commit();
   results->Set("table1.stationary_point.vs_steps", "rk4", scan);
   results->Set("table1.stationary_point.vs_steps", "data", "table1_stationary.csv");
-  if (options.plots) results->Set("table1.stationary_point.vs_steps", "figure", "table1_stationary.png");
+  if (options.plots)
+    results->Set("table1.stationary_point.vs_steps", "figure", "table1_stationary.png");
   const double first = scan.front()["eigenvalues"][0].get<double>();
   const double last = scan.back()["eigenvalues"][0].get<double>();
   const double ratio = double(steps_per_phase.back()) / steps_per_phase.front();
   results->Set("table1.stationary_point.vs_steps", "note",
                "smallest Hessian eigenvalue " + FormatNumber(first) + " at " +
-                   std::to_string(steps_per_phase.front()) + " steps per phase, " + FormatNumber(last) +
-                   " at " + std::to_string(steps_per_phase.back()) + ": it shrinks by " +
-                   FormatNumber(first / last) + " for " + FormatNumber(ratio) +
+                   std::to_string(steps_per_phase.front()) + " steps per phase, " +
+                   FormatNumber(last) + " at " + std::to_string(steps_per_phase.back()) +
+                   ": it shrinks by " + FormatNumber(first / last) + " for " + FormatNumber(ratio) +
                    " times the steps (1/N would be " + FormatNumber(ratio) +
                    "); its direction is 'lengthen phase 1', and in the continuous limit the point "
                    "is an inflection, not a minimum");
@@ -188,15 +201,16 @@ int Main(int argc, char** argv) {
   double learning_rate = 3e-3, gd_tolerance = 1e-6;
   int gd_iterations = 3000, lbfgs_iterations = 200;
   po::options_description extra("Table I options");
-  extra.add_options()
-      ("learning-rate", po::value<double>(&learning_rate)->default_value(learning_rate),
-       "eta of the paper's gradient descent on beta (28)")
-      ("gd-function-tolerance", po::value<double>(&gd_tolerance)->default_value(gd_tolerance),
-       "the paper's descent stops when an iteration lowers J by less than this times J")
-      ("gd-iterations", po::value<int>(&gd_iterations)->default_value(gd_iterations),
-       "iteration limit of the paper's descent")
-      ("lbfgs-iterations", po::value<int>(&lbfgs_iterations)->default_value(lbfgs_iterations),
-       "iteration limit of the Ceres L-BFGS refinement (on Euler it follows J* towards ever longer phases)");
+  extra.add_options()("learning-rate",
+                      po::value<double>(&learning_rate)->default_value(learning_rate),
+                      "eta of the paper's gradient descent on beta (28)")(
+      "gd-function-tolerance", po::value<double>(&gd_tolerance)->default_value(gd_tolerance),
+      "the paper's descent stops when an iteration lowers J by less than this times J")(
+      "gd-iterations", po::value<int>(&gd_iterations)->default_value(gd_iterations),
+      "iteration limit of the paper's descent")(
+      "lbfgs-iterations", po::value<int>(&lbfgs_iterations)->default_value(lbfgs_iterations),
+      "iteration limit of the Ceres L-BFGS refinement (on Euler it follows J* towards ever longer "
+      "phases)");
   StudyOptions options;
   if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "cvodes_bdf"}, &extra, &options)) return 0;
   RequirePositive("--learning-rate", learning_rate);
@@ -225,11 +239,13 @@ int Main(int argc, char** argv) {
                          FormatNumber(parameters.step) + " s");
     IlqrSolution complete;
     const IlqrSummary complete_summary = solver.Solve(problem, nullptr, &complete);
-    if (!complete_summary.IsSolutionUsable()) throw std::runtime_error(complete_summary.BriefReport());
+    if (!complete_summary.IsSolutionUsable())
+      throw std::runtime_error(complete_summary.BriefReport());
     SetRow(&results, &rows, "table1.complete_fixed", name, problem.switch_times(), complete.cost());
     results.Set("table1.complete_fixed.iterations", name, complete_summary.iterations.size());
     const IndividualSolution individual = SolveIndividually(problem, solver);
-    if (!individual.IsSolutionUsable()) throw std::runtime_error("individual optimization failed: " + individual.message);
+    if (!individual.IsSolutionUsable())
+      throw std::runtime_error("individual optimization failed: " + individual.message);
     SetRow(&results, &rows, "table1.ind_fixed", name, problem.switch_times(), individual.cost());
     results.Set("table1.ind_fixed.phase_costs", name, individual.phase_costs);
 
@@ -255,8 +271,10 @@ int Main(int argc, char** argv) {
 
       Progress(kStudy, name + ": individual, time optimization by " + ToString(method));
       std::vector<TemporalSummary> phase_summaries;
-      const IndividualSolution ind = SolveIndividuallyWithTimeOptimization(problem, optimizer, &phase_summaries);
-      if (!ind.IsSolutionUsable()) throw std::runtime_error("individual time optimization failed: " + ind.message);
+      const IndividualSolution ind =
+          SolveIndividuallyWithTimeOptimization(problem, optimizer, &phase_summaries);
+      if (!ind.IsSolutionUsable())
+        throw std::runtime_error("individual time optimization failed: " + ind.message);
       const std::string ind_id = "table1.ind_timeopt" + suffix;
       SetRow(&results, &rows, ind_id, name, ind.problem.switch_times(), ind.cost());
       nlohmann::json gradients = nlohmann::json::array(), curvatures = nlohmann::json::array(),
@@ -267,8 +285,9 @@ int Main(int argc, char** argv) {
         gradients.push_back(s.final_gradient_norm);
         iterations.push_back(s.iterations.size() - 1);
         ind_time += s.total_time;
-        TemporalSolution at{ind.subproblems[j], ind.phases[j], ind.summaries[j],
-                            ComputeDurationGradient(ind.subproblems[j], *ind.phases[j].linearization)};
+        TemporalSolution at{
+            ind.subproblems[j], ind.phases[j], ind.summaries[j],
+            ComputeDurationGradient(ind.subproblems[j], *ind.phases[j].linearization)};
         curvatures.push_back(AnalyzeCurvature(optimizer, at).classification);
       }
       results.Set(ind_id + ".gradient_norm", name, gradients);
@@ -290,12 +309,15 @@ int Main(int argc, char** argv) {
       results.Set(id + ".outer_iterations", name, summary.iterations.size() - 1);
       results.Set(id + ".inner_iterations", name, summary.num_inner_iterations);
       results.Set(id + ".wall_time", name, summary.total_time);
-      results.Set(id + ".termination", name, std::string(ToString(summary.termination)) + ": " + summary.message);
-      comparison.push_back({{"integrator", name}, {"method", ToString(method)},
+      results.Set(id + ".termination", name,
+                  std::string(ToString(summary.termination)) + ": " + summary.message);
+      comparison.push_back({{"integrator", name},
+                            {"method", ToString(method)},
                             {"outer_iterations", summary.iterations.size() - 1},
                             {"inner_solves", summary.num_inner_solves},
                             {"inner_iterations", summary.num_inner_iterations},
-                            {"wall_time", summary.total_time}, {"J", solution.solution.cost()},
+                            {"wall_time", summary.total_time},
+                            {"J", solution.solution.cost()},
                             {"T", ToJson(solution.problem.switch_times())},
                             {"gradient_norm", summary.final_gradient_norm},
                             {"curvature", curvature.classification}});
@@ -309,13 +331,15 @@ int Main(int argc, char** argv) {
     IlqrSummary inner;
     if (probe.Evaluate(problem, DurationsFromSwitchTimes(paper_T), nullptr, &at_paper, &inner)) {
       results.Set("table1.complete_timeopt.J_at_paper_T", name, at_paper.solution.cost());
-      results.Set("table1.complete_timeopt.gradient_at_paper_T", name, ToJson(at_paper.gradient.duration));
+      results.Set("table1.complete_timeopt.gradient_at_paper_T", name,
+                  ToJson(at_paper.gradient.duration));
     }
   }
   // Euler's L-BFGS endpoint, evaluated on accurate integration at the same steps.
-  const nlohmann::json& r = results.json();
-  if (r.contains("table1.complete_timeopt_lbfgs.T") && r["table1.complete_timeopt_lbfgs.T"].contains("euler")) {
-    const std::vector<double> T = r["table1.complete_timeopt_lbfgs.T"]["euler"];
+  const nlohmann::json& written = results.json();
+  if (written.contains("table1.complete_timeopt_lbfgs.T") &&
+      written["table1.complete_timeopt_lbfgs.T"].contains("euler")) {
+    const std::vector<double> T = written["table1.complete_timeopt_lbfgs.T"]["euler"];
     const Vector tau = DurationsFromSwitchTimes(Eigen::Map<const Vector>(T.data(), T.size()));
     auto accurate = MakeIntegrator("cvodes_bdf");
     TemporalOptions o;
@@ -326,11 +350,13 @@ int Main(int argc, char** argv) {
     if (probe.Evaluate(problem, tau, nullptr, &at, &inner)) {
       results.Set("table1.euler_endpoint_accurate.J", "cvodes_bdf", at.solution.cost());
       results.Set("table1.euler_endpoint_accurate.J", "euler",
-                  r["table1.complete_timeopt_lbfgs.J"]["euler"].get<double>());
-      results.Set("table1.euler_endpoint_accurate.J", "note",
-                  "J* at Euler's L-BFGS endpoint T = " + FormatVector(Eigen::Map<const Vector>(T.data(), T.size())) +
-                      " on Euler and on accurate integration (cvodes_bdf, same steps): explicit Euler at "
-                      "h = tau / n adds energy to the oscillators, which makes long phases look cheap");
+                  written["table1.complete_timeopt_lbfgs.J"]["euler"].get<double>());
+      results.Set(
+          "table1.euler_endpoint_accurate.J", "note",
+          "J* at Euler's L-BFGS endpoint T = " +
+              FormatVector(Eigen::Map<const Vector>(T.data(), T.size())) +
+              " on Euler and on accurate integration (cvodes_bdf, same steps): explicit Euler at "
+              "h = tau / n adds energy to the oscillators, which makes long phases look cheap");
     }
   }
   AnalyzeStationaryPoint(parameters, options, &results);
@@ -340,7 +366,8 @@ int Main(int argc, char** argv) {
   results.Write(options.out);
 
   std::printf("\nTable I: linear switching system (step %g s)\n", parameters.step);
-  std::printf("%-28s %-13s %-32s %10s %10s\n", "case", "integrator", "(T_1, T_2, T_f)", "J", "paper J");
+  std::printf("%-28s %-13s %-32s %10s %10s\n", "case", "integrator", "(T_1, T_2, T_f)", "J",
+              "paper J");
   for (const Row& r : rows) {
     const nlohmann::json paper = PaperValue(r.id + ".J");
     char T[64];
@@ -348,12 +375,15 @@ int Main(int argc, char** argv) {
     std::printf("%-28s %-13s %-32s %10.4f %10s\n", r.id.c_str(), r.integrator.c_str(), T, r.J,
                 paper.is_null() ? "-" : paper.dump().c_str());
   }
-  std::printf("\nTime optimization of the complete movement: the paper's descent against Ceres L-BFGS\n");
-  std::printf("%-13s %-17s %7s %7s %9s %11s %10s  %s\n", "integrator", "method", "outer", "inner", "wall [s]", "J", "|dJ/dtau|", "curvature");
+  std::printf(
+      "\nTime optimization of the complete movement: the paper's descent against Ceres L-BFGS\n");
+  std::printf("%-13s %-17s %7s %7s %9s %11s %10s  %s\n", "integrator", "method", "outer", "inner",
+              "wall [s]", "J", "|dJ/dtau|", "curvature");
   for (const auto& c : comparison) {
-    std::printf("%-13s %-17s %7d %7d %9.3f %11.6f %10.3e  %s\n", c["integrator"].get<std::string>().c_str(),
-                c["method"].get<std::string>().c_str(), c["outer_iterations"].get<int>(),
-                c["inner_iterations"].get<int>(), c["wall_time"].get<double>(), c["J"].get<double>(),
+    std::printf("%-13s %-17s %7d %7d %9.3f %11.6f %10.3e  %s\n",
+                c["integrator"].get<std::string>().c_str(), c["method"].get<std::string>().c_str(),
+                c["outer_iterations"].get<int>(), c["inner_iterations"].get<int>(),
+                c["wall_time"].get<double>(), c["J"].get<double>(),
                 c["gradient_norm"].get<double>(), c["curvature"].get<std::string>().c_str());
   }
   if (options.plots) {
@@ -368,4 +398,6 @@ int Main(int argc, char** argv) {
 }  // namespace studies
 }  // namespace multiphase
 
-int main(int argc, char** argv) { return multiphase::studies::RunStudy(multiphase::studies::Main, argc, argv); }
+int main(int argc, char** argv) {
+  return multiphase::studies::RunStudy(multiphase::studies::Main, argc, argv);
+}

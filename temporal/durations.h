@@ -1,7 +1,8 @@
 // Phase durations as optimization variables.
 //
 // The paper's temporal scaling factors (27): with nominal durations tau0_j, beta_j scales the
-// step, h_j = h0_j / beta_j, so tau_j = tau0_j / beta_j and dJ/dbeta_j = -(tau_j / beta_j) dJ/dtau_j.
+// step, h_j = h0_j / beta_j, so tau_j = tau0_j / beta_j and dJ/dbeta_j = -(tau_j / beta_j)
+// dJ/dtau_j.
 //
 // For the Ceres refinement, an unconstrained parametrization z of tau:
 //   free final time:   tau_j = lo_j + exp(z_j)                         (lower bound only)

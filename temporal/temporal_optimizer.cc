@@ -1,5 +1,11 @@
 #include "temporal/temporal_optimizer.h"
 
+#include <ceres/gradient_problem.h>
+#include <ceres/gradient_problem_solver.h>
+#include <ceres/iteration_callback.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -7,12 +13,6 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
-
-#include <ceres/gradient_problem.h>
-#include <ceres/gradient_problem_solver.h>
-#include <ceres/iteration_callback.h>
-#include <Eigen/Eigenvalues>
-#include <Eigen/QR>
 
 #include "integrators/validation.h"
 
@@ -32,7 +32,7 @@ struct OuterState {
   TemporalSummary* summary = nullptr;
   Clock::time_point start;
   double gradient_tolerance = 0.0;  // TemporalOptions::gradient_tolerance
-  TemporalSolution current;  // the warm start: the last accepted iterate
+  TemporalSolution current;         // the warm start: the last accepted iterate
   bool have_current = false;
   int solves_since_record = 0, iterations_since_record = 0;
 
@@ -57,8 +57,7 @@ struct OuterState {
   // Evaluates J* and its gradient at tau, warm-started from the latest solution.
   bool Evaluate(const Vector& tau, TemporalSolution* at) {
     IlqrSummary inner;
-    const Controls warm = have_current ? current.solution.trajectory.controls()
-                                       : Controls();
+    const Controls warm = have_current ? current.solution.trajectory.controls() : Controls();
     const bool ok = optimizer->Evaluate(*problem, tau, have_current ? &warm : nullptr, at, &inner,
                                         GradientAccuracy());
     ++summary->num_inner_solves;
@@ -85,8 +84,10 @@ struct OuterState {
     solves_since_record = iterations_since_record = 0;
     if (log) {
       std::string tau;
-      for (int j = 0; j < it.durations.size(); ++j) tau += (j ? ", " : "") + FormatNumber(it.durations[j]);
-      std::fprintf(stderr, "  time-opt %3d  J %.10g  |dJ/dtau| %.3e  tau (%s)  inner %d/%d  %.1fs\n",
+      for (int j = 0; j < it.durations.size(); ++j)
+        tau += (j ? ", " : "") + FormatNumber(it.durations[j]);
+      std::fprintf(stderr,
+                   "  time-opt %3d  J %.10g  |dJ/dtau| %.3e  tau (%s)  inner %d/%d  %.1fs\n",
                    it.iteration, it.cost, it.gradient_norm, tau.c_str(), it.inner_solves,
                    it.inner_iterations, it.time);
     }
@@ -99,12 +100,13 @@ struct OuterState {
 // inner solve warm-started at `at`. Its asymmetry estimates its error (the exact Hessian is
 // symmetric). Returns false if an inner solve failed.
 struct GradientHessian {
-  Matrix hessian;       // symmetrized
-  double error = 0.0;   // max |H - H'| of the raw differences
+  Matrix hessian;      // symmetrized
+  double error = 0.0;  // max |H - H'| of the raw differences
 };
-bool HessianByGradientDifferences(const TemporalSolution& at, double relative_step,
-                                  const std::function<bool(const Vector&, TemporalSolution*)>& evaluate,
-                                  GradientHessian* out, std::string* failed_at) {
+bool HessianByGradientDifferences(
+    const TemporalSolution& at, double relative_step,
+    const std::function<bool(const Vector&, TemporalSolution*)>& evaluate, GradientHessian* out,
+    std::string* failed_at) {
   const Vector tau = at.problem.durations();
   const int n = static_cast<int>(tau.size());
   Matrix raw(n, n);
@@ -140,7 +142,7 @@ Matrix FeasibleBasis(int n, FinalTime final_time) {
 // The Hessian's eigenvalues on the feasible directions and what their signs say, given the
 // Hessian's error: an eigenvalue within the error of zero is not known to be either sign.
 struct CurvatureShape {
-  Vector eigenvalues;  // ascending
+  Vector eigenvalues;   // ascending
   Matrix eigenvectors;  // in the feasible basis
   double threshold = 0.0;
   int shape = 0;  // 0 positive definite, 1 has a flat direction, 2 indefinite
@@ -298,8 +300,9 @@ NewtonResult NewtonIteration(const TemporalOptions& options, OuterState* state,
   GradientHessian H;
   std::string failed_at;
   if (!HessianByGradientDifferences(
-          at, relative_step, [state](const Vector& t, TemporalSolution* s) { return state->Evaluate(t, s); },
-          &H, &failed_at)) {
+          at, relative_step,
+          [state](const Vector& t, TemporalSolution* s) { return state->Evaluate(t, s); }, &H,
+          &failed_at)) {
     *message = "Newton step: the inner solve for the Hessian failed at tau = " + failed_at;
     return NewtonResult::kFailed;
   }
@@ -327,8 +330,8 @@ NewtonResult NewtonIteration(const TemporalOptions& options, OuterState* state,
   const double noise = accuracy * (1.0 + std::abs(J));
   if (c.shape == 0 && predicted <= noise) {
     *message = "stationary to the accuracy of J*: the Newton step would lower J by " +
-               FormatNumber(predicted) + " <= " + FormatNumber(noise) +
-               " (relative accuracy " + FormatNumber(accuracy) + " of the integrator and the inner solve)";
+               FormatNumber(predicted) + " <= " + FormatNumber(noise) + " (relative accuracy " +
+               FormatNumber(accuracy) + " of the integrator and the inner solve)";
     return NewtonResult::kConverged;
   }
   // Projected onto the feasible durations, a little inside the bounds (L-BFGS's parametrization
@@ -350,7 +353,8 @@ NewtonResult NewtonIteration(const TemporalOptions& options, OuterState* state,
     if (!state->Evaluate(target, &candidate)) continue;
     const double J_new = candidate.solution.cost();
     const bool armijo = J_new < J && J_new <= J + 1e-4 * gradient.dot(moved);
-    const bool within_noise = J_new <= J + noise && state->Stationarity(candidate) < 0.5 * stationarity;
+    const bool within_noise =
+        J_new <= J + noise && state->Stationarity(candidate) < 0.5 * stationarity;
     if (armijo || within_noise) {
       state->current = std::move(candidate);
       state->Record(state->current, options.log_to_stderr);
@@ -386,7 +390,8 @@ void SolveLbfgs(const TemporalOptions& options, OuterState* state, TemporalSolut
     if (summary.iterations.empty()) {
       summary.termination = TemporalTermination::kFailure;
       summary.message = "Ceres: " + ceres_summary.message + " (no successful inner solve";
-      summary.message += summary.last_inner_failure.empty() ? ")" : "; last: " + summary.last_inner_failure + ")";
+      summary.message +=
+          summary.last_inner_failure.empty() ? ")" : "; last: " + summary.last_inner_failure + ")";
       return;
     }
     if (!first_run) ++summary.num_restarts;
@@ -427,9 +432,10 @@ void SolveLbfgs(const TemporalOptions& options, OuterState* state, TemporalSolut
   }
   *solution = state->current;
   if (summary.termination != TemporalTermination::kConvergence) {
-    summary.message += "; |dJ/dtau| = " + FormatNumber(state->Stationarity(*solution)) +
-                       " is above the tolerance " +
-                       FormatNumber(options.gradient_tolerance * std::abs(solution->solution.cost()));
+    summary.message +=
+        "; |dJ/dtau| = " + FormatNumber(state->Stationarity(*solution)) +
+        " is above the tolerance " +
+        FormatNumber(options.gradient_tolerance * std::abs(solution->solution.cost()));
   }
 }
 
@@ -510,9 +516,12 @@ const char* ToString(TemporalMethod method) {
 
 const char* ToString(TemporalTermination termination) {
   switch (termination) {
-    case TemporalTermination::kConvergence: return "CONVERGENCE";
-    case TemporalTermination::kNoConvergence: return "NO_CONVERGENCE";
-    case TemporalTermination::kFailure: return "FAILURE";
+    case TemporalTermination::kConvergence:
+      return "CONVERGENCE";
+    case TemporalTermination::kNoConvergence:
+      return "NO_CONVERGENCE";
+    case TemporalTermination::kFailure:
+      return "FAILURE";
   }
   return "UNKNOWN";
 }
@@ -522,16 +531,21 @@ bool TemporalOptions::IsValid(std::string* error) const {
     *error = message;
     return false;
   };
-  if (max_iterations < 1) return fail("max_iterations = " + std::to_string(max_iterations) + ": must be >= 1");
-  if (!(gradient_tolerance >= 0)) return fail("gradient_tolerance = " + FormatNumber(gradient_tolerance) + ": must be >= 0");
-  if (!(function_tolerance >= 0)) return fail("function_tolerance = " + FormatNumber(function_tolerance) + ": must be >= 0");
+  if (max_iterations < 1)
+    return fail("max_iterations = " + std::to_string(max_iterations) + ": must be >= 1");
+  if (!(gradient_tolerance >= 0))
+    return fail("gradient_tolerance = " + FormatNumber(gradient_tolerance) + ": must be >= 0");
+  if (!(function_tolerance >= 0))
+    return fail("function_tolerance = " + FormatNumber(function_tolerance) + ": must be >= 0");
   if (!(learning_rate > 0) || !std::isfinite(learning_rate))
     return fail("learning_rate = " + FormatNumber(learning_rate) + ": must be > 0");
-  if (!(min_learning_rate > 0)) return fail("min_learning_rate = " + FormatNumber(min_learning_rate) + ": must be > 0");
+  if (!(min_learning_rate > 0))
+    return fail("min_learning_rate = " + FormatNumber(min_learning_rate) + ": must be > 0");
   if (!(initial_step_limit > 0 && initial_step_limit <= 1))
     return fail("initial_step_limit = " + FormatNumber(initial_step_limit) + ": must be in (0, 1]");
   if (method == TemporalMethod::kGradientDescent) {
-    if (final_time != FinalTime::kFree) return fail("gradient descent supports only a free final time");
+    if (final_time != FinalTime::kFree)
+      return fail("gradient descent supports only a free final time");
     if (lower_durations.size() || upper_durations.size())
       return fail("gradient descent does not take duration bounds (use lbfgs)");
   }
@@ -545,19 +559,22 @@ std::string TemporalSummary::BriefReport() const {
   out.precision(10);
   out << "time optimization (" << ToString(method) << "): " << ToString(termination) << ", J "
       << initial_cost << " -> " << final_cost << ", |dJ/dtau| " << final_gradient_norm
-      << ", durations " << FormatVector(initial_durations) << " -> " << FormatVector(final_durations)
-      << " in " << (iterations.empty() ? 0 : iterations.size() - 1) << " iterations ("
-      << num_inner_solves << " inner solves, " << num_inner_iterations << " iLQR iterations), "
-      << total_time << " s: " << message;
+      << ", durations " << FormatVector(initial_durations) << " -> "
+      << FormatVector(final_durations) << " in " << (iterations.empty() ? 0 : iterations.size() - 1)
+      << " iterations (" << num_inner_solves << " inner solves, " << num_inner_iterations
+      << " iLQR iterations), " << total_time << " s: " << message;
   return out.str();
 }
 
 TemporalOptimizer::TemporalOptimizer(const Integrator& integrator, const TemporalOptions& options)
-    : options_(options), inner_(integrator, [&options] {
-        std::string error;
-        if (!options.IsValid(&error)) throw std::invalid_argument("temporal options: " + error);
-        return options.inner;
-      }()),
+    : options_(options),
+      inner_(integrator,
+             [&options] {
+               std::string error;
+               if (!options.IsValid(&error))
+                 throw std::invalid_argument("temporal options: " + error);
+               return options.inner;
+             }()),
       integrator_accuracy_(integrator.relative_accuracy()),
       last_expected_reduction_tolerance_(options_.inner.expected_reduction_tolerance) {}
 
@@ -572,7 +589,8 @@ bool TemporalOptimizer::Evaluate(const HybridProblem& problem, const Vector& dur
     // problem's J is O(1 + |J|) wherever the outer loop is, so the last J seen stands in.
     const double scale = 1.0 + std::abs(last_cost_);
     const double target = std::max(std::pow(gradient_accuracy / 10.0, 2) / scale, 1e-16);
-    tightened.expected_reduction_tolerance = std::min(tightened.expected_reduction_tolerance, target);
+    tightened.expected_reduction_tolerance =
+        std::min(tightened.expected_reduction_tolerance, target);
     tightened.function_tolerance = std::min(tightened.function_tolerance, target);
   }
   inner_.set_options(tightened);
@@ -607,8 +625,7 @@ TemporalSummary TemporalOptimizer::Solve(const HybridProblem& problem,
   problem.Validate();
   if (initial_controls) CheckControls(problem, *initial_controls);
   const DurationParametrization parametrization(options_.final_time, problem.durations(),
-                                                options_.lower_durations,
-                                                options_.upper_durations);
+                                                options_.lower_durations, options_.upper_durations);
   TemporalSummary summary;
   summary.method = options_.method;
   summary.initial_durations = problem.durations();
@@ -655,8 +672,10 @@ IndividualSolution SolveIndividuallyWithTimeOptimization(const HybridProblem& pr
   return SolveIndividually(problem, integrator, [&](HybridProblem* sub, IlqrSolution* out) {
     TemporalOptions options = full;
     options.final_time = FinalTime::kFree;  // one phase: its duration is its final time
-    if (full.lower_durations.size()) options.lower_durations = full.lower_durations.segment(phase, 1);
-    if (full.upper_durations.size()) options.upper_durations = full.upper_durations.segment(phase, 1);
+    if (full.lower_durations.size())
+      options.lower_durations = full.lower_durations.segment(phase, 1);
+    if (full.upper_durations.size())
+      options.upper_durations = full.upper_durations.segment(phase, 1);
     const Controls warm = initial_controls ? Controls{(*initial_controls)[phase]} : Controls();
     ++phase;
     TemporalOptimizer phase_optimizer(integrator, options);
@@ -708,15 +727,16 @@ CurvatureReport AnalyzeCurvature(TemporalOptimizer& optimizer, const TemporalSol
   const Vector g_reduced = c.eigenvectors.transpose() * (Z.transpose() * at.gradient.duration);
   const Vector modified = c.eigenvalues.cwiseAbs().cwiseMax(std::max(c.threshold, 1e-300));
   report.newton_decrease = 0.5 * g_reduced.dot(g_reduced.cwiseQuotient(modified));
-  report.stationary = report.gradient_norm <= stationary_tolerance * std::abs(J) ||
-                      (c.shape == 0 && report.newton_decrease <=
-                                           optimizer.CostAccuracy() * (1.0 + std::abs(J)));
+  report.stationary =
+      report.gradient_norm <= stationary_tolerance * std::abs(J) ||
+      (c.shape == 0 && report.newton_decrease <= optimizer.CostAccuracy() * (1.0 + std::abs(J)));
   if (report.stationary) {
     const char* names[] = {"strict local minimum", "flat stretch", "saddle point"};
     report.classification = names[c.shape];
   } else {
     const char* names[] = {"positive definite", "has a flat direction", "indefinite"};
-    report.classification = std::string("not stationary (descent continues); Hessian ") + names[c.shape];
+    report.classification =
+        std::string("not stationary (descent continues); Hessian ") + names[c.shape];
   }
   return report;
 }

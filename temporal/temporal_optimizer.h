@@ -70,12 +70,12 @@ const char* ToString(TemporalTermination termination);
 
 struct TemporalIteration {
   int iteration = 0;
-  Vector durations;          // tau after the iteration
-  double cost = 0.0;         // J*(tau)
+  Vector durations;            // tau after the iteration
+  double cost = 0.0;           // J*(tau)
   double gradient_norm = 0.0;  // max |dJ/dtau| (projected for a fixed final time)
-  int inner_solves = 0;      // iLQR solves in this iteration (line-search trials included)
-  int inner_iterations = 0;  // their iLQR iterations
-  double time = 0.0;         // seconds since the start
+  int inner_solves = 0;        // iLQR solves in this iteration (line-search trials included)
+  int inner_iterations = 0;    // their iLQR iterations
+  double time = 0.0;           // seconds since the start
 };
 
 struct TemporalSummary {
@@ -92,7 +92,7 @@ struct TemporalSummary {
   std::string last_inner_failure;  // BriefReport of the last failed inner solve
   int num_restarts = 0;            // kLbfgs: runs of L-BFGS after the first (fresh memory)
   int num_newton_steps = 0;        // kLbfgs: accepted steps of the Newton endgame
-  double total_time = 0.0;  // seconds
+  double total_time = 0.0;         // seconds
 
   bool IsSolutionUsable() const { return termination != TemporalTermination::kFailure; }
   std::string BriefReport() const;
@@ -157,10 +157,10 @@ IndividualSolution SolveIndividuallyWithTimeOptimization(
 // the Hessian's error of 0 is a flat direction; a positive definite Hessian, however badly
 // conditioned, makes a strict local minimum.
 struct CurvatureReport {
-  Matrix hessian;          // d2J*/dtau2 (symmetrized)
-  double hessian_error = 0.0;  // max |H - H'| of the raw differences
-  Vector eigenvalues;      // ascending (on sum(dtau) = 0 for a fixed final time)
-  Matrix eigenvectors;     // their directions in tau (columns, unit length)
+  Matrix hessian;                // d2J*/dtau2 (symmetrized)
+  double hessian_error = 0.0;    // max |H - H'| of the raw differences
+  Vector eigenvalues;            // ascending (on sum(dtau) = 0 for a fixed final time)
+  Matrix eigenvectors;           // their directions in tau (columns, unit length)
   double gradient_norm = 0.0;    // max |projected dJ/dtau|
   double newton_decrease = 0.0;  // 0.5 g' |H|^-1 g on the feasible directions
   bool stationary = false;

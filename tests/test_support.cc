@@ -24,8 +24,8 @@ Matrix CentralDifferences(const std::function<Vector(const Vector&)>& g, const V
                                          double tolerance) {
   if (actual.rows() != expected.rows() || actual.cols() != expected.cols()) {
     return ::testing::AssertionFailure()
-           << "sizes differ: " << actual.rows() << "x" << actual.cols() << " vs "
-           << expected.rows() << "x" << expected.cols();
+           << "sizes differ: " << actual.rows() << "x" << actual.cols() << " vs " << expected.rows()
+           << "x" << expected.cols();
   }
   const double scale = 1.0 + (expected.size() ? expected.cwiseAbs().maxCoeff() : 0.0);
   const double error = (actual - expected).cwiseAbs().maxCoeff();

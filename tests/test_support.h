@@ -2,10 +2,10 @@
 #ifndef MULTIPHASE_TESTS_TEST_SUPPORT_H_
 #define MULTIPHASE_TESTS_TEST_SUPPORT_H_
 
+#include <gtest/gtest.h>
+
 #include <functional>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "integrators/dynamics.h"
 

@@ -21,7 +21,8 @@ struct Cart {
 int main() {
   const auto cart = std::make_shared<mp::AutoDiffDynamics<Cart, 2, 1>>(Cart{});
   const auto effort = std::make_shared<mp::QuadraticRunningCost>(
-      mp::Matrix::Zero(2, 2), mp::Vector::Zero(2), mp::Matrix::Constant(1, 1, 0.01), mp::Vector::Zero(1));
+      mp::Matrix::Zero(2, 2), mp::Vector::Zero(2), mp::Matrix::Constant(1, 1, 0.01),
+      mp::Vector::Zero(1));
 
   mp::HybridProblem problem;
   problem.initial_state = Eigen::Vector2d(0.0, 0.0);
@@ -38,7 +39,8 @@ int main() {
     problem.phases.push_back(phase);
   }
   mp::Switch bounce;
-  bounce.jump = std::make_shared<mp::AffineJump>(Eigen::Vector2d(1.0, -0.8).asDiagonal(), mp::Vector::Zero(2));
+  bounce.jump = std::make_shared<mp::AffineJump>(Eigen::Vector2d(1.0, -0.8).asDiagonal(),
+                                                 mp::Vector::Zero(2));
   bounce.via_cost = std::make_shared<mp::QuadraticPointCost>(  // reach the wall at x = 1
       Eigen::Vector2d(1000.0, 0.0).asDiagonal(), Eigen::Vector2d(1.0, 0.0));
   problem.switches.push_back(bounce);

@@ -1,9 +1,9 @@
 #include "hybrid/box_qp.h"
 
+#include <gtest/gtest.h>
+
 #include <limits>
 #include <random>
-
-#include <gtest/gtest.h>
 
 namespace multiphase {
 namespace {
@@ -67,12 +67,15 @@ TEST(BoxQp, MatchesEnumerationOfActiveSets) {
     BoxQpResult result;
     ASSERT_TRUE(SolveBoxQp(H, g, lo, hi, Vector::Zero(n), &result));
     const Vector expected = BruteForce(H, g, lo, hi);
-    EXPECT_NEAR(Value(H, g, result.x), Value(H, g, expected), 1e-10 * (1 + std::abs(Value(H, g, expected))));
+    EXPECT_NEAR(Value(H, g, result.x), Value(H, g, expected),
+                1e-10 * (1 + std::abs(Value(H, g, expected))));
     EXPECT_LT((result.x - expected).norm(), 1e-6);
     // Free components are interior or have zero gradient.
     const Vector grad = g + H * result.x;
     for (int i = 0; i < n; ++i) {
-      if (result.free[i]) EXPECT_NEAR(grad[i], 0.0, 1e-8);
+      if (result.free[i]) {
+        EXPECT_NEAR(grad[i], 0.0, 1e-8);
+      }
     }
   }
 }
@@ -83,7 +86,8 @@ TEST(BoxQp, UnboundedIsTheNewtonStep) {
   const Vector g = Eigen::Vector2d(1, -2);
   const double inf = std::numeric_limits<double>::infinity();
   BoxQpResult result;
-  ASSERT_TRUE(SolveBoxQp(H, g, Vector::Constant(2, -inf), Vector::Constant(2, inf), Vector::Zero(2), &result));
+  ASSERT_TRUE(SolveBoxQp(H, g, Vector::Constant(2, -inf), Vector::Constant(2, inf), Vector::Zero(2),
+                         &result));
   EXPECT_LT((result.x + H.ldlt().solve(g)).norm(), 1e-12);
   EXPECT_TRUE(result.free.all());
 }
@@ -92,7 +96,8 @@ TEST(BoxQp, ClampedComponentsAreNotFree) {
   const Matrix H = Matrix::Identity(2, 2);
   const Vector g = Eigen::Vector2d(-10, 0.5);  // pushes x0 up past 1, x1 down within bounds
   BoxQpResult result;
-  ASSERT_TRUE(SolveBoxQp(H, g, Vector::Constant(2, -1), Vector::Constant(2, 1), Vector::Zero(2), &result));
+  ASSERT_TRUE(
+      SolveBoxQp(H, g, Vector::Constant(2, -1), Vector::Constant(2, 1), Vector::Zero(2), &result));
   EXPECT_DOUBLE_EQ(result.x[0], 1.0);
   EXPECT_NEAR(result.x[1], -0.5, 1e-12);
   EXPECT_FALSE(result.free[0]);
@@ -103,7 +108,8 @@ TEST(BoxQp, ReportsAnIndefiniteHessian) {
   Matrix H(2, 2);
   H << 1, 0, 0, -1;
   BoxQpResult result;
-  EXPECT_FALSE(SolveBoxQp(H, Vector::Ones(2), Vector::Constant(2, -1), Vector::Constant(2, 1), Vector::Zero(2), &result));
+  EXPECT_FALSE(SolveBoxQp(H, Vector::Ones(2), Vector::Constant(2, -1), Vector::Constant(2, 1),
+                          Vector::Zero(2), &result));
 }
 
 }  // namespace

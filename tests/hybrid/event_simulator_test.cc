@@ -3,12 +3,12 @@
 // F dt / m), the zero-order-hold clock, fall and time limits, bad input, numerical failure.
 #include "hybrid/event_simulator.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "integrators/autodiff.h"
 
@@ -213,7 +213,7 @@ TEST(EventSimulator, ForcePulsesChangeVelocityByImpulseOverMass) {
     y += dv * (1.0 - p.start - 0.5 * p.duration);
   }
   EXPECT_NEAR(r.final_state[1], v, 1e-11);  // v' is piecewise constant: exact
-  EXPECT_NEAR(r.final_state[0], y, 1e-9);  // the integrated position: to the tolerance
+  EXPECT_NEAR(r.final_state[0], y, 1e-9);   // the integrated position: to the tolerance
   // Before the first pulse nothing moves; after the first one v = F dt / m.
   for (const SimulationSample& s : r.samples) {
     if (s.time <= 0.1234) {
@@ -243,9 +243,8 @@ TEST(EventSimulator, FallPredicateEndsTheRun) {
 TEST(EventSimulator, ModesMayChangeStateSize) {
   // Mode 0: a falling mass [y, v]; on y = 0 it becomes mode 1, a 1-state decay z' = -z + u
   // started from z = v (the impact speed).
-  std::vector<SimulatedMode> modes = {
-      {"air", std::make_shared<PointMass>(PointMassModel{})},
-      {"decay", std::make_shared<BlowUp>(BlowUpModel{})}};
+  std::vector<SimulatedMode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})},
+                                      {"decay", std::make_shared<BlowUp>(BlowUpModel{})}};
   ModeTransition land;
   land.from_mode = 0;
   land.to_mode = 1;
@@ -358,9 +357,7 @@ class ShortReset : public JumpMap {
  public:
   int input_size() const override { return 2; }
   int output_size() const override { return 2; }
-  void Evaluate(const Vector& x, Vector* x_plus, Matrix*) const override {
-    *x_plus = x.head(1);
-  }
+  void Evaluate(const Vector& x, Vector* x_plus, Matrix*) const override { *x_plus = x.head(1); }
 };
 
 TEST(EventSimulator, AWronglySizedResetThrowsNamingTheTransition) {

@@ -27,9 +27,9 @@ struct PendulumImpact {
 inline HybridProblem PendulumSwingProblem(int steps_per_phase = 100) {
   HybridProblem problem;
   problem.initial_state = Eigen::Vector2d(0.0, 0.0);
-  const auto effort = std::make_shared<QuadraticRunningCost>(
-      0.01 * Matrix::Identity(2, 2), Vector::Zero(2), Matrix::Constant(1, 1, 0.05),
-      Vector::Zero(1));
+  const auto effort =
+      std::make_shared<QuadraticRunningCost>(0.01 * Matrix::Identity(2, 2), Vector::Zero(2),
+                                             Matrix::Constant(1, 1, 0.05), Vector::Zero(1));
   for (double damping : {0.1, 0.5}) {
     Phase p;
     p.dynamics = std::make_shared<DampedPendulum>(DampedPendulumModel{9.81, damping, 1.0});

@@ -2,19 +2,18 @@
 // linearization, Q-function blocks, gains, box-QP buffers) is sized once per solve. A replaced
 // global operator new counts every heap allocation of this test binary; the solver's callback
 // reads the count at the end of each iteration.
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
-
-#include <gtest/gtest.h>
 
 #include "hybrid/ilqr.h"
 #include "integrators/integrator_factory.h"
 #include "models/brachiation.h"
 #include "models/linear_switching.h"
-#include "tests/hybrid/hybrid_test_problems.h"
-
 #include "tests/counting_allocator.h"
+#include "tests/hybrid/hybrid_test_problems.h"
 
 namespace multiphase {
 namespace {
@@ -84,15 +83,16 @@ class NoAllocation : public ::testing::TestWithParam<Case> {};
 
 TEST_P(NoAllocation, AfterTheFirstIterationOnUnboundedProblems) {
   int iterations = 0;
-  EXPECT_EQ(AllocationsAfterTheFirstIteration(testing::PendulumSwingProblem(), GetParam().integrator,
-                                              GetParam().threads, nullptr, &iterations),
-            0);
+  EXPECT_EQ(
+      AllocationsAfterTheFirstIteration(testing::PendulumSwingProblem(), GetParam().integrator,
+                                        GetParam().threads, nullptr, &iterations),
+      0);
   EXPECT_GE(iterations, 3);  // so that the count covers several iterations
   LinearSwitchingParameters table1;
-  EXPECT_EQ(AllocationsAfterTheFirstIteration(MakeLinearSwitchingProblem(table1),
-                                              GetParam().integrator, GetParam().threads, nullptr,
-                                              &iterations),
-            0);
+  EXPECT_EQ(
+      AllocationsAfterTheFirstIteration(MakeLinearSwitchingProblem(table1), GetParam().integrator,
+                                        GetParam().threads, nullptr, &iterations),
+      0);
   EXPECT_EQ(AllocationsAfterTheFirstIteration(RotorProblem(), GetParam().integrator,
                                               GetParam().threads, nullptr, &iterations),
             0);
@@ -114,11 +114,10 @@ TEST_P(NoAllocation, AfterTheFirstIterationWithControlBounds) {
   EXPECT_GE(iterations, 3);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Core, NoAllocation,
-    ::testing::Values(Case{"euler_1", "euler", 1}, Case{"euler_2", "euler", 2},
-                      Case{"rk4_1", "rk4", 1}, Case{"rk4_2", "rk4", 2}),
-    [](const auto& info) { return info.param.label; });
+INSTANTIATE_TEST_SUITE_P(Core, NoAllocation,
+                         ::testing::Values(Case{"euler_1", "euler", 1}, Case{"euler_2", "euler", 2},
+                                           Case{"rk4_1", "rk4", 1}, Case{"rk4_2", "rk4", 2}),
+                         [](const auto& test) { return test.param.label; });
 
 }  // namespace
 }  // namespace multiphase

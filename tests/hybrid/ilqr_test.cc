@@ -2,10 +2,10 @@
 // recursion), feedback gains that are locally optimal, jumps, bounds, options.
 #include "hybrid/ilqr.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "integrators/integrator_factory.h"
 #include "models/linear_switching.h"
@@ -98,7 +98,8 @@ TEST(HybridIlqr, LinearProblemMatchesRiccatiWithEuler) {
   auto euler = MakeIntegrator("euler");
   HybridIlqr solver(*euler);
   IlqrSolution solution;
-  const IlqrSummary summary = solver.Solve(MakeLinearSwitchingProblem(parameters), nullptr, &solution);
+  const IlqrSummary summary =
+      solver.Solve(MakeLinearSwitchingProblem(parameters), nullptr, &solution);
   EXPECT_EQ(summary.termination, IlqrTermination::kConvergence) << summary.BriefReport();
   EXPECT_LE(summary.iterations.size(), 2u) << summary.BriefReport();
   EXPECT_NEAR(solution.cost(), riccati.cost, 1e-9 * riccati.cost);
@@ -117,7 +118,8 @@ TEST(HybridIlqr, LinearProblemMatchesExactFlowRiccatiWithCvodes) {
   auto cvodes = MakeIntegrator("cvodes_bdf", tight);
   HybridIlqr solver(*cvodes);
   IlqrSolution solution;
-  const IlqrSummary summary = solver.Solve(MakeLinearSwitchingProblem(parameters), nullptr, &solution);
+  const IlqrSummary summary =
+      solver.Solve(MakeLinearSwitchingProblem(parameters), nullptr, &solution);
   EXPECT_TRUE(summary.IsSolutionUsable()) << summary.BriefReport();
   EXPECT_LE(summary.iterations.size(), 3u) << summary.BriefReport();
   EXPECT_NEAR(solution.cost(), riccati.cost, 1e-7 * riccati.cost);
@@ -169,8 +171,8 @@ TEST(HybridIlqr, FeedbackGainsAreLocallyOptimal) {
     std::string error;
     ASSERT_TRUE(evaluator.Rollout(
         perturbed,
-        [&](int j, int k, const Vector& x) { return nominal.Control(perturbed, j, k, x); },
-        &closed, &error));
+        [&](int j, int k, const Vector& x) { return nominal.Control(perturbed, j, k, x); }, &closed,
+        &error));
     ASSERT_TRUE(evaluator.Rollout(perturbed, warm, &open, &error));
     deltas.push_back(delta);
     closed_errors.push_back(closed.cost.total() - best.cost());
@@ -251,7 +253,8 @@ TEST(HybridIlqr, RespectsControlBoundsAtALocalOptimum) {
   for (int trial = 0; trial < 20; ++trial) {
     Controls u = solution.trajectory.controls();
     for (int j = 0; j < 3; ++j)
-      for (auto& v : u[j]) v = ClampToBounds(problem.phases[j], v + 1e-3 * normal(random) * Vector::Ones(1));
+      for (auto& v : u[j])
+        v = ClampToBounds(problem.phases[j], v + 1e-3 * normal(random) * Vector::Ones(1));
     Trajectory t;
     std::string error;
     ASSERT_TRUE(evaluator.Rollout(problem, u, &t, &error));
@@ -317,7 +320,8 @@ TEST(HybridIlqr, RegularizedHessianClipsOnlyWhatIsNotPositiveDefinite) {
     Matrix expected = pd;
     expected.diagonal() += lambda * pd.diagonal();
     EXPECT_EQ(RegularizedHessian(pd, lambda), expected);
-    EXPECT_TRUE(testing::MatricesClose(RegularizedHessian(pd, lambda), ClippedMarquardt(pd, lambda), 1e-14));
+    EXPECT_TRUE(testing::MatricesClose(RegularizedHessian(pd, lambda), ClippedMarquardt(pd, lambda),
+                                       1e-14));
     // Indefinite: the negative eigenvalue is clipped first (this changes H; plain Marquardt
     // would keep it).
     EXPECT_TRUE(testing::MatricesClose(RegularizedHessian(indefinite, lambda),
@@ -400,8 +404,9 @@ TEST(HybridIlqrFailures, EveryTrialFailingIsAFailureWithTheLastRolloutsMessage) 
                                             FaultyDynamics::Fault::kNanAwayFromZeroControl));
   EXPECT_EQ(s.termination, IlqrTermination::kFailure) << s.BriefReport();
   EXPECT_FALSE(s.IsSolutionUsable());
-  EXPECT_TRUE(Contains(s.message, "line search: all 14 trial rollouts failed; last: phase 0 "
-                                   "step 0: euler: non-finite result"));
+  EXPECT_TRUE(Contains(s.message,
+                       "line search: all 14 trial rollouts failed; last: phase 0 "
+                       "step 0: euler: non-finite result"));
   EXPECT_EQ(s.iterations.size(), 1u);
   EXPECT_EQ(s.num_failed_rollouts, 14);
 }
@@ -445,7 +450,8 @@ struct NormResidual {  // |x|: its gradient at 0 is 0/0
 TEST(HybridIlqrFailures, NaNDerivativesAnywhereAreAFailureNamingTheTerm) {
   // From x0 = 0 under u = 0 the linear problem stays at x = 0: at every switch and at the end.
   HybridProblem problem = MakeLinearSwitchingProblem();
-  problem.switches[0].jump = std::make_shared<AutoDiffJump<AbsoluteValueJump, 2>>(AbsoluteValueJump{});
+  problem.switches[0].jump =
+      std::make_shared<AutoDiffJump<AbsoluteValueJump, 2>>(AbsoluteValueJump{});
   IlqrSummary s = SolveWith("euler", problem);
   EXPECT_EQ(s.termination, IlqrTermination::kFailure) << s.BriefReport();
   EXPECT_TRUE(Contains(s.message, "linearization failed: switch 0: jump Jacobian[0,0] = "));
@@ -512,38 +518,42 @@ TEST(HybridIlqrFailures, WronglySizedUserResultsAreAFailureNamingTheInterface) {
   problem.switches[0].jump = std::make_shared<OversizedStateJump>();
   IlqrSummary s0 = SolveWith("euler", problem);
   EXPECT_EQ(s0.termination, IlqrTermination::kFailure) << s0.BriefReport();
-  EXPECT_TRUE(Contains(s0.message, "initial rollout failed: switch 0 jump: JumpMap::Evaluate: "
-                                   "x_plus has size 3: expected 2"));
+  EXPECT_TRUE(Contains(s0.message,
+                       "initial rollout failed: switch 0 jump: JumpMap::Evaluate: "
+                       "x_plus has size 3: expected 2"));
 
   problem = MakeLinearSwitchingProblem();
   problem.phases[2].running_cost = std::make_shared<OversizedHessianCost>();
   s0 = SolveWith("rk4", problem);
   EXPECT_EQ(s0.termination, IlqrTermination::kFailure) << s0.BriefReport();
-  EXPECT_TRUE(Contains(s0.message, "linearization failed: phase 2 step 0: rk4: "
-                                   "RunningCost::Evaluate: lxx has size 3x3: expected 2x2"));
+  EXPECT_TRUE(Contains(s0.message,
+                       "linearization failed: phase 2 step 0: rk4: "
+                       "RunningCost::Evaluate: lxx has size 3x3: expected 2x2"));
 
   problem = MakeLinearSwitchingProblem();
   problem.switches[1].jump = std::make_shared<OversizedJacobianJump>();
   IlqrSummary s = SolveWith("euler", problem);
   EXPECT_EQ(s.termination, IlqrTermination::kFailure) << s.BriefReport();
-  EXPECT_TRUE(Contains(s.message, "switch 1 jump: JumpMap::Evaluate: Jacobian has size 3x3: "
-                                   "expected 2x2"));
+  EXPECT_TRUE(Contains(s.message,
+                       "switch 1 jump: JumpMap::Evaluate: Jacobian has size 3x3: "
+                       "expected 2x2"));
 
   problem = MakeLinearSwitchingProblem();
   problem.terminal_cost = std::make_shared<OversizedGradientCost>();
   s = SolveWith("euler", problem);
   EXPECT_EQ(s.termination, IlqrTermination::kFailure) << s.BriefReport();
-  EXPECT_TRUE(Contains(s.message, "terminal cost: PointCost::Evaluate: gradient has size 5: "
-                                   "expected 2"));
+  EXPECT_TRUE(Contains(s.message,
+                       "terminal cost: PointCost::Evaluate: gradient has size 5: "
+                       "expected 2"));
 
   for (const std::string name : {"euler", "rk4", "cvodes_bdf"}) {
-    s = SolveWith(name, WithFaultyDynamics(MakeLinearSwitchingProblem(), 1,
-                                           FaultyDynamics::Fault::kShortF));
+    s = SolveWith(
+        name, WithFaultyDynamics(MakeLinearSwitchingProblem(), 1, FaultyDynamics::Fault::kShortF));
     EXPECT_EQ(s.termination, IlqrTermination::kFailure) << name << ": " << s.BriefReport();
     EXPECT_TRUE(Contains(s.message, "phase 1 step 0: " + name));
     EXPECT_TRUE(Contains(s.message, "Dynamics::Evaluate: f has size 1: expected 2"));
-    s = SolveWith(name, WithFaultyDynamics(MakeLinearSwitchingProblem(), 2,
-                                           FaultyDynamics::Fault::kLargeFx));
+    s = SolveWith(
+        name, WithFaultyDynamics(MakeLinearSwitchingProblem(), 2, FaultyDynamics::Fault::kLargeFx));
     EXPECT_EQ(s.termination, IlqrTermination::kFailure) << name << ": " << s.BriefReport();
     EXPECT_TRUE(Contains(s.message, "Dynamics::Evaluate: fx has size 3x3: expected 2x2"));
   }

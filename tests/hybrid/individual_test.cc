@@ -22,7 +22,8 @@ TEST(IndividualOptimization, TotalIsTheSumOfThePhaseCosts) {
               1e-10 * individual.cost());
   // Phase 1 starts from phase 0's end mapped through the jump.
   Vector expected_start;
-  problem.switches[0].jump->Evaluate(individual.phases[0].trajectory.final_state(), &expected_start, nullptr);
+  problem.switches[0].jump->Evaluate(individual.phases[0].trajectory.final_state(), &expected_start,
+                                     nullptr);
   EXPECT_TRUE(individual.subproblems[1].initial_state.isApprox(expected_start));
   // Optimizing the whole movement at once is at least as good.
   IlqrSolution complete;
@@ -37,7 +38,8 @@ TEST(IndividualOptimization, SubproblemUsesTheViaCostAsTerminal) {
   EXPECT_EQ(sub.phase_count(), 1);
   EXPECT_EQ(sub.terminal_cost, problem.switches[1].via_cost);
   EXPECT_DOUBLE_EQ(sub.initial_time, 1.0);
-  EXPECT_EQ(PhaseSubproblem(problem, 2, Eigen::Vector2d(0, 0)).terminal_cost, problem.terminal_cost);
+  EXPECT_EQ(PhaseSubproblem(problem, 2, Eigen::Vector2d(0, 0)).terminal_cost,
+            problem.terminal_cost);
   EXPECT_THROW(PhaseSubproblem(problem, 3, Eigen::Vector2d(0, 0)), std::invalid_argument);
 }
 
@@ -51,14 +53,15 @@ TEST(IndividualOptimization, AFailedPhaseEndsTheSequenceNamingThePhase) {
   EXPECT_FALSE(ind.IsSolutionUsable());
   ASSERT_EQ(ind.summaries.size(), 1u);  // no later phase attempted
   EXPECT_EQ(ind.summaries[0].termination, IlqrTermination::kFailure);
-  EXPECT_TRUE(testing::Contains(ind.summaries[0].message, "phase 0 (mode 1): initial rollout failed"));
+  EXPECT_TRUE(
+      testing::Contains(ind.summaries[0].message, "phase 0 (mode 1): initial rollout failed"));
   EXPECT_TRUE(testing::Contains(ind.message, "individual optimization stopped: phase 0 (mode 1)"));
   EXPECT_TRUE(ind.combined.trajectory.phases.empty());
   // The same with time optimization of each phase (it crashed the same way).
   TemporalOptimizer optimizer(*integrator);
   std::vector<TemporalSummary> phase_summaries;
-  const IndividualSolution timed =
-      SolveIndividuallyWithTimeOptimization(MakeLinearSwitchingProblem(), optimizer, &phase_summaries);
+  const IndividualSolution timed = SolveIndividuallyWithTimeOptimization(
+      MakeLinearSwitchingProblem(), optimizer, &phase_summaries);
   EXPECT_FALSE(timed.IsSolutionUsable());
   EXPECT_EQ(timed.summaries.size(), 1u);
   EXPECT_EQ(phase_summaries.size(), 1u);

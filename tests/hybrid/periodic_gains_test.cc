@@ -4,10 +4,10 @@
 // and bad input.
 #include "hybrid/periodic_gains.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "hybrid/point_costs.h"
 #include "integrators/integrator_factory.h"
@@ -22,7 +22,8 @@ class VerticalFlight : public Dynamics {
   explicit VerticalFlight(double gravity) : gravity_(gravity) {}
   int state_size() const override { return 2; }
   int control_size() const override { return 1; }
-  void Evaluate(const Vector& x, const Vector& u, Vector* f, Matrix* fx, Matrix* fu) const override {
+  void Evaluate(const Vector& x, const Vector& u, Vector* f, Matrix* fx,
+                Matrix* fu) const override {
     *f = Eigen::Vector2d(x[1], u[0] - gravity_);
     if (fx) *fx = (Matrix(2, 2) << 0, 1, 0, 0).finished();
     if (fu) *fu = Eigen::Vector2d(0, 1);
@@ -45,15 +46,15 @@ HybridProblem BounceProblem(int phases, int steps_per_phase, double gravity = kG
   for (int j = 0; j < phases; ++j) {
     Phase p;
     p.dynamics = std::make_shared<VerticalFlight>(gravity);
-    p.running_cost = std::make_shared<QuadraticRunningCost>(Matrix::Zero(2, 2), Vector::Zero(2),
-                                                            Matrix::Constant(1, 1, 0.1), Vector::Zero(1));
+    p.running_cost = std::make_shared<QuadraticRunningCost>(
+        Matrix::Zero(2, 2), Vector::Zero(2), Matrix::Constant(1, 1, 0.1), Vector::Zero(1));
     p.steps = steps_per_phase;
     p.duration = flight / phases;
     problem.phases.push_back(p);
   }
   problem.switches.resize(phases - 1);
-  problem.terminal_cost = std::make_shared<QuadraticPointCost>(Eigen::Vector2d(0.0, 1.0).asDiagonal(),
-                                                               Eigen::Vector2d(0.0, -kLaunchSpeed));
+  problem.terminal_cost = std::make_shared<QuadraticPointCost>(
+      Eigen::Vector2d(0.0, 1.0).asDiagonal(), Eigen::Vector2d(0.0, -kLaunchSpeed));
   return problem;
 }
 
@@ -87,14 +88,15 @@ CycleEvents BounceEvents(int phases) {
 // past the last step (a late landing) the last gain acts on the nominal extrapolated along its
 // final flow (x_N + f_N (t - T)), so that the law's control stays the nominal one to first
 // order: what the event projection assumes.
-Vector ExactBounce(const Vector& x0, const std::vector<Matrix>& gains, const std::vector<Vector>& nominal,
-                   double h) {
+Vector ExactBounce(const Vector& x0, const std::vector<Matrix>& gains,
+                   const std::vector<Vector>& nominal, double h) {
   const int n = static_cast<int>(gains.size());
   const Vector flow_end = Eigen::Vector2d(nominal[n][1], -kGravity);
   double y = x0[0], v = x0[1];
   for (int k = 0; k < 10 * n; ++k) {
     const Vector reference = k < n ? nominal[k] : Vector(nominal[n] + flow_end * ((k - n) * h));
-    const double a = (gains[std::min(k, n - 1)] * (Eigen::Vector2d(y, v) - reference))(0) - kGravity;
+    const double a =
+        (gains[std::min(k, n - 1)] * (Eigen::Vector2d(y, v) - reference))(0) - kGravity;
     // The positive root of y + v t + a t^2 / 2 = 0 on a falling crossing.
     const double disc = v * v - 2.0 * a * y;
     const double t = disc >= 0 ? (-v - std::sqrt(disc)) / a : -1.0;
@@ -111,7 +113,8 @@ TEST(ClosedLoopCycleMap, UnforcedBounceMatchesTheAnalyticMap) {
   const HybridProblem problem = BounceProblem(1, 40);
   const Linearized l = LinearizeNominal(problem);
   const std::vector<std::vector<Matrix>> zero(1, std::vector<Matrix>(40, Matrix::Zero(1, 2)));
-  const Matrix M = ClosedLoopCycleMap(problem, l.trajectory, l.linearization, BounceEvents(1), zero);
+  const Matrix M =
+      ClosedLoopCycleMap(problem, l.trajectory, l.linearization, BounceEvents(1), zero);
   const Matrix expected = (Matrix(2, 2) << 0, 0, kGravity / kLaunchSpeed, 1).finished();
   EXPECT_TRUE(testing::MatricesClose(M, expected, 1e-12));
   // Without the projection (time-based: the cycle ends at 2 v0 / g whatever the state), the
@@ -142,10 +145,14 @@ TEST(ClosedLoopCycleMap, MatchesExactEventBasedSimulationWithFeedback) {
     }
     nominal.push_back(l.trajectory.final_state());
     const double h = problem.phases[0].step_length();
-    const Matrix M = ClosedLoopCycleMap(problem, l.trajectory, l.linearization, BounceEvents(phases), gains);
+    const Matrix M =
+        ClosedLoopCycleMap(problem, l.trajectory, l.linearization, BounceEvents(phases), gains);
     const Matrix fd = testing::CentralDifferences(
-        [&](const Vector& x0) { return ExactBounce(x0, all_gains, nominal, h); }, problem.initial_state, 1e-6);
-    EXPECT_TRUE(testing::MatricesClose(M, fd, 1e-7)) << "phases " << phases << "\nmap\n" << M << "\nfd\n" << fd;
+        [&](const Vector& x0) { return ExactBounce(x0, all_gains, nominal, h); },
+        problem.initial_state, 1e-6);
+    EXPECT_TRUE(testing::MatricesClose(M, fd, 1e-7)) << "phases " << phases << "\nmap\n"
+                                                     << M << "\nfd\n"
+                                                     << fd;
   }
 }
 
@@ -155,7 +162,8 @@ TEST(ComputePeriodicGains, TimeInvariantCycleGivesTheAlgebraicRiccatiSolution) {
   HybridProblem problem = BounceProblem(1, 7, 0.0);
   problem.terminal_cost = nullptr;
   problem.phases[0].running_cost = std::make_shared<QuadraticRunningCost>(
-      Eigen::Vector2d(1.0, 0.5).asDiagonal(), Vector::Zero(2), Matrix::Constant(1, 1, 0.1), Vector::Zero(1));
+      Eigen::Vector2d(1.0, 0.5).asDiagonal(), Vector::Zero(2), Matrix::Constant(1, 1, 0.1),
+      Vector::Zero(1));
   const Linearized l = LinearizeNominal(problem, "euler");
   CycleEvents events;
   events.end_guard_gradient = Vector();
@@ -170,7 +178,8 @@ TEST(ComputePeriodicGains, TimeInvariantCycleGivesTheAlgebraicRiccatiSolution) {
   for (int i = 0; i < 100000; ++i) {
     const Matrix H = s.cost_uu + s.B.transpose() * S * s.B;
     K = -H.ldlt().solve(s.cost_ux + s.B.transpose() * S * s.A);
-    S = s.cost_xx + s.A.transpose() * S * s.A + (s.cost_ux + s.B.transpose() * S * s.A).transpose() * K;
+    S = s.cost_xx + s.A.transpose() * S * s.A +
+        (s.cost_ux + s.B.transpose() * S * s.A).transpose() * K;
   }
   EXPECT_TRUE(testing::MatricesClose(summary.start_hessian, S, 1e-8));
   for (const Matrix& L : gains[0]) EXPECT_TRUE(testing::MatricesClose(L, K, 1e-8));
@@ -181,7 +190,8 @@ TEST(ComputePeriodicGains, StabilizesTheBounceThatIsNeutrallyStableUnforced) {
   const Linearized l = LinearizeNominal(problem);
   const CycleEvents events = BounceEvents(2);
   std::vector<std::vector<Matrix>> gains;
-  const PeriodicGainSummary summary = ComputePeriodicGains(problem, l.trajectory, l.linearization, events, {}, &gains);
+  const PeriodicGainSummary summary =
+      ComputePeriodicGains(problem, l.trajectory, l.linearization, events, {}, &gains);
   ASSERT_TRUE(summary.converged) << summary.BriefReport();
   ASSERT_EQ(gains.size(), 2u);
   const Matrix M = ClosedLoopCycleMap(problem, l.trajectory, l.linearization, events, gains);
@@ -189,7 +199,10 @@ TEST(ComputePeriodicGains, StabilizesTheBounceThatIsNeutrallyStableUnforced) {
   // The unforced bounce keeps any change of energy: an eigenvalue 1.
   const std::vector<std::vector<Matrix>> zero = {std::vector<Matrix>(20, Matrix::Zero(1, 2)),
                                                  std::vector<Matrix>(20, Matrix::Zero(1, 2))};
-  EXPECT_NEAR(ClosedLoopCycleMap(problem, l.trajectory, l.linearization, events, zero).eigenvalues().cwiseAbs().maxCoeff(),
+  EXPECT_NEAR(ClosedLoopCycleMap(problem, l.trajectory, l.linearization, events, zero)
+                  .eigenvalues()
+                  .cwiseAbs()
+                  .maxCoeff(),
               1.0, 1e-12);
 }
 
@@ -200,8 +213,8 @@ TEST(ComputePeriodicGains, ControlsAtABoundGetNoGainAndTheCostToGoDiverges) {
   std::vector<std::vector<Matrix>> gains;
   PeriodicGainOptions options;
   options.max_cycles = 50;
-  const PeriodicGainSummary summary =
-      ComputePeriodicGains(problem, l.trajectory, l.linearization, BounceEvents(1), options, &gains);
+  const PeriodicGainSummary summary = ComputePeriodicGains(problem, l.trajectory, l.linearization,
+                                                           BounceEvents(1), options, &gains);
   EXPECT_FALSE(summary.converged);
   EXPECT_EQ(summary.cycles, 50);
   EXPECT_NE(summary.message.find("stabilizable"), std::string::npos) << summary.message;
@@ -244,7 +257,8 @@ TEST(ComputePeriodicGains, RejectsBadInput) {
   EXPECT_THROW(ComputePeriodicGains(problem, short_trajectory, l.linearization, events, {}, &gains),
                std::invalid_argument);
   const std::vector<std::vector<Matrix>> one_phase(1, std::vector<Matrix>(10, Matrix::Zero(1, 2)));
-  EXPECT_THROW(ClosedLoopCycleMap(problem, l.trajectory, l.linearization, events, one_phase), std::invalid_argument);
+  EXPECT_THROW(ClosedLoopCycleMap(problem, l.trajectory, l.linearization, events, one_phase),
+               std::invalid_argument);
 }
 
 }  // namespace

@@ -1,9 +1,9 @@
 // Every validation error of HybridProblem, with its message.
 #include "hybrid/problem.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "models/linear_switching.h"
 
@@ -60,12 +60,14 @@ TEST(HybridProblem, RejectsEachKindOfBadInput) {
   p = good;
   p.phases[0].control_lower = Vector::Constant(1, INFINITY);
   p.phases[0].control_upper = Vector::Constant(1, INFINITY);
-  ExpectInvalid(p, "phase 0 (mode 1) control bound 0: lower inf, upper inf: expected lower < "
-                   "+inf and upper > -inf");
+  ExpectInvalid(p,
+                "phase 0 (mode 1) control bound 0: lower inf, upper inf: expected lower < "
+                "+inf and upper > -inf");
   p = good;
   p.phases[0].control_upper = Vector::Constant(1, -INFINITY);
-  ExpectInvalid(p, "phase 0 (mode 1) control bound 0: lower -inf, upper -inf: expected lower < "
-                   "+inf and upper > -inf");
+  ExpectInvalid(p,
+                "phase 0 (mode 1) control bound 0: lower -inf, upper -inf: expected lower < "
+                "+inf and upper > -inf");
   p = good;
   p.phases[1].control_upper = Vector::Ones(2);
   ExpectInvalid(p, "phase 1 (mode 2) control_upper has size 2: expected 1");
@@ -79,7 +81,8 @@ TEST(HybridProblem, RejectsEachKindOfBadInput) {
   p.switches[0].jump = std::make_shared<AffineJump>(AffineJump::Identity(3));
   ExpectInvalid(p, "switch 0 jump input size has size 3: expected 2");
   p = good;
-  p.switches[1].via_cost = std::make_shared<QuadraticPointCost>(Matrix::Identity(3, 3), Vector::Zero(3));
+  p.switches[1].via_cost =
+      std::make_shared<QuadraticPointCost>(Matrix::Identity(3, 3), Vector::Zero(3));
   ExpectInvalid(p, "switch 1 via cost state size has size 3: expected 2");
   p = good;
   p.terminal_cost = std::make_shared<QuadraticPointCost>(Matrix::Identity(1, 1), Vector::Zero(1));

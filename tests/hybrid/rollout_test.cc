@@ -34,7 +34,8 @@ TEST(ResampleControls, MapsEveryPhaseOntoTheTargetGrid) {
   coarse.step = 0.1;
   LinearSwitchingParameters fine;
   fine.step = 0.025;
-  const HybridProblem from = MakeLinearSwitchingProblem(coarse), to = MakeLinearSwitchingProblem(fine);
+  const HybridProblem from = MakeLinearSwitchingProblem(coarse),
+                      to = MakeLinearSwitchingProblem(fine);
   const Controls u = ResampleControls(NominalControls(from), to);
   EXPECT_NO_THROW(CheckControls(to, u));
   EXPECT_THROW(ResamplePhaseControls({}, 3), std::invalid_argument);

@@ -2,9 +2,9 @@
 // sensitivities), and a solve that runs out of internal steps is reported, not thrown.
 #include "integrators/cvodes_integrator.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "models/linear_switching.h"
 #include "models/test_models.h"
@@ -81,8 +81,8 @@ TEST_P(CvodesTolerance, TooMuchWorkIsReportedNotThrown) {
   const DampedPendulum dynamics(DampedPendulumModel{});
   StepResult r;
   bool ok = true;
-  EXPECT_NO_THROW(ok = integrator.Step(dynamics, nullptr, Eigen::Vector2d(1, 0),
-                                       Vector::Zero(1), 1e4, StepOutput::kDerivatives, &r));
+  EXPECT_NO_THROW(ok = integrator.Step(dynamics, nullptr, Eigen::Vector2d(1, 0), Vector::Zero(1),
+                                       1e4, StepOutput::kDerivatives, &r));
   EXPECT_FALSE(ok);
   EXPECT_NE(r.message.find("CV_TOO_MUCH_WORK"), std::string::npos) << r.message;
   // The integrator recovers for the next step.
@@ -110,10 +110,9 @@ TEST_P(CvodesTolerance, SwitchesBetweenModelSizes) {
 INSTANTIATE_TEST_SUITE_P(BothMethods, CvodesTolerance,
                          ::testing::Values(CvodesIntegrator::Method::kBdf,
                                            CvodesIntegrator::Method::kAdams),
-                         [](const auto& info) {
-                           return std::string(info.param == CvodesIntegrator::Method::kBdf
-                                                  ? "bdf"
-                                                  : "adams");
+                         [](const auto& test) {
+                           return std::string(
+                               test.param == CvodesIntegrator::Method::kBdf ? "bdf" : "adams");
                          });
 
 }  // namespace

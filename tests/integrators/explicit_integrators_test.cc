@@ -3,10 +3,10 @@
 // and for the running-cost quadrature.
 #include "integrators/explicit_integrators.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdlib>
-
-#include <gtest/gtest.h>
 
 #include "hybrid/point_costs.h"
 #include "integrators/integrator_factory.h"
@@ -163,8 +163,8 @@ TEST_P(ClosedForm, MatchesTheOdeintStepOnADynamicSize) {
     const Vector x = Vector::Random(3), u = Vector::Random(1);
     StepResult closed, reference;
     ASSERT_TRUE(integrator->Step(dynamics, &cost, x, u, 0.02, StepOutput::kDerivatives, &closed));
-    testing::OdeintReferenceStep(GetParam(), dynamics, &cost, x, u, 0.02,
-                                 StepOutput::kDerivatives, &reference);
+    testing::OdeintReferenceStep(GetParam(), dynamics, &cost, x, u, 0.02, StepOutput::kDerivatives,
+                                 &reference);
     EXPECT_TRUE(Close(closed.x_next, reference.x_next, 1e-14));
     EXPECT_TRUE(Close(closed.A, reference.A, 1e-14));
     EXPECT_TRUE(Close(closed.B, reference.B, 1e-14));
@@ -231,7 +231,7 @@ INSTANTIATE_TEST_SUITE_P(Explicit, ClosedForm, ::testing::Values("euler", "rk4")
 
 INSTANTIATE_TEST_SUITE_P(FixedStep, ConvergenceOrder,
                          ::testing::Values(OrderCase{"euler", 1.0}, OrderCase{"rk4", 4.0}),
-                         [](const auto& info) { return info.param.integrator; });
+                         [](const auto& test) { return test.param.integrator; });
 
 }  // namespace
 }  // namespace multiphase

@@ -82,9 +82,8 @@ TEST(IntegratorFactory, RegistersANewIntegrator) {
    public:
     std::string name() const override { return "my_euler"; }
   };
-  RegisterIntegrator("my_euler", [](const IntegratorOptions&) {
-    return std::make_unique<NamedEuler>();
-  });
+  RegisterIntegrator("my_euler",
+                     [](const IntegratorOptions&) { return std::make_unique<NamedEuler>(); });
   EXPECT_EQ(MakeIntegrator("my_euler")->name(), "my_euler");
   const auto names = IntegratorNames();
   EXPECT_NE(std::find(names.begin(), names.end(), "my_euler"), names.end());

@@ -3,10 +3,10 @@
 // on bad input, and independent clones.
 #include "integrators/integrator.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
-
-#include <gtest/gtest.h>
 
 #include "integrators/integrator_factory.h"
 #include "models/linear_switching.h"
@@ -31,8 +31,8 @@ struct NonlinearResidual {
   }
 };
 template <int kStates, int kControls>
-using NonlinearCost = WeightedResidualCost<NonlinearResidual<kStates, kControls>, kStates,
-                                           kControls, 3>;
+using NonlinearCost =
+    WeightedResidualCost<NonlinearResidual<kStates, kControls>, kStates, kControls, 3>;
 
 IntegratorOptions TightOptions() {
   IntegratorOptions options;
@@ -130,10 +130,10 @@ TEST_P(IntegratorContract, CloneGivesTheSameStep) {
   EXPECT_EQ(a->name(), b->name());
   Vector x = Vector::LinSpaced(8, -0.5, 0.5);
   StepResult ra, rb;
-  ASSERT_TRUE(a->Step(dynamics, nullptr, x, Eigen::Vector2d(1, 2), 0.01,
-                      StepOutput::kDerivatives, &ra));
-  ASSERT_TRUE(b->Step(dynamics, nullptr, x, Eigen::Vector2d(1, 2), 0.01,
-                      StepOutput::kDerivatives, &rb));
+  ASSERT_TRUE(
+      a->Step(dynamics, nullptr, x, Eigen::Vector2d(1, 2), 0.01, StepOutput::kDerivatives, &ra));
+  ASSERT_TRUE(
+      b->Step(dynamics, nullptr, x, Eigen::Vector2d(1, 2), 0.01, StepOutput::kDerivatives, &rb));
   EXPECT_EQ(ra.x_next, rb.x_next);
   EXPECT_EQ(ra.A, rb.A);
 }
@@ -196,7 +196,7 @@ TEST_P(IntegratorContract, NonFiniteResultIsAFailureNotAnException) {
 
 INSTANTIATE_TEST_SUITE_P(AllIntegrators, IntegratorContract,
                          ::testing::Values("euler", "rk4", "cvodes_bdf", "cvodes_adams"),
-                         [](const auto& info) { return info.param; });
+                         [](const auto& test) { return test.param; });
 
 }  // namespace
 }  // namespace multiphase

@@ -4,10 +4,9 @@
 #ifndef MULTIPHASE_TESTS_INTEGRATORS_ODEINT_REFERENCE_H_
 #define MULTIPHASE_TESTS_INTEGRATORS_ODEINT_REFERENCE_H_
 
-#include <functional>
-
 #include <boost/numeric/odeint.hpp>
 #include <boost/numeric/odeint/external/eigen/eigen.hpp>
+#include <functional>
 
 #include "integrators/integrator.h"
 #include "integrators/step_equations.h"
@@ -78,9 +77,8 @@ class AugmentedSystem {
 
 // One step by the named Odeint stepper ("euler" or "rk4"); no cost Hessians.
 inline void OdeintReferenceStep(const std::string& stepper, const Dynamics& dynamics,
-                                const RunningCost* running_cost, const Vector& x,
-                                const Vector& u, double h, StepOutput output,
-                                StepResult* result) {
+                                const RunningCost* running_cost, const Vector& x, const Vector& u,
+                                double h, StepOutput output, StepResult* result) {
   namespace odeint = boost::numeric::odeint;
   const StepEquations equations(dynamics, running_cost, u, h);
   const AugmentedSystem system(equations, output == StepOutput::kDerivatives);

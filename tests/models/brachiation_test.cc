@@ -3,12 +3,12 @@
 // grasp's change of coordinates; the assembled four-swing problem and its input checks.
 #include "models/brachiation.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "integrators/integrator_factory.h"
 #include "tests/test_support.h"
@@ -86,8 +86,7 @@ TEST(BrachiationDynamics, JacobiansMatchCentralDifferences) {
       };
       EXPECT_TRUE(MatricesClose(fx, CentralDifferences(f_of_x, x, 1e-6), 1e-7))
           << "mode " << mode << " x = " << x.transpose();
-      EXPECT_TRUE(MatricesClose(fu, CentralDifferences(f_of_u, u, 1e-6), 1e-7))
-          << "mode " << mode;
+      EXPECT_TRUE(MatricesClose(fu, CentralDifferences(f_of_u, u, 1e-6), 1e-7)) << "mode " << mode;
     }
   }
 }
@@ -131,8 +130,7 @@ std::vector<double> EnergyHistory(const BrachiationParameters& parameters, int m
   options.max_internal_steps = 100000;
   const auto integrator = MakeIntegrator("cvodes_bdf", options);
   const auto dynamics = MakeBrachiationDynamics(parameters, mode);
-  const WeightedResidualCost<DampingResidual, 8, 2, 2> power(DampingResidual{},
-                                                             parameters.damping);
+  const WeightedResidualCost<DampingResidual, 8, 2, 2> power(DampingResidual{}, parameters.damping);
   const double h = 0.01;
   std::vector<double> energy = {Energy(parameters, mode, x)};
   if (dissipated) *dissipated = 0.0;
@@ -225,9 +223,7 @@ TEST(Maccepa, StiffnessAndTorqueAreDerivativesByCentralDifferences) {
     for (double qm1 : {-0.7, 0.1, 1.1}) {
       for (double qm2 : {0.0, 0.6, 1.5}) {
         const Vector z = State({q2});
-        const auto tau = [&](const Vector& v) {
-          return State({MaccepaTorque(p, v[0], qm1, qm2)});
-        };
+        const auto tau = [&](const Vector& v) { return State({MaccepaTorque(p, v[0], qm1, qm2)}); };
         const auto spring = [&](const Vector& v) {
           return State({MaccepaSpringEnergy(p, v[0], qm1, qm2)});
         };
@@ -257,8 +253,7 @@ TEST(BrachiationCosts, GradientsMatchCentralDifferences) {
       via->Evaluate(z, &v, nullptr, nullptr);
       return State({v});
     };
-    EXPECT_TRUE(MatricesClose(gradient.transpose(), CentralDifferences(via_value, x, 1e-6),
-                              1e-7));
+    EXPECT_TRUE(MatricesClose(gradient.transpose(), CentralDifferences(via_value, x, 1e-6), 1e-7));
     double l;
     Vector lx, lu;
     effort->Evaluate(x, u, &l, &lx, &lu, nullptr, nullptr, nullptr);
@@ -296,8 +291,7 @@ TEST(BrachiationJump, JacobianIsGammaAndOffsetIsMinusPi) {
     return out;
   };
   EXPECT_TRUE(MatricesClose(jacobian, CentralDifferences(map, x, 1e-6), 1e-9));
-  const Vector expected =
-      State({x[0] + x[1] - M_PI, -x[1], 0.0, 0.0, -x[4], x[5], -x[6], x[7]});
+  const Vector expected = State({x[0] + x[1] - M_PI, -x[1], 0.0, 0.0, -x[4], x[5], -x[6], x[7]});
   EXPECT_TRUE(MatricesClose(x_plus, expected, 1e-15));
 }
 
@@ -372,8 +366,8 @@ TEST(BrachiationProblem, FourSwingsWithThePapersSwitchTimes) {
     EXPECT_EQ(phase.time_cost_weight, j == 0 ? 1.0 : 0.0);
     EXPECT_TRUE(MatricesClose(phase.control_lower, State({-M_PI / 2, 0.0}), 0.0));
     EXPECT_TRUE(MatricesClose(phase.control_upper, State({M_PI / 2, M_PI / 2}), 0.0));
-    EXPECT_TRUE(MatricesClose(ClampToBounds(phase, phase.nominal_control),
-                              phase.nominal_control, 0.0));
+    EXPECT_TRUE(
+        MatricesClose(ClampToBounds(phase, phase.nominal_control), phase.nominal_control, 0.0));
     ASSERT_NE(phase.running_cost, nullptr);
   }
   EXPECT_EQ(problem.phases[0].name, "swing-up");

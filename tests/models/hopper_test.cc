@@ -3,11 +3,11 @@
 // the passive initial condition and the unpowered gait on the event simulator.
 #include "models/hopper.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <iostream>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "hybrid/rollout.h"
 #include "integrators/integrator_factory.h"
@@ -177,8 +177,8 @@ TEST(Hopper, TouchdownStopsTheFootAndLosesTheDerivedEnergy) {
     EXPECT_NEAR(foot_velocity.norm(), 0.0, 1e-14) << "thd = " << thd;
     const double mu = HopperMu(p, x.data());
     EXPECT_NEAR(HopperMu(p, x_plus.data()), 0.0, 1e-14);
-    const double lost = HopperEnergy(p, x.data(), k_h, k_r) -
-                        HopperEnergy(p, x_plus.data(), k_h, k_r);
+    const double lost =
+        HopperEnergy(p, x.data(), k_h, k_r) - HopperEnergy(p, x_plus.data(), k_h, k_r);
     const double M = p.total_mass();
     EXPECT_NEAR(lost, 0.5 * mu * mu * M * p.I_l / (p.I_l + M * p.r0 * p.r0), 1e-12);
     EXPECT_NEAR(lost, HopperTouchdownEnergyLoss(p, mu), 1e-12);
@@ -191,8 +191,7 @@ TEST(Hopper, TouchdownStopsTheFootAndLosesTheDerivedEnergy) {
   EXPECT_NEAR(HopperMu(p, x.data()), 0.0, 1e-15);
   Vector x_plus;
   jump.Evaluate(x, &x_plus, nullptr);
-  EXPECT_NEAR(HopperEnergy(p, x.data(), k_h, k_r), HopperEnergy(p, x_plus.data(), k_h, k_r),
-              1e-12);
+  EXPECT_NEAR(HopperEnergy(p, x.data(), k_h, k_r), HopperEnergy(p, x_plus.data(), k_h, k_r), 1e-12);
   EXPECT_TRUE(MatricesClose(x_plus.segment(kXd, 4), x.segment(kXd, 4), 1e-15));
   EXPECT_NEAR(x_plus[kRd], -std::sin(th) * xd + std::cos(th) * yd, 1e-15);
 }
@@ -230,8 +229,7 @@ TEST(Hopper, PushTermMatchesTheGeneralizedForces) {
   const Vector stance = HopperPushTerm(p, kHopperStance, x, F);
   EXPECT_TRUE(MatricesClose(stance.head(5), Vector::Zero(5), 0.0));
   EXPECT_EQ(stance[kPhid], 0.0);
-  const double power =
-      M * x[kRd] * stance[kRd] + (M * r * r + p.I_l) * x[kThd] * stance[kThd];
+  const double power = M * x[kRd] * stance[kRd] + (M * r * r + p.I_l) * x[kThd] * stance[kThd];
   EXPECT_NEAR(power, F * x[kXd], 1e-10);
   EXPECT_NEAR(stance[kXd], -stance[kRd] * s - r * stance[kThd] * c, 1e-12);
   EXPECT_NEAR(stance[kYd], stance[kRd] * c - r * stance[kThd] * s, 1e-12);
@@ -319,9 +317,8 @@ TEST(Hopper, UnpoweredModelRunsAFewDozenHopsThenFalls) {
   const HopperParameters p;
   const HopperInitialCondition& ic = DefaultInitialCondition();
   const SimulationResult r = RunUnpowered(p, ic.state, ic.nominal_control());
-  std::cout << "[hopper] unpowered, computed stiffnesses: " << r.completed_cycles
-            << " lift-offs, " << Touchdowns(r) << " touchdowns; " << r.BriefReport()
-            << std::endl;
+  std::cout << "[hopper] unpowered, computed stiffnesses: " << r.completed_cycles << " lift-offs, "
+            << Touchdowns(r) << " touchdowns; " << r.BriefReport() << std::endl;
   ASSERT_EQ(r.termination, SimulationTermination::kFall) << r.BriefReport();
   ASSERT_GE(r.events.size(), 2u);
   EXPECT_EQ(r.events[0].transition, kHopperTouchdown);
@@ -362,9 +359,8 @@ TEST(Hopper, UnpoweredModelWithTheNominalStiffnessesFalls) {
   Vector u(kControls);
   u << 0, 0, p.k_h_nominal, p.k_r_nominal;
   const SimulationResult r = RunUnpowered(p, ic.state, u);
-  std::cout << "[hopper] unpowered, nominal stiffnesses: " << r.completed_cycles
-            << " lift-offs, " << Touchdowns(r) << " touchdowns; " << r.BriefReport()
-            << std::endl;
+  std::cout << "[hopper] unpowered, nominal stiffnesses: " << r.completed_cycles << " lift-offs, "
+            << Touchdowns(r) << " touchdowns; " << r.BriefReport() << std::endl;
   ASSERT_EQ(r.termination, SimulationTermination::kFall) << r.BriefReport();
   EXPECT_GE(r.completed_cycles, 10);
   EXPECT_LE(r.completed_cycles, 60);
@@ -374,8 +370,8 @@ TEST(Hopper, UnpoweredModelWithTheNominalStiffnessesFalls) {
 TEST(Hopper, PushInFlightChangesForwardSpeedByImpulseOverMass) {
   const HopperParameters p;
   const HopperInitialCondition& ic = DefaultInitialCondition();
-  const Disturbance push = MakePulseDisturbance({{0.1234, 0.05, Vector::Constant(1, 150.0)}},
-                                                MakeHopperPushInputMap(p));
+  const Disturbance push =
+      MakePulseDisturbance({{0.1234, 0.05, Vector::Constant(1, 150.0)}}, MakeHopperPushInputMap(p));
   EventSimulatorOptions options = PassiveRunOptions();
   options.max_events = 1;
   const EventSimulator simulator = MakeHopperSimulator(p, options);
@@ -383,8 +379,7 @@ TEST(Hopper, PushInFlightChangesForwardSpeedByImpulseOverMass) {
   const SimulationResult r = simulator.Simulate(
       kHopperFlight, ic.state, [u](int, double, const Vector&) { return u; }, push);
   ASSERT_EQ(r.events.size(), 1u) << r.BriefReport();
-  EXPECT_NEAR(r.events[0].state_before[kXd], ic.state[kXd] + 150.0 * 0.05 / p.total_mass(),
-              1e-10);
+  EXPECT_NEAR(r.events[0].state_before[kXd], ic.state[kXd] + 150.0 * 0.05 / p.total_mass(), 1e-10);
   EXPECT_NEAR(r.events[0].time, 0.410, 1e-6);  // the vertical motion is untouched
 }
 
@@ -485,11 +480,15 @@ TEST(Hopper, CycleEventsHoldTheGuardGradientsAndTheLiftoffReset) {
   }
   const CycleEvents events = MakeHopperCycleEvents(p, cycle);
   ASSERT_EQ(events.switch_guard_gradients.size(), 1u);
-  auto guard = [&](auto g) { return [&p, g](const Vector& x) { return Vector::Constant(1, g(p, x.data())); }; };
+  auto guard = [&](auto g) {
+    return [&p, g](const Vector& x) { return Vector::Constant(1, g(p, x.data())); };
+  };
   const Matrix touchdown = CentralDifferences(
-      guard([](const HopperParameters& q, const double* x) { return HopperTouchdownGuard(q, x); }), cycle.phases[0].x.back(), 1e-6);
+      guard([](const HopperParameters& q, const double* x) { return HopperTouchdownGuard(q, x); }),
+      cycle.phases[0].x.back(), 1e-6);
   const Matrix liftoff = CentralDifferences(
-      guard([](const HopperParameters& q, const double* x) { return HopperLiftoffGuard(q, x); }), cycle.phases[1].x.back(), 1e-6);
+      guard([](const HopperParameters& q, const double* x) { return HopperLiftoffGuard(q, x); }),
+      cycle.phases[1].x.back(), 1e-6);
   EXPECT_TRUE(MatricesClose(events.switch_guard_gradients[0].transpose(), touchdown, 1e-8));
   EXPECT_TRUE(MatricesClose(events.end_guard_gradient.transpose(), liftoff, 1e-8));
   Matrix reset = Matrix::Identity(kStates, kStates);
@@ -517,8 +516,10 @@ TEST(Hopper, EventBasedCycleMapMatchesTheEventSimulator) {
   ASSERT_NEAR(HopperFootHeight(p, cycle.phases[0].x.back().data()), 0.0, 1e-7);  // RK4 at 1 ms
   ASSERT_NEAR(HopperLiftoffGuard(p, cycle.phases[1].x.back().data()), 0.0, 1e-7);
   std::vector<std::vector<Matrix>> open_loop(2);
-  for (int j = 0; j < 2; ++j) open_loop[j].assign(problem.phases[j].steps, Matrix::Zero(kControls, kStates));
-  const Matrix M = ClosedLoopCycleMap(problem, cycle, linearization, MakeHopperCycleEvents(p, cycle), open_loop);
+  for (int j = 0; j < 2; ++j)
+    open_loop[j].assign(problem.phases[j].steps, Matrix::Zero(kControls, kStates));
+  const Matrix M =
+      ClosedLoopCycleMap(problem, cycle, linearization, MakeHopperCycleEvents(p, cycle), open_loop);
 
   EventSimulatorOptions options;
   options.rtol = 1e-12;
@@ -528,7 +529,8 @@ TEST(Hopper, EventBasedCycleMapMatchesTheEventSimulator) {
   const EventSimulator simulator = MakeHopperSimulator(p, options);
   const Vector u = ic.nominal_control();
   auto next_liftoff = [&](const Vector& x0) {
-    const SimulationResult r = simulator.Simulate(kHopperFlight, x0, [&u](int, double, const Vector&) { return u; });
+    const SimulationResult r =
+        simulator.Simulate(kHopperFlight, x0, [&u](int, double, const Vector&) { return u; });
     EXPECT_EQ(r.termination, SimulationTermination::kEventLimit) << r.message;
     return r.final_state;
   };
@@ -537,8 +539,8 @@ TEST(Hopper, EventBasedCycleMapMatchesTheEventSimulator) {
   const Matrix fd = CentralDifferences(next_liftoff, ic.state, 1e-6);
   // The states free at lift-off (r = r0 and rd = 0 there: perturbing them changes the guards).
   for (const int i : {kX, kY, kTh, kPhi, kXd, kYd, kThd, kPhid}) {
-    EXPECT_TRUE(MatricesClose(M.col(i), fd.col(i), 2e-5)) << "column " << i << "\nmap " << M.col(i).transpose()
-                                                          << "\nfd  " << fd.col(i).transpose();
+    EXPECT_TRUE(MatricesClose(M.col(i), fd.col(i), 2e-5))
+        << "column " << i << "\nmap " << M.col(i).transpose() << "\nfd  " << fd.col(i).transpose();
   }
   // The time-based map (switches at their instants) is a different one.
   CycleEvents time_based;

@@ -3,6 +3,7 @@
 // and the common command line (stray words are errors).
 #include "studies/study_support.h"
 
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -10,8 +11,6 @@
 #include <sstream>
 #include <stdexcept>
 #include <thread>
-
-#include <gtest/gtest.h>
 
 #include "tests/test_support.h"
 

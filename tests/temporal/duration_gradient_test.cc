@@ -75,10 +75,12 @@ TEST_P(DurationGradientTest, MatchesCentralDifferencesOfTheReoptimizedCost) {
       Vector b = beta;
       b[j] += (side == 0 ? 1 : -1) * step;
       TemporalSolution probe;
-      ASSERT_TRUE(optimizer.Evaluate(problem, DurationsFromScaling(nominal, b), &warm, &probe, &inner));
+      ASSERT_TRUE(
+          optimizer.Evaluate(problem, DurationsFromScaling(nominal, b), &warm, &probe, &inner));
       J[side] = probe.solution.cost();
     }
-    EXPECT_NEAR(grad_beta[j], (J[0] - J[1]) / (2 * step), 1e-4 * std::max(1.0, std::abs(grad_beta[j])));
+    EXPECT_NEAR(grad_beta[j], (J[0] - J[1]) / (2 * step),
+                1e-4 * std::max(1.0, std::abs(grad_beta[j])));
   }
 }
 
@@ -90,7 +92,9 @@ std::vector<GradientCase> AllCases() {
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryIntegrator, DurationGradientTest, ::testing::ValuesIn(AllCases()),
-                         [](const auto& info) { return info.param.integrator + "_" + info.param.problem; });
+                         [](const auto& test) {
+                           return test.param.integrator + "_" + test.param.problem;
+                         });
 
 }  // namespace
 }  // namespace multiphase

@@ -1,8 +1,8 @@
 #include "temporal/durations.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "tests/test_support.h"
 
@@ -13,7 +13,8 @@ void CheckRoundTripAndJacobian(const DurationParametrization& p, const Vector& t
   const Vector z = p.Parameters(tau);
   EXPECT_EQ(z.size(), p.parameter_count());
   EXPECT_TRUE(testing::MatricesClose(p.Durations(z), tau, 1e-12));
-  const Matrix numeric = testing::CentralDifferences([&](const Vector& v) { return p.Durations(v); }, z, 1e-6);
+  const Matrix numeric =
+      testing::CentralDifferences([&](const Vector& v) { return p.Durations(v); }, z, 1e-6);
   EXPECT_TRUE(testing::MatricesClose(p.Jacobian(z), numeric, 1e-8));
 }
 
@@ -47,13 +48,20 @@ TEST(DurationParametrization, FixedFinalTimeKeepsTheTotal) {
 
 TEST(DurationParametrization, RejectsBadBounds) {
   const Vector tau = Eigen::Vector2d(1.0, 1.0);
-  EXPECT_THROW(DurationParametrization(FinalTime::kFree, tau, Eigen::Vector2d(-1, 0)), std::invalid_argument);
-  EXPECT_THROW(DurationParametrization(FinalTime::kFree, tau, Eigen::Vector2d(0.5, 0), Eigen::Vector2d(0.4, 2)), std::invalid_argument);
-  EXPECT_THROW(DurationParametrization(FinalTime::kFree, tau, Eigen::Vector2d(1.0, 0)), std::invalid_argument);
-  EXPECT_THROW(DurationParametrization(FinalTime::kFree, tau, Vector::Zero(3)), std::invalid_argument);
-  EXPECT_THROW(DurationParametrization(FinalTime::kFixed, tau, Vector(), Eigen::Vector2d(2, 2)), std::invalid_argument);
+  EXPECT_THROW(DurationParametrization(FinalTime::kFree, tau, Eigen::Vector2d(-1, 0)),
+               std::invalid_argument);
+  EXPECT_THROW(DurationParametrization(FinalTime::kFree, tau, Eigen::Vector2d(0.5, 0),
+                                       Eigen::Vector2d(0.4, 2)),
+               std::invalid_argument);
+  EXPECT_THROW(DurationParametrization(FinalTime::kFree, tau, Eigen::Vector2d(1.0, 0)),
+               std::invalid_argument);
+  EXPECT_THROW(DurationParametrization(FinalTime::kFree, tau, Vector::Zero(3)),
+               std::invalid_argument);
+  EXPECT_THROW(DurationParametrization(FinalTime::kFixed, tau, Vector(), Eigen::Vector2d(2, 2)),
+               std::invalid_argument);
   try {
-    DurationParametrization(FinalTime::kFree, tau, Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(3.0, 0.5));
+    DurationParametrization(FinalTime::kFree, tau, Eigen::Vector2d(0.0, 0.0),
+                            Eigen::Vector2d(3.0, 0.5));
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "phase 1 duration = 1: must lie strictly inside its bounds (0, 0.5)");
@@ -87,7 +95,8 @@ TEST(DurationParametrization, ProjectedGradientIsZeroOnlyAtFirstOrderOptima) {
                                      (g.array() - g.mean()).matrix(), 1e-15));
   // Fixed final time with phase 1 on its lower bound and g pushing into it: only phases 0
   // and 2 trade time, so the projected gradient is (g0 - g2) / 2 on them and 0 on phase 1.
-  const DurationParametrization fixed_bounded(FinalTime::kFixed, Eigen::Vector3d(1.0, 0.5 + 1e-9, 2.0 - 1e-9),
+  const DurationParametrization fixed_bounded(FinalTime::kFixed,
+                                              Eigen::Vector3d(1.0, 0.5 + 1e-9, 2.0 - 1e-9),
                                               Eigen::Vector3d(0.0, 0.5, 0.0));
   const Vector on_face = Eigen::Vector3d(1.0, 0.5, 2.0);
   const Vector pushing = Eigen::Vector3d(0.1, 0.5, -0.1);

@@ -4,10 +4,10 @@
 // to round-off; for CVODES also rtol = 1e-12). The floors asserted here are the ones documented
 // in temporal/temporal_optimizer.h; the outer test gradient_tolerance * |J| can only be met
 // where they are below it, and the Newton endgame decides convergence where they are not.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
-
-#include <gtest/gtest.h>
 
 #include "integrators/integrator_factory.h"
 #include "models/linear_switching.h"
@@ -20,7 +20,7 @@ namespace {
 struct FloorCase {
   std::string integrator;
   std::string problem;
-  double floor;  // documented: max_j |error of dJ*/dtau_j| / (1 + |J|)
+  double floor;        // documented: max_j |error of dJ*/dtau_j| / (1 + |J|)
   double rtol = 1e-8;  // of an adaptive integrator (the default)
 };
 
@@ -88,17 +88,17 @@ TEST_P(GradientFloorTest, DefaultOptionsStayWithinTheDocumentedFloor) {
 // cvodes_bdf on the linear problem 2.3e-4 at rtol 1e-6 and 4.6e-8 at rtol 1e-10), with a
 // margin of 3-5.
 std::vector<FloorCase> Cases() {
-  return {{"euler", "linear", 1e-12},       {"rk4", "linear", 1e-12},
-          {"cvodes_bdf", "linear", 5e-5},   {"cvodes_adams", "linear", 5e-5},
-          {"euler", "pendulum", 3e-7},      {"rk4", "pendulum", 3e-7},
-          {"cvodes_bdf", "pendulum", 5e-5}, {"cvodes_adams", "pendulum", 5e-5},
-          {"cvodes_bdf", "linear", 1e-3, 1e-6},  {"cvodes_bdf", "linear", 2e-7, 1e-10}};
+  return {{"euler", "linear", 1e-12},           {"rk4", "linear", 1e-12},
+          {"cvodes_bdf", "linear", 5e-5},       {"cvodes_adams", "linear", 5e-5},
+          {"euler", "pendulum", 3e-7},          {"rk4", "pendulum", 3e-7},
+          {"cvodes_bdf", "pendulum", 5e-5},     {"cvodes_adams", "pendulum", 5e-5},
+          {"cvodes_bdf", "linear", 1e-3, 1e-6}, {"cvodes_bdf", "linear", 2e-7, 1e-10}};
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryIntegrator, GradientFloorTest, ::testing::ValuesIn(Cases()),
-                         [](const auto& info) {
-                           return info.param.integrator + "_" + info.param.problem + "_rtol" +
-                                  std::to_string(static_cast<int>(-std::log10(info.param.rtol)));
+                         [](const auto& test) {
+                           return test.param.integrator + "_" + test.param.problem + "_rtol" +
+                                  std::to_string(static_cast<int>(-std::log10(test.param.rtol)));
                          });
 
 }  // namespace

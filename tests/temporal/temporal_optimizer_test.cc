@@ -45,7 +45,8 @@ TEST(TemporalOptimizer, PapersGradientDescentDecreasesTheCostToTheSamePoint) {
   TemporalSolution by_gd, by_lbfgs;
   const TemporalSummary s = gd.Solve(TimedLinearProblem(), nullptr, &by_gd);
   ASSERT_TRUE(s.IsSolutionUsable()) << s.BriefReport();
-  for (size_t i = 1; i < s.iterations.size(); ++i) EXPECT_LE(s.iterations[i].cost, s.iterations[i - 1].cost);
+  for (size_t i = 1; i < s.iterations.size(); ++i)
+    EXPECT_LE(s.iterations[i].cost, s.iterations[i - 1].cost);
   TemporalOptimizer lbfgs(*euler);
   const TemporalSummary lbfgs_summary = lbfgs.Solve(TimedLinearProblem(), nullptr, &by_lbfgs);
   EXPECT_NEAR(by_gd.solution.cost(), by_lbfgs.solution.cost(), 1e-6 * by_lbfgs.solution.cost());
@@ -88,11 +89,14 @@ TEST(TemporalOptimizer, IndividualTimeOptimizationOptimizesEachPhase) {
   TemporalOptimizer optimizer(*euler);
   std::vector<TemporalSummary> summaries;
   const HybridProblem problem = TimedLinearProblem();
-  const IndividualSolution individual = SolveIndividuallyWithTimeOptimization(problem, optimizer, &summaries);
+  const IndividualSolution individual =
+      SolveIndividuallyWithTimeOptimization(problem, optimizer, &summaries);
   ASSERT_TRUE(individual.IsSolutionUsable());
   ASSERT_EQ(summaries.size(), 3u);
-  for (const auto& s : summaries) EXPECT_EQ(s.termination, TemporalTermination::kConvergence) << s.BriefReport();
-  EXPECT_NEAR(individual.cost(), individual.phase_costs[0] + individual.phase_costs[1] + individual.phase_costs[2],
+  for (const auto& s : summaries)
+    EXPECT_EQ(s.termination, TemporalTermination::kConvergence) << s.BriefReport();
+  EXPECT_NEAR(individual.cost(),
+              individual.phase_costs[0] + individual.phase_costs[1] + individual.phase_costs[2],
               1e-9 * individual.cost());
   for (int j = 0; j < 3; ++j) {
     EXPECT_DOUBLE_EQ(individual.problem.phases[j].duration, summaries[j].final_durations[0]);
@@ -164,7 +168,8 @@ TEST(TemporalOptimizer, AnInnerSolveWithoutIterationsIsAFailedEvaluation) {
     options.method = method;
     TemporalOptimizer optimizer(*cvodes, options);
     TemporalSolution solution;
-    const TemporalSummary summary = optimizer.Solve(MakeLinearSwitchingProblem(), nullptr, &solution);
+    const TemporalSummary summary =
+        optimizer.Solve(MakeLinearSwitchingProblem(), nullptr, &solution);
     EXPECT_EQ(summary.termination, TemporalTermination::kFailure) << summary.BriefReport();
     EXPECT_NE(summary.message.find("iLQR"), std::string::npos) << summary.message;
     EXPECT_GT(summary.num_failed_inner_solves, 0);
