@@ -586,7 +586,9 @@ def main(argv=None):
         lines += ["## Checks", ""] + problems + [""]
     if timings:
         lines += ["## Run time", "",
-                  f"The whole run: {timings.get('total', 0.0):.0f} s (" +
+                  f"The whole run: {timings.get('total', 0.0):.0f} s, "
+                  f"{timings.get('jobs', 1)} studies at a time on "
+                  f"{timings.get('threads_per_study', 1)} thread(s) each (" +
                   ", ".join(f"{k} {v:.0f} s" for k, v in timings.get("studies", {}).items()) + ").", ""]
 
     lines += ["## Figures", ""]

@@ -1,19 +1,62 @@
-"""Reruns every study of the paper (make studies): each run of studies/manifest.json in order,
-with progress and timing, then report.py merges the result files into results.json and writes
-report.md.
+"""Reruns every study of the paper (make studies): the runs of studies/manifest.json, up to
+--jobs at a time (a run starts once the runs it needs have finished), with each run's output
+prefixed by its name and kept in <out>/logs/<run>.log; then report.py merges the result files
+into results.json and writes report.md.
+
+The studies are independent programs, and a study's linearization gains only about 1.3x from
+a second thread on this 2-core machine, so two studies side by side on one thread each finish
+sooner than one after the other on two; the results do not depend on the thread count. The
+longest runs start first: their durations are read from the last timings.json, if any.
 
 Usage: run_studies.py --bin <dir of the study programs> --out <paper/generated>
                       [--runs <name> ...]   (default: every run of the manifest)
+                      [--jobs N]            (default: the number of cores, at most 2)
 """
 import argparse
 import json
 import os
 import subprocess
 import sys
+import threading
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import manifest as study_manifest  # noqa: E402
+
+
+def previous_durations(out):
+    try:
+        with open(os.path.join(out, "timings.json")) as f:
+            return json.load(f).get("studies", {})
+    except (OSError, ValueError):
+        return {}
+
+
+class Run:
+    """One study program running, its output copied line by line to the console and its log."""
+
+    def __init__(self, run, command, log_path):
+        self.name = run["name"]
+        self.log_path = log_path
+        self.start = time.time()
+        self.log = open(log_path, "w")
+        self.process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                        text=True, bufsize=1)
+        self.reader = threading.Thread(target=self._copy, daemon=True)
+        self.reader.start()
+
+    def _copy(self):
+        for line in self.process.stdout:
+            self.log.write(line)
+            sys.stdout.write(f"[{self.name}] {line}")
+            sys.stdout.flush()
+
+    def poll(self):
+        code = self.process.poll()
+        if code is not None:
+            self.reader.join()
+            self.log.close()
+        return code
 
 
 def main():
@@ -21,32 +64,63 @@ def main():
     parser.add_argument("--bin", required=True)
     parser.add_argument("--out", required=True)
     parser.add_argument("--runs", nargs="+", default=None, help="a subset of the manifest's runs")
+    parser.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
+                        help="studies run side by side (default: the cores, at most 2)")
     args = parser.parse_args()
+    if args.jobs < 1:
+        parser.error(f"--jobs: expected at least 1, got {args.jobs}")
     manifest = study_manifest.Manifest.load()
     runs = manifest.runs if args.runs is None else [manifest.run(name) for name in args.runs]
-    os.makedirs(args.out, exist_ok=True)
-
-    timings = {}
+    os.makedirs(os.path.join(args.out, "logs"), exist_ok=True)
+    # Threads per study: the cores shared among the studies running at once.
+    threads = max(1, (os.cpu_count() or 1) // args.jobs)
+    last = previous_durations(args.out)
+    selected = {run["name"] for run in runs}
+    # Longest first (by the last run's durations; unknown ones first, in the manifest's order).
+    waiting = sorted(runs, key=lambda r: -last.get(r["name"], float("inf")))
+    running, done, timings = [], set(), {}
     start = time.time()
-    for i, run in enumerate(runs, 1):
-        name = run["name"]
-        command = [os.path.join(args.bin, run["program"]), *run["args"], "--out", os.path.join(args.out, run["out"])]
-        print(f"[studies] ({i}/{len(runs)}) {name} {' '.join(run['args'])}...", flush=True)
-        os.makedirs(os.path.dirname(command[-1]), exist_ok=True)
-        t0 = time.time()
-        result = subprocess.run(command)
-        timings[name] = time.time() - t0
-        if result.returncode != 0:
-            print(f"[studies] {name} FAILED (exit {result.returncode}) after {timings[name]:.1f} s", file=sys.stderr)
-            return 1
-        print(f"[studies] {name} done in {timings[name]:.1f} s", flush=True)
+    failed = None
+    while (waiting or running) and failed is None:
+        ready = [r for r in waiting if all(n in done or n not in selected for n in r["needs"])]
+        while ready and len(running) < args.jobs:
+            run = ready.pop(0)
+            waiting.remove(run)
+            out = os.path.join(args.out, run["out"])
+            os.makedirs(os.path.dirname(out), exist_ok=True)
+            command = [os.path.join(args.bin, run["program"]), *run["args"], "--threads",
+                       str(threads), "--out", out]
+            print(f"[studies] ({len(done) + len(running) + 1}/{len(runs)}) {run['name']} "
+                  f"{' '.join(run['args'])} (log: logs/{run['name']}.log)", flush=True)
+            running.append(Run(run, command, os.path.join(args.out, "logs", run["name"] + ".log")))
+        time.sleep(0.2)
+        for r in list(running):
+            code = r.poll()
+            if code is None:
+                continue
+            running.remove(r)
+            timings[r.name] = time.time() - r.start
+            if code != 0:
+                failed = r
+                print(f"[studies] {r.name} FAILED (exit {code}) after {timings[r.name]:.1f} s; "
+                      f"its output: {r.log_path}", file=sys.stderr)
+            else:
+                done.add(r.name)
+                print(f"[studies] {r.name} done in {timings[r.name]:.1f} s", flush=True)
+    if failed is not None:
+        for r in running:  # the others' results would not be reported
+            r.process.terminate()
+            r.process.wait()
+        return 1
     with open(os.path.join(args.out, "timings.json"), "w") as f:
-        json.dump({"studies": timings, "total": time.time() - start}, f, indent=2)
+        json.dump({"studies": timings, "total": time.time() - start, "jobs": args.jobs,
+                   "threads_per_study": threads}, f, indent=2)
 
     here = os.path.dirname(os.path.abspath(__file__))
     report = subprocess.run([sys.executable, os.path.join(here, "report.py"), "--results", args.out,
                              "--runs", *[run["name"] for run in runs]])
-    print(f"[studies] all studies in {time.time() - start:.1f} s; results in {args.out}", flush=True)
+    print(f"[studies] all studies in {time.time() - start:.1f} s ({args.jobs} at a time); "
+          f"results in {args.out}", flush=True)
     return report.returncode
 
 

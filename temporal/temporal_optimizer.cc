@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <functional>
 #include <limits>
 #include <sstream>
@@ -43,23 +44,47 @@ struct OuterState {
         .maxCoeff();
   }
   bool Converged(const TemporalSolution& at, double tolerance) const {
-    return Stationarity(at) <= tolerance * std::abs(at.solution.cost());
+    return Stationarity(at) <= tolerance * (1.0 + std::abs(at.solution.cost()));
   }
 
   // The accuracy of dJ*/dtau the outer loop needs now: a tenth of what decides its next move,
   // the larger of the tolerance and a tenth of the current gradient (tight only near the end).
   double GradientAccuracy() const {
     if (!have_current || current.problem.phase_count() == 0) return 0.0;
-    const double J = std::abs(current.solution.cost());
-    return 0.1 * std::max(gradient_tolerance * J, 0.1 * Stationarity(current));
+    const double scale = 1.0 + std::abs(current.solution.cost());
+    return 0.1 * std::max(gradient_tolerance * scale, 0.1 * Stationarity(current));
   }
 
-  // Evaluates J* and its gradient at tau, warm-started from the latest solution.
+  // The last evaluations, for the points the outer loop asks for again (a Newton endgame
+  // after an L-BFGS restart that made no progress recomputes its Hessian at the same point):
+  // an inner solve on an adaptive integrator costs seconds.
+  struct CachedEvaluation {
+    Vector tau;
+    double accuracy = 0.0;  // the gradient accuracy it was solved for (0: options().inner)
+    TemporalSolution at;
+  };
+  static constexpr size_t kCachedEvaluations = 8;
+  std::deque<CachedEvaluation> cache;
+
+  // Evaluates J* and its gradient at tau, warm-started from the latest solution, or takes an
+  // earlier evaluation at exactly this tau solved at least as accurately.
   bool Evaluate(const Vector& tau, TemporalSolution* at) {
+    const double accuracy = GradientAccuracy();
+    for (const CachedEvaluation& cached : cache) {
+      const bool as_accurate = accuracy == 0.0
+                                   ? cached.accuracy == 0.0
+                                   : cached.accuracy > 0.0 && cached.accuracy <= accuracy;
+      if (as_accurate && cached.tau == tau) {
+        *at = cached.at;
+        ++summary->num_cached_evaluations;
+        return true;
+      }
+    }
     IlqrSummary inner;
-    const Controls warm = have_current ? current.solution.trajectory.controls() : Controls();
-    const bool ok = optimizer->Evaluate(*problem, tau, have_current ? &warm : nullptr, at, &inner,
-                                        GradientAccuracy());
+    const Controls warm =
+        have_current ? optimizer->WarmStart(*problem, tau, current.solution) : Controls();
+    const bool ok =
+        optimizer->Evaluate(*problem, tau, have_current ? &warm : nullptr, at, &inner, accuracy);
     ++summary->num_inner_solves;
     ++solves_since_record;
     summary->num_inner_iterations += static_cast<int>(inner.iterations.size());
@@ -69,6 +94,8 @@ struct OuterState {
       summary->last_inner_failure = inner.BriefReport();
       return false;
     }
+    if (cache.size() == kCachedEvaluations) cache.pop_front();
+    cache.push_back({tau, accuracy, *at});
     return true;
   }
 
@@ -435,7 +462,7 @@ void SolveLbfgs(const TemporalOptions& options, OuterState* state, TemporalSolut
     summary.message +=
         "; |dJ/dtau| = " + FormatNumber(state->Stationarity(*solution)) +
         " is above the tolerance " +
-        FormatNumber(options.gradient_tolerance * std::abs(solution->solution.cost()));
+        FormatNumber(options.gradient_tolerance * (1.0 + std::abs(solution->solution.cost())));
   }
 }
 
@@ -562,7 +589,9 @@ std::string TemporalSummary::BriefReport() const {
       << ", durations " << FormatVector(initial_durations) << " -> "
       << FormatVector(final_durations) << " in " << (iterations.empty() ? 0 : iterations.size() - 1)
       << " iterations (" << num_inner_solves << " inner solves, " << num_inner_iterations
-      << " iLQR iterations), " << total_time << " s: " << message;
+      << " iLQR iterations";
+  if (num_cached_evaluations > 0) out << ", " << num_cached_evaluations << " repeated points";
+  out << "), " << total_time << " s: " << message;
   return out.str();
 }
 
@@ -613,6 +642,29 @@ bool TemporalOptimizer::Evaluate(const HybridProblem& problem, const Vector& dur
     return false;
   }
   return true;
+}
+
+Controls TemporalOptimizer::WarmStart(const HybridProblem& problem, const Vector& durations,
+                                      const IlqrSolution& previous) {
+  Controls open_loop = previous.trajectory.controls();
+  if (previous.gains.size() != static_cast<size_t>(problem.phase_count())) return open_loop;
+  HybridProblem moved = problem;
+  moved.set_durations(durations);
+  TrajectoryEvaluator& evaluator = inner_.evaluator();
+  std::string error;
+  if (!evaluator.Rollout(
+          moved,
+          [&](int phase, int step, const Vector& x) {
+            return previous.Control(moved, phase, step, x);
+          },
+          &warm_closed_loop_, &error)) {
+    return open_loop;
+  }
+  if (!evaluator.RolloutUnchecked(moved, open_loop, &warm_open_loop_, &error) ||
+      warm_closed_loop_.cost.total() < warm_open_loop_.cost.total()) {
+    return warm_closed_loop_.controls();
+  }
+  return open_loop;
 }
 
 double TemporalOptimizer::CostAccuracy() const {
@@ -728,7 +780,7 @@ CurvatureReport AnalyzeCurvature(TemporalOptimizer& optimizer, const TemporalSol
   const Vector modified = c.eigenvalues.cwiseAbs().cwiseMax(std::max(c.threshold, 1e-300));
   report.newton_decrease = 0.5 * g_reduced.dot(g_reduced.cwiseQuotient(modified));
   report.stationary =
-      report.gradient_norm <= stationary_tolerance * std::abs(J) ||
+      report.gradient_norm <= stationary_tolerance * (1.0 + std::abs(J)) ||
       (c.shape == 0 && report.newton_decrease <= optimizer.CostAccuracy() * (1.0 + std::abs(J)));
   if (report.stationary) {
     const char* names[] = {"strict local minimum", "flat stretch", "saddle point"};

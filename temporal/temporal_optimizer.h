@@ -35,7 +35,9 @@ struct TemporalOptions {
   Vector lower_durations, upper_durations;
   // Outer iterations; >= 1.
   int max_iterations = 200;
-  // Converged when max_j |dJ/dtau_j| <= gradient_tolerance * |J|, with dJ/dtau the projected
+  // Converged when max_j |dJ/dtau_j| <= gradient_tolerance * (1 + |J|) (the scale of every
+  // test here and in the iLQR: a J* near 0, e.g. a flight phase that only has to land, would
+  // otherwise ask for a gradient far below its error floor), with dJ/dtau the projected
   // gradient (DurationParametrization::ProjectedGradient: on sum(dtau) = 0 for a fixed final
   // time, and zero into an active duration bound); >= 0. kLbfgs also converges when its Newton
   // endgame finds J* at a minimum to the accuracy J* is known (see CostAccuracy). The gradient
@@ -89,6 +91,7 @@ struct TemporalSummary {
   int num_inner_solves = 0;
   int num_inner_iterations = 0;
   int num_failed_inner_solves = 0;
+  int num_cached_evaluations = 0;  // points asked for again, answered without an inner solve
   std::string last_inner_failure;  // BriefReport of the last failed inner solve
   int num_restarts = 0;            // kLbfgs: runs of L-BFGS after the first (fresh memory)
   int num_newton_steps = 0;        // kLbfgs: accepted steps of the Newton endgame
@@ -127,6 +130,14 @@ class TemporalOptimizer {
   bool Evaluate(const HybridProblem& problem, const Vector& durations, const Controls* warm,
                 TemporalSolution* at, IlqrSummary* inner, double gradient_accuracy = 0.0);
 
+  // The warm start at `durations` from a solution at nearby ones: the better (lower J) of its
+  // controls replayed open loop and its feedback law u_opt + L_opt (x - x_opt) replayed closed
+  // loop, step by step. A duration change moves states the controls cannot hold in place (a
+  // longer flight falls further), and only the feedback answers that. Falls back to the open-
+  // loop controls if the closed-loop replay fails or `previous` has no gains.
+  Controls WarmStart(const HybridProblem& problem, const Vector& durations,
+                     const IlqrSolution& previous);
+
   const TemporalOptions& options() const { return options_; }
   HybridIlqr& inner_solver() { return inner_; }
   // How well J* is known, relative to 1 + |J|: the integrator's relative_accuracy() plus the
@@ -138,7 +149,8 @@ class TemporalOptimizer {
   HybridIlqr inner_;
   double integrator_accuracy_;
   double last_cost_ = 0.0;  // J of the last usable inner solve (the scale of the tightening)
-  double last_expected_reduction_tolerance_;  // of the last inner solve
+  double last_expected_reduction_tolerance_;      // of the last inner solve
+  Trajectory warm_open_loop_, warm_closed_loop_;  // WarmStart's rollouts (buffers kept)
 };
 
 // The individual (sequential) optimization with each phase's duration optimized when that
@@ -152,8 +164,8 @@ IndividualSolution SolveIndividuallyWithTimeOptimization(
 // How J*(tau) curves at a point: the Hessian by central differences of the exact gradient
 // (step `relative_step` * tau_j), its error estimated by the asymmetry of the differences, and
 // what the point is. It is stationary when the projected max |dJ/dtau| <=
-// stationary_tolerance * |J|, or when the Hessian is positive definite and a Newton step would
-// lower J by no more than J* is known (TemporalOptimizer::CostAccuracy). An eigenvalue within
+// stationary_tolerance * (1 + |J|), or when the Hessian is positive definite and a Newton step
+// would lower J by no more than J* is known (TemporalOptimizer::CostAccuracy). An eigenvalue within
 // the Hessian's error of 0 is a flat direction; a positive definite Hessian, however badly
 // conditioned, makes a strict local minimum.
 struct CurvatureReport {
