@@ -39,7 +39,7 @@ class Run:
         self.name = run["name"]
         self.log_path = log_path
         self.start = time.time()
-        self.log = open(log_path, "w")
+        self.log = open(log_path, "w", buffering=1)  # line-buffered: `tail -f` follows it
         self.process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                         text=True, bufsize=1)
         self.reader = threading.Thread(target=self._copy, daemon=True)
@@ -48,7 +48,8 @@ class Run:
     def _copy(self):
         for line in self.process.stdout:
             self.log.write(line)
-            sys.stdout.write(f"[{self.name}] {line}")
+            # A study's progress lines name it already.
+            sys.stdout.write(line if line.startswith(f"[{self.name}]") else f"[{self.name}] {line}")
             sys.stdout.flush()
 
     def poll(self):

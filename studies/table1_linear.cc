@@ -78,7 +78,7 @@ void AddNotes(ResultFile* results, double step, double learning_rate, double gd_
       "table1.complete_timeopt_lbfgs.J", "note",
       "Ceres L-BFGS with a Newton endgame from the same start: on accurate integration it "
       "converges to the stationary point of the discretized problem (table1.stationary_point); "
-      "on Euler it runs off to T_1 > 50 s, an artifact of Euler's energy gain "
+      "on Euler it runs off to T_1 of about 50 s, an artifact of Euler's energy gain "
       "(table1.euler_endpoint_accurate)");
   results->Set("table1.ind_timeopt_lbfgs.J", "note",
                "Ceres L-BFGS with a Newton endgame, phase by phase from the same start");
