@@ -81,8 +81,7 @@ struct OuterState {
       }
     }
     IlqrSummary inner;
-    const Controls warm =
-        have_current ? optimizer->WarmStart(*problem, tau, current.solution) : Controls();
+    const Controls warm = have_current ? current.solution.trajectory.controls() : Controls();
     const bool ok =
         optimizer->Evaluate(*problem, tau, have_current ? &warm : nullptr, at, &inner, accuracy);
     ++summary->num_inner_solves;
@@ -642,29 +641,6 @@ bool TemporalOptimizer::Evaluate(const HybridProblem& problem, const Vector& dur
     return false;
   }
   return true;
-}
-
-Controls TemporalOptimizer::WarmStart(const HybridProblem& problem, const Vector& durations,
-                                      const IlqrSolution& previous) {
-  Controls open_loop = previous.trajectory.controls();
-  if (previous.gains.size() != static_cast<size_t>(problem.phase_count())) return open_loop;
-  HybridProblem moved = problem;
-  moved.set_durations(durations);
-  TrajectoryEvaluator& evaluator = inner_.evaluator();
-  std::string error;
-  if (!evaluator.Rollout(
-          moved,
-          [&](int phase, int step, const Vector& x) {
-            return previous.Control(moved, phase, step, x);
-          },
-          &warm_closed_loop_, &error)) {
-    return open_loop;
-  }
-  if (!evaluator.RolloutUnchecked(moved, open_loop, &warm_open_loop_, &error) ||
-      warm_closed_loop_.cost.total() < warm_open_loop_.cost.total()) {
-    return warm_closed_loop_.controls();
-  }
-  return open_loop;
 }
 
 double TemporalOptimizer::CostAccuracy() const {

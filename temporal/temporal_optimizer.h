@@ -130,14 +130,6 @@ class TemporalOptimizer {
   bool Evaluate(const HybridProblem& problem, const Vector& durations, const Controls* warm,
                 TemporalSolution* at, IlqrSummary* inner, double gradient_accuracy = 0.0);
 
-  // The warm start at `durations` from a solution at nearby ones: the better (lower J) of its
-  // controls replayed open loop and its feedback law u_opt + L_opt (x - x_opt) replayed closed
-  // loop, step by step. A duration change moves states the controls cannot hold in place (a
-  // longer flight falls further), and only the feedback answers that. Falls back to the open-
-  // loop controls if the closed-loop replay fails or `previous` has no gains.
-  Controls WarmStart(const HybridProblem& problem, const Vector& durations,
-                     const IlqrSolution& previous);
-
   const TemporalOptions& options() const { return options_; }
   HybridIlqr& inner_solver() { return inner_; }
   // How well J* is known, relative to 1 + |J|: the integrator's relative_accuracy() plus the
@@ -149,8 +141,7 @@ class TemporalOptimizer {
   HybridIlqr inner_;
   double integrator_accuracy_;
   double last_cost_ = 0.0;  // J of the last usable inner solve (the scale of the tightening)
-  double last_expected_reduction_tolerance_;      // of the last inner solve
-  Trajectory warm_open_loop_, warm_closed_loop_;  // WarmStart's rollouts (buffers kept)
+  double last_expected_reduction_tolerance_;  // of the last inner solve
 };
 
 // The individual (sequential) optimization with each phase's duration optimized when that

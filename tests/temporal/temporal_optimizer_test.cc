@@ -121,40 +121,6 @@ TEST(TemporalOptimizer, LbfgsDoesNotStopAtAFailedLineSearch) {
   EXPECT_LT(summary.final_cost, 0.748);
 }
 
-// The warm start at changed durations replays the feedback law where that lands closer: on the
-// linear problem a longer first phase leaves the state off the plan at the via points, and the
-// gains answer it, so the closed-loop replay costs less than the open-loop one (and is chosen).
-TEST(TemporalOptimizer, WarmStartAtNewDurationsPrefersTheFeedbackReplay) {
-  auto rk4 = MakeIntegrator("rk4");
-  TemporalOptimizer optimizer(*rk4);
-  const HybridProblem problem = TimedLinearProblem();
-  TemporalSolution at;
-  IlqrSummary inner;
-  ASSERT_TRUE(optimizer.Evaluate(problem, problem.durations(), nullptr, &at, &inner));
-  Vector moved = problem.durations();
-  moved[0] *= 1.05;
-  const Controls warm = optimizer.WarmStart(problem, moved, at.solution);
-  HybridProblem shifted = problem;
-  shifted.set_durations(moved);
-  TrajectoryEvaluator evaluator(*rk4, 1);
-  Trajectory open_loop, chosen;
-  std::string error;
-  ASSERT_TRUE(evaluator.Rollout(shifted, at.solution.trajectory.controls(), &open_loop, &error));
-  ASSERT_TRUE(evaluator.Rollout(shifted, warm, &chosen, &error));
-  EXPECT_LT(chosen.cost.total(), 0.9 * open_loop.cost.total())
-      << chosen.cost.total() << " vs " << open_loop.cost.total();
-  // Without gains there is nothing to replay in closed loop: the open-loop controls come back.
-  IlqrSolution no_gains = at.solution;
-  no_gains.gains.clear();
-  const Controls fallback = optimizer.WarmStart(problem, moved, no_gains);
-  ASSERT_EQ(fallback.size(), warm.size());
-  for (size_t j = 0; j < fallback.size(); ++j) {
-    for (size_t k = 0; k < fallback[j].size(); ++k) {
-      EXPECT_EQ(fallback[j][k], at.solution.trajectory.phases[j].u[k]);
-    }
-  }
-}
-
 // Table I, row (4) on an exact-derivative discretization: every exact descent from (1, 2, 3)
 // ends at the stationary point near (1.509, 2.730, 4.135), J* = 6.5876 (rk4 is within 1e-9 of
 // the exact flow here), and says so.
