@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libsundials-dev libceres-dev libboost-dev libboost-program-options-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
   python3 python3-matplotlib python3-numpy python3-pytest python3-jsonschema
+  python3-dev pybind11-dev python3-pybind11
   clang-format
 )
 

@@ -1,0 +1,61 @@
+# The `multiphase` Python module (pybind11): one binding file per library folder, the
+# PythonDynamics adapter on its own. Built for MULTIPHASE_PYTHON (Debian's python3, which has
+# numpy), not for whatever python3 comes first on PATH.
+set(Python3_EXECUTABLE ${MULTIPHASE_PYTHON})
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 2.6 CONFIG REQUIRED)
+
+# NO_EXTRAS: no link-time optimization or stripping (the sanitizer tree builds this too).
+pybind11_add_module(multiphase_python MODULE NO_EXTRAS
+  module.cc
+  binding_support.cc
+  python_dynamics.cc
+  integrators.cc
+  hybrid.cc
+  temporal.cc
+  models.cc)
+target_include_directories(multiphase_python PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(multiphase_python PRIVATE Multiphase::temporal Multiphase::models)
+# GCC 12 reports a false maybe-uninitialized in pybind11's Eigen caster for fixed-size vectors
+# (eigen/matrix.h: value = Type(rows, cols), then moved), inlined into this target's code.
+target_compile_options(multiphase_python PRIVATE
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+# build/python/multiphase.<abi>.so: importable with PYTHONPATH=build/python.
+set_target_properties(multiphase_python PROPERTIES OUTPUT_NAME multiphase
+                      LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+
+# Installed where the interpreter looks for the prefix's packages (on Debian with the default
+# prefix /usr/local: /usr/local/lib/python3.X/dist-packages, already on sys.path).
+execute_process(
+  COMMAND ${MULTIPHASE_PYTHON} -c
+          "import sys; print('dist-packages' if any(p.endswith('dist-packages') for p in sys.path) else 'site-packages')"
+  OUTPUT_VARIABLE _packages OUTPUT_STRIP_TRAILING_WHITESPACE)
+set(MULTIPHASE_PYTHON_INSTALL_DIR
+    "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/${_packages}"
+    CACHE STRING "Where cmake --install puts the multiphase module (relative to the prefix)")
+install(TARGETS multiphase_python LIBRARY DESTINATION ${MULTIPHASE_PYTHON_INSTALL_DIR}
+        COMPONENT python)
+
+# The pytest suite and the example, by ctest. Not in the sanitizer tree: the module is built
+# there (so its code is compiled with the sanitizers and -Werror), but importing an
+# ASan-instrumented extension into an uninstrumented python needs libasan preloaded into the
+# interpreter, which is fragile (and reports the interpreter's own leaks).
+if(MULTIPHASE_BUILD_TESTS AND NOT MULTIPHASE_SANITIZE)
+  set(_env PYTHONPATH=${PROJECT_BINARY_DIR}/python MPLBACKEND=Agg
+           MULTIPHASE_BUILD_DIR=${PROJECT_BINARY_DIR} MULTIPHASE_CMAKE=${CMAKE_COMMAND})
+  add_test(NAME python_tests
+           COMMAND ${MULTIPHASE_PYTHON} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  if(TARGET table1_linear)
+    # The C++ study's quick result file, which the tests compare with (written by its quick run).
+    list(APPEND _env
+         MULTIPHASE_TABLE1_RESULT=${PROJECT_BINARY_DIR}/quick-studies/table1_linear.json)
+    set_tests_properties(python_tests PROPERTIES FIXTURES_REQUIRED table1_linear)
+  endif()
+  set_tests_properties(python_tests PROPERTIES LABELS fast ENVIRONMENT "${_env}" TIMEOUT 300)
+
+  add_test(NAME python_example_table1
+           COMMAND ${MULTIPHASE_PYTHON} ${PROJECT_SOURCE_DIR}/examples/python/table1.py --quick
+                   --figure ${PROJECT_BINARY_DIR}/python-example/table1.png)
+  set_tests_properties(python_example_table1 PROPERTIES LABELS fast ENVIRONMENT "${_env}")
+endif()

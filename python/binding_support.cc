@@ -1,0 +1,141 @@
+#include "python/binding_support.h"
+
+#include <pybind11/numpy.h>
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace multiphase {
+namespace python {
+namespace {
+
+// The names of the class's fields: its properties (def_readwrite and def_property; only those
+// with a setter if `settable`), in the order dir() gives.
+std::vector<std::string> FieldNames(py::handle type, bool settable) {
+  const py::object property = py::module_::import("builtins").attr("property");
+  std::vector<std::string> names;
+  for (py::handle name : py::module_::import("builtins").attr("dir")(type)) {
+    const std::string s = py::str(name);
+    if (s.empty() || s[0] == '_') continue;
+    const py::object attribute = type.attr(name);
+    if (!py::isinstance(attribute, property)) continue;
+    if (settable && attribute.attr("fset").is_none()) continue;
+    names.push_back(s);
+  }
+  return names;
+}
+
+std::string Join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+}  // namespace
+
+void SetFields(py::handle self, const py::kwargs& kwargs) {
+  const py::handle type = py::type::handle_of(self);
+  const std::vector<std::string> fields = FieldNames(type, true);
+  for (const auto& item : kwargs) {
+    const std::string key = py::str(item.first);
+    if (std::find(fields.begin(), fields.end(), key) == fields.end()) {
+      throw py::type_error(std::string(py::str(type.attr("__name__"))) +
+                           "() got an unexpected keyword argument '" + key +
+                           "'; fields: " + Join(fields));
+    }
+    self.attr(item.first) = item.second;
+  }
+}
+
+std::string FieldsRepr(py::handle self) {
+  const py::handle type = py::type::handle_of(self);
+  std::string out = std::string(py::str(type.attr("__name__"))) + "(";
+  bool first = true;
+  for (const std::string& name : FieldNames(type, false)) {
+    out += (first ? "" : ", ") + name + "=" + std::string(py::repr(self.attr(name.c_str())));
+    first = false;
+  }
+  return out + ")";
+}
+
+Matrix StackRows(const std::vector<Vector>& rows, Eigen::Index columns) {
+  Matrix out(static_cast<Eigen::Index>(rows.size()), columns);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    if (rows[i].size() != columns) {
+      throw std::invalid_argument("row " + std::to_string(i) + " has size " +
+                                  std::to_string(rows[i].size()) + ": expected " +
+                                  std::to_string(columns));
+    }
+    out.row(static_cast<Eigen::Index>(i)) = rows[i].transpose();
+  }
+  return out;
+}
+
+std::vector<Vector> SplitRows(const Eigen::Ref<const Matrix>& rows) {
+  std::vector<Vector> out(static_cast<size_t>(rows.rows()));
+  for (Eigen::Index i = 0; i < rows.rows(); ++i) out[static_cast<size_t>(i)] = rows.row(i);
+  return out;
+}
+
+py::list ControlsToPython(const Controls& controls) {
+  py::list out;
+  for (const std::vector<Vector>& phase : controls) {
+    const Eigen::Index m = phase.empty() ? 0 : phase.front().size();
+    out.append(py::cast(StackRows(phase, m)));
+  }
+  return out;
+}
+
+Controls ControlsFromPython(py::handle controls) {
+  Controls out;
+  for (py::handle phase : py::iter(controls)) {
+    using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+    const Array a = Array::ensure(phase);
+    if (!a || (a.ndim() != 1 && a.ndim() != 2)) {
+      throw std::invalid_argument("controls of phase " + std::to_string(out.size()) +
+                                  ": expected a 2-D array (steps, m) of floats");
+    }
+    const Eigen::Index steps = a.shape(0), m = a.ndim() == 2 ? a.shape(1) : 1;
+    std::vector<Vector> rows(static_cast<size_t>(steps));
+    for (Eigen::Index k = 0; k < steps; ++k) {
+      rows[static_cast<size_t>(k)] = Eigen::Map<const Vector>(a.data() + k * m, m);
+    }
+    out.push_back(std::move(rows));
+  }
+  return out;
+}
+
+std::optional<Controls> OptionalControls(py::handle controls) {
+  if (controls.is_none()) return std::nullopt;
+  return ControlsFromPython(controls);
+}
+
+py::list StackMatrices(const std::vector<std::vector<Matrix>>& matrices) {
+  py::list out;
+  for (const std::vector<Matrix>& phase : matrices) {
+    const py::ssize_t rows = phase.empty() ? 0 : phase.front().rows();
+    const py::ssize_t cols = phase.empty() ? 0 : phase.front().cols();
+    py::array_t<double> a({static_cast<py::ssize_t>(phase.size()), rows, cols});
+    auto view = a.mutable_unchecked<3>();
+    for (size_t k = 0; k < phase.size(); ++k) {
+      for (py::ssize_t i = 0; i < rows; ++i) {
+        for (py::ssize_t j = 0; j < cols; ++j) {
+          view(static_cast<py::ssize_t>(k), i, j) = phase[k](i, j);
+        }
+      }
+    }
+    out.append(std::move(a));
+  }
+  return out;
+}
+
+BusyGuard::BusyGuard(std::atomic<bool>& busy, const char* what) : busy_(busy) {
+  if (busy_.exchange(true)) {
+    throw std::runtime_error(std::string(what) +
+                             " is already solving on another thread: one solve at a time per "
+                             "solver object (create one per thread)");
+  }
+}
+
+}  // namespace python
+}  // namespace multiphase

@@ -1,0 +1,116 @@
+// What the binding files share: keyword construction of the Options and parameter structs,
+// numpy conversions of the per-step containers, and when a solve may run without the GIL.
+#ifndef MULTIPHASE_PYTHON_BINDING_SUPPORT_H_
+#define MULTIPHASE_PYTHON_BINDING_SUPPORT_H_
+
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <atomic>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hybrid/problem.h"
+#include "hybrid/trajectory.h"
+#include "integrators/dynamics.h"
+
+// Phases and switches as lists that refer to the problem's own (problem.phases[0].steps = 10
+// changes the problem), assignable from a Python list.
+PYBIND11_MAKE_OPAQUE(std::vector<multiphase::Phase>)
+PYBIND11_MAKE_OPAQUE(std::vector<multiphase::Switch>)
+
+namespace multiphase {
+namespace python {
+
+namespace py = pybind11;
+
+// One function per library folder (integrators.cc, hybrid.cc, temporal.cc, models.cc).
+void BindIntegrators(py::module_& m);
+void BindHybrid(py::module_& m);
+void BindTemporal(py::module_& m);
+void BindModels(py::module_& m);
+
+// Sets each keyword argument on `self` as the field of that name. A keyword that names no
+// field is a TypeError listing the fields, as Python does for an unexpected keyword.
+void SetFields(py::handle self, const py::kwargs& kwargs);
+// "Name(field=value, ...)" over the fields (the class's properties).
+std::string FieldsRepr(py::handle self);
+
+// A struct constructible as T(field=value, ...), then checked by `check` (which throws
+// std::invalid_argument, i.e. ValueError, with the C++ message); and a repr of its fields.
+template <class T, class... Extra>
+void DefKeywordInit(py::class_<T, Extra...>& cls, std::function<void(const T&)> check) {
+  cls.def(py::init([check](const py::kwargs& kwargs) {
+            T value;
+            SetFields(py::cast(&value, py::return_value_policy::reference), kwargs);
+            if (check) check(value);
+            return value;
+          }),
+          "Keyword arguments set the fields of the same name.");
+  cls.def("__repr__", [](py::handle self) { return FieldsRepr(self); });
+}
+
+// The check of an Options struct: its IsValid, whose message becomes the ValueError's.
+template <class Options>
+void CheckValid(const Options& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+}
+// Binds IsValid as is_valid() -> (bool, message).
+template <class Options, class... Extra>
+void DefIsValid(py::class_<Options, Extra...>& cls) {
+  cls.def(
+      "is_valid",
+      [](const Options& o) {
+        std::string error;
+        const bool ok = o.IsValid(&error);
+        return py::make_tuple(ok, error);
+      },
+      "The C++ IsValid: (True, '') or (False, the reason).");
+}
+
+// A list of vectors as the rows of one array (states or controls of a phase), and back.
+Matrix StackRows(const std::vector<Vector>& rows, Eigen::Index columns);
+std::vector<Vector> SplitRows(const Eigen::Ref<const Matrix>& rows);
+// Controls (per phase per step) as a list of (steps, m) arrays, and from any sequence of
+// 2-D array-likes (a 1-D one is a single control column).
+py::list ControlsToPython(const Controls& controls);
+Controls ControlsFromPython(py::handle controls);
+std::optional<Controls> OptionalControls(py::handle controls);  // None: no controls
+// Per phase per step matrices (gains) as a list of (steps, rows, cols) arrays.
+py::list StackMatrices(const std::vector<std::vector<Matrix>>& matrices);
+
+// A solve releases the GIL when no Python model takes part: other Python threads run meanwhile
+// and a C++ model keeps its parallel linearization. With a PythonDynamics it keeps the GIL
+// (every call into the model needs it) and the solver runs on one thread (see the solvers).
+class SolveScope {
+ public:
+  explicit SolveScope(bool python_model) {
+    if (!python_model) release_.emplace();
+  }
+
+ private:
+  std::optional<py::gil_scoped_release> release_;
+};
+
+// One solve at a time per solver object: a second thread gets a RuntimeError instead of
+// sharing the C++ solver's buffers (a Python model lets the interpreter switch threads).
+class BusyGuard {
+ public:
+  BusyGuard(std::atomic<bool>& busy, const char* what);
+  ~BusyGuard() { busy_ = false; }
+  BusyGuard(const BusyGuard&) = delete;
+  BusyGuard& operator=(const BusyGuard&) = delete;
+
+ private:
+  std::atomic<bool>& busy_;
+};
+
+}  // namespace python
+}  // namespace multiphase
+
+#endif  // MULTIPHASE_PYTHON_BINDING_SUPPORT_H_

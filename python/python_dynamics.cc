@@ -1,0 +1,168 @@
+#include "python/python_dynamics.h"
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
+
+namespace multiphase {
+namespace python {
+namespace {
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+std::string Shape(const py::handle& value) {
+  const Array a = Array::ensure(value);
+  if (!a)
+    return std::string("a ") + std::string(py::str(py::type::handle_of(value).attr("__name__")));
+  std::string s = "shape (";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+// A float array of exactly `ndim` dimensions, else std::invalid_argument naming `what`. The
+// sizes themselves are checked by the callers of every model (CheckDynamicsOutput).
+Array AsArray(const py::handle& value, int ndim, const char* what, const char* expected) {
+  const Array a = Array::ensure(value);
+  if (!a || a.ndim() != ndim) {
+    throw std::invalid_argument(std::string("PythonDynamics: ") + what + " returned " +
+                                Shape(value) + ": expected " + expected);
+  }
+  return a;
+}
+
+void CopyMatrix(const Array& a, Matrix* out) {
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  *out = Eigen::Map<const RowMajor>(a.data(), a.shape(0), a.shape(1));
+}
+
+}  // namespace
+
+PythonModelError::PythonModelError(py::error_already_set error)
+    : std::runtime_error("PythonDynamics: " + std::string(py::str(error.type().attr("__name__"))) +
+                         ": " + std::string(py::str(error.value()))),
+      error_(std::make_shared<py::error_already_set>(std::move(error))) {}
+
+PythonDynamics::PythonDynamics(py::object f, int n, int m, py::object jacobian)
+    : f_(std::move(f)), jacobian_(std::move(jacobian)), n_(n), m_(m) {
+  if (n_ < 1)
+    throw std::invalid_argument("PythonDynamics: n = " + std::to_string(n_) + ": must be >= 1");
+  if (m_ < 0)
+    throw std::invalid_argument("PythonDynamics: m = " + std::to_string(m_) + ": must be >= 0");
+  if (!PyCallable_Check(f_.ptr())) throw std::invalid_argument("PythonDynamics: f is not callable");
+  if (!jacobian_.is_none() && !PyCallable_Check(jacobian_.ptr())) {
+    throw std::invalid_argument("PythonDynamics: jacobian is neither None nor callable");
+  }
+}
+
+PythonDynamics::~PythonDynamics() {
+  // The callables are Python objects: drop them under the GIL, or leak them once the
+  // interpreter is gone.
+  if (!Py_IsInitialized()) {
+    f_.release();
+    jacobian_.release();
+    return;
+  }
+  py::gil_scoped_acquire gil;
+  f_ = py::object();
+  jacobian_ = py::object();
+}
+
+Vector PythonDynamics::CallF(const Vector& x, const Vector& u) const {
+  // Fresh arrays on every call: the callable may keep them.
+  const py::object result = f_(Array(n_, x.data()), Array(m_, u.data()));
+  const Array a = AsArray(result, 1, "f(x, u)", "a 1-D array of n floats");
+  return Eigen::Map<const Vector>(a.data(), a.shape(0));
+}
+
+void PythonDynamics::Evaluate(const Vector& x, const Vector& u, Vector* f, Matrix* fx,
+                              Matrix* fu) const {
+  py::gil_scoped_acquire gil;
+  try {
+    *f = CallF(x, u);
+    if (fx == nullptr && fu == nullptr) return;
+    if (has_jacobian()) {
+      const py::object result = jacobian_(Array(n_, x.data()), Array(m_, u.data()));
+      if (!py::isinstance<py::tuple>(result) || py::len(result) != 2) {
+        throw std::invalid_argument(
+            "PythonDynamics: jacobian(x, u) must return a tuple (fx, fu) of 2-D arrays");
+      }
+      const py::tuple pair = result;
+      if (fx) CopyMatrix(AsArray(pair[0], 2, "jacobian(x, u)[0]", "an (n, n) array"), fx);
+      if (fu) CopyMatrix(AsArray(pair[1], 2, "jacobian(x, u)[1]", "an (n, m) array"), fu);
+      return;
+    }
+    // Central differences on each input, step cbrt(eps) max(1, |z_i|) (the step that balances
+    // truncation and rounding for a central difference), divided by the step actually taken.
+    const double base = std::cbrt(std::numeric_limits<double>::epsilon());
+    Vector xp = x, up = u;
+    auto column = [&](double* z, double z0, Vector* out) {
+      const double h = base * std::max(1.0, std::abs(z0));
+      *z = z0 + h;
+      const double zp = *z;
+      const Vector fp = CallF(xp, up);
+      *z = z0 - h;
+      const double zm = *z;
+      const Vector fm = CallF(xp, up);
+      *z = z0;
+      if (fp.size() != n_ || fm.size() != n_) {
+        throw std::invalid_argument("PythonDynamics: f(x, u) returned size " +
+                                    std::to_string(fp.size() != n_ ? fp.size() : fm.size()) +
+                                    ": expected " + std::to_string(n_));
+      }
+      *out = (fp - fm) / (zp - zm);
+    };
+    Vector c;
+    if (fx) {
+      fx->resize(n_, n_);
+      for (int i = 0; i < n_; ++i) column(&xp[i], x[i], &c), fx->col(i) = c;
+    }
+    if (fu) {
+      fu->resize(n_, m_);
+      for (int i = 0; i < m_; ++i) column(&up[i], u[i], &c), fu->col(i) = c;
+    }
+  } catch (py::error_already_set& e) {
+    throw PythonModelError(std::move(e));
+  }
+}
+
+bool IsPythonModel(const Dynamics* dynamics) {
+  return dynamic_cast<const PythonDynamics*>(dynamics) != nullptr;
+}
+
+bool HasPythonModel(const HybridProblem& problem) {
+  for (const Phase& phase : problem.phases) {
+    if (IsPythonModel(phase.dynamics.get())) return true;
+  }
+  return false;
+}
+
+void BindPythonDynamics(py::module_& m) {
+  py::class_<PythonDynamics, Dynamics, std::shared_ptr<PythonDynamics>>(m, "PythonDynamics",
+                                                                        R"doc(
+A model written in Python, for prototyping: xdot = f(x, u).
+
+f(x, u) takes two 1-D float arrays (n and m entries) and returns a 1-D array of n floats.
+jacobian(x, u), if given, returns (fx, fu): the (n, n) and (n, m) Jacobians of f. Without it
+the Jacobians come from central differences of f (step cbrt(eps) * max(1, |z_i|) per input),
+2 (n + m) extra calls of f per linearized step, accurate to about 1e-10 relative, not exact.
+
+It works with every integrator (CVODES included). An exception raised by f or jacobian makes
+the step fail with its message, so a solve ends with a FAILURE termination naming it (as a C++
+model that throws does); evaluate() called from Python re-raises it.
+
+A solve with a Python model keeps the GIL and runs on one thread (num_threads is taken as 1),
+and costs a Python call per evaluation: bench/python_bench.py measures the slowdown against the
+same model in C++. Write the model in C++ (AutoDiffDynamics) for speed.)doc")
+      .def(py::init<py::object, int, int, py::object>(), py::arg("f"), py::arg("n"), py::arg("m"),
+           py::arg("jacobian") = py::none())
+      .def_property_readonly("has_jacobian", &PythonDynamics::has_jacobian,
+                             "Whether the Jacobians come from jacobian() (else central "
+                             "differences).");
+}
+
+}  // namespace python
+}  // namespace multiphase

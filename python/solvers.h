@@ -1,0 +1,80 @@
+// The solvers as Python sees them: HybridIlqr and TemporalOptimizer with the thread and GIL
+// policy of a solve (binding_support.h's SolveScope).
+#ifndef MULTIPHASE_PYTHON_SOLVERS_H_
+#define MULTIPHASE_PYTHON_SOLVERS_H_
+
+#include <atomic>
+#include <memory>
+
+#include "hybrid/ilqr.h"
+#include "python/binding_support.h"
+#include "python/python_dynamics.h"
+#include "temporal/temporal_optimizer.h"
+
+namespace multiphase {
+namespace python {
+
+inline int ThreadsOf(const IlqrOptions& o) { return o.num_threads; }
+inline int ThreadsOf(const TemporalOptions& o) { return o.inner.num_threads; }
+inline IlqrOptions OneThread(IlqrOptions o) {
+  o.num_threads = 1;
+  return o;
+}
+inline TemporalOptions OneThread(TemporalOptions o) {
+  o.inner.num_threads = 1;
+  return o;
+}
+
+// The C++ solver built with the options asked for (its threads serve C++ models) and, made on
+// first need, a one-thread twin for problems with a Python model: their calls need the GIL, so
+// worker threads would only queue for it.
+template <class Solver, class Options>
+class SolverPair {
+ public:
+  SolverPair(const Integrator& integrator, const Options& options)
+      : integrator_(integrator.Clone()),
+        options_(options),
+        solver_(std::make_unique<Solver>(*integrator_, options)) {}
+
+  Solver& For(const HybridProblem& problem) {
+    if (!HasPythonModel(problem) || ThreadsOf(options_) == 1) return *solver_;
+    if (!serial_) serial_ = std::make_unique<Solver>(*integrator_, OneThread(options_));
+    return *serial_;
+  }
+  const Options& options() const { return options_; }
+  const Integrator& integrator() const { return *integrator_; }
+
+  // Runs body(solver) for `problem`: one solve at a time, without the GIL unless a Python
+  // model takes part.
+  template <class Body>
+  auto Run(const HybridProblem& problem, const char* what, const Body& body) {
+    BusyGuard busy(busy_, what);
+    Solver& solver = For(problem);
+    SolveScope scope(HasPythonModel(problem));
+    return body(solver);
+  }
+
+ protected:
+  std::atomic<bool> busy_{false};
+  std::unique_ptr<Integrator> integrator_;
+  Options options_;
+  std::unique_ptr<Solver> solver_, serial_;
+};
+
+class PyHybridIlqr : public SolverPair<HybridIlqr, IlqrOptions> {
+ public:
+  using SolverPair::SolverPair;
+  // HybridIlqr::set_options on both (ValueError as there: invalid, or other num_threads).
+  void set_options(const IlqrOptions& options) {
+    solver_->set_options(options);
+    if (serial_) serial_->set_options(OneThread(options));
+    options_ = options;
+  }
+};
+
+using PyTemporalOptimizer = SolverPair<TemporalOptimizer, TemporalOptions>;
+
+}  // namespace python
+}  // namespace multiphase
+
+#endif  // MULTIPHASE_PYTHON_SOLVERS_H_

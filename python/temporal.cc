@@ -1,0 +1,191 @@
+// temporal/: the optimization of the switch instants and the final time.
+#include "python/binding_support.h"
+#include "python/solvers.h"
+#include "temporal/duration_gradient.h"
+#include "temporal/durations.h"
+#include "temporal/temporal_optimizer.h"
+
+namespace multiphase {
+namespace python {
+
+void BindTemporal(py::module_& m) {
+  py::enum_<TemporalMethod>(m, "TemporalMethod")
+      .value("LBFGS", TemporalMethod::kLbfgs)
+      .value("GRADIENT_DESCENT", TemporalMethod::kGradientDescent);
+  py::enum_<FinalTime>(m, "FinalTime")
+      .value("FREE", FinalTime::kFree)
+      .value("FIXED", FinalTime::kFixed);
+
+  py::class_<TemporalOptions> options(
+      m, "TemporalOptions",
+      "The outer optimizer's settings (temporal_optimizer.h); `inner` is the IlqrOptions.");
+  options.def_readwrite("method", &TemporalOptions::method)
+      .def_readwrite("final_time", &TemporalOptions::final_time)
+      .def_readwrite("lower_durations", &TemporalOptions::lower_durations)
+      .def_readwrite("upper_durations", &TemporalOptions::upper_durations)
+      .def_readwrite("max_iterations", &TemporalOptions::max_iterations)
+      .def_readwrite("gradient_tolerance", &TemporalOptions::gradient_tolerance)
+      .def_readwrite("function_tolerance", &TemporalOptions::function_tolerance)
+      .def_readwrite("initial_step_limit", &TemporalOptions::initial_step_limit)
+      .def_readwrite("learning_rate", &TemporalOptions::learning_rate)
+      .def_readwrite("min_learning_rate", &TemporalOptions::min_learning_rate)
+      .def_readwrite("inner", &TemporalOptions::inner)
+      .def_readwrite("log_to_stderr", &TemporalOptions::log_to_stderr);
+  DefKeywordInit(options,
+                 std::function<void(const TemporalOptions&)>(&CheckValid<TemporalOptions>));
+  DefIsValid(options);
+
+  py::enum_<TemporalTermination>(m, "TemporalTermination")
+      .value("CONVERGENCE", TemporalTermination::kConvergence)
+      .value("NO_CONVERGENCE", TemporalTermination::kNoConvergence)
+      .value("FAILURE", TemporalTermination::kFailure);
+
+  py::class_<TemporalIteration>(m, "TemporalIteration", "The record of one outer iteration.")
+      .def_readonly("iteration", &TemporalIteration::iteration)
+      .def_readonly("durations", &TemporalIteration::durations)
+      .def_readonly("cost", &TemporalIteration::cost)
+      .def_readonly("gradient_norm", &TemporalIteration::gradient_norm)
+      .def_readonly("inner_solves", &TemporalIteration::inner_solves)
+      .def_readonly("inner_iterations", &TemporalIteration::inner_iterations)
+      .def_readonly("time", &TemporalIteration::time)
+      .def("__repr__", [](py::handle self) { return FieldsRepr(self); });
+
+  py::class_<TemporalSummary>(m, "TemporalSummary", "How a time optimization ended.")
+      .def_readonly("method", &TemporalSummary::method)
+      .def_readonly("termination", &TemporalSummary::termination)
+      .def_readonly("message", &TemporalSummary::message)
+      .def_readonly("initial_cost", &TemporalSummary::initial_cost)
+      .def_readonly("final_cost", &TemporalSummary::final_cost)
+      .def_readonly("initial_durations", &TemporalSummary::initial_durations)
+      .def_readonly("final_durations", &TemporalSummary::final_durations)
+      .def_readonly("final_gradient_norm", &TemporalSummary::final_gradient_norm)
+      .def_property_readonly(
+          "iterations",
+          [](const TemporalSummary& s) {
+            py::list out;
+            for (const TemporalIteration& it : s.iterations) out.append(py::cast(it));
+            return out;
+          },
+          "A list of TemporalIteration records.")
+      .def_readonly("num_inner_solves", &TemporalSummary::num_inner_solves)
+      .def_readonly("num_inner_iterations", &TemporalSummary::num_inner_iterations)
+      .def_readonly("num_failed_inner_solves", &TemporalSummary::num_failed_inner_solves)
+      .def_readonly("last_inner_failure", &TemporalSummary::last_inner_failure)
+      .def_readonly("num_restarts", &TemporalSummary::num_restarts)
+      .def_readonly("num_newton_steps", &TemporalSummary::num_newton_steps)
+      .def_readonly("total_time", &TemporalSummary::total_time)
+      .def("is_solution_usable", &TemporalSummary::IsSolutionUsable)
+      .def("brief_report", &TemporalSummary::BriefReport)
+      .def("__repr__",
+           [](const TemporalSummary& s) { return "<TemporalSummary " + s.BriefReport() + ">"; });
+
+  py::class_<DurationGradient>(m, "DurationGradient", "dJ/dh_j and dJ/dtau_j.")
+      .def_readonly("step", &DurationGradient::step)
+      .def_readonly("duration", &DurationGradient::duration);
+  m.def("compute_duration_gradient", &ComputeDurationGradient, py::arg("problem"),
+        py::arg("linearization"),
+        "The exact dJ/dtau by the discrete adjoint, at a linearization of the problem.");
+
+  py::class_<TemporalSolution>(m, "TemporalSolution",
+                               "The problem at the optimized durations and its inner solution.")
+      .def(py::init<>())
+      .def_readwrite("problem", &TemporalSolution::problem)
+      .def_readwrite("solution", &TemporalSolution::solution)
+      .def_readwrite("inner_summary", &TemporalSolution::inner_summary)
+      .def_readwrite("gradient", &TemporalSolution::gradient);
+
+  py::class_<PyTemporalOptimizer>(m, "TemporalOptimizer", R"doc(
+The optimization of the switch instants and the final time with the inner iLQR
+(temporal_optimizer.h). TemporalOptimizer(integrator, options=None, **fields): TemporalOptions
+or their fields as keywords (ValueError with the C++ message on invalid ones). Threads and GIL
+as HybridIlqr: without the GIL for C++ models, one thread with the GIL for a PythonDynamics.)doc")
+      .def(py::init([](const Integrator& integrator, std::optional<TemporalOptions> given,
+                       const py::kwargs& kwargs) {
+             TemporalOptions o = given.value_or(TemporalOptions{});
+             if (!kwargs.empty())
+               SetFields(py::cast(&o, py::return_value_policy::reference), kwargs);
+             return std::make_unique<PyTemporalOptimizer>(integrator, o);
+           }),
+           py::arg("integrator"), py::arg("options") = py::none())
+      .def_property_readonly("options", &PyTemporalOptimizer::options)
+      .def(
+          "solve",
+          [](PyTemporalOptimizer& s, const HybridProblem& problem, py::handle initial_controls) {
+            const std::optional<Controls> initial = OptionalControls(initial_controls);
+            TemporalSolution solution;
+            TemporalSummary summary =
+                s.Run(problem, "TemporalOptimizer", [&](TemporalOptimizer& optimizer) {
+                  return optimizer.Solve(problem, initial ? &*initial : nullptr, &solution);
+                });
+            return py::make_tuple(std::move(summary), std::move(solution));
+          },
+          py::arg("problem"), py::arg("initial_controls") = py::none(),
+          "(TemporalSummary, TemporalSolution), from the problem's durations.")
+      .def(
+          "evaluate",
+          [](PyTemporalOptimizer& s, const HybridProblem& problem, const Vector& durations,
+             py::handle warm, double gradient_accuracy) {
+            const std::optional<Controls> start = OptionalControls(warm);
+            TemporalSolution at;
+            IlqrSummary inner;
+            const bool ok = s.Run(problem, "TemporalOptimizer", [&](TemporalOptimizer& o) {
+              return o.Evaluate(problem, durations, start ? &*start : nullptr, &at, &inner,
+                                gradient_accuracy);
+            });
+            return py::make_tuple(ok, std::move(at), std::move(inner));
+          },
+          py::arg("problem"), py::arg("durations"), py::arg("warm") = py::none(),
+          py::arg("gradient_accuracy") = 0.0,
+          "J*(tau) and dJ*/dtau: (ok, TemporalSolution, inner IlqrSummary).")
+      .def(
+          "cost_accuracy",
+          [](PyTemporalOptimizer& s, const HybridProblem& problem) {
+            return s.For(problem).CostAccuracy();
+          },
+          py::arg("problem"),
+          "How well J* is known, relative to 1 + |J| (for this problem's solver).");
+
+  m.def(
+      "solve_individually_with_time_optimization",
+      [](const HybridProblem& problem, PyTemporalOptimizer& optimizer,
+         py::handle initial_controls) {
+        const std::optional<Controls> initial = OptionalControls(initial_controls);
+        std::vector<TemporalSummary> summaries;
+        IndividualSolution solution =
+            optimizer.Run(problem, "TemporalOptimizer", [&](TemporalOptimizer& o) {
+              return SolveIndividuallyWithTimeOptimization(problem, o, &summaries,
+                                                           initial ? &*initial : nullptr);
+            });
+        return py::make_tuple(std::move(solution), summaries);
+      },
+      py::arg("problem"), py::arg("optimizer"), py::arg("initial_controls") = py::none(),
+      "The individual optimization with each phase's duration optimized: (IndividualSolution, "
+      "a TemporalSummary per phase).");
+
+  py::class_<CurvatureReport>(m, "CurvatureReport", "How J*(tau) curves at a point.")
+      .def_readonly("hessian", &CurvatureReport::hessian)
+      .def_readonly("hessian_error", &CurvatureReport::hessian_error)
+      .def_readonly("eigenvalues", &CurvatureReport::eigenvalues)
+      .def_readonly("eigenvectors", &CurvatureReport::eigenvectors)
+      .def_readonly("gradient_norm", &CurvatureReport::gradient_norm)
+      .def_readonly("newton_decrease", &CurvatureReport::newton_decrease)
+      .def_readonly("stationary", &CurvatureReport::stationary)
+      .def_readonly("classification", &CurvatureReport::classification);
+  m.def(
+      "analyze_curvature",
+      [](PyTemporalOptimizer& optimizer, const TemporalSolution& at, double relative_step,
+         double stationary_tolerance) {
+        return optimizer.Run(at.problem, "TemporalOptimizer", [&](TemporalOptimizer& o) {
+          return AnalyzeCurvature(o, at, relative_step, stationary_tolerance);
+        });
+      },
+      py::arg("optimizer"), py::arg("at"), py::arg("relative_step") = 1e-3,
+      py::arg("stationary_tolerance") = 1e-5,
+      "The Hessian of J*(tau) by differences of the exact gradient, and what the point is.");
+
+  m.def("scaling_factors", &ScalingFactors, py::arg("nominal_durations"), py::arg("durations"),
+        "The paper's beta_j = tau0_j / tau_j.");
+}
+
+}  // namespace python
+}  // namespace multiphase

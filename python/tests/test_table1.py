@@ -1,0 +1,85 @@
+"""Table I from Python against the C++ study's own result file (studies/table1_linear.cc in its
+quick mode: step 0.05 s, one linearization thread, 40 iterations of the paper's descent, 10 of
+L-BFGS). The same C++ code runs on both sides, so the numbers agree to rounding or better."""
+import numpy as np
+import pytest
+
+import multiphase as mp
+
+STEP = 0.05  # the study's --quick step
+GD = dict(method=mp.TemporalMethod.GRADIENT_DESCENT, learning_rate=3e-3, function_tolerance=1e-6,
+          max_iterations=40)  # the study's defaults for the paper's descent, capped by --quick
+LBFGS = dict(max_iterations=10)  # the study's L-BFGS, capped by --quick
+
+
+def close(a, b, rel):
+    return np.all(np.abs(np.asarray(a) - np.asarray(b)) <= rel * np.abs(np.asarray(b)))
+
+
+@pytest.fixture(scope="module")
+def problem():
+    return mp.make_linear_switching_problem(mp.LinearSwitchingParameters(step=STEP))
+
+
+def inner():
+    return mp.IlqrOptions(num_threads=1)  # the study's quick runs: --threads 1
+
+
+@pytest.mark.parametrize("integrator", ["euler", "cvodes_bdf"])
+def test_complete_fixed_time_equals_the_study(problem, table1_result, integrator):
+    solver = mp.HybridIlqr(mp.make_integrator(integrator), inner())
+    summary, solution = solver.solve(problem)
+    assert summary.termination == mp.IlqrTermination.CONVERGENCE, summary.brief_report()
+    expected = table1_result["table1.complete_fixed.J"][integrator]
+    assert abs(solution.cost() - expected) <= 1e-12 * abs(expected)
+    assert len(summary.iterations) == table1_result["table1.complete_fixed.iterations"][integrator]
+
+
+@pytest.mark.parametrize("integrator", ["euler", "cvodes_bdf"])
+def test_individual_fixed_time_equals_the_study(problem, table1_result, integrator):
+    solver = mp.HybridIlqr(mp.make_integrator(integrator), inner())
+    individual = mp.solve_individually(problem, solver)
+    assert individual.is_solution_usable(), individual.message
+    expected = table1_result["table1.ind_fixed.J"][integrator]
+    assert abs(individual.cost() - expected) <= 1e-12 * abs(expected)
+    assert close(individual.phase_costs, table1_result["table1.ind_fixed.phase_costs"][integrator],
+                 1e-12)
+
+
+@pytest.mark.parametrize("integrator", ["euler", "cvodes_bdf"])
+@pytest.mark.parametrize("method,suffix", [(GD, ""), (LBFGS, "_lbfgs")])
+def test_time_optimization_reaches_the_study_switch_times(problem, table1_result, integrator,
+                                                          method, suffix):
+    optimizer = mp.TemporalOptimizer(mp.make_integrator(integrator), inner=inner(), **method)
+    summary, solution = optimizer.solve(problem)
+    assert summary.is_solution_usable(), summary.brief_report()
+    row = "table1.complete_timeopt" + suffix
+    assert close(solution.problem.switch_times(), table1_result[row + ".T"][integrator], 1e-10)
+    assert close(solution.solution.cost(), table1_result[row + ".J"][integrator], 1e-10)
+    assert len(summary.iterations) - 1 == table1_result[row + ".outer_iterations"][integrator]
+
+    individual, summaries = mp.solve_individually_with_time_optimization(problem, optimizer)
+    assert individual.is_solution_usable(), individual.message
+    assert len(summaries) == problem.phase_count
+    row = "table1.ind_timeopt" + suffix
+    assert close(individual.problem.switch_times(), table1_result[row + ".T"][integrator], 1e-10)
+    assert close(individual.cost(), table1_result[row + ".J"][integrator], 1e-10)
+
+
+def test_converged_time_optimization_reaches_the_study_stationary_point(table1_result):
+    # The study's row (4) analysis: L-BFGS with its Newton endgame run to convergence on rk4, at
+    # each step count of its quick scan.
+    scan = table1_result["table1.stationary_point.vs_steps"]["rk4"]
+    assert len(scan) >= 2
+    optimizer = mp.TemporalOptimizer(mp.make_integrator("rk4"), inner=inner())
+    for row in scan:
+        n = row["steps_per_phase"]
+        problem = mp.make_linear_switching_problem(mp.LinearSwitchingParameters(step=1.0 / n))
+        summary, solution = optimizer.solve(problem)
+        assert summary.termination == mp.TemporalTermination.CONVERGENCE, summary.brief_report()
+        assert row["termination"].startswith("CONVERGENCE")
+        assert close(solution.problem.switch_times(), row["T"], 1e-9)
+        assert close(solution.solution.cost(), row["J"], 1e-10)
+        curvature = mp.analyze_curvature(optimizer, solution)
+        assert curvature.classification == row["curvature"]
+        assert close(curvature.eigenvalues, row["eigenvalues"], 1e-6)
