@@ -24,6 +24,20 @@ add_executable(work_precision_bench work_precision_bench.cc)
 target_link_libraries(work_precision_bench PRIVATE Multiphase::hybrid Multiphase::models
                       benchmark::benchmark benchmark::benchmark_main)
 
+add_executable(table1_bench table1_bench.cc)
+target_link_libraries(table1_bench PRIVATE Multiphase::temporal Multiphase::models
+                      benchmark::benchmark benchmark::benchmark_main)
+
+# Table I from Python against table1_bench, and a model written in Python against the C++ one.
+set(_python_bench "")
+set(_python_bench_depends "")
+if(TARGET multiphase_python)
+  set(_python_bench COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python
+      ${MULTIPHASE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python_bench.py
+      --cxx-bench $<TARGET_FILE:table1_bench>)
+  set(_python_bench_depends multiphase_python)
+endif()
+
 add_custom_target(bench
   COMMAND integrator_bench --benchmark_min_time=0.2
   COMMAND ilqr_bench
@@ -31,7 +45,9 @@ add_custom_target(bench
   COMMAND linearize_bench
   COMMAND hopper_bench
   COMMAND work_precision_bench
+  COMMAND table1_bench
+  ${_python_bench}
   DEPENDS integrator_bench ilqr_bench ilqr_core_bench linearize_bench hopper_bench
-          work_precision_bench
+          work_precision_bench table1_bench ${_python_bench_depends}
   WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
   COMMENT "Benchmarks (Google Benchmark)" USES_TERMINAL)

@@ -1,0 +1,140 @@
+#!/usr/bin/env python3
+"""Table I solved from Python against the same solves in C++, and a model written in Python.
+
+1. Overhead of the bindings: each case of bench/table1_bench.cc (C++ model, default options,
+   step 0.01 s) timed in that C++ program and through the multiphase module, round after round
+   (the machine is shared: the minimum over the rounds of each side is compared). Target: at
+   most 10% more wall time from Python.
+2. PythonDynamics: the complete fixed-time solve with Table I's oscillator written in Python
+   (with its Jacobian, and without: central differences) against the C++ model, both from
+   Python; the slowdown is reported.
+
+    PYTHONPATH=build/python python3 bench/python_bench.py --cxx-bench build/bench/table1_bench
+"""
+import argparse
+import json
+import subprocess
+import time
+
+import numpy as np
+
+import multiphase as mp
+
+
+def table1(step=0.01):
+    return mp.make_linear_switching_problem(mp.LinearSwitchingParameters(step=step))
+
+
+def complete_fixed(integrator, step=0.01):
+    solver, problem = mp.HybridIlqr(mp.make_integrator(integrator)), table1(step)
+    return lambda: solver.solve(problem)
+
+
+def individual_fixed(integrator):
+    solver, problem = mp.HybridIlqr(mp.make_integrator(integrator)), table1()
+    return lambda: mp.solve_individually(problem, solver)
+
+
+def complete_time_optimization(integrator):
+    optimizer, problem = mp.TemporalOptimizer(mp.make_integrator(integrator)), table1()
+    return lambda: optimizer.solve(problem)
+
+
+# name in table1_bench.cc -> (the same solve from Python, rounds: the time optimization takes
+# seconds per solve)
+CASES = {
+    "BM_CompleteFixed/euler": (lambda: complete_fixed("euler"), None),
+    "BM_CompleteFixed/cvodes_bdf": (lambda: complete_fixed("cvodes_bdf"), None),
+    "BM_IndividualFixed/euler": (lambda: individual_fixed("euler"), None),
+    "BM_CompleteTimeOptimization/cvodes_bdf": (lambda: complete_time_optimization("cvodes_bdf"), 2),
+}
+# Not Table I: one step per phase, so that the difference is the bindings' cost per solve.
+PER_CALL = "BM_CompleteFixed/euler_one_step_per_phase"
+
+
+def seconds_per_call(run, min_time):
+    """Mean wall time of run() over as many calls as fill min_time (after one warm-up call)."""
+    run()
+    calls, started = 0, time.perf_counter()
+    while True:
+        run()
+        calls += 1
+        elapsed = time.perf_counter() - started
+        if elapsed >= min_time:
+            return elapsed / calls
+
+
+def cxx_seconds(binary, name, min_time):
+    out = subprocess.run([binary, f"--benchmark_filter=^{name}(/real_time)?$",
+                          f"--benchmark_min_time={min_time}", "--benchmark_format=json"],
+                         check=True, capture_output=True, text=True).stdout
+    (record,) = json.loads(out)["benchmarks"]
+    assert record["time_unit"] == "ms"
+    return record["real_time"] / 1e3
+
+
+def python_oscillator(k, with_jacobian):
+    def f(x, u):
+        return np.array([x[1], -k * x[0] + u[0]])
+
+    def jacobian(x, u):
+        return np.array([[0.0, 1.0], [-k, 0.0]]), np.array([[0.0], [1.0]])
+
+    return mp.PythonDynamics(f, 2, 1, jacobian if with_jacobian else None)
+
+
+def with_python_model(with_jacobian):
+    problem = table1()
+    for phase in problem.phases:
+        phase.dynamics = python_oscillator(phase.dynamics.stiffness, with_jacobian)
+    return problem
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cxx-bench", required=True, help="the table1_bench program")
+    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--min-time", type=float, default=0.5, help="seconds per measurement")
+    args = parser.parse_args()
+
+    print("Table I from Python against C++ (C++ model, default options, step 0.01 s; minimum "
+          f"over up to {args.rounds} rounds of >= {args.min_time} s each)")
+    print(f"{'case':42s} {'C++ [ms]':>10s} {'Python [ms]':>12s} {'overhead':>9s}")
+    worst = 0.0
+    for name, (make, rounds) in CASES.items():
+        run = make()
+        cxx, py = [], []
+        for _ in range(min(args.rounds, rounds or args.rounds)):  # interleaved, so that a busy spell hits both sides
+            cxx.append(cxx_seconds(args.cxx_bench, name, args.min_time))
+            py.append(seconds_per_call(run, args.min_time))
+        overhead = min(py) / min(cxx) - 1.0
+        worst = max(worst, overhead)
+        print(f"{name:42s} {1e3 * min(cxx):10.3f} {1e3 * min(py):12.3f} {100 * overhead:8.1f}%")
+    print(f"largest overhead {100 * worst:.1f}% (target <= 10%: "
+          f"{'met' if worst <= 0.10 else 'NOT met'})")
+    run = complete_fixed("euler", 1.0)
+    cxx = min(cxx_seconds(args.cxx_bench, PER_CALL, args.min_time) for _ in range(args.rounds))
+    py = min(seconds_per_call(run, args.min_time) for _ in range(args.rounds))
+    print(f"cost of a call from Python: {1e6 * (py - cxx):.1f} us per solve ({PER_CALL}: "
+          f"{1e6 * cxx:.1f} us in C++, {1e6 * py:.1f} us from Python)\n")
+
+    print("PythonDynamics against the C++ model (complete fixed-time solve, from Python)")
+    print(f"{'integrator':12s} {'model':34s} {'[ms]':>10s} {'slowdown':>9s}")
+    for integrator in ("euler", "cvodes_bdf"):
+        solver = mp.HybridIlqr(mp.make_integrator(integrator))
+        models = [("C++ (LinearOscillator)", table1()),
+                  ("Python, with its Jacobian", with_python_model(True)),
+                  ("Python, central differences", with_python_model(False))]
+        reference = None
+        for label, problem in models:
+            summary, solution = solver.solve(problem)
+            assert summary.termination == mp.IlqrTermination.CONVERGENCE, summary.brief_report()
+            seconds = min(seconds_per_call(lambda: solver.solve(problem), args.min_time)
+                          for _ in range(max(1, args.rounds // 2)))
+            reference = reference or seconds
+            print(f"{integrator:12s} {label:34s} {1e3 * seconds:10.3f} "
+                  f"{seconds / reference:8.1f}x")
+
+
+if __name__ == "__main__":
+    main()
