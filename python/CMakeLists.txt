@@ -43,16 +43,23 @@ install(TARGETS multiphase_python LIBRARY DESTINATION ${MULTIPHASE_PYTHON_INSTAL
 if(MULTIPHASE_BUILD_TESTS AND NOT MULTIPHASE_SANITIZE)
   set(_env PYTHONPATH=${PROJECT_BINARY_DIR}/python MPLBACKEND=Agg
            MULTIPHASE_BUILD_DIR=${PROJECT_BINARY_DIR} MULTIPHASE_CMAKE=${CMAKE_COMMAND})
-  add_test(NAME python_tests
-           COMMAND ${MULTIPHASE_PYTHON} -m pytest -q -p no:cacheprovider
-                   ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   if(TARGET table1_linear)
-    # The C++ study's quick result file, which the tests compare with (written by its quick run).
+    # The C++ study's quick result file, which test_table1.py compares with (its quick run).
     list(APPEND _env
          MULTIPHASE_TABLE1_RESULT=${PROJECT_BINARY_DIR}/quick-studies/table1_linear.json)
-    set_tests_properties(python_tests PROPERTIES FIXTURES_REQUIRED table1_linear)
   endif()
-  set_tests_properties(python_tests PROPERTIES LABELS fast ENVIRONMENT "${_env}" TIMEOUT 300)
+  # One ctest test per pytest file (python_<file>), so that ctest runs them side by side.
+  file(GLOB _python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.py)
+  foreach(test_file ${_python_tests})
+    get_filename_component(_name ${test_file} NAME_WE)
+    string(REGEX REPLACE "^test_" "python_" _name ${_name})
+    add_test(NAME ${_name}
+             COMMAND ${MULTIPHASE_PYTHON} -m pytest -q -p no:cacheprovider ${test_file})
+    set_tests_properties(${_name} PROPERTIES LABELS fast ENVIRONMENT "${_env}" TIMEOUT 300)
+  endforeach()
+  if(TARGET table1_linear)
+    set_tests_properties(python_table1 PROPERTIES FIXTURES_REQUIRED table1_linear)
+  endif()
 
   add_test(NAME python_example_table1
            COMMAND ${MULTIPHASE_PYTHON} ${PROJECT_SOURCE_DIR}/examples/python/table1.py --quick

@@ -1,4 +1,4 @@
-"""Shared fixtures of the multiphase pytest suite (run by ctest as python_tests).
+"""Shared fixtures of the multiphase pytest suite (ctest runs each file as python_<file>).
 
 ctest sets PYTHONPATH to build/python and MULTIPHASE_TABLE1_RESULT to the result file of the
 C++ study's quick run (studies/table1_linear.cc). Run by hand, the suite finds the build tree
