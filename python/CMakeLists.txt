@@ -2,8 +2,13 @@
 # PythonDynamics adapter on its own. Built for MULTIPHASE_PYTHON (Debian's python3, which has
 # numpy), not for whatever python3 comes first on PATH.
 set(Python3_EXECUTABLE ${MULTIPHASE_PYTHON})
-find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
-find_package(pybind11 2.6 CONFIG REQUIRED)
+find_package(Python3 COMPONENTS Interpreter Development.Module)
+find_package(pybind11 2.6 CONFIG)
+if(NOT Python3_Development.Module_FOUND OR NOT pybind11_FOUND)
+  message(FATAL_ERROR "The Python module needs Python's headers for ${MULTIPHASE_PYTHON} and "
+                      "pybind11: apt-get install python3-dev pybind11-dev python3-pybind11 (make "
+                      "does it through scripts/install_deps.sh), or -DMULTIPHASE_BUILD_PYTHON=OFF.")
+endif()
 
 # NO_EXTRAS: no link-time optimization or stripping (the sanitizer tree builds this too).
 pybind11_add_module(multiphase_python MODULE NO_EXTRAS

@@ -147,8 +147,10 @@ A model written in Python, for prototyping: xdot = f(x, u).
 
 f(x, u) takes two 1-D float arrays (n and m entries) and returns a 1-D array of n floats.
 jacobian(x, u), if given, returns (fx, fu): the (n, n) and (n, m) Jacobians of f. Without it
-the Jacobians come from central differences of f (step cbrt(eps) * max(1, |z_i|) per input),
-2 (n + m) extra calls of f per linearized step, accurate to about 1e-10 relative, not exact.
+the Jacobians come from central differences of f (step cbrt(eps) * max(1, |z_i|) per input):
+2 (n + m) extra calls of f per Jacobian, errors of about 1e-10 relative for a smooth f, not
+exact (the fixed-step schemes' derivatives then carry that error; CVODES's J moves within its
+tolerance).
 
 It works with every integrator (CVODES included). An exception raised by f or jacobian makes
 the step fail with its message, so a solve ends with a FAILURE termination naming it (as a C++
