@@ -7,7 +7,7 @@
    most 10% more wall time from Python.
 2. PythonDynamics: the complete fixed-time solve with Table I's oscillator written in Python
    (with its Jacobian, and without: central differences) against the C++ model, both from
-   Python; the slowdown is reported.
+   Python on one thread; the slowdown is reported.
 
     PYTHONPATH=build/python python3 bench/python_bench.py --cxx-bench build/bench/table1_bench
 """
@@ -25,31 +25,39 @@ def table1(step=0.01):
     return mp.make_linear_switching_problem(mp.LinearSwitchingParameters(step=step))
 
 
-def complete_fixed(integrator, step=0.01):
-    solver, problem = mp.HybridIlqr(mp.make_integrator(integrator)), table1(step)
+def complete_fixed(integrator, threads, step=0.01):
+    solver = mp.HybridIlqr(mp.make_integrator(integrator), num_threads=threads)
+    problem = table1(step)
     return lambda: solver.solve(problem)
 
 
-def individual_fixed(integrator):
-    solver, problem = mp.HybridIlqr(mp.make_integrator(integrator)), table1()
+def individual_fixed(integrator, threads):
+    solver = mp.HybridIlqr(mp.make_integrator(integrator), num_threads=threads)
+    problem = table1()
     return lambda: mp.solve_individually(problem, solver)
 
 
-def complete_time_optimization(integrator):
-    optimizer, problem = mp.TemporalOptimizer(mp.make_integrator(integrator)), table1()
+def complete_time_optimization(integrator, threads):
+    optimizer = mp.TemporalOptimizer(mp.make_integrator(integrator),
+                                     inner=mp.IlqrOptions(num_threads=threads))
+    problem = table1()
     return lambda: optimizer.solve(problem)
 
 
-# name in table1_bench.cc -> (the same solve from Python, rounds: the time optimization takes
-# seconds per solve)
+# name in table1_bench.cc (its argument: the linearization threads) -> (the same solve from
+# Python, rounds: the time optimization takes seconds per solve)
 CASES = {
-    "BM_CompleteFixed/euler": (lambda: complete_fixed("euler"), None),
-    "BM_CompleteFixed/cvodes_bdf": (lambda: complete_fixed("cvodes_bdf"), None),
-    "BM_IndividualFixed/euler": (lambda: individual_fixed("euler"), None),
-    "BM_CompleteTimeOptimization/cvodes_bdf": (lambda: complete_time_optimization("cvodes_bdf"), 2),
+    "BM_CompleteFixed/euler/1": (lambda: complete_fixed("euler", 1), None),
+    "BM_CompleteFixed/euler/2": (lambda: complete_fixed("euler", 2), None),
+    "BM_CompleteFixed/cvodes_bdf/1": (lambda: complete_fixed("cvodes_bdf", 1), None),
+    "BM_CompleteFixed/cvodes_bdf/2": (lambda: complete_fixed("cvodes_bdf", 2), None),
+    "BM_IndividualFixed/euler/1": (lambda: individual_fixed("euler", 1), None),
+    "BM_IndividualFixed/euler/2": (lambda: individual_fixed("euler", 2), None),
+    "BM_CompleteTimeOptimization/cvodes_bdf/2":
+        (lambda: complete_time_optimization("cvodes_bdf", 2), 2),
 }
 # Not Table I: one step per phase, so that the difference is the bindings' cost per solve.
-PER_CALL = "BM_CompleteFixed/euler_one_step_per_phase"
+PER_CALL = "BM_CompleteFixed/euler_one_step_per_phase/1"
 
 
 def seconds_per_call(run, min_time):
@@ -97,8 +105,9 @@ def main():
     parser.add_argument("--min-time", type=float, default=0.5, help="seconds per measurement")
     args = parser.parse_args()
 
-    print("Table I from Python against C++ (C++ model, default options, step 0.01 s; minimum "
-          f"over up to {args.rounds} rounds of >= {args.min_time} s each)")
+    print("Table I from Python against C++ (C++ model, step 0.01 s, default options but the "
+          "threads: the case's last number; minimum over up to "
+          f"{args.rounds} rounds of >= {args.min_time} s each)")
     print(f"{'case':42s} {'C++ [ms]':>10s} {'Python [ms]':>12s} {'overhead':>9s}")
     worst = 0.0
     for name, (make, rounds) in CASES.items():
@@ -112,16 +121,18 @@ def main():
         print(f"{name:42s} {1e3 * min(cxx):10.3f} {1e3 * min(py):12.3f} {100 * overhead:8.1f}%")
     print(f"largest overhead {100 * worst:.1f}% (target <= 10%: "
           f"{'met' if worst <= 0.10 else 'NOT met'})")
-    run = complete_fixed("euler", 1.0)
+    run = complete_fixed("euler", 1, 1.0)
     cxx = min(cxx_seconds(args.cxx_bench, PER_CALL, args.min_time) for _ in range(args.rounds))
     py = min(seconds_per_call(run, args.min_time) for _ in range(args.rounds))
     print(f"cost of a call from Python: {1e6 * (py - cxx):.1f} us per solve ({PER_CALL}: "
           f"{1e6 * cxx:.1f} us in C++, {1e6 * py:.1f} us from Python)\n")
 
-    print("PythonDynamics against the C++ model (complete fixed-time solve, from Python)")
+    # One thread on both sides (a Python model runs on one anyway): the models' own cost.
+    print("PythonDynamics against the C++ model (complete fixed-time solve from Python, one "
+          "thread)")
     print(f"{'integrator':12s} {'model':34s} {'[ms]':>10s} {'slowdown':>9s}")
     for integrator in ("euler", "cvodes_bdf"):
-        solver = mp.HybridIlqr(mp.make_integrator(integrator))
+        solver = mp.HybridIlqr(mp.make_integrator(integrator), num_threads=1)
         models = [("C++ (LinearOscillator)", table1()),
                   ("Python, with its Jacobian", with_python_model(True)),
                   ("Python, central differences", with_python_model(False))]
