@@ -64,7 +64,7 @@ if(MULTIPHASE_BUILD_TESTS)
   enable_testing()
 endif()
 if(MULTIPHASE_BUILD_STUDIES OR MULTIPHASE_BUILD_PYTHON)
-  include(cmake/MultiphasePython.cmake)
+  include(${PROJECT_SOURCE_DIR}/cmake/MultiphasePython.cmake)
 endif()
 
 add_subdirectory(integrators)

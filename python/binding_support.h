@@ -52,6 +52,11 @@ void DefKeywordInit(py::class_<T, Extra...>& cls, std::function<void(const T&)> 
           }),
           "Keyword arguments set the fields of the same name.");
   cls.def("__repr__", [](py::handle self) { return FieldsRepr(self); });
+  // copy.copy and copy.deepcopy are the C++ copy: models, costs and jumps held by pointer stay
+  // shared (they are immutable), everything else is copied.
+  cls.def("__copy__", [](const T& self) { return T(self); });
+  cls.def(
+      "__deepcopy__", [](const T& self, py::dict) { return T(self); }, py::arg("memo"));
 }
 
 // The check of an Options struct: its IsValid, whose message becomes the ValueError's.

@@ -43,6 +43,16 @@ def test_phases_refer_to_the_problem_and_validation_names_the_fault():
         mp.QuadraticPointCost(np.array([[1.0, 2.0], [0.0, 1.0]]), np.zeros(2))  # asymmetric
 
 
+def test_copies_are_independent_but_share_the_models():
+    problem = mp.make_linear_switching_problem()
+    copy = __import__("copy").deepcopy(problem)
+    copy.phases[0].steps = 10
+    copy.phases[0].duration = 2.0
+    assert problem.phases[0].steps == 100 and problem.phases[0].duration == 1.0
+    assert copy.phases[0].dynamics is not None
+    assert copy.phases[0].dynamics.stiffness == problem.phases[0].dynamics.stiffness
+
+
 def test_solution_arrays_and_warm_start():
     problem = mp.make_linear_switching_problem()
     solver = mp.HybridIlqr(mp.make_integrator("rk4"))
