@@ -454,11 +454,17 @@ GIL when every mode is a C++ model (the Python callables take it for each call).
              double t0) {
             if (!law) throw std::invalid_argument("simulate: law is None");
             bool python_model = false;
+            std::vector<const Dynamics*> models;
             for (const SimulatedMode& simulated : s.modes()) {
               python_model = python_model || IsPythonModel(simulated.dynamics.get());
+              models.push_back(simulated.dynamics.get());
             }
-            SolveScope scope(python_model);
-            return s.Simulate(initial_mode, x0, law, push.value_or(Disturbance{}), fall, t0);
+            SimulationResult result = [&] {
+              SolveScope scope(python_model);
+              return s.Simulate(initial_mode, x0, law, push.value_or(Disturbance{}), fall, t0);
+            }();
+            if (python_model) RaisePendingInterrupt(models);
+            return result;
           },
           py::arg("initial_mode"), py::arg("x0"), py::arg("law"),
           py::arg("disturbance") = py::none(), py::arg("fall") = py::none(), py::arg("t0") = 0.0)

@@ -117,6 +117,7 @@ void BindIntegrators(py::module_& m) {
         // Held GIL: one step is microseconds, less than a release costs.
         integrator.Step(*dynamics, running_cost.get(), x, u, h,
                         derivatives ? StepOutput::kDerivatives : StepOutput::kValue, &result);
+        RaisePendingInterrupt({dynamics.get()});
         return result;
       },
       py::arg("integrator"), py::arg("dynamics"), py::arg("running_cost"), py::arg("x"),

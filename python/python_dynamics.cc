@@ -7,6 +7,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 
 namespace multiphase {
 namespace python {
@@ -81,6 +82,10 @@ Vector PythonDynamics::CallF(const Vector& x, const Vector& u) const {
 void PythonDynamics::Evaluate(const Vector& x, const Vector& u, Vector* f, Matrix* fx,
                               Matrix* fu) const {
   py::gil_scoped_acquire gil;
+  if (interrupt_) {
+    throw std::runtime_error("PythonDynamics: interrupted (" +
+                             std::string(py::str(interrupt_->type().attr("__name__"))) + ")");
+  }
   try {
     *f = CallF(x, u);
     if (fx == nullptr && fu == nullptr) return;
@@ -125,8 +130,13 @@ void PythonDynamics::Evaluate(const Vector& x, const Vector& u, Vector* f, Matri
       for (int i = 0; i < m_; ++i) column(&up[i], u[i], &c), fu->col(i) = c;
     }
   } catch (py::error_already_set& e) {
+    if (!e.matches(PyExc_Exception)) interrupt_ = std::make_shared<py::error_already_set>(e);
     throw PythonModelError(std::move(e));
   }
+}
+
+std::shared_ptr<py::error_already_set> PythonDynamics::TakeInterrupt() const {
+  return std::exchange(interrupt_, nullptr);
 }
 
 bool IsPythonModel(const Dynamics* dynamics) {
@@ -138,6 +148,23 @@ bool HasPythonModel(const HybridProblem& problem) {
     if (IsPythonModel(phase.dynamics.get())) return true;
   }
   return false;
+}
+
+void RaisePendingInterrupt(const std::vector<const Dynamics*>& models) {
+  std::shared_ptr<py::error_already_set> first;
+  for (const Dynamics* d : models) {
+    const auto* python = dynamic_cast<const PythonDynamics*>(d);
+    if (python == nullptr) continue;
+    std::shared_ptr<py::error_already_set> interrupt = python->TakeInterrupt();
+    if (!first) first = std::move(interrupt);
+  }
+  if (first) throw py::error_already_set(*first);
+}
+
+void RaisePendingInterrupt(const HybridProblem& problem) {
+  std::vector<const Dynamics*> models;
+  for (const Phase& phase : problem.phases) models.push_back(phase.dynamics.get());
+  RaisePendingInterrupt(models);
 }
 
 void BindPythonDynamics(py::module_& m) {
@@ -154,7 +181,8 @@ tolerance).
 
 It works with every integrator (CVODES included). An exception raised by f or jacobian makes
 the step fail with its message, so a solve ends with a FAILURE termination naming it (as a C++
-model that throws does); evaluate() called from Python re-raises it.
+model that throws does); evaluate() called from Python re-raises it. A KeyboardInterrupt
+(Ctrl-C) stops the solve and is re-raised when it returns.
 
 A solve with a Python model keeps the GIL and runs on one thread (num_threads is taken as 1),
 and costs a Python call per evaluation: bench/python_bench.py measures the slowdown against the

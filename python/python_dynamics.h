@@ -5,7 +5,9 @@
 
 #include <pybind11/pybind11.h>
 
+#include <memory>
 #include <stdexcept>
+#include <vector>
 
 #include "hybrid/problem.h"
 #include "integrators/dynamics.h"
@@ -31,13 +33,22 @@ class PythonDynamics final : public Dynamics {
   bool has_jacobian() const { return !jacobian_.is_none(); }
   // An exception raised by f or jacobian leaves as PythonModelError (a std::runtime_error, so
   // that a step fails with its message as for any model that throws).
+  //
+  // A KeyboardInterrupt (any BaseException that is not an Exception, e.g. SystemExit) is kept:
+  // every later call fails at once without calling Python, so that the solve ends quickly, and
+  // the binding that ran it re-raises the interrupt (RaisePendingInterrupt). Otherwise Ctrl-C
+  // would fail one trial rollout and the solve would go on.
   void Evaluate(const Vector& x, const Vector& u, Vector* f, Matrix* fx, Matrix* fu) const override;
+
+  // The kept interrupt, cleared (null if none). Call with the GIL held.
+  std::shared_ptr<py::error_already_set> TakeInterrupt() const;
 
  private:
   Vector CallF(const Vector& x, const Vector& u) const;
 
   py::object f_, jacobian_;
   int n_, m_;
+  mutable std::shared_ptr<py::error_already_set> interrupt_;  // guarded by the GIL
 };
 
 // What a Python callable of a PythonDynamics raised, as a C++ exception: the message is
@@ -54,6 +65,10 @@ class PythonModelError : public std::runtime_error {
 bool IsPythonModel(const Dynamics* dynamics);
 // Whether a phase of the problem runs a PythonDynamics.
 bool HasPythonModel(const HybridProblem& problem);
+// Re-raises (as the original Python exception) an interrupt kept by one of these models, after
+// clearing every one's. Call with the GIL held, after the C++ call that used them.
+void RaisePendingInterrupt(const std::vector<const Dynamics*>& models);
+void RaisePendingInterrupt(const HybridProblem& problem);
 
 void BindPythonDynamics(py::module_& m);
 

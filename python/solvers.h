@@ -46,12 +46,18 @@ class SolverPair {
 
   // Runs body(solver) for `problem`: one solve at a time, without the GIL unless a Python
   // model takes part.
+  // A KeyboardInterrupt in a Python model is re-raised once the solve has returned.
   template <class Body>
   auto Run(const HybridProblem& problem, const char* what, const Body& body) {
     BusyGuard busy(busy_, what);
     Solver& solver = For(problem);
-    SolveScope scope(HasPythonModel(problem));
-    return body(solver);
+    const bool python_model = HasPythonModel(problem);
+    auto result = [&] {
+      SolveScope scope(python_model);
+      return body(solver);
+    }();
+    if (python_model) RaisePendingInterrupt(problem);
+    return result;
   }
 
  protected:

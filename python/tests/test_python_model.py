@@ -203,3 +203,23 @@ def test_callback_records_and_one_solve_at_a_time():
         solver.solve(problem)
     solver.set_options(mp.IlqrOptions())  # no callback: usable again
     assert solver.solve(problem)[0].termination == mp.IlqrTermination.CONVERGENCE
+
+
+def test_a_keyboard_interrupt_stops_the_solve_and_is_reraised():
+    # Ctrl-C inside a Python model: the solve ends at once (later calls fail without calling
+    # Python) and the interrupt reaches the caller, instead of failing one trial rollout.
+    calls = [0]
+
+    def f(x, u):
+        calls[0] += 1
+        if calls[0] == 500:
+            raise KeyboardInterrupt
+        return np.array([x[1], -x[0] + u[0]])
+
+    problem = with_dynamics(table1(0.01), lambda k: mp.PythonDynamics(f, 2, 1))
+    solver = mp.HybridIlqr(mp.make_integrator("rk4"))
+    with pytest.raises(KeyboardInterrupt):
+        solver.solve(problem)
+    assert calls[0] == 500
+    calls[0] = 10**9  # the next solve runs normally: the interrupt was taken
+    assert solver.solve(problem)[0].termination == mp.IlqrTermination.CONVERGENCE
