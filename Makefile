@@ -38,9 +38,11 @@ bench: build
 
 # The fast tests under AddressSanitizer + UndefinedBehaviorSanitizer with Eigen's assertions on
 # (no NDEBUG) and warnings as errors, in their own build tree; CMAKE_FLAGS given to make are passed on.
+# Without the Python module: its tests need an interpreter with libasan preloaded, which is
+# fragile, so they do not run there, and its ASan build alone took minutes of CI.
 sanitize: deps
 	@$(MAKE) --no-print-directory test-fast BUILD=build-sanitize \
-	  CMAKE_FLAGS="$(CMAKE_FLAGS) -DMULTIPHASE_SANITIZE=ON -DMULTIPHASE_WERROR=ON -DMULTIPHASE_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo"
+	  CMAKE_FLAGS="$(CMAKE_FLAGS) -DMULTIPHASE_SANITIZE=ON -DMULTIPHASE_WERROR=ON -DMULTIPHASE_BUILD_BENCH=OFF -DMULTIPHASE_BUILD_PYTHON=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo"
 
 # Rewrites every C++ file in the style of .clang-format.
 format: deps
