@@ -53,32 +53,36 @@ CASES = {
     "BM_CompleteFixed/cvodes_bdf/2": (lambda: complete_fixed("cvodes_bdf", 2), None),
     "BM_IndividualFixed/euler/1": (lambda: individual_fixed("euler", 1), None),
     "BM_IndividualFixed/euler/2": (lambda: individual_fixed("euler", 2), None),
+    "BM_CompleteTimeOptimization/cvodes_bdf/1":
+        (lambda: complete_time_optimization("cvodes_bdf", 1), 3),
     "BM_CompleteTimeOptimization/cvodes_bdf/2":
-        (lambda: complete_time_optimization("cvodes_bdf", 2), 2),
+        (lambda: complete_time_optimization("cvodes_bdf", 2), 3),
 }
 # Not Table I: one step per phase, so that the difference is the bindings' cost per solve.
 PER_CALL = "BM_CompleteFixed/euler_one_step_per_phase/1"
 
 
 def seconds_per_call(run, min_time):
-    """Mean wall time of run() over as many calls as fill min_time (after one warm-up call)."""
+    """(wall, calling thread's CPU) time of run(), the means over as many calls as fill
+    min_time (after one warm-up call)."""
     run()
-    calls, started = 0, time.perf_counter()
+    calls, started, cpu = 0, time.perf_counter(), time.thread_time()
     while True:
         run()
         calls += 1
         elapsed = time.perf_counter() - started
         if elapsed >= min_time:
-            return elapsed / calls
+            return elapsed / calls, (time.thread_time() - cpu) / calls
 
 
 def cxx_seconds(binary, name, min_time):
+    """(wall, benchmark thread's CPU) time per solve in table1_bench."""
     out = subprocess.run([binary, f"--benchmark_filter=^{name}(/real_time)?$",
                           f"--benchmark_min_time={min_time}", "--benchmark_format=json"],
                          check=True, capture_output=True, text=True).stdout
     (record,) = json.loads(out)["benchmarks"]
     assert record["time_unit"] == "ms"
-    return record["real_time"] / 1e3
+    return record["real_time"] / 1e3, record["cpu_time"] / 1e3
 
 
 def python_oscillator(k, with_jacobian):
@@ -101,29 +105,40 @@ def with_python_model(with_jacobian):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cxx-bench", required=True, help="the table1_bench program")
-    parser.add_argument("--rounds", type=int, default=5)
-    parser.add_argument("--min-time", type=float, default=0.5, help="seconds per measurement")
+    parser.add_argument("--rounds", type=int, default=15)
+    parser.add_argument("--min-time", type=float, default=0.2, help="seconds per measurement")
     args = parser.parse_args()
 
+    # Wall time is what the target is about; on a shared machine it is noisy, so the calling
+    # thread's CPU time is shown beside it: on one thread it is the whole solve's work, less
+    # disturbed by other processes (on two it depends on how the work was shared out).
     print("Table I from Python against C++ (C++ model, step 0.01 s, default options but the "
           "threads: the case's last number; minimum over up to "
-          f"{args.rounds} rounds of >= {args.min_time} s each)")
-    print(f"{'case':42s} {'C++ [ms]':>10s} {'Python [ms]':>12s} {'overhead':>9s}")
-    worst = 0.0
+          f"{args.rounds} interleaved rounds of >= {args.min_time} s each)")
+    print(f"{'case':42s} {'wall: C++':>10s} {'Python':>8s} {'overhead':>9s}   "
+          f"{'CPU: C++':>9s} {'Python':>8s} {'overhead':>9s}  [ms]")
+    worst_wall = worst_cpu = 0.0
     for name, (make, rounds) in CASES.items():
         run = make()
         cxx, py = [], []
-        for _ in range(min(args.rounds, rounds or args.rounds)):  # interleaved, so that a busy spell hits both sides
-            cxx.append(cxx_seconds(args.cxx_bench, name, args.min_time))
+        for _ in range(min(args.rounds, rounds or args.rounds)):  # interleaved, so that a busy
+            cxx.append(cxx_seconds(args.cxx_bench, name, args.min_time))  # spell hits both sides
             py.append(seconds_per_call(run, args.min_time))
-        overhead = min(py) / min(cxx) - 1.0
-        worst = max(worst, overhead)
-        print(f"{name:42s} {1e3 * min(cxx):10.3f} {1e3 * min(py):12.3f} {100 * overhead:8.1f}%")
-    print(f"largest overhead {100 * worst:.1f}% (target <= 10%: "
-          f"{'met' if worst <= 0.10 else 'NOT met'})")
+        wall = [min(t[0] for t in side) for side in (cxx, py)]
+        cpu = [min(t[1] for t in side) for side in (cxx, py)]
+        worst_wall = max(worst_wall, wall[1] / wall[0] - 1)
+        if name.endswith("/1"):
+            worst_cpu = max(worst_cpu, cpu[1] / cpu[0] - 1)
+        print(f"{name:42s} {1e3 * wall[0]:10.3f} {1e3 * wall[1]:8.3f} "
+              f"{100 * (wall[1] / wall[0] - 1):8.1f}%   {1e3 * cpu[0]:9.3f} {1e3 * cpu[1]:8.3f} "
+              f"{100 * (cpu[1] / cpu[0] - 1):8.1f}%")
+    print(f"largest overhead: wall {100 * worst_wall:.1f}%, CPU on one thread "
+          f"{100 * worst_cpu:.1f}% (target "
+          f"<= 10%: {'met' if worst_wall <= 0.10 else 'NOT met'} in wall time, "
+          f"{'met' if worst_cpu <= 0.10 else 'NOT met'} in CPU time)")
     run = complete_fixed("euler", 1, 1.0)
-    cxx = min(cxx_seconds(args.cxx_bench, PER_CALL, args.min_time) for _ in range(args.rounds))
-    py = min(seconds_per_call(run, args.min_time) for _ in range(args.rounds))
+    cxx = min(cxx_seconds(args.cxx_bench, PER_CALL, args.min_time)[0] for _ in range(args.rounds))
+    py = min(seconds_per_call(run, args.min_time)[0] for _ in range(args.rounds))
     print(f"cost of a call from Python: {1e6 * (py - cxx):.1f} us per solve ({PER_CALL}: "
           f"{1e6 * cxx:.1f} us in C++, {1e6 * py:.1f} us from Python)\n")
 
@@ -140,7 +155,7 @@ def main():
         for label, problem in models:
             summary, solution = solver.solve(problem)
             assert summary.termination == mp.IlqrTermination.CONVERGENCE, summary.brief_report()
-            seconds = min(seconds_per_call(lambda: solver.solve(problem), args.min_time)
+            seconds = min(seconds_per_call(lambda: solver.solve(problem), args.min_time)[0]
                           for _ in range(max(1, args.rounds // 2)))
             reference = reference or seconds
             print(f"{integrator:12s} {label:34s} {1e3 * seconds:10.3f} "

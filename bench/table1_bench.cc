@@ -84,6 +84,7 @@ BENCHMARK_CAPTURE(BM_IndividualFixed, euler, std::string("euler"))
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_CompleteTimeOptimization, cvodes_bdf, std::string("cvodes_bdf"))
+    ->Arg(1)
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
