@@ -45,8 +45,7 @@ class SolverPair {
   const Integrator& integrator() const { return *integrator_; }
 
   // Runs body(solver) for `problem`: one solve at a time, without the GIL unless a Python
-  // model takes part.
-  // A KeyboardInterrupt in a Python model is re-raised once the solve has returned.
+  // model takes part; a KeyboardInterrupt in a Python model is re-raised once it has returned.
   template <class Body>
   auto Run(const HybridProblem& problem, const char* what, const Body& body) {
     BusyGuard busy(busy_, what);
