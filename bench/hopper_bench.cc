@@ -38,7 +38,7 @@ const PassiveCycle& Cycle() {
 
 void BM_PeriodicGains(benchmark::State& state) {
   const PassiveCycle& c = Cycle();
-  const CycleEvents events = MakeHopperCycleEvents(c.params, c.trajectory);
+  const CycleEvents events = MakeCycleEvents(c.problem, c.trajectory, kHopperLiftoff);
   PeriodicGainSummary summary;
   for (auto _ : state) {
     std::vector<std::vector<Matrix>> gains;

@@ -21,14 +21,23 @@ HybridProblem LinearProblem(int steps) {
 // Two phases of coupled pendula (different couplings), an identity jump, a via point and a
 // terminal target: the brachiation model's size.
 HybridProblem PendulaProblem(int steps) {
+  auto system = std::make_shared<HybridSystem>();
+  for (double coupling : {4.0, 2.0}) {
+    system->AddMode("coupling " + std::to_string(coupling),
+                    std::make_shared<CoupledPendula>(CoupledPendulaModel{9.81, coupling, 0.05}));
+  }
+  Transition identity;
+  identity.to_mode = 1;
+  system->AddTransition(identity);
   HybridProblem problem;
+  problem.system = system;
   problem.initial_state = Vector::Zero(8);
   const auto cost =
       std::make_shared<QuadraticRunningCost>(0.1 * Matrix::Identity(8, 8), Vector::Zero(8),
                                              0.01 * Matrix::Identity(2, 2), Vector::Zero(2));
-  for (double coupling : {4.0, 2.0}) {
+  for (int mode : {0, 1}) {
     Phase phase;
-    phase.dynamics = std::make_shared<CoupledPendula>(CoupledPendulaModel{9.81, coupling, 0.05});
+    phase.mode = mode;
     phase.running_cost = cost;
     phase.steps = steps / 2;
     phase.duration = 1.0;

@@ -38,25 +38,37 @@ HybridProblem Table1Problem(int steps_per_phase) {
 // Three modes of a damped pendulum, a jump that halves the velocity at each switch, via points
 // on the state and a terminal target.
 HybridProblem Pendulum3Problem(int steps_per_phase) {
+  auto system = std::make_shared<HybridSystem>();
+  const double stiffness[3] = {9.81, 4.0, 16.0}, damping[3] = {0.1, 0.3, 0.05};
+  for (int j = 0; j < 3; ++j) {
+    system->AddMode(
+        "mode " + std::to_string(j + 1),
+        std::make_shared<DampedPendulum>(DampedPendulumModel{stiffness[j], damping[j], 1.0}));
+  }
+  const Matrix Gamma = (Matrix(2, 2) << 1.0, 0.0, 0.0, 0.5).finished();
+  for (int j = 0; j < 2; ++j) {
+    Transition t;
+    t.from_mode = j;
+    t.to_mode = j + 1;
+    t.jump = std::make_shared<AffineJump>(Gamma, Vector::Zero(2));
+    system->AddTransition(t);
+  }
   HybridProblem problem;
+  problem.system = system;
   problem.initial_state = Eigen::Vector2d(0.2, 0.0);
   const auto cost =
       std::make_shared<QuadraticRunningCost>(0.1 * Matrix::Identity(2, 2), Vector::Zero(2),
                                              0.05 * Matrix::Identity(1, 1), Vector::Zero(1));
-  const double stiffness[3] = {9.81, 4.0, 16.0}, damping[3] = {0.1, 0.3, 0.05};
   for (int j = 0; j < 3; ++j) {
     Phase phase;
-    phase.dynamics =
-        std::make_shared<DampedPendulum>(DampedPendulumModel{stiffness[j], damping[j], 1.0});
+    phase.mode = j;
     phase.running_cost = cost;
     phase.steps = steps_per_phase;
     phase.duration = 1.0;
     problem.phases.push_back(phase);
   }
-  const Matrix Gamma = (Matrix(2, 2) << 1.0, 0.0, 0.0, 0.5).finished();
   for (int j = 0; j < 2; ++j) {
     Switch s;
-    s.jump = std::make_shared<AffineJump>(Gamma, Vector::Zero(2));
     s.via_cost =
         std::make_shared<QuadraticPointCost>((Matrix(2, 2) << 200.0, 0.0, 0.0, 1.0).finished(),
                                              Eigen::Vector2d(j == 0 ? 1.5 : -1.0, 0.0));

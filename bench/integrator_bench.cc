@@ -46,7 +46,7 @@ void BM_StepTable1(benchmark::State& state, const std::string& name, StepOutput 
   const Vector u = Vector::Constant(1, 0.7);
   StepResult r;
   for (auto _ : state) {
-    integrator->Step(*phase.dynamics, phase.running_cost.get(), x, u, 1e-2, output, &r);
+    integrator->Step(problem.dynamics(0), phase.running_cost.get(), x, u, 1e-2, output, &r);
     benchmark::DoNotOptimize(r.x_next.data());
   }
   if (!r.ok) state.SkipWithError(r.message.c_str());

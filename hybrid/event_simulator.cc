@@ -23,16 +23,6 @@ constexpr double kEpsilon = std::numeric_limits<double>::epsilon();
 // otherwise leave a segment too short for CVODES to start on.
 double TimeTolerance(double t) { return 1e-10 * (1.0 + std::abs(t)); }
 
-std::string ModeLabel(const std::vector<SimulatedMode>& modes, int i) {
-  const std::string& name = modes[i].name;
-  return "mode " + std::to_string(i) + (name.empty() ? "" : " (" + name + ")");
-}
-
-std::string TransitionLabel(const std::vector<ModeTransition>& transitions, int k) {
-  const std::string& name = transitions[k].name;
-  return "transition " + std::to_string(k) + (name.empty() ? "" : " (" + name + ")");
-}
-
 int RootDirection(CrossingDirection direction) {
   switch (direction) {
     case CrossingDirection::kRising:
@@ -69,7 +59,7 @@ Eigen::Map<Vector> View(N_Vector v) {
 struct CallbackData {
   const Dynamics* dynamics = nullptr;
   const DisturbanceTerm* disturbance = nullptr;
-  const std::vector<ModeTransition>* transitions = nullptr;
+  const HybridSystem* system = nullptr;
   const std::vector<int>* active = nullptr;  // Transitions out of the current mode.
   int mode = 0;
   Vector u;
@@ -120,9 +110,9 @@ int Roots(realtype, N_Vector y, realtype* gout, void* user_data) {
     d.x = View(y);
     for (std::size_t i = 0; i < d.active->size(); ++i) {
       const int k = (*d.active)[i];
-      const double g = (*d.transitions)[k].guard(d.x);
+      const double g = d.system->transitions[k].guard->Evaluate(d.x, nullptr);
       if (!std::isfinite(g)) {
-        d.error = TransitionLabel(*d.transitions, k) + " guard is " + FormatNumber(g);
+        d.error = d.system->TransitionLabel(k) + " guard is " + FormatNumber(g);
         return -1;
       }
       gout[i] = g;
@@ -166,7 +156,7 @@ struct Workspace {
   }
 
   // Root functions of one mode: one per transition out of it, with their directions.
-  void SetRoots(const std::vector<ModeTransition>& transitions, const std::vector<int>& active) {
+  void SetRoots(const std::vector<Transition>& transitions, const std::vector<int>& active) {
     void* mem = memory.get();
     const int count = static_cast<int>(active.size());
     CheckSundialsFlag(CVodeRootInit(mem, count, count > 0 ? Roots : nullptr), "CVodeRootInit");
@@ -293,41 +283,20 @@ Disturbance MakePulseDisturbance(std::vector<ForcePulse> pulses, ForceInputMap i
   return disturbance;
 }
 
-EventSimulator::EventSimulator(std::vector<SimulatedMode> modes,
-                               std::vector<ModeTransition> transitions,
+EventSimulator::EventSimulator(std::shared_ptr<const HybridSystem> system,
                                EventSimulatorOptions options)
-    : modes_(std::move(modes)), transitions_(std::move(transitions)), options_(options) {
+    : system_(std::move(system)), options_(options) {
   std::string error;
   if (!options_.IsValid(&error)) {
     throw std::invalid_argument("event simulator options: " + error);
   }
-  if (modes_.empty()) {
-    throw std::invalid_argument("event simulator has no modes: expected at least 1");
-  }
-  const int mode_count = static_cast<int>(modes_.size());
-  for (int i = 0; i < mode_count; ++i) {
-    if (!modes_[i].dynamics) {
-      throw std::invalid_argument(ModeLabel(modes_, i) + " has no dynamics");
-    }
-  }
-  for (int k = 0; k < static_cast<int>(transitions_.size()); ++k) {
-    const ModeTransition& tr = transitions_[k];
-    const std::string label = TransitionLabel(transitions_, k);
-    for (const auto& [what, index] : {std::pair<const char*, int>{"from_mode", tr.from_mode},
-                                      std::pair<const char*, int>{"to_mode", tr.to_mode}}) {
-      if (index < 0 || index >= mode_count) {
-        throw std::invalid_argument(label + " " + what + " = " + std::to_string(index) +
-                                    ": expected in [0, " + std::to_string(mode_count - 1) + "]");
-      }
-    }
-    if (!tr.guard) throw std::invalid_argument(label + " has no guard");
-    const int n_from = modes_[tr.from_mode].dynamics->state_size();
-    const int n_to = modes_[tr.to_mode].dynamics->state_size();
-    if (tr.reset) {
-      CheckSize(label + " reset input size", tr.reset->input_size(), n_from);
-      CheckSize(label + " reset output size", tr.reset->output_size(), n_to);
-    } else {
-      CheckSize(label + " (identity reset) state size after", n_to, n_from);
+  if (!system_) throw std::invalid_argument("event simulator: the system is null");
+  system_->Validate();
+  for (int k = 0; k < system_->transition_count(); ++k) {
+    if (!system_->transitions[k].guard) {
+      throw std::invalid_argument(system_->TransitionLabel(k) +
+                                  " has no guard: the event simulator needs one on every "
+                                  "transition");
     }
   }
 }
@@ -337,13 +306,13 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
                                           const Disturbance& disturbance, const FallPredicate& fall,
                                           double t0) const {
   const auto wall_start = std::chrono::steady_clock::now();
-  const int mode_count = static_cast<int>(modes_.size());
+  const int mode_count = static_cast<int>(system_->modes.size());
   if (initial_mode < 0 || initial_mode >= mode_count) {
     throw std::invalid_argument("initial_mode = " + std::to_string(initial_mode) +
                                 ": expected in [0, " + std::to_string(mode_count - 1) + "]");
   }
   if (!law) throw std::invalid_argument("control law is null");
-  CheckSize("x0", x0.size(), modes_[initial_mode].dynamics->state_size());
+  CheckSize("x0", x0.size(), system_->modes[initial_mode].dynamics->state_size());
   CheckFinite("x0", x0);
   CheckFinite("t0", t0);
   std::vector<double> breakpoints = disturbance.breakpoints;
@@ -353,13 +322,13 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
   std::sort(breakpoints.begin(), breakpoints.end());
 
   std::vector<std::vector<int>> outgoing(mode_count);
-  for (int k = 0; k < static_cast<int>(transitions_.size()); ++k) {
-    outgoing[transitions_[k].from_mode].push_back(k);
+  for (int k = 0; k < static_cast<int>(system_->transitions.size()); ++k) {
+    outgoing[system_->transitions[k].from_mode].push_back(k);
   }
 
   SimulationResult result;
   CallbackData data;
-  data.transitions = &transitions_;
+  data.system = system_.get();
   data.disturbance = &disturbance.term;
   std::unique_ptr<Workspace> workspace;
 
@@ -384,15 +353,15 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
 
   // Enters `mode` at time t: solver memory of its state size and its root functions.
   auto enter_mode = [&]() {
-    const int n = modes_[mode].dynamics->state_size();
+    const int n = system_->modes[mode].dynamics->state_size();
     if (!workspace || workspace->n != n) {
       workspace.reset();
       workspace = std::make_unique<Workspace>(options_, n, &data);
     }
-    data.dynamics = modes_[mode].dynamics.get();
+    data.dynamics = system_->modes[mode].dynamics.get();
     data.active = &outgoing[mode];
     data.mode = mode;
-    workspace->SetRoots(transitions_, outgoing[mode]);
+    workspace->SetRoots(system_->transitions, outgoing[mode]);
     t_entry = t;
     sample_index = 0;
     u.resize(0);
@@ -414,7 +383,7 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
     const std::vector<int>& active = outgoing[mode];
     std::vector<double> g_start(active.size());
     for (std::size_t i = 0; i < active.size(); ++i) {
-      g_start[i] = transitions_[active[i]].guard(x);
+      g_start[i] = system_->transitions[active[i]].guard->Evaluate(x, nullptr);
     }
 
     CheckSundialsFlag(CVodeReInit(mem, t, y), "CVodeReInit");
@@ -428,7 +397,7 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
     result.internal_steps += steps;
     result.rhs_evaluations += rhs;
     try {
-      std::string detail = "at t = " + FormatNumber(t_reached) + " in " + ModeLabel(modes_, mode);
+      std::string detail = "at t = " + FormatNumber(t_reached) + " in " + system_->ModeLabel(mode);
       if (!data.error.empty()) detail += "; " + data.error;
       if (!workspace->solver_message.empty()) detail += "; " + workspace->solver_message;
       CheckSundialsFlag(flag, "CVode", detail);
@@ -457,8 +426,8 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
     // sign has not changed), nor at the next start (a zero there only deactivates the guard):
     // such a crossing fires here.
     for (std::size_t i = 0; i < active.size(); ++i) {
-      const ModeTransition& tr = transitions_[active[i]];
-      if (BeforeCrossing(tr.direction, g_start[i]) && tr.guard(x) == 0.0) {
+      const Transition& tr = system_->transitions[active[i]];
+      if (BeforeCrossing(tr.direction, g_start[i]) && tr.guard->Evaluate(x, nullptr) == 0.0) {
         outcome.kind = SegmentOutcome::Kind::kEvent;
         outcome.transition = active[i];
         return outcome;
@@ -473,7 +442,7 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
       // A control sample: at t0, at t_entry + k * control_interval, or at an event.
       if (fall && fall(mode, t, x)) {
         finish(SimulationTermination::kFall,
-               "fall predicate true at t = " + FormatNumber(t) + " in " + ModeLabel(modes_, mode));
+               "fall predicate true at t = " + FormatNumber(t) + " in " + system_->ModeLabel(mode));
         break;
       }
       if (t >= t_final - TimeTolerance(t_final)) {
@@ -482,34 +451,31 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
       }
       u = law(mode, t - t_entry, x);
       ++result.control_samples;
-      CheckSize("control law output in " + ModeLabel(modes_, mode), u.size(),
-                modes_[mode].dynamics->control_size());
+      CheckSize("control law output in " + system_->ModeLabel(mode), u.size(),
+                system_->modes[mode].dynamics->control_size());
       if (!u.allFinite()) {
         finish(SimulationTermination::kNumericalFailure, "control law returned " + FormatVector(u) +
                                                              " at t = " + FormatNumber(t) + " in " +
-                                                             ModeLabel(modes_, mode));
+                                                             system_->ModeLabel(mode));
         break;
       }
       if (check_reset >= 0) {
         // The guard just crossed is active again. CVODES fires it only on a sign change in its
         // direction, so a state on its far side (or on it) that moves further in is never
         // caught again: the ball falls through the floor and the run would end "normally".
-        const ModeTransition& tr = transitions_[check_reset];
+        const Transition& tr = system_->transitions[check_reset];
         const double side = tr.direction == CrossingDirection::kFalling ? 1.0 : -1.0;
-        const double g = tr.guard(x);
+        Vector gradient;
+        const double g = EvaluateGuard(system_->TransitionLabel(check_reset) + " guard", *tr.guard,
+                                       x, &gradient);
         Vector f;
-        modes_[mode].dynamics->Evaluate(x, u, &f, nullptr, nullptr);
-        CheckDynamicsOutput(*modes_[mode].dynamics, &f, nullptr, nullptr);
-        double rate = 0.0;  // dg/dt along f, by a central difference
-        if (f.allFinite() && f.lpNorm<Eigen::Infinity>() > 0.0) {
-          const double eps =
-              1e-7 * (1.0 + x.lpNorm<Eigen::Infinity>()) / f.lpNorm<Eigen::Infinity>();
-          rate = (tr.guard(x + eps * f) - tr.guard(x - eps * f)) / (2.0 * eps);
-        }
+        system_->modes[mode].dynamics->Evaluate(x, u, &f, nullptr, nullptr);
+        CheckDynamicsOutput(*system_->modes[mode].dynamics, &f, nullptr, nullptr);
+        const double rate = f.allFinite() ? gradient.dot(f) : 0.0;  // dg/dt along the flow
         check_reset = -1;
         if (side * g <= 0.0 && side * rate <= 0.0) {
           finish(SimulationTermination::kZeno,
-                 TransitionLabel(transitions_, result.events.back().transition) +
+                 system_->TransitionLabel(result.events.back().transition) +
                      ": the reset at t = " + FormatNumber(t) + " left the state on the far side " +
                      "of the guard it crossed and moving into it (g = " + FormatNumber(g) +
                      ", dg/dt = " + FormatNumber(rate) + "): the guard would be lost");
@@ -542,18 +508,18 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
         if (outcome.kind == SegmentOutcome::Kind::kReachedEnd) continue;
 
         event = true;
-        const ModeTransition& tr = transitions_[outcome.transition];
+        const Transition& tr = system_->transitions[outcome.transition];
         SimulationEvent record;
         record.time = t;
         record.transition = outcome.transition;
         record.from_mode = mode;
         record.to_mode = tr.to_mode;
         record.state_before = x;
-        if (tr.reset) {
-          tr.reset->Evaluate(x, &record.state_after, nullptr);
-          CheckSize(TransitionLabel(transitions_, outcome.transition) +
-                        " reset JumpMap::Evaluate: x_plus",
-                    record.state_after.size(), modes_[tr.to_mode].dynamics->state_size());
+        if (tr.jump) {
+          tr.jump->Evaluate(x, &record.state_after, nullptr);
+          CheckSize(
+              system_->TransitionLabel(outcome.transition) + " jump JumpMap::Evaluate: x_plus",
+              record.state_after.size(), system_->modes[tr.to_mode].dynamics->state_size());
         } else {
           record.state_after = x;
         }
@@ -567,11 +533,11 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
         enter_mode();
         if (!x.allFinite()) {
           finish(SimulationTermination::kNumericalFailure,
-                 TransitionLabel(transitions_, outcome.transition) + " reset returned " +
+                 system_->TransitionLabel(outcome.transition) + " jump returned " +
                      FormatVector(x) + " at t = " + FormatNumber(t));
         } else if (since_previous < options_.min_event_interval) {
           finish(SimulationTermination::kZeno,
-                 "events accumulating: " + TransitionLabel(transitions_, outcome.transition) +
+                 "events accumulating: " + system_->TransitionLabel(outcome.transition) +
                      " at t = " + FormatNumber(t) + ", " + FormatNumber(since_previous) +
                      " s after the previous event (min_event_interval = " +
                      FormatNumber(options_.min_event_interval) + ")");

@@ -2,10 +2,11 @@
 // "realistic event based switching dynamics"), as opposed to the time-based switching the
 // optimizer assumes.
 //
-//   - Modes: each a Dynamics xdot = f_i(x, u) (+ an additive disturbance term d(i, t, x)).
-//   - Transitions i -> j: a guard g(x) whose zero crossing in a given direction, located by
-//     CVODES root finding to the integrator's tolerance, triggers a reset x+ = Delta(x-) (a
-//     JumpMap; null: identity) and starts mode j.
+//   - The system: a HybridSystem (hybrid_system.h), the same object a HybridProblem refers to.
+//     Modes: each a Dynamics xdot = f_i(x, u) (+ an additive disturbance term d(i, t, x)).
+//     Transitions i -> j: a guard g(x) whose zero crossing in a given direction, located by
+//     CVODES root finding to the integrator's tolerance, triggers the jump x+ = Delta(x-)
+//     (null: identity) and starts mode j.
 //   - Control: a digital controller u = law(mode, time since the mode was entered, x), sampled
 //     every control_interval and held in between (zero-order hold); the sample clock restarts
 //     at each event. CVODES is re-initialized at every sample and at every disturbance
@@ -24,37 +25,10 @@
 #include <string>
 #include <vector>
 
-#include "hybrid/jumps.h"
+#include "hybrid/hybrid_system.h"
 #include "integrators/dynamics.h"
 
 namespace multiphase {
-
-// Which zero crossings of a guard trigger its transition.
-enum class CrossingDirection {
-  kRising,   // g goes from < 0 to > 0.
-  kFalling,  // g goes from > 0 to < 0.
-  kEither,
-};
-
-struct SimulatedMode {
-  std::string name;                          // For messages and result files.
-  std::shared_ptr<const Dynamics> dynamics;  // Required.
-};
-
-struct ModeTransition {
-  std::string name;   // For messages ("touchdown", "lift-off").
-  int from_mode = 0;  // Index into the simulator's modes.
-  int to_mode = 0;    // Index into the simulator's modes; may equal from_mode.
-  // g(x) on the state of from_mode; required. Should be smooth: CVODES locates its zeros on
-  // the interpolating polynomial of the solution.
-  std::function<double(const Vector& x)> guard;
-  CrossingDirection direction = CrossingDirection::kEither;
-  // x+ = reset(x-) from from_mode's state to to_mode's; null: identity (sizes must agree).
-  std::shared_ptr<const JumpMap> reset;
-  // Whether firing this transition completes a cycle (e.g. a hop at lift-off); counted in
-  // SimulationResult::completed_cycles.
-  bool completes_cycle = false;
-};
 
 // u = law(mode, time since the current mode was entered, x at the sample).
 using EventControlLaw = std::function<Vector(int mode, double time_in_mode, const Vector& x)>;
@@ -130,7 +104,7 @@ std::string ToString(SimulationTermination termination);
 
 struct SimulationEvent {
   double time = 0.0;
-  int transition = 0;  // Index into the simulator's transitions.
+  int transition = 0;  // Index into the system's transitions.
   int from_mode = 0, to_mode = 0;
   Vector state_before, state_after;  // x(t-) on the guard, x(t+) after the reset.
 };
@@ -163,11 +137,10 @@ struct SimulationResult {
 
 class EventSimulator {
  public:
-  // Throws std::invalid_argument on invalid options, no modes, a mode without dynamics, a
-  // transition with a mode index out of range, without a guard, or a reset whose sizes do not
-  // chain the two modes' states (or, without a reset, modes of different state sizes).
-  EventSimulator(std::vector<SimulatedMode> modes, std::vector<ModeTransition> transitions,
-                 EventSimulatorOptions options = {});
+  // Throws std::invalid_argument on invalid options, a null or invalid system
+  // (HybridSystem::Validate), or a transition without a guard.
+  explicit EventSimulator(std::shared_ptr<const HybridSystem> system,
+                          EventSimulatorOptions options = {});
 
   // Runs from x0 in initial_mode at time t0 until a termination. The law must return a control
   // of the mode's size (else std::invalid_argument); a non-finite control ends the run as a
@@ -177,13 +150,12 @@ class EventSimulator {
                             const Disturbance& disturbance = {},
                             const FallPredicate& fall = nullptr, double t0 = 0.0) const;
 
-  const std::vector<SimulatedMode>& modes() const { return modes_; }
-  const std::vector<ModeTransition>& transitions() const { return transitions_; }
+  const HybridSystem& system() const { return *system_; }
+  const std::shared_ptr<const HybridSystem>& shared_system() const { return system_; }
   const EventSimulatorOptions& options() const { return options_; }
 
  private:
-  std::vector<SimulatedMode> modes_;
-  std::vector<ModeTransition> transitions_;
+  std::shared_ptr<const HybridSystem> system_;
   EventSimulatorOptions options_;
 };
 

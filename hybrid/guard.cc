@@ -9,7 +9,8 @@
 namespace multiphase {
 
 AffineGuard::AffineGuard(const Vector& a, double b) : a_(a), b_(b) {
-  if (a_.size() == 0) throw std::invalid_argument("AffineGuard a is empty: expected the state size");
+  if (a_.size() == 0)
+    throw std::invalid_argument("AffineGuard a is empty: expected the state size");
   CheckFinite("AffineGuard a", a_);
   CheckFinite("AffineGuard b", b_);
 }
@@ -24,8 +25,8 @@ double EvaluateGuard(const std::string& what, const Guard& guard, const Vector& 
   CheckSize(what + " state", x.size(), guard.state_size());
   const double g = guard.Evaluate(x, gradient);
   if (!std::isfinite(g)) {
-    throw std::invalid_argument(what + " g(x) = " + FormatNumber(g) + " at x = " +
-                                FormatVector(x) + ": expected a finite value");
+    throw std::invalid_argument(what + " g(x) = " + FormatNumber(g) + " at x = " + FormatVector(x) +
+                                ": expected a finite value");
   }
   if (gradient != nullptr) {
     CheckSize(what + " Guard::Evaluate: gradient", gradient->size(), guard.state_size());

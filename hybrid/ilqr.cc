@@ -257,8 +257,8 @@ bool BackwardPass(const HybridProblem& problem, const Trajectory& trajectory,
   w->Vxx = lin.terminal_hessian;
   for (int j = problem.phase_count() - 1; j >= 0; --j) {
     const Phase& phase = problem.phases[j];
-    const int n = phase.dynamics->state_size();
-    const int m = phase.dynamics->control_size();
+    const int n = problem.dynamics(j).state_size();
+    const int m = problem.dynamics(j).control_size();
     const bool bounded = HasBounds(phase);
     if (bounded) {
       SetLowerBound(phase, m, &w->lower);

@@ -10,6 +10,7 @@ HybridProblem PhaseSubproblem(const HybridProblem& problem, int phase, const Vec
                                 std::to_string(problem.phase_count() - 1));
   }
   HybridProblem sub;
+  sub.system = problem.system;
   sub.initial_state = start_state;
   sub.initial_time = problem.switch_times()[phase] - problem.phases[phase].duration;
   sub.phases = {problem.phases[phase]};

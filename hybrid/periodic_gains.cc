@@ -39,7 +39,7 @@ CycleModel MakeCycleModel(const HybridProblem& problem, const Trajectory& trajec
   CheckSize("linearization phases", linearization.steps.size(), phases);
   CheckSize("linearization jump Jacobians", linearization.jump_jacobians.size(), phases - 1);
   CheckSize("linearization via-point Hessians", linearization.via_hessians.size(), phases - 1);
-  const int n_last = problem.phases.back().dynamics->state_size();
+  const int n_last = problem.dynamics(phases - 1).state_size();
   CheckSize("linearization terminal Hessian rows", linearization.terminal_hessian.rows(), n_last);
   CheckSize("switch guard gradients", events.switch_guard_gradients.size(), phases - 1);
   for (int j = 0; j < phases; ++j) {
@@ -53,9 +53,9 @@ CycleModel MakeCycleModel(const HybridProblem& problem, const Trajectory& trajec
   }
   auto flow_at_end = [&](int j) {
     Vector f;
-    problem.phases[j].dynamics->Evaluate(trajectory.phases[j].x.back(),
-                                         trajectory.phases[j].u.back(), &f, nullptr, nullptr);
-    CheckDynamicsOutput(*problem.phases[j].dynamics, &f, nullptr, nullptr);
+    problem.dynamics(j).Evaluate(trajectory.phases[j].x.back(), trajectory.phases[j].u.back(), &f,
+                                 nullptr, nullptr);
+    CheckDynamicsOutput(problem.dynamics(j), &f, nullptr, nullptr);
     return f;
   };
   CycleModel model;
@@ -65,7 +65,7 @@ CycleModel MakeCycleModel(const HybridProblem& problem, const Trajectory& trajec
   }
   model.end_projection =
       EventProjection("cycle end", events.end_guard_gradient, flow_at_end(phases - 1));
-  const int n0 = problem.phases.front().dynamics->state_size();
+  const int n0 = problem.dynamics(0).state_size();
   if (events.closure_jacobian.size() == 0) {
     CheckSize("closure: the first phase's state size against the last's", n0, n_last);
     model.closure = Matrix::Identity(n0, n_last);
@@ -88,6 +88,69 @@ bool AtBound(const Phase& phase, const Vector& u, int i, double tolerance) {
 }
 
 }  // namespace
+
+CycleEvents CycleEvents::TimeBased() const {
+  CycleEvents time_based;
+  time_based.switch_guard_gradients.assign(switch_guard_gradients.size(), Vector());
+  time_based.closure_jacobian = closure_jacobian;
+  return time_based;
+}
+
+CycleEvents MakeCycleEvents(const HybridProblem& problem, const Trajectory& cycle,
+                            int closing_transition) {
+  problem.Validate();
+  const HybridSystem& system = *problem.system;
+  const int phases = problem.phase_count();
+  CheckSize("cycle phases", cycle.phases.size(), phases);
+  for (int j = 0; j < phases; ++j) {
+    if (cycle.phases[j].x.empty()) {
+      throw std::invalid_argument("cycle phase " + std::to_string(j) + " has no states");
+    }
+    CheckSize("cycle phase " + std::to_string(j) + " final state", cycle.phases[j].x.back().size(),
+              problem.dynamics(j).state_size());
+  }
+  const int first_mode = problem.phases.front().mode, last_mode = problem.phases.back().mode;
+  if (closing_transition < 0) {
+    closing_transition = system.FindTransition(last_mode, first_mode);
+  } else if (closing_transition >= system.transition_count()) {
+    throw std::invalid_argument("closing_transition = " + std::to_string(closing_transition) +
+                                ": expected in [0, " +
+                                std::to_string(system.transition_count() - 1) + "]");
+  }
+  const Transition& closing = system.transitions[closing_transition];
+  const std::string closing_label = "closing " + system.TransitionLabel(closing_transition);
+  if (closing.from_mode != last_mode || closing.to_mode != first_mode) {
+    throw std::invalid_argument(
+        closing_label + " leads from " + system.ModeLabel(closing.from_mode) + " to " +
+        system.ModeLabel(closing.to_mode) + ": expected from " + system.ModeLabel(last_mode) +
+        " to " + system.ModeLabel(first_mode));
+  }
+  if (!closing.guard) {
+    throw std::invalid_argument(closing_label + " has no guard: the cycle's end event needs one");
+  }
+
+  CycleEvents events;
+  for (int j = 0; j + 1 < phases; ++j) {
+    const Transition& tr = problem.transition(j);
+    Vector gradient;
+    if (tr.guard) {
+      EvaluateGuard("switch " + std::to_string(j) + " " +
+                        system.TransitionLabel(problem.transition_index(j)) + " guard",
+                    *tr.guard, cycle.phases[j].x.back(), &gradient);
+    }
+    events.switch_guard_gradients.push_back(gradient);
+  }
+  const Vector& x_end = cycle.phases.back().x.back();
+  EvaluateGuard(closing_label + " guard", *closing.guard, x_end, &events.end_guard_gradient);
+  if (closing.jump) {
+    Vector x_next;
+    closing.jump->Evaluate(x_end, &x_next, &events.closure_jacobian);
+    CheckSize(closing_label + " JumpMap::Evaluate: Jacobian", events.closure_jacobian,
+              closing.jump->output_size(), closing.jump->input_size());
+    CheckFinite(closing_label + " jump Jacobian", events.closure_jacobian);
+  }
+  return events;
+}
 
 bool PeriodicGainOptions::IsValid(std::string* error) const {
   if (max_cycles < 1) {
@@ -136,14 +199,12 @@ PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Tra
 
   gains->assign(phases, {});
   for (int j = 0; j < phases; ++j) {
-    const int m = problem.phases[j].dynamics->control_size(),
-              n = problem.phases[j].dynamics->state_size();
+    const int m = problem.dynamics(j).control_size(), n = problem.dynamics(j).state_size();
     (*gains)[j].assign(problem.phases[j].steps, Matrix::Zero(m, n));
   }
 
   PeriodicGainSummary summary;
-  Matrix start = Matrix::Zero(problem.phases.front().dynamics->state_size(),
-                              problem.phases.front().dynamics->state_size());
+  Matrix start = Matrix::Zero(problem.dynamics(0).state_size(), problem.dynamics(0).state_size());
   for (summary.cycles = 1; summary.cycles <= options.max_cycles; ++summary.cycles) {
     // The cycle's end: this cycle's terminal cost and the next cycle's cost-to-go, both at the
     // end event.
@@ -216,7 +277,7 @@ Matrix ClosedLoopCycleMap(const HybridProblem& problem, const Trajectory& trajec
                           const std::vector<std::vector<Matrix>>& gains) {
   const CycleModel model = MakeCycleModel(problem, trajectory, linearization, events);
   CheckSize("gains phases", gains.size(), problem.phase_count());
-  const int n0 = problem.phases.front().dynamics->state_size();
+  const int n0 = problem.dynamics(0).state_size();
   Matrix M = Matrix::Identity(n0, n0);
   for (int j = 0; j < problem.phase_count(); ++j) {
     if (j > 0) M = linearization.jump_jacobians[j - 1] * model.switch_projections[j - 1] * M;

@@ -44,7 +44,23 @@ struct CycleEvents {
   // Jacobian of the map from the final state (after the end event's projection) to the next
   // cycle's initial state (e.g. a reset at the event); empty: the identity.
   Matrix closure_jacobian;
+
+  // The same cycle with every phase ended at its time (no projection), the closure kept: the
+  // time-based model the iLQR's own gains were designed in.
+  CycleEvents TimeBased() const;
 };
+
+// The cycle's events from the problem's system, with no derivative written by hand: for switch
+// j, the gradient of its transition's guard at the nominal x(T_j-) (empty where the transition
+// has no guard: switched at its time); for the cycle's end, the gradient of the guard of
+// `closing_transition` at the nominal final state, and its jump's Jacobian there as the
+// closure. closing_transition: an index into the system's transitions, from the last phase's
+// mode to the first phase's; -1: the one transition between those modes. Throws
+// std::invalid_argument on an invalid problem, a cycle whose phases or states do not match it,
+// a closing transition out of range, between other modes or without a guard, and on a guard or
+// jump that misbehaves (EvaluateGuard, EvaluateSwitch's checks).
+CycleEvents MakeCycleEvents(const HybridProblem& problem, const Trajectory& cycle,
+                            int closing_transition = -1);
 
 struct PeriodicGainOptions {
   // Cycles of the backward recursion; > 0.

@@ -38,6 +38,8 @@ void CheckBounds(const std::string& label, const Vector& lower, const Vector& up
 }  // namespace
 
 void HybridProblem::Validate() const {
+  if (!system) throw std::invalid_argument("problem has no system");
+  system->Validate();
   if (phases.empty()) throw std::invalid_argument("problem has no phases: expected at least 1");
   if (switches.size() != phases.size() - 1) {
     throw std::invalid_argument("problem has " + std::to_string(switches.size()) +
@@ -49,8 +51,12 @@ void HybridProblem::Validate() const {
   for (int j = 0; j < phase_count(); ++j) {
     const Phase& p = phases[j];
     const std::string label = PhaseLabel(*this, j);
-    if (!p.dynamics) throw std::invalid_argument(label + " has no dynamics");
-    const int n = p.dynamics->state_size(), m = p.dynamics->control_size();
+    if (p.mode < 0 || p.mode >= system->mode_count()) {
+      throw std::invalid_argument(label + " mode = " + std::to_string(p.mode) +
+                                  ": expected in [0, " + std::to_string(system->mode_count() - 1) +
+                                  "]");
+    }
+    const int n = dynamics(j).state_size(), m = dynamics(j).control_size();
     if (p.steps <= 0) {
       throw std::invalid_argument(label + " steps = " + std::to_string(p.steps) + ": must be > 0");
     }
@@ -72,14 +78,24 @@ void HybridProblem::Validate() const {
     if (j == 0) {
       CheckSize("initial_state", initial_state.size(), n);
     } else {
-      const int n_before = phases[j - 1].dynamics->state_size();
+      const int n_before = dynamics(j - 1).state_size();
       const Switch& s = switches[j - 1];
       const std::string switch_label = "switch " + std::to_string(j - 1);
-      if (s.jump) {
-        CheckSize(switch_label + " jump input size", s.jump->input_size(), n_before);
-        CheckSize(switch_label + " jump output size", s.jump->output_size(), n);
+      const int from = phases[j - 1].mode, to = p.mode;
+      if (s.transition < 0) {
+        system->FindTransition(from, to);  // throws if there is none or several
+      } else if (s.transition >= system->transition_count()) {
+        throw std::invalid_argument(switch_label + " transition = " + std::to_string(s.transition) +
+                                    ": expected in [0, " +
+                                    std::to_string(system->transition_count() - 1) + "]");
       } else {
-        CheckSize(switch_label + " (identity jump) state size after", n, n_before);
+        const Transition& tr = system->transitions[s.transition];
+        if (tr.from_mode != from || tr.to_mode != to) {
+          throw std::invalid_argument(switch_label + ": " + system->TransitionLabel(s.transition) +
+                                      " leads from " + system->ModeLabel(tr.from_mode) + " to " +
+                                      system->ModeLabel(tr.to_mode) + ": expected from " +
+                                      system->ModeLabel(from) + " to " + system->ModeLabel(to));
+        }
       }
       if (s.via_cost) {
         CheckSize(switch_label + " via cost state size", s.via_cost->state_size(), n_before);
@@ -88,8 +104,14 @@ void HybridProblem::Validate() const {
   }
   if (terminal_cost) {
     CheckSize("terminal cost state size", terminal_cost->state_size(),
-              phases.back().dynamics->state_size());
+              dynamics(phase_count() - 1).state_size());
   }
+}
+
+int HybridProblem::transition_index(int switch_index) const {
+  const int k = switches[switch_index].transition;
+  return k >= 0 ? k
+                : system->FindTransition(phases[switch_index].mode, phases[switch_index + 1].mode);
 }
 
 int HybridProblem::total_steps() const {

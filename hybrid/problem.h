@@ -1,9 +1,11 @@
 // A hybrid optimal-control problem with time-based switching and a known mode sequence
-// (the paper's Sec. II, (4), (5), (12)):
-//   phase j (j = 0..K) runs mode dynamics f_j for a duration tau_j, in n_j steps of length
-//   h_j = tau_j / n_j, from T_j to T_{j+1} = T_j + tau_j;
-//   at each switch j (between phases j and j+1): x(T+) = Delta_j(x(T-)), and a via-point cost
-//   psi_j on the pre-jump state;
+// (the paper's Sec. II, (4), (5), (12)), on a HybridSystem (hybrid_system.h) that describes the
+// modes and transitions once:
+//   phase j (j = 0..K) runs mode m_j of the system for a duration tau_j, in n_j steps of
+//   length h_j = tau_j / n_j, from T_j to T_{j+1} = T_j + tau_j;
+//   at each switch j (between phases j and j+1) a transition of the system from m_j to
+//   m_{j+1}: x(T+) = Delta_j(x(T-)) (its jump; its guard is not used: the switch happens at
+//   its instant), and a via-point cost psi_j on the pre-jump state;
 //   J = phi(x(T_f)) + sum_j psi_j(x(T_j-)) + sum_j integral of l_j(x, u) dt + sum_j w_j tau_j.
 // The control is held constant over each step; each phase may bound it elementwise.
 #ifndef MULTIPHASE_HYBRID_PROBLEM_H_
@@ -13,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "hybrid/hybrid_system.h"
 #include "hybrid/jumps.h"
 #include "hybrid/point_costs.h"
 #include "integrators/dynamics.h"
@@ -21,7 +24,7 @@ namespace multiphase {
 
 struct Phase {
   std::string name;                                 // For messages and result files.
-  std::shared_ptr<const Dynamics> dynamics;         // Required.
+  int mode = 0;                                     // Index into the system's modes.
   std::shared_ptr<const RunningCost> running_cost;  // Null: no running cost.
   int steps = 0;                                    // n_j > 0.
   double duration = 0.0;                            // tau_j > 0.
@@ -33,22 +36,37 @@ struct Phase {
 };
 
 struct Switch {
-  std::shared_ptr<const JumpMap> jump;        // Null: identity.
+  // Index into the system's transitions, from phase j's mode to phase j + 1's; -1: the one
+  // transition between those modes (HybridSystem::FindTransition).
+  int transition = -1;
   std::shared_ptr<const PointCost> via_cost;  // Null: none.
 };
 
 struct HybridProblem {
+  std::shared_ptr<const HybridSystem> system;  // Required.
   Vector initial_state;
   double initial_time = 0.0;
   std::vector<Phase> phases;
   std::vector<Switch> switches;  // switches[j] between phases j and j+1: phases.size() - 1.
   std::shared_ptr<const PointCost> terminal_cost;  // Null: none.
 
-  // Throws std::invalid_argument naming what is wrong: no phases, a missing dynamics, a
-  // number of switches other than phases - 1, state or control sizes that do not chain
-  // (x0, costs, jumps, bounds, nominal controls), steps <= 0, durations <= 0 or non-finite,
-  // a lower bound above its upper bound, a NaN anywhere.
+  // Throws std::invalid_argument naming what is wrong: no system or an invalid one
+  // (HybridSystem::Validate), no phases, a mode index out of range, a number of switches other
+  // than phases - 1, a switch whose transition does not lead from its phase's mode to the next
+  // phase's, state or control sizes that do not chain (x0, costs, bounds, nominal controls),
+  // steps <= 0, durations <= 0 or non-finite, a lower bound above its upper bound, a NaN
+  // anywhere.
   void Validate() const;
+
+  // The system's parts each phase and switch uses (indices are not checked: Validate first).
+  const Mode& mode(int phase) const { return system->modes[phases[phase].mode]; }
+  const Dynamics& dynamics(int phase) const { return *mode(phase).dynamics; }
+  int transition_index(int switch_index) const;
+  const Transition& transition(int switch_index) const {
+    return system->transitions[transition_index(switch_index)];
+  }
+  // Switch j's jump; null: identity.
+  const JumpMap* jump(int switch_index) const { return transition(switch_index).jump.get(); }
 
   int phase_count() const { return static_cast<int>(phases.size()); }
   int total_steps() const;

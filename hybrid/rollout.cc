@@ -40,7 +40,8 @@ bool CallPointCost(const PointCost& cost, int which_switch, const Vector& x, dou
 bool EvaluateSwitch(const HybridProblem& problem, int j, const Vector& x_minus, Vector* x_plus,
                     Matrix* jacobian, std::string* error) {
   const auto label = [j] { return "switch " + std::to_string(j) + " jump"; };
-  const JumpMap* jump = problem.switches.at(j).jump.get();
+  problem.switches.at(j);  // std::out_of_range on a bad index
+  const JumpMap* jump = problem.jump(j);
   const Eigen::Index n = x_minus.size();
   if (!jump) {
     *x_plus = x_minus;
@@ -206,7 +207,7 @@ bool TrajectoryEvaluator::RolloutImpl(const HybridProblem& problem, const Contro
                  ": non-finite control " + FormatVector(pt.u[k]);
         return false;
       }
-      if (!integrator.Step(*phase.dynamics, phase.running_cost.get(), pt.x[k], pt.u[k], h,
+      if (!integrator.Step(problem.dynamics(j), phase.running_cost.get(), pt.x[k], pt.u[k], h,
                            StepOutput::kValue, &step)) {
         *error = "phase " + std::to_string(j) + " step " + std::to_string(k) + ": " + step.message;
         return false;
@@ -318,7 +319,7 @@ bool TrajectoryEvaluator::Linearize(const HybridProblem& problem, const Trajecto
       const int k = i - phase_begin_[j];
       const Phase& phase = problem.phases[j];
       StepResult& r = lin->steps[j][k];
-      if (!integrators_[t]->Step(*phase.dynamics, phase.running_cost.get(),
+      if (!integrators_[t]->Step(problem.dynamics(j), phase.running_cost.get(),
                                  trajectory.phases[j].x[k], trajectory.phases[j].u[k],
                                  phase.step_length(), StepOutput::kDerivatives, &r)) {
         thread_error =
@@ -402,7 +403,7 @@ Controls NominalControls(const HybridProblem& problem) {
     const Phase& phase = problem.phases[j];
     const Vector nominal = phase.nominal_control.size()
                                ? phase.nominal_control
-                               : Vector::Zero(phase.dynamics->control_size());
+                               : Vector::Zero(problem.dynamics(j).control_size());
     u[j].assign(phase.steps, ClampToBounds(phase, nominal));
   }
   return u;
@@ -442,7 +443,7 @@ void CheckControls(const HybridProblem& problem, const Controls& controls) {
   for (int j = 0; j < problem.phase_count(); ++j) {
     // The labels (strings) are built only for a failing check.
     auto label = [j] { return "controls of phase " + std::to_string(j); };
-    const int m = problem.phases[j].dynamics->control_size();
+    const int m = problem.dynamics(j).control_size();
     if (controls[j].size() != static_cast<size_t>(problem.phases[j].steps)) {
       CheckSize(label() + " (steps)", controls[j].size(), problem.phases[j].steps);
     }

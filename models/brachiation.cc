@@ -146,25 +146,41 @@ std::shared_ptr<const GripperTargetCost> MakeGripperTargetCost(
   return std::make_shared<const GripperTargetCost>(GripperTargetResidual{links, distance}, weights);
 }
 
+std::shared_ptr<const HybridSystem> MakeBrachiationSystem(const BrachiationParameters& parameters) {
+  parameters.Validate();
+  auto system = std::make_shared<HybridSystem>();
+  system->AddMode("mode 1", MakeBrachiationDynamics(parameters, 1));
+  system->AddMode("mode 2", MakeBrachiationDynamics(parameters, 2));
+  const auto jump = MakeBrachiationGraspJump();
+  for (const int from : {0, 1}) {
+    Transition grasp;
+    grasp.name = "grasp in mode " + std::to_string(from + 1);
+    grasp.from_mode = from;
+    grasp.to_mode = 1 - from;
+    grasp.jump = jump;
+    system->AddTransition(grasp);
+  }
+  system->Validate();
+  return system;
+}
+
 HybridProblem MakeBrachiationProblem(const BrachiationParameters& parameters,
                                      const BrachiationTaskParameters& task) {
   parameters.Validate();
   task.Validate();
   const int phases = static_cast<int>(task.bar_distances.size());
-  std::shared_ptr<const BrachiationDynamics> dynamics[2] = {MakeBrachiationDynamics(parameters, 1),
-                                                            MakeBrachiationDynamics(parameters, 2)};
   const auto running_cost = MakeBrachiationEffortCost(parameters, task);
-  const auto jump = MakeBrachiationGraspJump();
   const Vector lower = parameters.command_lower, upper = parameters.command_upper;
 
   HybridProblem problem;
+  problem.system = MakeBrachiationSystem(parameters);
   problem.initial_state = task.initial_state;
   problem.initial_time = 0.0;
   for (int j = 0; j < phases; ++j) {
     const int mode = j % 2 == 0 ? 1 : 2;
     Phase phase;
     phase.name = j == 0 ? "swing-up" : "swing " + std::to_string(j + 1);
-    phase.dynamics = dynamics[mode - 1];
+    phase.mode = mode - 1;
     phase.running_cost = running_cost;
     phase.duration = task.durations[j];
     phase.steps = std::max(1, static_cast<int>(std::lround(task.durations[j] / task.step)));
@@ -179,7 +195,7 @@ HybridProblem MakeBrachiationProblem(const BrachiationParameters& parameters,
         MakeGripperTargetCost(parameters.links(mode), task.bar_distances[j],
                               j + 1 < phases ? task.via_weights : task.terminal_weights);
     if (j + 1 < phases) {
-      problem.switches.push_back(Switch{jump, target});  // via cost on the pre-grasp state
+      problem.switches.push_back(Switch{mode - 1, target});  // via cost on the pre-grasp state
     } else {
       problem.terminal_cost = target;
     }

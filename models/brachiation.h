@@ -309,6 +309,11 @@ std::shared_ptr<const BrachiationEffortCost> MakeBrachiationEffortCost(
 std::shared_ptr<const GripperTargetCost> MakeGripperTargetCost(
     const BrachiationLinkParameters& links, double distance, const Eigen::Vector4d& weights);
 
+// The system: modes 1 and 2 (indices 0, 1: which link holds the bar), and the grasp from each
+// to the other (transition i leaves mode i + 1) with the grasp jump; no guards (the swings
+// end at their instants).
+std::shared_ptr<const HybridSystem> MakeBrachiationSystem(const BrachiationParameters& parameters);
+
 // The multi-swing task (39): one phase per bar, modes 1, 2, 1, 2, ... (the links swap after
 // each grasp), a grasp jump and a via cost at every switch, the terminal cost at the last bar,
 // w_T on the first phase's duration, the command bounds in every phase, nominal control zero

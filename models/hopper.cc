@@ -41,7 +41,35 @@ EventSimulatorOptions PassiveRunOptions(double horizon) {
   return options;
 }
 
+// The guards as functors for AutoDiffGuard.
+struct TouchdownGuardFunction {
+  HopperParameters params;
+  template <typename T>
+  T operator()(const T* x) const {
+    return HopperTouchdownGuard(params, x);
+  }
+};
+struct LiftoffGuardFunction {
+  HopperParameters params;
+  template <typename T>
+  T operator()(const T* x) const {
+    return HopperLiftoffGuard(params, x);
+  }
+};
+
 }  // namespace
+
+std::shared_ptr<const Guard> MakeHopperTouchdownGuard(const HopperParameters& params) {
+  params.Validate();
+  return std::make_shared<AutoDiffGuard<TouchdownGuardFunction, kStates>>(
+      TouchdownGuardFunction{params});
+}
+
+std::shared_ptr<const Guard> MakeHopperLiftoffGuard(const HopperParameters& params) {
+  params.Validate();
+  return std::make_shared<AutoDiffGuard<LiftoffGuardFunction, kStates>>(
+      LiftoffGuardFunction{params});
+}
 
 void HopperParameters::Validate() const {
   CheckPositive("hopper m_b", m_b);
@@ -243,11 +271,10 @@ HybridProblem MakeHopperProblem(const HopperParameters& params, const HopperTask
   const double stance_duration = task.stance_duration.value_or(initial.stance_time);
 
   const auto running_cost = MakeHopperControlCost(task.R);
-  auto make_phase = [&](const std::string& name, std::shared_ptr<const Dynamics> dynamics,
-                        double duration) {
+  auto make_phase = [&](const std::string& name, int mode, double duration) {
     Phase phase;
     phase.name = name;
-    phase.dynamics = std::move(dynamics);
+    phase.mode = mode;
     phase.running_cost = running_cost;
     phase.duration = duration;
     phase.steps = StepsFor(duration, task.dt);
@@ -258,15 +285,14 @@ HybridProblem MakeHopperProblem(const HopperParameters& params, const HopperTask
   };
 
   HybridProblem problem;
+  problem.system = MakeHopperSystem(params);
   problem.initial_state = initial.state;
   problem.initial_time = 0.0;
-  problem.phases.push_back(make_phase(
-      "flight", std::make_shared<HopperFlight>(HopperFlightModel{params}), flight_duration));
-  problem.phases.push_back(make_phase(
-      "stance", std::make_shared<HopperStance>(HopperStanceModel{params}), stance_duration));
+  problem.phases.push_back(make_phase("flight", kHopperFlight, flight_duration));
+  problem.phases.push_back(make_phase("stance", kHopperStance, stance_duration));
 
   Switch touchdown;
-  touchdown.jump = std::make_shared<HopperTouchdownJump>(HopperTouchdownMap{params});
+  touchdown.transition = kHopperTouchdown;
   touchdown.via_cost =
       std::make_shared<WeightedResidualPointCost<HopperTouchdownResidual, kStates, 2>>(
           HopperTouchdownResidual{params}, Eigen::Vector2d(task.Q_T1_1, task.Q_T1_2));
@@ -282,31 +308,39 @@ HybridProblem MakeHopperProblem(const HopperParameters& params, const HopperTask
   return MakeHopperProblem(params, task, ComputePassiveInitialCondition(params, task));
 }
 
-EventSimulator MakeHopperSimulator(const HopperParameters& params,
-                                   const EventSimulatorOptions& options) {
+std::shared_ptr<const HybridSystem> MakeHopperSystem(const HopperParameters& params) {
   params.Validate();
-  std::vector<SimulatedMode> modes(2);
-  modes[kHopperFlight] = {"flight", std::make_shared<HopperFlight>(HopperFlightModel{params})};
-  modes[kHopperStance] = {"stance", std::make_shared<HopperStance>(HopperStanceModel{params})};
+  auto system = std::make_shared<HybridSystem>();
+  system->modes.resize(2);
+  system->modes[kHopperFlight] = {"flight",
+                                  std::make_shared<HopperFlight>(HopperFlightModel{params})};
+  system->modes[kHopperStance] = {"stance",
+                                  std::make_shared<HopperStance>(HopperStanceModel{params})};
 
-  std::vector<ModeTransition> transitions(2);
-  ModeTransition& touchdown = transitions[kHopperTouchdown];
+  system->transitions.resize(2);
+  Transition& touchdown = system->transitions[kHopperTouchdown];
   touchdown.name = "touchdown";
   touchdown.from_mode = kHopperFlight;
   touchdown.to_mode = kHopperStance;
-  touchdown.guard = [params](const Vector& x) { return HopperTouchdownGuard(params, x.data()); };
+  touchdown.guard = MakeHopperTouchdownGuard(params);
   touchdown.direction = CrossingDirection::kFalling;
-  touchdown.reset = std::make_shared<HopperTouchdownJump>(HopperTouchdownMap{params});
+  touchdown.jump = std::make_shared<HopperTouchdownJump>(HopperTouchdownMap{params});
 
-  ModeTransition& liftoff = transitions[kHopperLiftoff];
+  Transition& liftoff = system->transitions[kHopperLiftoff];
   liftoff.name = "lift-off";
   liftoff.from_mode = kHopperStance;
   liftoff.to_mode = kHopperFlight;
-  liftoff.guard = [params](const Vector& x) { return HopperLiftoffGuard(params, x.data()); };
+  liftoff.guard = MakeHopperLiftoffGuard(params);
   liftoff.direction = CrossingDirection::kRising;
-  liftoff.reset = MakeHopperLiftoffJump();
+  liftoff.jump = MakeHopperLiftoffJump();
   liftoff.completes_cycle = true;
-  return EventSimulator(std::move(modes), std::move(transitions), options);
+  system->Validate();
+  return system;
+}
+
+EventSimulator MakeHopperSimulator(const HopperParameters& params,
+                                   const EventSimulatorOptions& options) {
+  return EventSimulator(MakeHopperSystem(params), options);
 }
 
 std::shared_ptr<const RunningCost> MakeHopperControlCost(const Eigen::Vector4d& R) {
@@ -325,28 +359,6 @@ Eigen::Vector4d HopperBrysonWeights(const HopperTaskParameters& task) {
     R[i] = 1.0 / (range * range);
   }
   return R;
-}
-
-CycleEvents MakeHopperCycleEvents(const HopperParameters& params, const Trajectory& cycle) {
-  CheckSize("hopper cycle phases", cycle.phases.size(), 2);
-  auto gradient = [&params](auto guard, const Vector& x) {
-    CheckSize("hopper cycle state", x.size(), kStates);
-    double g;
-    Matrix jacobian;
-    EvaluateWithJacobian<kStates, 1>([&](const auto* z, auto* y) { y[0] = guard(params, z); },
-                                     x.data(), &g, &jacobian);
-    return Vector(jacobian.row(0).transpose());
-  };
-  CycleEvents events;
-  events.switch_guard_gradients = {
-      gradient([](const auto& p, const auto* z) { return HopperTouchdownGuard(p, z); },
-               cycle.phases[0].x.back())};
-  events.end_guard_gradient =
-      gradient([](const auto& p, const auto* z) { return HopperLiftoffGuard(p, z); },
-               cycle.phases[1].x.back());
-  Vector unused;
-  MakeHopperLiftoffJump()->Evaluate(cycle.phases[1].x.back(), &unused, &events.closure_jacobian);
-  return events;
 }
 
 FallPredicate MakeHopperFallPredicate(const HopperFallLimits& limits) {

@@ -41,6 +41,7 @@
 #include <optional>
 
 #include "hybrid/event_simulator.h"
+#include "hybrid/guard.h"
 #include "hybrid/jumps.h"
 #include "hybrid/periodic_gains.h"
 #include "hybrid/problem.h"
@@ -325,6 +326,9 @@ template <typename T>
 T HopperLiftoffGuard(const HopperParameters& p, const T* x) {
   return x[hopper::kR] - p.r0;
 }
+// The two guards as Guard objects (exact gradients by automatic differentiation).
+std::shared_ptr<const Guard> MakeHopperTouchdownGuard(const HopperParameters& params);
+std::shared_ptr<const Guard> MakeHopperLiftoffGuard(const HopperParameters& params);
 
 struct HopperInitialCondition {
   Vector state;                      // The lift-off state x0 (flight mode).
@@ -350,9 +354,9 @@ struct HopperInitialCondition {
 HopperInitialCondition ComputePassiveInitialCondition(const HopperParameters& params,
                                                       const HopperTaskParameters& task);
 
-// One cycle: phase 0 flight (0..T_1), phase 1 stance (T_1..T_f), switch 0 the touchdown map
-// with via cost Q_T1,1 y_foot^2 + Q_T1,2 mu^2 on the pre-jump state; terminal cost
-// (x(T_f) - x0)' Q_Tf (x(T_f) - x0); running cost u' R u; bounds; nominal control
+// One cycle on MakeHopperSystem(params): phase 0 flight (0..T_1), phase 1 stance (T_1..T_f),
+// switch 0 the touchdown with via cost Q_T1,1 y_foot^2 + Q_T1,2 mu^2 on the pre-jump state;
+// terminal cost (x(T_f) - x0)' Q_Tf (x(T_f) - x0); running cost u' R u; bounds; nominal control
 // [0, 0, k_h, k_r]; steps = round(duration / dt) (at least 1). Validated before returning.
 HybridProblem MakeHopperProblem(const HopperParameters& params, const HopperTaskParameters& task,
                                 const HopperInitialCondition& initial);
@@ -360,10 +364,13 @@ HybridProblem MakeHopperProblem(const HopperParameters& params, const HopperTask
 HybridProblem MakeHopperProblem(const HopperParameters& params = {},
                                 const HopperTaskParameters& task = {});
 
-// Event-based hopper for multi-cycle runs: modes {flight, stance}; transitions touchdown
-// (flight -> stance, y_foot falling, touchdown map) and lift-off (stance -> flight, r - r0
-// rising, rd = 0, completes a cycle). Transition indices: kHopperTouchdown, kHopperLiftoff.
+// The hopper as a hybrid system, the one description the problem and the event simulator
+// share: modes {flight, stance} (HopperMode); transitions touchdown (flight -> stance, y_foot
+// falling, the touchdown map) and lift-off (stance -> flight, r - r0 rising, rd = 0, completes
+// a cycle), at the indices kHopperTouchdown, kHopperLiftoff.
 enum HopperTransition : int { kHopperTouchdown = 0, kHopperLiftoff = 1 };
+std::shared_ptr<const HybridSystem> MakeHopperSystem(const HopperParameters& params = {});
+// EventSimulator(MakeHopperSystem(params), options).
 EventSimulator MakeHopperSimulator(const HopperParameters& params,
                                    const EventSimulatorOptions& options = {});
 
@@ -373,11 +380,6 @@ std::shared_ptr<const RunningCost> MakeHopperControlCost(const Eigen::Vector4d& 
 // u_i,max^2 with u_i,max the larger |bound| of control i, so every control costs 1 at its largest
 // value. Throws std::invalid_argument if a control's bounds are both 0 or infinite.
 Eigen::Vector4d HopperBrysonWeights(const HopperTaskParameters& task);
-
-// The hopping cycle's events for ComputePeriodicGains: touchdown ends the flight (phase 0) and
-// lift-off ends the stance, then the lift-off reset starts the next cycle; guard gradients at
-// the cycle's nominal states (a trajectory of MakeHopperProblem's problem).
-CycleEvents MakeHopperCycleEvents(const HopperParameters& params, const Trajectory& cycle);
 
 // Fall detection. ASSUMED thresholds (not in the paper).
 struct HopperFallLimits {

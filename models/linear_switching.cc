@@ -31,9 +31,31 @@ void LinearSwitchingParameters::Validate() const {
   }
 }
 
+std::shared_ptr<const HybridSystem> MakeLinearSwitchingSystem(const LinearSwitchingParameters& p) {
+  p.Validate();
+  auto system = std::make_shared<HybridSystem>();
+  for (int j = 0; j < 3; ++j) {
+    system->AddMode("mode " + std::to_string(j + 1),
+                    std::make_shared<LinearOscillator>(LinearOscillatorModel{p.stiffness[j]}));
+  }
+  const Matrix Gamma = Eigen::Vector2d(p.jump_diagonal[0], p.jump_diagonal[1]).asDiagonal();
+  const auto jump = std::make_shared<AffineJump>(Gamma, Vector::Zero(2));
+  for (int j = 0; j < 2; ++j) {
+    Transition t;
+    t.name = "switch " + std::to_string(j + 1);
+    t.from_mode = j;
+    t.to_mode = j + 1;
+    t.jump = jump;
+    system->AddTransition(t);
+  }
+  system->Validate();
+  return system;
+}
+
 HybridProblem MakeLinearSwitchingProblem(const LinearSwitchingParameters& p) {
   p.Validate();
   HybridProblem problem;
+  problem.system = MakeLinearSwitchingSystem(p);
   problem.initial_state = p.initial_state;
   const auto effort = std::make_shared<QuadraticRunningCost>(
       Matrix::Zero(2, 2), Vector::Zero(2), Matrix::Constant(1, 1, p.control_weight),
@@ -41,18 +63,16 @@ HybridProblem MakeLinearSwitchingProblem(const LinearSwitchingParameters& p) {
   for (int j = 0; j < 3; ++j) {
     Phase phase;
     phase.name = "mode " + std::to_string(j + 1);
-    phase.dynamics = std::make_shared<LinearOscillator>(LinearOscillatorModel{p.stiffness[j]});
+    phase.mode = j;
     phase.running_cost = effort;
     phase.duration = p.durations[j];
     phase.steps = std::max(1, static_cast<int>(std::lround(p.durations[j] / p.step)));
     problem.phases.push_back(phase);
   }
-  const Matrix Gamma = Eigen::Vector2d(p.jump_diagonal[0], p.jump_diagonal[1]).asDiagonal();
-  const auto jump = std::make_shared<AffineJump>(Gamma, Vector::Zero(2));
   const Matrix via_Q = Eigen::Vector2d(p.via_weight, 0.0).asDiagonal();  // velocity free
   for (int j = 0; j < 2; ++j) {
     Switch s;
-    s.jump = jump;
+    s.transition = j;
     s.via_cost = std::make_shared<QuadraticPointCost>(via_Q, Eigen::Vector2d(p.via_targets[j], 0));
     problem.switches.push_back(s);
   }

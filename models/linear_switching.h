@@ -49,6 +49,12 @@ struct LinearSwitchingParameters {
 };
 
 // The three-phase problem; each phase gets round(duration / step) steps (at least 1).
+// The system: modes 1..3 (the oscillators k_1..k_3, indices 0..2), transitions 1 -> 2 and
+// 2 -> 3 (indices 0, 1) with the jump Gamma and no guard (the paper switches at instants).
+std::shared_ptr<const HybridSystem> MakeLinearSwitchingSystem(
+    const LinearSwitchingParameters& parameters = {});
+// The problem of Table I on that system: each mode once, in order, with the via points and the
+// terminal target.
 HybridProblem MakeLinearSwitchingProblem(const LinearSwitchingParameters& parameters = {});
 
 }  // namespace multiphase

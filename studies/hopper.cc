@@ -117,8 +117,8 @@ class CycleFeedbackLaw {
       : cycle_(cycle), zero_x_(zero_x), gain_scale_(gain_scale), extrapolate_(extrapolate) {
     for (int j = 0; j < cycle.problem.phase_count(); ++j) {
       Vector f;
-      cycle.problem.phases[j].dynamics->Evaluate(cycle.phases[j].x.back(), cycle.phases[j].u.back(),
-                                                 &f, nullptr, nullptr);
+      cycle.problem.dynamics(j).Evaluate(cycle.phases[j].x.back(), cycle.phases[j].u.back(), &f,
+                                         nullptr, nullptr);
       final_flows_.push_back(f);
     }
   }
@@ -821,14 +821,12 @@ int Main(int argc, char** argv) {
       const Cycle& c = *one_cycle[d];
       designs[0].cycles.push_back(c);
       const Trajectory trajectory = TrajectoryOf(c);
-      const CycleEvents events = MakeHopperCycleEvents(params, trajectory);
+      const CycleEvents events = MakeCycleEvents(c.problem, trajectory, kHopperLiftoff);
       const Linearization own = LinearizeCycle(c.problem, trajectory, &solver.evaluator());
       // The one-cycle gains' lift-off-to-lift-off map in the time-based model they were designed
       // in (< 1: they stabilize the cycle repeated with switches at their instants), and in the
       // event-based one.
-      CycleEvents time_based;
-      time_based.switch_guard_gradients = {Vector()};
-      time_based.closure_jacobian = events.closure_jacobian;
+      const CycleEvents time_based = events.TimeBased();
       const std::string id = "hop.multicycle." + std::string(kDesigns[d]);
       const double time_radius =
           LiftoffRadius(ClosedLoopCycleMap(c.problem, trajectory, own, time_based, c.gains));

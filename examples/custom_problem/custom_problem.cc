@@ -24,12 +24,22 @@ int main() {
       mp::Matrix::Zero(2, 2), mp::Vector::Zero(2), mp::Matrix::Constant(1, 1, 0.01),
       mp::Vector::Zero(1));
 
+  // The system: one mode (the cart), one transition (the bounce, back into the same mode).
+  auto system = std::make_shared<mp::HybridSystem>();
+  system->AddMode("cart", cart);
+  mp::Transition bounce;
+  bounce.name = "bounce";
+  bounce.jump = std::make_shared<mp::AffineJump>(Eigen::Vector2d(1.0, -0.8).asDiagonal(),
+                                                 mp::Vector::Zero(2));
+  system->AddTransition(bounce);
+
   mp::HybridProblem problem;
+  problem.system = system;
   problem.initial_state = Eigen::Vector2d(0.0, 0.0);
   for (const char* name : {"to the wall", "back"}) {
     mp::Phase phase;
     phase.name = name;
-    phase.dynamics = cart;
+    phase.mode = 0;
     phase.running_cost = effort;
     phase.steps = 100;
     phase.duration = 1.0;
@@ -38,12 +48,11 @@ int main() {
     phase.control_upper = mp::Vector::Constant(1, 5.0);
     problem.phases.push_back(phase);
   }
-  mp::Switch bounce;
-  bounce.jump = std::make_shared<mp::AffineJump>(Eigen::Vector2d(1.0, -0.8).asDiagonal(),
-                                                 mp::Vector::Zero(2));
-  bounce.via_cost = std::make_shared<mp::QuadraticPointCost>(  // reach the wall at x = 1
+  mp::Switch impact;
+  impact.transition = 0;
+  impact.via_cost = std::make_shared<mp::QuadraticPointCost>(  // reach the wall at x = 1
       Eigen::Vector2d(1000.0, 0.0).asDiagonal(), Eigen::Vector2d(1.0, 0.0));
-  problem.switches.push_back(bounce);
+  problem.switches.push_back(impact);
   problem.terminal_cost = std::make_shared<mp::QuadraticPointCost>(
       1000.0 * mp::Matrix::Identity(2, 2), Eigen::Vector2d(0.0, 0.0));
 

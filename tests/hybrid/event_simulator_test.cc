@@ -42,6 +42,19 @@ EventControlLaw ZeroLaw(int m = 1) {
   return [m](int, double, const Vector&) { return Vector::Zero(m); };
 }
 
+std::shared_ptr<const HybridSystem> SystemOf(std::vector<Mode> modes,
+                                             std::vector<Transition> transitions = {}) {
+  auto system = std::make_shared<HybridSystem>();
+  system->modes = std::move(modes);
+  system->transitions = std::move(transitions);
+  return system;
+}
+
+// g = y on the states [y, v].
+std::shared_ptr<const Guard> HeightGuard() {
+  return std::make_shared<AffineGuard>(Eigen::Vector2d(1.0, 0.0), 0.0);
+}
+
 Vector State(double y, double v) {
   Vector x(2);
   x << y, v;
@@ -59,16 +72,16 @@ EventSimulatorOptions TightOptions() {
 // A ball bouncing on y = 0 with restitution e.
 EventSimulator BouncingBall(double restitution, const EventSimulatorOptions& options,
                             CrossingDirection direction = CrossingDirection::kFalling) {
-  std::vector<SimulatedMode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})}};
-  ModeTransition bounce;
+  std::vector<Mode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})}};
+  Transition bounce;
   bounce.name = "bounce";
-  bounce.guard = [](const Vector& x) { return x[0]; };
+  bounce.guard = HeightGuard();
   bounce.direction = direction;
   Matrix Gamma(2, 2);
   Gamma << 1, 0, 0, -restitution;
-  bounce.reset = std::make_shared<AffineJump>(Gamma, Vector::Zero(2));
+  bounce.jump = std::make_shared<AffineJump>(Gamma, Vector::Zero(2));
   bounce.completes_cycle = true;
-  return EventSimulator(modes, {bounce}, options);
+  return EventSimulator(SystemOf(modes, {bounce}), options);
 }
 
 TEST(EventSimulator, FallingMassCrossesAtTheExactTime) {
@@ -120,12 +133,11 @@ TEST(EventSimulator, CrossingOnASampleInstantFires) {
   EventSimulatorOptions options = TightOptions();
   options.control_interval = 0.25;
   options.max_events = 1;
-  std::vector<SimulatedMode> modes = {
-      {"slide", std::make_shared<PointMass>(PointMassModel{0.0, 1.0})}};
-  ModeTransition hit;
-  hit.guard = [](const Vector& x) { return x[0]; };
+  std::vector<Mode> modes = {{"slide", std::make_shared<PointMass>(PointMassModel{0.0, 1.0})}};
+  Transition hit;
+  hit.guard = HeightGuard();
   hit.direction = CrossingDirection::kFalling;
-  const EventSimulator simulator(modes, {hit}, options);
+  const EventSimulator simulator(SystemOf(modes, {hit}), options);
   const SimulationResult r = simulator.Simulate(0, State(0.5, -1.0), ZeroLaw());
   ASSERT_EQ(r.events.size(), 1u) << r.BriefReport();
   EXPECT_NEAR(r.events[0].time, 0.5, 1e-10);
@@ -168,9 +180,8 @@ TEST(EventSimulator, SampleIntervalThinsTheRecord) {
   options.control_interval = 0.01;
   options.sample_interval = 0.05;
   options.max_time = 0.5;
-  std::vector<SimulatedMode> modes = {
-      {"free", std::make_shared<PointMass>(PointMassModel{0.0, 1.0})}};
-  const EventSimulator simulator(modes, {}, options);
+  std::vector<Mode> modes = {{"free", std::make_shared<PointMass>(PointMassModel{0.0, 1.0})}};
+  const EventSimulator simulator(SystemOf(modes, {}), options);
   const SimulationResult r = simulator.Simulate(0, State(0.0, 1.0), ZeroLaw());
   EXPECT_EQ(r.termination, SimulationTermination::kTimeLimit);
   EXPECT_DOUBLE_EQ(r.final_time, 0.5);
@@ -185,12 +196,11 @@ TEST(EventSimulator, SampleIntervalThinsTheRecord) {
 
 TEST(EventSimulator, ForcePulsesChangeVelocityByImpulseOverMass) {
   const double mass = 2.5;
-  std::vector<SimulatedMode> modes = {
-      {"free", std::make_shared<PointMass>(PointMassModel{0.0, mass})}};
+  std::vector<Mode> modes = {{"free", std::make_shared<PointMass>(PointMassModel{0.0, mass})}};
   EventSimulatorOptions options = TightOptions();
   options.control_interval = 0.01;
   options.max_time = 1.0;
-  const EventSimulator simulator(modes, {}, options);
+  const EventSimulator simulator(SystemOf(modes, {}), options);
   // One pulse with edges between samples, one starting on a sample, and an overlap.
   const std::vector<ForcePulse> pulses = {{0.1234, 0.0567, Vector::Constant(1, 150.0)},
                                           {0.4, 0.05, Vector::Constant(1, -250.0)},
@@ -228,8 +238,8 @@ TEST(EventSimulator, ForcePulsesChangeVelocityByImpulseOverMass) {
 TEST(EventSimulator, FallPredicateEndsTheRun) {
   EventSimulatorOptions options = TightOptions();
   options.control_interval = 1e-3;
-  std::vector<SimulatedMode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})}};
-  const EventSimulator simulator(modes, {}, options);
+  std::vector<Mode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})}};
+  const EventSimulator simulator(SystemOf(modes, {}), options);
   const FallPredicate low = [](int, double, const Vector& x) { return x[0] < 0.5; };
   const SimulationResult r = simulator.Simulate(0, State(1.0, 0.0), ZeroLaw(), {}, low);
   EXPECT_EQ(r.termination, SimulationTermination::kFall) << r.BriefReport();
@@ -243,19 +253,19 @@ TEST(EventSimulator, FallPredicateEndsTheRun) {
 TEST(EventSimulator, ModesMayChangeStateSize) {
   // Mode 0: a falling mass [y, v]; on y = 0 it becomes mode 1, a 1-state decay z' = -z + u
   // started from z = v (the impact speed).
-  std::vector<SimulatedMode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})},
-                                      {"decay", std::make_shared<BlowUp>(BlowUpModel{})}};
-  ModeTransition land;
+  std::vector<Mode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})},
+                             {"decay", std::make_shared<BlowUp>(BlowUpModel{})}};
+  Transition land;
   land.from_mode = 0;
   land.to_mode = 1;
-  land.guard = [](const Vector& x) { return x[0]; };
+  land.guard = HeightGuard();
   land.direction = CrossingDirection::kFalling;
   Matrix Gamma(1, 2);
   Gamma << 0, -1e-3;  // z = -1e-3 v: small and positive; z' = z^2 stays tame
-  land.reset = std::make_shared<AffineJump>(Gamma, Vector::Zero(1));
+  land.jump = std::make_shared<AffineJump>(Gamma, Vector::Zero(1));
   EventSimulatorOptions options = TightOptions();
   options.max_time = 1.0;
-  const EventSimulator simulator(modes, {land}, options);
+  const EventSimulator simulator(SystemOf(modes, {land}), options);
   const SimulationResult r = simulator.Simulate(0, State(0.5, 0.0), ZeroLaw());
   ASSERT_EQ(r.termination, SimulationTermination::kTimeLimit) << r.BriefReport();
   ASSERT_EQ(r.events.size(), 1u);
@@ -266,11 +276,11 @@ TEST(EventSimulator, ModesMayChangeStateSize) {
 }
 
 TEST(EventSimulator, NumericalFailureIsRecordedNotThrown) {
-  std::vector<SimulatedMode> modes = {{"blow-up", std::make_shared<BlowUp>(BlowUpModel{})}};
+  std::vector<Mode> modes = {{"blow-up", std::make_shared<BlowUp>(BlowUpModel{})}};
   EventSimulatorOptions options = TightOptions();
   options.max_time = 2.0;
   options.control_interval = 0.5;
-  const EventSimulator simulator(modes, {}, options);
+  const EventSimulator simulator(SystemOf(modes, {}), options);
   SimulationResult r;
   ASSERT_NO_THROW(r = simulator.Simulate(0, Vector::Constant(1, 1.0), ZeroLaw()));
   EXPECT_EQ(r.termination, SimulationTermination::kNumericalFailure) << r.BriefReport();
@@ -292,9 +302,9 @@ void ExpectInvalidOption(const std::string& option, const EventSimulatorOptions&
   std::string error;
   EXPECT_FALSE(options.IsValid(&error)) << option;
   EXPECT_NE(error.find(option), std::string::npos) << error;
-  std::vector<SimulatedMode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})}};
+  std::vector<Mode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})}};
   try {
-    EventSimulator simulator(modes, {}, options);
+    EventSimulator simulator(SystemOf(modes, {}), options);
     ADD_FAILURE() << "no exception for " << option;
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find(option), std::string::npos) << e.what();
@@ -361,48 +371,59 @@ class ShortReset : public JumpMap {
 };
 
 TEST(EventSimulator, AWronglySizedResetThrowsNamingTheTransition) {
-  std::vector<SimulatedMode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})}};
-  ModeTransition bounce;
+  std::vector<Mode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})}};
+  Transition bounce;
   bounce.name = "bounce";
-  bounce.guard = [](const Vector& x) { return x[0]; };
+  bounce.guard = HeightGuard();
   bounce.direction = CrossingDirection::kFalling;
-  bounce.reset = std::make_shared<ShortReset>();
-  const EventSimulator simulator(modes, {bounce}, TightOptions());
+  bounce.jump = std::make_shared<ShortReset>();
+  const EventSimulator simulator(SystemOf(modes, {bounce}), TightOptions());
   try {
     simulator.Simulate(0, State(1.0, 0.0), ZeroLaw());
     ADD_FAILURE() << "no exception";
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(),
-                 "transition 0 (bounce) reset JumpMap::Evaluate: x_plus has size 1: expected 2");
+                 "transition 0 (bounce) jump JumpMap::Evaluate: x_plus has size 1: expected 2");
   }
 }
 
 TEST(EventSimulator, InconsistentSystemsThrow) {
   const auto air = std::make_shared<PointMass>(PointMassModel{});
   const auto decay = std::make_shared<BlowUp>(BlowUpModel{});
-  auto guard = [](const Vector& x) { return x[0]; };
-  EXPECT_THROW(EventSimulator({}, {}), std::invalid_argument);
-  EXPECT_THROW(EventSimulator({{"none", nullptr}}, {}), std::invalid_argument);
-  ModeTransition bad_mode;
+  const auto guard = HeightGuard();
+  EXPECT_THROW(EventSimulator(nullptr), std::invalid_argument);
+  EXPECT_THROW(EventSimulator(SystemOf({})), std::invalid_argument);
+  EXPECT_THROW(EventSimulator(SystemOf({{"none", nullptr}})), std::invalid_argument);
+  Transition bad_mode;
   bad_mode.to_mode = 3;
   bad_mode.guard = guard;
   try {
-    EventSimulator({{"air", air}}, {bad_mode});
+    EventSimulator(SystemOf({{"air", air}}, {bad_mode}));
     ADD_FAILURE() << "no exception";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("to_mode = 3"), std::string::npos) << e.what();
   }
-  ModeTransition no_guard;
-  EXPECT_THROW(EventSimulator({{"air", air}}, {no_guard}), std::invalid_argument);
+  Transition no_guard;
+  no_guard.name = "instant";
+  try {
+    EventSimulator(SystemOf({{"air", air}}, {no_guard}));
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(),
+                 "transition 0 (instant) has no guard: the event simulator needs one on every "
+                 "transition");
+  }
   // Identity reset between modes of sizes 2 and 1.
-  ModeTransition sizes;
+  Transition sizes;
   sizes.to_mode = 1;
   sizes.guard = guard;
-  EXPECT_THROW(EventSimulator({{"air", air}, {"decay", decay}}, {sizes}), std::invalid_argument);
-  sizes.reset = std::make_shared<AffineJump>(AffineJump::Identity(2));
-  EXPECT_THROW(EventSimulator({{"air", air}, {"decay", decay}}, {sizes}), std::invalid_argument);
+  EXPECT_THROW(EventSimulator(SystemOf({{"air", air}, {"decay", decay}}, {sizes})),
+               std::invalid_argument);
+  sizes.jump = std::make_shared<AffineJump>(AffineJump::Identity(2));
+  EXPECT_THROW(EventSimulator(SystemOf({{"air", air}, {"decay", decay}}, {sizes})),
+               std::invalid_argument);
 
-  const EventSimulator simulator({{"air", air}}, {});
+  const EventSimulator simulator(SystemOf({{"air", air}}));
   EXPECT_THROW(simulator.Simulate(1, State(0, 0), ZeroLaw()), std::invalid_argument);
   EXPECT_THROW(simulator.Simulate(0, Vector::Zero(3), ZeroLaw()), std::invalid_argument);
   EXPECT_THROW(simulator.Simulate(0, State(NAN, 0), ZeroLaw()), std::invalid_argument);

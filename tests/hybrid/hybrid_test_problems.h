@@ -5,6 +5,8 @@
 #include <cmath>
 #include <memory>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "hybrid/problem.h"
 #include "models/test_models.h"
@@ -25,21 +27,31 @@ struct PendulumImpact {
 // Two pendulum phases with different damping, a nonlinear jump between them, a via point on
 // the angle and a terminal target: a nonlinear problem with a nonlinear jump.
 inline HybridProblem PendulumSwingProblem(int steps_per_phase = 100) {
+  auto system = std::make_shared<HybridSystem>();
+  Transition impact;
+  impact.name = "impact";
+  impact.jump = std::make_shared<AutoDiffJump<PendulumImpact, 2>>(PendulumImpact{});
+  for (double damping : {0.1, 0.5}) {
+    impact.to_mode =
+        system->AddMode("damping " + std::to_string(damping),
+                        std::make_shared<DampedPendulum>(DampedPendulumModel{9.81, damping, 1.0}));
+  }
+  system->AddTransition(impact);
   HybridProblem problem;
+  problem.system = system;
   problem.initial_state = Eigen::Vector2d(0.0, 0.0);
   const auto effort =
       std::make_shared<QuadraticRunningCost>(0.01 * Matrix::Identity(2, 2), Vector::Zero(2),
                                              Matrix::Constant(1, 1, 0.05), Vector::Zero(1));
-  for (double damping : {0.1, 0.5}) {
+  for (int mode : {0, 1}) {
     Phase p;
-    p.dynamics = std::make_shared<DampedPendulum>(DampedPendulumModel{9.81, damping, 1.0});
+    p.mode = mode;
     p.running_cost = effort;
     p.steps = steps_per_phase;
     p.duration = 1.0;
     problem.phases.push_back(p);
   }
   Switch s;
-  s.jump = std::make_shared<AutoDiffJump<PendulumImpact, 2>>(PendulumImpact{});
   s.via_cost = std::make_shared<QuadraticPointCost>(Eigen::Vector2d(100.0, 0.0).asDiagonal(),
                                                     Eigen::Vector2d(1.0, 0.0));
   problem.switches.push_back(s);
@@ -72,11 +84,22 @@ class FaultyDynamics : public Dynamics {
   Fault fault_;
 };
 
-// The problem with phase `phase`'s dynamics wrapped in FaultyDynamics.
+// The problem with the dynamics of phase `phase`'s mode wrapped in FaultyDynamics (on a copy
+// of the system, which becomes the problem's own).
 inline HybridProblem WithFaultyDynamics(HybridProblem problem, int phase,
                                         FaultyDynamics::Fault fault) {
-  problem.phases[phase].dynamics =
-      std::make_shared<FaultyDynamics>(problem.phases[phase].dynamics, fault);
+  auto system = std::make_shared<HybridSystem>(*problem.system);
+  Mode& mode = system->modes[problem.phases[phase].mode];
+  mode.dynamics = std::make_shared<FaultyDynamics>(mode.dynamics, fault);
+  problem.system = system;
+  return problem;
+}
+
+// The problem with switch `j`'s jump replaced (on a copy of the system): null is the identity.
+inline HybridProblem WithJump(HybridProblem problem, int j, std::shared_ptr<const JumpMap> jump) {
+  auto system = std::make_shared<HybridSystem>(*problem.system);
+  system->transitions[problem.transition_index(j)].jump = std::move(jump);
+  problem.system = system;
   return problem;
 }
 

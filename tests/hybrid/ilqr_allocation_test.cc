@@ -30,13 +30,16 @@ struct Rotor {
 };
 
 HybridProblem RotorProblem() {
+  auto system = std::make_shared<HybridSystem>();
+  system->AddMode("rotor", std::make_shared<AutoDiffDynamics<Rotor, 3, 1>>(Rotor{}));
+  system->AddTransition(Transition{});  // back into the same mode, identity jump
   HybridProblem problem;
+  problem.system = system;
   problem.initial_state = Vector::Zero(3);
   const auto cost = std::make_shared<QuadraticRunningCost>(
       0.01 * Matrix::Identity(3, 3), Vector::Zero(3), Matrix::Constant(1, 1, 0.1), Vector::Zero(1));
   for (int j = 0; j < 2; ++j) {
     Phase phase;
-    phase.dynamics = std::make_shared<AutoDiffDynamics<Rotor, 3, 1>>(Rotor{});
     phase.running_cost = cost;
     phase.steps = 60;
     phase.duration = 1.0;

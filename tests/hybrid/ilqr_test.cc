@@ -188,9 +188,16 @@ TEST(HybridIlqr, IdentityJumpReproducesTheProblemWithoutASwitch) {
   HybridProblem split = testing::PendulumSwingProblem(50);
   split.phases[1] = split.phases[0];
   split.switches[0].via_cost = nullptr;
+  // A transition from the first mode back into it: an identity jump, or none (also identity).
+  auto system = std::make_shared<HybridSystem>(*split.system);
+  Transition same;
+  same.jump = std::make_shared<AffineJump>(AffineJump::Identity(2));
+  split.switches[0].transition = system->AddTransition(same);
   HybridProblem with_identity = split;
-  with_identity.switches[0].jump = std::make_shared<AffineJump>(AffineJump::Identity(2));
-  split.switches[0].jump = nullptr;  // null means identity too
+  with_identity.system = system;
+  auto without_jump = std::make_shared<HybridSystem>(*system);
+  without_jump->transitions.back().jump = nullptr;
+  split.system = without_jump;
   HybridProblem whole = split;
   whole.phases.resize(1);
   whole.phases[0].steps = 100;
@@ -450,8 +457,8 @@ struct NormResidual {  // |x|: its gradient at 0 is 0/0
 TEST(HybridIlqrFailures, NaNDerivativesAnywhereAreAFailureNamingTheTerm) {
   // From x0 = 0 under u = 0 the linear problem stays at x = 0: at every switch and at the end.
   HybridProblem problem = MakeLinearSwitchingProblem();
-  problem.switches[0].jump =
-      std::make_shared<AutoDiffJump<AbsoluteValueJump, 2>>(AbsoluteValueJump{});
+  problem = testing::WithJump(
+      problem, 0, std::make_shared<AutoDiffJump<AbsoluteValueJump, 2>>(AbsoluteValueJump{}));
   IlqrSummary s = SolveWith("euler", problem);
   EXPECT_EQ(s.termination, IlqrTermination::kFailure) << s.BriefReport();
   EXPECT_TRUE(Contains(s.message, "linearization failed: switch 0: jump Jacobian[0,0] = "));
@@ -515,7 +522,7 @@ class OversizedHessianCost : public RunningCost {
 
 TEST(HybridIlqrFailures, WronglySizedUserResultsAreAFailureNamingTheInterface) {
   HybridProblem problem = MakeLinearSwitchingProblem();
-  problem.switches[0].jump = std::make_shared<OversizedStateJump>();
+  problem = testing::WithJump(problem, 0, std::make_shared<OversizedStateJump>());
   IlqrSummary s0 = SolveWith("euler", problem);
   EXPECT_EQ(s0.termination, IlqrTermination::kFailure) << s0.BriefReport();
   EXPECT_TRUE(Contains(s0.message,
@@ -531,7 +538,7 @@ TEST(HybridIlqrFailures, WronglySizedUserResultsAreAFailureNamingTheInterface) {
                        "RunningCost::Evaluate: lxx has size 3x3: expected 2x2"));
 
   problem = MakeLinearSwitchingProblem();
-  problem.switches[1].jump = std::make_shared<OversizedJacobianJump>();
+  problem = testing::WithJump(problem, 1, std::make_shared<OversizedJacobianJump>());
   IlqrSummary s = SolveWith("euler", problem);
   EXPECT_EQ(s.termination, IlqrTermination::kFailure) << s.BriefReport();
   EXPECT_TRUE(Contains(s.message,

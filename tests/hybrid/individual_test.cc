@@ -22,8 +22,8 @@ TEST(IndividualOptimization, TotalIsTheSumOfThePhaseCosts) {
               1e-10 * individual.cost());
   // Phase 1 starts from phase 0's end mapped through the jump.
   Vector expected_start;
-  problem.switches[0].jump->Evaluate(individual.phases[0].trajectory.final_state(), &expected_start,
-                                     nullptr);
+  problem.jump(0)->Evaluate(individual.phases[0].trajectory.final_state(), &expected_start,
+                            nullptr);
   EXPECT_TRUE(individual.subproblems[1].initial_state.isApprox(expected_start));
   // Optimizing the whole movement at once is at least as good.
   IlqrSolution complete;

@@ -40,12 +40,21 @@ constexpr double kLaunchSpeed = 2.0;
 // terminal cost on the landing speed and a control cost. `phases` splits the flight into
 // that many equal phases joined by identity switches.
 HybridProblem BounceProblem(int phases, int steps_per_phase, double gravity = kGravity) {
+  auto system = std::make_shared<HybridSystem>();
+  system->AddMode("flight", std::make_shared<VerticalFlight>(gravity));
+  system->AddTransition(Transition{});  // 0: the identity from flight into flight, at an instant
+  Transition bounce;                    // 1: landing on y = 0, v -> -v
+  bounce.guard = std::make_shared<AffineGuard>(Eigen::Vector2d(1.0, 0.0), 0.0);
+  bounce.direction = CrossingDirection::kFalling;
+  bounce.jump =
+      std::make_shared<AffineJump>(Eigen::Vector2d(1.0, -1.0).asDiagonal(), Vector::Zero(2));
+  system->AddTransition(bounce);
   HybridProblem problem;
+  problem.system = system;
   problem.initial_state = Eigen::Vector2d(0.0, kLaunchSpeed);
   const double flight = 2.0 * kLaunchSpeed / kGravity;
   for (int j = 0; j < phases; ++j) {
     Phase p;
-    p.dynamics = std::make_shared<VerticalFlight>(gravity);
     p.running_cost = std::make_shared<QuadraticRunningCost>(
         Matrix::Zero(2, 2), Vector::Zero(2), Matrix::Constant(1, 1, 0.1), Vector::Zero(1));
     p.steps = steps_per_phase;
@@ -53,6 +62,7 @@ HybridProblem BounceProblem(int phases, int steps_per_phase, double gravity = kG
     problem.phases.push_back(p);
   }
   problem.switches.resize(phases - 1);
+  for (Switch& s : problem.switches) s.transition = 0;
   problem.terminal_cost = std::make_shared<QuadraticPointCost>(
       Eigen::Vector2d(0.0, 1.0).asDiagonal(), Eigen::Vector2d(0.0, -kLaunchSpeed));
   return problem;
@@ -106,6 +116,33 @@ Vector ExactBounce(const Vector& x0, const std::vector<Matrix>& gains,
   }
   ADD_FAILURE() << "no landing";
   return Vector::Zero(2);
+}
+
+// The events from the system: the identity switches have no guard, the bounce closes the cycle.
+TEST(MakeCycleEvents, TakesTheGuardsAndTheJumpFromTheSystem) {
+  const HybridProblem problem = BounceProblem(2, 10);
+  const Linearized l = LinearizeNominal(problem);
+  const CycleEvents expected = BounceEvents(2);
+  const CycleEvents events = MakeCycleEvents(problem, l.trajectory, 1);
+  ASSERT_EQ(events.switch_guard_gradients.size(), 1u);
+  EXPECT_EQ(events.switch_guard_gradients[0].size(), 0);
+  EXPECT_EQ(events.end_guard_gradient, expected.end_guard_gradient);
+  EXPECT_EQ(events.closure_jacobian, expected.closure_jacobian);
+  const CycleEvents time_based = events.TimeBased();
+  EXPECT_EQ(time_based.end_guard_gradient.size(), 0);
+  EXPECT_EQ(time_based.closure_jacobian, expected.closure_jacobian);
+  // Two transitions lead from flight into flight: the closing one must be named.
+  EXPECT_THROW(MakeCycleEvents(problem, l.trajectory), std::invalid_argument);
+  EXPECT_THROW(MakeCycleEvents(problem, l.trajectory, 2), std::invalid_argument);
+  try {
+    MakeCycleEvents(problem, l.trajectory, 0);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "closing transition 0 has no guard: the cycle's end event needs one");
+  }
+  Trajectory short_cycle = l.trajectory;
+  short_cycle.phases.pop_back();
+  EXPECT_THROW(MakeCycleEvents(problem, short_cycle, 1), std::invalid_argument);
 }
 
 TEST(ClosedLoopCycleMap, UnforcedBounceMatchesTheAnalyticMap) {

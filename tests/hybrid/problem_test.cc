@@ -10,6 +10,13 @@
 namespace multiphase {
 namespace {
 
+// The problem's system, copied so that a test may change it.
+HybridSystem& EditSystem(HybridProblem* problem) {
+  auto copy = std::make_shared<HybridSystem>(*problem->system);
+  problem->system = copy;
+  return *copy;
+}
+
 void ExpectInvalid(const HybridProblem& problem, const std::string& message) {
   try {
     problem.Validate();
@@ -36,8 +43,36 @@ TEST(HybridProblem, RejectsEachKindOfBadInput) {
   p.switches.pop_back();
   ExpectInvalid(p, "problem has 1 switches for 3 phases: expected 2");
   p = good;
-  p.phases[1].dynamics = nullptr;
-  ExpectInvalid(p, "phase 1 (mode 2) has no dynamics");
+  p.system = nullptr;
+  ExpectInvalid(p, "problem has no system");
+  p = good;
+  EditSystem(&p).modes[1].dynamics = nullptr;
+  ExpectInvalid(p, "mode 1 (mode 2) has no dynamics");
+  p = good;
+  p.phases[1].mode = 3;
+  ExpectInvalid(p, "phase 1 (mode 2) mode = 3: expected in [0, 2]");
+  p = good;
+  p.switches[1].transition = 2;
+  ExpectInvalid(p, "switch 1 transition = 2: expected in [0, 1]");
+  p = good;
+  p.switches[1].transition = 0;
+  ExpectInvalid(p,
+                "switch 1: transition 0 (switch 1) leads from mode 0 (mode 1) to mode 1 (mode "
+                "2): expected from mode 1 (mode 2) to mode 2 (mode 3)");
+  p = good;
+  p.switches[1].transition = -1;  // the one transition from mode 2 to mode 3
+  EXPECT_NO_THROW(p.Validate());
+  EXPECT_EQ(p.transition_index(1), 1);
+  p.phases[2].mode = 0;
+  ExpectInvalid(p,
+                "hybrid system has no transition from mode 1 (mode 2) to mode 0 (mode 1): "
+                "expected one");
+  p = good;
+  p.switches[1].transition = -1;
+  EditSystem(&p).transitions.push_back(good.system->transitions[1]);
+  ExpectInvalid(p,
+                "hybrid system has several transitions from mode 1 (mode 2) to mode 2 (mode 3) "
+                "(1 and 2): expected one");
   p = good;
   p.phases[2].steps = 0;
   ExpectInvalid(p, "phase 2 (mode 3) steps = 0: must be > 0");
@@ -78,8 +113,8 @@ TEST(HybridProblem, RejectsEachKindOfBadInput) {
   p.phases[0].nominal_control = Vector::Zero(2);
   ExpectInvalid(p, "phase 0 (mode 1) nominal_control has size 2: expected 1");
   p = good;
-  p.switches[0].jump = std::make_shared<AffineJump>(AffineJump::Identity(3));
-  ExpectInvalid(p, "switch 0 jump input size has size 3: expected 2");
+  EditSystem(&p).transitions[0].jump = std::make_shared<AffineJump>(AffineJump::Identity(3));
+  ExpectInvalid(p, "transition 0 (switch 1) jump input size has size 3: expected 2");
   p = good;
   p.switches[1].via_cost =
       std::make_shared<QuadraticPointCost>(Matrix::Identity(3, 3), Vector::Zero(3));

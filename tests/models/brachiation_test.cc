@@ -360,7 +360,7 @@ TEST(BrachiationProblem, FourSwingsWithThePapersSwitchTimes) {
     const Phase& phase = problem.phases[j];
     EXPECT_EQ(phase.steps, steps[j]);
     EXPECT_NEAR(phase.step_length(), 1e-3, 1e-15);
-    const auto* dynamics = dynamic_cast<const BrachiationDynamics*>(phase.dynamics.get());
+    const auto* dynamics = dynamic_cast<const BrachiationDynamics*>(&problem.dynamics(j));
     ASSERT_NE(dynamics, nullptr);
     EXPECT_EQ(dynamics->model().mode(), modes[j]);
     EXPECT_EQ(phase.time_cost_weight, j == 0 ? 1.0 : 0.0);
@@ -382,7 +382,7 @@ TEST(BrachiationProblem, FourSwingsWithThePapersSwitchTimes) {
     EXPECT_EQ(target->residual().distance, d[j]);
     EXPECT_EQ(target->residual().links.lc1, parameters.links(modes[j]).lc1);
     if (j < 3) {
-      EXPECT_NE(problem.switches[j].jump, nullptr);
+      EXPECT_NE(problem.jump(j), nullptr);
     }
   }
 }

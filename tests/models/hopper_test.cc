@@ -465,8 +465,11 @@ TEST(Hopper, InvalidParametersThrowNamingTheValue) {
   expect_message([&] { task.Validate(); }, "dt");
 }
 
+// The library's cycle events from the hopper's system: the guards' gradients (automatic
+// differentiation) against central differences of the guard functions, and the lift-off reset.
 TEST(Hopper, CycleEventsHoldTheGuardGradientsAndTheLiftoffReset) {
   const HopperParameters p;
+  const HybridProblem problem = MakeHopperProblem(p, {}, DefaultInitialCondition());
   Trajectory cycle;
   cycle.phases.resize(2);
   std::mt19937 rng(3);
@@ -478,7 +481,7 @@ TEST(Hopper, CycleEventsHoldTheGuardGradientsAndTheLiftoffReset) {
     x[kR] += p.r0;
     phase.x = {x, x};
   }
-  const CycleEvents events = MakeHopperCycleEvents(p, cycle);
+  const CycleEvents events = MakeCycleEvents(problem, cycle, kHopperLiftoff);
   ASSERT_EQ(events.switch_guard_gradients.size(), 1u);
   auto guard = [&](auto g) {
     return [&p, g](const Vector& x) { return Vector::Constant(1, g(p, x.data())); };
@@ -494,8 +497,12 @@ TEST(Hopper, CycleEventsHoldTheGuardGradientsAndTheLiftoffReset) {
   Matrix reset = Matrix::Identity(kStates, kStates);
   reset(kRd, kRd) = 0.0;
   EXPECT_TRUE(MatricesClose(events.closure_jacobian, reset, 0.0));
+  // The one transition from stance to flight is lift-off: the default finds it.
+  EXPECT_EQ(MakeCycleEvents(problem, cycle).end_guard_gradient, events.end_guard_gradient);
+  expect_message([&] { MakeCycleEvents(problem, cycle, kHopperTouchdown); },
+                 "closing transition 0 (touchdown) leads from mode 0 (flight) to mode 1 (stance)");
   cycle.phases.pop_back();
-  expect_message([&] { MakeHopperCycleEvents(p, cycle); }, "hopper cycle phases");
+  expect_message([&] { MakeCycleEvents(problem, cycle, kHopperLiftoff); }, "cycle phases");
 }
 
 // The event-based cycle map that ComputePeriodicGains designs for (touchdown and lift-off
@@ -519,7 +526,7 @@ TEST(Hopper, EventBasedCycleMapMatchesTheEventSimulator) {
   for (int j = 0; j < 2; ++j)
     open_loop[j].assign(problem.phases[j].steps, Matrix::Zero(kControls, kStates));
   const Matrix M =
-      ClosedLoopCycleMap(problem, cycle, linearization, MakeHopperCycleEvents(p, cycle), open_loop);
+      ClosedLoopCycleMap(problem, cycle, linearization, MakeCycleEvents(problem, cycle), open_loop);
 
   EventSimulatorOptions options;
   options.rtol = 1e-12;
@@ -543,9 +550,7 @@ TEST(Hopper, EventBasedCycleMapMatchesTheEventSimulator) {
         << "column " << i << "\nmap " << M.col(i).transpose() << "\nfd  " << fd.col(i).transpose();
   }
   // The time-based map (switches at their instants) is a different one.
-  CycleEvents time_based;
-  time_based.switch_guard_gradients = {Vector()};
-  time_based.closure_jacobian = MakeHopperCycleEvents(p, cycle).closure_jacobian;
+  const CycleEvents time_based = MakeCycleEvents(problem, cycle).TimeBased();
   const Matrix T = ClosedLoopCycleMap(problem, cycle, linearization, time_based, open_loop);
   EXPECT_GT((T - M).col(kY).cwiseAbs().maxCoeff(), 0.1);
 }
