@@ -41,9 +41,9 @@ void BM_PeriodicGains(benchmark::State& state) {
   const CycleEvents events = MakeCycleEvents(c.problem, c.trajectory, kHopperLiftoff);
   PeriodicGainSummary summary;
   for (auto _ : state) {
-    std::vector<std::vector<Matrix>> gains;
-    summary = ComputePeriodicGains(c.problem, c.trajectory, c.linearization, events, {}, &gains);
-    benchmark::DoNotOptimize(gains);
+    Policy policy;
+    summary = ComputePeriodicGains(c.problem, c.trajectory, c.linearization, events, {}, &policy);
+    benchmark::DoNotOptimize(policy);
   }
   state.counters["cycles"] = summary.cycles;
   state.counters["per_step_per_cycle"] = benchmark::Counter(

@@ -186,6 +186,108 @@ struct SegmentOutcome {
 
 }  // namespace
 
+namespace internal {
+
+// A sampled controller as the simulation loop sees it: the control at a sample, when the next
+// sample is due, and what an event does to its clock.
+class SampledController {
+ public:
+  virtual ~SampledController() = default;
+  // The control at a sample at time t in `mode`.
+  virtual Vector Control(int mode, double t, const Vector& x) = 0;
+  // When the sample after the current one is due.
+  virtual double NextSample() const = 0;
+  // The current sample's hold ended without an event.
+  virtual void Advance() = 0;
+  // An event at t into to_mode; false, with a message, if the controller cannot follow it.
+  virtual bool OnEvent(int to_mode, double t, std::string* message) = 0;
+};
+
+}  // namespace internal
+
+namespace {
+
+// A law sampled every `interval`, its clock restarting at each event.
+class LawController : public internal::SampledController {
+ public:
+  LawController(const EventControlLaw& law, double interval, double t0)
+      : law_(law), interval_(interval), origin_(t0) {}
+  Vector Control(int mode, double t, const Vector& x) override {
+    return law_(mode, t - origin_, x);
+  }
+  double NextSample() const override {
+    return origin_ + static_cast<double>(index_ + 1) * interval_;
+  }
+  void Advance() override { ++index_; }
+  bool OnEvent(int, double t, std::string*) override {
+    origin_ = t;
+    index_ = 0;
+    return true;
+  }
+
+ private:
+  const EventControlLaw& law_;
+  double interval_;
+  double origin_;   // When the current mode was entered.
+  long index_ = 0;  // Control samples since origin_.
+};
+
+// A policy sampled at its current phase's step; see EventSimulator::Simulate.
+class PolicyController : public internal::SampledController {
+ public:
+  PolicyController(const HybridSystem& system, const Policy& policy, int phase, double t0)
+      : system_(system), policy_(policy), phase_(phase), origin_(t0) {}
+  Vector Control(int, double t, const Vector& x) override {
+    return policy_.Control(phase_, t - origin_, x);
+  }
+  double NextSample() const override {
+    if (by_schedule() && index_ + 1 >= policy_.steps(phase_) && policy_.NextPhase(phase_) >= 0) {
+      return origin_ + policy_.duration(phase_);  // the next phase starts on the schedule
+    }
+    return origin_ + static_cast<double>(index_ + 1) * policy_.step_length(phase_);
+  }
+  void Advance() override {
+    if (by_schedule() && index_ + 1 >= policy_.steps(phase_) && policy_.NextPhase(phase_) >= 0) {
+      origin_ += policy_.duration(phase_);
+      phase_ = policy_.NextPhase(phase_);
+      index_ = 0;
+      return;
+    }
+    ++index_;
+  }
+  bool OnEvent(int to_mode, double t, std::string* message) override {
+    if (by_schedule()) return true;  // the schedule, not the event, decides the phase
+    const int next = policy_.NextPhase(phase_);
+    if (next < 0) {
+      *message = "the event at t = " + FormatNumber(t) + " into " + system_.ModeLabel(to_mode) +
+                 " comes after the last phase (" + std::to_string(phase_) +
+                 ") of a non-cyclic policy";
+      return false;
+    }
+    if (policy_.mode(next) != to_mode) {
+      *message = "the event at t = " + FormatNumber(t) + " leads into " +
+                 system_.ModeLabel(to_mode) + ", but the policy's next phase (" +
+                 std::to_string(next) + ") runs " + system_.ModeLabel(policy_.mode(next));
+      return false;
+    }
+    phase_ = next;
+    origin_ = t;
+    index_ = 0;
+    return true;
+  }
+
+ private:
+  bool by_schedule() const { return policy_.options().indexing == PolicyIndexing::kTimeInPhase; }
+
+  const HybridSystem& system_;
+  const Policy& policy_;
+  int phase_;
+  double origin_;   // When the current phase started.
+  long index_ = 0;  // Control samples since origin_.
+};
+
+}  // namespace
+
 bool EventSimulatorOptions::IsValid(std::string* error) const {
   auto fail = [error](const std::string& message) {
     *error = message;
@@ -236,6 +338,8 @@ std::string ToString(SimulationTermination termination) {
       return "numerical failure";
     case SimulationTermination::kZeno:
       return "Zeno";
+    case SimulationTermination::kPolicyMismatch:
+      return "policy mismatch";
   }
   return "unknown";
 }
@@ -305,13 +409,46 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
                                           const EventControlLaw& law,
                                           const Disturbance& disturbance, const FallPredicate& fall,
                                           double t0) const {
-  const auto wall_start = std::chrono::steady_clock::now();
-  const int mode_count = static_cast<int>(system_->modes.size());
+  const int mode_count = system_->mode_count();
   if (initial_mode < 0 || initial_mode >= mode_count) {
     throw std::invalid_argument("initial_mode = " + std::to_string(initial_mode) +
                                 ": expected in [0, " + std::to_string(mode_count - 1) + "]");
   }
   if (!law) throw std::invalid_argument("control law is null");
+  LawController controller(law, options_.control_interval, t0);
+  return Run(initial_mode, x0, &controller, disturbance, fall, t0);
+}
+
+SimulationResult EventSimulator::Simulate(const Vector& x0, const Policy& policy,
+                                          const Disturbance& disturbance, const FallPredicate& fall,
+                                          double t0, int initial_phase) const {
+  if (policy.phase_count() == 0) throw std::invalid_argument("policy has no phases");
+  if (initial_phase < 0 || initial_phase >= policy.phase_count()) {
+    throw std::invalid_argument("initial_phase = " + std::to_string(initial_phase) +
+                                ": expected in [0, " + std::to_string(policy.phase_count() - 1) +
+                                "]");
+  }
+  for (int j = 0; j < policy.phase_count(); ++j) {
+    const std::string label = "policy phase " + std::to_string(j);
+    const int mode = policy.mode(j);
+    if (mode < 0 || mode >= system_->mode_count()) {
+      throw std::invalid_argument(label + " mode = " + std::to_string(mode) +
+                                  ": expected one of the system's, in [0, " +
+                                  std::to_string(system_->mode_count() - 1) + "]");
+    }
+    CheckSize(label + " control size", policy.feedforward(j).front().size(),
+              system_->modes[mode].dynamics->control_size());
+  }
+  PolicyController controller(*system_, policy, initial_phase, t0);
+  return Run(policy.mode(initial_phase), x0, &controller, disturbance, fall, t0);
+}
+
+SimulationResult EventSimulator::Run(int initial_mode, const Vector& x0,
+                                     internal::SampledController* controller,
+                                     const Disturbance& disturbance, const FallPredicate& fall,
+                                     double t0) const {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const int mode_count = system_->mode_count();
   CheckSize("x0", x0.size(), system_->modes[initial_mode].dynamics->state_size());
   CheckFinite("x0", x0);
   CheckFinite("t0", t0);
@@ -337,8 +474,7 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
   Vector u;  // The control in effect; empty until the law is evaluated in the current mode.
   double t = t0;
   const double t_final = t0 + options_.max_time;
-  double t_entry = t0;    // When the current mode was entered.
-  long sample_index = 0;  // Control samples since t_entry.
+  bool after_event = false;  // The next control sample is the first after an event.
   double last_record = -std::numeric_limits<double>::infinity();
   bool finished = false;
   // A transition back into its own mode whose reset is checked at the next control sample
@@ -362,8 +498,6 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
     data.active = &outgoing[mode];
     data.mode = mode;
     workspace->SetRoots(system_->transitions, outgoing[mode]);
-    t_entry = t;
-    sample_index = 0;
     u.resize(0);
   };
 
@@ -439,7 +573,7 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
   try {
     enter_mode();
     while (!finished) {
-      // A control sample: at t0, at t_entry + k * control_interval, or at an event.
+      // A control sample: at t0, at the controller's sample instants, or at an event.
       if (fall && fall(mode, t, x)) {
         finish(SimulationTermination::kFall,
                "fall predicate true at t = " + FormatNumber(t) + " in " + system_->ModeLabel(mode));
@@ -449,7 +583,7 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
         finish(SimulationTermination::kTimeLimit, "");
         break;
       }
-      u = law(mode, t - t_entry, x);
+      u = controller->Control(mode, t, x);
       ++result.control_samples;
       CheckSize("control law output in " + system_->ModeLabel(mode), u.size(),
                 system_->modes[mode].dynamics->control_size());
@@ -483,12 +617,14 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
         }
       }
       if (options_.sample_interval == 0.0 ||
-          t >= last_record + options_.sample_interval - TimeTolerance(t)) {
+          t >= last_record + options_.sample_interval - TimeTolerance(t) ||
+          (after_event && options_.record_event_samples)) {
         result.samples.push_back({t, mode, x, u});
         last_record = t;
       }
+      after_event = false;
 
-      double t_sample = t_entry + static_cast<double>(sample_index + 1) * options_.control_interval;
+      double t_sample = controller->NextSample();
       if (t_sample > t_final - TimeTolerance(t_final)) t_sample = t_final;
       bool event = false;
       while (!finished && !event && t < t_sample - TimeTolerance(t_sample)) {
@@ -531,6 +667,9 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
         if (tr.completes_cycle) ++result.completed_cycles;
         mode = tr.to_mode;
         enter_mode();
+        after_event = true;
+        std::string not_followed;
+        const bool followed = controller->OnEvent(mode, t, &not_followed);
         if (!x.allFinite()) {
           finish(SimulationTermination::kNumericalFailure,
                  system_->TransitionLabel(outcome.transition) + " jump returned " +
@@ -541,6 +680,8 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
                      " at t = " + FormatNumber(t) + ", " + FormatNumber(since_previous) +
                      " s after the previous event (min_event_interval = " +
                      FormatNumber(options_.min_event_interval) + ")");
+        } else if (!followed) {
+          finish(SimulationTermination::kPolicyMismatch, not_followed);
         } else if (static_cast<int>(result.events.size()) >= options_.max_events) {
           finish(SimulationTermination::kEventLimit,
                  std::to_string(result.events.size()) + " events");
@@ -548,7 +689,7 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
           check_reset = outcome.transition;
         }
       }
-      if (!event) ++sample_index;
+      if (!event) controller->Advance();
     }
   } catch (const SundialsError& e) {
     // A solver set-up call failed: numerical, not bad input.

@@ -7,10 +7,12 @@
 //     Transitions i -> j: a guard g(x) whose zero crossing in a given direction, located by
 //     CVODES root finding to the integrator's tolerance, triggers the jump x+ = Delta(x-)
 //     (null: identity) and starts mode j.
-//   - Control: a digital controller u = law(mode, time since the mode was entered, x), sampled
-//     every control_interval and held in between (zero-order hold); the sample clock restarts
-//     at each event. CVODES is re-initialized at every sample and at every disturbance
-//     breakpoint, so the right-hand side it integrates is smooth on each segment.
+//   - Control: a digital controller, sampled and held in between (zero-order hold): either a
+//     law u = law(mode, time since the mode was entered, x) sampled every control_interval,
+//     the sample clock restarting at each event; or a Policy (policy.h), sampled at the step
+//     of its current phase, so that one run covers any number of phases and cycles. CVODES is
+//     re-initialized at every sample and at every disturbance breakpoint, so the right-hand
+//     side it integrates is smooth on each segment.
 //   - A fall predicate, checked at every control sample and after every event, ends the run.
 //   - Zeno behaviour (a guard that a reset leaves behind, events that accumulate) ends the run
 //     with kZeno instead of a silent loss of the guard.
@@ -26,6 +28,7 @@
 #include <vector>
 
 #include "hybrid/hybrid_system.h"
+#include "hybrid/policy.h"
 #include "integrators/dynamics.h"
 
 namespace multiphase {
@@ -75,6 +78,9 @@ struct EventSimulatorOptions {
   // Samples are recorded at the first control sample at or after each multiple of this
   // spacing since the last record; >= 0 and finite; 0 records every control sample.
   double sample_interval = 0.0;
+  // Whether the control sample at each event (the first in the new mode) is recorded whatever
+  // sample_interval says, so that a thinned record still shows where every phase starts.
+  bool record_event_samples = false;
   // The run ends (kEventLimit) once this many events have fired; > 0.
   int max_events = 100000;
   // CVODES's internal steps within one segment (at most one control interval); > 0.
@@ -99,6 +105,9 @@ enum class SimulationTermination {
                       // the guard it just crossed and moving into it, so that CVODES could see
                       // no further crossing; or an event within min_event_interval of the
                       // previous one.
+  kPolicyMismatch,    // A Policy indexed by events cannot follow an event: it leads into a
+                      // mode other than that of the policy's next phase, or past the last
+                      // phase of a non-cyclic policy.
 };
 std::string ToString(SimulationTermination termination);
 
@@ -135,6 +144,10 @@ struct SimulationResult {
   std::string BriefReport() const;
 };
 
+namespace internal {
+class SampledController;  // What the simulator samples: a law or a Policy (event_simulator.cc).
+}  // namespace internal
+
 class EventSimulator {
  public:
   // Throws std::invalid_argument on invalid options, a null or invalid system
@@ -150,11 +163,32 @@ class EventSimulator {
                             const Disturbance& disturbance = {},
                             const FallPredicate& fall = nullptr, double t0 = 0.0) const;
 
+  // Runs `policy` (a policy of a problem on this system, policy.h) from x0 at t0, starting in
+  // its phase `initial_phase` and that phase's mode. The control is sampled every h_j of the
+  // policy's current phase, and held in between (options().control_interval is not used), so
+  // that one run holds u exactly as the optimization did, phase after phase, for any number
+  // of cycles:
+  //   - kTimeSinceEvent: every event starts the policy's next phase, whose sample clock starts
+  //     at the event; an event the policy cannot follow ends the run (kPolicyMismatch);
+  //   - kTimeInPhase: the phases follow the nominal schedule from t0 (phase j's clock starts at
+  //     t0 + T_j - T_0 whatever the events do); an event is a control sample of its own (the
+  //     new mode's control at once), and the phases' control sizes must fit the modes they
+  //     meet (else std::invalid_argument, as for a law).
+  // Throws std::invalid_argument as above, and on an empty policy, a bad initial_phase, or a
+  // phase whose mode is not one of the system's or whose control size is not its mode's.
+  SimulationResult Simulate(const Vector& x0, const Policy& policy,
+                            const Disturbance& disturbance = {},
+                            const FallPredicate& fall = nullptr, double t0 = 0.0,
+                            int initial_phase = 0) const;
+
   const HybridSystem& system() const { return *system_; }
   const std::shared_ptr<const HybridSystem>& shared_system() const { return system_; }
   const EventSimulatorOptions& options() const { return options_; }
 
  private:
+  SimulationResult Run(int initial_mode, const Vector& x0, internal::SampledController* controller,
+                       const Disturbance& disturbance, const FallPredicate& fall, double t0) const;
+
   std::shared_ptr<const HybridSystem> system_;
   EventSimulatorOptions options_;
 };

@@ -56,16 +56,15 @@ int HybridSystem::FindTransition(int from, int to) const {
   for (int k = 0; k < transition_count(); ++k) {
     if (transitions[k].from_mode != from || transitions[k].to_mode != to) continue;
     if (found >= 0) {
-      throw std::invalid_argument("hybrid system has several transitions from " +
-                                  ModeLabel(from) + " to " + ModeLabel(to) + " (" +
-                                  std::to_string(found) + " and " + std::to_string(k) +
-                                  "): expected one");
+      throw std::invalid_argument("hybrid system has several transitions from " + ModeLabel(from) +
+                                  " to " + ModeLabel(to) + " (" + std::to_string(found) + " and " +
+                                  std::to_string(k) + "): expected one");
     }
     found = k;
   }
   if (found < 0) {
-    throw std::invalid_argument("hybrid system has no transition from " + ModeLabel(from) +
-                                " to " + ModeLabel(to) + ": expected one");
+    throw std::invalid_argument("hybrid system has no transition from " + ModeLabel(from) + " to " +
+                                ModeLabel(to) + ": expected one");
   }
   return found;
 }
@@ -76,8 +75,8 @@ std::string HybridSystem::ModeLabel(int mode) const {
 }
 
 std::string HybridSystem::TransitionLabel(int transition) const {
-  const bool named = transition >= 0 && transition < transition_count() &&
-                     !transitions[transition].name.empty();
+  const bool named =
+      transition >= 0 && transition < transition_count() && !transitions[transition].name.empty();
   return "transition " + std::to_string(transition) +
          (named ? " (" + transitions[transition].name + ")" : "");
 }

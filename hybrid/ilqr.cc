@@ -352,11 +352,8 @@ Matrix RegularizedHessian(const Matrix& Quu, double lambda) {
   return H;
 }
 
-Vector IlqrSolution::Control(const HybridProblem& problem, int phase, int step,
-                             const Vector& x) const {
-  const PhaseTrajectory& pt = trajectory.phases.at(phase);
-  const int k = std::clamp(step, 0, static_cast<int>(pt.u.size()) - 1);
-  return ClampToBounds(problem.phases[phase], pt.u[k] + gains[phase][k] * (x - pt.x[k]));
+Policy IlqrSolution::MakePolicy(const HybridProblem& problem, const PolicyOptions& options) const {
+  return Policy(problem, trajectory, gains, options);
 }
 
 HybridIlqr::HybridIlqr(const Integrator& integrator, const IlqrOptions& options)

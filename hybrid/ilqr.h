@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "hybrid/policy.h"
 #include "hybrid/problem.h"
 #include "hybrid/rollout.h"
 #include "hybrid/trajectory.h"
@@ -117,9 +118,10 @@ struct IlqrSolution {
   // The derivatives at `trajectory` (the last backward pass used them).
   std::shared_ptr<const Linearization> linearization;
 
-  // The locally optimal feedback law u = u_opt + L_opt (x - x_opt) at step k of phase j,
-  // clamped into the phase's bounds.
-  Vector Control(const HybridProblem& problem, int phase, int step, const Vector& x) const;
+  // The locally optimal feedback law u = u_opt + L_opt (x - x_opt), clamped into the bounds,
+  // as a Policy of `problem` (the problem solved). Throws std::invalid_argument as Policy's
+  // constructor.
+  Policy MakePolicy(const HybridProblem& problem, const PolicyOptions& options = {}) const;
   double cost() const { return trajectory.cost.total(); }
 };
 

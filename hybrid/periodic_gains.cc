@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "integrators/validation.h"
 
@@ -165,6 +166,10 @@ bool PeriodicGainOptions::IsValid(std::string* error) const {
     *error = "bound_tolerance = " + FormatNumber(bound_tolerance) + ": must be >= 0 and finite";
     return false;
   }
+  if (!policy.IsValid(error)) {
+    *error = "policy: " + *error;
+    return false;
+  }
   return true;
 }
 
@@ -174,15 +179,13 @@ std::string PeriodicGainSummary::BriefReport() const {
          (message.empty() ? "" : ": " + message);
 }
 
-PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Trajectory& trajectory,
-                                         const Linearization& linearization,
-                                         const CycleEvents& events,
-                                         const PeriodicGainOptions& options,
-                                         std::vector<std::vector<Matrix>>* gains) {
-  std::string error;
-  if (!options.IsValid(&error)) throw std::invalid_argument("PeriodicGainOptions: " + error);
-  if (!gains) throw std::invalid_argument("ComputePeriodicGains: gains must not be null");
-  const CycleModel model = MakeCycleModel(problem, trajectory, linearization, events);
+namespace {
+
+// The periodic recursion on checked inputs; the gains through *gains.
+PeriodicGainSummary PeriodicRecursion(const HybridProblem& problem, const Trajectory& trajectory,
+                                      const Linearization& linearization, const CycleModel& model,
+                                      const PeriodicGainOptions& options,
+                                      std::vector<std::vector<Matrix>>* gains) {
   const int phases = problem.phase_count();
 
   // Which controls are clamped at each step (fixed: the nominal trajectory does not move).
@@ -269,6 +272,23 @@ PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Tra
   if (!summary.converged && summary.message.empty()) {
     summary.message = "the cost-to-go did not settle: the repeated cycle may not be stabilizable";
   }
+  return summary;
+}
+
+}  // namespace
+
+PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Trajectory& trajectory,
+                                         const Linearization& linearization,
+                                         const CycleEvents& events,
+                                         const PeriodicGainOptions& options, Policy* policy) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument("PeriodicGainOptions: " + error);
+  if (!policy) throw std::invalid_argument("ComputePeriodicGains: policy must not be null");
+  const CycleModel model = MakeCycleModel(problem, trajectory, linearization, events);
+  std::vector<std::vector<Matrix>> gains;
+  const PeriodicGainSummary summary =
+      PeriodicRecursion(problem, trajectory, linearization, model, options, &gains);
+  *policy = Policy(problem, trajectory, std::move(gains), options.policy);
   return summary;
 }
 

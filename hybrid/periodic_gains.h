@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "hybrid/policy.h"
 #include "hybrid/problem.h"
 #include "hybrid/rollout.h"
 #include "hybrid/trajectory.h"
@@ -71,6 +72,15 @@ struct PeriodicGainOptions {
   // A control within bound_tolerance * max(1, |bound|) of a bound at a nominal step is
   // clamped there (zero gain row); >= 0.
   double bound_tolerance = 1e-9;
+  // How the resulting Policy is indexed and run: by default as the event model above assumes,
+  // phases started by their events, the reference extrapolated past a phase's end, cyclic.
+  PolicyOptions policy = [] {
+    PolicyOptions o;
+    o.indexing = PolicyIndexing::kTimeSinceEvent;
+    o.past_end = PastPhaseEnd::kExtrapolate;
+    o.cyclic = true;
+    return o;
+  }();
 
   bool IsValid(std::string* error) const;
 };
@@ -86,7 +96,8 @@ struct PeriodicGainSummary {
 };
 
 // The periodic gains L[j][k] (m_j x n_j) of `trajectory` (a solution of `problem`, with its
-// `linearization`). Throws std::invalid_argument on sizes that do not match the problem
+// `linearization`), as the Policy u = u_opt + L (x - x_opt) of that trajectory (with
+// options.policy). Throws std::invalid_argument on sizes that do not match the problem
 // (trajectory, linearization, guards, closure) or bad options. A guard transversal to the
 // flow is required: |g_x' f-| <= 1e-12 |g_x| |f-| throws. On no convergence the gains of the
 // last cycle are returned with converged = false; a Quu that is not positive definite ends
@@ -94,8 +105,7 @@ struct PeriodicGainSummary {
 PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Trajectory& trajectory,
                                          const Linearization& linearization,
                                          const CycleEvents& events,
-                                         const PeriodicGainOptions& options,
-                                         std::vector<std::vector<Matrix>>* gains);
+                                         const PeriodicGainOptions& options, Policy* policy);
 
 // The linearized closed-loop cycle map dx_0 -> dx_0 of the next cycle under
 // u = u_opt + L (x - x_opt), with the events' projections (CycleEvents with empty guards: the

@@ -248,6 +248,19 @@ bool TrajectoryEvaluator::Rollout(const HybridProblem& problem, const ControlLaw
       error);
 }
 
+bool TrajectoryEvaluator::Rollout(const HybridProblem& problem, const Policy& policy,
+                                  Trajectory* trajectory, std::string* error) {
+  CheckSize("policy phases", policy.phase_count(), problem.phase_count());
+  for (int j = 0; j < problem.phase_count(); ++j) {
+    CheckSize("policy phase " + std::to_string(j) + " steps", policy.steps(j),
+              problem.phases[j].steps);
+  }
+  return RolloutImpl(
+      problem,
+      [&policy](int j, int k, const Vector& x, Vector* u) { *u = policy.Control(j, k, x); },
+      trajectory, error);
+}
+
 bool TrajectoryEvaluator::Rollout(const HybridProblem& problem, const Controls& controls,
                                   Trajectory* trajectory, std::string* error) {
   CheckControls(problem, controls);

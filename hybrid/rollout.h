@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "hybrid/policy.h"
 #include "hybrid/problem.h"
 #include "hybrid/trajectory.h"
 #include "hybrid/worker_pool.h"
@@ -18,8 +19,8 @@
 
 namespace multiphase {
 
-// u_{j,k} as a function of the current state (open loop: ignore x). Rollout clamps the result
-// into the phase's bounds.
+// Any law u_{j,k}(x) (open loop: ignore x); a feedback policy is a Policy (policy.h). Rollout
+// clamps the result into the phase's bounds.
 using ControlLaw = std::function<Vector(int phase, int step, const Vector& x)>;
 
 // The derivatives of everything J depends on, at one trajectory.
@@ -41,6 +42,10 @@ class TrajectoryEvaluator {
   // numerical failure returns false with *error set (the trajectory is then incomplete); so
   // does model code (dynamics, costs, jumps) that throws or returns a wrongly sized result.
   bool Rollout(const HybridProblem& problem, const ControlLaw& law, Trajectory* trajectory,
+               std::string* error);
+  // The rollout under a policy of the problem (its phases and steps must be the problem's,
+  // else std::invalid_argument), step k of phase j by Policy::Control(j, k, x).
+  bool Rollout(const HybridProblem& problem, const Policy& policy, Trajectory* trajectory,
                std::string* error);
   // Open-loop rollout of given controls (checked first with CheckControls).
   bool Rollout(const HybridProblem& problem, const Controls& controls, Trajectory* trajectory,

@@ -28,16 +28,15 @@
 // touchdown in stance, the last stored step held past the end of a phase (for the periodic
 // designs the reference past the end is extrapolated along the nominal flow instead, which
 // their event model assumes: periodic_gains.h). The controller is
-// sampled at each phase's own step h_j, in phase with the event that started the phase (one
-// event-simulator run per phase, chained: RunCycles), so that u is held exactly as in the
-// optimization. A single sample clock at the nominal 1 ms slides against h_j = tau_j / n_j by
-// up to a step per phase; the stance stiffness u4 ramps by up to 2e3 N/m per step, and applied
-// that early it put rd 0.07 m/s off the optimized stance within one stance.
-// The horizontal position x is left out of the deviation (its entry set to 0): no cost and no
-// dynamics depend on x, so the optimal gains' x column is zero (the study reports its size),
-// and a law that ignores x is the same law on every cycle wherever it starts. (x relative to
-// the cycle's start, the other choice, would feed back the distance travelled since lift-off,
-// which no cost asks for.)
+// sampled at each phase's own step h_j, in phase with the event that started the phase (a
+// Policy indexed by events: one event-simulator run for all the cycles), so that u is held
+// exactly as in the optimization. A single sample clock at the nominal 1 ms slides against h_j =
+// tau_j / n_j by up to a step per phase; the stance stiffness u4 ramps by up to 2e3 N/m per step,
+// and applied that early it put rd 0.07 m/s off the optimized stance within one stance. The
+// horizontal position x is left out of the deviation (its entry set to 0): no cost and no dynamics
+// depend on x, so the optimal gains' x column is zero (the study reports its size), and a law that
+// ignores x is the same law on every cycle wherever it starts. (x relative to the cycle's start,
+// the other choice, would feed back the distance travelled since lift-off, which no cost asks for.)
 //
 // Time optimization: the library's Ceres L-BFGS (--temporal-method gd: the paper's descent),
 // the complete case warm-started from the complete solution at the passive durations, each
@@ -105,47 +104,6 @@ double LiftoffRadius(const Matrix& M) {
   return P.eigenvalues().cwiseAbs().maxCoeff();
 }
 
-// The time-indexed feedback law of one cycle on the event simulator's modes (flight = phase
-// 0, stance = phase 1): u = u_opt(k) + s L(k) (x - x_opt(k)), k = floor(time_in_mode / h_j),
-// clamped into the bounds; s = 1 is the optimized law, other values are for the study's scan of
-// what the feedback contributes (0: the optimized controls open loop).
-class CycleFeedbackLaw {
- public:
-  // extrapolate: past a phase's end the reference is x_opt(n) + f_n (t - tau_j), along the
-  // nominal final flow f_n = f(x_opt(n), u_opt(n-1)), instead of docs/models.md's held x_opt(n-1).
-  CycleFeedbackLaw(const Cycle& cycle, bool zero_x, double gain_scale, bool extrapolate)
-      : cycle_(cycle), zero_x_(zero_x), gain_scale_(gain_scale), extrapolate_(extrapolate) {
-    for (int j = 0; j < cycle.problem.phase_count(); ++j) {
-      Vector f;
-      cycle.problem.dynamics(j).Evaluate(cycle.phases[j].x.back(), cycle.phases[j].u.back(), &f,
-                                         nullptr, nullptr);
-      final_flows_.push_back(f);
-    }
-  }
-
-  Vector operator()(int mode, double time_in_mode, const Vector& x) const {
-    const PhaseTrajectory& pt = cycle_.phases.at(mode);
-    const Phase& phase = cycle_.problem.phases[mode];
-    const int n = static_cast<int>(pt.u.size());
-    // Samples fall on multiples of h_j: the offset keeps one from rounding into the step
-    // before.
-    const int step = static_cast<int>(std::floor(time_in_mode / phase.step_length() + 1e-6));
-    const int k = std::clamp(step, 0, n - 1);
-    Vector dx = x - pt.x[k];
-    if (extrapolate_ && step >= n)
-      dx = x - (pt.x[n] + final_flows_[mode] * (time_in_mode - phase.duration));
-    if (zero_x_) dx[kX] = 0.0;
-    return ClampToBounds(phase, pt.u[k] + gain_scale_ * (cycle_.gains[mode][k] * dx));
-  }
-
- private:
-  const Cycle& cycle_;
-  bool zero_x_;
-  double gain_scale_;
-  bool extrapolate_;
-  std::vector<Vector> final_flows_;
-};
-
 // The cycle's trajectory as one Trajectory of its problem.
 Trajectory TrajectoryOf(const Cycle& c) {
   Trajectory t;
@@ -178,54 +136,20 @@ double MaxGain(const Cycle& c) {
   return m;
 }
 
-// Runs the hopper on the event-based dynamics from x0 (flight) for `duration` seconds or until
-// a fall, sampling the law at each phase's own step: one simulator run per phase, each ended
-// by its event (max_events = 1) and continued from the reset state at the event time.
-SimulationResult RunCycles(const HopperParameters& params, const EventSimulatorOptions& base,
-                           const Cycle& cycle, const EventControlLaw& law, const Vector& x0,
-                           double duration, const Disturbance& disturbance,
-                           const FallPredicate& fall, int max_events = 0) {
-  SimulationResult total;
-  int mode = kHopperFlight;
-  Vector x = x0;
-  double t = 0.0;
-  while (true) {
-    EventSimulatorOptions o = base;
-    o.control_interval = cycle.problem.phases[mode].step_length();
-    o.max_time = duration - t;
-    o.max_events = 1;
-    if (!(o.max_time > 1e-9)) {
-      total.termination = SimulationTermination::kTimeLimit;
-      break;
-    }
-    const EventSimulator sim = MakeHopperSimulator(params, o);
-    SimulationResult seg = sim.Simulate(mode, x, law, disturbance, fall, t);
-    const bool event = seg.termination == SimulationTermination::kEventLimit;
-    if (event) seg.samples.pop_back();  // the next run starts with a sample at the event
-    total.events.insert(total.events.end(), seg.events.begin(), seg.events.end());
-    total.samples.insert(total.samples.end(), seg.samples.begin(), seg.samples.end());
-    total.completed_cycles += seg.completed_cycles;
-    total.control_samples += seg.control_samples;
-    total.internal_steps += seg.internal_steps;
-    total.rhs_evaluations += seg.rhs_evaluations;
-    total.wall_time_seconds += seg.wall_time_seconds;
-    total.final_time = seg.final_time;
-    total.final_mode = seg.final_mode;
-    total.final_state = seg.final_state;
-    if (!event) {
-      total.termination = seg.termination;
-      total.message = seg.message;
-      break;
-    }
-    if (max_events > 0 && static_cast<int>(total.events.size()) >= max_events) {
-      total.termination = SimulationTermination::kEventLimit;
-      break;
-    }
-    mode = seg.final_mode;
-    x = seg.final_state;
-    t = seg.final_time;
-  }
-  return total;
+// The cycle's feedback law on the event-based dynamics, u = u_opt(k) + s L(k) (x - x_opt(k)),
+// k counting the steps since the event that started the phase, the cycle repeated; s = 1 is
+// the optimized law, other values are for the study's scan of what the feedback contributes
+// (0: the optimized controls open loop). extrapolate: past a phase's end the reference is
+// x_opt(n) + f_n (t - tau_j), along the nominal final flow, instead of docs/models.md's held
+// x_opt(n-1).
+Policy CyclePolicy(const Cycle& c, bool zero_x, double gain_scale, bool extrapolate) {
+  PolicyOptions options;
+  options.indexing = PolicyIndexing::kTimeSinceEvent;
+  options.cyclic = true;
+  options.past_end = extrapolate ? PastPhaseEnd::kExtrapolate : PastPhaseEnd::kHold;
+  options.feedback_scale = gain_scale;
+  if (zero_x) options.ignored_states = {kX};
+  return Policy(c.problem, TrajectoryOf(c), c.gains, options);
 }
 
 int Touchdowns(const SimulationResult& r) {
@@ -675,6 +599,7 @@ int Main(int argc, char** argv) {
   sim_options.rtol = sim_rtol;
   sim_options.atol = sim_atol;
   sim_options.sample_interval = 0.01;
+  sim_options.record_event_samples = true;  // every phase's first sample in the figures' data
   const FallPredicate fall = MakeHopperFallPredicate();
   {  // The unpowered gait from the same lift-off state, for reference: one hold of u.
     EventSimulatorOptions o = sim_options;
@@ -845,8 +770,10 @@ int Main(int argc, char** argv) {
         const Linearization linearization =
             reweighted ? LinearizeCycle(feedback_problem, trajectory, &solver.evaluator()) : own;
         Cycle p = c;
-        const PeriodicGainSummary summary =
-            ComputePeriodicGains(feedback_problem, trajectory, linearization, events, {}, &p.gains);
+        Policy periodic;
+        const PeriodicGainSummary summary = ComputePeriodicGains(
+            feedback_problem, trajectory, linearization, events, {}, &periodic);
+        p.gains = periodic.gains();
         const double radius = LiftoffRadius(
             ClosedLoopCycleMap(c.problem, trajectory, linearization, events, p.gains));
         tables[design->name]["gains"][kDesigns[d]] = {{"converged", summary.converged},
@@ -885,15 +812,17 @@ int Main(int argc, char** argv) {
         Run& run = runs[i];
         const Cycle& cycle = run.design->cycles[run.cycle];
         // The periodic gains assume a late event keeps the nominal control (periodic_gains.h).
-        const CycleFeedbackLaw law(cycle, !keep_x, run.gain_scale, run.design->name != "one_cycle");
+        const Policy policy =
+            CyclePolicy(cycle, !keep_x, run.gain_scale, run.design->name != "one_cycle");
         EventSimulatorOptions o = sim_options;
         if (run.push && run.push_scale == 1.0) o.sample_interval = 0.0;  // the figure's resolution
-        run.result = RunCycles(params, o, cycle, std::cref(law), ic.state,
-                               run.push ? push_time : multicycle_time,
-                               !run.push               ? Disturbance{}
-                               : run.push_scale == 1.0 ? pushes
-                                                       : PaperPushes(params, run.push_scale),
-                               fall);
+        o.max_time = run.push ? push_time : multicycle_time;
+        run.result = EventSimulator(cycle.problem.system, o)
+                         .Simulate(ic.state, policy,
+                                   !run.push               ? Disturbance{}
+                                   : run.push_scale == 1.0 ? pushes
+                                                           : PaperPushes(params, run.push_scale),
+                                   fall);
       }
     };
     if (options.threads >= 2) {

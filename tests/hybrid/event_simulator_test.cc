@@ -5,12 +5,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "integrators/autodiff.h"
+#include "tests/test_support.h"
 
 namespace multiphase {
 namespace {
@@ -438,6 +441,168 @@ TEST(EventSimulator, InconsistentSystemsThrow) {
                                     [](int, const Vector& x, const Vector&) { return x; }),
                std::invalid_argument);
   EXPECT_THROW(MakePulseDisturbance({}, nullptr), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace multiphase
+
+namespace multiphase {
+namespace {
+
+// The bouncing ball's system as a problem of two phases on its one mode (a fall of 3 steps of
+// 0.1 s, a bounce of 10 steps of 0.05 s, joined by the bounce), with a policy of constant
+// controls 1 and 2 (zero gains): the control held tells the phase, the samples its clock.
+struct BallPolicy {
+  std::shared_ptr<const HybridSystem> system;
+  HybridProblem problem;
+  Trajectory reference;
+};
+
+BallPolicy MakeBallPolicy() {
+  auto system = std::make_shared<HybridSystem>();
+  system->AddMode("air", std::make_shared<PointMass>(PointMassModel{}));
+  Transition bounce;
+  bounce.name = "bounce";
+  bounce.guard = HeightGuard();
+  bounce.direction = CrossingDirection::kFalling;
+  bounce.jump =
+      std::make_shared<AffineJump>(Eigen::Vector2d(1.0, -0.7).asDiagonal(), Vector::Zero(2));
+  bounce.completes_cycle = true;
+  system->AddTransition(bounce);
+  BallPolicy b;
+  b.system = system;
+  b.problem.system = system;
+  b.problem.initial_state = State(1.0, 0.0);
+  for (const auto& [steps, duration] : {std::pair<int, double>{3, 0.3}, {10, 0.5}}) {
+    Phase phase;
+    phase.steps = steps;
+    phase.duration = duration;
+    b.problem.phases.push_back(phase);
+    PhaseTrajectory pt;
+    pt.x.assign(steps + 1, State(0.0, 0.0));
+    pt.u.assign(steps, Vector::Constant(1, static_cast<double>(b.reference.phases.size() + 1)));
+    b.reference.phases.push_back(pt);
+  }
+  b.problem.switches.resize(1);
+  return b;
+}
+
+// y'' = u1 + u2: a mode with two controls.
+struct Push2 {
+  template <typename T>
+  void operator()(const T* x, const T* u, T* xdot) const {
+    xdot[0] = x[1];
+    xdot[1] = u[0] + u[1];
+  }
+};
+
+Policy ZeroGainPolicy(const BallPolicy& b, const PolicyOptions& options) {
+  std::vector<std::vector<Matrix>> gains;
+  for (const Phase& phase : b.problem.phases) gains.emplace_back(phase.steps, Matrix::Zero(1, 2));
+  return Policy(b.problem, b.reference, gains, options);
+}
+
+// Indexed by events and cyclic: each bounce starts the other phase, whose samples follow at its
+// own step from the bounce; one run covers every phase.
+TEST(EventSimulatorPolicy, EachEventStartsThePolicysNextPhaseAndItsClock) {
+  const BallPolicy b = MakeBallPolicy();
+  PolicyOptions options;
+  options.indexing = PolicyIndexing::kTimeSinceEvent;
+  options.cyclic = true;
+  EventSimulatorOptions sim = TightOptions();
+  sim.max_events = 3;
+  const SimulationResult r =
+      EventSimulator(b.system, sim).Simulate(State(1.0, 0.0), ZeroGainPolicy(b, options));
+  ASSERT_EQ(r.termination, SimulationTermination::kEventLimit) << r.BriefReport();
+  ASSERT_EQ(r.events.size(), 3u);
+  std::vector<double> starts = {0.0};
+  for (const SimulationEvent& e : r.events) starts.push_back(e.time);
+  const double h[] = {0.1, 0.05};
+  for (std::size_t i = 0; i + 1 < r.samples.size(); ++i) {  // the last one is the final state
+    const SimulationSample& s = r.samples[i];
+    int segment = 0;
+    while (segment + 1 < static_cast<int>(starts.size()) && s.time >= starts[segment + 1])
+      ++segment;
+    const int phase = segment % 2;
+    EXPECT_EQ(s.u[0], phase + 1.0) << "t = " << s.time;
+    const double steps = (s.time - starts[segment]) / h[phase];
+    EXPECT_NEAR(steps, std::round(steps), 1e-9) << "t = " << s.time;
+  }
+  // With one sample clock (a law at 0.1 s) the bounce phase would be sampled half as often.
+  int bounce_samples = 0;
+  for (const SimulationSample& s : r.samples) bounce_samples += s.u.size() && s.u[0] == 2.0;
+  EXPECT_GT(bounce_samples, 1 + (r.events[1].time - r.events[0].time) / 0.1);
+}
+
+TEST(EventSimulatorPolicy, AnEventPastANonCyclicPolicyIsAMismatch) {
+  const BallPolicy b = MakeBallPolicy();
+  PolicyOptions options;
+  options.indexing = PolicyIndexing::kTimeSinceEvent;
+  const SimulationResult r = EventSimulator(b.system, TightOptions())
+                                 .Simulate(State(1.0, 0.0), ZeroGainPolicy(b, options));
+  EXPECT_EQ(r.termination, SimulationTermination::kPolicyMismatch) << r.BriefReport();
+  ASSERT_EQ(r.events.size(), 2u);
+  EXPECT_TRUE(
+      testing::Contains(r.message, "comes after the last phase (1) of a non-cyclic policy"));
+  EXPECT_EQ(ToString(r.termination), "policy mismatch");
+}
+
+// Indexed by the schedule: phase 1 starts at 0.3 s whatever the ball does; the bounce (near
+// 0.48 s) is one extra sample.
+TEST(EventSimulatorPolicy, TimeInPhaseFollowsTheNominalSchedule) {
+  const BallPolicy b = MakeBallPolicy();
+  EventSimulatorOptions sim = TightOptions();
+  sim.max_time = 1.0;
+  const SimulationResult r =
+      EventSimulator(b.system, sim)
+          .Simulate(State(1.0, 0.0), ZeroGainPolicy(b, PolicyOptions{}), {}, nullptr, 2.0);
+  ASSERT_EQ(r.termination, SimulationTermination::kTimeLimit) << r.BriefReport();
+  ASSERT_EQ(r.events.size(), 1u);
+  const double bounce = r.events[0].time - 2.0;
+  EXPECT_GT(bounce, 0.3);
+  EXPECT_LT(bounce, 0.8);
+  std::vector<double> expected = {0.0, 0.1, 0.2};  // then 0.3 + 0.05 k, on past 0.8 s
+  for (int k = 0; 0.3 + 0.05 * k < 1.0 - 1e-9; ++k) expected.push_back(0.3 + 0.05 * k);
+  expected.push_back(bounce);
+  std::sort(expected.begin(), expected.end());
+  ASSERT_EQ(r.samples.size(), expected.size() + 1) << r.BriefReport();
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    EXPECT_NEAR(r.samples[i].time - 2.0, expected[i], 1e-9) << i;
+    EXPECT_EQ(r.samples[i].u[0], expected[i] < 0.3 - 1e-9 ? 1.0 : 2.0) << i;
+  }
+}
+
+TEST(EventSimulatorPolicy, EventSamplesCanBeKeptInAThinnedRecord) {
+  const BallPolicy b = MakeBallPolicy();
+  PolicyOptions options;
+  options.indexing = PolicyIndexing::kTimeSinceEvent;
+  options.cyclic = true;
+  EventSimulatorOptions sim = TightOptions();
+  sim.max_events = 2;
+  sim.sample_interval = 10.0;  // only the first sample, and the final state
+  const Policy policy = ZeroGainPolicy(b, options);
+  EXPECT_EQ(EventSimulator(b.system, sim).Simulate(State(1.0, 0.0), policy).samples.size(), 2u);
+  sim.record_event_samples = true;  // and the first sample after each event
+  const SimulationResult r = EventSimulator(b.system, sim).Simulate(State(1.0, 0.0), policy);
+  ASSERT_EQ(r.events.size(), 2u);
+  ASSERT_EQ(r.samples.size(), 3u) << r.BriefReport();  // the run ends at the second event
+  EXPECT_EQ(r.samples[1].time, r.events[0].time);
+  EXPECT_EQ(r.samples[1].u[0], 2.0);
+}
+
+TEST(EventSimulatorPolicy, RejectsAPolicyThatDoesNotFitTheSystem) {
+  const BallPolicy b = MakeBallPolicy();
+  const Policy policy = ZeroGainPolicy(b, PolicyOptions{});
+  const EventSimulator simulator(b.system, TightOptions());
+  EXPECT_THROW(simulator.Simulate(State(1.0, 0.0), Policy()), std::invalid_argument);
+  EXPECT_THROW(simulator.Simulate(State(1.0, 0.0), policy, {}, nullptr, 0.0, 2),
+               std::invalid_argument);
+  EXPECT_THROW(simulator.Simulate(Vector::Zero(3), policy), std::invalid_argument);
+  // A system whose mode takes two controls.
+  auto two_controls = std::make_shared<HybridSystem>(*b.system);
+  two_controls->modes[0].dynamics = std::make_shared<AutoDiffDynamics<Push2, 2, 2>>(Push2{});
+  EXPECT_THROW(EventSimulator(two_controls, TightOptions()).Simulate(State(1.0, 0.0), policy),
+               std::invalid_argument);
 }
 
 }  // namespace

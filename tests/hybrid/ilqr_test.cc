@@ -139,9 +139,7 @@ TEST(HybridIlqr, FeedbackGainsAreExactOnTheLinearProblem) {
   TrajectoryEvaluator evaluator(*euler, 1);
   Trajectory closed;
   std::string error;
-  ASSERT_TRUE(evaluator.Rollout(
-      perturbed, [&](int j, int k, const Vector& x) { return nominal.Control(perturbed, j, k, x); },
-      &closed, &error));
+  ASSERT_TRUE(evaluator.Rollout(perturbed, nominal.MakePolicy(perturbed), &closed, &error));
   EXPECT_NEAR(closed.cost.total(), best.cost(), 1e-9 * best.cost());
   EXPECT_GT(std::abs(best.cost() - nominal.cost()), 0.1);  // the perturbation matters
 }
@@ -169,10 +167,7 @@ TEST(HybridIlqr, FeedbackGainsAreLocallyOptimal) {
     ASSERT_TRUE(solver.Solve(perturbed, &warm, &best).IsSolutionUsable());
     Trajectory closed, open;
     std::string error;
-    ASSERT_TRUE(evaluator.Rollout(
-        perturbed,
-        [&](int j, int k, const Vector& x) { return nominal.Control(perturbed, j, k, x); }, &closed,
-        &error));
+    ASSERT_TRUE(evaluator.Rollout(perturbed, nominal.MakePolicy(perturbed), &closed, &error));
     ASSERT_TRUE(evaluator.Rollout(perturbed, warm, &open, &error));
     deltas.push_back(delta);
     closed_errors.push_back(closed.cost.total() - best.cost());

@@ -204,10 +204,11 @@ TEST(ComputePeriodicGains, TimeInvariantCycleGivesTheAlgebraicRiccatiSolution) {
   const Linearized l = LinearizeNominal(problem, "euler");
   CycleEvents events;
   events.end_guard_gradient = Vector();
-  std::vector<std::vector<Matrix>> gains;
+  Policy policy;
   const PeriodicGainSummary summary =
-      ComputePeriodicGains(problem, l.trajectory, l.linearization, events, {}, &gains);
+      ComputePeriodicGains(problem, l.trajectory, l.linearization, events, {}, &policy);
   ASSERT_TRUE(summary.converged) << summary.BriefReport();
+  const std::vector<std::vector<Matrix>> gains = policy.gains();
 
   // The same step's matrices, iterated as the Riccati difference equation to its fixed point.
   const StepResult& s = l.linearization.steps[0][0];
@@ -226,11 +227,17 @@ TEST(ComputePeriodicGains, StabilizesTheBounceThatIsNeutrallyStableUnforced) {
   const HybridProblem problem = BounceProblem(2, 20);
   const Linearized l = LinearizeNominal(problem);
   const CycleEvents events = BounceEvents(2);
-  std::vector<std::vector<Matrix>> gains;
+  Policy policy;
   const PeriodicGainSummary summary =
-      ComputePeriodicGains(problem, l.trajectory, l.linearization, events, {}, &gains);
+      ComputePeriodicGains(problem, l.trajectory, l.linearization, events, {}, &policy);
   ASSERT_TRUE(summary.converged) << summary.BriefReport();
+  const std::vector<std::vector<Matrix>> gains = policy.gains();
   ASSERT_EQ(gains.size(), 2u);
+  // The policy is the periodic one: phases started by their events, cyclic, extrapolated.
+  EXPECT_EQ(policy.options().indexing, PolicyIndexing::kTimeSinceEvent);
+  EXPECT_EQ(policy.options().past_end, PastPhaseEnd::kExtrapolate);
+  EXPECT_EQ(policy.NextPhase(1), 0);
+  EXPECT_EQ(policy.feedforward(0), l.trajectory.phases[0].u);
   const Matrix M = ClosedLoopCycleMap(problem, l.trajectory, l.linearization, events, gains);
   EXPECT_LT(M.eigenvalues().cwiseAbs().maxCoeff(), 0.9);
   // The unforced bounce keeps any change of energy: an eigenvalue 1.
@@ -247,11 +254,12 @@ TEST(ComputePeriodicGains, ControlsAtABoundGetNoGainAndTheCostToGoDiverges) {
   HybridProblem problem = BounceProblem(1, 20);
   problem.phases[0].control_lower = Vector::Zero(1);  // the nominal u = 0 sits on it
   const Linearized l = LinearizeNominal(problem);
-  std::vector<std::vector<Matrix>> gains;
+  Policy policy;
   PeriodicGainOptions options;
   options.max_cycles = 50;
   const PeriodicGainSummary summary = ComputePeriodicGains(problem, l.trajectory, l.linearization,
-                                                           BounceEvents(1), options, &gains);
+                                                           BounceEvents(1), options, &policy);
+  const std::vector<std::vector<Matrix>> gains = policy.gains();
   EXPECT_FALSE(summary.converged);
   EXPECT_EQ(summary.cycles, 50);
   EXPECT_NE(summary.message.find("stabilizable"), std::string::npos) << summary.message;
@@ -261,10 +269,10 @@ TEST(ComputePeriodicGains, ControlsAtABoundGetNoGainAndTheCostToGoDiverges) {
 TEST(ComputePeriodicGains, RejectsBadInput) {
   const HybridProblem problem = BounceProblem(2, 10);
   const Linearized l = LinearizeNominal(problem);
-  std::vector<std::vector<Matrix>> gains;
+  Policy policy;
   CycleEvents events = BounceEvents(2);
   auto compute = [&](const CycleEvents& e, const PeriodicGainOptions& o = {}) {
-    return ComputePeriodicGains(problem, l.trajectory, l.linearization, e, o, &gains);
+    return ComputePeriodicGains(problem, l.trajectory, l.linearization, e, o, &policy);
   };
   EXPECT_NO_THROW(compute(events));
   // A guard along which the flow runs: the event time is not defined by the state.
@@ -287,12 +295,16 @@ TEST(ComputePeriodicGains, RejectsBadInput) {
   bad = {};
   bad.max_cycles = 0;
   EXPECT_THROW(compute(events, bad), std::invalid_argument);
+  bad = {};
+  bad.policy.feedback_scale = NAN;
+  EXPECT_THROW(compute(events, bad), std::invalid_argument);
   EXPECT_THROW(ComputePeriodicGains(problem, l.trajectory, l.linearization, events, {}, nullptr),
                std::invalid_argument);
   Trajectory short_trajectory = l.trajectory;
   short_trajectory.phases.pop_back();
-  EXPECT_THROW(ComputePeriodicGains(problem, short_trajectory, l.linearization, events, {}, &gains),
-               std::invalid_argument);
+  EXPECT_THROW(
+      ComputePeriodicGains(problem, short_trajectory, l.linearization, events, {}, &policy),
+      std::invalid_argument);
   const std::vector<std::vector<Matrix>> one_phase(1, std::vector<Matrix>(10, Matrix::Zero(1, 2)));
   EXPECT_THROW(ClosedLoopCycleMap(problem, l.trajectory, l.linearization, events, one_phase),
                std::invalid_argument);
