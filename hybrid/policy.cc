@@ -138,7 +138,8 @@ Vector Policy::Control(int phase, double time_in_phase, const Vector& x) const {
   const int step = steps_in >= n ? n : static_cast<int>(steps_in);
   const int k = std::clamp(step, 0, n - 1);
   if (options_.past_end == PastPhaseEnd::kExtrapolate && step >= n) {
-    return Feedback(law, k, x - (law.reference[n] + law.final_flow * (time_in_phase - law.duration)));
+    return Feedback(law, k,
+                    x - (law.reference[n] + law.final_flow * (time_in_phase - law.duration)));
   }
   return Feedback(law, k, x - law.reference[k]);
 }

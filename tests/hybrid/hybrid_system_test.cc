@@ -1,4 +1,6 @@
-// HybridSystem: its validation messages, the transition graph queries and the labels.
+// HybridSystem: its validation messages, the transition graph queries and the labels; and one
+// system (a cart bouncing off a wall) used both by the time optimization and, with the
+// optimizer's policy, by the event simulator.
 #include "hybrid/hybrid_system.h"
 
 #include <gtest/gtest.h>
@@ -7,7 +9,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "hybrid/event_simulator.h"
+#include "integrators/integrator_factory.h"
 #include "models/test_models.h"
+#include "temporal/temporal_optimizer.h"
 
 namespace multiphase {
 namespace {
@@ -96,6 +101,90 @@ TEST(HybridSystem, RejectsEachKindOfBadInput) {
   s = TwoModes();
   s.transitions[0].jump = nullptr;
   ExpectInvalid(s, "transition 0 (stop) (identity jump) state size after has size 1: expected 2");
+}
+
+// x = [position, velocity], u = [force], light friction.
+struct Cart {
+  template <typename T>
+  void operator()(const T* x, const T* u, T* xdot) const {
+    xdot[0] = x[1];
+    xdot[1] = u[0] - 0.1 * x[1];
+  }
+};
+
+// The system is built once. The problem (to the wall at x = 1, bounce with restitution 0.8,
+// back to rest at 0) refers to its mode and transition; the optimizer switches at instants,
+// the simulator when the guard x - 1 rises through 0, and both jump by the same map.
+TEST(HybridSystem, OneSystemServesTheOptimizerAndTheEventSimulator) {
+  auto system = std::make_shared<HybridSystem>();
+  system->AddMode("cart", std::make_shared<AutoDiffDynamics<Cart, 2, 1>>(Cart{}));
+  Transition bounce;
+  bounce.name = "bounce";
+  bounce.guard = std::make_shared<AffineGuard>(Eigen::Vector2d(1.0, 0.0), -1.0);
+  bounce.direction = CrossingDirection::kRising;
+  bounce.jump =
+      std::make_shared<AffineJump>(Eigen::Vector2d(1.0, -0.8).asDiagonal(), Vector::Zero(2));
+  system->AddTransition(bounce);
+
+  HybridProblem problem;
+  problem.system = system;
+  problem.initial_state = Eigen::Vector2d(0.0, 0.0);
+  for (int j = 0; j < 2; ++j) {
+    Phase phase;
+    phase.running_cost = std::make_shared<QuadraticRunningCost>(
+        Matrix::Zero(2, 2), Vector::Zero(2), Matrix::Constant(1, 1, 0.01), Vector::Zero(1));
+    phase.steps = 50;
+    phase.duration = 1.0;
+    phase.time_cost_weight = 0.5;
+    phase.control_lower = Vector::Constant(1, -5.0);
+    phase.control_upper = Vector::Constant(1, 5.0);
+    problem.phases.push_back(phase);
+  }
+  Switch impact;
+  impact.via_cost = std::make_shared<QuadraticPointCost>(Eigen::Vector2d(1000.0, 0.0).asDiagonal(),
+                                                         Eigen::Vector2d(1.0, 0.0));
+  problem.switches.push_back(impact);
+  problem.terminal_cost =
+      std::make_shared<QuadraticPointCost>(1000.0 * Matrix::Identity(2, 2), Vector::Zero(2));
+
+  auto rk4 = MakeIntegrator("rk4");
+  TemporalOptimizer optimizer(*rk4);
+  TemporalSolution solution;
+  const TemporalSummary summary = optimizer.Solve(problem, nullptr, &solution);
+  ASSERT_EQ(summary.termination, TemporalTermination::kConvergence) << summary.BriefReport();
+  const Vector T = solution.problem.switch_times();
+  const Trajectory& optimal = solution.solution.trajectory;
+  ASSERT_NEAR(optimal.phases[0].x.back()[0], 1.0, 1e-3);  // at the wall at T_1
+
+  PolicyOptions by_events;
+  by_events.indexing = PolicyIndexing::kTimeSinceEvent;
+  const Policy policy = solution.solution.MakePolicy(solution.problem, by_events);
+  EventSimulatorOptions options;
+  options.max_time = T[1];
+  const EventSimulator simulator(system, options);
+
+  // From the optimized start: the bounce fires where and when the optimizer put the switch,
+  // and the run ends where the optimized one does (RK4's step error only).
+  const SimulationResult nominal = simulator.Simulate(problem.initial_state, policy);
+  ASSERT_EQ(nominal.termination, SimulationTermination::kTimeLimit) << nominal.BriefReport();
+  ASSERT_EQ(nominal.events.size(), 1u);
+  EXPECT_NEAR(nominal.events[0].time, T[0], 5e-4);
+  EXPECT_NEAR(nominal.events[0].state_before[1], optimal.phases[0].x.back()[1], 2e-3);
+  EXPECT_LT((nominal.final_state - optimal.final_state()).norm(), 2e-3)
+      << nominal.final_state.transpose() << " against " << optimal.final_state().transpose();
+
+  // From a start 5 cm off, the policy's feedback still brings the cart back to rest; its
+  // feedforward alone does not.
+  const Vector off = Eigen::Vector2d(-0.05, 0.0);
+  const SimulationResult closed = simulator.Simulate(off, policy);
+  PolicyOptions open_loop = by_events;
+  open_loop.feedback_scale = 0.0;
+  Policy feedforward = policy;
+  feedforward.set_options(open_loop);
+  const SimulationResult open = simulator.Simulate(off, feedforward);
+  ASSERT_EQ(closed.events.size(), 1u);
+  EXPECT_LT(closed.final_state.norm(), 3e-3) << closed.final_state.transpose();
+  EXPECT_GT(open.final_state.norm(), 0.05) << open.final_state.transpose();
 }
 
 }  // namespace

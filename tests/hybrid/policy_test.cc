@@ -80,7 +80,7 @@ TEST(Policy, ControlAtAStepIsTheClampedAffineLaw) {
   options.feedback_scale = 2.0;
   options.ignored_states = {0};  // only the second state is fed back
   open_loop.set_options(options);
-  EXPECT_DOUBLE_EQ(open_loop.Control(1, 1, Eigen::Vector2d(5.0, 10.25))[0], 1.0);   // clamped
+  EXPECT_DOUBLE_EQ(open_loop.Control(1, 1, Eigen::Vector2d(5.0, 10.25))[0], 1.0);  // clamped
   EXPECT_DOUBLE_EQ(open_loop.Control(1, 1, Eigen::Vector2d(5.0, 9.75))[0], 0.85);  // 1.1 - 0.25
 }
 
