@@ -84,15 +84,8 @@ struct Cycle {
 Cycle CycleOf(const HybridProblem& problem, const IlqrSolution& solution) {
   return {problem, solution.trajectory.phases, solution.gains, solution.trajectory.cost};
 }
-// The individual controller: each phase's own trajectory and gains.
-Cycle CycleOf(const IndividualSolution& ind) {
-  Cycle c{ind.problem, {}, {}, ind.combined.trajectory.cost};
-  for (const IlqrSolution& phase : ind.phases) {
-    c.phases.push_back(phase.trajectory.phases[0]);
-    c.gains.push_back(phase.gains[0]);
-  }
-  return c;
-}
+// The individual controller: each phase's own gains, on the stitched trajectory.
+Cycle CycleOf(const IndividualSolution& ind) { return CycleOf(ind.problem, ind.combined); }
 
 // The spectral radius of a lift-off-to-lift-off cycle map over the states that are free at
 // lift-off (x advances; r = r0 and rd = 0 there).

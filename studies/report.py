@@ -23,6 +23,7 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import manifest as study_manifest  # noqa: E402
+import hopper_notes  # noqa: E402
 
 ROOT = os.path.dirname(HERE)
 INTEGRATOR_ORDER = ("euler", "rk4", "cvodes_bdf", "cvodes_adams")
@@ -49,6 +50,10 @@ SCORECARD = [
     ("Hopper: the two pushes", ["hop.push.survived"]),
     ("Fig. 7: hopper under pushes", ["fig7.hopper"]),
 ]
+
+
+# The notes of a study's ids, written from the numbers of its result file, per program.
+NOTES = {"hopper": hopper_notes.add_notes}
 
 
 # ---- values ----
@@ -199,6 +204,12 @@ def merge(results_dir, manifest, runs):
         except study_manifest.ContractError as e:
             errors.append(str(e))
             continue
+        if run["program"] in NOTES:  # before the renames: a variant's notes on its own numbers
+            try:
+                NOTES[run["program"]](data)
+            except (KeyError, IndexError, TypeError) as e:
+                errors.append(f"{run['out']}: the notes need id or entry {e}, which is missing or malformed")
+                continue
         subdir = os.path.dirname(run["out"])
         for rid, entry in data.items():
             new_id = study_manifest.rename_id(rid, run["rename"])

@@ -255,3 +255,80 @@ def test_main_writes_the_report_and_exits_non_zero_on_a_failed_check(tmp_path):
     assert (out / "report_details.md").exists() and json.loads((out / "results.json").read_text())["b.y"]
     (out / "sub" / "b.json").write_text(json.dumps({"b.y": {"paper": 2.0, "euler": 3.0}}))
     assert report.main(args) == 1
+
+
+# ---- the hopper's notes (studies/hopper_notes.py), written from its result file's numbers ----
+
+import hopper_notes  # noqa: E402
+
+
+def hopper_results():
+    """The ids the hopper's notes read, for one integrator (euler), with round numbers."""
+    run = {"termination": "time limit", "hops": 120, "final_time": 60.0, "mean_speed": 2.01}
+    fall = {"termination": "fall", "hops": 7, "final_time": 3.456}
+    r = {
+        "hop.complete_timeopt.T": {"paper": [0.41, 0.487], "euler": [0.4, 0.5]},
+        "hop.complete_timeopt.J": {"paper": 1.624, "euler": 2.0},
+        "hop.complete_timeopt.J_running": {"paper": None, "euler": 1.0},
+        "hop.complete_timeopt.J_via": {"paper": None, "euler": 0.5},
+        "hop.complete_timeopt.J_terminal": {"paper": None, "euler": 0.5},
+        "hop.complete_timeopt.gradient_norm": {"paper": None, "euler": 1.234e-7},
+        "hop.passive.T": {"paper": None, "all": [0.41, 0.49]},
+        "hop.ind_timeopt.T": {"paper": None, "euler": [0.42, 0.5]},
+        "hop.ind_timeopt.stance": {"paper": None, "euler": 0.08},
+        "hop.ind_timeopt.J": {"paper": None, "euler": 2.5},
+        "hop.ind_timeopt.phase_costs": {"paper": None, "euler": [1.5, 1.0]},
+        "hop.ind_timeopt.touchdown_leg_angle_deg": {"paper": None, "euler": 6.5},
+        "hop.ind_fixed.phase_costs": {"paper": None, "euler": [1.75, 1.0]},
+        "hop.ind_fixed.J": {"paper": None, "euler": 2.75},
+        "hop.multicycle.passive_hops": {"paper": None, "simulator": 52},
+        "hop.multicycle.complete_hops": {"paper": None, "euler": 120},
+        "hop.multicycle.individual_hops": {"paper": None, "euler": 7},
+        "hop.multicycle.complete_timeopt_time_based_radius": {"paper": None, "euler": 1.5},
+        "hop.push.run": {"paper": None, "euler": run},
+        "hop.push.complete_fixed_run": {"paper": None, "euler": fall},
+        "hop.push.survived": {"paper": None, "euler": True},
+        "hop.push_scale_scan": {"paper": None, "euler": {
+            design: {c: {"0.25": True, "0.5": True, "0.75": c != "ind_fixed", "1.25": False}
+                     for c in hopper_notes.CASES}
+            for design in ("one_cycle", "periodic")}},
+    }
+    for case in hopper_notes.CASES:
+        r[f"hop.multicycle.{case}_run"] = {"paper": None, "euler": run if "complete" in case else fall}
+    return r
+
+
+def test_hopper_notes_are_written_from_the_numbers():
+    r = hopper_results()
+    hopper_notes.add_notes(r)
+    assert r["hop.complete_timeopt.T"]["note"] == (
+        "euler: T_1 -2.4%, T_f +2.7% from the paper; from the passive start T_1 moved -10 ms and "
+        "the stance 20 ms (to 100 ms against the paper's 77 ms); |dJ/dtau| 1.2e-07; passive gait "
+        "(0.41, 0.49) s")
+    assert r["hop.complete_timeopt.J"]["note"].startswith(
+        "euler: J 2 = running 50% + via 25% + terminal 25%. The paper's weights")
+    assert r["hop.multicycle.complete_hops"]["note"] == (
+        "complete, time-optimized: euler: 120 hops, runs on for the whole 60 s at 2.01 m/s. "
+        "Complete at the passive durations: euler: 120 hops, runs on for the whole 60 s at 2.01 "
+        "m/s. Unpowered: 52 hops. Spectral radius of the time-based closed-loop cycle map (< 1: "
+        "stable): euler: 1.5, so even repeated with time-based switching the one-cycle design "
+        "does not stabilize its cycle. The paper: runs on stably")
+    assert "euler: falls after 7 hops (t = 3.46 s)" in r["hop.multicycle.individual_hops"]["note"]
+    assert "euler: ? individual, ? complete" in r["hop.multicycle.individual_hops"]["note"]
+    assert r["hop.push_scale_scan"]["note"].startswith(
+        "euler: one_cycle: complete_timeopt 0.75 ind_timeopt 0.75 complete_fixed 0.75 ind_fixed "
+        "0.5; periodic:")
+    assert r["hop.push.survived"]["note"] == (
+        "euler: time-optimized controller runs on; at the passive durations falls at t = 3.46 s "
+        "(pushes at 1.0 s and 2.0 s)")
+    assert "note" not in r["hop.push.run"]  # only the ids the notes explain
+
+
+def test_a_hopper_file_the_notes_cannot_read_is_a_contract_error(tmp_path):
+    r = hopper_results()
+    del r["hop.passive.T"]
+    manifest = study_manifest.Manifest.load(study_manifest.MANIFEST)
+    run = manifest.run("hopper")
+    (tmp_path / run["out"]).write_text(json.dumps(r))
+    merged, errors = report.merge(str(tmp_path), manifest, [run])
+    assert len(errors) == 1 and "the notes need id or entry 'hop.passive.T'" in errors[0]
