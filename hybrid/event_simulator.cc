@@ -3,6 +3,7 @@
 #include <cvodes/cvodes.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -10,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "hybrid/worker_pool.h"
 #include "integrators/sundials_support.h"
 #include "integrators/validation.h"
 
@@ -703,6 +705,35 @@ SimulationResult EventSimulator::Run(int initial_mode, const Vector& x0,
   result.wall_time_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
+}
+
+std::vector<SimulationResult> SimulatePolicies(const std::shared_ptr<const HybridSystem>& system,
+                                               const std::vector<PolicyRun>& runs, int threads) {
+  if (threads < 1) {
+    throw std::invalid_argument("threads = " + std::to_string(threads) + ": must be >= 1");
+  }
+  std::vector<SimulationResult> results(runs.size());
+  std::vector<std::exception_ptr> failures(runs.size());
+  std::atomic<std::size_t> next{0};
+  const auto work = [&](int) {
+    for (std::size_t i; (i = next++) < runs.size();) {
+      const PolicyRun& run = runs[i];
+      try {
+        results[i] =
+            EventSimulator(system, run.options)
+                .Simulate(run.x0, run.policy, run.disturbance, run.fall, run.t0, run.initial_phase);
+      } catch (...) {
+        failures[i] = std::current_exception();
+      }
+    }
+  };
+  const int count =
+      static_cast<int>(std::min<std::size_t>(threads, std::max<std::size_t>(1, runs.size())));
+  WorkerPool pool(count);
+  pool.Run(count, work);
+  for (const std::exception_ptr& failure : failures)
+    if (failure) std::rethrow_exception(failure);
+  return results;
 }
 
 }  // namespace multiphase

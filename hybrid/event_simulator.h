@@ -193,6 +193,25 @@ class EventSimulator {
   EventSimulatorOptions options_;
 };
 
+// One run of a batch: a policy on the batch's system with its own options, start, disturbance
+// and fall predicate (EventSimulator::Simulate's arguments).
+struct PolicyRun {
+  EventSimulatorOptions options;
+  Vector x0;
+  Policy policy;
+  Disturbance disturbance;
+  FallPredicate fall;
+  double t0 = 0.0;
+  int initial_phase = 0;
+};
+
+// Runs every run on `system` on up to `threads` threads (>= 1), and returns the results in the
+// runs' order; each is the result Simulate gives for that run alone. Throws
+// std::invalid_argument on threads < 1, or as EventSimulator and Simulate do (the first failing
+// run's exception, once every thread has finished).
+std::vector<SimulationResult> SimulatePolicies(const std::shared_ptr<const HybridSystem>& system,
+                                               const std::vector<PolicyRun>& runs, int threads);
+
 }  // namespace multiphase
 
 #endif  // MULTIPHASE_HYBRID_EVENT_SIMULATOR_H_

@@ -310,5 +310,63 @@ std::string Cell(double value) {
   return buffer;
 }
 
+std::vector<std::string> TrajectoryColumns(const std::vector<std::string>& states,
+                                           const std::vector<std::string>& controls) {
+  std::vector<std::string> columns = {"run", "integrator", "t", "mode"};
+  columns.insert(columns.end(), states.begin(), states.end());
+  columns.insert(columns.end(), controls.begin(), controls.end());
+  return columns;
+}
+
+namespace {
+
+void TrajectoryRow(CsvWriter* csv, const std::string& run, const std::string& integrator, double t,
+                   int mode, const Vector& x, const Vector& u, int controls) {
+  std::vector<std::string> row = {run, integrator, Cell(t), std::to_string(mode)};
+  for (int i = 0; i < x.size(); ++i) row.push_back(Cell(x[i]));
+  for (int i = 0; i < controls; ++i) row.push_back(u.size() ? Cell(u[i]) : "nan");
+  csv->Row(row);
+}
+
+}  // namespace
+
+void WriteSimulationSamples(CsvWriter* csv, const std::string& run, const std::string& integrator,
+                            const SimulationResult& result, int controls) {
+  for (const SimulationSample& s : result.samples)
+    TrajectoryRow(csv, run, integrator, s.time, s.mode, s.x, s.u, controls);
+}
+
+void WriteTrajectory(CsvWriter* csv, const std::string& run, const std::string& integrator,
+                     const HybridProblem& problem, const Trajectory& trajectory) {
+  double t0 = problem.initial_time;
+  for (int j = 0; j < problem.phase_count(); ++j) {
+    const PhaseTrajectory& pt = trajectory.phases.at(j);
+    const double h = problem.phases[j].step_length();
+    for (std::size_t k = 0; k < pt.x.size(); ++k) {
+      const Vector& u = pt.u[std::min(k, pt.u.size() - 1)];
+      TrajectoryRow(csv, run, integrator, t0 + k * h, j, pt.x[k], u, static_cast<int>(u.size()));
+    }
+    t0 += problem.phases[j].duration;
+  }
+}
+
+std::vector<std::string> EventColumns(const std::vector<std::string>& states) {
+  std::vector<std::string> columns = {"run", "integrator", "t", "event"};
+  for (const char* when : {"before_", "after_"})
+    for (const std::string& name : states) columns.push_back(when + name);
+  return columns;
+}
+
+void WriteSimulationEvents(CsvWriter* csv, const std::string& run, const std::string& integrator,
+                           const SimulationResult& result,
+                           const std::vector<std::string>& event_names) {
+  for (const SimulationEvent& e : result.events) {
+    std::vector<std::string> row = {run, integrator, Cell(e.time), event_names.at(e.transition)};
+    for (int i = 0; i < e.state_before.size(); ++i) row.push_back(Cell(e.state_before[i]));
+    for (int i = 0; i < e.state_after.size(); ++i) row.push_back(Cell(e.state_after[i]));
+    csv->Row(row);
+  }
+}
+
 }  // namespace studies
 }  // namespace multiphase

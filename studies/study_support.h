@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "hybrid/event_simulator.h"
 #include "hybrid/ilqr.h"
 #include "integrators/integrator.h"
 
@@ -106,6 +107,25 @@ class CsvWriter {
   std::unique_ptr<Impl> impl_;
 };
 std::string Cell(double value);
+
+// Trajectory files: columns run, integrator, t, mode, then the states and the controls by name;
+// one row per record.
+std::vector<std::string> TrajectoryColumns(const std::vector<std::string>& states,
+                                           const std::vector<std::string>& controls);
+// Every sample of an event-based run, with the control held from it ("nan" where the run had
+// none: its final state after an event).
+void WriteSimulationSamples(CsvWriter* csv, const std::string& run, const std::string& integrator,
+                            const SimulationResult& result, int controls);
+// A time-based trajectory of `problem`, one row per state, with the control of the step it
+// starts (a phase's last state: the phase's last control).
+void WriteTrajectory(CsvWriter* csv, const std::string& run, const std::string& integrator,
+                     const HybridProblem& problem, const Trajectory& trajectory);
+// Event files: columns run, integrator, t, event, then before_<state> and after_<state>.
+std::vector<std::string> EventColumns(const std::vector<std::string>& states);
+// One row per event of a run, the event named by event_names[transition].
+void WriteSimulationEvents(CsvWriter* csv, const std::string& run, const std::string& integrator,
+                           const SimulationResult& result,
+                           const std::vector<std::string>& event_names);
 
 }  // namespace studies
 }  // namespace multiphase

@@ -607,3 +607,50 @@ TEST(EventSimulatorPolicy, RejectsAPolicyThatDoesNotFitTheSystem) {
 
 }  // namespace
 }  // namespace multiphase
+
+namespace multiphase {
+namespace {
+
+// A batch on two threads gives, run by run, what each run gives alone.
+TEST(SimulatePolicies, MatchesTheRunsOneByOneInTheirOrder) {
+  const BallPolicy b = MakeBallPolicy();
+  PolicyOptions options;
+  options.indexing = PolicyIndexing::kTimeSinceEvent;
+  options.cyclic = true;
+  std::vector<PolicyRun> runs;
+  for (const double y0 : {1.0, 0.5, 2.0, 1.5}) {
+    PolicyRun run;
+    run.options = TightOptions();
+    run.options.max_events = y0 == 2.0 ? 1 : 4;
+    run.x0 = State(y0, 0.0);
+    run.policy = ZeroGainPolicy(b, options);
+    runs.push_back(run);
+  }
+  const std::vector<SimulationResult> batch = SimulatePolicies(b.system, runs, 2);
+  ASSERT_EQ(batch.size(), runs.size());
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const SimulationResult alone =
+        EventSimulator(b.system, runs[i].options).Simulate(runs[i].x0, runs[i].policy);
+    ASSERT_EQ(batch[i].events.size(), alone.events.size()) << i;
+    for (std::size_t k = 0; k < alone.events.size(); ++k)
+      EXPECT_EQ(batch[i].events[k].time, alone.events[k].time) << i;
+    EXPECT_EQ(batch[i].final_state, alone.final_state) << i;
+  }
+  EXPECT_EQ(batch[2].events.size(), 1u);
+  EXPECT_TRUE(SimulatePolicies(b.system, {}, 2).empty());
+}
+
+TEST(SimulatePolicies, RethrowsABadRunAndRejectsNoThreads) {
+  const BallPolicy b = MakeBallPolicy();
+  PolicyRun run;
+  run.options = TightOptions();
+  run.x0 = State(1.0, 0.0);
+  run.policy = ZeroGainPolicy(b, PolicyOptions{});
+  EXPECT_THROW(SimulatePolicies(b.system, {run}, 0), std::invalid_argument);
+  PolicyRun bad = run;
+  bad.x0 = Vector::Zero(3);
+  EXPECT_THROW(SimulatePolicies(b.system, {run, bad, run}, 2), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace multiphase

@@ -97,6 +97,39 @@ TEST_F(StudySupport, CsvIsWrittenOnlyOnCommit) {
   EXPECT_THROW(full.Commit(), std::runtime_error);
 }
 
+// The trajectory and event files: one row per record, named columns, "nan" for a control the
+// record does not have.
+TEST_F(StudySupport, TrajectoryAndEventFilesHoldEveryRecord) {
+  EXPECT_EQ(TrajectoryColumns({"y", "v"}, {"u"}),
+            (std::vector<std::string>{"run", "integrator", "t", "mode", "y", "v", "u"}));
+  EXPECT_EQ(EventColumns({"y", "v"}),
+            (std::vector<std::string>{"run", "integrator", "t", "event", "before_y", "before_v",
+                                      "after_y", "after_v"}));
+  SimulationResult run;
+  run.samples = {{0.0, 0, Eigen::Vector2d(1.0, 0.0), Vector::Constant(1, 2.0)},
+                 {0.5, 1, Eigen::Vector2d(0.0, -1.0), Vector()}};
+  SimulationEvent bounce;
+  bounce.time = 0.5;
+  bounce.transition = 0;
+  bounce.state_before = Eigen::Vector2d(0.0, -1.0);
+  bounce.state_after = Eigen::Vector2d(0.0, 0.5);
+  run.events = {bounce};
+  const std::string samples = Path("samples.csv"), events = Path("events.csv");
+  {
+    CsvWriter csv(samples, TrajectoryColumns({"y", "v"}, {"u"}));
+    WriteSimulationSamples(&csv, "fall", "euler", run, 1);
+    csv.Commit();
+    CsvWriter event_csv(events, EventColumns({"y", "v"}));
+    WriteSimulationEvents(&event_csv, "fall", "euler", run, {"bounce"});
+    event_csv.Commit();
+  }
+  EXPECT_EQ(Read(samples), "run,integrator,t,mode,y,v,u\nfall,euler," + Cell(0.0) + ",0," +
+                               Cell(1.0) + "," + Cell(0.0) + "," + Cell(2.0) + "\nfall,euler," +
+                               Cell(0.5) + ",1," + Cell(0.0) + "," + Cell(-1.0) + ",nan\n");
+  EXPECT_TRUE(Contains(Read(events), "fall,euler," + Cell(0.5) + ",bounce," + Cell(0.0) + "," +
+                                         Cell(-1.0) + "," + Cell(0.0) + "," + Cell(0.5) + "\n"));
+}
+
 TEST_F(StudySupport, PlotScriptsRunWithoutAShell) {
   // Every shell metacharacter of --out reaches the script as text: nothing is run.
   const std::string marker = Path("INJECTED");
