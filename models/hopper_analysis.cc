@@ -34,6 +34,17 @@ Linearization Linearize(const HybridProblem& problem, const Trajectory& trajecto
 
 }  // namespace
 
+SimulationResult SimulatePassiveHopper(const std::shared_ptr<const HybridSystem>& system,
+                                       const HopperInitialCondition& initial,
+                                       EventSimulatorOptions options, double duration) {
+  options.max_time = options.control_interval = duration;  // one hold of u over the whole run
+  const Vector u = initial.nominal_control();
+  return EventSimulator(system, options)
+      .Simulate(
+          kHopperFlight, initial.state, [u](int, double, const Vector&) { return u; }, {},
+          MakeHopperFallPredicate());
+}
+
 Disturbance HopperPaperPushes(const HopperParameters& params, double scale) {
   CheckFinite("hopper push scale", scale);
   std::vector<ForcePulse> pulses(2);
@@ -124,8 +135,8 @@ HopperController DesignHopperController(HopperFeedback design, const HopperCycle
   PeriodicGainOptions periodic;
   options.past_end = PastPhaseEnd::kExtrapolate;  // what the event model assumes
   periodic.policy = options;
-  c.periodic =
-      ComputePeriodicGains(feedback_problem, trajectory, linearization, events, periodic, &c.policy);
+  c.periodic = ComputePeriodicGains(feedback_problem, trajectory, linearization, events, periodic,
+                                    &c.policy);
   const std::vector<std::vector<Matrix>> gains = c.policy.gains();
   c.event_based_radius =
       HopperLiftoffRadius(ClosedLoopCycleMap(problem, trajectory, linearization, events, gains));
@@ -139,8 +150,9 @@ bool HopperRunOptions::IsValid(std::string* error) const {
     *error = "simulator: " + *error;
     return false;
   }
-  for (const auto& [what, value] : {std::pair<const char*, double>{"multicycle_time", multicycle_time},
-                                    {"push_time", push_time}}) {
+  for (const auto& [what, value] :
+       {std::pair<const char*, double>{"multicycle_time", multicycle_time},
+        {"push_time", push_time}}) {
     if (!(value > 0.0) || !std::isfinite(value)) {
       *error = std::string(what) + " = " + FormatNumber(value) + ": must be > 0 and finite";
       return false;

@@ -20,6 +20,13 @@
 
 namespace multiphase {
 
+// The unpowered gait from the initial condition's lift-off state: its nominal control (no
+// torque or force, the passive stiffnesses) held, on `system` (MakeHopperSystem's) for
+// `duration` seconds or until the hopper falls (MakeHopperFallPredicate).
+SimulationResult SimulatePassiveHopper(const std::shared_ptr<const HybridSystem>& system,
+                                       const HopperInitialCondition& initial,
+                                       EventSimulatorOptions options, double duration);
+
 // The paper's two pushes on the centre of mass, +150 N at 1.0 s and -250 N at 2.0 s, 50 ms each
 // [PAPER], both forces multiplied by `scale`.
 Disturbance HopperPaperPushes(const HopperParameters& params, double scale = 1.0);
@@ -53,7 +60,23 @@ struct HopperCycle {
 
 // The feedback designs on a nominal cycle: the paper's (the iLQR's own one-cycle gains, with
 // time-based switching and the terminal cost), and periodic event-based gains from the
-// problem's own costs or with the control weights by Bryson's rule (HopperBrysonWeights).
+// problem's own costs or with the control weights by Bryson's rule, 1/u_max^2 from the ASSUMED
+// bounds (HopperBrysonWeights: u3's weight goes from 1e-7 to 1e-4. With docs/models.md's
+// weight the linear design leans on the cheap hip stiffness: after the -250 N push its u3 sits
+// on the bound 0 for much of the next flight while the hip torque u1 hardly acts). The nominal
+// trajectory, and so T_1, T_f and J, is the same for all three; only the gains differ.
+//
+// How the paper indexes u = u_opt(k) + L(k) (x - x_opt(k)) on event-based dynamics is not
+// stated. ASSUMED (docs/models.md Sec. 3): k counts the steps of the phase the robot is in,
+// since the last lift-off in flight and since the last touchdown in stance, sampled at each
+// phase's own step h_j from the event that started it (a Policy indexed by events), so that u
+// is held exactly as in the optimization. (A single sample clock at the nominal 1 ms slides
+// against h_j = tau_j / n_j by up to a step per phase; the stance stiffness u4 ramps by up to
+// 2e3 N/m per step, and applied that early it put rd 0.07 m/s off the optimized stance within
+// one stance.) The horizontal position x is left out of the deviation: no cost and no dynamics
+// depend on x, so the optimal gains' x column is zero (max_x_gain), and a law that ignores x is
+// the same law on every cycle wherever it starts. (x relative to the cycle's start, the other
+// choice, would feed back the distance travelled since lift-off, which no cost asks for.)
 enum class HopperFeedback { kOneCycle, kPeriodic, kPeriodicBryson };
 std::string ToString(HopperFeedback design);  // "one_cycle", "periodic", "periodic_bryson"
 
@@ -68,8 +91,8 @@ struct HopperController {
   // time-based one it was designed in (NaN for the periodic designs).
   double event_based_radius = std::numeric_limits<double>::quiet_NaN();
   double time_based_radius = std::numeric_limits<double>::quiet_NaN();
-  double max_gain = 0.0;    // max |L_ij| over the cycle
-  double max_x_gain = 0.0;  // max |L_i,x|: the gains on the horizontal position
+  double max_gain = 0.0;         // max |L_ij| over the cycle
+  double max_x_gain = 0.0;       // max |L_i,x|: the gains on the horizontal position
   PeriodicGainSummary periodic;  // the periodic designs' recursion
 };
 

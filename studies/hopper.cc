@@ -1,24 +1,11 @@
 // The hopper of the paper's Sec. IV-C (Figs. 6-7): one hopping cycle (flight, then stance)
 // optimized with time optimization, as a whole (hop.complete_timeopt) and phase by phase
-// (hop.ind_timeopt), on each integrator; then the feedback controllers on the event-based
-// dynamics (CVODES root finding on touchdown and lift-off) for many cycles (hop.multicycle),
-// and the complete controller under the paper's two pushes (hop.push, Fig. 7).
-//
-// Feedback designs (models/hopper_analysis.h). The paper's controller is the iLQR's own gains
-// (one_cycle). Ours, run beside it on the same nominal cycles: periodic event-based gains from
-// the problem's own costs (periodic) and with the control weights by Bryson's rule, 1/u_max^2
-// from the ASSUMED bounds (periodic_bryson; u3's weight goes from 1e-7 to 1e-4. With
-// docs/models.md's weight the linear design leans on the cheap hip stiffness: after the -250 N
-// push its u3 sits on the bound 0 for much of the next flight while the hip torque u1 hardly
-// acts.) The nominal trajectories, and so T_1, T_f and J, are the same for all three; only the
-// gains differ. Ids: hop.multicycle.* and hop.push.* for one_cycle (the paper's),
-// hop.periodic.* and hop.periodic_bryson.* for ours.
-//
-// Extra cases, to separate what the durations do from what the gains do: the complete and the
-// individual optimization at the passive durations (hop.complete_fixed, hop.ind_fixed; the
-// passive flight and stance times, 0.410 s and 0.080 s, are also the paper's individual ones);
-// the event-based runs with the gains scaled by 0 (open loop), 0.5 and 2; the push runs with
-// both forces scaled; and the spectral radius of each design's closed-loop cycle map.
+// (hop.ind_timeopt), and at the passive durations (hop.complete_fixed, hop.ind_fixed: 0.410 s
+// and 0.080 s, also the paper's individual ones), on each integrator; then, on the event-based
+// dynamics, the feedback designs of models/hopper_analysis.h on each cycle for many cycles
+// (hop.multicycle) and under the paper's two pushes (hop.push, Fig. 7): the paper's one-cycle
+// gains (ids hop.multicycle.*, hop.push.*) and our periodic ones (hop.periodic.*,
+// hop.periodic_bryson.*), with scans of the gains (0: open loop, 0.5, 2) and of the pushes.
 //
 // Time optimization: the library's Ceres L-BFGS (--temporal-method gd: the paper's descent),
 // the complete case warm-started from the complete solution at the passive durations, each
@@ -98,17 +85,10 @@ bool ParseHopperOptions(int argc, char** argv, HopperStudyOptions* o) {
   if (o->method != "lbfgs" && o->method != "gd") {
     throw std::invalid_argument("--temporal-method '" + o->method + "': expected lbfgs or gd");
   }
-  for (const auto& [what, v] :
-       {std::pair<const char*, double>{"--multicycle-time", o->multicycle_time},
-        {"--push-time", o->push_time},
-        {"--inner-tolerance", o->inner_tolerance}}) {
-    if (!(v > 0) || !std::isfinite(v))
-      throw std::invalid_argument(std::string(what) + " = " + FormatNumber(v) + ": must be > 0");
-  }
-  if (!(o->terminal_weight_scale >= 0) || !std::isfinite(o->terminal_weight_scale)) {
-    throw std::invalid_argument(
-        "--terminal-weight-scale = " + FormatNumber(o->terminal_weight_scale) + ": must be >= 0");
-  }
+  RequirePositive("--multicycle-time", o->multicycle_time);
+  RequirePositive("--push-time", o->push_time);
+  RequirePositive("--inner-tolerance", o->inner_tolerance);
+  RequireNonNegative("--terminal-weight-scale", o->terminal_weight_scale);
   if (o->common.quick) {  // the test suite's sizes: 98 steps a cycle, short runs
     o->multicycle_time = std::min(o->multicycle_time, 4.0);
     o->push_time = std::min(o->push_time, 3.0);
@@ -135,10 +115,13 @@ nlohmann::json RunSummary(const SimulationResult& r, const Vector& x0) {
   return j;
 }
 
-// The cost's parts and the touchdown residuals of a case (pre-impact, at T_1-).
+// A case's instants, its cost and the cost's parts, and the touchdown residuals (pre-impact,
+// at T_1-).
 void SetCycleResults(ResultFile* results, const std::string& id, const std::string& name,
                      const HopperParameters& p, const HopperCycle& c) {
   const CostBreakdown& cost = c.trajectory.cost;
+  results->Set(id + ".T", name, ToJson(c.problem.switch_times()));
+  results->Set(id + ".J", name, cost.total());
   results->Set(id + ".J_running", name, cost.running);
   results->Set(id + ".J_via", name, cost.via);
   results->Set(id + ".J_terminal", name, cost.terminal);
@@ -182,8 +165,6 @@ std::map<std::string, HopperCycle> OptimizeCycles(const HybridProblem& problem,
   if (!fs.IsSolutionUsable())
     throw std::runtime_error(name + " complete, fixed durations: " + fs.BriefReport());
   cycles["complete_fixed"] = CycleOf(problem, fixed);
-  results->Set("hop.complete_fixed.T", name, ToJson(problem.switch_times()));
-  results->Set("hop.complete_fixed.J", name, fixed.cost());
   results->Set("hop.complete_fixed.iterations", name, fs.iterations.size());
   results->Set("hop.complete_fixed.wall_time", name, fs.total_time);
 
@@ -201,8 +182,6 @@ std::map<std::string, HopperCycle> OptimizeCycles(const HybridProblem& problem,
   results->Set(c_id + ".inner_iterations", name, cs.num_inner_iterations);
   results->Set(c_id + ".termination", name, Termination(cs));
   cycles["complete_timeopt"] = CycleOf(timed.problem, timed.solution);
-  results->Set(c_id + ".T", name, ToJson(timed.problem.switch_times()));
-  results->Set(c_id + ".J", name, timed.solution.cost());
   results->Set(c_id + ".wall_time", name, cs.total_time + fs.total_time);
   if (!o.common.quick) {  // what kind of point it is: d2J*/dtau2 by differences of the gradient
     const CurvatureReport curvature = AnalyzeCurvature(*optimizer, timed);
@@ -220,8 +199,6 @@ std::map<std::string, HopperCycle> OptimizeCycles(const HybridProblem& problem,
   if (!ind_fixed.IsSolutionUsable())
     throw std::runtime_error(name + ": individual optimization failed: " + ind_fixed.message);
   cycles["ind_fixed"] = CycleOf(ind_fixed.problem, ind_fixed.combined);
-  results->Set("hop.ind_fixed.T", name, ToJson(problem.switch_times()));
-  results->Set("hop.ind_fixed.J", name, ind_fixed.cost());
   results->Set("hop.ind_fixed.phase_costs", name, ind_fixed.phase_costs);
 
   Progress(kStudy, name + ": individual, time optimization of each phase (" + o.method + ")");
@@ -234,9 +211,7 @@ std::map<std::string, HopperCycle> OptimizeCycles(const HybridProblem& problem,
   cycles["ind_timeopt"] = CycleOf(ind.problem, ind.combined);
   const Vector Ti = ind.problem.switch_times();
   const std::string i_id = "hop.ind_timeopt";
-  results->Set(i_id + ".T", name, ToJson(Ti));
   results->Set(i_id + ".stance", name, Ti[1] - Ti[0]);
-  results->Set(i_id + ".J", name, ind.cost());
   results->Set(i_id + ".phase_costs", name, ind.phase_costs);
   nlohmann::json gradients = nlohmann::json::array(), iterations = nlohmann::json::array(),
                  terminations = nlohmann::json::array();
@@ -251,13 +226,8 @@ std::map<std::string, HopperCycle> OptimizeCycles(const HybridProblem& problem,
   results->Set(i_id + ".outer_iterations", name, iterations);
   results->Set(i_id + ".termination", name, terminations);
   results->Set(i_id + ".wall_time", name, ind_time);
-  for (const auto& [case_name, id] :
-       {std::pair<const char*, const char*>{"complete_fixed", "hop.complete_fixed"},
-        {"complete_timeopt", "hop.complete_timeopt"},
-        {"ind_fixed", "hop.ind_fixed"},
-        {"ind_timeopt", "hop.ind_timeopt"}}) {
-    SetCycleResults(results, id, name, params, cycles.at(case_name));
-  }
+  for (const char* c : kCases)
+    SetCycleResults(results, "hop." + std::string(c), name, params, cycles.at(c));
   Progress(kStudy, "  complete T = " + FormatVector(timed.problem.switch_times()) +
                        ", J = " + FormatNumber(timed.solution.cost()) + "; individual T = " +
                        FormatVector(Ti) + ", J = " + FormatNumber(ind.cost()));
@@ -445,21 +415,15 @@ int Main(int argc, char** argv) {
   results.Set("hop.step", "all", task.dt);
   results.Set("hop.steps", "all",
               std::vector<int>{problem.phases[0].steps, problem.phases[1].steps});
-  {  // The unpowered gait from the same lift-off state, for reference: one hold of u.
-    EventSimulatorOptions passive_options;
-    passive_options.rtol = o.sim_rtol;
-    passive_options.atol = o.sim_atol;
-    passive_options.max_time = passive_options.control_interval = o.multicycle_time;
-    const Vector u = ic.nominal_control();
-    const SimulationResult passive =
-        EventSimulator(problem.system, passive_options)
-            .Simulate(
-                kHopperFlight, ic.state, [u](int, double, const Vector&) { return u; }, {},
-                MakeHopperFallPredicate());
-    results.Set("hop.multicycle.passive_hops", "simulator", passive.completed_cycles);
-    results.Set("hop.multicycle.passive_run", "simulator", RunSummary(passive, ic.state));
-    Progress(kStudy, "unpowered: " + passive.BriefReport());
-  }
+  EventSimulatorOptions simulator;
+  simulator.rtol = o.sim_rtol;
+  simulator.atol = o.sim_atol;
+  // The unpowered gait from the same lift-off state, for reference.
+  const SimulationResult passive =
+      SimulatePassiveHopper(problem.system, ic, simulator, o.multicycle_time);
+  results.Set("hop.multicycle.passive_hops", "simulator", passive.completed_cycles);
+  results.Set("hop.multicycle.passive_run", "simulator", RunSummary(passive, ic.state));
+  Progress(kStudy, "unpowered: " + passive.BriefReport());
 
   const std::string csv_path = options.out_dir + "/fig7_hopper.csv";
   const std::string cycle_path = options.out_dir + "/hopper_cycle.csv";
@@ -490,8 +454,7 @@ int Main(int argc, char** argv) {
     const HopperControllers controllers =
         DesignControllers(cycles, o, task, name, &solver.evaluator(), &results, &tables);
     HopperRunOptions run_options;
-    run_options.simulator.rtol = o.sim_rtol;
-    run_options.simulator.atol = o.sim_atol;
+    run_options.simulator = simulator;
     run_options.simulator.sample_interval = 0.01;
     run_options.simulator.record_event_samples = true;  // every phase's start in the figures
     run_options.multicycle_time = o.multicycle_time;
@@ -518,15 +481,14 @@ int Main(int argc, char** argv) {
   cycle_csv->Commit();
   events_csv->Commit();
 
-  const std::string png = options.out_dir + "/fig7_hopper.png";
-  const std::string strip = options.out_dir + "/fig7_hopper_strip.png";
-  const std::string periodic_png = options.out_dir + "/fig7_hopper_periodic_bryson.png";
-  const std::string periodic_strip = options.out_dir + "/fig7_hopper_periodic_bryson_strip.png";
-  if (options.plots) {  // --no-plots: no figure is drawn, so none is named
-    results.Set("fig7.hopper", "figure", png);
-    results.Set("fig7.hopper", "strip", strip);
-    results.Set("fig7.hopper", "periodic_bryson_figure", periodic_png);
-    results.Set("fig7.hopper", "periodic_bryson_strip", periodic_strip);
+  std::map<std::string, std::string> figures;  // --no-plots: no figure is drawn, none named
+  for (const auto& [key, file] :
+       {std::pair<const char*, const char*>{"figure", "fig7_hopper.png"},
+        {"strip", "fig7_hopper_strip.png"},
+        {"periodic_bryson_figure", "fig7_hopper_periodic_bryson.png"},
+        {"periodic_bryson_strip", "fig7_hopper_periodic_bryson_strip.png"}}) {
+    figures[key] = options.out_dir + "/" + file;
+    if (options.plots) results.Set("fig7.hopper", key, figures[key]);
   }
   results.Set("fig7.hopper", "data", csv_path);
   results.Set("fig7.hopper", "events", events_path);
@@ -537,10 +499,10 @@ int Main(int argc, char** argv) {
   results.Set("hop.terminal_weight_scale", "all", o.terminal_weight_scale);
   results.Write(options.out);  // a variant's ids are renamed when merged (studies/manifest.json)
   if (options.plots) {
-    RunPlotScript("fig7_hopper.py", {csv_path, events_path, png, strip});
-    RunPlotScript("fig7_hopper.py",
-                  {csv_path, events_path, periodic_png, periodic_strip, "periodic_bryson",
-                   "periodic event-based gains, Bryson weights (ours)"});
+    RunPlotScript("fig7_hopper.py", {csv_path, events_path, figures["figure"], figures["strip"]});
+    RunPlotScript("fig7_hopper.py", {csv_path, events_path, figures["periodic_bryson_figure"],
+                                     figures["periodic_bryson_strip"], "periodic_bryson",
+                                     "periodic event-based gains, Bryson weights (ours)"});
   }
   PrintTable(results.json(), design_tables, o, task.dt);
   return 0;

@@ -129,8 +129,7 @@ TEST(HopperAnalysis, ControllerRunsAreFiledByDesignCaseAndScale) {
   options.gain_scales = {0.0, 2.0};
   options.push_scales = {0.5};
   const Vector x0 = cycle.problem.initial_state;
-  const HopperRuns runs =
-      RunHopperControllers(cycle.problem.system, {}, controllers, x0, options);
+  const HopperRuns runs = RunHopperControllers(cycle.problem.system, {}, controllers, x0, options);
   const SimulationResult& multicycle = runs.multicycle.at(HopperFeedback::kOneCycle).at("passive");
   EXPECT_EQ(multicycle.termination, SimulationTermination::kTimeLimit) << multicycle.BriefReport();
   EXPECT_NEAR(multicycle.final_time, 1.0, 1e-12);
