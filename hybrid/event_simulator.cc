@@ -240,7 +240,7 @@ class PolicyController : public internal::SampledController {
   PolicyController(const HybridSystem& system, const Policy& policy, int phase, double t0)
       : system_(system), policy_(policy), phase_(phase), origin_(t0) {}
   Vector Control(int, double t, const Vector& x) override {
-    return policy_.Control(phase_, t - origin_, x);
+    return policy_.ControlAtTime(phase_, t - origin_, x);
   }
   double NextSample() const override {
     if (by_schedule() && index_ + 1 >= policy_.steps(phase_) && policy_.NextPhase(phase_) >= 0) {

@@ -110,7 +110,7 @@ Vector Policy::Feedback(const PhaseLaw& law, int k, Vector dx) const {
   return u;
 }
 
-Vector Policy::Control(int phase, int step, const Vector& x) const {
+Vector Policy::ControlAtStep(int phase, int step, const Vector& x) const {
   const PhaseLaw& law = Checked(phase);
   if (step < 0 || step >= law.steps) {
     throw std::invalid_argument("policy phase " + std::to_string(phase) +
@@ -123,7 +123,7 @@ Vector Policy::Control(int phase, int step, const Vector& x) const {
   return Feedback(law, step, x - law.reference[step]);
 }
 
-Vector Policy::Control(int phase, double time_in_phase, const Vector& x) const {
+Vector Policy::ControlAtTime(int phase, double time_in_phase, const Vector& x) const {
   const PhaseLaw& law = Checked(phase);
   if (!(time_in_phase >= 0.0) || !std::isfinite(time_in_phase)) {
     throw std::invalid_argument("policy time_in_phase = " + FormatNumber(time_in_phase) +

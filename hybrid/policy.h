@@ -61,9 +61,9 @@ class Policy {
          std::vector<std::vector<Matrix>> gains, const PolicyOptions& options = {});
 
   // u at step `step` (in [0, n_j)) of phase `phase`, as in a time-based rollout.
-  Vector Control(int phase, int step, const Vector& x) const;
+  Vector ControlAtStep(int phase, int step, const Vector& x) const;
   // u at time `time_in_phase` (>= 0) into phase `phase` (the indexing above).
-  Vector Control(int phase, double time_in_phase, const Vector& x) const;
+  Vector ControlAtTime(int phase, double time_in_phase, const Vector& x) const;
 
   int phase_count() const { return static_cast<int>(phases_.size()); }
   int mode(int phase) const { return Checked(phase).mode; }

@@ -257,7 +257,7 @@ bool TrajectoryEvaluator::Rollout(const HybridProblem& problem, const Policy& po
   }
   return RolloutImpl(
       problem,
-      [&policy](int j, int k, const Vector& x, Vector* u) { *u = policy.Control(j, k, x); },
+      [&policy](int j, int k, const Vector& x, Vector* u) { *u = policy.ControlAtStep(j, k, x); },
       trajectory, error);
 }
 

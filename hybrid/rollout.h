@@ -44,7 +44,7 @@ class TrajectoryEvaluator {
   bool Rollout(const HybridProblem& problem, const ControlLaw& law, Trajectory* trajectory,
                std::string* error);
   // The rollout under a policy of the problem (its phases and steps must be the problem's,
-  // else std::invalid_argument), step k of phase j by Policy::Control(j, k, x).
+  // else std::invalid_argument), step k of phase j by Policy::ControlAtStep(j, k, x).
   bool Rollout(const HybridProblem& problem, const Policy& policy, Trajectory* trajectory,
                std::string* error);
   // Open-loop rollout of given controls (checked first with CheckControls).

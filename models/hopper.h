@@ -42,8 +42,8 @@
 
 #include "hybrid/event_simulator.h"
 #include "hybrid/guard.h"
+#include "hybrid/hybrid_system.h"
 #include "hybrid/jumps.h"
-#include "hybrid/periodic_gains.h"
 #include "hybrid/problem.h"
 #include "integrators/autodiff.h"
 

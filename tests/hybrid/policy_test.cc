@@ -67,21 +67,22 @@ TEST(Policy, ControlAtAStepIsTheClampedAffineLaw) {
   EXPECT_EQ(policy.steps(1), 4);
   EXPECT_DOUBLE_EQ(policy.step_length(1), problem.phases[1].step_length());
   // Phase 0, step 2: 0.2 + 1 * (2.5 - 2) = 0.7.
-  EXPECT_DOUBLE_EQ(policy.Control(0, 2, Eigen::Vector2d(2.5, 7.0))[0], 0.7);
+  EXPECT_DOUBLE_EQ(policy.ControlAtStep(0, 2, Eigen::Vector2d(2.5, 7.0))[0], 0.7);
   // Phase 1, step 1: 1.1 + (1.25 - 1) + 0.5 (10.5 - 10) = 1.6, clamped to 1.
-  EXPECT_DOUBLE_EQ(policy.Control(1, 1, Eigen::Vector2d(1.25, 10.5))[0], 1.0);
-  EXPECT_DOUBLE_EQ(policy.Control(1, 1, Eigen::Vector2d(-1.0, 10.0))[0], -0.9);
+  EXPECT_DOUBLE_EQ(policy.ControlAtStep(1, 1, Eigen::Vector2d(1.25, 10.5))[0], 1.0);
+  EXPECT_DOUBLE_EQ(policy.ControlAtStep(1, 1, Eigen::Vector2d(-1.0, 10.0))[0], -0.9);
 
   PolicyOptions options;
   options.feedback_scale = 0.0;  // the feedforward alone
   Policy open_loop = policy;
   open_loop.set_options(options);
-  EXPECT_DOUBLE_EQ(open_loop.Control(0, 2, Eigen::Vector2d(2.5, 7.0))[0], 0.2);
+  EXPECT_DOUBLE_EQ(open_loop.ControlAtStep(0, 2, Eigen::Vector2d(2.5, 7.0))[0], 0.2);
   options.feedback_scale = 2.0;
   options.ignored_states = {0};  // only the second state is fed back
   open_loop.set_options(options);
-  EXPECT_DOUBLE_EQ(open_loop.Control(1, 1, Eigen::Vector2d(5.0, 10.25))[0], 1.0);  // clamped
-  EXPECT_DOUBLE_EQ(open_loop.Control(1, 1, Eigen::Vector2d(5.0, 9.75))[0], 0.85);  // 1.1 - 0.25
+  EXPECT_DOUBLE_EQ(open_loop.ControlAtStep(1, 1, Eigen::Vector2d(5.0, 10.25))[0], 1.0);  // clamped
+  EXPECT_DOUBLE_EQ(open_loop.ControlAtStep(1, 1, Eigen::Vector2d(5.0, 9.75))[0],
+                   0.85);  // 1.1 - 0.25
 }
 
 TEST(Policy, TimeIndexingFindsTheStepAndExtendsThePhase) {
@@ -91,11 +92,12 @@ TEST(Policy, TimeIndexingFindsTheStepAndExtendsThePhase) {
   // Samples on multiples of h = 0.1 belong to the step they start, despite rounding (0.3 / 3
   // * 2 is 0.2 only to rounding).
   for (int k = 0; k < 3; ++k) {
-    EXPECT_DOUBLE_EQ(policy.Control(0, k * (0.3 / 3), x)[0], policy.Control(0, k, x)[0]) << k;
+    EXPECT_DOUBLE_EQ(policy.ControlAtTime(0, k * (0.3 / 3), x)[0], policy.ControlAtStep(0, k, x)[0])
+        << k;
   }
-  EXPECT_DOUBLE_EQ(policy.Control(0, 0.25, x)[0], policy.Control(0, 2, x)[0]);
+  EXPECT_DOUBLE_EQ(policy.ControlAtTime(0, 0.25, x)[0], policy.ControlAtStep(0, 2, x)[0]);
   // Past the end, held: the last step's law and reference.
-  EXPECT_DOUBLE_EQ(policy.Control(0, 0.7, x)[0], policy.Control(0, 2, x)[0]);
+  EXPECT_DOUBLE_EQ(policy.ControlAtTime(0, 0.7, x)[0], policy.ControlAtStep(0, 2, x)[0]);
   // Extrapolated: the reference x_ref,3 + f(x_ref,3, u_ff,2) (t - tau), with mode 1's
   // oscillator f = (x2, -x1 + u) = (0, -3 + 0.2) at x_ref,3 = (3, 0).
   PolicyOptions options;
@@ -103,9 +105,9 @@ TEST(Policy, TimeIndexingFindsTheStepAndExtendsThePhase) {
   policy.set_options(options);
   const double late = 0.2;
   const Vector reference = Eigen::Vector2d(3.0, 0.0 + (-3.0 + 0.2) * late);
-  EXPECT_NEAR(policy.Control(0, 0.3 + late, x)[0], 0.2 + (x - reference)[0], 1e-15);
+  EXPECT_NEAR(policy.ControlAtTime(0, 0.3 + late, x)[0], 0.2 + (x - reference)[0], 1e-15);
   // Before the end extrapolation changes nothing.
-  EXPECT_DOUBLE_EQ(policy.Control(0, 0.25, x)[0], policy.Control(0, 2, x)[0]);
+  EXPECT_DOUBLE_EQ(policy.ControlAtTime(0, 0.25, x)[0], policy.ControlAtStep(0, 2, x)[0]);
 }
 
 TEST(Policy, NextPhaseIsCyclicOnlyWhenAsked) {
@@ -137,12 +139,12 @@ TEST(Policy, RejectsBadInput) {
 
   const Policy policy(problem, reference, gains);
   const Vector x = Eigen::Vector2d(0.0, 0.0);
-  EXPECT_THROW(policy.Control(2, 0, x), std::invalid_argument);
-  EXPECT_THROW(policy.Control(0, 3, x), std::invalid_argument);
-  EXPECT_THROW(policy.Control(0, -1, x), std::invalid_argument);
-  EXPECT_THROW(policy.Control(0, -0.1, x), std::invalid_argument);
-  EXPECT_THROW(policy.Control(0, NAN, x), std::invalid_argument);
-  EXPECT_THROW(policy.Control(0, 0, Vector::Zero(3)), std::invalid_argument);
+  EXPECT_THROW(policy.ControlAtStep(2, 0, x), std::invalid_argument);
+  EXPECT_THROW(policy.ControlAtStep(0, 3, x), std::invalid_argument);
+  EXPECT_THROW(policy.ControlAtStep(0, -1, x), std::invalid_argument);
+  EXPECT_THROW(policy.ControlAtTime(0, -0.1, x), std::invalid_argument);
+  EXPECT_THROW(policy.ControlAtTime(0, NAN, x), std::invalid_argument);
+  EXPECT_THROW(policy.ControlAtStep(0, 0, Vector::Zero(3)), std::invalid_argument);
 
   PolicyOptions options;
   options.ignored_states = {2};

@@ -9,6 +9,7 @@
 #include <iostream>
 #include <random>
 
+#include "hybrid/periodic_gains.h"
 #include "hybrid/rollout.h"
 #include "integrators/integrator_factory.h"
 #include "tests/test_support.h"
