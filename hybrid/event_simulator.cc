@@ -3,6 +3,7 @@
 #include <cvodes/cvodes.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -10,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "hybrid/worker_pool.h"
 #include "integrators/sundials_support.h"
 #include "integrators/validation.h"
 
@@ -22,16 +24,6 @@ constexpr double kEpsilon = std::numeric_limits<double>::epsilon();
 // breakpoint that falls on a control sample, or a sample that falls on the time limit, would
 // otherwise leave a segment too short for CVODES to start on.
 double TimeTolerance(double t) { return 1e-10 * (1.0 + std::abs(t)); }
-
-std::string ModeLabel(const std::vector<SimulatedMode>& modes, int i) {
-  const std::string& name = modes[i].name;
-  return "mode " + std::to_string(i) + (name.empty() ? "" : " (" + name + ")");
-}
-
-std::string TransitionLabel(const std::vector<ModeTransition>& transitions, int k) {
-  const std::string& name = transitions[k].name;
-  return "transition " + std::to_string(k) + (name.empty() ? "" : " (" + name + ")");
-}
 
 int RootDirection(CrossingDirection direction) {
   switch (direction) {
@@ -69,7 +61,7 @@ Eigen::Map<Vector> View(N_Vector v) {
 struct CallbackData {
   const Dynamics* dynamics = nullptr;
   const DisturbanceTerm* disturbance = nullptr;
-  const std::vector<ModeTransition>* transitions = nullptr;
+  const HybridSystem* system = nullptr;
   const std::vector<int>* active = nullptr;  // Transitions out of the current mode.
   int mode = 0;
   Vector u;
@@ -120,9 +112,9 @@ int Roots(realtype, N_Vector y, realtype* gout, void* user_data) {
     d.x = View(y);
     for (std::size_t i = 0; i < d.active->size(); ++i) {
       const int k = (*d.active)[i];
-      const double g = (*d.transitions)[k].guard(d.x);
+      const double g = d.system->transitions[k].guard->Evaluate(d.x, nullptr);
       if (!std::isfinite(g)) {
-        d.error = TransitionLabel(*d.transitions, k) + " guard is " + FormatNumber(g);
+        d.error = d.system->TransitionLabel(k) + " guard is " + FormatNumber(g);
         return -1;
       }
       gout[i] = g;
@@ -166,7 +158,7 @@ struct Workspace {
   }
 
   // Root functions of one mode: one per transition out of it, with their directions.
-  void SetRoots(const std::vector<ModeTransition>& transitions, const std::vector<int>& active) {
+  void SetRoots(const std::vector<Transition>& transitions, const std::vector<int>& active) {
     void* mem = memory.get();
     const int count = static_cast<int>(active.size());
     CheckSundialsFlag(CVodeRootInit(mem, count, count > 0 ? Roots : nullptr), "CVodeRootInit");
@@ -192,6 +184,108 @@ struct SegmentOutcome {
   double time = 0.0;    // Where it ended (the event time for kEvent).
   int transition = -1;  // For kEvent.
   std::string message;  // For kFailure.
+};
+
+}  // namespace
+
+namespace internal {
+
+// A sampled controller as the simulation loop sees it: the control at a sample, when the next
+// sample is due, and what an event does to its clock.
+class SampledController {
+ public:
+  virtual ~SampledController() = default;
+  // The control at a sample at time t in `mode`.
+  virtual Vector Control(int mode, double t, const Vector& x) = 0;
+  // When the sample after the current one is due.
+  virtual double NextSample() const = 0;
+  // The current sample's hold ended without an event.
+  virtual void Advance() = 0;
+  // An event at t into to_mode; false, with a message, if the controller cannot follow it.
+  virtual bool OnEvent(int to_mode, double t, std::string* message) = 0;
+};
+
+}  // namespace internal
+
+namespace {
+
+// A law sampled every `interval`, its clock restarting at each event.
+class LawController : public internal::SampledController {
+ public:
+  LawController(const EventControlLaw& law, double interval, double t0)
+      : law_(law), interval_(interval), origin_(t0) {}
+  Vector Control(int mode, double t, const Vector& x) override {
+    return law_(mode, t - origin_, x);
+  }
+  double NextSample() const override {
+    return origin_ + static_cast<double>(index_ + 1) * interval_;
+  }
+  void Advance() override { ++index_; }
+  bool OnEvent(int, double t, std::string*) override {
+    origin_ = t;
+    index_ = 0;
+    return true;
+  }
+
+ private:
+  const EventControlLaw& law_;
+  double interval_;
+  double origin_;   // When the current mode was entered.
+  long index_ = 0;  // Control samples since origin_.
+};
+
+// A policy sampled at its current phase's step; see EventSimulator::Simulate.
+class PolicyController : public internal::SampledController {
+ public:
+  PolicyController(const HybridSystem& system, const Policy& policy, int phase, double t0)
+      : system_(system), policy_(policy), phase_(phase), origin_(t0) {}
+  Vector Control(int, double t, const Vector& x) override {
+    return policy_.ControlAtTime(phase_, t - origin_, x);
+  }
+  double NextSample() const override {
+    if (by_schedule() && index_ + 1 >= policy_.steps(phase_) && policy_.NextPhase(phase_) >= 0) {
+      return origin_ + policy_.duration(phase_);  // the next phase starts on the schedule
+    }
+    return origin_ + static_cast<double>(index_ + 1) * policy_.step_length(phase_);
+  }
+  void Advance() override {
+    if (by_schedule() && index_ + 1 >= policy_.steps(phase_) && policy_.NextPhase(phase_) >= 0) {
+      origin_ += policy_.duration(phase_);
+      phase_ = policy_.NextPhase(phase_);
+      index_ = 0;
+      return;
+    }
+    ++index_;
+  }
+  bool OnEvent(int to_mode, double t, std::string* message) override {
+    if (by_schedule()) return true;  // the schedule, not the event, decides the phase
+    const int next = policy_.NextPhase(phase_);
+    if (next < 0) {
+      *message = "the event at t = " + FormatNumber(t) + " into " + system_.ModeLabel(to_mode) +
+                 " comes after the last phase (" + std::to_string(phase_) +
+                 ") of a non-cyclic policy";
+      return false;
+    }
+    if (policy_.mode(next) != to_mode) {
+      *message = "the event at t = " + FormatNumber(t) + " leads into " +
+                 system_.ModeLabel(to_mode) + ", but the policy's next phase (" +
+                 std::to_string(next) + ") runs " + system_.ModeLabel(policy_.mode(next));
+      return false;
+    }
+    phase_ = next;
+    origin_ = t;
+    index_ = 0;
+    return true;
+  }
+
+ private:
+  bool by_schedule() const { return policy_.options().indexing == PolicyIndexing::kTimeInPhase; }
+
+  const HybridSystem& system_;
+  const Policy& policy_;
+  int phase_;
+  double origin_;   // When the current phase started.
+  long index_ = 0;  // Control samples since origin_.
 };
 
 }  // namespace
@@ -246,6 +340,8 @@ std::string ToString(SimulationTermination termination) {
       return "numerical failure";
     case SimulationTermination::kZeno:
       return "Zeno";
+    case SimulationTermination::kPolicyMismatch:
+      return "policy mismatch";
   }
   return "unknown";
 }
@@ -293,41 +389,20 @@ Disturbance MakePulseDisturbance(std::vector<ForcePulse> pulses, ForceInputMap i
   return disturbance;
 }
 
-EventSimulator::EventSimulator(std::vector<SimulatedMode> modes,
-                               std::vector<ModeTransition> transitions,
+EventSimulator::EventSimulator(std::shared_ptr<const HybridSystem> system,
                                EventSimulatorOptions options)
-    : modes_(std::move(modes)), transitions_(std::move(transitions)), options_(options) {
+    : system_(std::move(system)), options_(options) {
   std::string error;
   if (!options_.IsValid(&error)) {
     throw std::invalid_argument("event simulator options: " + error);
   }
-  if (modes_.empty()) {
-    throw std::invalid_argument("event simulator has no modes: expected at least 1");
-  }
-  const int mode_count = static_cast<int>(modes_.size());
-  for (int i = 0; i < mode_count; ++i) {
-    if (!modes_[i].dynamics) {
-      throw std::invalid_argument(ModeLabel(modes_, i) + " has no dynamics");
-    }
-  }
-  for (int k = 0; k < static_cast<int>(transitions_.size()); ++k) {
-    const ModeTransition& tr = transitions_[k];
-    const std::string label = TransitionLabel(transitions_, k);
-    for (const auto& [what, index] : {std::pair<const char*, int>{"from_mode", tr.from_mode},
-                                      std::pair<const char*, int>{"to_mode", tr.to_mode}}) {
-      if (index < 0 || index >= mode_count) {
-        throw std::invalid_argument(label + " " + what + " = " + std::to_string(index) +
-                                    ": expected in [0, " + std::to_string(mode_count - 1) + "]");
-      }
-    }
-    if (!tr.guard) throw std::invalid_argument(label + " has no guard");
-    const int n_from = modes_[tr.from_mode].dynamics->state_size();
-    const int n_to = modes_[tr.to_mode].dynamics->state_size();
-    if (tr.reset) {
-      CheckSize(label + " reset input size", tr.reset->input_size(), n_from);
-      CheckSize(label + " reset output size", tr.reset->output_size(), n_to);
-    } else {
-      CheckSize(label + " (identity reset) state size after", n_to, n_from);
+  if (!system_) throw std::invalid_argument("event simulator: the system is null");
+  system_->Validate();
+  for (int k = 0; k < system_->transition_count(); ++k) {
+    if (!system_->transitions[k].guard) {
+      throw std::invalid_argument(system_->TransitionLabel(k) +
+                                  " has no guard: the event simulator needs one on every "
+                                  "transition");
     }
   }
 }
@@ -336,14 +411,47 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
                                           const EventControlLaw& law,
                                           const Disturbance& disturbance, const FallPredicate& fall,
                                           double t0) const {
-  const auto wall_start = std::chrono::steady_clock::now();
-  const int mode_count = static_cast<int>(modes_.size());
+  const int mode_count = system_->mode_count();
   if (initial_mode < 0 || initial_mode >= mode_count) {
     throw std::invalid_argument("initial_mode = " + std::to_string(initial_mode) +
                                 ": expected in [0, " + std::to_string(mode_count - 1) + "]");
   }
   if (!law) throw std::invalid_argument("control law is null");
-  CheckSize("x0", x0.size(), modes_[initial_mode].dynamics->state_size());
+  LawController controller(law, options_.control_interval, t0);
+  return Run(initial_mode, x0, &controller, disturbance, fall, t0);
+}
+
+SimulationResult EventSimulator::Simulate(const Vector& x0, const Policy& policy,
+                                          const Disturbance& disturbance, const FallPredicate& fall,
+                                          double t0, int initial_phase) const {
+  if (policy.phase_count() == 0) throw std::invalid_argument("policy has no phases");
+  if (initial_phase < 0 || initial_phase >= policy.phase_count()) {
+    throw std::invalid_argument("initial_phase = " + std::to_string(initial_phase) +
+                                ": expected in [0, " + std::to_string(policy.phase_count() - 1) +
+                                "]");
+  }
+  for (int j = 0; j < policy.phase_count(); ++j) {
+    const std::string label = "policy phase " + std::to_string(j);
+    const int mode = policy.mode(j);
+    if (mode < 0 || mode >= system_->mode_count()) {
+      throw std::invalid_argument(label + " mode = " + std::to_string(mode) +
+                                  ": expected one of the system's, in [0, " +
+                                  std::to_string(system_->mode_count() - 1) + "]");
+    }
+    CheckSize(label + " control size", policy.feedforward(j).front().size(),
+              system_->modes[mode].dynamics->control_size());
+  }
+  PolicyController controller(*system_, policy, initial_phase, t0);
+  return Run(policy.mode(initial_phase), x0, &controller, disturbance, fall, t0);
+}
+
+SimulationResult EventSimulator::Run(int initial_mode, const Vector& x0,
+                                     internal::SampledController* controller,
+                                     const Disturbance& disturbance, const FallPredicate& fall,
+                                     double t0) const {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const int mode_count = system_->mode_count();
+  CheckSize("x0", x0.size(), system_->modes[initial_mode].dynamics->state_size());
   CheckFinite("x0", x0);
   CheckFinite("t0", t0);
   std::vector<double> breakpoints = disturbance.breakpoints;
@@ -353,13 +461,13 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
   std::sort(breakpoints.begin(), breakpoints.end());
 
   std::vector<std::vector<int>> outgoing(mode_count);
-  for (int k = 0; k < static_cast<int>(transitions_.size()); ++k) {
-    outgoing[transitions_[k].from_mode].push_back(k);
+  for (int k = 0; k < static_cast<int>(system_->transitions.size()); ++k) {
+    outgoing[system_->transitions[k].from_mode].push_back(k);
   }
 
   SimulationResult result;
   CallbackData data;
-  data.transitions = &transitions_;
+  data.system = system_.get();
   data.disturbance = &disturbance.term;
   std::unique_ptr<Workspace> workspace;
 
@@ -368,8 +476,7 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
   Vector u;  // The control in effect; empty until the law is evaluated in the current mode.
   double t = t0;
   const double t_final = t0 + options_.max_time;
-  double t_entry = t0;    // When the current mode was entered.
-  long sample_index = 0;  // Control samples since t_entry.
+  bool after_event = false;  // The next control sample is the first after an event.
   double last_record = -std::numeric_limits<double>::infinity();
   bool finished = false;
   // A transition back into its own mode whose reset is checked at the next control sample
@@ -384,17 +491,15 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
 
   // Enters `mode` at time t: solver memory of its state size and its root functions.
   auto enter_mode = [&]() {
-    const int n = modes_[mode].dynamics->state_size();
+    const int n = system_->modes[mode].dynamics->state_size();
     if (!workspace || workspace->n != n) {
       workspace.reset();
       workspace = std::make_unique<Workspace>(options_, n, &data);
     }
-    data.dynamics = modes_[mode].dynamics.get();
+    data.dynamics = system_->modes[mode].dynamics.get();
     data.active = &outgoing[mode];
     data.mode = mode;
-    workspace->SetRoots(transitions_, outgoing[mode]);
-    t_entry = t;
-    sample_index = 0;
+    workspace->SetRoots(system_->transitions, outgoing[mode]);
     u.resize(0);
   };
 
@@ -414,7 +519,7 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
     const std::vector<int>& active = outgoing[mode];
     std::vector<double> g_start(active.size());
     for (std::size_t i = 0; i < active.size(); ++i) {
-      g_start[i] = transitions_[active[i]].guard(x);
+      g_start[i] = system_->transitions[active[i]].guard->Evaluate(x, nullptr);
     }
 
     CheckSundialsFlag(CVodeReInit(mem, t, y), "CVodeReInit");
@@ -428,7 +533,7 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
     result.internal_steps += steps;
     result.rhs_evaluations += rhs;
     try {
-      std::string detail = "at t = " + FormatNumber(t_reached) + " in " + ModeLabel(modes_, mode);
+      std::string detail = "at t = " + FormatNumber(t_reached) + " in " + system_->ModeLabel(mode);
       if (!data.error.empty()) detail += "; " + data.error;
       if (!workspace->solver_message.empty()) detail += "; " + workspace->solver_message;
       CheckSundialsFlag(flag, "CVode", detail);
@@ -457,8 +562,8 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
     // sign has not changed), nor at the next start (a zero there only deactivates the guard):
     // such a crossing fires here.
     for (std::size_t i = 0; i < active.size(); ++i) {
-      const ModeTransition& tr = transitions_[active[i]];
-      if (BeforeCrossing(tr.direction, g_start[i]) && tr.guard(x) == 0.0) {
+      const Transition& tr = system_->transitions[active[i]];
+      if (BeforeCrossing(tr.direction, g_start[i]) && tr.guard->Evaluate(x, nullptr) == 0.0) {
         outcome.kind = SegmentOutcome::Kind::kEvent;
         outcome.transition = active[i];
         return outcome;
@@ -470,46 +575,43 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
   try {
     enter_mode();
     while (!finished) {
-      // A control sample: at t0, at t_entry + k * control_interval, or at an event.
+      // A control sample: at t0, at the controller's sample instants, or at an event.
       if (fall && fall(mode, t, x)) {
         finish(SimulationTermination::kFall,
-               "fall predicate true at t = " + FormatNumber(t) + " in " + ModeLabel(modes_, mode));
+               "fall predicate true at t = " + FormatNumber(t) + " in " + system_->ModeLabel(mode));
         break;
       }
       if (t >= t_final - TimeTolerance(t_final)) {
         finish(SimulationTermination::kTimeLimit, "");
         break;
       }
-      u = law(mode, t - t_entry, x);
+      u = controller->Control(mode, t, x);
       ++result.control_samples;
-      CheckSize("control law output in " + ModeLabel(modes_, mode), u.size(),
-                modes_[mode].dynamics->control_size());
+      CheckSize("control law output in " + system_->ModeLabel(mode), u.size(),
+                system_->modes[mode].dynamics->control_size());
       if (!u.allFinite()) {
         finish(SimulationTermination::kNumericalFailure, "control law returned " + FormatVector(u) +
                                                              " at t = " + FormatNumber(t) + " in " +
-                                                             ModeLabel(modes_, mode));
+                                                             system_->ModeLabel(mode));
         break;
       }
       if (check_reset >= 0) {
         // The guard just crossed is active again. CVODES fires it only on a sign change in its
         // direction, so a state on its far side (or on it) that moves further in is never
         // caught again: the ball falls through the floor and the run would end "normally".
-        const ModeTransition& tr = transitions_[check_reset];
+        const Transition& tr = system_->transitions[check_reset];
         const double side = tr.direction == CrossingDirection::kFalling ? 1.0 : -1.0;
-        const double g = tr.guard(x);
+        Vector gradient;
+        const double g = EvaluateGuard(system_->TransitionLabel(check_reset) + " guard", *tr.guard,
+                                       x, &gradient);
         Vector f;
-        modes_[mode].dynamics->Evaluate(x, u, &f, nullptr, nullptr);
-        CheckDynamicsOutput(*modes_[mode].dynamics, &f, nullptr, nullptr);
-        double rate = 0.0;  // dg/dt along f, by a central difference
-        if (f.allFinite() && f.lpNorm<Eigen::Infinity>() > 0.0) {
-          const double eps =
-              1e-7 * (1.0 + x.lpNorm<Eigen::Infinity>()) / f.lpNorm<Eigen::Infinity>();
-          rate = (tr.guard(x + eps * f) - tr.guard(x - eps * f)) / (2.0 * eps);
-        }
+        system_->modes[mode].dynamics->Evaluate(x, u, &f, nullptr, nullptr);
+        CheckDynamicsOutput(*system_->modes[mode].dynamics, &f, nullptr, nullptr);
+        const double rate = f.allFinite() ? gradient.dot(f) : 0.0;  // dg/dt along the flow
         check_reset = -1;
         if (side * g <= 0.0 && side * rate <= 0.0) {
           finish(SimulationTermination::kZeno,
-                 TransitionLabel(transitions_, result.events.back().transition) +
+                 system_->TransitionLabel(result.events.back().transition) +
                      ": the reset at t = " + FormatNumber(t) + " left the state on the far side " +
                      "of the guard it crossed and moving into it (g = " + FormatNumber(g) +
                      ", dg/dt = " + FormatNumber(rate) + "): the guard would be lost");
@@ -517,12 +619,14 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
         }
       }
       if (options_.sample_interval == 0.0 ||
-          t >= last_record + options_.sample_interval - TimeTolerance(t)) {
+          t >= last_record + options_.sample_interval - TimeTolerance(t) ||
+          (after_event && options_.record_event_samples)) {
         result.samples.push_back({t, mode, x, u});
         last_record = t;
       }
+      after_event = false;
 
-      double t_sample = t_entry + static_cast<double>(sample_index + 1) * options_.control_interval;
+      double t_sample = controller->NextSample();
       if (t_sample > t_final - TimeTolerance(t_final)) t_sample = t_final;
       bool event = false;
       while (!finished && !event && t < t_sample - TimeTolerance(t_sample)) {
@@ -542,18 +646,18 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
         if (outcome.kind == SegmentOutcome::Kind::kReachedEnd) continue;
 
         event = true;
-        const ModeTransition& tr = transitions_[outcome.transition];
+        const Transition& tr = system_->transitions[outcome.transition];
         SimulationEvent record;
         record.time = t;
         record.transition = outcome.transition;
         record.from_mode = mode;
         record.to_mode = tr.to_mode;
         record.state_before = x;
-        if (tr.reset) {
-          tr.reset->Evaluate(x, &record.state_after, nullptr);
-          CheckSize(TransitionLabel(transitions_, outcome.transition) +
-                        " reset JumpMap::Evaluate: x_plus",
-                    record.state_after.size(), modes_[tr.to_mode].dynamics->state_size());
+        if (tr.jump) {
+          tr.jump->Evaluate(x, &record.state_after, nullptr);
+          CheckSize(
+              system_->TransitionLabel(outcome.transition) + " jump JumpMap::Evaluate: x_plus",
+              record.state_after.size(), system_->modes[tr.to_mode].dynamics->state_size());
         } else {
           record.state_after = x;
         }
@@ -565,16 +669,21 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
         if (tr.completes_cycle) ++result.completed_cycles;
         mode = tr.to_mode;
         enter_mode();
+        after_event = true;
+        std::string not_followed;
+        const bool followed = controller->OnEvent(mode, t, &not_followed);
         if (!x.allFinite()) {
           finish(SimulationTermination::kNumericalFailure,
-                 TransitionLabel(transitions_, outcome.transition) + " reset returned " +
+                 system_->TransitionLabel(outcome.transition) + " jump returned " +
                      FormatVector(x) + " at t = " + FormatNumber(t));
         } else if (since_previous < options_.min_event_interval) {
           finish(SimulationTermination::kZeno,
-                 "events accumulating: " + TransitionLabel(transitions_, outcome.transition) +
+                 "events accumulating: " + system_->TransitionLabel(outcome.transition) +
                      " at t = " + FormatNumber(t) + ", " + FormatNumber(since_previous) +
                      " s after the previous event (min_event_interval = " +
                      FormatNumber(options_.min_event_interval) + ")");
+        } else if (!followed) {
+          finish(SimulationTermination::kPolicyMismatch, not_followed);
         } else if (static_cast<int>(result.events.size()) >= options_.max_events) {
           finish(SimulationTermination::kEventLimit,
                  std::to_string(result.events.size()) + " events");
@@ -582,7 +691,7 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
           check_reset = outcome.transition;
         }
       }
-      if (!event) ++sample_index;
+      if (!event) controller->Advance();
     }
   } catch (const SundialsError& e) {
     // A solver set-up call failed: numerical, not bad input.
@@ -596,6 +705,35 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
   result.wall_time_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
+}
+
+std::vector<SimulationResult> SimulatePolicies(const std::shared_ptr<const HybridSystem>& system,
+                                               const std::vector<PolicyRun>& runs, int threads) {
+  if (threads < 1) {
+    throw std::invalid_argument("threads = " + std::to_string(threads) + ": must be >= 1");
+  }
+  std::vector<SimulationResult> results(runs.size());
+  std::vector<std::exception_ptr> failures(runs.size());
+  std::atomic<std::size_t> next{0};
+  const auto work = [&](int) {
+    for (std::size_t i; (i = next++) < runs.size();) {
+      const PolicyRun& run = runs[i];
+      try {
+        results[i] =
+            EventSimulator(system, run.options)
+                .Simulate(run.x0, run.policy, run.disturbance, run.fall, run.t0, run.initial_phase);
+      } catch (...) {
+        failures[i] = std::current_exception();
+      }
+    }
+  };
+  const int count =
+      static_cast<int>(std::min<std::size_t>(threads, std::max<std::size_t>(1, runs.size())));
+  WorkerPool pool(count);
+  pool.Run(count, work);
+  for (const std::exception_ptr& failure : failures)
+    if (failure) std::rethrow_exception(failure);
+  return results;
 }
 
 }  // namespace multiphase

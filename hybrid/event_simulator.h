@@ -2,14 +2,17 @@
 // "realistic event based switching dynamics"), as opposed to the time-based switching the
 // optimizer assumes.
 //
-//   - Modes: each a Dynamics xdot = f_i(x, u) (+ an additive disturbance term d(i, t, x)).
-//   - Transitions i -> j: a guard g(x) whose zero crossing in a given direction, located by
-//     CVODES root finding to the integrator's tolerance, triggers a reset x+ = Delta(x-) (a
-//     JumpMap; null: identity) and starts mode j.
-//   - Control: a digital controller u = law(mode, time since the mode was entered, x), sampled
-//     every control_interval and held in between (zero-order hold); the sample clock restarts
-//     at each event. CVODES is re-initialized at every sample and at every disturbance
-//     breakpoint, so the right-hand side it integrates is smooth on each segment.
+//   - The system: a HybridSystem (hybrid_system.h), the same object a HybridProblem refers to.
+//     Modes: each a Dynamics xdot = f_i(x, u) (+ an additive disturbance term d(i, t, x)).
+//     Transitions i -> j: a guard g(x) whose zero crossing in a given direction, located by
+//     CVODES root finding to the integrator's tolerance, triggers the jump x+ = Delta(x-)
+//     (null: identity) and starts mode j.
+//   - Control: a digital controller, sampled and held in between (zero-order hold): either a
+//     law u = law(mode, time since the mode was entered, x) sampled every control_interval,
+//     the sample clock restarting at each event; or a Policy (policy.h), sampled at the step
+//     of its current phase, so that one run covers any number of phases and cycles. CVODES is
+//     re-initialized at every sample and at every disturbance breakpoint, so the right-hand
+//     side it integrates is smooth on each segment.
 //   - A fall predicate, checked at every control sample and after every event, ends the run.
 //   - Zeno behaviour (a guard that a reset leaves behind, events that accumulate) ends the run
 //     with kZeno instead of a silent loss of the guard.
@@ -24,37 +27,11 @@
 #include <string>
 #include <vector>
 
-#include "hybrid/jumps.h"
+#include "hybrid/hybrid_system.h"
+#include "hybrid/policy.h"
 #include "integrators/dynamics.h"
 
 namespace multiphase {
-
-// Which zero crossings of a guard trigger its transition.
-enum class CrossingDirection {
-  kRising,   // g goes from < 0 to > 0.
-  kFalling,  // g goes from > 0 to < 0.
-  kEither,
-};
-
-struct SimulatedMode {
-  std::string name;                          // For messages and result files.
-  std::shared_ptr<const Dynamics> dynamics;  // Required.
-};
-
-struct ModeTransition {
-  std::string name;   // For messages ("touchdown", "lift-off").
-  int from_mode = 0;  // Index into the simulator's modes.
-  int to_mode = 0;    // Index into the simulator's modes; may equal from_mode.
-  // g(x) on the state of from_mode; required. Should be smooth: CVODES locates its zeros on
-  // the interpolating polynomial of the solution.
-  std::function<double(const Vector& x)> guard;
-  CrossingDirection direction = CrossingDirection::kEither;
-  // x+ = reset(x-) from from_mode's state to to_mode's; null: identity (sizes must agree).
-  std::shared_ptr<const JumpMap> reset;
-  // Whether firing this transition completes a cycle (e.g. a hop at lift-off); counted in
-  // SimulationResult::completed_cycles.
-  bool completes_cycle = false;
-};
 
 // u = law(mode, time since the current mode was entered, x at the sample).
 using EventControlLaw = std::function<Vector(int mode, double time_in_mode, const Vector& x)>;
@@ -101,6 +78,9 @@ struct EventSimulatorOptions {
   // Samples are recorded at the first control sample at or after each multiple of this
   // spacing since the last record; >= 0 and finite; 0 records every control sample.
   double sample_interval = 0.0;
+  // Whether the control sample at each event (the first in the new mode) is recorded whatever
+  // sample_interval says, so that a thinned record still shows where every phase starts.
+  bool record_event_samples = false;
   // The run ends (kEventLimit) once this many events have fired; > 0.
   int max_events = 100000;
   // CVODES's internal steps within one segment (at most one control interval); > 0.
@@ -125,12 +105,15 @@ enum class SimulationTermination {
                       // the guard it just crossed and moving into it, so that CVODES could see
                       // no further crossing; or an event within min_event_interval of the
                       // previous one.
+  kPolicyMismatch,    // A Policy indexed by events cannot follow an event: it leads into a
+                      // mode other than that of the policy's next phase, or past the last
+                      // phase of a non-cyclic policy.
 };
 std::string ToString(SimulationTermination termination);
 
 struct SimulationEvent {
   double time = 0.0;
-  int transition = 0;  // Index into the simulator's transitions.
+  int transition = 0;  // Index into the system's transitions.
   int from_mode = 0, to_mode = 0;
   Vector state_before, state_after;  // x(t-) on the guard, x(t+) after the reset.
 };
@@ -161,13 +144,16 @@ struct SimulationResult {
   std::string BriefReport() const;
 };
 
+namespace internal {
+class SampledController;  // What the simulator samples: a law or a Policy (event_simulator.cc).
+}  // namespace internal
+
 class EventSimulator {
  public:
-  // Throws std::invalid_argument on invalid options, no modes, a mode without dynamics, a
-  // transition with a mode index out of range, without a guard, or a reset whose sizes do not
-  // chain the two modes' states (or, without a reset, modes of different state sizes).
-  EventSimulator(std::vector<SimulatedMode> modes, std::vector<ModeTransition> transitions,
-                 EventSimulatorOptions options = {});
+  // Throws std::invalid_argument on invalid options, a null or invalid system
+  // (HybridSystem::Validate), or a transition without a guard.
+  explicit EventSimulator(std::shared_ptr<const HybridSystem> system,
+                          EventSimulatorOptions options = {});
 
   // Runs from x0 in initial_mode at time t0 until a termination. The law must return a control
   // of the mode's size (else std::invalid_argument); a non-finite control ends the run as a
@@ -177,15 +163,54 @@ class EventSimulator {
                             const Disturbance& disturbance = {},
                             const FallPredicate& fall = nullptr, double t0 = 0.0) const;
 
-  const std::vector<SimulatedMode>& modes() const { return modes_; }
-  const std::vector<ModeTransition>& transitions() const { return transitions_; }
+  // Runs `policy` (a policy of a problem on this system, policy.h) from x0 at t0, starting in
+  // its phase `initial_phase` and that phase's mode. The control is sampled every h_j of the
+  // policy's current phase, and held in between (options().control_interval is not used), so
+  // that one run holds u exactly as the optimization did, phase after phase, for any number
+  // of cycles:
+  //   - kTimeSinceEvent: every event starts the policy's next phase, whose sample clock starts
+  //     at the event; an event the policy cannot follow ends the run (kPolicyMismatch);
+  //   - kTimeInPhase: the phases follow the nominal schedule from t0 (phase j's clock starts at
+  //     t0 + T_j - T_0 whatever the events do); an event is a control sample of its own (the
+  //     new mode's control at once), and the phases' control sizes must fit the modes they
+  //     meet (else std::invalid_argument, as for a law).
+  // Throws std::invalid_argument as above, and on an empty policy, a bad initial_phase, or a
+  // phase whose mode is not one of the system's or whose control size is not its mode's.
+  SimulationResult Simulate(const Vector& x0, const Policy& policy,
+                            const Disturbance& disturbance = {},
+                            const FallPredicate& fall = nullptr, double t0 = 0.0,
+                            int initial_phase = 0) const;
+
+  const HybridSystem& system() const { return *system_; }
+  const std::shared_ptr<const HybridSystem>& shared_system() const { return system_; }
   const EventSimulatorOptions& options() const { return options_; }
 
  private:
-  std::vector<SimulatedMode> modes_;
-  std::vector<ModeTransition> transitions_;
+  SimulationResult Run(int initial_mode, const Vector& x0, internal::SampledController* controller,
+                       const Disturbance& disturbance, const FallPredicate& fall, double t0) const;
+
+  std::shared_ptr<const HybridSystem> system_;
   EventSimulatorOptions options_;
 };
+
+// One run of a batch: a policy on the batch's system with its own options, start, disturbance
+// and fall predicate (EventSimulator::Simulate's arguments).
+struct PolicyRun {
+  EventSimulatorOptions options;
+  Vector x0;
+  Policy policy;
+  Disturbance disturbance;
+  FallPredicate fall;
+  double t0 = 0.0;
+  int initial_phase = 0;
+};
+
+// Runs every run on `system` on up to `threads` threads (>= 1), and returns the results in the
+// runs' order; each is the result Simulate gives for that run alone. Throws
+// std::invalid_argument on threads < 1, or as EventSimulator and Simulate do (the first failing
+// run's exception, once every thread has finished).
+std::vector<SimulationResult> SimulatePolicies(const std::shared_ptr<const HybridSystem>& system,
+                                               const std::vector<PolicyRun>& runs, int threads);
 
 }  // namespace multiphase
 

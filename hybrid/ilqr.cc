@@ -257,8 +257,8 @@ bool BackwardPass(const HybridProblem& problem, const Trajectory& trajectory,
   w->Vxx = lin.terminal_hessian;
   for (int j = problem.phase_count() - 1; j >= 0; --j) {
     const Phase& phase = problem.phases[j];
-    const int n = phase.dynamics->state_size();
-    const int m = phase.dynamics->control_size();
+    const int n = problem.dynamics(j).state_size();
+    const int m = problem.dynamics(j).control_size();
     const bool bounded = HasBounds(phase);
     if (bounded) {
       SetLowerBound(phase, m, &w->lower);
@@ -352,11 +352,8 @@ Matrix RegularizedHessian(const Matrix& Quu, double lambda) {
   return H;
 }
 
-Vector IlqrSolution::Control(const HybridProblem& problem, int phase, int step,
-                             const Vector& x) const {
-  const PhaseTrajectory& pt = trajectory.phases.at(phase);
-  const int k = std::clamp(step, 0, static_cast<int>(pt.u.size()) - 1);
-  return ClampToBounds(problem.phases[phase], pt.u[k] + gains[phase][k] * (x - pt.x[k]));
+Policy IlqrSolution::MakePolicy(const HybridProblem& problem, const PolicyOptions& options) const {
+  return Policy(problem, trajectory, gains, options);
 }
 
 HybridIlqr::HybridIlqr(const Integrator& integrator, const IlqrOptions& options)

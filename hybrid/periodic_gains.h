@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "hybrid/policy.h"
 #include "hybrid/problem.h"
 #include "hybrid/rollout.h"
 #include "hybrid/trajectory.h"
@@ -44,7 +45,23 @@ struct CycleEvents {
   // Jacobian of the map from the final state (after the end event's projection) to the next
   // cycle's initial state (e.g. a reset at the event); empty: the identity.
   Matrix closure_jacobian;
+
+  // The same cycle with every phase ended at its time (no projection), the closure kept: the
+  // time-based model the iLQR's own gains were designed in.
+  CycleEvents TimeBased() const;
 };
+
+// The cycle's events from the problem's system, with no derivative written by hand: for switch
+// j, the gradient of its transition's guard at the nominal x(T_j-) (empty where the transition
+// has no guard: switched at its time); for the cycle's end, the gradient of the guard of
+// `closing_transition` at the nominal final state, and its jump's Jacobian there as the
+// closure. closing_transition: an index into the system's transitions, from the last phase's
+// mode to the first phase's; -1: the one transition between those modes. Throws
+// std::invalid_argument on an invalid problem, a cycle whose phases or states do not match it,
+// a closing transition out of range, between other modes or without a guard, and on a guard or
+// jump that misbehaves (EvaluateGuard, EvaluateSwitch's checks).
+CycleEvents MakeCycleEvents(const HybridProblem& problem, const Trajectory& cycle,
+                            int closing_transition = -1);
 
 struct PeriodicGainOptions {
   // Cycles of the backward recursion; > 0.
@@ -55,6 +72,15 @@ struct PeriodicGainOptions {
   // A control within bound_tolerance * max(1, |bound|) of a bound at a nominal step is
   // clamped there (zero gain row); >= 0.
   double bound_tolerance = 1e-9;
+  // How the resulting Policy is indexed and run: by default as the event model above assumes,
+  // phases started by their events, the reference extrapolated past a phase's end, cyclic.
+  PolicyOptions policy = [] {
+    PolicyOptions o;
+    o.indexing = PolicyIndexing::kTimeSinceEvent;
+    o.past_end = PastPhaseEnd::kExtrapolate;
+    o.cyclic = true;
+    return o;
+  }();
 
   bool IsValid(std::string* error) const;
 };
@@ -70,7 +96,8 @@ struct PeriodicGainSummary {
 };
 
 // The periodic gains L[j][k] (m_j x n_j) of `trajectory` (a solution of `problem`, with its
-// `linearization`). Throws std::invalid_argument on sizes that do not match the problem
+// `linearization`), as the Policy u = u_opt + L (x - x_opt) of that trajectory (with
+// options.policy). Throws std::invalid_argument on sizes that do not match the problem
 // (trajectory, linearization, guards, closure) or bad options. A guard transversal to the
 // flow is required: |g_x' f-| <= 1e-12 |g_x| |f-| throws. On no convergence the gains of the
 // last cycle are returned with converged = false; a Quu that is not positive definite ends
@@ -78,8 +105,7 @@ struct PeriodicGainSummary {
 PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Trajectory& trajectory,
                                          const Linearization& linearization,
                                          const CycleEvents& events,
-                                         const PeriodicGainOptions& options,
-                                         std::vector<std::vector<Matrix>>* gains);
+                                         const PeriodicGainOptions& options, Policy* policy);
 
 // The linearized closed-loop cycle map dx_0 -> dx_0 of the next cycle under
 // u = u_opt + L (x - x_opt), with the events' projections (CycleEvents with empty guards: the

@@ -5,12 +5,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "integrators/autodiff.h"
+#include "tests/test_support.h"
 
 namespace multiphase {
 namespace {
@@ -42,6 +45,19 @@ EventControlLaw ZeroLaw(int m = 1) {
   return [m](int, double, const Vector&) { return Vector::Zero(m); };
 }
 
+std::shared_ptr<const HybridSystem> SystemOf(std::vector<Mode> modes,
+                                             std::vector<Transition> transitions = {}) {
+  auto system = std::make_shared<HybridSystem>();
+  system->modes = std::move(modes);
+  system->transitions = std::move(transitions);
+  return system;
+}
+
+// g = y on the states [y, v].
+std::shared_ptr<const Guard> HeightGuard() {
+  return std::make_shared<AffineGuard>(Eigen::Vector2d(1.0, 0.0), 0.0);
+}
+
 Vector State(double y, double v) {
   Vector x(2);
   x << y, v;
@@ -59,16 +75,16 @@ EventSimulatorOptions TightOptions() {
 // A ball bouncing on y = 0 with restitution e.
 EventSimulator BouncingBall(double restitution, const EventSimulatorOptions& options,
                             CrossingDirection direction = CrossingDirection::kFalling) {
-  std::vector<SimulatedMode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})}};
-  ModeTransition bounce;
+  std::vector<Mode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})}};
+  Transition bounce;
   bounce.name = "bounce";
-  bounce.guard = [](const Vector& x) { return x[0]; };
+  bounce.guard = HeightGuard();
   bounce.direction = direction;
   Matrix Gamma(2, 2);
   Gamma << 1, 0, 0, -restitution;
-  bounce.reset = std::make_shared<AffineJump>(Gamma, Vector::Zero(2));
+  bounce.jump = std::make_shared<AffineJump>(Gamma, Vector::Zero(2));
   bounce.completes_cycle = true;
-  return EventSimulator(modes, {bounce}, options);
+  return EventSimulator(SystemOf(modes, {bounce}), options);
 }
 
 TEST(EventSimulator, FallingMassCrossesAtTheExactTime) {
@@ -120,12 +136,11 @@ TEST(EventSimulator, CrossingOnASampleInstantFires) {
   EventSimulatorOptions options = TightOptions();
   options.control_interval = 0.25;
   options.max_events = 1;
-  std::vector<SimulatedMode> modes = {
-      {"slide", std::make_shared<PointMass>(PointMassModel{0.0, 1.0})}};
-  ModeTransition hit;
-  hit.guard = [](const Vector& x) { return x[0]; };
+  std::vector<Mode> modes = {{"slide", std::make_shared<PointMass>(PointMassModel{0.0, 1.0})}};
+  Transition hit;
+  hit.guard = HeightGuard();
   hit.direction = CrossingDirection::kFalling;
-  const EventSimulator simulator(modes, {hit}, options);
+  const EventSimulator simulator(SystemOf(modes, {hit}), options);
   const SimulationResult r = simulator.Simulate(0, State(0.5, -1.0), ZeroLaw());
   ASSERT_EQ(r.events.size(), 1u) << r.BriefReport();
   EXPECT_NEAR(r.events[0].time, 0.5, 1e-10);
@@ -168,9 +183,8 @@ TEST(EventSimulator, SampleIntervalThinsTheRecord) {
   options.control_interval = 0.01;
   options.sample_interval = 0.05;
   options.max_time = 0.5;
-  std::vector<SimulatedMode> modes = {
-      {"free", std::make_shared<PointMass>(PointMassModel{0.0, 1.0})}};
-  const EventSimulator simulator(modes, {}, options);
+  std::vector<Mode> modes = {{"free", std::make_shared<PointMass>(PointMassModel{0.0, 1.0})}};
+  const EventSimulator simulator(SystemOf(modes, {}), options);
   const SimulationResult r = simulator.Simulate(0, State(0.0, 1.0), ZeroLaw());
   EXPECT_EQ(r.termination, SimulationTermination::kTimeLimit);
   EXPECT_DOUBLE_EQ(r.final_time, 0.5);
@@ -185,12 +199,11 @@ TEST(EventSimulator, SampleIntervalThinsTheRecord) {
 
 TEST(EventSimulator, ForcePulsesChangeVelocityByImpulseOverMass) {
   const double mass = 2.5;
-  std::vector<SimulatedMode> modes = {
-      {"free", std::make_shared<PointMass>(PointMassModel{0.0, mass})}};
+  std::vector<Mode> modes = {{"free", std::make_shared<PointMass>(PointMassModel{0.0, mass})}};
   EventSimulatorOptions options = TightOptions();
   options.control_interval = 0.01;
   options.max_time = 1.0;
-  const EventSimulator simulator(modes, {}, options);
+  const EventSimulator simulator(SystemOf(modes, {}), options);
   // One pulse with edges between samples, one starting on a sample, and an overlap.
   const std::vector<ForcePulse> pulses = {{0.1234, 0.0567, Vector::Constant(1, 150.0)},
                                           {0.4, 0.05, Vector::Constant(1, -250.0)},
@@ -228,8 +241,8 @@ TEST(EventSimulator, ForcePulsesChangeVelocityByImpulseOverMass) {
 TEST(EventSimulator, FallPredicateEndsTheRun) {
   EventSimulatorOptions options = TightOptions();
   options.control_interval = 1e-3;
-  std::vector<SimulatedMode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})}};
-  const EventSimulator simulator(modes, {}, options);
+  std::vector<Mode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})}};
+  const EventSimulator simulator(SystemOf(modes, {}), options);
   const FallPredicate low = [](int, double, const Vector& x) { return x[0] < 0.5; };
   const SimulationResult r = simulator.Simulate(0, State(1.0, 0.0), ZeroLaw(), {}, low);
   EXPECT_EQ(r.termination, SimulationTermination::kFall) << r.BriefReport();
@@ -243,19 +256,19 @@ TEST(EventSimulator, FallPredicateEndsTheRun) {
 TEST(EventSimulator, ModesMayChangeStateSize) {
   // Mode 0: a falling mass [y, v]; on y = 0 it becomes mode 1, a 1-state decay z' = -z + u
   // started from z = v (the impact speed).
-  std::vector<SimulatedMode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})},
-                                      {"decay", std::make_shared<BlowUp>(BlowUpModel{})}};
-  ModeTransition land;
+  std::vector<Mode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})},
+                             {"decay", std::make_shared<BlowUp>(BlowUpModel{})}};
+  Transition land;
   land.from_mode = 0;
   land.to_mode = 1;
-  land.guard = [](const Vector& x) { return x[0]; };
+  land.guard = HeightGuard();
   land.direction = CrossingDirection::kFalling;
   Matrix Gamma(1, 2);
   Gamma << 0, -1e-3;  // z = -1e-3 v: small and positive; z' = z^2 stays tame
-  land.reset = std::make_shared<AffineJump>(Gamma, Vector::Zero(1));
+  land.jump = std::make_shared<AffineJump>(Gamma, Vector::Zero(1));
   EventSimulatorOptions options = TightOptions();
   options.max_time = 1.0;
-  const EventSimulator simulator(modes, {land}, options);
+  const EventSimulator simulator(SystemOf(modes, {land}), options);
   const SimulationResult r = simulator.Simulate(0, State(0.5, 0.0), ZeroLaw());
   ASSERT_EQ(r.termination, SimulationTermination::kTimeLimit) << r.BriefReport();
   ASSERT_EQ(r.events.size(), 1u);
@@ -266,11 +279,11 @@ TEST(EventSimulator, ModesMayChangeStateSize) {
 }
 
 TEST(EventSimulator, NumericalFailureIsRecordedNotThrown) {
-  std::vector<SimulatedMode> modes = {{"blow-up", std::make_shared<BlowUp>(BlowUpModel{})}};
+  std::vector<Mode> modes = {{"blow-up", std::make_shared<BlowUp>(BlowUpModel{})}};
   EventSimulatorOptions options = TightOptions();
   options.max_time = 2.0;
   options.control_interval = 0.5;
-  const EventSimulator simulator(modes, {}, options);
+  const EventSimulator simulator(SystemOf(modes, {}), options);
   SimulationResult r;
   ASSERT_NO_THROW(r = simulator.Simulate(0, Vector::Constant(1, 1.0), ZeroLaw()));
   EXPECT_EQ(r.termination, SimulationTermination::kNumericalFailure) << r.BriefReport();
@@ -292,9 +305,9 @@ void ExpectInvalidOption(const std::string& option, const EventSimulatorOptions&
   std::string error;
   EXPECT_FALSE(options.IsValid(&error)) << option;
   EXPECT_NE(error.find(option), std::string::npos) << error;
-  std::vector<SimulatedMode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})}};
+  std::vector<Mode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})}};
   try {
-    EventSimulator simulator(modes, {}, options);
+    EventSimulator simulator(SystemOf(modes, {}), options);
     ADD_FAILURE() << "no exception for " << option;
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find(option), std::string::npos) << e.what();
@@ -361,48 +374,59 @@ class ShortReset : public JumpMap {
 };
 
 TEST(EventSimulator, AWronglySizedResetThrowsNamingTheTransition) {
-  std::vector<SimulatedMode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})}};
-  ModeTransition bounce;
+  std::vector<Mode> modes = {{"air", std::make_shared<PointMass>(PointMassModel{})}};
+  Transition bounce;
   bounce.name = "bounce";
-  bounce.guard = [](const Vector& x) { return x[0]; };
+  bounce.guard = HeightGuard();
   bounce.direction = CrossingDirection::kFalling;
-  bounce.reset = std::make_shared<ShortReset>();
-  const EventSimulator simulator(modes, {bounce}, TightOptions());
+  bounce.jump = std::make_shared<ShortReset>();
+  const EventSimulator simulator(SystemOf(modes, {bounce}), TightOptions());
   try {
     simulator.Simulate(0, State(1.0, 0.0), ZeroLaw());
     ADD_FAILURE() << "no exception";
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(),
-                 "transition 0 (bounce) reset JumpMap::Evaluate: x_plus has size 1: expected 2");
+                 "transition 0 (bounce) jump JumpMap::Evaluate: x_plus has size 1: expected 2");
   }
 }
 
 TEST(EventSimulator, InconsistentSystemsThrow) {
   const auto air = std::make_shared<PointMass>(PointMassModel{});
   const auto decay = std::make_shared<BlowUp>(BlowUpModel{});
-  auto guard = [](const Vector& x) { return x[0]; };
-  EXPECT_THROW(EventSimulator({}, {}), std::invalid_argument);
-  EXPECT_THROW(EventSimulator({{"none", nullptr}}, {}), std::invalid_argument);
-  ModeTransition bad_mode;
+  const auto guard = HeightGuard();
+  EXPECT_THROW(EventSimulator(nullptr), std::invalid_argument);
+  EXPECT_THROW(EventSimulator(SystemOf({})), std::invalid_argument);
+  EXPECT_THROW(EventSimulator(SystemOf({{"none", nullptr}})), std::invalid_argument);
+  Transition bad_mode;
   bad_mode.to_mode = 3;
   bad_mode.guard = guard;
   try {
-    EventSimulator({{"air", air}}, {bad_mode});
+    EventSimulator(SystemOf({{"air", air}}, {bad_mode}));
     ADD_FAILURE() << "no exception";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("to_mode = 3"), std::string::npos) << e.what();
   }
-  ModeTransition no_guard;
-  EXPECT_THROW(EventSimulator({{"air", air}}, {no_guard}), std::invalid_argument);
+  Transition no_guard;
+  no_guard.name = "instant";
+  try {
+    EventSimulator(SystemOf({{"air", air}}, {no_guard}));
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(),
+                 "transition 0 (instant) has no guard: the event simulator needs one on every "
+                 "transition");
+  }
   // Identity reset between modes of sizes 2 and 1.
-  ModeTransition sizes;
+  Transition sizes;
   sizes.to_mode = 1;
   sizes.guard = guard;
-  EXPECT_THROW(EventSimulator({{"air", air}, {"decay", decay}}, {sizes}), std::invalid_argument);
-  sizes.reset = std::make_shared<AffineJump>(AffineJump::Identity(2));
-  EXPECT_THROW(EventSimulator({{"air", air}, {"decay", decay}}, {sizes}), std::invalid_argument);
+  EXPECT_THROW(EventSimulator(SystemOf({{"air", air}, {"decay", decay}}, {sizes})),
+               std::invalid_argument);
+  sizes.jump = std::make_shared<AffineJump>(AffineJump::Identity(2));
+  EXPECT_THROW(EventSimulator(SystemOf({{"air", air}, {"decay", decay}}, {sizes})),
+               std::invalid_argument);
 
-  const EventSimulator simulator({{"air", air}}, {});
+  const EventSimulator simulator(SystemOf({{"air", air}}));
   EXPECT_THROW(simulator.Simulate(1, State(0, 0), ZeroLaw()), std::invalid_argument);
   EXPECT_THROW(simulator.Simulate(0, Vector::Zero(3), ZeroLaw()), std::invalid_argument);
   EXPECT_THROW(simulator.Simulate(0, State(NAN, 0), ZeroLaw()), std::invalid_argument);
@@ -417,6 +441,215 @@ TEST(EventSimulator, InconsistentSystemsThrow) {
                                     [](int, const Vector& x, const Vector&) { return x; }),
                std::invalid_argument);
   EXPECT_THROW(MakePulseDisturbance({}, nullptr), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace multiphase
+
+namespace multiphase {
+namespace {
+
+// The bouncing ball's system as a problem of two phases on its one mode (a fall of 3 steps of
+// 0.1 s, a bounce of 10 steps of 0.05 s, joined by the bounce), with a policy of constant
+// controls 1 and 2 (zero gains): the control held tells the phase, the samples its clock.
+struct BallPolicy {
+  std::shared_ptr<const HybridSystem> system;
+  HybridProblem problem;
+  Trajectory reference;
+};
+
+BallPolicy MakeBallPolicy() {
+  auto system = std::make_shared<HybridSystem>();
+  system->AddMode("air", std::make_shared<PointMass>(PointMassModel{}));
+  Transition bounce;
+  bounce.name = "bounce";
+  bounce.guard = HeightGuard();
+  bounce.direction = CrossingDirection::kFalling;
+  bounce.jump =
+      std::make_shared<AffineJump>(Eigen::Vector2d(1.0, -0.7).asDiagonal(), Vector::Zero(2));
+  bounce.completes_cycle = true;
+  system->AddTransition(bounce);
+  BallPolicy b;
+  b.system = system;
+  b.problem.system = system;
+  b.problem.initial_state = State(1.0, 0.0);
+  for (const auto& [steps, duration] : {std::pair<int, double>{3, 0.3}, {10, 0.5}}) {
+    Phase phase;
+    phase.steps = steps;
+    phase.duration = duration;
+    b.problem.phases.push_back(phase);
+    PhaseTrajectory pt;
+    pt.x.assign(steps + 1, State(0.0, 0.0));
+    pt.u.assign(steps, Vector::Constant(1, static_cast<double>(b.reference.phases.size() + 1)));
+    b.reference.phases.push_back(pt);
+  }
+  b.problem.switches.resize(1);
+  return b;
+}
+
+// y'' = u1 + u2: a mode with two controls.
+struct Push2 {
+  template <typename T>
+  void operator()(const T* x, const T* u, T* xdot) const {
+    xdot[0] = x[1];
+    xdot[1] = u[0] + u[1];
+  }
+};
+
+Policy ZeroGainPolicy(const BallPolicy& b, const PolicyOptions& options) {
+  std::vector<std::vector<Matrix>> gains;
+  for (const Phase& phase : b.problem.phases) gains.emplace_back(phase.steps, Matrix::Zero(1, 2));
+  return Policy(b.problem, b.reference, gains, options);
+}
+
+// Indexed by events and cyclic: each bounce starts the other phase, whose samples follow at its
+// own step from the bounce; one run covers every phase.
+TEST(EventSimulatorPolicy, EachEventStartsThePolicysNextPhaseAndItsClock) {
+  const BallPolicy b = MakeBallPolicy();
+  PolicyOptions options;
+  options.indexing = PolicyIndexing::kTimeSinceEvent;
+  options.cyclic = true;
+  EventSimulatorOptions sim = TightOptions();
+  sim.max_events = 3;
+  const SimulationResult r =
+      EventSimulator(b.system, sim).Simulate(State(1.0, 0.0), ZeroGainPolicy(b, options));
+  ASSERT_EQ(r.termination, SimulationTermination::kEventLimit) << r.BriefReport();
+  ASSERT_EQ(r.events.size(), 3u);
+  std::vector<double> starts = {0.0};
+  for (const SimulationEvent& e : r.events) starts.push_back(e.time);
+  const double h[] = {0.1, 0.05};
+  for (std::size_t i = 0; i + 1 < r.samples.size(); ++i) {  // the last one is the final state
+    const SimulationSample& s = r.samples[i];
+    int segment = 0;
+    while (segment + 1 < static_cast<int>(starts.size()) && s.time >= starts[segment + 1])
+      ++segment;
+    const int phase = segment % 2;
+    EXPECT_EQ(s.u[0], phase + 1.0) << "t = " << s.time;
+    const double steps = (s.time - starts[segment]) / h[phase];
+    EXPECT_NEAR(steps, std::round(steps), 1e-9) << "t = " << s.time;
+  }
+  // With one sample clock (a law at 0.1 s) the bounce phase would be sampled half as often.
+  int bounce_samples = 0;
+  for (const SimulationSample& s : r.samples) bounce_samples += s.u.size() && s.u[0] == 2.0;
+  EXPECT_GT(bounce_samples, 1 + (r.events[1].time - r.events[0].time) / 0.1);
+}
+
+TEST(EventSimulatorPolicy, AnEventPastANonCyclicPolicyIsAMismatch) {
+  const BallPolicy b = MakeBallPolicy();
+  PolicyOptions options;
+  options.indexing = PolicyIndexing::kTimeSinceEvent;
+  const SimulationResult r = EventSimulator(b.system, TightOptions())
+                                 .Simulate(State(1.0, 0.0), ZeroGainPolicy(b, options));
+  EXPECT_EQ(r.termination, SimulationTermination::kPolicyMismatch) << r.BriefReport();
+  ASSERT_EQ(r.events.size(), 2u);
+  EXPECT_TRUE(
+      testing::Contains(r.message, "comes after the last phase (1) of a non-cyclic policy"));
+  EXPECT_EQ(ToString(r.termination), "policy mismatch");
+}
+
+// Indexed by the schedule: phase 1 starts at 0.3 s whatever the ball does; the bounce (near
+// 0.48 s) is one extra sample.
+TEST(EventSimulatorPolicy, TimeInPhaseFollowsTheNominalSchedule) {
+  const BallPolicy b = MakeBallPolicy();
+  EventSimulatorOptions sim = TightOptions();
+  sim.max_time = 1.0;
+  const SimulationResult r =
+      EventSimulator(b.system, sim)
+          .Simulate(State(1.0, 0.0), ZeroGainPolicy(b, PolicyOptions{}), {}, nullptr, 2.0);
+  ASSERT_EQ(r.termination, SimulationTermination::kTimeLimit) << r.BriefReport();
+  ASSERT_EQ(r.events.size(), 1u);
+  const double bounce = r.events[0].time - 2.0;
+  EXPECT_GT(bounce, 0.3);
+  EXPECT_LT(bounce, 0.8);
+  std::vector<double> expected = {0.0, 0.1, 0.2};  // then 0.3 + 0.05 k, on past 0.8 s
+  for (int k = 0; 0.3 + 0.05 * k < 1.0 - 1e-9; ++k) expected.push_back(0.3 + 0.05 * k);
+  expected.push_back(bounce);
+  std::sort(expected.begin(), expected.end());
+  ASSERT_EQ(r.samples.size(), expected.size() + 1) << r.BriefReport();
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    EXPECT_NEAR(r.samples[i].time - 2.0, expected[i], 1e-9) << i;
+    EXPECT_EQ(r.samples[i].u[0], expected[i] < 0.3 - 1e-9 ? 1.0 : 2.0) << i;
+  }
+}
+
+TEST(EventSimulatorPolicy, EventSamplesCanBeKeptInAThinnedRecord) {
+  const BallPolicy b = MakeBallPolicy();
+  PolicyOptions options;
+  options.indexing = PolicyIndexing::kTimeSinceEvent;
+  options.cyclic = true;
+  EventSimulatorOptions sim = TightOptions();
+  sim.max_events = 2;
+  sim.sample_interval = 10.0;  // only the first sample, and the final state
+  const Policy policy = ZeroGainPolicy(b, options);
+  EXPECT_EQ(EventSimulator(b.system, sim).Simulate(State(1.0, 0.0), policy).samples.size(), 2u);
+  sim.record_event_samples = true;  // and the first sample after each event
+  const SimulationResult r = EventSimulator(b.system, sim).Simulate(State(1.0, 0.0), policy);
+  ASSERT_EQ(r.events.size(), 2u);
+  ASSERT_EQ(r.samples.size(), 3u) << r.BriefReport();  // the run ends at the second event
+  EXPECT_EQ(r.samples[1].time, r.events[0].time);
+  EXPECT_EQ(r.samples[1].u[0], 2.0);
+}
+
+TEST(EventSimulatorPolicy, RejectsAPolicyThatDoesNotFitTheSystem) {
+  const BallPolicy b = MakeBallPolicy();
+  const Policy policy = ZeroGainPolicy(b, PolicyOptions{});
+  const EventSimulator simulator(b.system, TightOptions());
+  EXPECT_THROW(simulator.Simulate(State(1.0, 0.0), Policy()), std::invalid_argument);
+  EXPECT_THROW(simulator.Simulate(State(1.0, 0.0), policy, {}, nullptr, 0.0, 2),
+               std::invalid_argument);
+  EXPECT_THROW(simulator.Simulate(Vector::Zero(3), policy), std::invalid_argument);
+  // A system whose mode takes two controls.
+  auto two_controls = std::make_shared<HybridSystem>(*b.system);
+  two_controls->modes[0].dynamics = std::make_shared<AutoDiffDynamics<Push2, 2, 2>>(Push2{});
+  EXPECT_THROW(EventSimulator(two_controls, TightOptions()).Simulate(State(1.0, 0.0), policy),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace multiphase
+
+namespace multiphase {
+namespace {
+
+// A batch on two threads gives, run by run, what each run gives alone.
+TEST(SimulatePolicies, MatchesTheRunsOneByOneInTheirOrder) {
+  const BallPolicy b = MakeBallPolicy();
+  PolicyOptions options;
+  options.indexing = PolicyIndexing::kTimeSinceEvent;
+  options.cyclic = true;
+  std::vector<PolicyRun> runs;
+  for (const double y0 : {1.0, 0.5, 2.0, 1.5}) {
+    PolicyRun run;
+    run.options = TightOptions();
+    run.options.max_events = y0 == 2.0 ? 1 : 4;
+    run.x0 = State(y0, 0.0);
+    run.policy = ZeroGainPolicy(b, options);
+    runs.push_back(run);
+  }
+  const std::vector<SimulationResult> batch = SimulatePolicies(b.system, runs, 2);
+  ASSERT_EQ(batch.size(), runs.size());
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const SimulationResult alone =
+        EventSimulator(b.system, runs[i].options).Simulate(runs[i].x0, runs[i].policy);
+    ASSERT_EQ(batch[i].events.size(), alone.events.size()) << i;
+    for (std::size_t k = 0; k < alone.events.size(); ++k)
+      EXPECT_EQ(batch[i].events[k].time, alone.events[k].time) << i;
+    EXPECT_EQ(batch[i].final_state, alone.final_state) << i;
+  }
+  EXPECT_EQ(batch[2].events.size(), 1u);
+  EXPECT_TRUE(SimulatePolicies(b.system, {}, 2).empty());
+}
+
+TEST(SimulatePolicies, RethrowsABadRunAndRejectsNoThreads) {
+  const BallPolicy b = MakeBallPolicy();
+  PolicyRun run;
+  run.options = TightOptions();
+  run.x0 = State(1.0, 0.0);
+  run.policy = ZeroGainPolicy(b, PolicyOptions{});
+  EXPECT_THROW(SimulatePolicies(b.system, {run}, 0), std::invalid_argument);
+  PolicyRun bad = run;
+  bad.x0 = Vector::Zero(3);
+  EXPECT_THROW(SimulatePolicies(b.system, {run, bad, run}, 2), std::invalid_argument);
 }
 
 }  // namespace

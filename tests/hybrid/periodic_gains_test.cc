@@ -40,12 +40,21 @@ constexpr double kLaunchSpeed = 2.0;
 // terminal cost on the landing speed and a control cost. `phases` splits the flight into
 // that many equal phases joined by identity switches.
 HybridProblem BounceProblem(int phases, int steps_per_phase, double gravity = kGravity) {
+  auto system = std::make_shared<HybridSystem>();
+  system->AddMode("flight", std::make_shared<VerticalFlight>(gravity));
+  system->AddTransition(Transition{});  // 0: the identity from flight into flight, at an instant
+  Transition bounce;                    // 1: landing on y = 0, v -> -v
+  bounce.guard = std::make_shared<AffineGuard>(Eigen::Vector2d(1.0, 0.0), 0.0);
+  bounce.direction = CrossingDirection::kFalling;
+  bounce.jump =
+      std::make_shared<AffineJump>(Eigen::Vector2d(1.0, -1.0).asDiagonal(), Vector::Zero(2));
+  system->AddTransition(bounce);
   HybridProblem problem;
+  problem.system = system;
   problem.initial_state = Eigen::Vector2d(0.0, kLaunchSpeed);
   const double flight = 2.0 * kLaunchSpeed / kGravity;
   for (int j = 0; j < phases; ++j) {
     Phase p;
-    p.dynamics = std::make_shared<VerticalFlight>(gravity);
     p.running_cost = std::make_shared<QuadraticRunningCost>(
         Matrix::Zero(2, 2), Vector::Zero(2), Matrix::Constant(1, 1, 0.1), Vector::Zero(1));
     p.steps = steps_per_phase;
@@ -53,6 +62,7 @@ HybridProblem BounceProblem(int phases, int steps_per_phase, double gravity = kG
     problem.phases.push_back(p);
   }
   problem.switches.resize(phases - 1);
+  for (Switch& s : problem.switches) s.transition = 0;
   problem.terminal_cost = std::make_shared<QuadraticPointCost>(
       Eigen::Vector2d(0.0, 1.0).asDiagonal(), Eigen::Vector2d(0.0, -kLaunchSpeed));
   return problem;
@@ -106,6 +116,33 @@ Vector ExactBounce(const Vector& x0, const std::vector<Matrix>& gains,
   }
   ADD_FAILURE() << "no landing";
   return Vector::Zero(2);
+}
+
+// The events from the system: the identity switches have no guard, the bounce closes the cycle.
+TEST(MakeCycleEvents, TakesTheGuardsAndTheJumpFromTheSystem) {
+  const HybridProblem problem = BounceProblem(2, 10);
+  const Linearized l = LinearizeNominal(problem);
+  const CycleEvents expected = BounceEvents(2);
+  const CycleEvents events = MakeCycleEvents(problem, l.trajectory, 1);
+  ASSERT_EQ(events.switch_guard_gradients.size(), 1u);
+  EXPECT_EQ(events.switch_guard_gradients[0].size(), 0);
+  EXPECT_EQ(events.end_guard_gradient, expected.end_guard_gradient);
+  EXPECT_EQ(events.closure_jacobian, expected.closure_jacobian);
+  const CycleEvents time_based = events.TimeBased();
+  EXPECT_EQ(time_based.end_guard_gradient.size(), 0);
+  EXPECT_EQ(time_based.closure_jacobian, expected.closure_jacobian);
+  // Two transitions lead from flight into flight: the closing one must be named.
+  EXPECT_THROW(MakeCycleEvents(problem, l.trajectory), std::invalid_argument);
+  EXPECT_THROW(MakeCycleEvents(problem, l.trajectory, 2), std::invalid_argument);
+  try {
+    MakeCycleEvents(problem, l.trajectory, 0);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "closing transition 0 has no guard: the cycle's end event needs one");
+  }
+  Trajectory short_cycle = l.trajectory;
+  short_cycle.phases.pop_back();
+  EXPECT_THROW(MakeCycleEvents(problem, short_cycle, 1), std::invalid_argument);
 }
 
 TEST(ClosedLoopCycleMap, UnforcedBounceMatchesTheAnalyticMap) {
@@ -167,10 +204,11 @@ TEST(ComputePeriodicGains, TimeInvariantCycleGivesTheAlgebraicRiccatiSolution) {
   const Linearized l = LinearizeNominal(problem, "euler");
   CycleEvents events;
   events.end_guard_gradient = Vector();
-  std::vector<std::vector<Matrix>> gains;
+  Policy policy;
   const PeriodicGainSummary summary =
-      ComputePeriodicGains(problem, l.trajectory, l.linearization, events, {}, &gains);
+      ComputePeriodicGains(problem, l.trajectory, l.linearization, events, {}, &policy);
   ASSERT_TRUE(summary.converged) << summary.BriefReport();
+  const std::vector<std::vector<Matrix>> gains = policy.gains();
 
   // The same step's matrices, iterated as the Riccati difference equation to its fixed point.
   const StepResult& s = l.linearization.steps[0][0];
@@ -189,11 +227,17 @@ TEST(ComputePeriodicGains, StabilizesTheBounceThatIsNeutrallyStableUnforced) {
   const HybridProblem problem = BounceProblem(2, 20);
   const Linearized l = LinearizeNominal(problem);
   const CycleEvents events = BounceEvents(2);
-  std::vector<std::vector<Matrix>> gains;
+  Policy policy;
   const PeriodicGainSummary summary =
-      ComputePeriodicGains(problem, l.trajectory, l.linearization, events, {}, &gains);
+      ComputePeriodicGains(problem, l.trajectory, l.linearization, events, {}, &policy);
   ASSERT_TRUE(summary.converged) << summary.BriefReport();
+  const std::vector<std::vector<Matrix>> gains = policy.gains();
   ASSERT_EQ(gains.size(), 2u);
+  // The policy is the periodic one: phases started by their events, cyclic, extrapolated.
+  EXPECT_EQ(policy.options().indexing, PolicyIndexing::kTimeSinceEvent);
+  EXPECT_EQ(policy.options().past_end, PastPhaseEnd::kExtrapolate);
+  EXPECT_EQ(policy.NextPhase(1), 0);
+  EXPECT_EQ(policy.feedforward(0), l.trajectory.phases[0].u);
   const Matrix M = ClosedLoopCycleMap(problem, l.trajectory, l.linearization, events, gains);
   EXPECT_LT(M.eigenvalues().cwiseAbs().maxCoeff(), 0.9);
   // The unforced bounce keeps any change of energy: an eigenvalue 1.
@@ -210,11 +254,12 @@ TEST(ComputePeriodicGains, ControlsAtABoundGetNoGainAndTheCostToGoDiverges) {
   HybridProblem problem = BounceProblem(1, 20);
   problem.phases[0].control_lower = Vector::Zero(1);  // the nominal u = 0 sits on it
   const Linearized l = LinearizeNominal(problem);
-  std::vector<std::vector<Matrix>> gains;
+  Policy policy;
   PeriodicGainOptions options;
   options.max_cycles = 50;
   const PeriodicGainSummary summary = ComputePeriodicGains(problem, l.trajectory, l.linearization,
-                                                           BounceEvents(1), options, &gains);
+                                                           BounceEvents(1), options, &policy);
+  const std::vector<std::vector<Matrix>> gains = policy.gains();
   EXPECT_FALSE(summary.converged);
   EXPECT_EQ(summary.cycles, 50);
   EXPECT_NE(summary.message.find("stabilizable"), std::string::npos) << summary.message;
@@ -224,10 +269,10 @@ TEST(ComputePeriodicGains, ControlsAtABoundGetNoGainAndTheCostToGoDiverges) {
 TEST(ComputePeriodicGains, RejectsBadInput) {
   const HybridProblem problem = BounceProblem(2, 10);
   const Linearized l = LinearizeNominal(problem);
-  std::vector<std::vector<Matrix>> gains;
+  Policy policy;
   CycleEvents events = BounceEvents(2);
   auto compute = [&](const CycleEvents& e, const PeriodicGainOptions& o = {}) {
-    return ComputePeriodicGains(problem, l.trajectory, l.linearization, e, o, &gains);
+    return ComputePeriodicGains(problem, l.trajectory, l.linearization, e, o, &policy);
   };
   EXPECT_NO_THROW(compute(events));
   // A guard along which the flow runs: the event time is not defined by the state.
@@ -250,12 +295,16 @@ TEST(ComputePeriodicGains, RejectsBadInput) {
   bad = {};
   bad.max_cycles = 0;
   EXPECT_THROW(compute(events, bad), std::invalid_argument);
+  bad = {};
+  bad.policy.feedback_scale = NAN;
+  EXPECT_THROW(compute(events, bad), std::invalid_argument);
   EXPECT_THROW(ComputePeriodicGains(problem, l.trajectory, l.linearization, events, {}, nullptr),
                std::invalid_argument);
   Trajectory short_trajectory = l.trajectory;
   short_trajectory.phases.pop_back();
-  EXPECT_THROW(ComputePeriodicGains(problem, short_trajectory, l.linearization, events, {}, &gains),
-               std::invalid_argument);
+  EXPECT_THROW(
+      ComputePeriodicGains(problem, short_trajectory, l.linearization, events, {}, &policy),
+      std::invalid_argument);
   const std::vector<std::vector<Matrix>> one_phase(1, std::vector<Matrix>(10, Matrix::Zero(1, 2)));
   EXPECT_THROW(ClosedLoopCycleMap(problem, l.trajectory, l.linearization, events, one_phase),
                std::invalid_argument);
