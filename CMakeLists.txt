@@ -63,6 +63,7 @@ if(MULTIPHASE_BUILD_TESTS)
   enable_testing()
 endif()
 
+add_subdirectory(core)
 add_subdirectory(integrators)
 add_subdirectory(hybrid)
 add_subdirectory(temporal)

@@ -6,12 +6,9 @@
 #ifndef MULTIPHASE_INTEGRATORS_DYNAMICS_H_
 #define MULTIPHASE_INTEGRATORS_DYNAMICS_H_
 
-#include <Eigen/Dense>
+#include "core/types.h"
 
 namespace multiphase {
-
-using Vector = Eigen::VectorXd;
-using Matrix = Eigen::MatrixXd;
 
 // xdot = f(x, u) of one mode. Implementations must be thread-safe for concurrent const calls.
 class Dynamics {

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "integrators/validation.h"
+#include "core/validation.h"
 
 namespace multiphase {
 

@@ -13,7 +13,7 @@
 #ifndef MULTIPHASE_TEMPORAL_DURATIONS_H_
 #define MULTIPHASE_TEMPORAL_DURATIONS_H_
 
-#include "integrators/dynamics.h"
+#include "core/types.h"
 
 namespace multiphase {
 

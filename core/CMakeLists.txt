@@ -1,0 +1,5 @@
+multiphase_library(core
+  SOURCES
+    validation.cc
+  PUBLIC_LIBS
+    Eigen3::Eigen)
