@@ -390,6 +390,7 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
       workspace = std::make_unique<Workspace>(options_, n, &data);
     }
     data.dynamics = modes_[mode].dynamics.get();
+    SizeDynamicsOutput(*data.dynamics, &data.f, nullptr, nullptr);  // the model's output
     data.active = &outgoing[mode];
     data.mode = mode;
     workspace->SetRoots(transitions_, outgoing[mode]);
@@ -497,7 +498,7 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
         const ModeTransition& tr = transitions_[check_reset];
         const double side = tr.direction == CrossingDirection::kFalling ? 1.0 : -1.0;
         const double g = tr.guard(x);
-        Vector f;
+        Vector f(modes_[mode].dynamics->state_size());
         modes_[mode].dynamics->Evaluate(x, u, &f, nullptr, nullptr);
         CheckDynamicsOutput(*modes_[mode].dynamics, &f, nullptr, nullptr);
         double rate = 0.0;  // dg/dt along f, by a central difference
@@ -550,6 +551,7 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
         record.to_mode = tr.to_mode;
         record.state_before = x;
         if (tr.reset) {
+          record.state_after.resize(tr.reset->output_size());
           tr.reset->Evaluate(x, &record.state_after, nullptr);
           CheckSize(TransitionLabel(transitions_, outcome.transition) +
                         " reset JumpMap::Evaluate: x_plus",

@@ -14,8 +14,10 @@ class JumpMap {
   virtual ~JumpMap() = default;
   virtual int input_size() const = 0;   // state size before the jump
   virtual int output_size() const = 0;  // state size after the jump
-  // Writes Delta(x_minus); and Gamma when jacobian is not null.
-  virtual void Evaluate(const Vector& x_minus, Vector* x_plus, Matrix* jacobian) const = 0;
+  // Writes Delta(x_minus); and Gamma when jacobian is not null. As for Dynamics::Evaluate:
+  // x_minus a view, outputs preallocated by the caller (output_size, output_size x
+  // input_size).
+  virtual void Evaluate(const ConstVectorRef& x_minus, Vector* x_plus, Matrix* jacobian) const = 0;
 };
 
 // x+ = Gamma x- + gamma.
@@ -27,7 +29,7 @@ class AffineJump : public JumpMap {
   static AffineJump Identity(int n);
   int input_size() const override { return static_cast<int>(Gamma_.cols()); }
   int output_size() const override { return static_cast<int>(Gamma_.rows()); }
-  void Evaluate(const Vector& x_minus, Vector* x_plus, Matrix* jacobian) const override;
+  void Evaluate(const ConstVectorRef& x_minus, Vector* x_plus, Matrix* jacobian) const override;
 
  private:
   Matrix Gamma_;
@@ -44,7 +46,7 @@ class AutoDiffJump : public JumpMap {
   int input_size() const override { return kInputs; }
   int output_size() const override { return kOutputs; }
   const Map& map() const { return map_; }
-  void Evaluate(const Vector& x_minus, Vector* x_plus, Matrix* jacobian) const override {
+  void Evaluate(const ConstVectorRef& x_minus, Vector* x_plus, Matrix* jacobian) const override {
     x_plus->resize(kOutputs);
     if (jacobian == nullptr) {
       map_(x_minus.data(), x_plus->data());

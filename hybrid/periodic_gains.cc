@@ -52,7 +52,7 @@ CycleModel MakeCycleModel(const HybridProblem& problem, const Trajectory& trajec
               problem.phases[j].steps);
   }
   auto flow_at_end = [&](int j) {
-    Vector f;
+    Vector f(problem.phases[j].dynamics->state_size());
     problem.phases[j].dynamics->Evaluate(trajectory.phases[j].x.back(),
                                          trajectory.phases[j].u.back(), &f, nullptr, nullptr);
     CheckDynamicsOutput(*problem.phases[j].dynamics, &f, nullptr, nullptr);

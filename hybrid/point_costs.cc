@@ -28,7 +28,7 @@ void CheckWeightMatrix(const std::string& what, const Matrix& W, Eigen::Index si
 
 // e' W e with e = v - ref, and W e into We when not null; by loops over the (small) sizes so
 // that no temporary is allocated (the costs run on every step of every rollout).
-double QuadraticForm(const Matrix& W, const Vector& v, const Vector& ref, Vector* We) {
+double QuadraticForm(const Matrix& W, const ConstVectorRef& v, const Vector& ref, Vector* We) {
   const Eigen::Index n = v.size();
   double value = 0.0;
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -48,7 +48,7 @@ QuadraticPointCost::QuadraticPointCost(const Matrix& Q, const Vector& target)
   CheckWeightMatrix("point cost Q", Q_, target_.size());
 }
 
-void QuadraticPointCost::Evaluate(const Vector& x, double* value, Vector* gradient,
+void QuadraticPointCost::Evaluate(const ConstVectorRef& x, double* value, Vector* gradient,
                                   Matrix* hessian) const {
   if (gradient) {
     gradient->resize(target_.size());
@@ -69,8 +69,9 @@ QuadraticRunningCost::QuadraticRunningCost(const Matrix& Q, const Vector& x_ref,
   CheckWeightMatrix("running cost R", R_, u_ref_.size());
 }
 
-void QuadraticRunningCost::Evaluate(const Vector& x, const Vector& u, double* l, Vector* lx,
-                                    Vector* lu, Matrix* lxx, Matrix* lux, Matrix* luu) const {
+void QuadraticRunningCost::Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, double* l,
+                                    Vector* lx, Vector* lu, Matrix* lxx, Matrix* lux,
+                                    Matrix* luu) const {
   if (lx) lx->resize(x_ref_.size());
   if (lu) lu->resize(u_ref_.size());
   *l = QuadraticForm(Q_, x, x_ref_, lx) + QuadraticForm(R_, u, u_ref_, lu);

@@ -15,7 +15,8 @@ class PointCost {
   virtual ~PointCost() = default;
   virtual int state_size() const = 0;
   // Writes the value; the gradient (exact) and Hessian (may be Gauss-Newton) when not null.
-  virtual void Evaluate(const Vector& x, double* value, Vector* gradient,
+  // As for Dynamics::Evaluate: x a view, outputs preallocated by the caller (n, n x n).
+  virtual void Evaluate(const ConstVectorRef& x, double* value, Vector* gradient,
                         Matrix* hessian) const = 0;
 };
 
@@ -26,7 +27,8 @@ class QuadraticPointCost : public PointCost {
   // with a negative eigenvalue.
   QuadraticPointCost(const Matrix& Q, const Vector& target);
   int state_size() const override { return static_cast<int>(target_.size()); }
-  void Evaluate(const Vector& x, double* value, Vector* gradient, Matrix* hessian) const override;
+  void Evaluate(const ConstVectorRef& x, double* value, Vector* gradient,
+                Matrix* hessian) const override;
 
  private:
   Matrix Q_;
@@ -51,7 +53,8 @@ class WeightedResidualPointCost : public PointCost {
   int state_size() const override { return kStates; }
   const Residual& residual() const { return residual_; }
 
-  void Evaluate(const Vector& x, double* value, Vector* gradient, Matrix* hessian) const override {
+  void Evaluate(const ConstVectorRef& x, double* value, Vector* gradient,
+                Matrix* hessian) const override {
     Eigen::Matrix<double, kResiduals, 1> r;
     if (gradient == nullptr && hessian == nullptr) {
       residual_(x.data(), r.data());
@@ -80,8 +83,8 @@ class QuadraticRunningCost : public RunningCost {
   QuadraticRunningCost(const Matrix& Q, const Vector& x_ref, const Matrix& R, const Vector& u_ref);
   int state_size() const override { return static_cast<int>(x_ref_.size()); }
   int control_size() const override { return static_cast<int>(u_ref_.size()); }
-  void Evaluate(const Vector& x, const Vector& u, double* l, Vector* lx, Vector* lu, Matrix* lxx,
-                Matrix* lux, Matrix* luu) const override;
+  void Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, double* l, Vector* lx, Vector* lu,
+                Matrix* lxx, Matrix* lux, Matrix* luu) const override;
 
  private:
   Matrix Q_, R_;

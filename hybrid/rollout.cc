@@ -17,9 +17,11 @@ namespace {
 // only on failure: the rollout is allocation-free).
 bool CallPointCost(const PointCost& cost, int which_switch, const Vector& x, double* value,
                    Vector* gradient, Matrix* hessian, std::string* error) {
+  const int n = cost.state_size();
+  if (gradient) gradient->resize(n);  // preallocated outputs: no-ops once sized
+  if (hessian) hessian->resize(n, n);
   try {
     cost.Evaluate(x, value, gradient, hessian);
-    const int n = cost.state_size();
     if (gradient && gradient->size() != n) {
       CheckSize("PointCost::Evaluate: gradient", gradient->size(), n);
     }
@@ -47,6 +49,8 @@ bool EvaluateSwitch(const HybridProblem& problem, int j, const Vector& x_minus, 
     if (jacobian) jacobian->setIdentity(n, n);
     return true;
   }
+  x_plus->resize(jump->output_size());  // preallocated outputs: no-ops once sized
+  if (jacobian) jacobian->resize(jump->output_size(), jump->input_size());
   try {
     jump->Evaluate(x_minus, x_plus, jacobian);
     if (x_plus->size() != jump->output_size()) {

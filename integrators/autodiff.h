@@ -36,7 +36,21 @@ void EvaluateWithJacobian(const Function& g, const double* z, double* y, Jacobia
   }
 }
 
-// Dynamics from a templated model functor: f by a plain call, fx and fu by Jets.
+// Jets of the inputs (x, u) of a model: x_i seeded in direction i, u_i in direction
+// kStates + i. Built from the inputs in place, without a copy of them.
+template <int kStates, int kControls>
+std::array<ceres::Jet<double, kStates + kControls>, kStates + kControls> SeedJets(const double* x,
+                                                                                  const double* u) {
+  using Jet = ceres::Jet<double, kStates + kControls>;
+  std::array<Jet, kStates + kControls> z;
+  for (int i = 0; i < kStates; ++i) z[i] = Jet(x[i], i);
+  for (int i = 0; i < kControls; ++i) z[kStates + i] = Jet(u[i], kStates + i);
+  return z;
+}
+
+// Dynamics from a templated model functor: f by a plain call, fx and fu by Jets, written into
+// the outputs (no allocation once they have their sizes, as every caller in the library gives
+// them).
 template <class Model, int kStates, int kControls>
 class AutoDiffDynamics : public Dynamics {
  public:
@@ -45,23 +59,23 @@ class AutoDiffDynamics : public Dynamics {
   int control_size() const override { return kControls; }
   const Model& model() const { return model_; }
 
-  void Evaluate(const Vector& x, const Vector& u, Vector* f, Matrix* fx,
+  void Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, Vector* f, Matrix* fx,
                 Matrix* fu) const override {
-    f->resize(kStates);
+    f->resize(kStates);  // no-ops for preallocated outputs
     if (fx == nullptr && fu == nullptr) {
       model_(x.data(), u.data(), f->data());
       return;
     }
-    std::array<double, kStates + kControls> z;
-    std::copy(x.data(), x.data() + kStates, z.begin());
-    std::copy(u.data(), u.data() + kControls, z.begin() + kStates);
-    // Fixed size: no heap allocation here, and none in the copies once fx and fu have their size.
-    Eigen::Matrix<double, kStates, kStates + kControls> jacobian;
-    EvaluateWithJacobian<kStates + kControls, kStates>(
-        [this](const auto* zz, auto* y) { model_(zz, zz + kStates, y); }, z.data(), f->data(),
-        &jacobian);
-    if (fx != nullptr) *fx = jacobian.template leftCols<kStates>();
-    if (fu != nullptr) *fu = jacobian.template rightCols<kControls>();
+    const auto z = SeedJets<kStates, kControls>(x.data(), u.data());
+    std::array<ceres::Jet<double, kStates + kControls>, kStates> y;
+    model_(z.data(), z.data() + kStates, y.data());
+    if (fx != nullptr) fx->resize(kStates, kStates);
+    if (fu != nullptr) fu->resize(kStates, kControls);
+    for (int i = 0; i < kStates; ++i) {
+      (*f)[i] = y[i].a;
+      if (fx != nullptr) fx->row(i) = y[i].v.template head<kStates>().transpose();
+      if (fu != nullptr) fu->row(i) = y[i].v.template tail<kControls>().transpose();
+    }
   }
 
  private:
@@ -87,8 +101,8 @@ class WeightedResidualCost : public RunningCost {
   int state_size() const override { return kStates; }
   int control_size() const override { return kControls; }
 
-  void Evaluate(const Vector& x, const Vector& u, double* l, Vector* lx, Vector* lu, Matrix* lxx,
-                Matrix* lux, Matrix* luu) const override {
+  void Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, double* l, Vector* lx, Vector* lu,
+                Matrix* lxx, Matrix* lux, Matrix* luu) const override {
     Eigen::Matrix<double, kResiduals, 1> r;
     const bool derivatives = lx || lu || lxx || lux || luu;
     if (!derivatives) {
@@ -96,15 +110,16 @@ class WeightedResidualCost : public RunningCost {
       *l = r.dot(weights_.cwiseProduct(r));
       return;
     }
-    std::array<double, kStates + kControls> z;
-    std::copy(x.data(), x.data() + kStates, z.begin());
-    std::copy(u.data(), u.data() + kControls, z.begin() + kStates);
     // Fixed sizes throughout: no heap allocation once the outputs have their size.
     constexpr int kInputs = kStates + kControls;
+    const auto z = SeedJets<kStates, kControls>(x.data(), u.data());
+    std::array<ceres::Jet<double, kInputs>, kResiduals> rj;
+    residual_(z.data(), z.data() + kStates, rj.data());
     Eigen::Matrix<double, kResiduals, kInputs> jacobian;
-    EvaluateWithJacobian<kInputs, kResiduals>(
-        [this](const auto* zz, auto* y) { residual_(zz, zz + kStates, y); }, z.data(), r.data(),
-        &jacobian);
+    for (int i = 0; i < kResiduals; ++i) {
+      r[i] = rj[i].a;
+      jacobian.row(i) = rj[i].v.transpose();
+    }
     *l = r.dot(weights_.cwiseProduct(r));
     const Eigen::Matrix<double, kResiduals, kInputs> wj = weights_.asDiagonal() * jacobian;
     const Eigen::Matrix<double, kInputs, 1> gradient = 2.0 * wj.transpose() * r;

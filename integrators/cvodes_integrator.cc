@@ -27,10 +27,10 @@ struct CallbackData {
   int m = 0;
   bool cost_in_state = false;  // see CvodesIntegrator::Workspace
   std::string error;
-  Vector x, dx;
+  // The callbacks read the state through views of CVODES's vectors (no copy); the
+  // sensitivities are loaded into S, which the products need as one matrix.
   Matrix S, dS;
   Eigen::RowVectorXd dqS;
-  Matrix jacobian;
   // f, fx, fu at model_x and lx, lu at cost_x. The staggered corrector calls the sensitivity
   // right-hand side 2-3 times per internal step at one converged state: those calls reuse one
   // evaluation (callgrind, 8 states: the AutoDiff Jacobians took 5% of a step, now half).
@@ -40,27 +40,36 @@ struct CallbackData {
   double l = 0;
 
   void Invalidate() { model_valid = cost_valid = false; }
-  void ModelDerivatives(const Vector& at) {
+  // model_x and cost_x are the keys of that reuse: the one copy of a state a callback makes,
+  // and only when it evaluates.
+  void ModelDerivatives(const ConstVectorRef& at) {
     if (model_valid && at == model_x) return;
     dynamics->Evaluate(at, *u, &f, &fx, &fu);
+    CheckDynamicsOutput(*dynamics, &f, &fx, &fu);
     model_x = at;
     model_valid = true;
   }
-  void CostDerivatives(const Vector& at) {
+  void CostDerivatives(const ConstVectorRef& at) {
     if (cost_valid && at == cost_x) return;
     running_cost->Evaluate(at, *u, &l, &lx, &lu, nullptr, nullptr, nullptr);
+    CheckRunningCostOutput(*running_cost, &lx, &lu, nullptr, nullptr, nullptr);
     cost_x = at;
     cost_valid = true;
   }
+  // The model's outputs, preallocated once per size (the callbacks allocate nothing).
+  void SizeOutputs(const Dynamics& model, const RunningCost* cost) {
+    SizeDynamicsOutput(model, &f, &fx, &fu);
+    if (cost != nullptr) SizeRunningCostOutput(*cost, &lx, &lu, nullptr, nullptr, nullptr);
+  }
   // dS/ds = h fx S + [0 | h fu | f] for the parameters (x_k, u_k, h).
-  void SensitivityRhs(const Vector& at, const Matrix& s, Matrix* ds) {
+  void SensitivityRhs(const ConstVectorRef& at, const Matrix& s, Matrix* ds) {
     ModelDerivatives(at);
     ds->noalias() = h * fx * s;
     ds->middleCols(n, m) += h * fu;
     ds->col(n + m) += f;
   }
   // dqS/ds = h lx' S + [0 | h lu' | l].
-  void CostSensitivityRhs(const Vector& at, const Matrix& s, Eigen::RowVectorXd* dq) {
+  void CostSensitivityRhs(const ConstVectorRef& at, const Matrix& s, Eigen::RowVectorXd* dq) {
     if (running_cost == nullptr) {
       dq->setZero(s.cols());
       return;
@@ -74,6 +83,10 @@ struct CallbackData {
 
 Eigen::Map<Vector> View(N_Vector v) {
   return Eigen::Map<Vector>(N_VGetArrayPointer(v), N_VGetLength(v));
+}
+// Its first `size` entries (the model's states when the cost rides after them).
+Eigen::Map<Vector> View(N_Vector v, int size) {
+  return Eigen::Map<Vector>(N_VGetArrayPointer(v), size);
 }
 
 template <class Body>
@@ -94,19 +107,17 @@ void LoadSensitivities(N_Vector* yS, int count, int n, Matrix* S) {
 
 int StateRhs(realtype, N_Vector y, N_Vector ydot, void* user_data) {
   return Guarded(user_data, [&](CallbackData& d) {
-    d.x = View(y).head(d.n);
-    d.equations->StateRhs(d.x, &d.dx);
+    const auto x = View(y, d.n);
     auto out = View(ydot);
-    out.head(d.n) = d.dx;
-    if (d.cost_in_state) out[d.n] = d.equations->CostRhs(d.x);
+    d.equations->StateRhs(x, out.head(d.n));
+    if (d.cost_in_state) out[d.n] = d.equations->CostRhs(x);
     return out.allFinite() ? 0 : 1;
   });
 }
 
 int CostRhs(realtype, N_Vector y, N_Vector qdot, void* user_data) {
   return Guarded(user_data, [&](CallbackData& d) {
-    d.x = View(y);
-    const double dq = d.equations->CostRhs(d.x);
+    const double dq = d.equations->CostRhs(View(y));
     N_VGetArrayPointer(qdot)[0] = dq;
     return std::isfinite(dq) ? 0 : 1;
   });
@@ -115,12 +126,12 @@ int CostRhs(realtype, N_Vector y, N_Vector qdot, void* user_data) {
 int SensitivityRhs(int count, realtype, N_Vector y, N_Vector, N_Vector* yS, N_Vector* ySdot,
                    void* user_data, N_Vector, N_Vector) {
   return Guarded(user_data, [&](CallbackData& d) {
-    d.x = View(y).head(d.n);
+    const auto x = View(y, d.n);
     LoadSensitivities(yS, count, d.n, &d.S);
-    d.SensitivityRhs(d.x, d.S, &d.dS);
+    d.SensitivityRhs(x, d.S, &d.dS);
     for (int i = 0; i < count; ++i) View(ySdot[i]).head(d.n) = d.dS.col(i);
     if (d.cost_in_state) {
-      d.CostSensitivityRhs(d.x, d.S, &d.dqS);
+      d.CostSensitivityRhs(x, d.S, &d.dqS);
       for (int i = 0; i < count; ++i) View(ySdot[i])[d.n] = d.dqS[i];
       if (!d.dqS.allFinite()) return 1;
     }
@@ -131,9 +142,8 @@ int SensitivityRhs(int count, realtype, N_Vector y, N_Vector, N_Vector* yS, N_Ve
 int CostSensitivityRhs(int count, realtype, N_Vector y, N_Vector* yS, N_Vector, N_Vector* yQSdot,
                        void* user_data, N_Vector, N_Vector) {
   return Guarded(user_data, [&](CallbackData& d) {
-    d.x = View(y).head(d.n);
     LoadSensitivities(yS, count, d.n, &d.S);
-    d.CostSensitivityRhs(d.x, d.S, &d.dqS);
+    d.CostSensitivityRhs(View(y, d.n), d.S, &d.dqS);
     for (int i = 0; i < count; ++i) N_VGetArrayPointer(yQSdot[i])[0] = d.dqS[i];
     return d.dqS.allFinite() ? 0 : 1;
   });
@@ -142,11 +152,11 @@ int CostSensitivityRhs(int count, realtype, N_Vector y, N_Vector* yS, N_Vector, 
 int RhsJacobian(realtype, N_Vector y, N_Vector, SUNMatrix J, void* user_data, N_Vector, N_Vector,
                 N_Vector) {
   return Guarded(user_data, [&](CallbackData& d) {
-    d.x = View(y);
-    d.equations->RhsJacobian(d.x, &d.jacobian);
-    const auto rows = SUNDenseMatrix_Rows(J), cols = SUNDenseMatrix_Columns(J);
-    Eigen::Map<Matrix>(SUNDenseMatrix_Data(J), rows, cols) = d.jacobian;  // column-major
-    return d.jacobian.allFinite() ? 0 : 1;
+    // Written into CVODES's dense matrix (column-major, as Eigen's).
+    Eigen::Map<Matrix> jacobian(SUNDenseMatrix_Data(J), SUNDenseMatrix_Rows(J),
+                                SUNDenseMatrix_Columns(J));
+    d.equations->RhsJacobian(View(y), jacobian);
+    return jacobian.allFinite() ? 0 : 1;
   });
 }
 
@@ -248,6 +258,8 @@ struct CvodesIntegrator::Workspace {
     data.cost_in_state = cost_in_state;
     data.S.resize(n, parameters);
     data.dS.resize(n, parameters);
+    final_sensitivities.resize(n, parameters);
+    final_cost_sensitivities.resize(parameters);
   }
 
   SundialsContext context;
@@ -260,6 +272,8 @@ struct CvodesIntegrator::Workspace {
   CvodeMemoryPtr memory;
   CallbackData data;
   std::string solver_message;
+  Matrix final_sensitivities;  // S(1) and qS(1), read out after the solve
+  Eigen::RowVectorXd final_cost_sensitivities;
 };
 
 CvodesIntegrator::CvodesIntegrator(Method method, const IntegratorOptions& options)
@@ -301,6 +315,7 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
   ws.data.u = &u;
   ws.data.h = h;
   ws.data.Invalidate();
+  ws.data.SizeOutputs(dynamics, running_cost);
   ws.data.error.clear();
   ws.solver_message.clear();
   const bool derivatives = output == StepOutput::kDerivatives;
@@ -367,9 +382,9 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
   if (!derivatives) return true;
 
   CheckSundialsFlag(CVodeGetSens(mem, &s, ws.state_sensitivities->get()), "CVodeGetSens");
-  Matrix S(n, ws.parameters);
+  Matrix& S = ws.final_sensitivities;
   LoadSensitivities(ws.state_sensitivities->get(), ws.parameters, n, &S);
-  Eigen::RowVectorXd qS(ws.parameters);
+  Eigen::RowVectorXd& qS = ws.final_cost_sensitivities;
   if (ws.cost_in_state) {
     for (int i = 0; i < ws.parameters; ++i) qS[i] = View((*ws.state_sensitivities)[i])[n];
   } else {

@@ -11,28 +11,47 @@
 namespace multiphase {
 
 // xdot = f(x, u) of one mode. Implementations must be thread-safe for concurrent const calls.
+//
+// Modes are time-invariant: f depends on x and u only, not on t. The steps rely on it (each
+// step integrates from s = 0, whatever its start time: integrators/step_equations.h), and so
+// does the duration gradient: moving a switch instant shifts the later phases in time without
+// changing their flows (temporal/duration_gradient.h). A mode that needs time carries it as a
+// state with xdot = 1.
 class Dynamics {
  public:
   virtual ~Dynamics() = default;
   virtual int state_size() const = 0;
   virtual int control_size() const = 0;
   // Writes f(x,u); also fx and fu when they are not null. Inputs have the right sizes
-  // (callers validate); outputs are resized as needed.
-  virtual void Evaluate(const Vector& x, const Vector& u, Vector* f, Matrix* fx,
+  // (callers validate) and are views, so that a caller passes solver memory without a copy.
+  // Outputs arrive preallocated, with their sizes (n, n x n, n x m; contents unspecified:
+  // write every entry): every caller in the library sizes them once and reuses them, so that
+  // an evaluation allocates nothing. The library's own implementations also size an output
+  // that arrives with another size (for callers such as tests).
+  virtual void Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, Vector* f, Matrix* fx,
                         Matrix* fu) const = 0;
 };
 
-// Running cost l(x, u), integrated over each step by the integrator. Thread-safe const calls.
+// Running cost l(x, u), integrated over each step by the integrator. Thread-safe const calls;
+// time-invariant, as the modes.
 class RunningCost {
  public:
   virtual ~RunningCost() = default;
   virtual int state_size() const = 0;
   virtual int control_size() const = 0;
   // Writes l; the gradient (lx, lu) and the Hessian blocks (lxx, lux = d2l/du dx, luu) when
-  // not null. Gradients must be exact; Hessians may be Gauss-Newton approximations.
-  virtual void Evaluate(const Vector& x, const Vector& u, double* l, Vector* lx, Vector* lu,
-                        Matrix* lxx, Matrix* lux, Matrix* luu) const = 0;
+  // not null. Gradients must be exact; Hessians may be Gauss-Newton approximations. Inputs and
+  // outputs as for Dynamics::Evaluate: views in, preallocated outputs (n, m, n x n, m x n,
+  // m x m).
+  virtual void Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, double* l, Vector* lx,
+                        Vector* lu, Matrix* lxx, Matrix* lux, Matrix* luu) const = 0;
 };
+
+// What a caller does before Evaluate: gives the outputs that are not null the sizes of the
+// interface. A no-op, and no allocation, once they have them.
+void SizeDynamicsOutput(const Dynamics& dynamics, Vector* f, Matrix* fx, Matrix* fu);
+void SizeRunningCostOutput(const RunningCost& cost, Vector* lx, Vector* lu, Matrix* lxx,
+                           Matrix* lux, Matrix* luu);
 
 // What every caller of user code checks once per call: the outputs that were asked for have
 // the sizes of the interface (else a wrong size would read or write past a buffer later).

@@ -12,6 +12,7 @@ bool EulerIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runnin
                              const Vector& x, const Vector& u, double h, StepOutput output,
                              StepResult* result) {
   if (output == StepOutput::kValue) {
+    SizeDynamicsOutput(dynamics, &f_, nullptr, nullptr);  // preallocated: no-ops once sized
     dynamics.Evaluate(x, u, &f_, nullptr, nullptr);
     CheckDynamicsOutput(dynamics, &f_, nullptr, nullptr);
     result->x_next = x + h * f_;
@@ -22,6 +23,7 @@ bool EulerIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runnin
     result->cost = h * l;
     return true;
   }
+  SizeDynamicsOutput(dynamics, &f_, &fx_, &fu_);
   dynamics.Evaluate(x, u, &f_, &fx_, &fu_);
   CheckDynamicsOutput(dynamics, &f_, &fx_, &fu_);
   result->x_next = x + h * f_;
@@ -31,6 +33,8 @@ bool EulerIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runnin
   result->F_h = f_;
   if (running_cost) {
     double l = 0.0;
+    SizeRunningCostOutput(*running_cost, &lx_, &lu_, &result->cost_xx, &result->cost_ux,
+                          &result->cost_uu);
     running_cost->Evaluate(x, u, &l, &lx_, &lu_, &result->cost_xx, &result->cost_ux,
                            &result->cost_uu);
     CheckRunningCostOutput(*running_cost, &lx_, &lu_, &result->cost_xx, &result->cost_ux,
@@ -92,6 +96,12 @@ void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
   stage_cost_sensitivity.resize(p);
   x_next = x;
   k.resize(n);
+  // The models' outputs, preallocated (no-ops once sized).
+  SizeDynamicsOutput(dynamics, f, fx, fu);
+  if (running_cost) {
+    SizeRunningCostOutput(*running_cost, lx, lu, &result->cost_xx, &result->cost_ux,
+                          &result->cost_uu);
+  }
   double cost = 0.0;
   for (int i = 0; i < 4; ++i) {
     const Vector& xi = i == 0 ? x : *stage_x;
@@ -187,6 +197,7 @@ bool Rk4Integrator::DoStep(const Dynamics& dynamics, const RunningCost* running_
   constexpr double kA[4] = {0.0, 0.5, 0.5, 1.0};  // stage i starts at x + kA[i] k_{i-1}
   double cost = 0.0;
   result->x_next = x;
+  SizeDynamicsOutput(dynamics, &f_, nullptr, nullptr);
   for (int i = 0; i < 4; ++i) {
     const Vector& xi = i == 0 ? x : stage_x_;
     double l = 0.0;

@@ -13,20 +13,22 @@ StepEquations::StepEquations(const Dynamics& dynamics, const RunningCost* runnin
       n_(dynamics.state_size()),
       m_(dynamics.control_size()) {}
 
-void StepEquations::StateRhs(const Vector& x, Vector* dx) const {
+void StepEquations::StateRhs(const ConstVectorRef& x, Eigen::Ref<Vector> dx) const {
+  SizeDynamicsOutput(dynamics_, &f_, nullptr, nullptr);  // preallocated: a no-op after the first
   dynamics_.Evaluate(x, u_, &f_, nullptr, nullptr);
   CheckDynamicsOutput(dynamics_, &f_, nullptr, nullptr);
-  *dx = h_ * f_;
+  dx = h_ * f_;
 }
 
-double StepEquations::CostRhs(const Vector& x) const {
+double StepEquations::CostRhs(const ConstVectorRef& x) const {
   if (running_cost_ == nullptr) return 0.0;
   double l = 0.0;
   running_cost_->Evaluate(x, u_, &l, nullptr, nullptr, nullptr, nullptr, nullptr);
   return h_ * l;
 }
 
-void StepEquations::SensitivityRhs(const Vector& x, const Matrix& S, Matrix* dS) const {
+void StepEquations::SensitivityRhs(const ConstVectorRef& x, const Matrix& S, Matrix* dS) const {
+  SizeDynamicsOutput(dynamics_, &f_, &fx_, &fu_);
   dynamics_.Evaluate(x, u_, &f_, &fx_, &fu_);
   CheckDynamicsOutput(dynamics_, &f_, &fx_, &fu_);
   dS->noalias() = h_ * fx_ * S;
@@ -34,11 +36,12 @@ void StepEquations::SensitivityRhs(const Vector& x, const Matrix& S, Matrix* dS)
   dS->col(n_ + m_) += f_;
 }
 
-void StepEquations::CostSensitivityRhs(const Vector& x, const Matrix& S,
+void StepEquations::CostSensitivityRhs(const ConstVectorRef& x, const Matrix& S,
                                        Eigen::RowVectorXd* dqS) const {
   dqS->setZero(parameter_count());
   if (running_cost_ == nullptr) return;
   double l = 0.0;
+  SizeRunningCostOutput(*running_cost_, &lx_, &lu_, nullptr, nullptr, nullptr);
   running_cost_->Evaluate(x, u_, &l, &lx_, &lu_, nullptr, nullptr, nullptr);
   CheckRunningCostOutput(*running_cost_, &lx_, &lu_, nullptr, nullptr, nullptr);
   dqS->noalias() = h_ * lx_.transpose() * S;
@@ -46,10 +49,11 @@ void StepEquations::CostSensitivityRhs(const Vector& x, const Matrix& S,
   (*dqS)(n_ + m_) += l;
 }
 
-void StepEquations::RhsJacobian(const Vector& x, Matrix* jacobian) const {
+void StepEquations::RhsJacobian(const ConstVectorRef& x, Eigen::Ref<Matrix> jacobian) const {
+  SizeDynamicsOutput(dynamics_, &f_, &fx_, nullptr);
   dynamics_.Evaluate(x, u_, &f_, &fx_, nullptr);
   CheckDynamicsOutput(dynamics_, &f_, &fx_, nullptr);
-  *jacobian = h_ * fx_;
+  jacobian = h_ * fx_;
 }
 
 Matrix StepEquations::InitialSensitivities() const {

@@ -21,16 +21,18 @@ class StepEquations {
   int control_size() const { return m_; }
   int parameter_count() const { return n_ + m_ + 1; }
 
-  // dx/ds at x.
-  void StateRhs(const Vector& x, Vector* dx) const;
+  // The states are views (CVODES passes its own memory, without a copy) and so is dx/ds,
+  // which is written in place.
+  // dx/ds at x (dx has n entries).
+  void StateRhs(const ConstVectorRef& x, Eigen::Ref<Vector> dx) const;
   // dq/ds at x.
-  double CostRhs(const Vector& x) const;
+  double CostRhs(const ConstVectorRef& x) const;
   // dS/ds at (x, S).
-  void SensitivityRhs(const Vector& x, const Matrix& S, Matrix* dS) const;
+  void SensitivityRhs(const ConstVectorRef& x, const Matrix& S, Matrix* dS) const;
   // dqS/ds at (x, S).
-  void CostSensitivityRhs(const Vector& x, const Matrix& S, Eigen::RowVectorXd* dqS) const;
-  // d(dx/ds)/dx = h fx, the Jacobian of Rhs for implicit methods.
-  void RhsJacobian(const Vector& x, Matrix* jacobian) const;
+  void CostSensitivityRhs(const ConstVectorRef& x, const Matrix& S, Eigen::RowVectorXd* dqS) const;
+  // d(dx/ds)/dx = h fx, the Jacobian of Rhs for implicit methods (n x n, written in place).
+  void RhsJacobian(const ConstVectorRef& x, Eigen::Ref<Matrix> jacobian) const;
 
   // Initial sensitivities [I | 0 | 0].
   Matrix InitialSensitivities() const;
@@ -41,7 +43,7 @@ class StepEquations {
   const Vector& u_;
   const double h_;
   const int n_, m_;
-  // Scratch, reused across calls.
+  // Scratch, reused across calls: the models' outputs, preallocated.
   mutable Vector f_, lx_, lu_;
   mutable Matrix fx_, fu_;
 };

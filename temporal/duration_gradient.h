@@ -8,6 +8,8 @@
 //   dJ/dtau_j = dJ/dh_j / n_j + w_j        (h_j = tau_j / n_j; w_j the time cost).
 // F_h and c_h come from the same integrator as the rollout (for CVODES, from the sensitivity
 // solve), so the gradient is that of the discrete problem that was optimized.
+// It rests on the modes being time-invariant (integrators/dynamics.h): a longer phase j shifts
+// the later phases in time without changing their flows, so only phase j's steps change.
 #ifndef MULTIPHASE_TEMPORAL_DURATION_GRADIENT_H_
 #define MULTIPHASE_TEMPORAL_DURATION_GRADIENT_H_
 

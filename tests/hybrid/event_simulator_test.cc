@@ -357,7 +357,9 @@ class ShortReset : public JumpMap {
  public:
   int input_size() const override { return 2; }
   int output_size() const override { return 2; }
-  void Evaluate(const Vector& x, Vector* x_plus, Matrix*) const override { *x_plus = x.head(1); }
+  void Evaluate(const ConstVectorRef& x, Vector* x_plus, Matrix*) const override {
+    *x_plus = x.head(1);
+  }
 };
 
 TEST(EventSimulator, AWronglySizedResetThrowsNamingTheTransition) {

@@ -58,7 +58,7 @@ class FaultyDynamics : public Dynamics {
       : inner_(std::move(inner)), fault_(fault) {}
   int state_size() const override { return inner_->state_size(); }
   int control_size() const override { return inner_->control_size(); }
-  void Evaluate(const Vector& x, const Vector& u, Vector* f, Matrix* fx,
+  void Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, Vector* f, Matrix* fx,
                 Matrix* fu) const override {
     if (fault_ == Fault::kThrows) throw std::runtime_error("model exploded");
     inner_->Evaluate(x, u, f, fx, fu);

@@ -415,7 +415,8 @@ TEST(HybridIlqrFailures, EveryTrialFailingIsAFailureWithTheLastRolloutsMessage) 
 class HugeGradientCost : public PointCost {
  public:
   int state_size() const override { return 2; }
-  void Evaluate(const Vector&, double* value, Vector* gradient, Matrix* hessian) const override {
+  void Evaluate(const ConstVectorRef&, double* value, Vector* gradient,
+                Matrix* hessian) const override {
     *value = 0.0;
     if (gradient) *gradient = Vector::Constant(2, 1e300);
     if (hessian) hessian->setZero(2, 2);
@@ -469,7 +470,7 @@ class OversizedJacobianJump : public JumpMap {
  public:
   int input_size() const override { return 2; }
   int output_size() const override { return 2; }
-  void Evaluate(const Vector& x, Vector* x_plus, Matrix* jacobian) const override {
+  void Evaluate(const ConstVectorRef& x, Vector* x_plus, Matrix* jacobian) const override {
     *x_plus = x;
     if (jacobian) jacobian->setIdentity(3, 3);
   }
@@ -478,7 +479,8 @@ class OversizedJacobianJump : public JumpMap {
 class OversizedGradientCost : public PointCost {
  public:
   int state_size() const override { return 2; }
-  void Evaluate(const Vector& x, double* value, Vector* gradient, Matrix* hessian) const override {
+  void Evaluate(const ConstVectorRef& x, double* value, Vector* gradient,
+                Matrix* hessian) const override {
     *value = x.squaredNorm();
     if (gradient) *gradient = Vector::Zero(5);
     if (hessian) hessian->setIdentity(2, 2);
@@ -490,7 +492,7 @@ class OversizedStateJump : public JumpMap {
  public:
   int input_size() const override { return 2; }
   int output_size() const override { return 2; }
-  void Evaluate(const Vector& x, Vector* x_plus, Matrix* jacobian) const override {
+  void Evaluate(const ConstVectorRef& x, Vector* x_plus, Matrix* jacobian) const override {
     *x_plus = Vector::Zero(3);
     x_plus->head(2) = x;
     if (jacobian) jacobian->setIdentity(2, 2);
@@ -502,8 +504,8 @@ class OversizedHessianCost : public RunningCost {
  public:
   int state_size() const override { return 2; }
   int control_size() const override { return 1; }
-  void Evaluate(const Vector&, const Vector& u, double* l, Vector* lx, Vector* lu, Matrix* lxx,
-                Matrix* lux, Matrix* luu) const override {
+  void Evaluate(const ConstVectorRef&, const ConstVectorRef& u, double* l, Vector* lx, Vector* lu,
+                Matrix* lxx, Matrix* lux, Matrix* luu) const override {
     *l = u.squaredNorm();
     if (lx) lx->setZero(2);
     if (lu) *lu = 2.0 * u;

@@ -22,7 +22,7 @@ class VerticalFlight : public Dynamics {
   explicit VerticalFlight(double gravity) : gravity_(gravity) {}
   int state_size() const override { return 2; }
   int control_size() const override { return 1; }
-  void Evaluate(const Vector& x, const Vector& u, Vector* f, Matrix* fx,
+  void Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, Vector* f, Matrix* fx,
                 Matrix* fu) const override {
     *f = Eigen::Vector2d(x[1], u[0] - gravity_);
     if (fx) *fx = (Matrix(2, 2) << 0, 1, 0, 0).finished();

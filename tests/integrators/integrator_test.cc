@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 #include "integrators/integrator_factory.h"
 #include "models/linear_switching.h"
@@ -167,6 +169,95 @@ TEST_P(IntegratorContract, RejectsBadInput) {
     step(x, u, -0.1, nullptr);
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "step length h = -0.1: must be > 0 and finite");
+  }
+}
+
+// The oscillator of LinearOscillatorModel written by hand as a user may, relying on the
+// interface's promise that outputs arrive preallocated: it writes by index and comma
+// initializer, never resizes, and throws if an output came without its size.
+void RequireSize(const char* what, Eigen::Index rows, Eigen::Index cols, Eigen::Index r,
+                 Eigen::Index c) {
+  if (rows != r || cols != c) throw std::logic_error(std::string(what) + " not preallocated");
+}
+
+class PreallocatedOscillator : public Dynamics {
+ public:
+  int state_size() const override { return 2; }
+  int control_size() const override { return 1; }
+  void Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, Vector* f, Matrix* fx,
+                Matrix* fu) const override {
+    RequireSize("f", f->rows(), f->cols(), 2, 1);
+    (*f) << x[1], -2.0 * x[0] + u[0];
+    if (fx) {
+      RequireSize("fx", fx->rows(), fx->cols(), 2, 2);
+      (*fx) << 0.0, 1.0, -2.0, 0.0;
+    }
+    if (fu) {
+      RequireSize("fu", fu->rows(), fu->cols(), 2, 1);
+      (*fu) << 0.0, 1.0;
+    }
+  }
+};
+
+// l = x0^2 + x0 u + u^2, by hand in the same manner.
+class PreallocatedCost : public RunningCost {
+ public:
+  int state_size() const override { return 2; }
+  int control_size() const override { return 1; }
+  void Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, double* l, Vector* lx, Vector* lu,
+                Matrix* lxx, Matrix* lux, Matrix* luu) const override {
+    *l = x[0] * x[0] + x[0] * u[0] + u[0] * u[0];
+    if (lx) {
+      RequireSize("lx", lx->rows(), lx->cols(), 2, 1);
+      (*lx) << 2.0 * x[0] + u[0], 0.0;
+    }
+    if (lu) {
+      RequireSize("lu", lu->rows(), lu->cols(), 1, 1);
+      (*lu)[0] = x[0] + 2.0 * u[0];
+    }
+    if (lxx) {
+      RequireSize("lxx", lxx->rows(), lxx->cols(), 2, 2);
+      (*lxx) << 2.0, 0.0, 0.0, 0.0;
+    }
+    if (lux) {
+      RequireSize("lux", lux->rows(), lux->cols(), 1, 2);
+      (*lux) << 1.0, 0.0;
+    }
+    if (luu) {
+      RequireSize("luu", luu->rows(), luu->cols(), 1, 1);
+      (*luu)(0, 0) = 2.0;
+    }
+  }
+};
+
+struct OscillatorCostResidual {  // r = (x0 + u / 2, sqrt(3) u / 2): |r|^2 = x0^2 + x0 u + u^2
+  template <typename T>
+  void operator()(const T* x, const T* u, T* r) const {
+    r[0] = x[0] + 0.5 * u[0];
+    r[1] = (0.5 * std::sqrt(3.0)) * u[0];
+  }
+};
+
+TEST_P(IntegratorContract, ModelOutputsArrivePreallocated) {
+  const PreallocatedOscillator dynamics;
+  const PreallocatedCost cost;
+  // The same model and cost through the library's own implementations.
+  const LinearOscillator reference(LinearOscillatorModel{2.0});
+  const WeightedResidualCost<OscillatorCostResidual, 2, 1, 2> reference_cost(
+      {}, Eigen::Vector2d::Ones());
+  const Vector x = Eigen::Vector2d(0.3, -0.7), u = Vector::Constant(1, 0.2);
+  for (StepOutput output : {StepOutput::kValue, StepOutput::kDerivatives}) {
+    auto integrator = Make();  // fresh: its scratch has no sizes yet
+    StepResult r, expected;
+    ASSERT_TRUE(integrator->Step(dynamics, &cost, x, u, 0.05, output, &r)) << r.message;
+    ASSERT_TRUE(Make()->Step(reference, &reference_cost, x, u, 0.05, output, &expected));
+    EXPECT_TRUE(MatricesClose(r.x_next, expected.x_next, 1e-12));
+    EXPECT_NEAR(r.cost, expected.cost, 1e-12);
+    if (output == StepOutput::kDerivatives) {
+      EXPECT_TRUE(MatricesClose(r.A, expected.A, 1e-10));
+      EXPECT_TRUE(MatricesClose(r.cost_x, expected.cost_x, 1e-10));
+      EXPECT_TRUE(MatricesClose(r.cost_uu, expected.cost_uu, 1e-12));
+    }
   }
 }
 

@@ -39,15 +39,14 @@ class AugmentedSystem {
   void operator()(const Vector& z, Vector& dz, double /*s*/) const {
     const int n = eq_.state_size(), p = eq_.parameter_count();
     dz.resize(z.size());
-    x_ = z.head(n);
-    eq_.StateRhs(x_, &dx_);
-    dz.head(n) = dx_;
-    dz[n] = eq_.CostRhs(x_);
+    const auto x = z.head(n);
+    eq_.StateRhs(x, dz.head(n));
+    dz[n] = eq_.CostRhs(x);
     if (!sensitivities_) return;
     S_ = Eigen::Map<const Matrix>(z.data() + n + 1, n, p);
     dS_.resize(n, p);
-    eq_.SensitivityRhs(x_, S_, &dS_);
-    eq_.CostSensitivityRhs(x_, S_, &dqS_);
+    eq_.SensitivityRhs(x, S_, &dS_);
+    eq_.CostSensitivityRhs(x, S_, &dqS_);
     Eigen::Map<Matrix>(dz.data() + n + 1, n, p) = dS_;
     dz.tail(p) = dqS_.transpose();
   }
@@ -70,7 +69,6 @@ class AugmentedSystem {
  private:
   const StepEquations& eq_;
   const bool sensitivities_;
-  mutable Vector x_, dx_;
   mutable Matrix S_, dS_;
   mutable Eigen::RowVectorXd dqS_;
 };
