@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "hybrid/box_qp.h"
+#include "hybrid/switch_step.h"
 #include "integrators/validation.h"
 
 namespace multiphase {
@@ -280,13 +281,9 @@ bool BackwardPass(const HybridProblem& problem, const Trajectory& trajectory,
     }
     if (!ok) return false;
     if (j > 0) {  // Through the jump into phase j, (23)-(24).
-      const Matrix& Gamma = lin.jump_jacobians[j - 1];
-      w->Vx_next = lin.via_gradients[j - 1];
-      w->Vx_next.noalias() += Gamma.transpose() * w->Vx;
+      SwitchCostToGoGradient(lin, j - 1, w->Vx, &w->Vx_next);
       w->Vx.swap(w->Vx_next);
-      w->GtVxx.noalias() = Gamma.transpose() * w->Vxx;
-      w->Vxx_next = lin.via_hessians[j - 1];
-      w->Vxx_next.noalias() += w->GtVxx * Gamma;
+      SwitchCostToGoHessian(lin, j - 1, w->Vxx, &w->Vxx_next, &w->GtVxx);
       w->Vxx.swap(w->Vxx_next);
     }
   }

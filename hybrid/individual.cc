@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "hybrid/switch_step.h"
+
 namespace multiphase {
 
 HybridProblem PhaseSubproblem(const HybridProblem& problem, int phase, const Vector& start_state) {
@@ -57,7 +59,7 @@ IndividualSolution SolveIndividually(const HybridProblem& problem, const Integra
     const Vector& end = solution.trajectory.final_state();
     if (j + 1 < problem.phase_count()) {
       std::string error;
-      if (!EvaluateSwitch(problem, j, end, &start, nullptr, &error)) {
+      if (!StepThroughSwitch(problem, j, end, &start, nullptr, nullptr, nullptr, nullptr, &error)) {
         result.message =
             "individual optimization stopped after phase " + std::to_string(j) + ": " + error;
         result.subproblems.push_back(std::move(sub));

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "hybrid/switch_step.h"
 #include "integrators/validation.h"
 
 namespace multiphase {
@@ -144,6 +145,7 @@ PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Tra
   PeriodicGainSummary summary;
   Matrix start = Matrix::Zero(problem.phases.front().dynamics->state_size(),
                               problem.phases.front().dynamics->state_size());
+  Matrix S_minus, scratch;
   for (summary.cycles = 1; summary.cycles <= options.max_cycles; ++summary.cycles) {
     // The cycle's end: this cycle's terminal cost and the next cycle's cost-to-go, both at the
     // end event.
@@ -184,10 +186,10 @@ PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Tra
         S = Qxx + L.transpose() * Qux;
         S = 0.5 * (S + S.transpose());
       }
-      if (j > 0) {
-        const Matrix& Gamma = linearization.jump_jacobians[j - 1];
+      if (j > 0) {  // through the switch, then its event's projection
+        SwitchCostToGoHessian(linearization, j - 1, S, &S_minus, &scratch);
         const Matrix& P = model.switch_projections[j - 1];
-        S = P.transpose() * (linearization.via_hessians[j - 1] + Gamma.transpose() * S * Gamma) * P;
+        S = P.transpose() * S_minus * P;
       }
     }
     const double norm = S.norm();
@@ -217,9 +219,12 @@ Matrix ClosedLoopCycleMap(const HybridProblem& problem, const Trajectory& trajec
   const CycleModel model = MakeCycleModel(problem, trajectory, linearization, events);
   CheckSize("gains phases", gains.size(), problem.phase_count());
   const int n0 = problem.phases.front().dynamics->state_size();
-  Matrix M = Matrix::Identity(n0, n0);
+  Matrix M = Matrix::Identity(n0, n0), switch_map;
   for (int j = 0; j < problem.phase_count(); ++j) {
-    if (j > 0) M = linearization.jump_jacobians[j - 1] * model.switch_projections[j - 1] * M;
+    if (j > 0) {  // Gamma P: the event's projection, then the switch
+      SwitchTangent(linearization, j - 1, model.switch_projections[j - 1], &switch_map);
+      M = switch_map * M;
+    }
     CheckSize("phase " + std::to_string(j) + " gains", gains[j].size(), problem.phases[j].steps);
     for (int k = 0; k < problem.phases[j].steps; ++k) {
       const StepResult& s = linearization.steps[j][k];

@@ -5,72 +5,10 @@
 #include <exception>
 #include <stdexcept>
 
+#include "hybrid/switch_step.h"
 #include "integrators/validation.h"
 
 namespace multiphase {
-
-namespace {
-
-// Calls a point cost (via or terminal) as user code: a throw, a wrongly sized result or a
-// non-finite value becomes false with a message naming `label` and the interface.
-// `which_switch` names it: the switch's index, or -1 for the terminal cost (the label is built
-// only on failure: the rollout is allocation-free).
-bool CallPointCost(const PointCost& cost, int which_switch, const Vector& x, double* value,
-                   Vector* gradient, Matrix* hessian, std::string* error) {
-  const int n = cost.state_size();
-  if (gradient) gradient->resize(n);  // preallocated outputs: no-ops once sized
-  if (hessian) hessian->resize(n, n);
-  try {
-    cost.Evaluate(x, value, gradient, hessian);
-    if (gradient && gradient->size() != n) {
-      CheckSize("PointCost::Evaluate: gradient", gradient->size(), n);
-    }
-    if (hessian && (hessian->rows() != n || hessian->cols() != n)) {
-      CheckSize("PointCost::Evaluate: Hessian", *hessian, n, n);
-    }
-  } catch (const std::exception& e) {
-    *error = (which_switch < 0 ? std::string("terminal cost")
-                               : "switch " + std::to_string(which_switch) + " via cost") +
-             ": " + e.what();
-    return false;
-  }
-  return true;
-}
-
-}  // namespace
-
-bool EvaluateSwitch(const HybridProblem& problem, int j, const Vector& x_minus, Vector* x_plus,
-                    Matrix* jacobian, std::string* error) {
-  const auto label = [j] { return "switch " + std::to_string(j) + " jump"; };
-  const JumpMap* jump = problem.switches.at(j).jump.get();
-  const Eigen::Index n = x_minus.size();
-  if (!jump) {
-    *x_plus = x_minus;
-    if (jacobian) jacobian->setIdentity(n, n);
-    return true;
-  }
-  x_plus->resize(jump->output_size());  // preallocated outputs: no-ops once sized
-  if (jacobian) jacobian->resize(jump->output_size(), jump->input_size());
-  try {
-    jump->Evaluate(x_minus, x_plus, jacobian);
-    if (x_plus->size() != jump->output_size()) {
-      CheckSize("JumpMap::Evaluate: x_plus", x_plus->size(), jump->output_size());
-    }
-    if (jacobian &&
-        (jacobian->rows() != jump->output_size() || jacobian->cols() != jump->input_size())) {
-      CheckSize("JumpMap::Evaluate: Jacobian", *jacobian, jump->output_size(), jump->input_size());
-    }
-  } catch (const std::exception& e) {
-    *error = label() + ": " + e.what();
-    return false;
-  }
-  if (!x_plus->allFinite()) {
-    *error = label() + ": non-finite state after the jump " + FormatVector(*x_plus) +
-             " from x- = " + FormatVector(x_minus);
-    return false;
-  }
-  return true;
-}
 
 namespace {
 
@@ -222,19 +160,16 @@ bool TrajectoryEvaluator::RolloutImpl(const HybridProblem& problem, const Contro
     cost.running += cost.phase_running[j];
     cost.time += phase.time_cost_weight * phase.duration;
     if (j + 1 < phases) {
-      const Switch& s = problem.switches[j];
-      if (s.via_cost) {
-        if (!CallPointCost(*s.via_cost, j, pt.x.back(), &cost.switch_via[j], nullptr, nullptr,
-                           error)) {
-          return false;
-        }
-        cost.via += cost.switch_via[j];
+      if (!StepThroughSwitch(problem, j, pt.x.back(), &x, &cost.switch_via[j], nullptr, nullptr,
+                             nullptr, error)) {
+        return false;
       }
-      if (!EvaluateSwitch(problem, j, pt.x.back(), &x, nullptr, error)) return false;
+      cost.via += cost.switch_via[j];
     }
   }
-  if (problem.terminal_cost && !CallPointCost(*problem.terminal_cost, -1, trajectory->final_state(),
-                                              &cost.terminal, nullptr, nullptr, error)) {
+  if (problem.terminal_cost &&
+      !EvaluatePointCost(*problem.terminal_cost, -1, trajectory->final_state(), &cost.terminal,
+                         nullptr, nullptr, error)) {
     return false;
   }
   if (!std::isfinite(cost.total())) {
@@ -369,28 +304,17 @@ bool TrajectoryEvaluator::Linearize(const HybridProblem& problem, const Trajecto
   lin->via_gradients.resize(phases - 1);
   lin->via_hessians.resize(phases - 1);
   for (int j = 0; j + 1 < phases; ++j) {
-    const Vector& x_minus = trajectory.phases[j].x.back();
-    const Switch& s = problem.switches[j];
-    const int n = static_cast<int>(x_minus.size());
-    if (!EvaluateSwitch(problem, j, x_minus, &x_plus_, &lin->jump_jacobians[j], error)) {
+    if (!StepThroughSwitch(problem, j, trajectory.phases[j].x.back(), &x_plus_, nullptr,
+                           &lin->jump_jacobians[j], &lin->via_gradients[j], &lin->via_hessians[j],
+                           error)) {
       return false;
-    }
-    if (s.via_cost) {
-      double value;
-      if (!CallPointCost(*s.via_cost, j, x_minus, &value, &lin->via_gradients[j],
-                         &lin->via_hessians[j], error)) {
-        return false;
-      }
-    } else {
-      lin->via_gradients[j].setZero(n);
-      lin->via_hessians[j].setZero(n, n);
     }
   }
   const int n = static_cast<int>(trajectory.final_state().size());
   if (problem.terminal_cost) {
     double value;
-    if (!CallPointCost(*problem.terminal_cost, -1, trajectory.final_state(), &value,
-                       &lin->terminal_gradient, &lin->terminal_hessian, error)) {
+    if (!EvaluatePointCost(*problem.terminal_cost, -1, trajectory.final_state(), &value,
+                           &lin->terminal_gradient, &lin->terminal_hessian, error)) {
       return false;
     }
   } else {

@@ -93,12 +93,6 @@ class TrajectoryEvaluator {
   std::vector<int> phase_begin_;                // flat index of each phase's first step
 };
 
-// Switch j applied to the pre-jump state (the identity if it has no jump), and Gamma when
-// jacobian is not null. The jump is user code: a throw, an x_plus or Jacobian whose size is not
-// the JumpMap's, or a non-finite x_plus returns false with *error naming the switch.
-bool EvaluateSwitch(const HybridProblem& problem, int j, const Vector& x_minus, Vector* x_plus,
-                    Matrix* jacobian, std::string* error);
-
 // Returns false, naming the term and its first NaN/Inf entry (e.g. "phase 1 step 3:
 // cost_xx[0,1] = nan"), unless every matrix of the linearization is finite: the step
 // derivatives and cost Hessians, the jump Jacobians, the via and terminal gradients and

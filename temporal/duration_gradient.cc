@@ -2,7 +2,8 @@
 
 #include <stdexcept>
 
-#include "integrators/validation.h"
+#include "core/validation.h"
+#include "hybrid/switch_step.h"
 
 namespace multiphase {
 
@@ -13,6 +14,7 @@ DurationGradient ComputeDurationGradient(const HybridProblem& problem, const Lin
   g.step = Vector::Zero(phases);
   g.duration = Vector::Zero(phases);
   Vector lambda = lin.terminal_gradient;  // lambda_{k+1} while walking back
+  Vector lambda_minus;
   for (int j = phases - 1; j >= 0; --j) {
     const auto& steps = lin.steps[j];
     CheckSize("linearization steps of phase " + std::to_string(j), steps.size(),
@@ -23,7 +25,8 @@ DurationGradient ComputeDurationGradient(const HybridProblem& problem, const Lin
       lambda = s.cost_x + s.A.transpose() * lambda;
     }
     if (j > 0) {
-      lambda = lin.via_gradients[j - 1] + lin.jump_jacobians[j - 1].transpose() * lambda;
+      SwitchCostToGoGradient(lin, j - 1, lambda, &lambda_minus);
+      lambda.swap(lambda_minus);
     }
     g.duration[j] = g.step[j] / problem.phases[j].steps + problem.phases[j].time_cost_weight;
   }
