@@ -9,24 +9,6 @@ constexpr double kBacktrack = 0.6;
 constexpr double kMinStep = 1e-12;
 constexpr double kRelativeImprovement = 1e-14;
 
-// H on the free set, embedded with the identity on the clamped components.
-void Restrict(const Matrix& H, const Eigen::Array<bool, Eigen::Dynamic, 1>& free, Matrix* Hff) {
-  *Hff = H;
-  for (Eigen::Index i = 0; i < free.size(); ++i) {
-    if (free[i]) continue;
-    Hff->row(i).setZero();
-    Hff->col(i).setZero();
-    (*Hff)(i, i) = 1.0;
-  }
-}
-
-// v with the clamped components zeroed.
-void Mask(const Vector& v, const Eigen::Array<bool, Eigen::Dynamic, 1>& free, Vector* out) {
-  *out = v;
-  for (Eigen::Index i = 0; i < free.size(); ++i)
-    if (!free[i]) (*out)[i] = 0.0;
-}
-
 double Value(const Matrix& H, const Vector& g, const Vector& x, Vector* Hx) {
   Hx->noalias() = H * x;
   return 0.5 * x.dot(*Hx) + g.dot(x);
@@ -34,9 +16,45 @@ double Value(const Matrix& H, const Vector& g, const Vector& x, Vector* Hx) {
 
 }  // namespace
 
-void ZeroClampedRows(const Eigen::Array<bool, Eigen::Dynamic, 1>& free, Matrix* b) {
-  for (Eigen::Index i = 0; i < free.size(); ++i)
-    if (!free[i]) b->row(i).setZero();
+bool FreeSetFactor::Compute(const Matrix& H, const FreeSet& free) {
+  free_ = free;
+  any_free_ = free.any();
+  if (!any_free_) return true;
+  restricted_ = H;
+  for (Eigen::Index i = 0; i < free.size(); ++i) {
+    if (free[i]) continue;
+    restricted_.row(i).setZero();
+    restricted_.col(i).setZero();
+    restricted_(i, i) = 1.0;
+  }
+  factor_.compute(restricted_);
+  return factor_.info() == Eigen::Success;
+}
+
+void FreeSetFactor::Mask(const Vector& v, Vector* out) const {
+  *out = v;
+  for (Eigen::Index i = 0; i < free_.size(); ++i)
+    if (!free_[i]) (*out)[i] = 0.0;
+}
+
+void FreeSetFactor::Solve(const Vector& b, Vector* x) {
+  if (!any_free_) {
+    x->setZero(b.size());
+    return;
+  }
+  Mask(b, &masked_vector_);
+  *x = factor_.solve(masked_vector_);
+}
+
+void FreeSetFactor::Solve(const Matrix& b, Matrix* x) {
+  if (!any_free_) {
+    x->setZero(b.rows(), b.cols());
+    return;
+  }
+  masked_ = b;
+  for (Eigen::Index i = 0; i < free_.size(); ++i)
+    if (!free_[i]) masked_.row(i).setZero();
+  *x = factor_.solve(masked_);
 }
 
 bool SolveBoxQp(const Matrix& H, const Vector& g, const Vector& lower, const Vector& upper,
@@ -47,9 +65,7 @@ bool SolveBoxQp(const Matrix& H, const Vector& g, const Vector& lower, const Vec
   x = x0.cwiseMax(lower).cwiseMin(upper);
   double f = Value(H, g, x, &r.Hx);
   auto& free = r.free;
-  auto& previous_free = r.previous_free;
   free.resize(n);
-  previous_free.resize(n);
   bool factored = false;
   r.iterations = 0;
   for (int it = 0; it < kMaxIterations; ++it) {
@@ -62,17 +78,14 @@ bool SolveBoxQp(const Matrix& H, const Vector& g, const Vector& lower, const Vec
       free[i] = !(at_lower || at_upper);
     }
     if (!free.any()) break;
-    if (!factored || (free != previous_free).any()) {
-      Restrict(H, free, &r.free_hessian);
-      r.free_factor.compute(r.free_hessian);
-      if (r.free_factor.info() != Eigen::Success) return false;
+    if (!factored || (free != r.free_factor.free()).any()) {
+      if (!r.free_factor.Compute(H, free)) return false;
       factored = true;
-      previous_free = free;
     }
-    Mask(r.grad, free, &r.rhs);
+    r.free_factor.Mask(r.grad, &r.rhs);
     if (r.rhs.norm() < 1e-13 * (1.0 + g.norm())) break;
-    // Newton step on the free components, clamped ones held (their rows of rhs are zero).
-    r.direction = r.free_factor.solve(r.rhs);
+    // Newton step on the free components, clamped ones held.
+    r.free_factor.Solve(r.rhs, &r.direction);
     r.direction = -r.direction;
     const double expected = r.grad.dot(r.direction);  // < 0
     double step = 1.0;
@@ -99,12 +112,7 @@ bool SolveBoxQp(const Matrix& H, const Vector& g, const Vector& lower, const Vec
   for (int i = 0; i < n; ++i) {
     free[i] = !((x[i] <= lower[i] && r.grad[i] > 0) || (x[i] >= upper[i] && r.grad[i] < 0));
   }
-  if (free.any()) {
-    Restrict(H, free, &r.free_hessian);
-    r.free_factor.compute(r.free_hessian);
-    if (r.free_factor.info() != Eigen::Success) return false;
-  }
-  return true;
+  return r.free_factor.Compute(H, free);
 }
 
 }  // namespace multiphase

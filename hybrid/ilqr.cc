@@ -163,8 +163,7 @@ class BackwardKernel {
       Lk.setZero();
       if (qp_.free.any()) {
         Qux_dynamic_ = Qux_;
-        ZeroClampedRows(qp_.free, &Qux_dynamic_);
-        L_dynamic_ = qp_.free_factor.solve(Qux_dynamic_);
+        qp_.free_factor.Solve(Qux_dynamic_, &L_dynamic_);
         Lk = -L_dynamic_;
       }
       // Free controls, and clamped ones still away from their bound, are not optimal while

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "hybrid/box_qp.h"
 #include "hybrid/switch_step.h"
 #include "integrators/validation.h"
 
@@ -123,14 +124,13 @@ PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Tra
   const CycleModel model = MakeCycleModel(problem, trajectory, linearization, events);
   const int phases = problem.phase_count();
 
-  // Which controls are clamped at each step (fixed: the nominal trajectory does not move).
-  std::vector<std::vector<std::vector<int>>> free_controls(phases);
+  // Which controls are free at each step (fixed: the nominal trajectory does not move).
+  std::vector<std::vector<FreeSet>> free_controls(phases);
   for (int j = 0; j < phases; ++j) {
     const Phase& phase = problem.phases[j];
     for (const Vector& u : trajectory.phases[j].u) {
-      std::vector<int> free;
-      for (int i = 0; i < u.size(); ++i)
-        if (!AtBound(phase, u, i, options.bound_tolerance)) free.push_back(i);
+      FreeSet free(u.size());
+      for (int i = 0; i < u.size(); ++i) free[i] = !AtBound(phase, u, i, options.bound_tolerance);
       free_controls[j].push_back(free);
     }
   }
@@ -146,6 +146,7 @@ PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Tra
   Matrix start = Matrix::Zero(problem.phases.front().dynamics->state_size(),
                               problem.phases.front().dynamics->state_size());
   Matrix S_minus, scratch;
+  FreeSetFactor Quu_free;
   for (summary.cycles = 1; summary.cycles <= options.max_cycles; ++summary.cycles) {
     // The cycle's end: this cycle's terminal cost and the next cycle's cost-to-go, both at the
     // end event.
@@ -161,26 +162,20 @@ PeriodicGainSummary ComputePeriodicGains(const HybridProblem& problem, const Tra
         const Matrix Qxx = s.cost_xx + s.A.transpose() * SA;
         const Matrix Qux = s.cost_ux + s.B.transpose() * SA;
         const Matrix Quu = s.cost_uu + s.B.transpose() * S * s.B;
-        const std::vector<int>& free = free_controls[j][k];
+        const FreeSet& free = free_controls[j][k];
         Matrix& L = (*gains)[j][k];
         L.setZero();
-        if (!free.empty()) {
-          const int f = static_cast<int>(free.size());
-          Matrix Quu_f(f, f), Qux_f(f, Qux.cols());
-          for (int a = 0; a < f; ++a) {
-            Qux_f.row(a) = Qux.row(free[a]);
-            for (int b = 0; b < f; ++b) Quu_f(a, b) = Quu(free[a], free[b]);
-          }
-          const Eigen::LLT<Matrix> llt(Quu_f);
-          if (llt.info() != Eigen::Success) {
+        if (free.any()) {
+          if (!Quu_free.Compute(Quu, free)) {
             summary.message = "Quu is not positive definite at step " + std::to_string(k) +
                               " of phase " + std::to_string(j) + " in cycle " +
                               std::to_string(summary.cycles);
             summary.start_hessian = start;
             return summary;
           }
-          const Matrix L_f = -llt.solve(Qux_f);
-          for (int a = 0; a < f; ++a) L.row(free[a]) = L_f.row(a);
+          // L = -Quu_ff^-1 Qux_f on the free rows, zero on the clamped ones (solved with -Qux,
+          // which negates exactly and keeps the clamped rows +0).
+          Quu_free.Solve(-Qux, &L);
         }
         // S = Qxx + L' Qux (the optimal L makes L' Quu L + L' Qux + Qux' L = L' Qux).
         S = Qxx + L.transpose() * Qux;

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <limits>
 #include <random>
+#include <vector>
 
 namespace multiphase {
 namespace {
@@ -110,6 +112,86 @@ TEST(BoxQp, ReportsAnIndefiniteHessian) {
   BoxQpResult result;
   EXPECT_FALSE(SolveBoxQp(H, Vector::Ones(2), Vector::Constant(2, -1), Vector::Constant(2, 1),
                           Vector::Zero(2), &result));
+}
+
+// H_ff^-1 b_f by the compact restriction (the free rows and columns gathered), zero elsewhere.
+Matrix CompactSolve(const Matrix& H, const FreeSet& free, const Matrix& b) {
+  std::vector<int> index;
+  for (int i = 0; i < free.size(); ++i)
+    if (free[i]) index.push_back(i);
+  const int f = static_cast<int>(index.size());
+  Matrix Hff(f, f), bf(f, b.cols());
+  for (int a = 0; a < f; ++a) {
+    bf.row(a) = b.row(index[a]);
+    for (int c = 0; c < f; ++c) Hff(a, c) = H(index[a], index[c]);
+  }
+  const Matrix xf = Hff.llt().solve(bf);
+  Matrix x = Matrix::Zero(b.rows(), b.cols());
+  for (int a = 0; a < f; ++a) x.row(index[a]) = xf.row(a);
+  return x;
+}
+
+TEST(FreeSetFactor, SolvesOnTheFreeSetAsTheCompactRestriction) {
+  std::mt19937 random(5);
+  std::normal_distribution<double> normal;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int n = 1 + trial % 6;
+    Matrix M(n, n), b(n, 3);
+    for (int i = 0; i < n * n; ++i) M.data()[i] = normal(random);
+    for (int i = 0; i < 3 * n; ++i) b.data()[i] = normal(random);
+    const Matrix H = M * M.transpose() + 0.1 * Matrix::Identity(n, n);
+    FreeSet free(n);
+    for (int i = 0; i < n; ++i) free[i] = normal(random) > -0.3;
+    FreeSetFactor factor;
+    ASSERT_TRUE(factor.Compute(H, free));
+    Matrix x;
+    factor.Solve(b, &x);
+    const Matrix expected = CompactSolve(H, free, b);
+    for (int i = 0; i < n; ++i) {
+      if (!free[i]) {
+        EXPECT_TRUE(x.row(i).isZero(0.0));
+      }
+    }
+    // The identity's exact zeros leave the free rows' arithmetic unchanged: the same bits up
+    // to 4 components (one panel of Eigen's triangular matrix solve; every control size of the
+    // project's models, so the periodic gains, once compact, kept their bits), rounding beyond.
+    if (n <= 4) {
+      EXPECT_EQ(x, expected) << "n = " << n << ", free = " << free.transpose();
+    } else {
+      EXPECT_LT((x - expected).norm(), 1e-12 * (1.0 + expected.norm()));
+    }
+    // One right-hand side (Eigen's vector solve: a division where the matrix solve multiplies
+    // by the reciprocal, so equal to rounding only).
+    Vector xv;
+    factor.Solve(Vector(b.col(0)), &xv);
+    EXPECT_LT((xv - expected.col(0)).norm(), 1e-12 * (1.0 + expected.norm()));
+    for (int i = 0; i < n; ++i) {
+      if (!free[i]) {
+        EXPECT_EQ(xv[i], 0.0);
+      }
+    }
+  }
+}
+
+TEST(FreeSetFactor, OnlyTheFreeBlockMustBePositiveDefinite) {
+  Matrix H(2, 2);
+  H << 2, 0, 0, -1;
+  FreeSetFactor factor;
+  EXPECT_FALSE(factor.Compute(H, FreeSet::Constant(2, true)));
+  FreeSet first(2);
+  first << true, false;
+  ASSERT_TRUE(factor.Compute(H, first));
+  Vector x, masked;
+  factor.Solve(Vector(Eigen::Vector2d(4.0, 7.0)), &x);
+  EXPECT_NEAR(x[0], 2.0, 1e-15);  // 4 / sqrt(2) / sqrt(2)
+  EXPECT_EQ(x[1], 0.0);
+  factor.Mask(Eigen::Vector2d(4.0, 7.0), &masked);
+  EXPECT_EQ(masked, Eigen::Vector2d(4.0, 0.0));
+  // Nothing free: nothing to factor, and every solve is zero.
+  ASSERT_TRUE(factor.Compute(H, FreeSet::Constant(2, false)));
+  Matrix X;
+  factor.Solve(Matrix::Ones(2, 3), &X);
+  EXPECT_EQ(X, Matrix::Zero(2, 3));
 }
 
 }  // namespace
