@@ -390,7 +390,7 @@ SimulationResult EventSimulator::Simulate(int initial_mode, const Vector& x0,
       workspace = std::make_unique<Workspace>(options_, n, &data);
     }
     data.dynamics = modes_[mode].dynamics.get();
-    SizeDynamicsOutput(*data.dynamics, &data.f, nullptr, nullptr);  // the model's output
+    data.f.resize(n);  // the model's output, preallocated
     data.active = &outgoing[mode];
     data.mode = mode;
     workspace->SetRoots(transitions_, outgoing[mode]);

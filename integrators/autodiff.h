@@ -69,12 +69,17 @@ class AutoDiffDynamics : public Dynamics {
     const auto z = SeedJets<kStates, kControls>(x.data(), u.data());
     std::array<ceres::Jet<double, kStates + kControls>, kStates> y;
     model_(z.data(), z.data() + kStates, y.data());
-    if (fx != nullptr) fx->resize(kStates, kStates);
-    if (fu != nullptr) fu->resize(kStates, kControls);
-    for (int i = 0; i < kStates; ++i) {
-      (*f)[i] = y[i].a;
-      if (fx != nullptr) fx->row(i) = y[i].v.template head<kStates>().transpose();
-      if (fu != nullptr) fu->row(i) = y[i].v.template tail<kControls>().transpose();
+    for (int i = 0; i < kStates; ++i) (*f)[i] = y[i].a;
+    // Through fixed-size maps of the outputs: unrolled writes, no intermediate Jacobian.
+    if (fx != nullptr) {
+      fx->resize(kStates, kStates);
+      Eigen::Map<Eigen::Matrix<double, kStates, kStates>> fxm(fx->data());
+      for (int i = 0; i < kStates; ++i) fxm.row(i) = y[i].v.template head<kStates>().transpose();
+    }
+    if (fu != nullptr) {
+      fu->resize(kStates, kControls);
+      Eigen::Map<Eigen::Matrix<double, kStates, kControls>> fum(fu->data());
+      for (int i = 0; i < kStates; ++i) fum.row(i) = y[i].v.template tail<kControls>().transpose();
     }
   }
 

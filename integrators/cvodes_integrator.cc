@@ -57,9 +57,9 @@ struct CallbackData {
     cost_valid = true;
   }
   // The model's outputs, preallocated once per size (the callbacks allocate nothing).
-  void SizeOutputs(const Dynamics& model, const RunningCost* cost) {
-    SizeDynamicsOutput(model, &f, &fx, &fu);
-    if (cost != nullptr) SizeRunningCostOutput(*cost, &lx, &lu, nullptr, nullptr, nullptr);
+  void SizeOutputs() {
+    SizeDynamicsOutput(n, m, &f, &fx, &fu);
+    SizeRunningCostOutput(n, m, &lx, &lu, nullptr, nullptr, nullptr);
   }
   // dS/ds = h fx S + [0 | h fu | f] for the parameters (x_k, u_k, h).
   void SensitivityRhs(const ConstVectorRef& at, const Matrix& s, Matrix* ds) {
@@ -256,6 +256,7 @@ struct CvodesIntegrator::Workspace {
     data.n = n;
     data.m = m;
     data.cost_in_state = cost_in_state;
+    data.SizeOutputs();
     data.S.resize(n, parameters);
     data.dS.resize(n, parameters);
     final_sensitivities.resize(n, parameters);
@@ -315,7 +316,6 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
   ws.data.u = &u;
   ws.data.h = h;
   ws.data.Invalidate();
-  ws.data.SizeOutputs(dynamics, running_cost);
   ws.data.error.clear();
   ws.solver_message.clear();
   const bool derivatives = output == StepOutput::kDerivatives;

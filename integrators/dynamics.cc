@@ -4,23 +4,6 @@
 
 namespace multiphase {
 
-void SizeDynamicsOutput(const Dynamics& dynamics, Vector* f, Matrix* fx, Matrix* fu) {
-  const int n = dynamics.state_size(), m = dynamics.control_size();
-  if (f) f->resize(n);
-  if (fx) fx->resize(n, n);
-  if (fu) fu->resize(n, m);
-}
-
-void SizeRunningCostOutput(const RunningCost& cost, Vector* lx, Vector* lu, Matrix* lxx,
-                           Matrix* lux, Matrix* luu) {
-  const int n = cost.state_size(), m = cost.control_size();
-  if (lx) lx->resize(n);
-  if (lu) lu->resize(m);
-  if (lxx) lxx->resize(n, n);
-  if (lux) lux->resize(m, n);
-  if (luu) luu->resize(m, m);
-}
-
 // Sizes are compared first: the messages are built only on a mismatch (these run every step).
 void CheckDynamicsOutput(const Dynamics& dynamics, const Vector* f, const Matrix* fx,
                          const Matrix* fu) {

@@ -48,10 +48,21 @@ class RunningCost {
 };
 
 // What a caller does before Evaluate: gives the outputs that are not null the sizes of the
-// interface. A no-op, and no allocation, once they have them.
-void SizeDynamicsOutput(const Dynamics& dynamics, Vector* f, Matrix* fx, Matrix* fu);
-void SizeRunningCostOutput(const RunningCost& cost, Vector* lx, Vector* lu, Matrix* lxx,
-                           Matrix* lux, Matrix* luu);
+// interface with n states and m controls (the caller knows them: its inputs have them). Inline
+// compares, so that once the outputs have their sizes this costs next to nothing per call.
+inline void SizeDynamicsOutput(Eigen::Index n, Eigen::Index m, Vector* f, Matrix* fx, Matrix* fu) {
+  if (f && f->size() != n) f->resize(n);
+  if (fx && (fx->rows() != n || fx->cols() != n)) fx->resize(n, n);
+  if (fu && (fu->rows() != n || fu->cols() != m)) fu->resize(n, m);
+}
+inline void SizeRunningCostOutput(Eigen::Index n, Eigen::Index m, Vector* lx, Vector* lu,
+                                  Matrix* lxx, Matrix* lux, Matrix* luu) {
+  if (lx && lx->size() != n) lx->resize(n);
+  if (lu && lu->size() != m) lu->resize(m);
+  if (lxx && (lxx->rows() != n || lxx->cols() != n)) lxx->resize(n, n);
+  if (lux && (lux->rows() != m || lux->cols() != n)) lux->resize(m, n);
+  if (luu && (luu->rows() != m || luu->cols() != m)) luu->resize(m, m);
+}
 
 // What every caller of user code checks once per call: the outputs that were asked for have
 // the sizes of the interface (else a wrong size would read or write past a buffer later).

@@ -11,20 +11,24 @@ std::unique_ptr<Integrator> EulerIntegrator::Clone() const {
 bool EulerIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* running_cost,
                              const Vector& x, const Vector& u, double h, StepOutput output,
                              StepResult* result) {
+  // The models' outputs, preallocated (n and m are the inputs' sizes, checked by Step), and
+  // the inputs' views built once for both calls.
+  const Eigen::Index n = x.size(), m = u.size();
+  const ConstVectorRef xv(x), uv(u);
   if (output == StepOutput::kValue) {
-    SizeDynamicsOutput(dynamics, &f_, nullptr, nullptr);  // preallocated: no-ops once sized
-    dynamics.Evaluate(x, u, &f_, nullptr, nullptr);
+    SizeDynamicsOutput(n, m, &f_, nullptr, nullptr);
+    dynamics.Evaluate(xv, uv, &f_, nullptr, nullptr);
     CheckDynamicsOutput(dynamics, &f_, nullptr, nullptr);
     result->x_next = x + h * f_;
     double l = 0.0;
     if (running_cost) {
-      running_cost->Evaluate(x, u, &l, nullptr, nullptr, nullptr, nullptr, nullptr);
+      running_cost->Evaluate(xv, uv, &l, nullptr, nullptr, nullptr, nullptr, nullptr);
     }
     result->cost = h * l;
     return true;
   }
-  SizeDynamicsOutput(dynamics, &f_, &fx_, &fu_);
-  dynamics.Evaluate(x, u, &f_, &fx_, &fu_);
+  SizeDynamicsOutput(n, m, &f_, &fx_, &fu_);
+  dynamics.Evaluate(xv, uv, &f_, &fx_, &fu_);
   CheckDynamicsOutput(dynamics, &f_, &fx_, &fu_);
   result->x_next = x + h * f_;
   result->A = h * fx_;
@@ -33,9 +37,8 @@ bool EulerIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runnin
   result->F_h = f_;
   if (running_cost) {
     double l = 0.0;
-    SizeRunningCostOutput(*running_cost, &lx_, &lu_, &result->cost_xx, &result->cost_ux,
-                          &result->cost_uu);
-    running_cost->Evaluate(x, u, &l, &lx_, &lu_, &result->cost_xx, &result->cost_ux,
+    SizeRunningCostOutput(n, m, &lx_, &lu_, &result->cost_xx, &result->cost_ux, &result->cost_uu);
+    running_cost->Evaluate(xv, uv, &l, &lx_, &lu_, &result->cost_xx, &result->cost_ux,
                            &result->cost_uu);
     CheckRunningCostOutput(*running_cost, &lx_, &lu_, &result->cost_xx, &result->cost_ux,
                            &result->cost_uu);
@@ -97,15 +100,15 @@ void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
   x_next = x;
   k.resize(n);
   // The models' outputs, preallocated (no-ops once sized).
-  SizeDynamicsOutput(dynamics, f, fx, fu);
+  SizeDynamicsOutput(n, m, f, fx, fu);
   if (running_cost) {
-    SizeRunningCostOutput(*running_cost, lx, lu, &result->cost_xx, &result->cost_ux,
-                          &result->cost_uu);
+    SizeRunningCostOutput(n, m, lx, lu, &result->cost_xx, &result->cost_ux, &result->cost_uu);
   }
   double cost = 0.0;
+  const ConstVectorRef uv(u);  // the views of the inputs, built once per stage at most
   for (int i = 0; i < 4; ++i) {
-    const Vector& xi = i == 0 ? x : *stage_x;
-    dynamics.Evaluate(xi, u, f, fx, fu);
+    const ConstVectorRef xi(i == 0 ? x : *stage_x);
+    dynamics.Evaluate(xi, uv, f, fx, fu);
     CheckDynamicsOutput(dynamics, f, fx, fu);  // before the fixed-size maps read them
     const Eigen::Map<const MatrixNN> fxm(fx->data(), n, n);
     const Eigen::Map<const MatrixNM> fum(fu->data(), n, m);
@@ -114,7 +117,7 @@ void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
     if (running_cost) {
       // The cost Hessian of the backward pass is h times that of l at (x_k, u_k): stage 1.
       if (i == 0) {
-        running_cost->Evaluate(xi, u, &l, lx, lu, &result->cost_xx, &result->cost_ux,
+        running_cost->Evaluate(xi, uv, &l, lx, lu, &result->cost_xx, &result->cost_ux,
                                &result->cost_uu);
         CheckRunningCostOutput(*running_cost, lx, lu, &result->cost_xx, &result->cost_ux,
                                &result->cost_uu);
@@ -122,7 +125,7 @@ void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
         result->cost_ux *= h;
         result->cost_uu *= h;
       } else {
-        running_cost->Evaluate(xi, u, &l, lx, lu, nullptr, nullptr, nullptr);
+        running_cost->Evaluate(xi, uv, &l, lx, lu, nullptr, nullptr, nullptr);
         CheckRunningCostOutput(*running_cost, lx, lu, nullptr, nullptr, nullptr);
       }
     }
@@ -197,14 +200,15 @@ bool Rk4Integrator::DoStep(const Dynamics& dynamics, const RunningCost* running_
   constexpr double kA[4] = {0.0, 0.5, 0.5, 1.0};  // stage i starts at x + kA[i] k_{i-1}
   double cost = 0.0;
   result->x_next = x;
-  SizeDynamicsOutput(dynamics, &f_, nullptr, nullptr);
+  SizeDynamicsOutput(n, m, &f_, nullptr, nullptr);
+  const ConstVectorRef uv(u);
   for (int i = 0; i < 4; ++i) {
-    const Vector& xi = i == 0 ? x : stage_x_;
+    const ConstVectorRef xi(i == 0 ? x : stage_x_);
     double l = 0.0;
-    dynamics.Evaluate(xi, u, &f_, nullptr, nullptr);
+    dynamics.Evaluate(xi, uv, &f_, nullptr, nullptr);
     CheckDynamicsOutput(dynamics, &f_, nullptr, nullptr);
     if (running_cost) {
-      running_cost->Evaluate(xi, u, &l, nullptr, nullptr, nullptr, nullptr, nullptr);
+      running_cost->Evaluate(xi, uv, &l, nullptr, nullptr, nullptr, nullptr, nullptr);
     }
     k_ = h * f_;
     result->x_next += kB[i] * k_;

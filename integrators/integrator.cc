@@ -90,7 +90,7 @@ bool Integrator::Step(const Dynamics& dynamics, const RunningCost* running_cost,
     if (running_cost != nullptr && !fills_cost_hessians()) {
       double l = 0.0;
       try {
-        SizeRunningCostOutput(*running_cost, nullptr, nullptr, &result->cost_xx, &result->cost_ux,
+        SizeRunningCostOutput(n, m, nullptr, nullptr, &result->cost_xx, &result->cost_ux,
                               &result->cost_uu);
         running_cost->Evaluate(x, u, &l, nullptr, nullptr, &result->cost_xx, &result->cost_ux,
                                &result->cost_uu);

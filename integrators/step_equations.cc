@@ -14,7 +14,7 @@ StepEquations::StepEquations(const Dynamics& dynamics, const RunningCost* runnin
       m_(dynamics.control_size()) {}
 
 void StepEquations::StateRhs(const ConstVectorRef& x, Eigen::Ref<Vector> dx) const {
-  SizeDynamicsOutput(dynamics_, &f_, nullptr, nullptr);  // preallocated: a no-op after the first
+  SizeDynamicsOutput(n_, m_, &f_, nullptr, nullptr);  // preallocated: no-ops once sized
   dynamics_.Evaluate(x, u_, &f_, nullptr, nullptr);
   CheckDynamicsOutput(dynamics_, &f_, nullptr, nullptr);
   dx = h_ * f_;
@@ -28,7 +28,7 @@ double StepEquations::CostRhs(const ConstVectorRef& x) const {
 }
 
 void StepEquations::SensitivityRhs(const ConstVectorRef& x, const Matrix& S, Matrix* dS) const {
-  SizeDynamicsOutput(dynamics_, &f_, &fx_, &fu_);
+  SizeDynamicsOutput(n_, m_, &f_, &fx_, &fu_);
   dynamics_.Evaluate(x, u_, &f_, &fx_, &fu_);
   CheckDynamicsOutput(dynamics_, &f_, &fx_, &fu_);
   dS->noalias() = h_ * fx_ * S;
@@ -41,7 +41,7 @@ void StepEquations::CostSensitivityRhs(const ConstVectorRef& x, const Matrix& S,
   dqS->setZero(parameter_count());
   if (running_cost_ == nullptr) return;
   double l = 0.0;
-  SizeRunningCostOutput(*running_cost_, &lx_, &lu_, nullptr, nullptr, nullptr);
+  SizeRunningCostOutput(n_, m_, &lx_, &lu_, nullptr, nullptr, nullptr);
   running_cost_->Evaluate(x, u_, &l, &lx_, &lu_, nullptr, nullptr, nullptr);
   CheckRunningCostOutput(*running_cost_, &lx_, &lu_, nullptr, nullptr, nullptr);
   dqS->noalias() = h_ * lx_.transpose() * S;
@@ -50,7 +50,7 @@ void StepEquations::CostSensitivityRhs(const ConstVectorRef& x, const Matrix& S,
 }
 
 void StepEquations::RhsJacobian(const ConstVectorRef& x, Eigen::Ref<Matrix> jacobian) const {
-  SizeDynamicsOutput(dynamics_, &f_, &fx_, nullptr);
+  SizeDynamicsOutput(n_, m_, &f_, &fx_, nullptr);
   dynamics_.Evaluate(x, u_, &f_, &fx_, nullptr);
   CheckDynamicsOutput(dynamics_, &f_, &fx_, nullptr);
   jacobian = h_ * fx_;
