@@ -55,8 +55,10 @@ function(multiphase_library name)
   install(TARGETS multiphase_${name} EXPORT MultiphaseTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-  install(DIRECTORY ${name}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/multiphase/${name}
-          FILES_MATCHING PATTERN "*.h")
+  # From the project's root: a relative path would be read from the folder's own CMakeLists.txt
+  # (core/core/, ...), which does not exist, and no header would be installed.
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/${name}/
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/multiphase/${name} FILES_MATCHING PATTERN "*.h")
 endfunction()
 
 if(MULTIPHASE_BUILD_TESTS)
