@@ -497,6 +497,7 @@ SimulationResult EventSimulator::Run(int initial_mode, const Vector& x0,
       workspace = std::make_unique<Workspace>(options_, n, &data);
     }
     data.dynamics = system_->modes[mode].dynamics.get();
+    data.f.resize(n);  // the model's output, preallocated
     data.active = &outgoing[mode];
     data.mode = mode;
     workspace->SetRoots(system_->transitions, outgoing[mode]);
@@ -604,7 +605,7 @@ SimulationResult EventSimulator::Run(int initial_mode, const Vector& x0,
         Vector gradient;
         const double g = EvaluateGuard(system_->TransitionLabel(check_reset) + " guard", *tr.guard,
                                        x, &gradient);
-        Vector f;
+        Vector f(system_->modes[mode].dynamics->state_size());
         system_->modes[mode].dynamics->Evaluate(x, u, &f, nullptr, nullptr);
         CheckDynamicsOutput(*system_->modes[mode].dynamics, &f, nullptr, nullptr);
         const double rate = f.allFinite() ? gradient.dot(f) : 0.0;  // dg/dt along the flow
@@ -654,6 +655,7 @@ SimulationResult EventSimulator::Run(int initial_mode, const Vector& x0,
         record.to_mode = tr.to_mode;
         record.state_before = x;
         if (tr.jump) {
+          record.state_after.resize(tr.jump->output_size());
           tr.jump->Evaluate(x, &record.state_after, nullptr);
           CheckSize(
               system_->TransitionLabel(outcome.transition) + " jump JumpMap::Evaluate: x_plus",

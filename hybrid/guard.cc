@@ -15,7 +15,7 @@ AffineGuard::AffineGuard(const Vector& a, double b) : a_(a), b_(b) {
   CheckFinite("AffineGuard b", b_);
 }
 
-double AffineGuard::Evaluate(const Vector& x, Vector* gradient) const {
+double AffineGuard::Evaluate(const ConstVectorRef& x, Vector* gradient) const {
   if (gradient != nullptr) *gradient = a_;
   return a_.dot(x) + b_;
 }

@@ -28,8 +28,8 @@ class Guard {
   virtual ~Guard() = default;
   virtual int state_size() const = 0;
   // Returns g(x); writes dg/dx (state_size() entries) when gradient is not null. x has
-  // state_size() entries (callers check).
-  virtual double Evaluate(const Vector& x, Vector* gradient) const = 0;
+  // state_size() entries (callers check) and is a view, as for Dynamics::Evaluate.
+  virtual double Evaluate(const ConstVectorRef& x, Vector* gradient) const = 0;
 };
 
 // g(x) = a' x + b, e.g. a wall at position p: a = e_position, b = -p.
@@ -38,7 +38,7 @@ class AffineGuard : public Guard {
   // Throws std::invalid_argument if a is empty or a or b is not finite.
   AffineGuard(const Vector& a, double b);
   int state_size() const override { return static_cast<int>(a_.size()); }
-  double Evaluate(const Vector& x, Vector* gradient) const override;
+  double Evaluate(const ConstVectorRef& x, Vector* gradient) const override;
 
  private:
   Vector a_;
@@ -54,7 +54,7 @@ class AutoDiffGuard : public Guard {
   explicit AutoDiffGuard(Function function) : function_(std::move(function)) {}
   int state_size() const override { return kStates; }
   const Function& function() const { return function_; }
-  double Evaluate(const Vector& x, Vector* gradient) const override {
+  double Evaluate(const ConstVectorRef& x, Vector* gradient) const override {
     if (gradient == nullptr) return function_(x.data());
     double g = 0.0;
     Eigen::Matrix<double, 1, kStates> jacobian;

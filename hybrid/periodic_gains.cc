@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "hybrid/box_qp.h"
+#include "hybrid/switch_step.h"
 #include "integrators/validation.h"
 
 namespace multiphase {
@@ -53,7 +55,7 @@ CycleModel MakeCycleModel(const HybridProblem& problem, const Trajectory& trajec
               problem.phases[j].steps);
   }
   auto flow_at_end = [&](int j) {
-    Vector f;
+    Vector f(problem.dynamics(j).state_size());
     problem.dynamics(j).Evaluate(trajectory.phases[j].x.back(), trajectory.phases[j].u.back(), &f,
                                  nullptr, nullptr);
     CheckDynamicsOutput(problem.dynamics(j), &f, nullptr, nullptr);
@@ -144,7 +146,8 @@ CycleEvents MakeCycleEvents(const HybridProblem& problem, const Trajectory& cycl
   const Vector& x_end = cycle.phases.back().x.back();
   EvaluateGuard(closing_label + " guard", *closing.guard, x_end, &events.end_guard_gradient);
   if (closing.jump) {
-    Vector x_next;
+    Vector x_next(closing.jump->output_size());  // preallocated outputs (jumps.h)
+    events.closure_jacobian.resize(closing.jump->output_size(), closing.jump->input_size());
     closing.jump->Evaluate(x_end, &x_next, &events.closure_jacobian);
     CheckSize(closing_label + " JumpMap::Evaluate: Jacobian", events.closure_jacobian,
               closing.jump->output_size(), closing.jump->input_size());
@@ -188,14 +191,13 @@ PeriodicGainSummary PeriodicRecursion(const HybridProblem& problem, const Trajec
                                       std::vector<std::vector<Matrix>>* gains) {
   const int phases = problem.phase_count();
 
-  // Which controls are clamped at each step (fixed: the nominal trajectory does not move).
-  std::vector<std::vector<std::vector<int>>> free_controls(phases);
+  // Which controls are free at each step (fixed: the nominal trajectory does not move).
+  std::vector<std::vector<FreeSet>> free_controls(phases);
   for (int j = 0; j < phases; ++j) {
     const Phase& phase = problem.phases[j];
     for (const Vector& u : trajectory.phases[j].u) {
-      std::vector<int> free;
-      for (int i = 0; i < u.size(); ++i)
-        if (!AtBound(phase, u, i, options.bound_tolerance)) free.push_back(i);
+      FreeSet free(u.size());
+      for (int i = 0; i < u.size(); ++i) free[i] = !AtBound(phase, u, i, options.bound_tolerance);
       free_controls[j].push_back(free);
     }
   }
@@ -208,6 +210,8 @@ PeriodicGainSummary PeriodicRecursion(const HybridProblem& problem, const Trajec
 
   PeriodicGainSummary summary;
   Matrix start = Matrix::Zero(problem.dynamics(0).state_size(), problem.dynamics(0).state_size());
+  Matrix S_minus, scratch;
+  FreeSetFactor Quu_free;
   for (summary.cycles = 1; summary.cycles <= options.max_cycles; ++summary.cycles) {
     // The cycle's end: this cycle's terminal cost and the next cycle's cost-to-go, both at the
     // end event.
@@ -223,35 +227,29 @@ PeriodicGainSummary PeriodicRecursion(const HybridProblem& problem, const Trajec
         const Matrix Qxx = s.cost_xx + s.A.transpose() * SA;
         const Matrix Qux = s.cost_ux + s.B.transpose() * SA;
         const Matrix Quu = s.cost_uu + s.B.transpose() * S * s.B;
-        const std::vector<int>& free = free_controls[j][k];
+        const FreeSet& free = free_controls[j][k];
         Matrix& L = (*gains)[j][k];
         L.setZero();
-        if (!free.empty()) {
-          const int f = static_cast<int>(free.size());
-          Matrix Quu_f(f, f), Qux_f(f, Qux.cols());
-          for (int a = 0; a < f; ++a) {
-            Qux_f.row(a) = Qux.row(free[a]);
-            for (int b = 0; b < f; ++b) Quu_f(a, b) = Quu(free[a], free[b]);
-          }
-          const Eigen::LLT<Matrix> llt(Quu_f);
-          if (llt.info() != Eigen::Success) {
+        if (free.any()) {
+          if (!Quu_free.Compute(Quu, free)) {
             summary.message = "Quu is not positive definite at step " + std::to_string(k) +
                               " of phase " + std::to_string(j) + " in cycle " +
                               std::to_string(summary.cycles);
             summary.start_hessian = start;
             return summary;
           }
-          const Matrix L_f = -llt.solve(Qux_f);
-          for (int a = 0; a < f; ++a) L.row(free[a]) = L_f.row(a);
+          // L = -Quu_ff^-1 Qux_f on the free rows, zero on the clamped ones (solved with -Qux,
+          // which negates exactly and keeps the clamped rows +0).
+          Quu_free.Solve(-Qux, &L);
         }
         // S = Qxx + L' Qux (the optimal L makes L' Quu L + L' Qux + Qux' L = L' Qux).
         S = Qxx + L.transpose() * Qux;
         S = 0.5 * (S + S.transpose());
       }
-      if (j > 0) {
-        const Matrix& Gamma = linearization.jump_jacobians[j - 1];
+      if (j > 0) {  // through the switch, then its event's projection
+        SwitchCostToGoHessian(linearization, j - 1, S, &S_minus, &scratch);
         const Matrix& P = model.switch_projections[j - 1];
-        S = P.transpose() * (linearization.via_hessians[j - 1] + Gamma.transpose() * S * Gamma) * P;
+        S = P.transpose() * S_minus * P;
       }
     }
     const double norm = S.norm();
@@ -298,9 +296,12 @@ Matrix ClosedLoopCycleMap(const HybridProblem& problem, const Trajectory& trajec
   const CycleModel model = MakeCycleModel(problem, trajectory, linearization, events);
   CheckSize("gains phases", gains.size(), problem.phase_count());
   const int n0 = problem.dynamics(0).state_size();
-  Matrix M = Matrix::Identity(n0, n0);
+  Matrix M = Matrix::Identity(n0, n0), switch_map;
   for (int j = 0; j < problem.phase_count(); ++j) {
-    if (j > 0) M = linearization.jump_jacobians[j - 1] * model.switch_projections[j - 1] * M;
+    if (j > 0) {  // Gamma P: the event's projection, then the switch
+      SwitchTangent(linearization, j - 1, model.switch_projections[j - 1], &switch_map);
+      M = switch_map * M;
+    }
     CheckSize("phase " + std::to_string(j) + " gains", gains[j].size(), problem.phases[j].steps);
     for (int k = 0; k < problem.phases[j].steps; ++k) {
       const StepResult& s = linearization.steps[j][k];

@@ -66,6 +66,7 @@ Policy::Policy(const HybridProblem& problem, const Trajectory& reference,
     law.gains = std::move(gains[j]);
     law.control_lower = phase.control_lower;
     law.control_upper = phase.control_upper;
+    law.final_flow.resize(n);  // preallocated output (dynamics.h)
     problem.dynamics(j).Evaluate(pt.x.back(), pt.u.back(), &law.final_flow, nullptr, nullptr);
     CheckDynamicsOutput(problem.dynamics(j), &law.final_flow, nullptr, nullptr);
     CheckFinite(label + " final flow", law.final_flow);

@@ -58,7 +58,7 @@ class BadGuard : public Guard {
   enum class Fault { kNanValue, kShortGradient, kNanGradient };
   explicit BadGuard(Fault fault) : fault_(fault) {}
   int state_size() const override { return 2; }
-  double Evaluate(const Vector& x, Vector* gradient) const override {
+  double Evaluate(const ConstVectorRef& x, Vector* gradient) const override {
     if (gradient) *gradient = Eigen::Vector2d(1.0, 0.0);
     if (fault_ == Fault::kShortGradient && gradient) gradient->resize(1);
     if (fault_ == Fault::kNanGradient && gradient) (*gradient)[1] = NAN;
