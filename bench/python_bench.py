@@ -12,6 +12,7 @@
     PYTHONPATH=build/python python3 bench/python_bench.py --cxx-bench build/bench/table1_bench
 """
 import argparse
+import copy
 import json
 import subprocess
 import time
@@ -97,8 +98,10 @@ def python_oscillator(k, with_jacobian):
 
 def with_python_model(with_jacobian):
     problem = table1()
-    for phase in problem.phases:
-        phase.dynamics = python_oscillator(phase.dynamics.stiffness, with_jacobian)
+    system = copy.copy(problem.system)  # the system is shared: change a copy
+    for mode in system.modes:
+        mode.dynamics = python_oscillator(mode.dynamics.stiffness, with_jacobian)
+    problem.system = system
     return problem
 
 

@@ -129,6 +129,29 @@ py::list StackMatrices(const std::vector<std::vector<Matrix>>& matrices) {
   return out;
 }
 
+std::vector<std::vector<Matrix>> MatricesFromPython(py::handle matrices, const char* what) {
+  std::vector<std::vector<Matrix>> out;
+  for (py::handle phase : py::iter(matrices)) {
+    using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+    const Array a = Array::ensure(phase);
+    if (!a || a.ndim() != 3) {
+      throw std::invalid_argument(std::string(what) + " of phase " + std::to_string(out.size()) +
+                                  ": expected a 3-D array (steps, rows, cols) of floats");
+    }
+    const auto view = a.unchecked<3>();
+    std::vector<Matrix> steps(static_cast<size_t>(a.shape(0)));
+    for (py::ssize_t k = 0; k < a.shape(0); ++k) {
+      Matrix& m = steps[static_cast<size_t>(k)];
+      m.resize(a.shape(1), a.shape(2));
+      for (py::ssize_t i = 0; i < a.shape(1); ++i) {
+        for (py::ssize_t j = 0; j < a.shape(2); ++j) m(i, j) = view(k, i, j);
+      }
+    }
+    out.push_back(std::move(steps));
+  }
+  return out;
+}
+
 BusyGuard::BusyGuard(std::atomic<bool>& busy, const char* what) : busy_(busy) {
   if (busy_.exchange(true)) {
     throw std::runtime_error(std::string(what) +

@@ -14,14 +14,18 @@
 #include <string>
 #include <vector>
 
+#include "hybrid/hybrid_system.h"
 #include "hybrid/problem.h"
 #include "hybrid/trajectory.h"
 #include "integrators/dynamics.h"
 
 // Phases and switches as lists that refer to the problem's own (problem.phases[0].steps = 10
-// changes the problem), assignable from a Python list.
+// changes the problem), and a system's modes and transitions likewise, assignable from a Python
+// list.
 PYBIND11_MAKE_OPAQUE(std::vector<multiphase::Phase>)
 PYBIND11_MAKE_OPAQUE(std::vector<multiphase::Switch>)
+PYBIND11_MAKE_OPAQUE(std::vector<multiphase::Mode>)
+PYBIND11_MAKE_OPAQUE(std::vector<multiphase::Transition>)
 
 namespace multiphase {
 namespace python {
@@ -86,8 +90,10 @@ std::vector<Vector> SplitRows(const Eigen::Ref<const Matrix>& rows);
 py::list ControlsToPython(const Controls& controls);
 Controls ControlsFromPython(py::handle controls);
 std::optional<Controls> OptionalControls(py::handle controls);  // None: no controls
-// Per phase per step matrices (gains) as a list of (steps, rows, cols) arrays.
+// Per phase per step matrices (gains) as a list of (steps, rows, cols) arrays, and back from any
+// sequence of 3-D array-likes (`what` names them in the ValueError of a wrong shape).
 py::list StackMatrices(const std::vector<std::vector<Matrix>>& matrices);
+std::vector<std::vector<Matrix>> MatricesFromPython(py::handle matrices, const char* what);
 
 // A solve releases the GIL when no Python model takes part: other Python threads run meanwhile
 // and a C++ model keeps its parallel linearization. With a PythonDynamics it keeps the GIL

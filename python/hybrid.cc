@@ -3,13 +3,22 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl_bind.h>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <memory>
+#include <string>
+#include <utility>
 
 #include "hybrid/event_simulator.h"
+#include "hybrid/guard.h"
+#include "hybrid/hybrid_system.h"
 #include "hybrid/ilqr.h"
 #include "hybrid/individual.h"
 #include "hybrid/jumps.h"
+#include "hybrid/periodic_gains.h"
 #include "hybrid/point_costs.h"
+#include "hybrid/policy.h"
 #include "hybrid/problem.h"
 #include "hybrid/rollout.h"
 #include "integrators/validation.h"
@@ -30,6 +39,109 @@ void DefSharedField(Class& cls, const char* name, std::shared_ptr<const T> Owner
       name, [field](const Owner& o) { return std::const_pointer_cast<T>(o.*field); },
       [field](Owner& o, std::shared_ptr<T> value) { o.*field = std::move(value); }, doc);
 }
+
+// Phase `phase` of the problem and its mode exist (HybridProblem::mode does not check).
+void CheckPhaseMode(const HybridProblem& p, int phase) {
+  if (!p.system) throw std::invalid_argument("problem has no system");
+  if (phase < 0 || phase >= p.phase_count()) {
+    throw std::invalid_argument("phase = " + std::to_string(phase) + ": expected in [0, " +
+                                std::to_string(p.phase_count()) + ")");
+  }
+  const int mode = p.phases[phase].mode;
+  if (mode < 0 || mode >= p.system->mode_count()) {
+    throw std::invalid_argument("phase " + std::to_string(phase) +
+                                " mode = " + std::to_string(mode) + ": expected in [0, " +
+                                std::to_string(p.system->mode_count()) + ")");
+  }
+}
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+std::string ShapeOf(const py::handle& value) {
+  const Array a = Array::ensure(value);
+  if (!a)
+    return std::string("a ") + std::string(py::str(py::type::handle_of(value).attr("__name__")));
+  std::string s = "shape (";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+// A guard from Python callables: g(x) -> float, gradient(x) -> n floats (None: central
+// differences of g). Every call takes the GIL; a result of the wrong shape is
+// std::invalid_argument, an exception raised in Python a std::runtime_error with its message.
+class PythonGuard final : public Guard {
+ public:
+  PythonGuard(py::object g, int n, py::object gradient)
+      : g_(std::move(g)), gradient_(std::move(gradient)), n_(n) {
+    if (n_ < 1)
+      throw std::invalid_argument("PythonGuard: n = " + std::to_string(n_) + ": must be >= 1");
+    if (!PyCallable_Check(g_.ptr())) throw std::invalid_argument("PythonGuard: g is not callable");
+    if (!gradient_.is_none() && !PyCallable_Check(gradient_.ptr()))
+      throw std::invalid_argument("PythonGuard: gradient is neither None nor callable");
+  }
+  ~PythonGuard() override {
+    if (!Py_IsInitialized()) {
+      g_.release();
+      gradient_.release();
+      return;
+    }
+    py::gil_scoped_acquire gil;
+    g_ = py::object();
+    gradient_ = py::object();
+  }
+  int state_size() const override { return n_; }
+  bool has_gradient() const { return !gradient_.is_none(); }
+
+  double Evaluate(const Vector& x, Vector* gradient) const override {
+    py::gil_scoped_acquire gil;
+    try {
+      const double g = CallG(x);
+      if (gradient == nullptr) return g;
+      if (has_gradient()) {
+        const py::object result = gradient_(Array(n_, x.data()));
+        const Array a = Array::ensure(result);
+        if (!a || a.ndim() != 1 || a.shape(0) != n_) {
+          throw std::invalid_argument("PythonGuard: gradient(x) returned " + ShapeOf(result) +
+                                      ": expected a 1-D array of " + std::to_string(n_) +
+                                      " floats");
+        }
+        *gradient = Eigen::Map<const Vector>(a.data(), n_);
+        return g;
+      }
+      // Central differences, step cbrt(eps) max(1, |x_i|), as PythonDynamics.
+      const double base = std::cbrt(std::numeric_limits<double>::epsilon());
+      Vector z = x;
+      gradient->resize(n_);
+      for (int i = 0; i < n_; ++i) {
+        const double h = base * std::max(1.0, std::abs(x[i]));
+        z[i] = x[i] + h;
+        const double zp = z[i], gp = CallG(z);
+        z[i] = x[i] - h;
+        const double zm = z[i], gm = CallG(z);
+        z[i] = x[i];
+        (*gradient)[i] = (gp - gm) / (zp - zm);
+      }
+      return g;
+    } catch (py::error_already_set& e) {
+      throw std::runtime_error("PythonGuard: " + std::string(py::str(e.type().attr("__name__"))) +
+                               ": " + std::string(py::str(e.value())));
+    }
+  }
+
+ private:
+  double CallG(const Vector& x) const {
+    const py::object result = g_(Array(n_, x.data()));
+    const Array a = Array::ensure(result);
+    if (!a || a.size() != 1 || a.ndim() > 1) {
+      throw std::invalid_argument("PythonGuard: g(x) returned " + ShapeOf(result) +
+                                  ": expected a float");
+    }
+    return a.data()[0];
+  }
+
+  py::object g_, gradient_;
+  int n_;
+};
 
 template <class Record>
 py::list Records(const std::vector<Record>& records) {
@@ -85,11 +197,123 @@ void BindCostsAndJumps(py::module_& m) {
           py::arg("n"));
 }
 
+void BindSystem(py::module_& m) {
+  py::enum_<CrossingDirection>(m, "CrossingDirection",
+                               "Which zero crossings of a guard trigger its transition.")
+      .value("RISING", CrossingDirection::kRising)
+      .value("FALLING", CrossingDirection::kFalling)
+      .value("EITHER", CrossingDirection::kEither);
+
+  py::class_<Guard, std::shared_ptr<Guard>>(
+      m, "Guard", "g(x) on the state of the mode a transition leaves, and its gradient (guard.h).")
+      .def_property_readonly("state_size", &Guard::state_size)
+      .def(
+          "evaluate",
+          [](const Guard& g, const Vector& x) {
+            Vector gradient;
+            const double value = EvaluateGuard("guard", g, x, &gradient);
+            return py::make_tuple(value, gradient);
+          },
+          py::arg("x"),
+          "(g, gradient) at x, checked as the C++ EvaluateGuard: ValueError on an x or a "
+          "gradient of the wrong size, or a non-finite value.");
+  py::class_<AffineGuard, Guard, std::shared_ptr<AffineGuard>>(
+      m, "AffineGuard", "g(x) = a' x + b, e.g. a wall at position p: a = e_position, b = -p.")
+      .def(py::init<const Vector&, double>(), py::arg("a"), py::arg("b"));
+  py::class_<PythonGuard, Guard, std::shared_ptr<PythonGuard>>(m, "PythonGuard", R"doc(
+A guard written in Python: g(x) -> float on a state of n entries, and gradient(x) -> a 1-D
+array of n floats (None: central differences of g, as PythonDynamics). A result of the wrong
+shape or size is a ValueError naming it (the simulator rethrows it); an exception raised by g
+is a RuntimeError naming it (inside a simulation: a NUMERICAL_FAILURE with its message). Each
+call takes the GIL.)doc")
+      .def(py::init<py::object, int, py::object>(), py::arg("g"), py::arg("n"),
+           py::arg("gradient") = py::none())
+      .def_property_readonly("has_gradient", &PythonGuard::has_gradient);
+
+  py::class_<Mode> mode(m, "Mode",
+                        "A mode of a HybridSystem: a name and its flow (hybrid_system.h).");
+  mode.def_readwrite("name", &Mode::name);
+  DefSharedField<Dynamics>(mode, "dynamics", &Mode::dynamics, "Required.");
+  DefKeywordInit(mode, {});
+
+  py::class_<Transition> transition(
+      m, "Transition",
+      "from_mode -> to_mode when guard(x) crosses zero in `direction`, then x+ = jump(x-) "
+      "(hybrid_system.h).");
+  transition.def_readwrite("name", &Transition::name)
+      .def_readwrite("from_mode", &Transition::from_mode)
+      .def_readwrite("to_mode", &Transition::to_mode)
+      .def_readwrite("direction", &Transition::direction)
+      .def_readwrite("completes_cycle", &Transition::completes_cycle);
+  DefSharedField<Guard>(transition, "guard", &Transition::guard,
+                        "None: a switch at an instant only (the simulator needs a guard).");
+  DefSharedField<JumpMap>(transition, "jump", &Transition::jump, "None: identity.");
+  DefKeywordInit(transition, {});
+
+  py::bind_vector<std::vector<Mode>>(m, "ModeList");
+  py::bind_vector<std::vector<Transition>>(m, "TransitionList");
+  py::implicitly_convertible<py::list, std::vector<Mode>>();
+  py::implicitly_convertible<py::list, std::vector<Transition>>();
+
+  py::class_<HybridSystem, std::shared_ptr<HybridSystem>> system(m, "HybridSystem", R"doc(
+A hybrid system described once: its modes and transitions (hybrid_system.h), shared by the
+problems on it (HybridProblem.system) and the EventSimulator. HybridSystem(modes=[...],
+transitions=[...]) is validated (ValueError with the C++ message); HybridSystem() is empty, for
+add_mode and add_transition. modes and transitions are lists that refer to the system's own: a
+system in use is shared, so change a copy (copy.copy(system)) and assign it.)doc");
+  system
+      .def(py::init([](const py::kwargs& kwargs) {
+             auto value = std::make_shared<HybridSystem>();
+             SetFields(py::cast(value.get(), py::return_value_policy::reference), kwargs);
+             if (!kwargs.empty()) value->Validate();
+             return value;
+           }),
+           "Keyword arguments set the fields of the same name; with any, the system is "
+           "validated.")
+      .def_readwrite("modes", &HybridSystem::modes)
+      .def_readwrite("transitions", &HybridSystem::transitions)
+      .def(
+          "add_mode",
+          [](HybridSystem& s, std::string name, std::shared_ptr<Dynamics> dynamics) {
+            return s.AddMode(std::move(name), std::move(dynamics));
+          },
+          py::arg("name"), py::arg("dynamics"), "Appends a mode; returns its index.")
+      .def("add_transition", &HybridSystem::AddTransition, py::arg("transition"),
+           "Appends a transition; returns its index.")
+      .def("validate", &HybridSystem::Validate, "ValueError naming what is wrong.")
+      .def_property_readonly("mode_count", &HybridSystem::mode_count)
+      .def_property_readonly("transition_count", &HybridSystem::transition_count)
+      .def("transitions_from", &HybridSystem::TransitionsFrom, py::arg("mode"))
+      .def("find_transition", &HybridSystem::FindTransition, py::arg("from_mode"),
+           py::arg("to_mode"), "The one transition between the modes (else ValueError).")
+      .def("mode_label", &HybridSystem::ModeLabel, py::arg("mode"))
+      .def("transition_label", &HybridSystem::TransitionLabel, py::arg("transition"))
+      .def("__repr__",
+           [](const HybridSystem& s) {
+             std::string out = "HybridSystem(modes=[";
+             for (int i = 0; i < s.mode_count(); ++i) out += (i ? ", " : "") + s.ModeLabel(i);
+             out += "], transitions=[";
+             for (int k = 0; k < s.transition_count(); ++k) {
+               const Transition& t = s.transitions[k];
+               out += (k ? ", " : "") + s.TransitionLabel(k) + ": " + std::to_string(t.from_mode) +
+                      " -> " + std::to_string(t.to_mode);
+             }
+             return out + "])";
+           })
+      .def("__copy__", [](const HybridSystem& s) { return std::make_shared<HybridSystem>(s); })
+      .def(
+          "__deepcopy__",
+          [](const HybridSystem& s, py::dict) { return std::make_shared<HybridSystem>(s); },
+          py::arg("memo"));
+}
+
 void BindProblem(py::module_& m) {
   py::class_<Phase> phase(m, "Phase",
-                          "One phase: dynamics, running cost, steps n_j, duration tau_j, time "
-                          "cost weight, control bounds, nominal control (problem.h).");
+                          "One phase: the system's mode it runs, running cost, steps n_j, "
+                          "duration tau_j, time cost weight, control bounds, nominal control "
+                          "(problem.h).");
   phase.def_readwrite("name", &Phase::name)
+      .def_readwrite("mode", &Phase::mode, "Index into the system's modes.")
       .def_readwrite("steps", &Phase::steps)
       .def_readwrite("duration", &Phase::duration)
       .def_readwrite("time_cost_weight", &Phase::time_cost_weight)
@@ -97,12 +321,14 @@ void BindProblem(py::module_& m) {
       .def_readwrite("control_upper", &Phase::control_upper)
       .def_readwrite("nominal_control", &Phase::nominal_control)
       .def_property_readonly("step_length", &Phase::step_length);
-  DefSharedField<Dynamics>(phase, "dynamics", &Phase::dynamics, "Required.");
   DefSharedField<RunningCost>(phase, "running_cost", &Phase::running_cost, "None: no cost.");
   DefKeywordInit(phase, {});
 
-  py::class_<Switch> sw(m, "Switch", "Between two phases: a jump and a via-point cost.");
-  DefSharedField<JumpMap>(sw, "jump", &Switch::jump, "None: identity.");
+  py::class_<Switch> sw(m, "Switch",
+                        "Between two phases: the system's transition (its jump) and a via-point "
+                        "cost.");
+  sw.def_readwrite("transition", &Switch::transition,
+                   "Index into the system's transitions; -1: the one between the two modes.");
   DefSharedField<PointCost>(sw, "via_cost", &Switch::via_cost, "None: none.");
   DefKeywordInit(sw, {});
 
@@ -113,8 +339,9 @@ void BindProblem(py::module_& m) {
 
   py::class_<HybridProblem> problem(
       m, "HybridProblem",
-      "Phases, the switches between them (len(phases) - 1), a terminal cost, the initial state "
-      "(problem.h). phases and switches are lists that refer to the problem's own.");
+      "A system, the phases (each a mode of it) and the switches between them (len(phases) - "
+      "1), a terminal cost, the initial state (problem.h). phases and switches are lists that "
+      "refer to the problem's own.");
   problem.def_readwrite("initial_state", &HybridProblem::initial_state)
       .def_readwrite("initial_time", &HybridProblem::initial_time)
       .def_readwrite("phases", &HybridProblem::phases)
@@ -124,7 +351,28 @@ void BindProblem(py::module_& m) {
       .def_property_readonly("total_steps", &HybridProblem::total_steps)
       .def("durations", &HybridProblem::durations)
       .def("set_durations", &HybridProblem::set_durations, py::arg("durations"))
-      .def("switch_times", &HybridProblem::switch_times, "T_1, ..., T_K, T_f.");
+      .def("switch_times", &HybridProblem::switch_times, "T_1, ..., T_K, T_f.")
+      .def(
+          "dynamics",
+          [](const HybridProblem& p, int phase_index) {
+            CheckPhaseMode(p, phase_index);
+            return std::const_pointer_cast<Dynamics>(p.mode(phase_index).dynamics);
+          },
+          py::arg("phase"), "The dynamics of phase `phase`'s mode.")
+      .def(
+          "transition_index",
+          [](const HybridProblem& p, int switch_index) {
+            if (!p.system) throw std::invalid_argument("problem has no system");
+            if (switch_index < 0 || switch_index >= static_cast<int>(p.switches.size())) {
+              throw std::invalid_argument("switch = " + std::to_string(switch_index) +
+                                          ": expected in [0, " + std::to_string(p.switches.size()) +
+                                          ")");
+            }
+            return p.transition_index(switch_index);
+          },
+          py::arg("switch"), "The system's transition at switch `switch`.");
+  DefSharedField<HybridSystem>(problem, "system", &HybridProblem::system,
+                               "Required: the modes and transitions (shared).");
   DefSharedField<PointCost>(problem, "terminal_cost", &HybridProblem::terminal_cost, "None: none.");
   DefKeywordInit(problem, {});
   m.def("clamp_to_bounds", &ClampToBounds, py::arg("phase"), py::arg("u"));
@@ -185,6 +433,128 @@ void BindProblem(py::module_& m) {
       },
       py::arg("controls"), py::arg("target"),
       "Each phase's controls moved onto the step counts of `target` (exact averages).");
+}
+
+void BindPolicy(py::module_& m) {
+  py::enum_<PolicyIndexing>(m, "PolicyIndexing", "What time into a phase means (policy.h).")
+      .value("TIME_IN_PHASE", PolicyIndexing::kTimeInPhase)
+      .value("TIME_SINCE_EVENT", PolicyIndexing::kTimeSinceEvent);
+  py::enum_<PastPhaseEnd>(m, "PastPhaseEnd", "The reference past a phase's end (policy.h).")
+      .value("HOLD", PastPhaseEnd::kHold)
+      .value("EXTRAPOLATE", PastPhaseEnd::kExtrapolate);
+
+  py::class_<PolicyOptions> options(m, "PolicyOptions",
+                                    "How a Policy is indexed and run; each field in policy.h.");
+  options.def_readwrite("indexing", &PolicyOptions::indexing)
+      .def_readwrite("past_end", &PolicyOptions::past_end)
+      .def_readwrite("cyclic", &PolicyOptions::cyclic)
+      .def_readwrite("feedback_scale", &PolicyOptions::feedback_scale)
+      .def_readwrite("ignored_states", &PolicyOptions::ignored_states,
+                     "States left out of the feedback (assign a list; the list read is a copy).");
+  DefKeywordInit(options, std::function<void(const PolicyOptions&)>(&CheckValid<PolicyOptions>));
+  DefIsValid(options);
+
+  py::class_<Policy>(m, "Policy", R"doc(
+u = u_ff,k + s L_k (x - x_ref,k), clamped into the phase's bounds (policy.h): the one feedback
+policy type of the optimizer's rollouts and the EventSimulator.
+
+Policy(problem, reference, gains, options=PolicyOptions()): `reference` a Trajectory of
+`problem`, gains per phase a (n_j, m, n) array (IlqrSolution.gains); ValueError with the C++
+message on sizes that do not match. IlqrSolution.make_policy(problem, options) builds the
+iLQR's own.)doc")
+      .def(py::init<>(), "An empty policy (no phases).")
+      .def(py::init([](const HybridProblem& problem, const Trajectory& reference, py::handle gains,
+                       const PolicyOptions& policy_options) {
+             return Policy(problem, reference, MatricesFromPython(gains, "gains"), policy_options);
+           }),
+           py::arg("problem"), py::arg("reference"), py::arg("gains"),
+           py::arg("options") = PolicyOptions{})
+      .def("control_at_step", &Policy::ControlAtStep, py::arg("phase"), py::arg("step"),
+           py::arg("x"), "u at step `step` of phase `phase`, as in a time-based rollout.")
+      .def("control_at_time", &Policy::ControlAtTime, py::arg("phase"), py::arg("time_in_phase"),
+           py::arg("x"), "u at time `time_in_phase` into phase `phase` (options.indexing).")
+      .def_property_readonly("phase_count", &Policy::phase_count)
+      .def("mode", &Policy::mode, py::arg("phase"))
+      .def("steps", &Policy::steps, py::arg("phase"))
+      .def("duration", &Policy::duration, py::arg("phase"))
+      .def("step_length", &Policy::step_length, py::arg("phase"))
+      .def("next_phase", &Policy::NextPhase, py::arg("phase"),
+           "phase + 1; after the last, 0 if cyclic, else -1.")
+      .def_property("options", &Policy::options, &Policy::set_options,
+                    "Assigning checks them (ValueError).")
+      .def(
+          "feedforward",
+          [](const Policy& p, int phase) {
+            const std::vector<Vector>& u = p.feedforward(phase);
+            return StackRows(u, u.empty() ? 0 : u.front().size());
+          },
+          py::arg("phase"), "(n_j, m): u_ff of each step.")
+      .def(
+          "reference",
+          [](const Policy& p, int phase) {
+            const std::vector<Vector>& x = p.reference(phase);
+            return StackRows(x, x.empty() ? 0 : x.front().size());
+          },
+          py::arg("phase"), "(n_j + 1, n): x_ref of each step.")
+      .def(
+          "gains", [](const Policy& p) { return StackMatrices(p.gains()); },
+          "Per phase a (n_j, m, n) array.")
+      .def("__copy__", [](const Policy& p) { return Policy(p); })
+      .def(
+          "__deepcopy__", [](const Policy& p, py::dict) { return Policy(p); }, py::arg("memo"));
+
+  py::class_<CycleEvents> events(m, "CycleEvents",
+                                 "How the phases of a cycle end on event-based dynamics, and how "
+                                 "it closes (periodic_gains.h).");
+  events.def_readwrite("switch_guard_gradients", &CycleEvents::switch_guard_gradients)
+      .def_readwrite("end_guard_gradient", &CycleEvents::end_guard_gradient)
+      .def_readwrite("closure_jacobian", &CycleEvents::closure_jacobian)
+      .def("time_based", &CycleEvents::TimeBased);
+  DefKeywordInit(events, {});
+  m.def("make_cycle_events", &MakeCycleEvents, py::arg("problem"), py::arg("cycle"),
+        py::arg("closing_transition") = -1,
+        "The cycle's events from the problem's system: guard gradients and the closing jump's "
+        "Jacobian at the nominal cycle.");
+
+  py::class_<PeriodicGainOptions> gain_options(m, "PeriodicGainOptions",
+                                               "The periodic gains' recursion (periodic_gains.h).");
+  gain_options.def_readwrite("max_cycles", &PeriodicGainOptions::max_cycles)
+      .def_readwrite("tolerance", &PeriodicGainOptions::tolerance)
+      .def_readwrite("bound_tolerance", &PeriodicGainOptions::bound_tolerance)
+      .def_readwrite("policy", &PeriodicGainOptions::policy);
+  DefKeywordInit(gain_options,
+                 std::function<void(const PeriodicGainOptions&)>(&CheckValid<PeriodicGainOptions>));
+  DefIsValid(gain_options);
+
+  py::class_<PeriodicGainSummary>(m, "PeriodicGainSummary", "How the periodic recursion ended.")
+      .def_readonly("converged", &PeriodicGainSummary::converged)
+      .def_readonly("cycles", &PeriodicGainSummary::cycles)
+      .def_readonly("relative_change", &PeriodicGainSummary::relative_change)
+      .def_readonly("start_hessian", &PeriodicGainSummary::start_hessian)
+      .def_readonly("message", &PeriodicGainSummary::message)
+      .def("brief_report", &PeriodicGainSummary::BriefReport);
+  m.def(
+      "compute_periodic_gains",
+      [](const HybridProblem& problem, const Trajectory& trajectory,
+         const Linearization& linearization, const CycleEvents& cycle_events,
+         const PeriodicGainOptions& gain_settings) {
+        Policy policy;
+        PeriodicGainSummary summary = ComputePeriodicGains(problem, trajectory, linearization,
+                                                           cycle_events, gain_settings, &policy);
+        return py::make_tuple(std::move(summary), std::move(policy));
+      },
+      py::arg("problem"), py::arg("trajectory"), py::arg("linearization"), py::arg("events"),
+      py::arg("options") = PeriodicGainOptions{},
+      "The periodic event-based gains of a cycle: (PeriodicGainSummary, Policy).");
+  m.def(
+      "closed_loop_cycle_map",
+      [](const HybridProblem& problem, const Trajectory& trajectory,
+         const Linearization& linearization, const CycleEvents& cycle_events, py::handle gains) {
+        return ClosedLoopCycleMap(problem, trajectory, linearization, cycle_events,
+                                  MatricesFromPython(gains, "gains"));
+      },
+      py::arg("problem"), py::arg("trajectory"), py::arg("linearization"), py::arg("events"),
+      py::arg("gains"), "The linearized closed-loop map dx_0 -> dx_0 of the next cycle.");
 }
 
 void BindIlqr(py::module_& m) {
@@ -263,9 +633,10 @@ void BindIlqr(py::module_& m) {
                              [](const IlqrSolution& s) {
                                return std::const_pointer_cast<Linearization>(s.linearization);
                              })
-      .def("control", &IlqrSolution::Control, py::arg("problem"), py::arg("phase"), py::arg("step"),
-           py::arg("x"),
-           "u_opt + L_opt (x - x_opt) at step `step` of `phase`, clamped into the bounds.")
+      .def("make_policy", &IlqrSolution::MakePolicy, py::arg("problem"),
+           py::arg("options") = PolicyOptions{},
+           "The locally optimal law u_opt + L_opt (x - x_opt) as a Policy of `problem` (the "
+           "problem solved).")
       .def("cost", &IlqrSolution::cost);
 
   m.def("regularized_hessian", &RegularizedHessian, py::arg("Quu"), py::arg("regularization"));
@@ -322,31 +693,31 @@ and runs on one thread. One solve at a time per object.)doc")
       },
       py::arg("problem"), py::arg("solver"),
       "The paper's individual optimization at fixed durations: plain iLQR on each phase.");
+  m.def(
+      "solve_individually",
+      [](const HybridProblem& problem, const Integrator& integrator, py::function phase_solver) {
+        // The callable runs with the GIL (it calls the bound solvers, which release it).
+        int phase = 0;
+        const PhaseSolver solve = [&](HybridProblem* sub, IlqrSolution* solution) {
+          const py::object result =
+              phase_solver(py::cast(sub, py::return_value_policy::reference), phase++);
+          const py::tuple pair = result.cast<py::tuple>();
+          if (pair.size() != 2) {
+            throw std::invalid_argument(
+                "solve_individually: phase_solver must return (IlqrSummary, IlqrSolution)");
+          }
+          *solution = pair[1].cast<IlqrSolution>();
+          return pair[0].cast<IlqrSummary>();
+        };
+        return SolveIndividually(problem, integrator, solve);
+      },
+      py::arg("problem"), py::arg("integrator"), py::arg("phase_solver"),
+      "The individual optimization with your own solve of each phase: phase_solver(subproblem, "
+      "j) -> (IlqrSummary, IlqrSolution), e.g. solver.solve(subproblem, [first_guess]); it may "
+      "change subproblem (its duration). The stitched rollout uses `integrator`.");
 }
 
 void BindEventSimulator(py::module_& m) {
-  py::enum_<CrossingDirection>(m, "CrossingDirection")
-      .value("RISING", CrossingDirection::kRising)
-      .value("FALLING", CrossingDirection::kFalling)
-      .value("EITHER", CrossingDirection::kEither);
-
-  py::class_<SimulatedMode> mode(m, "SimulatedMode", "A mode of the event simulator.");
-  mode.def_readwrite("name", &SimulatedMode::name);
-  DefSharedField<Dynamics>(mode, "dynamics", &SimulatedMode::dynamics, "Required.");
-  DefKeywordInit(mode, {});
-
-  py::class_<ModeTransition> transition(
-      m, "ModeTransition",
-      "from_mode -> to_mode when guard(x) crosses zero in `direction`, then x+ = reset(x-).");
-  transition.def_readwrite("name", &ModeTransition::name)
-      .def_readwrite("from_mode", &ModeTransition::from_mode)
-      .def_readwrite("to_mode", &ModeTransition::to_mode)
-      .def_readwrite("guard", &ModeTransition::guard)
-      .def_readwrite("direction", &ModeTransition::direction)
-      .def_readwrite("completes_cycle", &ModeTransition::completes_cycle);
-  DefSharedField<JumpMap>(transition, "reset", &ModeTransition::reset, "None: identity.");
-  DefKeywordInit(transition, {});
-
   py::class_<ForcePulse> pulse(m, "ForcePulse", "A constant force on [start, start + duration).");
   pulse.def_readwrite("start", &ForcePulse::start)
       .def_readwrite("duration", &ForcePulse::duration)
@@ -371,6 +742,7 @@ void BindEventSimulator(py::module_& m) {
       .def_readwrite("max_time", &EventSimulatorOptions::max_time)
       .def_readwrite("control_interval", &EventSimulatorOptions::control_interval)
       .def_readwrite("sample_interval", &EventSimulatorOptions::sample_interval)
+      .def_readwrite("record_event_samples", &EventSimulatorOptions::record_event_samples)
       .def_readwrite("max_events", &EventSimulatorOptions::max_events)
       .def_readwrite("max_internal_steps", &EventSimulatorOptions::max_internal_steps)
       .def_readwrite("max_step", &EventSimulatorOptions::max_step)
@@ -384,7 +756,8 @@ void BindEventSimulator(py::module_& m) {
       .value("FALL", SimulationTermination::kFall)
       .value("EVENT_LIMIT", SimulationTermination::kEventLimit)
       .value("NUMERICAL_FAILURE", SimulationTermination::kNumericalFailure)
-      .value("ZENO", SimulationTermination::kZeno);
+      .value("ZENO", SimulationTermination::kZeno)
+      .value("POLICY_MISMATCH", SimulationTermination::kPolicyMismatch);
   py::class_<SimulationEvent>(m, "SimulationEvent")
       .def_readonly("time", &SimulationEvent::time)
       .def_readonly("transition", &SimulationEvent::transition)
@@ -441,43 +814,92 @@ void BindEventSimulator(py::module_& m) {
       .def("brief_report", &SimulationResult::BriefReport);
 
   py::class_<EventSimulator>(m, "EventSimulator", R"doc(
-Event-based closed-loop simulation: modes, guarded transitions with resets, a zero-order-hold
-controller law(mode, time_in_mode, x) -> u (event_simulator.h). simulate() runs without the
-GIL when every mode is a C++ model (the Python callables take it for each call).)doc")
-      .def(py::init<std::vector<SimulatedMode>, std::vector<ModeTransition>,
-                    EventSimulatorOptions>(),
-           py::arg("modes"), py::arg("transitions"), py::arg("options") = EventSimulatorOptions{})
+Event-based closed-loop simulation of a HybridSystem (event_simulator.h): each transition fires
+when its guard crosses zero in its direction, then its jump; a zero-order-hold controller.
+
+EventSimulator(system, options=EventSimulatorOptions()): ValueError on invalid options, an
+invalid system or a transition without a guard.
+simulate(initial_mode, x0, law, disturbance=None, fall=None, t0=0.0): law(mode, time_in_mode,
+x) -> u, sampled every options.control_interval.
+simulate(x0, policy, disturbance=None, fall=None, t0=0.0, initial_phase=0): a Policy, sampled at
+the step of its current phase (policy.options.indexing decides what starts a phase).
+Both run without the GIL when every mode is a C++ model (Python callables -- laws, guards,
+disturbances, fall predicates -- take it for each call).)doc")
+      .def(py::init([](std::shared_ptr<HybridSystem> system, const EventSimulatorOptions& o) {
+             return EventSimulator(std::move(system), o);
+           }),
+           py::arg("system"), py::arg("options") = EventSimulatorOptions{})
+      .def(
+          "simulate",
+          [](const EventSimulator& s, const Vector& x0, const Policy& policy,
+             std::optional<Disturbance> push, const FallPredicate& fall, double t0,
+             int initial_phase) {
+            const bool python_model = HasPythonModel(&s.system());
+            SimulationResult result = [&] {
+              SolveScope scope(python_model);
+              return s.Simulate(x0, policy, push.value_or(Disturbance{}), fall, t0, initial_phase);
+            }();
+            if (python_model) RaisePendingInterrupt(ModelsOf(&s.system()));
+            return result;
+          },
+          py::arg("x0"), py::arg("policy"), py::arg("disturbance") = py::none(),
+          py::arg("fall") = py::none(), py::arg("t0") = 0.0, py::arg("initial_phase") = 0)
       .def(
           "simulate",
           [](const EventSimulator& s, int initial_mode, const Vector& x0,
              const EventControlLaw& law, std::optional<Disturbance> push, const FallPredicate& fall,
              double t0) {
             if (!law) throw std::invalid_argument("simulate: law is None");
-            bool python_model = false;
-            std::vector<const Dynamics*> models;
-            for (const SimulatedMode& simulated : s.modes()) {
-              python_model = python_model || IsPythonModel(simulated.dynamics.get());
-              models.push_back(simulated.dynamics.get());
-            }
+            const bool python_model = HasPythonModel(&s.system());
             SimulationResult result = [&] {
               SolveScope scope(python_model);
               return s.Simulate(initial_mode, x0, law, push.value_or(Disturbance{}), fall, t0);
             }();
-            if (python_model) RaisePendingInterrupt(models);
+            if (python_model) RaisePendingInterrupt(ModelsOf(&s.system()));
             return result;
           },
           py::arg("initial_mode"), py::arg("x0"), py::arg("law"),
           py::arg("disturbance") = py::none(), py::arg("fall") = py::none(), py::arg("t0") = 0.0)
-      .def_property_readonly("modes", &EventSimulator::modes)
-      .def_property_readonly("transitions", &EventSimulator::transitions)
+      .def_property_readonly("system",
+                             [](const EventSimulator& s) {
+                               return std::const_pointer_cast<HybridSystem>(s.shared_system());
+                             })
       .def_property_readonly("options", &EventSimulator::options);
+
+  py::class_<PolicyRun> run(m, "PolicyRun",
+                            "One run of simulate_policies: EventSimulator.simulate's arguments "
+                            "with its own options.");
+  run.def_readwrite("options", &PolicyRun::options)
+      .def_readwrite("x0", &PolicyRun::x0)
+      .def_readwrite("policy", &PolicyRun::policy)
+      .def_readwrite("disturbance", &PolicyRun::disturbance)
+      .def_readwrite("fall", &PolicyRun::fall)
+      .def_readwrite("t0", &PolicyRun::t0)
+      .def_readwrite("initial_phase", &PolicyRun::initial_phase);
+  DefKeywordInit(run, {});
+  m.def(
+      "simulate_policies",
+      [](std::shared_ptr<HybridSystem> system, const std::vector<PolicyRun>& runs, int threads) {
+        const bool python_model = HasPythonModel(system.get());
+        std::vector<SimulationResult> results = [&] {
+          SolveScope scope(python_model);
+          return SimulatePolicies(system, runs, python_model ? 1 : threads);
+        }();
+        if (python_model) RaisePendingInterrupt(ModelsOf(system.get()));
+        return results;
+      },
+      py::arg("system"), py::arg("runs"), py::arg("threads") = 1,
+      "Every run on `system` on up to `threads` threads (one with a Python model), the results "
+      "in the runs' order; without the GIL for C++ models.");
 }
 
 }  // namespace
 
 void BindHybrid(py::module_& m) {
   BindCostsAndJumps(m);
+  BindSystem(m);
   BindProblem(m);
+  BindPolicy(m);
   BindIlqr(m);
   BindEventSimulator(m);
 }

@@ -1,10 +1,13 @@
 // models/: the paper's three examples, their parameter structs and problem constructors.
 #include <memory>
 
+#include "hybrid/ilqr.h"
 #include "models/brachiation.h"
 #include "models/hopper.h"
+#include "models/hopper_analysis.h"
 #include "models/linear_switching.h"
 #include "python/binding_support.h"
+#include "python/python_dynamics.h"
 
 namespace multiphase {
 namespace python {
@@ -43,6 +46,11 @@ void BindLinearSwitching(py::module_& m) {
       .def("validate", &LinearSwitchingParameters::Validate);
   DefKeywordInit(p, std::function<void(const LinearSwitchingParameters&)>(
                         [](const LinearSwitchingParameters& v) { v.Validate(); }));
+  m.def(
+      "make_linear_switching_system",
+      [](const LinearSwitchingParameters& v) { return Mutable(MakeLinearSwitchingSystem(v)); },
+      py::arg("parameters") = LinearSwitchingParameters{},
+      "Modes 1..3 (indices 0..2) and transitions 1 -> 2, 2 -> 3 with the jump Gamma and no guard.");
   m.def("make_linear_switching_problem", &MakeLinearSwitchingProblem,
         py::arg("parameters") = LinearSwitchingParameters{},
         "The three-phase problem of Table I; each phase gets round(duration / step) steps.");
@@ -117,6 +125,11 @@ void BindBrachiation(py::module_& m) {
   m.def(
       "make_brachiation_grasp_jump", [] { return Mutable(MakeBrachiationGraspJump()); },
       "The grasp (37)-(38) as an AffineJump.");
+  m.def(
+      "make_brachiation_system",
+      [](const BrachiationParameters& v) { return Mutable(MakeBrachiationSystem(v)); },
+      py::arg("parameters") = BrachiationParameters{},
+      "Modes 1 and 2 (indices 0, 1) and the grasp from each to the other; no guards.");
   m.def("make_brachiation_problem", &MakeBrachiationProblem,
         py::arg("parameters") = BrachiationParameters{},
         py::arg("task") = BrachiationTaskParameters{});
@@ -208,6 +221,19 @@ void BindHopper(py::module_& m) {
       py::arg("params") = HopperParameters{}, py::arg("task") = HopperTaskParameters{},
       py::arg("initial") = py::none(),
       "One cycle: flight then stance, from `initial` (default: the passive initial condition).");
+  m.def(
+      "make_hopper_system", [](const HopperParameters& v) { return Mutable(MakeHopperSystem(v)); },
+      py::arg("params") = HopperParameters{},
+      "Modes flight, stance (HOPPER_FLIGHT, HOPPER_STANCE); transitions touchdown, lift-off "
+      "(HOPPER_TOUCHDOWN, HOPPER_LIFTOFF; lift-off completes a cycle).");
+  m.def(
+      "make_hopper_touchdown_guard",
+      [](const HopperParameters& v) { return Mutable(MakeHopperTouchdownGuard(v)); },
+      py::arg("params") = HopperParameters{}, "y_foot = y - r0 cos th (falls through 0).");
+  m.def(
+      "make_hopper_liftoff_guard",
+      [](const HopperParameters& v) { return Mutable(MakeHopperLiftoffGuard(v)); },
+      py::arg("params") = HopperParameters{}, "r - r0 (rises through 0).");
   m.def("make_hopper_simulator", &MakeHopperSimulator, py::arg("params") = HopperParameters{},
         py::arg("options") = EventSimulatorOptions{},
         "The event-based hopper: modes flight, stance; transitions touchdown, lift-off.");
@@ -228,10 +254,147 @@ void BindHopper(py::module_& m) {
         py::arg("limits") = HopperFallLimits{}, "fall(mode, t, x) -> bool.");
   m.def("make_hopper_push_input_map", &MakeHopperPushInputMap, py::arg("params"),
         "input_map(mode, x, force) -> the xdot term of a horizontal push.");
+  m.def(
+      "hopper_push_term",
+      [](const HopperParameters& v, int mode, const Vector& x, double force_x) {
+        return HopperPushTerm(v, mode, x, force_x);
+      },
+      py::arg("params"), py::arg("mode"), py::arg("x"), py::arg("force_x"),
+      "The xdot term of a horizontal push F_x on the centre of mass.");
   m.attr("HOPPER_FLIGHT") = static_cast<int>(kHopperFlight);
   m.attr("HOPPER_STANCE") = static_cast<int>(kHopperStance);
   m.attr("HOPPER_TOUCHDOWN") = static_cast<int>(kHopperTouchdown);
   m.attr("HOPPER_LIFTOFF") = static_cast<int>(kHopperLiftoff);
+}
+
+void BindHopperAnalysis(py::module_& m) {
+  m.def(
+      "simulate_passive_hopper",
+      [](std::shared_ptr<HybridSystem> system, const HopperInitialCondition& initial,
+         const EventSimulatorOptions& options, double duration) {
+        const bool python_model = HasPythonModel(system.get());
+        SimulationResult result = [&] {
+          SolveScope scope(python_model);
+          return SimulatePassiveHopper(system, initial, options, duration);
+        }();
+        if (python_model) RaisePendingInterrupt(ModelsOf(system.get()));
+        return result;
+      },
+      py::arg("system"), py::arg("initial"), py::arg("options") = EventSimulatorOptions{},
+      py::arg("duration") = 60.0,
+      "The unpowered gait from the lift-off state, its nominal control held, until `duration` "
+      "or a fall.");
+  m.def("hopper_paper_pushes", &HopperPaperPushes, py::arg("params") = HopperParameters{},
+        py::arg("scale") = 1.0, "+150 N at 1.0 s and -250 N at 2.0 s, 50 ms each, times scale.");
+
+  py::class_<HopperRunMetrics>(m, "HopperRunMetrics", "What a hopper run did (hopper_analysis.h).")
+      .def_readonly("hops", &HopperRunMetrics::hops, "Lift-offs.")
+      .def_readonly("touchdowns", &HopperRunMetrics::touchdowns)
+      .def_readonly("liftoff_deviations", &HopperRunMetrics::liftoff_deviations)
+      .def_readonly("mean_speed", &HopperRunMetrics::mean_speed)
+      .def("__repr__", [](py::handle self) { return FieldsRepr(self); });
+  m.def("measure_hopper_run", &MeasureHopperRun, py::arg("run"), py::arg("x0"));
+  m.def("hopper_mean_speed", &HopperMeanSpeed, py::arg("run"), py::arg("t0"), py::arg("t1"),
+        "Forward speed over the whole cycles within [t0, t1]; NaN with fewer than two lift-offs.");
+  m.def("hopper_liftoff_radius", &HopperLiftoffRadius, py::arg("cycle_map"));
+
+  py::class_<HopperCycle> cycle_class(
+      m, "HopperCycle",
+      "A nominal cycle: its problem (with its durations), trajectory and "
+      "iLQR gains.");
+  cycle_class.def_readwrite("problem", &HopperCycle::problem)
+      .def_readwrite("trajectory", &HopperCycle::trajectory)
+      .def_property(
+          "gains", [](const HopperCycle& c) { return StackMatrices(c.gains); },
+          [](HopperCycle& c, py::handle gains) { c.gains = MatricesFromPython(gains, "gains"); },
+          "Per phase a (n_j, 4, 10) array.")
+      .def_static(
+          "of",
+          [](const HybridProblem& problem, const IlqrSolution& solution) {
+            return HopperCycle{problem, solution.trajectory, solution.gains};
+          },
+          py::arg("problem"), py::arg("solution"),
+          "The cycle of a solution (IlqrSolution, TemporalSolution.solution, "
+          "IndividualSolution.combined) of `problem`.");
+  DefKeywordInit(cycle_class, {});
+
+  py::enum_<HopperFeedback>(m, "HopperFeedback", "The feedback designs (hopper_analysis.h).")
+      .value("ONE_CYCLE", HopperFeedback::kOneCycle)
+      .value("PERIODIC", HopperFeedback::kPeriodic)
+      .value("PERIODIC_BRYSON", HopperFeedback::kPeriodicBryson);
+  m.def(
+      "hopper_feedback_name", [](HopperFeedback d) { return ToString(d); }, py::arg("design"),
+      "'one_cycle', 'periodic', 'periodic_bryson'.");
+
+  py::class_<HopperController> controller(m, "HopperController",
+                                          "A design's policy on the event-based dynamics and its "
+                                          "cycle-map radii.");
+  controller.def_readwrite("design", &HopperController::design)
+      .def_readwrite("policy", &HopperController::policy)
+      .def_readwrite("event_based_radius", &HopperController::event_based_radius)
+      .def_readwrite("time_based_radius", &HopperController::time_based_radius)
+      .def_readwrite("max_gain", &HopperController::max_gain)
+      .def_readwrite("max_x_gain", &HopperController::max_x_gain)
+      .def_readwrite("periodic", &HopperController::periodic);
+  m.def(
+      "design_hopper_controller",
+      [](HopperFeedback design, const HopperCycle& cycle, const HopperTaskParameters& task,
+         const Integrator& integrator, bool feed_back_x, int num_threads) {
+        const bool python_model = HasPythonModel(cycle.problem);
+        TrajectoryEvaluator evaluator(integrator, python_model ? 1 : num_threads);
+        HopperController result = [&] {
+          SolveScope scope(python_model);
+          return DesignHopperController(design, cycle, task, &evaluator, feed_back_x);
+        }();
+        if (python_model) RaisePendingInterrupt(cycle.problem);
+        return result;
+      },
+      py::arg("design"), py::arg("cycle"), py::arg("task"), py::arg("integrator"),
+      py::arg("feed_back_x") = false, py::arg("num_threads") = 1,
+      "Designs `design` on `cycle`, linearized with `integrator` (the one the cycle was "
+      "optimized with) on num_threads threads. RuntimeError if the linearization fails.");
+
+  py::class_<HopperRunOptions> run_options(m, "HopperRunOptions",
+                                           "How run_hopper_controllers runs (hopper_analysis.h).");
+  run_options.def_readwrite("simulator", &HopperRunOptions::simulator)
+      .def_readwrite("multicycle_time", &HopperRunOptions::multicycle_time)
+      .def_readwrite("push_time", &HopperRunOptions::push_time)
+      .def_readwrite("record_push_runs_fully", &HopperRunOptions::record_push_runs_fully)
+      .def_readwrite("gain_scan_cases", &HopperRunOptions::gain_scan_cases)
+      .def_readwrite("gain_scales", &HopperRunOptions::gain_scales)
+      .def_readwrite("push_scales", &HopperRunOptions::push_scales)
+      .def_readwrite("threads", &HopperRunOptions::threads);
+  DefKeywordInit(run_options,
+                 std::function<void(const HopperRunOptions&)>(&CheckValid<HopperRunOptions>));
+  DefIsValid(run_options);
+
+  py::class_<HopperRuns>(m, "HopperRuns",
+                         "The runs by design and case (dicts: multicycle[design][case], "
+                         "push[design][case], gain_scan[case][scale], "
+                         "push_scan[design][case][scale]), each a SimulationResult.")
+      .def_readonly("multicycle", &HopperRuns::multicycle)
+      .def_readonly("push", &HopperRuns::push)
+      .def_readonly("gain_scan", &HopperRuns::gain_scan)
+      .def_readonly("push_scan", &HopperRuns::push_scan);
+  m.def(
+      "run_hopper_controllers",
+      [](std::shared_ptr<HybridSystem> system, const HopperParameters& params,
+         const HopperControllers& controllers, const Vector& x0, const HopperRunOptions& options) {
+        const bool python_model = HasPythonModel(system.get());
+        HopperRunOptions o = options;
+        if (python_model) o.threads = 1;
+        HopperRuns runs = [&] {
+          SolveScope scope(python_model);
+          return RunHopperControllers(system, params, controllers, x0, o);
+        }();
+        if (python_model) RaisePendingInterrupt(ModelsOf(system.get()));
+        return runs;
+      },
+      py::arg("system"), py::arg("params"), py::arg("controllers"), py::arg("x0"),
+      py::arg("options") = HopperRunOptions{},
+      "Every controller ({design: {case: HopperController}}) from x0 for the multi-cycle time "
+      "and under the paper's pushes, and the scans, options.threads runs at a time, without "
+      "the GIL.");
 }
 
 }  // namespace
@@ -240,6 +403,7 @@ void BindModels(py::module_& m) {
   BindLinearSwitching(m);
   BindBrachiation(m);
   BindHopper(m);
+  BindHopperAnalysis(m);
 }
 
 }  // namespace python

@@ -143,12 +143,21 @@ bool IsPythonModel(const Dynamics* dynamics) {
   return dynamic_cast<const PythonDynamics*>(dynamics) != nullptr;
 }
 
-bool HasPythonModel(const HybridProblem& problem) {
-  for (const Phase& phase : problem.phases) {
-    if (IsPythonModel(phase.dynamics.get())) return true;
+std::vector<const Dynamics*> ModelsOf(const HybridSystem* system) {
+  std::vector<const Dynamics*> models;
+  if (system == nullptr) return models;
+  for (const Mode& mode : system->modes) models.push_back(mode.dynamics.get());
+  return models;
+}
+
+bool HasPythonModel(const HybridSystem* system) {
+  for (const Dynamics* d : ModelsOf(system)) {
+    if (IsPythonModel(d)) return true;
   }
   return false;
 }
+
+bool HasPythonModel(const HybridProblem& problem) { return HasPythonModel(problem.system.get()); }
 
 void RaisePendingInterrupt(const std::vector<const Dynamics*>& models) {
   std::shared_ptr<py::error_already_set> first;
@@ -162,9 +171,7 @@ void RaisePendingInterrupt(const std::vector<const Dynamics*>& models) {
 }
 
 void RaisePendingInterrupt(const HybridProblem& problem) {
-  std::vector<const Dynamics*> models;
-  for (const Phase& phase : problem.phases) models.push_back(phase.dynamics.get());
-  RaisePendingInterrupt(models);
+  RaisePendingInterrupt(ModelsOf(problem.system.get()));
 }
 
 void BindPythonDynamics(py::module_& m) {

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "hybrid/hybrid_system.h"
 #include "hybrid/problem.h"
 #include "integrators/dynamics.h"
 
@@ -63,10 +64,14 @@ class PythonModelError : public std::runtime_error {
 };
 
 bool IsPythonModel(const Dynamics* dynamics);
-// Whether a phase of the problem runs a PythonDynamics.
+// The models of a system's modes (none for a null system).
+std::vector<const Dynamics*> ModelsOf(const HybridSystem* system);
+// Whether a mode of the system (of the problem's system) is a PythonDynamics.
+bool HasPythonModel(const HybridSystem* system);
 bool HasPythonModel(const HybridProblem& problem);
 // Re-raises (as the original Python exception) an interrupt kept by one of these models, after
-// clearing every one's. Call with the GIL held, after the C++ call that used them.
+// clearing every one's. Call with the GIL held, after the C++ call that used them (for a
+// problem: its system's modes).
 void RaisePendingInterrupt(const std::vector<const Dynamics*>& models);
 void RaisePendingInterrupt(const HybridProblem& problem);
 

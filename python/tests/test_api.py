@@ -14,20 +14,29 @@ from conftest import build_dir
 
 def test_problem_from_python_equals_the_cpp_constructor():
     cpp = mp.make_linear_switching_problem()
-    phases = [mp.Phase(name=p.name, dynamics=mp.LinearOscillator(p.dynamics.stiffness),
-                       running_cost=mp.QuadraticRunningCost(np.zeros((2, 2)), np.zeros(2),
-                                                            0.1 * np.eye(1), np.zeros(1)),
-                       steps=p.steps, duration=p.duration) for p in cpp.phases]
+    system = mp.HybridSystem()
+    for k in (1.0, 2.0, 5.0):
+        system.add_mode("k = %g" % k, mp.LinearOscillator(k))
     jump = mp.AffineJump(np.diag([1.0, 0.5]), np.zeros(2))
-    switches = [mp.Switch(jump=jump, via_cost=mp.QuadraticPointCost(np.diag([500.0, 0.0]),
-                                                                     np.array([t, 0.0])))
+    for i in range(2):
+        system.add_transition(mp.Transition(from_mode=i, to_mode=i + 1, jump=jump))
+    cost = mp.QuadraticRunningCost(np.zeros((2, 2)), np.zeros(2), 0.1 * np.eye(1), np.zeros(1))
+    phases = [mp.Phase(name=p.name, mode=j, running_cost=cost, steps=p.steps, duration=p.duration)
+              for j, p in enumerate(cpp.phases)]
+    switches = [mp.Switch(via_cost=mp.QuadraticPointCost(np.diag([500.0, 0.0]),
+                                                         np.array([t, 0.0])))
                 for t in (2.0, 5.0)]
     terminal = mp.QuadraticPointCost(500.0 * np.eye(2), np.array([-5.0, 0.0]))
-    py = mp.HybridProblem(initial_state=np.zeros(2), phases=phases, switches=switches,
-                          terminal_cost=terminal)
+    py = mp.HybridProblem(system=system, initial_state=np.zeros(2), phases=phases,
+                          switches=switches, terminal_cost=terminal)
     py.validate()
+    assert [py.transition_index(j) for j in range(2)] == [0, 1]  # switch.transition = -1: found
     solver = mp.HybridIlqr(mp.make_integrator("euler"))
     assert solver.solve(py)[1].cost() == solver.solve(cpp)[1].cost()
+    # The C++ system builder gives the same modes and transitions.
+    built = mp.make_linear_switching_system()
+    assert built.mode_count == 3 and built.transition_count == 2
+    assert [t.from_mode for t in built.transitions] == [0, 1] and built.transitions[0].guard is None
 
 
 def test_phases_refer_to_the_problem_and_validation_names_the_fault():
@@ -49,8 +58,8 @@ def test_copies_are_independent_but_share_the_models():
     copy.phases[0].steps = 10
     copy.phases[0].duration = 2.0
     assert problem.phases[0].steps == 100 and problem.phases[0].duration == 1.0
-    assert copy.phases[0].dynamics is not None
-    assert copy.phases[0].dynamics.stiffness == problem.phases[0].dynamics.stiffness
+    assert copy.system is not None
+    assert copy.dynamics(0).stiffness == problem.dynamics(0).stiffness == 1.0
 
 
 def test_solution_arrays_and_warm_start():
@@ -64,9 +73,15 @@ def test_solution_arrays_and_warm_start():
     assert np.isclose(trajectory.cost.total(), solution.cost())
     assert np.isclose(sum(p.step_cost.sum() for p in trajectory.phases), trajectory.cost.running)
     assert np.array_equal(trajectory.final_state, trajectory.phases[2].x[-1])
-    # The feedback law at the optimal state is the optimal control.
+    # The feedback law at the optimal state is the optimal control; off it, the gains act.
+    policy = solution.make_policy(problem)
     x = trajectory.phases[1].x[10]
-    assert np.allclose(solution.control(problem, 1, 10, x), trajectory.phases[1].u[10])
+    assert np.allclose(policy.control_at_step(1, 10, x), trajectory.phases[1].u[10])
+    dx = np.array([0.01, -0.02])
+    assert np.allclose(policy.control_at_step(1, 10, x + dx),
+                       trajectory.phases[1].u[10] + solution.gains[1][10] @ dx)
+    assert policy.phase_count == 3 and policy.steps(1) == 100 and policy.mode(2) == 2
+    assert [g.shape for g in policy.gains()] == [(100, 1, 2)] * 3
     # A warm start from the solution converges at once to the same J.
     again, warm = solver.solve(problem, trajectory.controls())
     assert len(again.iterations) <= 2 and np.isclose(warm.cost(), solution.cost(), rtol=1e-12)
@@ -92,11 +107,17 @@ def test_step_returns_the_derivatives_of_the_euler_map():
 
 def test_brachiation_and_hopper_problems_build():
     problem = mp.make_brachiation_problem()
-    assert problem.phase_count == 4 and problem.phases[0].dynamics.state_size == 8
+    assert problem.phase_count == 4 and problem.dynamics(0).state_size == 8
+    assert [p.mode for p in problem.phases] == [0, 1, 0, 1]
     guess = mp.brachiation_guess_controls(problem.phases[0], 0, problem.initial_state)
     assert guess.shape == (problem.phases[0].steps, 2)
+    assert mp.make_brachiation_system().transition_count == 2
     hopper = mp.make_hopper_problem()
-    assert hopper.phase_count == 2 and isinstance(hopper.phases[0].dynamics, mp.HopperFlight)
+    assert hopper.phase_count == 2 and isinstance(hopper.dynamics(0), mp.HopperFlight)
+    assert isinstance(hopper.dynamics(1), mp.HopperStance)
+    system = mp.make_hopper_system()
+    assert system.transitions[mp.HOPPER_LIFTOFF].completes_cycle
+    assert system.transitions[mp.HOPPER_TOUCHDOWN].direction == mp.CrossingDirection.FALLING
 
 
 def test_hopper_event_simulation():
@@ -119,11 +140,13 @@ def test_hopper_event_simulation():
 def test_event_simulation_of_a_python_model():
     g, h0 = 9.81, 1.0
     ball = mp.PythonDynamics(lambda x, u: np.array([x[1], -g]), 2, 1)
-    bounce = mp.ModeTransition(name="bounce", from_mode=0, to_mode=0,
-                               guard=lambda x: x[0], direction=mp.CrossingDirection.FALLING,
-                               reset=mp.AffineJump(np.diag([1.0, -0.8]), np.zeros(2)),
-                               completes_cycle=True)
-    simulator = mp.EventSimulator([mp.SimulatedMode(name="flight", dynamics=ball)], [bounce],
+    bounce = mp.Transition(name="bounce", from_mode=0, to_mode=0,
+                           guard=mp.PythonGuard(lambda x: x[0], 2),
+                           direction=mp.CrossingDirection.FALLING,
+                           jump=mp.AffineJump(np.diag([1.0, -0.8]), np.zeros(2)),
+                           completes_cycle=True)
+    system = mp.HybridSystem(modes=[mp.Mode(name="flight", dynamics=ball)], transitions=[bounce])
+    simulator = mp.EventSimulator(system,
                                   mp.EventSimulatorOptions(max_time=1.0, control_interval=0.01))
     result = simulator.simulate(0, np.array([h0, 0.0]), lambda mode, t, x: np.zeros(1))
     assert result.completed_cycles == 1

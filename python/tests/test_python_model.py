@@ -1,4 +1,5 @@
 """PythonDynamics: a model written in Python against the same model in C++, exceptions, threads."""
+import copy
 import threading
 import time
 
@@ -22,9 +23,13 @@ def oscillator(k, with_jacobian=True):
 
 
 def with_dynamics(problem, make):
-    """The problem with each phase's C++ model replaced by make(stiffness)."""
-    for phase in problem.phases:
-        phase.dynamics = make(phase.dynamics.stiffness)
+    """The problem on a copy of its system with each mode's C++ model replaced by
+    make(stiffness) (the system itself is shared: changed in place, it would change every
+    problem built on it)."""
+    system = copy.copy(problem.system)
+    for mode in system.modes:
+        mode.dynamics = make(mode.dynamics.stiffness)
+    problem.system = system
     return problem
 
 
@@ -147,9 +152,7 @@ def test_a_python_model_runs_on_one_thread_with_any_num_threads():
         calls.add(threading.get_ident())
         return np.array([x[1], -x[0] + u[0]])
 
-    problem = table1(0.01)
-    for phase in problem.phases:
-        phase.dynamics = mp.PythonDynamics(f, 2, 1)
+    problem = with_dynamics(table1(0.01), lambda k: mp.PythonDynamics(f, 2, 1))
     two = mp.HybridIlqr(mp.make_integrator("euler"), num_threads=2)
     one = mp.HybridIlqr(mp.make_integrator("euler"), num_threads=1)
     s2, a = two.solve(problem)
