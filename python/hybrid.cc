@@ -224,8 +224,8 @@ void BindSystem(py::module_& m) {
 A guard written in Python: g(x) -> float on a state of n entries, and gradient(x) -> a 1-D
 array of n floats (None: central differences of g, as PythonDynamics). A result of the wrong
 shape or size is a ValueError naming it (the simulator rethrows it); an exception raised by g
-is a RuntimeError naming it (inside a simulation: a NUMERICAL_FAILURE with its message). Each
-call takes the GIL.)doc")
+is a RuntimeError naming it (one raised inside CVODES's root finding ends the run as a
+NUMERICAL_FAILURE with that message instead). Each call takes the GIL.)doc")
       .def(py::init<py::object, int, py::object>(), py::arg("g"), py::arg("n"),
            py::arg("gradient") = py::none())
       .def_property_readonly("has_gradient", &PythonGuard::has_gradient);
