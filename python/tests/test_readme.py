@@ -14,3 +14,13 @@ def test_readme_snippet_solves():
                          text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.startswith("iLQR: CONVERGENCE")
+
+
+def test_readme_replay_snippet_runs_and_replays():
+    readme = (pathlib.Path(__file__).resolve().parents[2] / "README.md").read_text()
+    (code,) = re.findall(r"```python\n(import numpy as np, multiphase as mp\n.*?)```", readme, re.S)
+    namespace = {}
+    exec(compile(code, "README.md", "exec"), namespace)  # prints T, the event time, the end
+    T, run = namespace["T"], namespace["run"]
+    assert len(run.events) == 1 and abs(run.events[0].time - T[0]) < 1e-3
+    assert max(abs(run.final_state)) < 1e-2
