@@ -23,6 +23,7 @@ void BindIntegrators(py::module_& m) {
             CheckSize("control u", u.size(), d.control_size());
             Vector f;
             Matrix fx, fu;
+            SizeDynamicsOutput(x.size(), u.size(), &f, &fx, &fu);  // outputs arrive sized
             try {
               d.Evaluate(x, u, &f, &fx, &fu);
             } catch (const PythonModelError& e) {
@@ -46,6 +47,7 @@ void BindIntegrators(py::module_& m) {
             double l = 0.0;
             Vector lx, lu;
             Matrix lxx, lux, luu;
+            SizeRunningCostOutput(x.size(), u.size(), &lx, &lu, &lxx, &lux, &luu);
             c.Evaluate(x, u, &l, &lx, &lu, &lxx, &lux, &luu);
             CheckRunningCostOutput(c, &lx, &lu, &lxx, &lux, &luu);
             return py::make_tuple(l, lx, lu, lxx, lux, luu);

@@ -72,15 +72,15 @@ PythonDynamics::~PythonDynamics() {
   jacobian_ = py::object();
 }
 
-Vector PythonDynamics::CallF(const Vector& x, const Vector& u) const {
+Vector PythonDynamics::CallF(const ConstVectorRef& x, const ConstVectorRef& u) const {
   // Fresh arrays on every call: the callable may keep them.
   const py::object result = f_(Array(n_, x.data()), Array(m_, u.data()));
   const Array a = AsArray(result, 1, "f(x, u)", "a 1-D array of n floats");
   return Eigen::Map<const Vector>(a.data(), a.shape(0));
 }
 
-void PythonDynamics::Evaluate(const Vector& x, const Vector& u, Vector* f, Matrix* fx,
-                              Matrix* fu) const {
+void PythonDynamics::Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, Vector* f,
+                              Matrix* fx, Matrix* fu) const {
   py::gil_scoped_acquire gil;
   if (interrupt_) {
     throw std::runtime_error("PythonDynamics: interrupted (" +
@@ -143,12 +143,21 @@ bool IsPythonModel(const Dynamics* dynamics) {
   return dynamic_cast<const PythonDynamics*>(dynamics) != nullptr;
 }
 
-bool HasPythonModel(const HybridProblem& problem) {
-  for (const Phase& phase : problem.phases) {
-    if (IsPythonModel(phase.dynamics.get())) return true;
+std::vector<const Dynamics*> ModelsOf(const HybridSystem* system) {
+  std::vector<const Dynamics*> models;
+  if (system == nullptr) return models;
+  for (const Mode& mode : system->modes) models.push_back(mode.dynamics.get());
+  return models;
+}
+
+bool HasPythonModel(const HybridSystem* system) {
+  for (const Dynamics* d : ModelsOf(system)) {
+    if (IsPythonModel(d)) return true;
   }
   return false;
 }
+
+bool HasPythonModel(const HybridProblem& problem) { return HasPythonModel(problem.system.get()); }
 
 void RaisePendingInterrupt(const std::vector<const Dynamics*>& models) {
   std::shared_ptr<py::error_already_set> first;
@@ -162,9 +171,7 @@ void RaisePendingInterrupt(const std::vector<const Dynamics*>& models) {
 }
 
 void RaisePendingInterrupt(const HybridProblem& problem) {
-  std::vector<const Dynamics*> models;
-  for (const Phase& phase : problem.phases) models.push_back(phase.dynamics.get());
-  RaisePendingInterrupt(models);
+  RaisePendingInterrupt(ModelsOf(problem.system.get()));
 }
 
 void BindPythonDynamics(py::module_& m) {

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "hybrid/hybrid_system.h"
 #include "hybrid/problem.h"
 #include "integrators/dynamics.h"
 
@@ -38,13 +39,14 @@ class PythonDynamics final : public Dynamics {
   // every later call fails at once without calling Python, so that the solve ends quickly, and
   // the binding that ran it re-raises the interrupt (RaisePendingInterrupt). Otherwise Ctrl-C
   // would fail one trial rollout and the solve would go on.
-  void Evaluate(const Vector& x, const Vector& u, Vector* f, Matrix* fx, Matrix* fu) const override;
+  void Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, Vector* f, Matrix* fx,
+                Matrix* fu) const override;
 
   // The kept interrupt, cleared (null if none). Call with the GIL held.
   std::shared_ptr<py::error_already_set> TakeInterrupt() const;
 
  private:
-  Vector CallF(const Vector& x, const Vector& u) const;
+  Vector CallF(const ConstVectorRef& x, const ConstVectorRef& u) const;
 
   py::object f_, jacobian_;
   int n_, m_;
@@ -63,10 +65,14 @@ class PythonModelError : public std::runtime_error {
 };
 
 bool IsPythonModel(const Dynamics* dynamics);
-// Whether a phase of the problem runs a PythonDynamics.
+// The models of a system's modes (none for a null system).
+std::vector<const Dynamics*> ModelsOf(const HybridSystem* system);
+// Whether a mode of the system (of the problem's system) is a PythonDynamics.
+bool HasPythonModel(const HybridSystem* system);
 bool HasPythonModel(const HybridProblem& problem);
 // Re-raises (as the original Python exception) an interrupt kept by one of these models, after
-// clearing every one's. Call with the GIL held, after the C++ call that used them.
+// clearing every one's. Call with the GIL held, after the C++ call that used them (for a
+// problem: its system's modes).
 void RaisePendingInterrupt(const std::vector<const Dynamics*>& models);
 void RaisePendingInterrupt(const HybridProblem& problem);
 
