@@ -7,11 +7,13 @@
 // grid too (u is held over each step), so J* tends to the continuous-time optimum; its
 // reference is rk4 on the finest grid, halved once more. Tightening the tolerance of CVODES on
 // a fixed grid tends to the exact flow on that grid; its reference is cvodes_bdf at rtol 1e-12
-// on the same grid.
+// on the same grid. The references are solved after the sweeps, warm-started from the sweep's
+// most accurate point (see Main).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <map>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -328,25 +330,56 @@ int Main(int argc, char** argv) {
     IlqrOptions problem_ilqr = ilqr;
     if (c.tune_ilqr) c.tune_ilqr(&problem_ilqr);
     Progress(kStudy, c.name + ": " + c.description);
-    // Every solve starts from one seed, rk4 on the coarsest grid, so that all of them (and the
-    // references) find the same local optimum.
+    // Every solve starts from one seed, rk4 on the coarsest grid, so that all of them find the
+    // same local optimum.
     IntegratorOptions tight;
     tight.rtol = 1e-12;
     tight.atol = 1e-14;
     Progress(kStudy, c.name + ": seed rk4 at step " + FormatNumber(c.steps.front()));
     const Measurement seed = Solve(c, "rk4", tight, c.steps.front(), problem_ilqr, nullptr);
-    const double finest = c.steps.back() / 2;
-    Progress(kStudy, c.name + ": reference rk4 at step " + FormatNumber(finest));
-    const Measurement step_reference = Solve(c, "rk4", tight, finest, problem_ilqr, &seed);
-    Progress(kStudy,
-             c.name + ": reference cvodes_bdf at rtol 1e-12, step " + FormatNumber(c.cvodes_step));
-    const Measurement tolerance_reference =
-        Solve(c, "cvodes_bdf", tight, c.cvodes_step, problem_ilqr, &seed);
     // Work-precision on one discretized problem: rk4 on the tolerance study's grid, against the
     // same reference as CVODES (the exact flow on that grid).
     Progress(kStudy,
              c.name + ": rk4 on the tolerance study's grid, step " + FormatNumber(c.cvodes_step));
     const Measurement grid_rk4 = Solve(c, "rk4", tight, c.cvodes_step, problem_ilqr, &seed);
+    // The sweeps, each point from the seed (their wall times are the work-precision data).
+    std::map<std::string, std::vector<Measurement>> sweeps;
+    for (const std::string& name : options.integrators) {
+      const bool fixed_step = name == "euler" || name == "rk4";
+      for (size_t i = 0; i < (fixed_step ? c.steps.size() : tolerances.size()); ++i) {
+        IntegratorOptions o = options.integrator_options;
+        double step = c.cvodes_step;
+        if (fixed_step) {
+          step = c.steps[i];
+        } else {
+          o.rtol = tolerances[i];
+          o.atol = tolerances[i] * 1e-2;
+        }
+        Measurement m = Solve(c, name, o, step, problem_ilqr, &seed);
+        m.setting = fixed_step ? step : tolerances[i];
+        Progress(kStudy, c.name + " " + name + (fixed_step ? " step " : " rtol ") +
+                             FormatNumber(m.setting) + ": J " + FormatNumber(m.J) + ", " +
+                             FormatNumber(m.wall_time) + " s");
+        sweeps[name].push_back(std::move(m));
+      }
+    }
+    // The references, after the sweeps: each warm-started from the most accurate point of its
+    // sweep (rk4 on the finest grid, cvodes_bdf at the tightest tolerance; the seed if that
+    // integrator did not run), the same local optimum a few iterations away. From the seed,
+    // brachiation's cvodes_bdf reference at rtol 1e-12 alone took several minutes of CPU, more
+    // than all its sweeps together. A reference's J moves only within its solve's tolerance.
+    const double finest = c.steps.back() / 2;
+    const Measurement* step_warm = sweeps.count("rk4") ? &sweeps["rk4"].back() : &seed;
+    const Measurement* tolerance_warm =
+        sweeps.count("cvodes_bdf") ? &sweeps["cvodes_bdf"].back() : &seed;
+    Progress(kStudy, c.name + ": reference rk4 at step " + FormatNumber(finest) +
+                         (step_warm == &seed ? ", from the seed" : ", from the finest rk4"));
+    const Measurement step_reference = Solve(c, "rk4", tight, finest, problem_ilqr, step_warm);
+    Progress(kStudy,
+             c.name + ": reference cvodes_bdf at rtol 1e-12, step " + FormatNumber(c.cvodes_step) +
+                 (tolerance_warm == &seed ? ", from the seed" : ", from the tightest cvodes_bdf"));
+    const Measurement tolerance_reference =
+        Solve(c, "cvodes_bdf", tight, c.cvodes_step, problem_ilqr, tolerance_warm);
     const double grid_rk4_error = std::abs(grid_rk4.J - tolerance_reference.J);
     {
       std::string T;
@@ -367,25 +400,13 @@ int Main(int argc, char** argv) {
                  {"J", tolerance_reference.J}});
     for (const std::string& name : options.integrators) {
       const bool fixed_step = name == "euler" || name == "rk4";
-      std::vector<Measurement> ms;
+      const std::vector<Measurement>& ms = sweeps[name];
       std::vector<double> settings, errors, times, T_errors;
       const Measurement& reference = fixed_step ? step_reference : tolerance_reference;
-      for (size_t i = 0; i < (fixed_step ? c.steps.size() : tolerances.size()); ++i) {
-        IntegratorOptions o = options.integrator_options;
-        double step = c.cvodes_step;
-        if (fixed_step) {
-          step = c.steps[i];
-        } else {
-          o.rtol = tolerances[i];
-          o.atol = tolerances[i] * 1e-2;
-        }
-        Measurement m = Solve(c, name, o, step, problem_ilqr, &seed);
-        m.setting = fixed_step ? step : tolerances[i];
+      for (const Measurement& m : ms) {
         const double error = std::abs(m.J - reference.J);
         Progress(kStudy, c.name + " " + name + (fixed_step ? " step " : " rtol ") +
-                             FormatNumber(m.setting) + ": J " + FormatNumber(m.J) +
-                             ", |J - J_ref| " + FormatNumber(error) + ", " +
-                             FormatNumber(m.wall_time) + " s");
+                             FormatNumber(m.setting) + ": |J - J_ref| " + FormatNumber(error));
         std::string T;
         for (int k = 0; k < m.T.size(); ++k) T += (k ? ";" : "") + Cell(m.T[k]);
         csv->Row({c.name, name, fixed_step ? "step" : "rtol", Cell(m.setting), Cell(m.J),
@@ -395,7 +416,6 @@ int Main(int argc, char** argv) {
         errors.push_back(error);
         times.push_back(m.wall_time);
         T_errors.push_back((m.T - reference.T).cwiseAbs().maxCoeff());
-        ms.push_back(std::move(m));
       }
       results.Set(id + ".settings", name, settings);
       results.Set(id + ".J", name, Column(ms, &Measurement::J));
