@@ -260,29 +260,38 @@ void AddNotes(ResultFile* results, const std::vector<std::string>& integrators) 
                    start);
 }
 
-int Main(int argc, char** argv) {
-  namespace po = boost::program_options;
-  const auto study_start = Clock::now();
+struct BrachiationStudyOptions {
+  StudyOptions common;
+  double fine_dt = 0.0;  // Euler's and RK4's step (--dt, else the task's nominal step)
   double coarse_dt = 0.01, min_duration = 0.2, learning_rate = 5e-3;
   double ilqr_tolerance = 3e-6;
   int outer_iterations = 40, ilqr_iterations = 300;
-  std::string method_name = "gradient_descent";
+  TemporalMethod method = TemporalMethod::kGradientDescent;
   BrachiationFirstGuess guess;
+};
+
+// False after --help. Throws std::invalid_argument on bad values; every option is checked
+// here, before the first solve (not after the Euler run).
+bool ParseBrachiationOptions(int argc, char** argv, const BrachiationTaskParameters& nominal_task,
+                             BrachiationStudyOptions* o) {
+  namespace po = boost::program_options;
+  std::string method_name = "gradient_descent";
+  BrachiationFirstGuess& guess = o->guess;
   po::options_description extra("Brachiation options");
   extra.add_options()(
-      "coarse-dt", po::value<double>(&coarse_dt)->default_value(coarse_dt),
+      "coarse-dt", po::value<double>(&o->coarse_dt)->default_value(o->coarse_dt),
       "control step of the adaptive integrators (cvodes_*), s; --dt sets Euler's and RK4's")(
       "temporal-method", po::value<std::string>(&method_name)->default_value(method_name),
       "time optimization: gradient_descent (the paper's (28)) or lbfgs (Ceres)")(
-      "learning-rate", po::value<double>(&learning_rate)->default_value(learning_rate),
+      "learning-rate", po::value<double>(&o->learning_rate)->default_value(o->learning_rate),
       "eta of the paper's gradient descent on beta (28)")(
-      "outer-iterations", po::value<int>(&outer_iterations)->default_value(outer_iterations),
+      "outer-iterations", po::value<int>(&o->outer_iterations)->default_value(o->outer_iterations),
       "iteration limit of the time optimization")(
-      "ilqr-tolerance", po::value<double>(&ilqr_tolerance)->default_value(ilqr_tolerance),
+      "ilqr-tolerance", po::value<double>(&o->ilqr_tolerance)->default_value(o->ilqr_tolerance),
       "iLQR stops when an accepted step changes J by less than this times J")(
-      "ilqr-iterations", po::value<int>(&ilqr_iterations)->default_value(ilqr_iterations),
+      "ilqr-iterations", po::value<int>(&o->ilqr_iterations)->default_value(o->ilqr_iterations),
       "iteration limit of each iLQR solve")(
-      "min-duration", po::value<double>(&min_duration)->default_value(min_duration),
+      "min-duration", po::value<double>(&o->min_duration)->default_value(o->min_duration),
       "lbfgs: lower bound on each phase duration, s")(
       "pump-amplitude",
       po::value<double>(&guess.pump_amplitude)->default_value(guess.pump_amplitude),
@@ -293,23 +302,22 @@ int Main(int argc, char** argv) {
       "pump-pretension",
       po::value<double>(&guess.pump_pretension)->default_value(guess.pump_pretension),
       "first guess: qm2 command during the swing-up, rad");
-  StudyOptions options;
-  if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "cvodes_bdf"}, &extra, &options)) return 0;
+  StudyOptions& options = o->common;
+  if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "cvodes_bdf"}, &extra, &options))
+    return false;
   if (method_name != "gradient_descent" && method_name != "lbfgs")
     throw std::invalid_argument("--temporal-method '" + method_name +
                                 "': expected gradient_descent or lbfgs");
-  const TemporalMethod method =
-      method_name == "lbfgs" ? TemporalMethod::kLbfgs : TemporalMethod::kGradientDescent;
-  if (!(coarse_dt > 0))
-    throw std::invalid_argument("--coarse-dt = " + FormatNumber(coarse_dt) + ": must be > 0");
-  // Every option is checked here, before the first solve: not after the Euler run.
-  RequirePositive("--learning-rate", learning_rate);
-  RequireAtLeastOne("--outer-iterations", outer_iterations);
-  RequireNonNegative("--ilqr-tolerance", ilqr_tolerance);
-  RequireAtLeastOne("--ilqr-iterations", ilqr_iterations);
-  RequirePositive("--min-duration", min_duration);
-  if (method != TemporalMethod::kLbfgs && options.given.count("min-duration")) {
-    throw std::invalid_argument("--min-duration = " + FormatNumber(min_duration) +
+  o->method = method_name == "lbfgs" ? TemporalMethod::kLbfgs : TemporalMethod::kGradientDescent;
+  if (!(o->coarse_dt > 0))
+    throw std::invalid_argument("--coarse-dt = " + FormatNumber(o->coarse_dt) + ": must be > 0");
+  RequirePositive("--learning-rate", o->learning_rate);
+  RequireAtLeastOne("--outer-iterations", o->outer_iterations);
+  RequireNonNegative("--ilqr-tolerance", o->ilqr_tolerance);
+  RequireAtLeastOne("--ilqr-iterations", o->ilqr_iterations);
+  RequirePositive("--min-duration", o->min_duration);
+  if (o->method != TemporalMethod::kLbfgs && options.given.count("min-duration")) {
+    throw std::invalid_argument("--min-duration = " + FormatNumber(o->min_duration) +
                                 ": applies only to --temporal-method lbfgs (the paper's gradient "
                                 "descent takes no duration bounds)");
   }
@@ -326,62 +334,225 @@ int Main(int argc, char** argv) {
   std::string error;
   if (!options.integrator_options.IsValid(&error)) throw std::invalid_argument(error);
 
-  const BrachiationParameters parameters;
-  const BrachiationTaskParameters nominal_task;  // the ASSUMED weights
-  double fine_dt = options.dt > 0 ? options.dt : nominal_task.step;
+  o->fine_dt = options.dt > 0 ? options.dt : nominal_task.step;
   if (options.quick) {
-    fine_dt = std::max(fine_dt, 5e-3);
-    coarse_dt = std::max(coarse_dt, 0.025);
-    outer_iterations = std::min(outer_iterations, 2);
-    ilqr_iterations = std::min(ilqr_iterations, 25);
+    o->fine_dt = std::max(o->fine_dt, 5e-3);
+    o->coarse_dt = std::max(o->coarse_dt, 0.025);
+    o->outer_iterations = std::min(o->outer_iterations, 2);
+    o->ilqr_iterations = std::min(o->ilqr_iterations, 25);
   }
+  return true;
+}
 
-  ResultFile results(kStudy);
-  nlohmann::json assumed = {{"R1", ToJson(nominal_task.R1)},
-                            {"R2", nominal_task.R2},
-                            {"Q_Tj", ToJson(nominal_task.via_weights)},
-                            {"Q_Tf", ToJson(nominal_task.terminal_weights)},
-                            {"w_T", nominal_task.time_weight},
-                            {"x0", ToJson(nominal_task.initial_state)},
-                            {"nominal_step", nominal_task.step},
+// The ASSUMED values, the CVODES tolerances and the strategy, as results with their notes.
+void SetSetupResults(const BrachiationStudyOptions& o, const BrachiationTaskParameters& task,
+                     ResultFile* results) {
+  const BrachiationFirstGuess& guess = o.guess;
+  const IntegratorOptions& cvodes = o.common.integrator_options;
+  nlohmann::json assumed = {{"R1", ToJson(task.R1)},
+                            {"R2", task.R2},
+                            {"Q_Tj", ToJson(task.via_weights)},
+                            {"Q_Tf", ToJson(task.terminal_weights)},
+                            {"w_T", task.time_weight},
+                            {"x0", ToJson(task.initial_state)},
+                            {"nominal_step", task.step},
                             {"first_guess",
                              {{"swing_up", "qm1 = A sin(omega t), qm2 = c"},
                               {"A", guess.pump_amplitude},
                               {"omega", guess.pump_frequency},
                               {"c", guess.pump_pretension},
                               {"later_swings", "qm1 = qm1(0+) cos(pi t / tau), qm2 = qm2(0+)"}}}};
-  results.Set("brach.assumed", "all", assumed);
-  results.Set(
-      "brach.cvodes_tolerances", "all",
-      {{"rtol", options.integrator_options.rtol}, {"atol", options.integrator_options.atol}});
-  {
-    char text[512];
-    std::snprintf(
-        text, sizeof text,
-        "ASSUMED (docs/models.md Sec. 2), not published: R1 = diag(%g, %g), R2 = %g, Q_Tj = Q_Tf = "
-        "diag(%g, %g, %g, %g), w_T = %g, x0 = 0 (hanging at rest), nominal step %g s; first guess "
-        "qm1 = %g sin(%g t), qm2 = %g for the swing-up, qm1 = qm1(0+) cos(pi t/tau), qm2 = qm2(0+) "
-        "after",
-        nominal_task.R1[0], nominal_task.R1[1], nominal_task.R2, nominal_task.via_weights[0],
-        nominal_task.via_weights[1], nominal_task.via_weights[2], nominal_task.via_weights[3],
-        nominal_task.time_weight, nominal_task.step, guess.pump_amplitude, guess.pump_frequency,
-        guess.pump_pretension);
-    results.Set("brach.assumed", "note", text);
-  }
-  results.Set("brach.cvodes_tolerances", "note",
-              "rtol " + FormatNumber(options.integrator_options.rtol) + ", atol " +
-                  FormatNumber(options.integrator_options.atol));
+  results->Set("brach.assumed", "all", assumed);
+  results->Set("brach.cvodes_tolerances", "all", {{"rtol", cvodes.rtol}, {"atol", cvodes.atol}});
+  char text[512];
+  std::snprintf(
+      text, sizeof text,
+      "ASSUMED (docs/models.md Sec. 2), not published: R1 = diag(%g, %g), R2 = %g, Q_Tj = Q_Tf = "
+      "diag(%g, %g, %g, %g), w_T = %g, x0 = 0 (hanging at rest), nominal step %g s; first guess "
+      "qm1 = %g sin(%g t), qm2 = %g for the swing-up, qm1 = qm1(0+) cos(pi t/tau), qm2 = qm2(0+) "
+      "after",
+      task.R1[0], task.R1[1], task.R2, task.via_weights[0], task.via_weights[1],
+      task.via_weights[2], task.via_weights[3], task.time_weight, task.step, guess.pump_amplitude,
+      guess.pump_frequency, guess.pump_pretension);
+  results->Set("brach.assumed", "note", text);
+  results->Set("brach.cvodes_tolerances", "note",
+               "rtol " + FormatNumber(cvodes.rtol) + ", atol " + FormatNumber(cvodes.atol));
   const std::string strategy =
-      "euler at " + FormatNumber(fine_dt) + " s; adaptive integrators on a " +
-      FormatNumber(coarse_dt) +
+      "euler at " + FormatNumber(o.fine_dt) + " s; adaptive integrators on a " +
+      FormatNumber(o.coarse_dt) +
       " s control grid, warm-started from the euler solution resampled; complete case started "
       "from the individual solution at the paper's times; time optimization by " +
-      (method == TemporalMethod::kGradientDescent
-           ? "the paper's gradient descent on beta (28), eta = " + FormatNumber(learning_rate)
+      (o.method == TemporalMethod::kGradientDescent
+           ? "the paper's gradient descent on beta (28), eta = " + FormatNumber(o.learning_rate)
            : std::string("Ceres L-BFGS")) +
       " (free final time), alternating with warm-started iLQR";
-  results.Set("brach.strategy", "all", strategy);
-  results.Set("brach.strategy", "note", strategy);
+  results->Set("brach.strategy", "all", strategy);
+  results->Set("brach.strategy", "note", strategy);
+}
+
+// iLQR: line search alpha in {1, 0.3, 0.09}, then the regularization doubles from 1e-3 (see
+// the header).
+IlqrOptions BrachiationIlqrOptions(const BrachiationStudyOptions& o) {
+  IlqrOptions ilqr = StudyIlqrOptions(o.common);
+  ilqr.max_iterations = o.ilqr_iterations;
+  ilqr.step_size_factor = 0.3;
+  ilqr.min_step_size = 0.09;
+  ilqr.regularization_factor = 2.0;
+  ilqr.min_regularization = 1e-3;
+  ilqr.function_tolerance = o.ilqr_tolerance;
+  ilqr.expected_reduction_tolerance = 1e-9;
+  return ilqr;
+}
+
+// The individual optimization at the paper's fixed times, swing after swing, each from the
+// first guess or (warm_start) from Euler's solution of the same swing resampled; first, why a
+// first guess is needed: the swing-up alone from u = 0.
+CaseResult SolveIndividualFixed(const BrachiationStudyOptions& o,
+                                const BrachiationParameters& parameters,
+                                const BrachiationTaskParameters& task,
+                                const HybridProblem& fixed_problem, const Integrator& integrator,
+                                HybridIlqr* solver, const CaseResult* warm_start,
+                                ResultFile* results) {
+  const std::string name = integrator.name();
+  {
+    const HybridProblem swing_up = PhaseSubproblem(fixed_problem, 0, fixed_problem.initial_state);
+    IlqrSolution zero;
+    const IlqrSummary s = solver->Solve(swing_up, nullptr, &zero);
+    results->Set("brach.zero_first_guess", name,
+                 {{"J", zero.cost()},
+                  {"iterations", s.iterations.size()},
+                  {"max_abs_Qu", s.iterations.empty() ? 0.0 : s.iterations.back().gradient_norm},
+                  {"termination", std::string(ToString(s.termination)) + ": " + s.message}});
+    results->Set("brach.zero_first_guess", "note",
+                 "the swing-up alone from u = 0 (hanging at rest): a stationary point of J, iLQR "
+                 "stops at once");
+  }
+  const auto t0 = Clock::now();
+  int phase_index = 0, ind_iterations = 0;
+  std::string ind_termination;
+  const IndividualSolution ind =
+      SolveIndividually(fixed_problem, integrator, [&](HybridProblem* sub, IlqrSolution* solution) {
+        const int j = phase_index++;
+        const Controls u0 = {
+            warm_start
+                ? ResamplePhaseControls(warm_start->trajectory.phases[j].u, sub->phases[0].steps)
+                : BrachiationGuessControls(sub->phases[0], j, sub->initial_state, o.guess)};
+        const IlqrSummary s = solver->Solve(*sub, &u0, solution);
+        ind_iterations += static_cast<int>(s.iterations.size());
+        ind_termination += (j ? "; " : "") + std::string(ToString(s.termination));
+        Progress(kStudy, "  swing " + std::to_string(j + 1) + ": " + s.BriefReport());
+        return s;
+      });
+  if (!ind.IsSolutionUsable())
+    throw std::runtime_error(name + ": individual optimization failed: " + ind.message);
+  CaseResult c;
+  c.problem = ind.problem;
+  c.trajectory = ind.combined.trajectory;
+  c.measures = Measure(parameters, task, ind.problem, ind.combined.trajectory);
+  c.ilqr_iterations = ind_iterations;
+  c.wall_time = Seconds(t0);
+  c.termination = ind_termination;
+  Store(results, "brach.ind_fixed", name, c);
+  results->Set("brach.ind_fixed.phase_costs", name, ind.phase_costs);
+  return c;
+}
+
+// The complete optimization with time optimization, from `start_problem` and its controls.
+CaseResult SolveCompleteTimeopt(const BrachiationStudyOptions& o,
+                                const BrachiationParameters& parameters,
+                                const BrachiationTaskParameters& task,
+                                const HybridProblem& start_problem, const Controls& start_controls,
+                                const Integrator& integrator, const IlqrOptions& ilqr,
+                                ResultFile* results) {
+  const std::string name = integrator.name();
+  Progress(kStudy, name + ": complete optimization with time optimization from durations " +
+                       FormatVector(start_problem.durations()));
+  TemporalOptions temporal;
+  temporal.inner = ilqr;
+  temporal.method = o.method;
+  temporal.max_iterations = o.outer_iterations;
+  temporal.gradient_tolerance = 1e-2;
+  temporal.function_tolerance = 1e-6;
+  temporal.learning_rate = o.learning_rate;
+  if (o.method == TemporalMethod::kLbfgs)
+    temporal.lower_durations = Vector::Constant(start_problem.phase_count(), o.min_duration);
+  temporal.log_to_stderr = true;
+  TemporalOptimizer optimizer(integrator, temporal);
+  const auto t0 = Clock::now();
+  TemporalSolution complete;
+  const TemporalSummary summary = optimizer.Solve(start_problem, &start_controls, &complete);
+  if (!summary.IsSolutionUsable()) throw std::runtime_error(name + ": " + summary.BriefReport());
+  Progress(kStudy, "  " + summary.BriefReport());
+  CaseResult c;
+  c.problem = complete.problem;
+  c.trajectory = complete.solution.trajectory;
+  c.measures = Measure(parameters, task, complete.problem, complete.solution.trajectory);
+  c.time_optimized = true;
+  c.outer_iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
+  c.ilqr_iterations = summary.num_inner_iterations;
+  c.wall_time = Seconds(t0);
+  c.fixed_time_J = summary.initial_cost;
+  c.start_durations = start_problem.durations();
+  c.termination = std::string(ToString(summary.termination)) + ": " + summary.message;
+  Store(results, "brach.complete_timeopt", name, c);
+  results->Set("brach.complete_timeopt.gradient_norm", name, summary.final_gradient_norm);
+  return c;
+}
+
+// Two lines of the printed summary for one case.
+std::string SummaryLine(const std::string& id, const std::string& name, const CaseResult& c) {
+  const Measures& m = c.measures;
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "%-23s %-11s J %8.4f (run %.4f via %.4f term %.4f time %.4f)  T (%.3f, %.3f, "
+                "%.3f, %.3f)\n"
+                "%35s error [mm] (%.1f, %.1f, %.1f, %.1f)  speed [m/s] (%.3f, %.3f, %.3f, %.3f)  "
+                "F_max %.1f N  iLQR it %d  outer %d  %.1f s",
+                id.c_str(), name.c_str(), m.cost.total(), m.cost.running, m.cost.via,
+                m.cost.terminal, m.cost.time, m.T[0], m.T[1], m.T[2], m.T[3], "", m.error_mm[0],
+                m.error_mm[1], m.error_mm[2], m.error_mm[3], m.speed[0], m.speed[1], m.speed[2],
+                m.speed[3], m.peak_tension, c.ilqr_iterations, c.outer_iterations, c.wall_time);
+  return line;
+}
+
+// The figures' entries (the CSV, and the figure unless --no-plots) and, after the results are
+// written, the figures themselves (so that a plot failure loses no result).
+void SetFigureResults(const StudyOptions& options, const std::string& csv_path,
+                      ResultFile* results) {
+  const std::string fig4 = options.out_dir + "/fig4_brachiation",
+                    fig5 = options.out_dir + "/fig5_brachiation.png";
+  for (const std::string& name : options.integrators) {
+    // --no-plots: no figure is drawn, so none is named.
+    nlohmann::json fig4_entry = {{"data", csv_path}}, fig5_entry = {{"data", csv_path}};
+    if (options.plots) {
+      fig4_entry["figure"] = fig4 + "_" + name + ".png";
+      fig5_entry["figure"] = fig5;
+    }
+    results->Set("fig4.brachiation", name, fig4_entry);
+    results->Set("fig5.brachiation", name, fig5_entry);
+  }
+}
+void DrawFigures(const StudyOptions& options, const std::string& csv_path) {
+  const std::string fig4 = options.out_dir + "/fig4_brachiation",
+                    fig5 = options.out_dir + "/fig5_brachiation.png";
+  std::vector<std::string> fig4_arguments = {csv_path};
+  for (const std::string& name : options.integrators) {
+    fig4_arguments.push_back(fig4 + "_" + name + ".png");
+    fig4_arguments.push_back(name);
+  }
+  RunPlotScript("fig4_brachiation.py", fig4_arguments);
+  RunPlotScript("fig5_brachiation.py", {csv_path, fig5});
+}
+
+int Main(int argc, char** argv) {
+  const auto study_start = Clock::now();
+  const BrachiationParameters parameters;
+  const BrachiationTaskParameters nominal_task;  // the ASSUMED weights
+  BrachiationStudyOptions o;
+  if (!ParseBrachiationOptions(argc, argv, nominal_task, &o)) return 0;
+  const StudyOptions& options = o.common;
+  ResultFile results(kStudy);
+  SetSetupResults(o, nominal_task, &results);
 
   const std::string csv_path = options.out_dir + "/brachiation_trajectories.csv";
   auto csv = std::make_unique<CsvWriter>(
@@ -390,72 +561,26 @@ int Main(int argc, char** argv) {
                                          "elbow_x", "elbow_y", "gripper_x", "gripper_y"});
   std::map<std::string, CaseResult> euler_cases;  // warm starts for the adaptive integrators
   std::vector<std::string> summary_lines;
-
   for (const std::string& name : options.integrators) {
     auto integrator = MakeIntegrator(name, options.integrator_options);
     const bool adaptive = integrator->is_adaptive();
     BrachiationTaskParameters task = nominal_task;
-    task.step = adaptive ? coarse_dt : fine_dt;
+    task.step = adaptive ? o.coarse_dt : o.fine_dt;
     const bool warm = adaptive && euler_cases.count("ind_fixed");
-    IlqrOptions ilqr = StudyIlqrOptions(options);
-    ilqr.max_iterations = ilqr_iterations;
-    ilqr.step_size_factor = 0.3;
-    ilqr.min_step_size = 0.09;
-    ilqr.regularization_factor = 2.0;
-    ilqr.min_regularization = 1e-3;
-    ilqr.function_tolerance = ilqr_tolerance;
-    ilqr.expected_reduction_tolerance = 1e-9;
-
-    // ---- Individual optimization at the paper's fixed times ----
+    const IlqrOptions ilqr = BrachiationIlqrOptions(o);
     const HybridProblem fixed_problem = MakeBrachiationProblem(parameters, task);
     Progress(kStudy,
              name + ": individual optimization at the fixed times (2.0, 2.6, 3.1, 3.75), step " +
                  FormatNumber(task.step) + " s" + (warm ? ", warm-started from euler" : ""));
     HybridIlqr solver(*integrator, ilqr);
-    {  // Why a first guess is needed: the swing-up alone from u = 0, the nominal control.
-      const HybridProblem swing_up = PhaseSubproblem(fixed_problem, 0, fixed_problem.initial_state);
-      IlqrSolution zero;
-      const IlqrSummary s = solver.Solve(swing_up, nullptr, &zero);
-      results.Set("brach.zero_first_guess", name,
-                  {{"J", zero.cost()},
-                   {"iterations", s.iterations.size()},
-                   {"max_abs_Qu", s.iterations.empty() ? 0.0 : s.iterations.back().gradient_norm},
-                   {"termination", std::string(ToString(s.termination)) + ": " + s.message}});
-      results.Set("brach.zero_first_guess", "note",
-                  "the swing-up alone from u = 0 (hanging at rest): a stationary point of J, iLQR "
-                  "stops at once");
-    }
-    auto t0 = Clock::now();
-    int phase_index = 0, ind_iterations = 0;
-    std::string ind_termination;
-    const IndividualSolution ind = SolveIndividually(
-        fixed_problem, *integrator, [&](HybridProblem* sub, IlqrSolution* solution) {
-          const int j = phase_index++;
-          const Controls u0 = {
-              warm ? ResamplePhaseControls(euler_cases["ind_fixed"].trajectory.phases[j].u,
-                                           sub->phases[0].steps)
-                   : BrachiationGuessControls(sub->phases[0], j, sub->initial_state, guess)};
-          const IlqrSummary s = solver.Solve(*sub, &u0, solution);
-          ind_iterations += static_cast<int>(s.iterations.size());
-          ind_termination += (j ? "; " : "") + std::string(ToString(s.termination));
-          Progress(kStudy, "  swing " + std::to_string(j + 1) + ": " + s.BriefReport());
-          return s;
-        });
-    if (!ind.IsSolutionUsable())
-      throw std::runtime_error(name + ": individual optimization failed: " + ind.message);
-    CaseResult ind_case;
-    ind_case.problem = ind.problem;
-    ind_case.trajectory = ind.combined.trajectory;
-    ind_case.measures = Measure(parameters, task, ind.problem, ind.combined.trajectory);
-    ind_case.ilqr_iterations = ind_iterations;
-    ind_case.wall_time = Seconds(t0);
-    ind_case.termination = ind_termination;
-    Store(&results, "brach.ind_fixed", name, ind_case);
-    results.Set("brach.ind_fixed.phase_costs", name, ind.phase_costs);
+    const CaseResult ind_case =
+        SolveIndividualFixed(o, parameters, task, fixed_problem, *integrator, &solver,
+                             warm ? &euler_cases["ind_fixed"] : nullptr, &results);
 
-    // ---- Complete optimization with time optimization ----
+    // The complete case starts from the individual solution at the paper's times, or from
+    // Euler's optimized durations and controls resampled.
     HybridProblem start_problem = fixed_problem;
-    Controls start_controls = ind.combined.trajectory.controls();
+    Controls start_controls = ind_case.trajectory.controls();
     if (warm && euler_cases.count("complete_timeopt")) {
       const CaseResult& e = euler_cases["complete_timeopt"];
       BrachiationTaskParameters at = task;
@@ -464,38 +589,8 @@ int Main(int argc, char** argv) {
       start_problem = MakeBrachiationProblem(parameters, at);
       start_controls = ResampleControls(e.trajectory.controls(), start_problem);
     }
-    Progress(kStudy, name + ": complete optimization with time optimization from durations " +
-                         FormatVector(start_problem.durations()));
-    TemporalOptions temporal;
-    temporal.inner = ilqr;
-    temporal.method = method;
-    temporal.max_iterations = outer_iterations;
-    temporal.gradient_tolerance = 1e-2;
-    temporal.function_tolerance = 1e-6;
-    temporal.learning_rate = learning_rate;
-    if (method == TemporalMethod::kLbfgs)
-      temporal.lower_durations = Vector::Constant(start_problem.phase_count(), min_duration);
-    temporal.log_to_stderr = true;
-    TemporalOptimizer optimizer(*integrator, temporal);
-    t0 = Clock::now();
-    TemporalSolution complete;
-    const TemporalSummary summary = optimizer.Solve(start_problem, &start_controls, &complete);
-    if (!summary.IsSolutionUsable()) throw std::runtime_error(name + ": " + summary.BriefReport());
-    Progress(kStudy, "  " + summary.BriefReport());
-    CaseResult complete_case;
-    complete_case.problem = complete.problem;
-    complete_case.trajectory = complete.solution.trajectory;
-    complete_case.measures =
-        Measure(parameters, task, complete.problem, complete.solution.trajectory);
-    complete_case.time_optimized = true;
-    complete_case.outer_iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
-    complete_case.ilqr_iterations = summary.num_inner_iterations;
-    complete_case.wall_time = Seconds(t0);
-    complete_case.fixed_time_J = summary.initial_cost;
-    complete_case.start_durations = start_problem.durations();
-    complete_case.termination = std::string(ToString(summary.termination)) + ": " + summary.message;
-    Store(&results, "brach.complete_timeopt", name, complete_case);
-    results.Set("brach.complete_timeopt.gradient_norm", name, summary.final_gradient_norm);
+    const CaseResult complete_case = SolveCompleteTimeopt(
+        o, parameters, task, start_problem, start_controls, *integrator, ilqr, &results);
 
     WriteTrajectory(csv.get(), "ind_fixed", name, parameters, task, ind_case.problem,
                     ind_case.trajectory);
@@ -507,54 +602,19 @@ int Main(int argc, char** argv) {
       euler_cases["ind_fixed"] = ind_case;
       euler_cases["complete_timeopt"] = complete_case;
     }
-    for (const auto& [id, c] :
-         {std::pair<std::string, const CaseResult*>{"brach.ind_fixed", &ind_case},
-          {"brach.complete_timeopt", &complete_case}}) {
-      const Measures& m = c->measures;
-      char line[512];
-      std::snprintf(
-          line, sizeof line,
-          "%-23s %-11s J %8.4f (run %.4f via %.4f term %.4f time %.4f)  T (%.3f, %.3f, %.3f, "
-          "%.3f)\n"
-          "%35s error [mm] (%.1f, %.1f, %.1f, %.1f)  speed [m/s] (%.3f, %.3f, %.3f, %.3f)  "
-          "F_max %.1f N  iLQR it %d  outer %d  %.1f s",
-          id.c_str(), name.c_str(), m.cost.total(), m.cost.running, m.cost.via, m.cost.terminal,
-          m.cost.time, m.T[0], m.T[1], m.T[2], m.T[3], "", m.error_mm[0], m.error_mm[1],
-          m.error_mm[2], m.error_mm[3], m.speed[0], m.speed[1], m.speed[2], m.speed[3],
-          m.peak_tension, c->ilqr_iterations, c->outer_iterations, c->wall_time);
-      summary_lines.push_back(line);
-    }
+    summary_lines.push_back(SummaryLine("brach.ind_fixed", name, ind_case));
+    summary_lines.push_back(SummaryLine("brach.complete_timeopt", name, complete_case));
   }
   csv->Commit();  // written before the plots read it
 
-  const std::string fig4 = options.out_dir + "/fig4_brachiation",
-                    fig5 = options.out_dir + "/fig5_brachiation.png";
-  for (const std::string& name : options.integrators) {
-    // --no-plots: no figure is drawn, so none is named.
-    nlohmann::json fig4_entry = {{"data", csv_path}}, fig5_entry = {{"data", csv_path}};
-    if (options.plots) {
-      fig4_entry["figure"] = fig4 + "_" + name + ".png";
-      fig5_entry["figure"] = fig5;
-    }
-    results.Set("fig4.brachiation", name, fig4_entry);
-    results.Set("fig5.brachiation", name, fig5_entry);
-  }
+  SetFigureResults(options, csv_path, &results);
   AddNotes(&results, options.integrators);
-  // The results are written before the figures are drawn, so that a plot failure loses none.
   const double total = Seconds(study_start);
   results.Set("brach.study_wall_time", "all", total);
   results.Set("brach.study_wall_time", "note",
               Format("the whole study (every integrator, figures excluded): %.1f s", total));
   results.Write(options.out);
-  if (options.plots) {
-    std::vector<std::string> fig4_arguments = {csv_path};
-    for (const std::string& name : options.integrators) {
-      fig4_arguments.push_back(fig4 + "_" + name + ".png");
-      fig4_arguments.push_back(name);
-    }
-    RunPlotScript("fig4_brachiation.py", fig4_arguments);
-    RunPlotScript("fig5_brachiation.py", {csv_path, fig5});
-  }
+  if (options.plots) DrawFigures(options, csv_path);
 
   std::printf(
       "\nBrachiation (Sec. IV-B): ASSUMED weights R1 = diag(%g, %g), R2 = %g, Q_Tj = Q_Tf = "
