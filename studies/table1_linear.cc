@@ -196,34 +196,157 @@ void AnalyzeStationaryPoint(const LinearSwitchingParameters& base, const StudyOp
                    "is an inflection, not a minimum");
 }
 
-int Main(int argc, char** argv) {
-  namespace po = boost::program_options;
+struct Table1Options {
+  StudyOptions common;
   double learning_rate = 3e-3, gd_tolerance = 1e-6;
   int gd_iterations = 3000, lbfgs_iterations = 200;
+};
+
+// False after --help. Throws std::invalid_argument on bad values.
+bool ParseTable1Options(int argc, char** argv, Table1Options* o) {
+  namespace po = boost::program_options;
   po::options_description extra("Table I options");
   extra.add_options()("learning-rate",
-                      po::value<double>(&learning_rate)->default_value(learning_rate),
+                      po::value<double>(&o->learning_rate)->default_value(o->learning_rate),
                       "eta of the paper's gradient descent on beta (28)")(
-      "gd-function-tolerance", po::value<double>(&gd_tolerance)->default_value(gd_tolerance),
+      "gd-function-tolerance", po::value<double>(&o->gd_tolerance)->default_value(o->gd_tolerance),
       "the paper's descent stops when an iteration lowers J by less than this times J")(
-      "gd-iterations", po::value<int>(&gd_iterations)->default_value(gd_iterations),
+      "gd-iterations", po::value<int>(&o->gd_iterations)->default_value(o->gd_iterations),
       "iteration limit of the paper's descent")(
-      "lbfgs-iterations", po::value<int>(&lbfgs_iterations)->default_value(lbfgs_iterations),
+      "lbfgs-iterations", po::value<int>(&o->lbfgs_iterations)->default_value(o->lbfgs_iterations),
       "iteration limit of the Ceres L-BFGS refinement (on Euler it follows J* towards ever longer "
       "phases)");
-  StudyOptions options;
-  if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "cvodes_bdf"}, &extra, &options)) return 0;
-  RequirePositive("--learning-rate", learning_rate);
-  RequireNonNegative("--gd-function-tolerance", gd_tolerance);
-  RequireAtLeastOne("--gd-iterations", gd_iterations);
-  RequireAtLeastOne("--lbfgs-iterations", lbfgs_iterations);
+  if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "cvodes_bdf"}, &extra, &o->common))
+    return false;
+  RequirePositive("--learning-rate", o->learning_rate);
+  RequireNonNegative("--gd-function-tolerance", o->gd_tolerance);
+  RequireAtLeastOne("--gd-iterations", o->gd_iterations);
+  RequireAtLeastOne("--lbfgs-iterations", o->lbfgs_iterations);
+  return true;
+}
 
+// Rows (2) and (4) by one method of time optimization (ids with `suffix`): the individual
+// case, each phase's duration optimized in turn, then the complete one. Returns the complete
+// case's entry of the method comparison.
+nlohmann::json OptimizeTimes(const HybridProblem& problem, const Integrator& integrator,
+                             const TemporalOptions& o, const std::string& suffix,
+                             ResultFile* results, std::vector<Row>* rows) {
+  const std::string name = integrator.name();
+  TemporalOptimizer optimizer(integrator, o);
+  Progress(kStudy, name + ": individual, time optimization by " + ToString(o.method));
+  std::vector<TemporalSummary> phase_summaries;
+  const IndividualSolution ind =
+      SolveIndividuallyWithTimeOptimization(problem, optimizer, &phase_summaries);
+  if (!ind.IsSolutionUsable())
+    throw std::runtime_error("individual time optimization failed: " + ind.message);
+  const std::string ind_id = "table1.ind_timeopt" + suffix;
+  SetRow(results, rows, ind_id, name, ind.problem.switch_times(), ind.cost());
+  nlohmann::json gradients = nlohmann::json::array(), curvatures = nlohmann::json::array(),
+                 iterations = nlohmann::json::array();
+  double ind_time = 0.0;
+  for (int j = 0; j < problem.phase_count(); ++j) {
+    const TemporalSummary& s = phase_summaries[j];
+    gradients.push_back(s.final_gradient_norm);
+    iterations.push_back(s.iterations.size() - 1);
+    ind_time += s.total_time;
+    TemporalSolution at{ind.subproblems[j], ind.phases[j], ind.summaries[j],
+                        ComputeDurationGradient(ind.subproblems[j], *ind.phases[j].linearization)};
+    curvatures.push_back(AnalyzeCurvature(optimizer, at).classification);
+  }
+  results->Set(ind_id + ".gradient_norm", name, gradients);
+  results->Set(ind_id + ".curvature", name, curvatures);
+  results->Set(ind_id + ".outer_iterations", name, iterations);
+  results->Set(ind_id + ".wall_time", name, ind_time);
+
+  Progress(kStudy, name + ": complete, time optimization by " + ToString(o.method));
+  TemporalSolution solution;
+  const TemporalSummary summary = optimizer.Solve(problem, nullptr, &solution);
+  if (!summary.IsSolutionUsable()) throw std::runtime_error(summary.BriefReport());
+  Progress(kStudy, "  " + summary.BriefReport());
+  const CurvatureReport curvature = AnalyzeCurvature(optimizer, solution);
+  const std::string id = "table1.complete_timeopt" + suffix;
+  SetRow(results, rows, id, name, solution.problem.switch_times(), solution.solution.cost());
+  results->Set(id + ".gradient_norm", name, summary.final_gradient_norm);
+  results->Set(id + ".curvature", name, curvature.classification);
+  results->Set(id + ".hessian_eigenvalues", name, ToJson(curvature.eigenvalues));
+  results->Set(id + ".outer_iterations", name, summary.iterations.size() - 1);
+  results->Set(id + ".inner_iterations", name, summary.num_inner_iterations);
+  results->Set(id + ".wall_time", name, summary.total_time);
+  results->Set(id + ".termination", name,
+               std::string(ToString(summary.termination)) + ": " + summary.message);
+  return {{"integrator", name},
+          {"method", ToString(o.method)},
+          {"outer_iterations", summary.iterations.size() - 1},
+          {"inner_solves", summary.num_inner_solves},
+          {"inner_iterations", summary.num_inner_iterations},
+          {"wall_time", summary.total_time},
+          {"J", solution.solution.cost()},
+          {"T", ToJson(solution.problem.switch_times())},
+          {"gradient_norm", summary.final_gradient_norm},
+          {"curvature", curvature.classification}};
+}
+
+// Euler's L-BFGS endpoint, evaluated on accurate integration at the same steps.
+void EvaluateEulerEndpointAccurately(const HybridProblem& problem, const StudyOptions& options,
+                                     ResultFile* results) {
+  const nlohmann::json& written = results->json();
+  if (!written.contains("table1.complete_timeopt_lbfgs.T") ||
+      !written["table1.complete_timeopt_lbfgs.T"].contains("euler"))
+    return;
+  const std::vector<double> T = written["table1.complete_timeopt_lbfgs.T"]["euler"];
+  const Vector tau = DurationsFromSwitchTimes(Eigen::Map<const Vector>(T.data(), T.size()));
+  auto accurate = MakeIntegrator("cvodes_bdf");
+  TemporalOptions o;
+  o.inner = StudyIlqrOptions(options);
+  TemporalOptimizer probe(*accurate, o);
+  TemporalSolution at;
+  IlqrSummary inner;
+  if (!probe.Evaluate(problem, tau, nullptr, &at, &inner)) return;
+  results->Set("table1.euler_endpoint_accurate.J", "cvodes_bdf", at.solution.cost());
+  results->Set("table1.euler_endpoint_accurate.J", "euler",
+               written["table1.complete_timeopt_lbfgs.J"]["euler"].get<double>());
+  results->Set("table1.euler_endpoint_accurate.J", "note",
+               "J* at Euler's L-BFGS endpoint T = " +
+                   FormatVector(Eigen::Map<const Vector>(T.data(), T.size())) +
+                   " on Euler and on accurate integration (cvodes_bdf, same steps): explicit Euler "
+                   "at h = tau / n adds energy to the oscillators, which makes long phases look "
+                   "cheap");
+}
+
+void PrintTables(double step, const std::vector<Row>& rows, const nlohmann::json& comparison) {
+  std::printf("\nTable I: linear switching system (step %g s)\n", step);
+  std::printf("%-28s %-13s %-32s %10s %10s\n", "case", "integrator", "(T_1, T_2, T_f)", "J",
+              "paper J");
+  for (const Row& r : rows) {
+    const nlohmann::json paper = PaperValue(r.id + ".J");
+    char T[64];
+    std::snprintf(T, sizeof T, "(%.3f, %.3f, %.3f)", r.T[0], r.T[1], r.T[2]);
+    std::printf("%-28s %-13s %-32s %10.4f %10s\n", r.id.c_str(), r.integrator.c_str(), T, r.J,
+                paper.is_null() ? "-" : paper.dump().c_str());
+  }
+  std::printf(
+      "\nTime optimization of the complete movement: the paper's descent against Ceres L-BFGS\n");
+  std::printf("%-13s %-17s %7s %7s %9s %11s %10s  %s\n", "integrator", "method", "outer", "inner",
+              "wall [s]", "J", "|dJ/dtau|", "curvature");
+  for (const auto& c : comparison) {
+    std::printf("%-13s %-17s %7d %7d %9.3f %11.6f %10.3e  %s\n",
+                c["integrator"].get<std::string>().c_str(), c["method"].get<std::string>().c_str(),
+                c["outer_iterations"].get<int>(), c["inner_iterations"].get<int>(),
+                c["wall_time"].get<double>(), c["J"].get<double>(),
+                c["gradient_norm"].get<double>(), c["curvature"].get<std::string>().c_str());
+  }
+}
+
+int Main(int argc, char** argv) {
+  Table1Options t;
+  if (!ParseTable1Options(argc, argv, &t)) return 0;
+  const StudyOptions& options = t.common;
   LinearSwitchingParameters parameters;
   if (options.dt > 0) parameters.step = options.dt;
   if (options.quick) {
     parameters.step = 0.05;
-    gd_iterations = std::min(gd_iterations, 40);
-    lbfgs_iterations = std::min(lbfgs_iterations, 10);
+    t.gd_iterations = std::min(t.gd_iterations, 40);
+    t.lbfgs_iterations = std::min(t.lbfgs_iterations, 10);
   }
   const HybridProblem problem = MakeLinearSwitchingProblem(parameters);
   const Vector paper_T = (Vector(3) << 1.43, 2.65, 4.05).finished();  // Table I, row (4)
@@ -258,69 +381,16 @@ int Main(int argc, char** argv) {
       o.inner = ilqr;
       o.log_to_stderr = options.verbose;
       o.method = method;
-      std::string suffix;
       if (method == TemporalMethod::kGradientDescent) {
-        o.learning_rate = learning_rate;
-        o.function_tolerance = gd_tolerance;
-        o.max_iterations = gd_iterations;
+        o.learning_rate = t.learning_rate;
+        o.function_tolerance = t.gd_tolerance;
+        o.max_iterations = t.gd_iterations;
       } else {
-        o.max_iterations = lbfgs_iterations;
-        suffix = "_lbfgs";
+        o.max_iterations = t.lbfgs_iterations;
       }
-      TemporalOptimizer optimizer(*integrator, o);
-
-      Progress(kStudy, name + ": individual, time optimization by " + ToString(method));
-      std::vector<TemporalSummary> phase_summaries;
-      const IndividualSolution ind =
-          SolveIndividuallyWithTimeOptimization(problem, optimizer, &phase_summaries);
-      if (!ind.IsSolutionUsable())
-        throw std::runtime_error("individual time optimization failed: " + ind.message);
-      const std::string ind_id = "table1.ind_timeopt" + suffix;
-      SetRow(&results, &rows, ind_id, name, ind.problem.switch_times(), ind.cost());
-      nlohmann::json gradients = nlohmann::json::array(), curvatures = nlohmann::json::array(),
-                     iterations = nlohmann::json::array();
-      double ind_time = 0.0;
-      for (int j = 0; j < problem.phase_count(); ++j) {
-        const TemporalSummary& s = phase_summaries[j];
-        gradients.push_back(s.final_gradient_norm);
-        iterations.push_back(s.iterations.size() - 1);
-        ind_time += s.total_time;
-        TemporalSolution at{
-            ind.subproblems[j], ind.phases[j], ind.summaries[j],
-            ComputeDurationGradient(ind.subproblems[j], *ind.phases[j].linearization)};
-        curvatures.push_back(AnalyzeCurvature(optimizer, at).classification);
-      }
-      results.Set(ind_id + ".gradient_norm", name, gradients);
-      results.Set(ind_id + ".curvature", name, curvatures);
-      results.Set(ind_id + ".outer_iterations", name, iterations);
-      results.Set(ind_id + ".wall_time", name, ind_time);
-
-      Progress(kStudy, name + ": complete, time optimization by " + ToString(method));
-      TemporalSolution solution;
-      const TemporalSummary summary = optimizer.Solve(problem, nullptr, &solution);
-      if (!summary.IsSolutionUsable()) throw std::runtime_error(summary.BriefReport());
-      Progress(kStudy, "  " + summary.BriefReport());
-      const CurvatureReport curvature = AnalyzeCurvature(optimizer, solution);
-      const std::string id = "table1.complete_timeopt" + suffix;
-      SetRow(&results, &rows, id, name, solution.problem.switch_times(), solution.solution.cost());
-      results.Set(id + ".gradient_norm", name, summary.final_gradient_norm);
-      results.Set(id + ".curvature", name, curvature.classification);
-      results.Set(id + ".hessian_eigenvalues", name, ToJson(curvature.eigenvalues));
-      results.Set(id + ".outer_iterations", name, summary.iterations.size() - 1);
-      results.Set(id + ".inner_iterations", name, summary.num_inner_iterations);
-      results.Set(id + ".wall_time", name, summary.total_time);
-      results.Set(id + ".termination", name,
-                  std::string(ToString(summary.termination)) + ": " + summary.message);
-      comparison.push_back({{"integrator", name},
-                            {"method", ToString(method)},
-                            {"outer_iterations", summary.iterations.size() - 1},
-                            {"inner_solves", summary.num_inner_solves},
-                            {"inner_iterations", summary.num_inner_iterations},
-                            {"wall_time", summary.total_time},
-                            {"J", solution.solution.cost()},
-                            {"T", ToJson(solution.problem.switch_times())},
-                            {"gradient_norm", summary.final_gradient_norm},
-                            {"curvature", curvature.classification}});
+      comparison.push_back(OptimizeTimes(problem, *integrator, o,
+                                         method == TemporalMethod::kLbfgs ? "_lbfgs" : "", &results,
+                                         &rows));
     }
 
     // J* and its gradient at the paper's own switch times (Table I, row 4).
@@ -335,57 +405,14 @@ int Main(int argc, char** argv) {
                   ToJson(at_paper.gradient.duration));
     }
   }
-  // Euler's L-BFGS endpoint, evaluated on accurate integration at the same steps.
-  const nlohmann::json& written = results.json();
-  if (written.contains("table1.complete_timeopt_lbfgs.T") &&
-      written["table1.complete_timeopt_lbfgs.T"].contains("euler")) {
-    const std::vector<double> T = written["table1.complete_timeopt_lbfgs.T"]["euler"];
-    const Vector tau = DurationsFromSwitchTimes(Eigen::Map<const Vector>(T.data(), T.size()));
-    auto accurate = MakeIntegrator("cvodes_bdf");
-    TemporalOptions o;
-    o.inner = StudyIlqrOptions(options);
-    TemporalOptimizer probe(*accurate, o);
-    TemporalSolution at;
-    IlqrSummary inner;
-    if (probe.Evaluate(problem, tau, nullptr, &at, &inner)) {
-      results.Set("table1.euler_endpoint_accurate.J", "cvodes_bdf", at.solution.cost());
-      results.Set("table1.euler_endpoint_accurate.J", "euler",
-                  written["table1.complete_timeopt_lbfgs.J"]["euler"].get<double>());
-      results.Set(
-          "table1.euler_endpoint_accurate.J", "note",
-          "J* at Euler's L-BFGS endpoint T = " +
-              FormatVector(Eigen::Map<const Vector>(T.data(), T.size())) +
-              " on Euler and on accurate integration (cvodes_bdf, same steps): explicit Euler at "
-              "h = tau / n adds energy to the oscillators, which makes long phases look cheap");
-    }
-  }
+  EvaluateEulerEndpointAccurately(problem, options, &results);
   AnalyzeStationaryPoint(parameters, options, &results);
   results.Set("table1.method_comparison", "runs", comparison);
   results.Set("table1.step", "all", parameters.step);
-  AddNotes(&results, parameters.step, learning_rate, gd_tolerance);
+  AddNotes(&results, parameters.step, t.learning_rate, t.gd_tolerance);
   results.Write(options.out);
 
-  std::printf("\nTable I: linear switching system (step %g s)\n", parameters.step);
-  std::printf("%-28s %-13s %-32s %10s %10s\n", "case", "integrator", "(T_1, T_2, T_f)", "J",
-              "paper J");
-  for (const Row& r : rows) {
-    const nlohmann::json paper = PaperValue(r.id + ".J");
-    char T[64];
-    std::snprintf(T, sizeof T, "(%.3f, %.3f, %.3f)", r.T[0], r.T[1], r.T[2]);
-    std::printf("%-28s %-13s %-32s %10.4f %10s\n", r.id.c_str(), r.integrator.c_str(), T, r.J,
-                paper.is_null() ? "-" : paper.dump().c_str());
-  }
-  std::printf(
-      "\nTime optimization of the complete movement: the paper's descent against Ceres L-BFGS\n");
-  std::printf("%-13s %-17s %7s %7s %9s %11s %10s  %s\n", "integrator", "method", "outer", "inner",
-              "wall [s]", "J", "|dJ/dtau|", "curvature");
-  for (const auto& c : comparison) {
-    std::printf("%-13s %-17s %7d %7d %9.3f %11.6f %10.3e  %s\n",
-                c["integrator"].get<std::string>().c_str(), c["method"].get<std::string>().c_str(),
-                c["outer_iterations"].get<int>(), c["inner_iterations"].get<int>(),
-                c["wall_time"].get<double>(), c["J"].get<double>(),
-                c["gradient_norm"].get<double>(), c["curvature"].get<std::string>().c_str());
-  }
+  PrintTables(parameters.step, rows, comparison);
   if (options.plots) {
     RunPlotScript("table1_stationary.py", {options.out_dir + "/table1_stationary.csv",
                                            options.out_dir + "/table1_stationary.png"});
