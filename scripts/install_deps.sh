@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
   python3 python3-matplotlib python3-numpy python3-pytest python3-jsonschema
   python3-dev pybind11-dev python3-pybind11
+  python3-dask python3-distributed
   clang-format
 )
 

@@ -1,0 +1,284 @@
+"""The models a sweep (studies/sweep.py) can run, one sample at a time, on a Dask worker.
+
+Each model declares what a definition may vary (with the default it varies around: the
+ASSUMED values of models/*.h, read from the bindings), its options (with their defaults: the
+sizes and solver settings of the C++ study, studies/hopper.cc and studies/brachiation.cc) and
+the quantities a sample can record. run_sample(model, options, values, index, seed) is the
+task: it returns the sample's quantities, or raises (the engine records the message).
+
+Workers import this module by name: a worker started by hand needs studies/ and build/python on
+its PYTHONPATH (README.md, "Uncertainty sweeps").
+"""
+import math
+import os
+import time
+
+import numpy as np
+
+
+class Varied:
+    """A value a sweep may vary: a scalar or a vector (varied as one factor on every entry)."""
+
+    def __init__(self, default, doc):
+        self.default = default  # a callable: the model's default, from the bindings
+        self.doc = doc
+
+
+def _mp():
+    import multiphase  # on the worker: imported when the first sample runs
+    return multiphase
+
+
+# ---- the hopper (Sec. IV-C): the paper's claims on its ASSUMED parameters and weights ----
+
+HOPPER_OPTIONS = {
+    "dt": 1e-3,                 # the nominal step (s), the C++ study's
+    "multicycle_time": 60.0,    # the unpushed runs (s)
+    "push_time": 6.0,           # the runs under the paper's two pushes (s)
+    "temporal_max_iterations": 200,  # TemporalOptions default, as hopper.cc
+    "inner_tolerance": 1e-7,    # iLQR function / expected-reduction tolerance (hopper.cc)
+    "sim_rtol": 1e-10,
+    "sim_atol": 1e-12,
+    "designs": ["one_cycle", "periodic", "periodic_bryson"],
+}
+HOPPER_CASES = ("complete_timeopt", "ind_timeopt")
+
+
+def _hopper_defaults():
+    mp = _mp()
+    p, t = mp.HopperParameters(), mp.HopperTaskParameters()
+    return p, t
+
+
+HOPPER_VARIED = {
+    "m_b": Varied(lambda: _hopper_defaults()[0].m_b, "body mass (kg)"),
+    "m_l": Varied(lambda: _hopper_defaults()[0].m_l, "leg mass (kg)"),
+    "I_b": Varied(lambda: _hopper_defaults()[0].I_b, "body inertia (kg m^2)"),
+    "I_l": Varied(lambda: _hopper_defaults()[0].I_l, "leg inertia (kg m^2)"),
+    "r0": Varied(lambda: _hopper_defaults()[0].r0, "leg rest length (m)"),
+    "Q_Tf": Varied(lambda: list(_hopper_defaults()[1].Q_Tf), "terminal (periodicity) weight, diagonal"),
+    "Q_T1": Varied(lambda: [_hopper_defaults()[1].Q_T1_1, _hopper_defaults()[1].Q_T1_2],
+                   "touchdown via-point weights (Q_T1_1 on y_foot^2, Q_T1_2 on mu^2)"),
+    "R": Varied(lambda: list(_hopper_defaults()[1].R), "running cost u' R u, diagonal"),
+}
+
+HOPPER_QUANTITIES = (
+    ["complete.T", "complete.J", "complete.termination", "individual.T", "individual.J",
+     "individual.termination", "complete_beats_individual_J", "k_h", "k_r"] +
+    [f"{d}.{c}.{q}" for d in ("one_cycle", "periodic", "periodic_bryson")
+     for c in ("complete", "individual")
+     for q in ("hops", "runs_on", "run_termination", "push_survived", "push_hops",
+               "push_termination")])
+
+
+def _termination(run):
+    return str(run.termination).split(".")[-1]
+
+
+def run_hopper(options, values):
+    mp = _mp()
+    params = mp.HopperParameters(m_b=values["m_b"], m_l=values["m_l"], I_b=values["I_b"],
+                                 I_l=values["I_l"], r0=values["r0"])
+    task = mp.HopperTaskParameters(dt=options["dt"])
+    task.Q_Tf = np.asarray(values["Q_Tf"], dtype=float)
+    task.Q_T1_1, task.Q_T1_2 = values["Q_T1"]
+    task.R = np.asarray(values["R"], dtype=float)
+    initial = mp.compute_passive_initial_condition(params, task)
+    problem = mp.make_hopper_problem(params, task, initial)
+    integrator = mp.make_integrator(options["integrator"])
+    ilqr = mp.IlqrOptions(num_threads=1, function_tolerance=options["inner_tolerance"],
+                          expected_reduction_tolerance=options["inner_tolerance"])
+    solver = mp.HybridIlqr(integrator, ilqr)
+    optimizer = mp.TemporalOptimizer(integrator, max_iterations=options["temporal_max_iterations"],
+                                     inner=ilqr)
+    out = {"k_h": initial.k_h, "k_r": initial.k_r}
+
+    # The one-cycle optimizations (hopper.cc OptimizeCycles): complete, from the passive
+    # durations' solution; individual (flight, then stance), each phase's duration optimized.
+    fs, fixed = solver.solve(problem)
+    if not fs.is_solution_usable():
+        raise RuntimeError("complete, fixed durations: " + fs.brief_report())
+    cs, complete = optimizer.solve(problem, fixed.trajectory.controls())
+    if not cs.is_solution_usable():
+        raise RuntimeError("complete, time optimization: " + cs.brief_report())
+    ind_fixed = mp.solve_individually(problem, solver)
+    if not ind_fixed.is_solution_usable():
+        raise RuntimeError("individual, fixed durations: " + ind_fixed.message)
+    ind, _ = mp.solve_individually_with_time_optimization(
+        problem, optimizer, ind_fixed.combined.trajectory.controls())
+    if not ind.is_solution_usable():
+        raise RuntimeError("individual, time optimization: " + ind.message)
+    out["complete.T"] = [float(v) for v in complete.problem.switch_times()]
+    out["complete.J"] = float(complete.solution.cost())
+    out["complete.termination"] = str(cs.termination).split(".")[-1]
+    out["individual.T"] = [float(v) for v in ind.problem.switch_times()]
+    out["individual.J"] = float(ind.cost())
+    out["individual.termination"] = ind.message or "usable"
+    out["complete_beats_individual_J"] = out["complete.J"] < out["individual.J"]
+
+    # The controllers on both cycles and their runs on the event-based dynamics.
+    cycles = {"complete_timeopt": mp.HopperCycle.of(complete.problem, complete.solution),
+              "ind_timeopt": mp.HopperCycle.of(ind.problem, ind.combined)}
+    designs = {name: getattr(mp.HopperFeedback, name.upper()) for name in options["designs"]}
+    controllers = {d: {c: mp.design_hopper_controller(d, cycle, task, integrator)
+                       for c, cycle in cycles.items()} for d in designs.values()}
+    simulator = mp.EventSimulatorOptions(sample_interval=0.01, rtol=options["sim_rtol"],
+                                         atol=options["sim_atol"])
+    run_options = mp.HopperRunOptions(multicycle_time=options["multicycle_time"],
+                                      push_time=options["push_time"], threads=1,
+                                      record_push_runs_fully=False, simulator=simulator)
+    runs = mp.run_hopper_controllers(problem.system, params, controllers, initial.state,
+                                     run_options)
+    limit = mp.SimulationTermination.TIME_LIMIT
+    for name, d in designs.items():
+        for case, short in (("complete_timeopt", "complete"), ("ind_timeopt", "individual")):
+            run, push = runs.multicycle[d][case], runs.push[d][case]
+            key = f"{name}.{short}."
+            out[key + "hops"] = int(run.completed_cycles)
+            out[key + "runs_on"] = run.termination == limit
+            out[key + "run_termination"] = _termination(run)
+            out[key + "push_survived"] = push.termination == limit
+            out[key + "push_hops"] = int(push.completed_cycles)
+            out[key + "push_termination"] = _termination(push)
+    return out
+
+
+# ---- brachiation (Sec. IV-B): the ratio J_ind_fixed / J_complete_timeopt ----
+
+BRACHIATION_OPTIONS = {
+    "step": 1e-3,                  # Euler's step (s), the C++ study's
+    "bars": 4,                     # the first n bars of the task (the paper: 4)
+    "ilqr_iterations": 300,
+    "ilqr_tolerance": 3e-6,
+    "outer_iterations": 40,
+    "temporal_method": "gradient_descent",  # the paper's (28), the C++ study's default
+    "learning_rate": 5e-3,
+    "min_duration": 0.2,           # lbfgs only
+    "bar_tolerance_mm": 10.0,      # a bar is reached when the gripper ends within this
+}
+
+
+def _brachiation_task():
+    return _mp().BrachiationTaskParameters()
+
+
+BRACHIATION_VARIED = {
+    "R1": Varied(lambda: list(_brachiation_task().R1), "running cost on the servo commands, diagonal"),
+    "R2": Varied(lambda: _brachiation_task().R2, "running cost on the spring tension F^2"),
+    "Q": Varied(lambda: list(_brachiation_task().via_weights),
+                "Q_Tj = Q_Tf on [r, rdot] at every bar, diagonal"),
+    "w_T": Varied(lambda: _brachiation_task().time_weight, "time cost w_T on T_1"),
+}
+
+BRACHIATION_QUANTITIES = (
+    "J_ratio", "ind_fixed.J", "complete.J", "ind_fixed.T", "complete.T", "ind_fixed.bars_reached",
+    "complete.bars_reached", "ind_fixed.max_gripper_error_mm", "complete.max_gripper_error_mm",
+    "complete.termination")
+
+
+def _gripper_errors_mm(parameters, task, problem, trajectory):
+    errors = []
+    for j in range(problem.phase_count):
+        links = parameters.mode1 if j % 2 == 0 else parameters.mode2
+        q = trajectory.phases[j].x[-1]
+        r = (links.l1 * math.sin(q[0]) + links.l2 * math.sin(q[0] + q[1]),
+             -links.l1 * math.cos(q[0]) - links.l2 * math.cos(q[0] + q[1]))
+        errors.append(1e3 * math.hypot(r[0] - task.bar_distances[j], r[1]))
+    return errors
+
+
+def run_brachiation(options, values):
+    mp = _mp()
+    parameters = mp.BrachiationParameters()
+    task = mp.BrachiationTaskParameters()
+    n = options["bars"]
+    task.bar_distances = list(task.bar_distances)[:n]
+    task.durations = list(task.durations)[:n]
+    task.step = options["step"]
+    task.R1 = np.asarray(values["R1"], dtype=float)
+    task.R2 = float(values["R2"])
+    task.via_weights = np.asarray(values["Q"], dtype=float)
+    task.terminal_weights = np.asarray(values["Q"], dtype=float)
+    task.time_weight = float(values["w_T"])
+    problem = mp.make_brachiation_problem(parameters, task)
+    integrator = mp.make_integrator(options["integrator"])
+    # brachiation.cc's iLQR settings.
+    ilqr = mp.IlqrOptions(num_threads=1, max_iterations=options["ilqr_iterations"],
+                          step_size_factor=0.3, min_step_size=0.09, regularization_factor=2.0,
+                          min_regularization=1e-3, function_tolerance=options["ilqr_tolerance"],
+                          expected_reduction_tolerance=1e-9)
+    solver = mp.HybridIlqr(integrator, ilqr)
+    individual = mp.solve_individually(
+        problem, integrator,
+        lambda sub, j: solver.solve(sub, [mp.brachiation_guess_controls(
+            sub.phases[0], j, sub.initial_state)]))
+    if not individual.is_solution_usable():
+        raise RuntimeError("individual, fixed times: " + individual.message)
+    lbfgs = options["temporal_method"] == "lbfgs"
+    temporal = dict(inner=ilqr, max_iterations=options["outer_iterations"],
+                    gradient_tolerance=1e-2, function_tolerance=1e-6,
+                    learning_rate=options["learning_rate"],
+                    method=mp.TemporalMethod.LBFGS if lbfgs else mp.TemporalMethod.GRADIENT_DESCENT)
+    if lbfgs:
+        temporal["lower_durations"] = np.full(problem.phase_count, options["min_duration"])
+    optimizer = mp.TemporalOptimizer(integrator, **temporal)
+    summary, complete = optimizer.solve(problem, individual.combined.trajectory.controls())
+    if not summary.is_solution_usable():
+        raise RuntimeError("complete, time optimization: " + summary.brief_report())
+    ind_errors = _gripper_errors_mm(parameters, task, individual.problem, individual.combined.trajectory)
+    c_errors = _gripper_errors_mm(parameters, task, complete.problem, complete.solution.trajectory)
+    tol = options["bar_tolerance_mm"]
+    j_ind, j_c = float(individual.cost()), float(complete.solution.cost())
+    return {"J_ratio": j_ind / j_c, "ind_fixed.J": j_ind, "complete.J": j_c,
+            "ind_fixed.T": [float(v) for v in individual.problem.switch_times()],
+            "complete.T": [float(v) for v in complete.problem.switch_times()],
+            "ind_fixed.bars_reached": max(ind_errors) < tol,
+            "complete.bars_reached": max(c_errors) < tol,
+            "ind_fixed.max_gripper_error_mm": max(ind_errors),
+            "complete.max_gripper_error_mm": max(c_errors),
+            "complete.termination": str(summary.termination).split(".")[-1]}
+
+
+# ---- a toy model for the tests of the engine: y = a * b, and failures on demand ----
+
+TOY_OPTIONS = {"sleep": 0.0, "fail_indices": [], "fail_marker": ""}
+TOY_VARIED = {"a": Varied(lambda: 1.0, "a number"), "b": Varied(lambda: [1.0, 2.0], "a vector")}
+TOY_QUANTITIES = ("y", "positive", "pid")
+
+
+def run_toy(options, values, index):
+    if options["sleep"]:
+        time.sleep(options["sleep"])
+    # Fails while the marker file exists (a test removes it, then reruns the sweep).
+    if index in options["fail_indices"] and options["fail_marker"] and \
+            os.path.exists(options["fail_marker"]):
+        raise RuntimeError(f"sample {index} fails on purpose (marker {options['fail_marker']})")
+    y = values["a"] * sum(values["b"])
+    return {"y": y, "positive": y > 0, "pid": os.getpid()}
+
+
+class Model:
+    def __init__(self, varied, options, quantities, integrators, run):
+        self.varied, self.options, self.quantities = varied, options, tuple(quantities)
+        self.integrators, self.run = integrators, run
+
+
+MODELS = {
+    "hopper": Model(HOPPER_VARIED, HOPPER_OPTIONS, HOPPER_QUANTITIES,
+                    ("euler", "rk4", "cvodes_bdf", "cvodes_adams"),
+                    lambda o, v, i: run_hopper(o, v)),
+    "brachiation": Model(BRACHIATION_VARIED, BRACHIATION_OPTIONS, BRACHIATION_QUANTITIES,
+                         ("euler", "rk4", "cvodes_bdf", "cvodes_adams"),
+                         lambda o, v, i: run_brachiation(o, v)),
+    "toy": Model(TOY_VARIED, TOY_OPTIONS, TOY_QUANTITIES, ("none",), run_toy),
+}
+
+
+def run_sample(model, options, values, index, seed, record):
+    """The task of one sample: its recorded quantities, wall time and worker (raises on failure;
+    the seed is the sample's, for a model that draws random numbers of its own)."""
+    start = time.time()
+    out = MODELS[model].run(options, values, index)
+    result = {q: out[q] for q in record}
+    return {"result": result, "wall_time": time.time() - start,
+            "worker": f"{os.uname().nodename}:{os.getpid()}"}
