@@ -7,7 +7,12 @@ CLANG_FORMAT ?= clang-format
 # Every C++ file under version control (the style is .clang-format's).
 CXX_SOURCES = $(shell git ls-files '*.h' '*.cc' 2>/dev/null)
 
-.PHONY: all deps configure build test test-fast studies bench sanitize format format-check clean
+# make sweep: SAMPLES=N overrides the definitions' sample counts; SWEEP_ARGS passes anything else
+# to studies/sweep.py (e.g. SWEEP_ARGS="--scheduler tcp://HOST:8786" or "hopper_claims").
+SAMPLES ?=
+SWEEP_ARGS ?=
+
+.PHONY: all deps configure build test test-fast studies sweep bench sanitize format format-check clean
 
 all: build
 
@@ -32,6 +37,14 @@ test-fast: build
 # Reruns every study of the paper and writes paper/generated/ (results.json, figures, report.md).
 studies: build
 	@cmake --build $(BUILD) --target studies
+
+# The full uncertainty sweeps over the ASSUMED values (studies/sweeps/*.json) into
+# paper/generated/sweeps/, on an embedded Dask LocalCluster (one worker per core) or a running
+# cluster (SWEEP_ARGS="--scheduler tcp://HOST:PORT"). Resumable: a rerun skips the samples done.
+sweep: build
+	@OMP_NUM_THREADS=1 $$(sed -n 's/^MULTIPHASE_PYTHON:[A-Z]*=//p' $(BUILD)/CMakeCache.txt) \
+	  studies/sweep.py --python-path $(BUILD)/python --out paper/generated/sweeps \
+	  $(if $(SAMPLES),--samples $(SAMPLES)) $(SWEEP_ARGS)
 
 bench: build
 	@cmake --build $(BUILD) --target bench

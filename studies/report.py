@@ -437,6 +437,100 @@ def beyond_the_paper(results):
     return lines
 
 
+# ---- the uncertainty sweeps (studies/sweep.py) ----
+
+SWEEP_DESIGNS = [("one_cycle", "the paper's one-cycle gains"), ("periodic", "periodic gains"),
+                 ("periodic_bryson", "periodic gains, Bryson's weights")]
+SWEEP_CLAIMS = [("complete_runs_on", "the complete controller runs on (60 s)"),
+                ("complete_survives_pushes", "it survives the pushes"),
+                ("individual_falls", "the individual one falls")]
+
+
+def _share(o):
+    if not o or not o.get("n"):
+        return "-"
+    lo, hi = o["wilson95"]
+    return f"{o['k']}/{o['n']} = {o['fraction']:.2f} [{lo:.2f}, {hi:.2f}]"
+
+
+def _spread(d, digits=3):
+    if not d or not d.get("n"):
+        return "-"
+    return f"{d['median']:.{digits}g} [{d['q1']:.{digits}g}, {d['q3']:.{digits}g}]"
+
+
+def load_sweep_summary(results_dir, name):
+    """(summary, small): the full sweep's summary.json if present, else make studies' small one."""
+    for sub, small in ((name, False), (name + "_small", True)):
+        path = os.path.join(results_dir, "sweeps", sub, "summary.json")
+        if os.path.exists(path):
+            with open(path) as f:
+                return json.load(f), small
+    return None, False
+
+
+def sweep_definitions():
+    directory = os.path.join(HERE, "sweeps")
+    if not os.path.isdir(directory):
+        return []
+    return sorted(f[:-5] for f in os.listdir(directory) if f.endswith(".json"))
+
+
+def sweeps_section(results_dir):
+    """The answers of the uncertainty sweeps over the ASSUMED values, from their summary.json."""
+    lines = ["## Uncertainty sweeps over the ASSUMED values", "",
+             "The paper does not publish its hopper parameters, hopper weights or brachiation weights; "
+             "ours are ASSUMED (`docs/models.md`). `make sweep` (studies/sweep.py, on Dask) reruns the "
+             "per-sample studies over them (definitions: `studies/sweeps/*.json`). Fractions: k/n = "
+             "fraction [95% Wilson interval], over the samples that completed.", ""]
+    for name in sweep_definitions():
+        s, small = load_sweep_summary(results_dir, name)
+        if s is None:
+            lines += [f"**{name}: not run.** `make sweep` runs it (`make studies` runs a small one).", ""]
+            continue
+        t = s.get("wall_time_per_sample", {})
+        head = (f"**{s['name']}**: {s['ok']} of {s['samples']} samples completed, {s['failed']} failed"
+                + (f", {s['missing']} not run" if s.get("missing") else "")
+                + (f"; {t['median']:.1f} s median wall time per sample" if t.get("n") else "") + ".")
+        if small:
+            head += (" **Small sweep of `make studies`** (reduced steps, iterations and run lengths: "
+                     "the plumbing, not the answer; `make sweep` runs the full one).")
+        lines += [head, ""]
+        o, d = s.get("outcomes", {}), s.get("distributions", {})
+        if s["model"] == "hopper":
+            designs = [(k, label) for k, label in SWEEP_DESIGNS if any(x.startswith(k + ".") for x in o)]
+            lines += ["| claim | " + " | ".join(label for _, label in designs) + " |",
+                      "|---|" + "---|" * len(designs)]
+            for claim, label in SWEEP_CLAIMS:
+                lines.append(f"| {label} | " + " | ".join(_share(o.get(f"{k}.{claim}")) for k, _ in designs) + " |")
+            lines.append("| hops of the complete controller, median [quartiles] | " +
+                         " | ".join(_spread(d.get(f"{k}.complete.hops")) for k, _ in designs) + " |")
+            lines += ["", f"- complete beats individual in J: {_share(o.get('complete_beats_individual_J'))}",
+                      f"- complete, time opt.: T_1 {_spread(d.get('complete.T_1'))}, T_f "
+                      f"{_spread(d.get('complete.T_f'))} s, J {_spread(d.get('complete.J'))} (paper: "
+                      "(0.410, 0.487), J 1.624)",
+                      f"- individual, time opt.: T_1 {_spread(d.get('individual.T_1'))}, T_f "
+                      f"{_spread(d.get('individual.T_f'))} s, J {_spread(d.get('individual.J'))} (paper: "
+                      "(0.410, 0.490), J 1.686)", ""]
+        elif s["model"] == "brachiation":
+            paper = s.get("paper_ratio", 94.65 / 33.10)
+            lines += [f"- J_ind_fixed / J_complete_timeopt: median [quartiles] {_spread(d.get('J_ratio'))} "
+                      f"against the paper's {paper:.2f}",
+                      f"- ratio above 1 (time optimization pays): {_share(o.get('J_ratio_above_1'))}; at "
+                      f"least the paper's {paper:.2f}: {_share(o.get('J_ratio_at_least_paper'))}",
+                      f"- every bar reached (gripper within 10 mm): complete {_share(o.get('complete.every_bar_reached'))}, "
+                      f"individual {_share(o.get('ind_fixed.every_bar_reached'))}",
+                      f"- complete, time opt.: T_f {_spread(d.get('complete.T_f'))} s (paper 4.23)", ""]
+        if s.get("failures"):
+            lines += ["- failed samples: " + "; ".join(f"{f['index']}: {short(f['error'], 100)}"
+                                                     for f in s["failures"][:5]), ""]
+        sub = s["name"]
+        for png, caption in ((f"{sub}_hist.png", "histograms"), (f"{sub}_scatter.png", "each varied value against the outcome")):
+            if os.path.exists(os.path.join(results_dir, "sweeps", sub, png)):
+                lines += [f"**{sub}: {caption}** (`sweeps/{sub}/{png}`)", "", f"![{png}](sweeps/{sub}/{png})", ""]
+    return lines
+
+
 # ---- the details ----
 
 def flatten_rows(value, path=()):
@@ -587,6 +681,7 @@ def main(argv=None):
     lines += [f"**Status: {status}.**", ""]
     lines += scorecard(reference, results, evaluation) + [""]
     lines += ["## What this project adds", ""] + beyond_the_paper(results) + [""]
+    lines += sweeps_section(args.results)
 
     problems = ([f"- not covered: `{m}` (its study did not run)" for m in evaluation["not_covered"]] +
                 [f"- missing: `{m}`" for m in evaluation["missing"]] +

@@ -8,9 +8,15 @@ a second thread on this 2-core machine, so two studies side by side on one threa
 sooner than one after the other on two; the results do not depend on the thread count. The
 longest runs start first: their durations are read from the last timings.json, if any.
 
+Then the small uncertainty sweeps (studies/sweep.py --small: 8 samples of each definition of
+studies/sweeps/ at reduced sizes, into <out>/sweeps/<name>_small/) on a LocalCluster, unless
+--no-sweeps or the Python module is not built; `make sweep` runs the full ones.
+
 Usage: run_studies.py --bin <dir of the study programs> --out <paper/generated>
                       [--runs <name> ...]   (default: every run of the manifest)
                       [--jobs N]            (default: the number of cores, at most 2)
+                      [--python-path DIR]   (the multiphase module; default <bin>/../python)
+                      [--no-sweeps]
 """
 import argparse
 import json
@@ -60,6 +66,24 @@ class Run:
         return code
 
 
+def run_small_sweeps(args, here, timings):
+    """make studies' small sweeps; a failure to run them is reported, not fatal (the report
+    then says the sweeps did not run)."""
+    python_path = args.python_path or os.path.join(os.path.dirname(os.path.abspath(args.bin)), "python")
+    if not os.path.isdir(python_path) or not any(f.startswith("multiphase.")
+                                                 for f in os.listdir(python_path)):
+        print(f"[studies] small sweeps skipped: no multiphase module in {python_path}", flush=True)
+        return
+    start = time.time()
+    print("[studies] small uncertainty sweeps (studies/sweep.py --small)", flush=True)
+    code = subprocess.run([sys.executable, os.path.join(here, "sweep.py"), "--small",
+                           "--python-path", python_path, "--out",
+                           os.path.join(args.out, "sweeps")]).returncode
+    timings["sweeps_small"] = time.time() - start
+    print(f"[studies] small sweeps {'done' if code == 0 else f'FAILED (exit {code})'} in "
+          f"{time.time() - start:.1f} s", flush=True)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--bin", required=True)
@@ -67,6 +91,9 @@ def main():
     parser.add_argument("--runs", nargs="+", default=None, help="a subset of the manifest's runs")
     parser.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
                         help="studies run side by side (default: the cores, at most 2)")
+    parser.add_argument("--python-path", default=None,
+                        help="the directory of the multiphase module (default: <bin>/../python)")
+    parser.add_argument("--no-sweeps", action="store_true", help="skip the small uncertainty sweeps")
     args = parser.parse_args()
     if args.jobs < 1:
         parser.error(f"--jobs: expected at least 1, got {args.jobs}")
@@ -113,6 +140,8 @@ def main():
             r.process.terminate()
             r.process.wait()
         return 1
+    if not args.no_sweeps and args.runs is None:
+        run_small_sweeps(args, os.path.dirname(os.path.abspath(__file__)), timings)
     with open(os.path.join(args.out, "timings.json"), "w") as f:
         json.dump({"studies": timings, "total": time.time() - start, "jobs": args.jobs,
                    "threads_per_study": threads}, f, indent=2)
