@@ -1,51 +1,14 @@
 """The uncertainty sweeps on Dask (studies/sweep.py): the shipped definitions validate and bad
-ones are refused with the field, what was expected and what was given; a 3-sample sweep of a
-real model (brachiation, coarse steps) on a 2-worker LocalCluster; a sample failing on purpose
-is recorded, the sweep completes, a rerun fills it in and leaves the done ones alone; the same
-sweep sent with --scheduler to a scheduler and two workers started here as subprocesses."""
+ones are refused with the field, what was expected and what was given; the samples' values are
+deterministic per index; a 3-sample sweep of a real model (brachiation, coarse steps) on a
+2-worker LocalCluster, and a changed definition that does not reuse its samples."""
 import json
-import os
-import pathlib
-import subprocess
-import sys
-import time
 
 import pytest
 
-from conftest import build_dir
+from sweep_support import (STUDIES, TOY, python_path, run_sweep, samples_of, sweep,  # noqa: F401
+                           write)
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-STUDIES = ROOT / "studies"
-SWEEP = STUDIES / "sweep.py"
-sys.path.insert(0, str(STUDIES))
-import sweep  # noqa: E402
-
-
-def python_path():
-    return str(build_dir() / "python")
-
-
-def write(path, definition):
-    path.write_text(json.dumps(definition))
-    return path
-
-
-def run_sweep(definition_file, out, *extra, timeout=120):
-    env = dict(os.environ, MULTIPHASE_PYTHON_PATH=python_path())
-    return subprocess.run([sys.executable, str(SWEEP), str(definition_file), "--out", str(out),
-                           *extra], capture_output=True, text=True, timeout=timeout, env=env)
-
-
-def samples_of(out, name):
-    directories = list((out / name).glob("samples-*"))
-    assert len(directories) == 1, directories
-    return {int(p.stem): json.loads(p.read_text()) for p in directories[0].glob("[0-9]*.json")}
-
-
-TOY = {"name": "toy", "model": "toy", "samples": 3, "seed": 5, "integrator": "none",
-       "vary": [{"name": "a", "distribution": "uniform_relative", "relative": 0.5},
-                {"name": "b", "distribution": "log_uniform", "factor": 10}],
-       "record": ["y", "positive", "pid"]}
 
 
 def test_the_shipped_definitions_validate():
@@ -125,74 +88,3 @@ def test_a_three_sample_brachiation_sweep_on_a_two_worker_local_cluster(tmp_path
     assert r.returncode == 0, r.stderr
     assert "(0 done before, 3 to run)" in r.stderr
     assert len(list((out / "brach3").glob("samples-*"))) == 2
-
-
-def test_a_failing_sample_is_recorded_and_a_rerun_fills_it_in(tmp_path):
-    marker = tmp_path / "fail"
-    marker.touch()
-    definition = {**TOY, "name": "toyfail", "options": {"fail_indices": [1], "fail_marker": str(marker)}}
-    path = write(tmp_path / "toyfail.json", definition)
-    out = tmp_path / "out"
-    r = run_sweep(path, out, "--workers", "2")
-    assert r.returncode == 0, r.stderr
-    assert "2 done, 1 failed, 0 remaining" in r.stderr
-    samples = samples_of(out, "toyfail")
-    assert samples[1]["status"] == "failed"
-    assert "sample 1 fails on purpose" in samples[1]["error"]
-    assert "RuntimeError" in samples[1]["traceback"]
-    summary = json.loads((out / "toyfail" / "summary.json").read_text())
-    assert summary["failed"] == 1 and summary["failures"][0]["index"] == 1
-    done = {i: samples[i]["result"] for i in (0, 2)}
-
-    marker.unlink()
-    r = run_sweep(path, out, "--workers", "2")
-    assert r.returncode == 0, r.stderr
-    assert "(2 done before, 1 to run)" in r.stderr
-    samples = samples_of(out, "toyfail")
-    assert all(s["status"] == "ok" for s in samples.values())
-    assert {i: samples[i]["result"] for i in (0, 2)} == done  # not rerun (same worker pid)
-    summary = json.loads((out / "toyfail" / "summary.json").read_text())
-    assert summary["ok"] == 3 and summary["failed"] == 0
-
-
-def test_the_sweep_runs_on_a_scheduler_and_workers_started_by_hand(tmp_path):
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([python_path(), str(STUDIES)]),
-               OMP_NUM_THREADS="1")
-    scheduler_file = tmp_path / "scheduler.json"
-    processes = [subprocess.Popen(
-        [sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1", "--port", "0",
-         "--no-dashboard", "--scheduler-file", str(scheduler_file)],
-        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
-    try:
-        deadline = time.time() + 30
-        while not scheduler_file.exists() and time.time() < deadline:
-            time.sleep(0.1)
-        time.sleep(0.2)
-        address = json.loads(scheduler_file.read_text())["address"]
-        for _ in range(2):
-            processes.append(subprocess.Popen(
-                [sys.executable, "-m", "dask", "worker", address, "--nthreads", "1", "--no-nanny",
-                 "--no-dashboard"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
-        import distributed
-        with distributed.Client(address, timeout="30s") as client:
-            client.wait_for_workers(2, timeout=30)
-        definition = {**TOY, "name": "toyremote", "samples": 4, "options": {"sleep": 0.3}}
-        path = write(tmp_path / "toyremote.json", definition)
-        out = tmp_path / "out"
-        r = run_sweep(path, out, "--scheduler", address)
-        assert r.returncode == 0, r.stderr
-        assert f"on {address}" in r.stderr and "4 done, 0 failed, 0 remaining" in r.stderr
-        samples = samples_of(out, "toyremote")
-        assert all(s["status"] == "ok" for s in samples.values())
-        # The work ran in the workers started here (no nanny: the worker is the process).
-        pids = {s["result"]["pid"] for s in samples.values()}
-        assert pids <= {p.pid for p in processes[1:]}, pids
-    finally:
-        for p in reversed(processes):
-            p.terminate()
-        for p in processes:
-            try:
-                p.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                p.kill()
-
