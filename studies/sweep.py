@@ -119,11 +119,7 @@ def validate(definition, source="definition"):
             _fail(source, f"{where}.relative", "a fraction in [0, 1)", v[width])
         if width == "factor" and not v[width] >= 1:
             _fail(source, f"{where}.factor", "a number >= 1", v[width])
-    missing = set(model.varied) - names
-    if missing:
-        # Not varied: held at the default. Fine, but the definition must say so by leaving them
-        # out on purpose; nothing to check.
-        pass
+    # A value of the model the definition does not vary is held at its default.
     options = definition.get("options", {})
     for key, value in options.items():
         if key not in model.options:
@@ -432,10 +428,11 @@ def figures(summary, definition, samples_dir, sweep_dir):
         hists = [outcome, ("complete.T_f", "complete, time opt.: T_f (s)",
                            lambda s: s["result"]["complete.T"][-1])]
     else:
-        outcome = ("complete_minus_individual_J", "J_complete / J_individual",
-                   lambda s: s["result"]["complete.J"] / s["result"]["individual.J"])
-        designs = definition.get("options", {}).get("designs", [])
-        hists = [outcome] + [(f"{d}.complete.hops", f"{d}: hops of the complete controller",
+        designs = definition.get("options", {}).get("designs") or ["one_cycle"]
+        outcome = ("hops", f"{designs[0]}: hops of the complete controller",
+                   lambda s: s["result"][f"{designs[0]}.complete.hops"])
+        hists = [("J_ratio", "log10 J_complete / J_individual",
+                  lambda s: math.log10(s["result"]["complete.J"] / s["result"]["individual.J"]))] + [(f"{d}.complete.hops", f"{d}: hops of the complete controller",
                               (lambda s, d=d: s["result"][f"{d}.complete.hops"])) for d in designs]
     written = []
     fig, axes = plt.subplots(1, len(hists), figsize=(4 * len(hists), 3.2), squeeze=False)
@@ -457,16 +454,19 @@ def figures(summary, definition, samples_dir, sweep_dir):
     varied = [v["name"] for v in definition["vary"]]
     fig, axes = plt.subplots(1, len(varied), figsize=(3 * len(varied), 3), squeeze=False, sharey=True)
     if definition["model"] == "hopper":
-        key = f"{(definition.get('options', {}).get('designs') or ['one_cycle'])[0]}.complete.runs_on"
+        key = f"{designs[0]}.complete.push_survived"
         colour = ["tab:green" if s["result"].get(key) else "tab:red" for s in samples]
     else:
         colour = ["tab:green" if s["result"]["complete.bars_reached"] else "tab:red" for s in samples]
-    for ax, v in zip(axes[0], varied):
+    for ax, v in zip(axes[0], definition["vary"]):
+        v = v["name"]
         ax.scatter([s["factors"][v] for s in samples], [outcome[2](s) for s in samples], s=10, c=colour)
-        ax.set_xscale("log")
+        if next(x for x in definition["vary"] if x["name"] == v)["distribution"] == "log_uniform":
+            ax.set_xscale("log")
         ax.set_xlabel(f"{v} / default")
     axes[0][0].set_ylabel(outcome[1])
-    legend = ("green: complete runs on" if definition["model"] == "hopper" else "green: every bar reached")
+    legend = ("green: it survives the pushes" if definition["model"] == "hopper"
+              else "green: every bar reached")
     fig.suptitle(f"{name}: each varied value against the outcome ({legend})")
     fig.tight_layout()
     path = os.path.join(sweep_dir, f"{name}_scatter.png")
