@@ -207,38 +207,29 @@ void RecordWorkPrecision(const ProblemCase& c, double J_ref, const Measurement& 
                        (met ? FormatNumber(ratio.get<double>()) : "n/a"));
 }
 
-int Main(int argc, char** argv) {
-  namespace po = boost::program_options;
-  po::options_description extra("Convergence options");
+// The problems named by --problems: whole names only (not substrings), each known, at least
+// one; checked before any work. --quick (the test suite) leaves brachiation out unless asked
+// for: its solves take seconds.
+std::set<std::string> ParseProblems(std::string option, bool quick) {
   const std::string all_problems = "linear,brachiation,hopper";
-  std::string problems_option = all_problems;
-  extra.add_options()("problems",
-                      po::value<std::string>(&problems_option)->default_value(problems_option),
-                      "problems to study, comma-separated (linear, brachiation, hopper)");
-  StudyOptions options;
-  if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "rk4", "cvodes_bdf", "cvodes_adams"}, &extra,
-                         &options))
-    return 0;
-
-  // --quick (the test suite) leaves brachiation out unless asked for: its solves take seconds.
-  if (options.quick && problems_option == all_problems) problems_option = "linear,hopper";
-  // Whole names only (not substrings), each known, at least one: checked before any work.
+  if (quick && option == all_problems) option = "linear,hopper";
   std::set<std::string> problems;
-  {
-    std::stringstream list(problems_option);
-    for (std::string name; std::getline(list, name, ',');) {
-      if (name.empty()) continue;
-      if (name != "linear" && name != "brachiation" && name != "hopper") {
-        throw std::invalid_argument("--problems: unknown problem '" + name +
-                                    "'; known: linear, brachiation, hopper");
-      }
-      problems.insert(name);
+  std::stringstream list(option);
+  for (std::string name; std::getline(list, name, ',');) {
+    if (name.empty()) continue;
+    if (name != "linear" && name != "brachiation" && name != "hopper") {
+      throw std::invalid_argument("--problems: unknown problem '" + name +
+                                  "'; known: linear, brachiation, hopper");
     }
-    if (problems.empty()) {
-      throw std::invalid_argument("--problems '" + problems_option +
-                                  "': expected at least one name");
-    }
+    problems.insert(name);
   }
+  if (problems.empty())
+    throw std::invalid_argument("--problems '" + option + "': expected at least one name");
+  return problems;
+}
+
+// The studied problems with their grids and tolerances (smaller with --quick).
+std::vector<ProblemCase> MakeProblemCases(const std::set<std::string>& problems, bool quick) {
   std::vector<ProblemCase> cases;
   if (problems.count("linear")) {
     cases.push_back(
@@ -309,7 +300,7 @@ int Main(int argc, char** argv) {
     // 1e-11 too: J* is small (0.036), and at rtol 1e-10 its error is still 1.1e-6 |J_ref|.
     cases.back().tolerances = {1e-4, 1e-6, 1e-8, 1e-10, 1e-11};
   }
-  if (options.quick) {
+  if (quick) {
     for (ProblemCase& c : cases) {
       c.steps = {c.steps[0], c.steps[1]};
       c.cvodes_step = c.steps[0];
@@ -317,6 +308,156 @@ int Main(int argc, char** argv) {
       c.tolerances = {1e-4, 1e-6};
     }
   }
+  return cases;
+}
+
+bool IsFixedStep(const std::string& integrator) {
+  return !MakeIntegrator(integrator)->is_adaptive();
+}
+
+// One integrator's sweep against its reference (the finest rk4 for the fixed-step integrators,
+// cvodes_bdf at rtol 1e-12 for the adaptive ones): CSV rows, errors, observed order, and the
+// work-precision and Euler-bias records.
+void RecordSweep(const ProblemCase& c, const std::string& name, const std::vector<Measurement>& ms,
+                 const Measurement& step_reference, const Measurement& tolerance_reference,
+                 const Measurement& grid_rk4, double grid_rk4_error, CsvWriter* csv,
+                 ResultFile* results) {
+  const std::string id = "conv." + c.name;
+  const bool fixed_step = IsFixedStep(name);
+  std::vector<double> settings, errors, times, T_errors;
+  const Measurement& reference = fixed_step ? step_reference : tolerance_reference;
+  for (const Measurement& m : ms) {
+    const double error = std::abs(m.J - reference.J);
+    Progress(kStudy, c.name + " " + name + (fixed_step ? " step " : " rtol ") +
+                         FormatNumber(m.setting) + ": |J - J_ref| " + FormatNumber(error));
+    std::string T;
+    for (int k = 0; k < m.T.size(); ++k) T += (k ? ";" : "") + Cell(m.T[k]);
+    csv->Row({c.name, name, fixed_step ? "step" : "rtol", Cell(m.setting), Cell(m.J), Cell(error),
+              T, Cell(m.gradient_beta), Cell(m.wall_time), std::to_string(m.iterations)});
+    settings.push_back(m.setting);
+    errors.push_back(error);
+    times.push_back(m.wall_time);
+    T_errors.push_back((m.T - reference.T).cwiseAbs().maxCoeff());
+  }
+  results->Set(id + ".settings", name, settings);
+  results->Set(id + ".J", name, Column(ms, &Measurement::J));
+  results->Set(id + ".J_error", name, errors);
+  results->Set(id + ".gradient_beta", name, Column(ms, &Measurement::gradient_beta));
+  results->Set(id + ".wall_time", name, times);
+  if (c.time_optimize) results->Set(id + ".T_error", name, T_errors);
+  results->Set(id + ".observed_order", name, Slope(settings, errors));
+  if (name == "cvodes_bdf") {
+    RecordWorkPrecision(c, tolerance_reference.J, grid_rk4, grid_rk4_error, ms, results);
+  }
+  if (fixed_step) {
+    for (const Measurement& m : ms) {
+      if (name == "euler" && std::abs(m.setting - c.paper_step) < 1e-12) {
+        results->Set(id + ".euler_bias_at_paper_step", "euler",
+                     (m.J - step_reference.J) / step_reference.J);
+        results->Set(id + ".euler_bias_at_paper_step", "note",
+                     "relative error of Euler's J* at the paper's step " +
+                         FormatNumber(c.paper_step) + " s against the continuous-time reference");
+      }
+    }
+  }
+}
+
+// One problem: the seed, rk4 on the tolerance study's grid, the sweeps of every integrator,
+// the two references, and the records.
+void StudyProblem(const ProblemCase& c, const StudyOptions& options, const IlqrOptions& ilqr,
+                  CsvWriter* csv, ResultFile* results) {
+  const std::string id = "conv." + c.name;
+  const std::vector<double>& tolerances = c.tolerances;
+  IlqrOptions problem_ilqr = ilqr;
+  if (c.tune_ilqr) c.tune_ilqr(&problem_ilqr);
+  Progress(kStudy, c.name + ": " + c.description);
+  // Every solve starts from one seed, rk4 on the coarsest grid, so that all of them find the
+  // same local optimum.
+  IntegratorOptions tight;
+  tight.rtol = 1e-12;
+  tight.atol = 1e-14;
+  Progress(kStudy, c.name + ": seed rk4 at step " + FormatNumber(c.steps.front()));
+  const Measurement seed = Solve(c, "rk4", tight, c.steps.front(), problem_ilqr, nullptr);
+  // Work-precision on one discretized problem: rk4 on the tolerance study's grid, against the
+  // same reference as CVODES (the exact flow on that grid).
+  Progress(kStudy,
+           c.name + ": rk4 on the tolerance study's grid, step " + FormatNumber(c.cvodes_step));
+  const Measurement grid_rk4 = Solve(c, "rk4", tight, c.cvodes_step, problem_ilqr, &seed);
+  // The sweeps, each point from the seed (their wall times are the work-precision data).
+  std::map<std::string, std::vector<Measurement>> sweeps;
+  for (const std::string& name : options.integrators) {
+    const bool fixed_step = IsFixedStep(name);
+    for (size_t i = 0; i < (fixed_step ? c.steps.size() : tolerances.size()); ++i) {
+      IntegratorOptions o = options.integrator_options;
+      double step = c.cvodes_step;
+      if (fixed_step) {
+        step = c.steps[i];
+      } else {
+        o.rtol = tolerances[i];
+        o.atol = tolerances[i] * 1e-2;
+      }
+      Measurement m = Solve(c, name, o, step, problem_ilqr, &seed);
+      m.setting = fixed_step ? step : tolerances[i];
+      Progress(kStudy, c.name + " " + name + (fixed_step ? " step " : " rtol ") +
+                           FormatNumber(m.setting) + ": J " + FormatNumber(m.J) + ", " +
+                           FormatNumber(m.wall_time) + " s");
+      sweeps[name].push_back(std::move(m));
+    }
+  }
+  // The references, after the sweeps: each warm-started from the most accurate point of its
+  // sweep (rk4 on the finest grid, cvodes_bdf at the tightest tolerance; the seed if that
+  // integrator did not run), the same local optimum a few iterations away. From the seed,
+  // brachiation's cvodes_bdf reference at rtol 1e-12 alone took several minutes of CPU, more
+  // than all its sweeps together. A reference's J moves only within its solve's tolerance.
+  const double finest = c.steps.back() / 2;
+  const Measurement* step_warm = sweeps.count("rk4") ? &sweeps["rk4"].back() : &seed;
+  const Measurement* tolerance_warm =
+      sweeps.count("cvodes_bdf") ? &sweeps["cvodes_bdf"].back() : &seed;
+  Progress(kStudy, c.name + ": reference rk4 at step " + FormatNumber(finest) +
+                       (step_warm == &seed ? ", from the seed" : ", from the finest rk4"));
+  const Measurement step_reference = Solve(c, "rk4", tight, finest, problem_ilqr, step_warm);
+  Progress(kStudy,
+           c.name + ": reference cvodes_bdf at rtol 1e-12, step " + FormatNumber(c.cvodes_step) +
+               (tolerance_warm == &seed ? ", from the seed" : ", from the tightest cvodes_bdf"));
+  const Measurement tolerance_reference =
+      Solve(c, "cvodes_bdf", tight, c.cvodes_step, problem_ilqr, tolerance_warm);
+  const double grid_rk4_error = std::abs(grid_rk4.J - tolerance_reference.J);
+  {
+    std::string T;
+    for (int k = 0; k < grid_rk4.T.size(); ++k) T += (k ? ";" : "") + Cell(grid_rk4.T[k]);
+    csv->Row({c.name, "rk4", "grid", Cell(c.cvodes_step), Cell(grid_rk4.J), Cell(grid_rk4_error), T,
+              Cell(grid_rk4.gradient_beta), Cell(grid_rk4.wall_time),
+              std::to_string(grid_rk4.iterations)});
+  }
+  results->Set(id + ".reference", "step",
+               {{"integrator", "rk4"},
+                {"step", finest},
+                {"J", step_reference.J},
+                {"T", ToJson(step_reference.T)}});
+  results->Set(id + ".reference", "tolerance",
+               {{"integrator", "cvodes_bdf"},
+                {"rtol", 1e-12},
+                {"step", c.cvodes_step},
+                {"J", tolerance_reference.J}});
+  for (const std::string& name : options.integrators) {
+    RecordSweep(c, name, sweeps[name], step_reference, tolerance_reference, grid_rk4,
+                grid_rk4_error, csv, results);
+  }
+}
+
+int Main(int argc, char** argv) {
+  namespace po = boost::program_options;
+  po::options_description extra("Convergence options");
+  std::string problems_option = "linear,brachiation,hopper";
+  extra.add_options()("problems",
+                      po::value<std::string>(&problems_option)->default_value(problems_option),
+                      "problems to study, comma-separated (linear, brachiation, hopper)");
+  StudyOptions options;
+  if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "rk4", "cvodes_bdf", "cvodes_adams"}, &extra,
+                         &options))
+    return 0;
+  const std::vector<ProblemCase> cases =
+      MakeProblemCases(ParseProblems(problems_option, options.quick), options.quick);
 
   const IlqrOptions ilqr = StudyIlqrOptions(options);
   ResultFile results(kStudy);
@@ -324,123 +465,7 @@ int Main(int argc, char** argv) {
   auto csv = std::make_unique<CsvWriter>(
       csv_path, std::vector<std::string>{"problem", "integrator", "setting_kind", "setting", "J",
                                          "error", "T", "grad_beta", "wall_time", "iterations"});
-  for (const ProblemCase& c : cases) {
-    const std::string id = "conv." + c.name;
-    const std::vector<double>& tolerances = c.tolerances;
-    IlqrOptions problem_ilqr = ilqr;
-    if (c.tune_ilqr) c.tune_ilqr(&problem_ilqr);
-    Progress(kStudy, c.name + ": " + c.description);
-    // Every solve starts from one seed, rk4 on the coarsest grid, so that all of them find the
-    // same local optimum.
-    IntegratorOptions tight;
-    tight.rtol = 1e-12;
-    tight.atol = 1e-14;
-    Progress(kStudy, c.name + ": seed rk4 at step " + FormatNumber(c.steps.front()));
-    const Measurement seed = Solve(c, "rk4", tight, c.steps.front(), problem_ilqr, nullptr);
-    // Work-precision on one discretized problem: rk4 on the tolerance study's grid, against the
-    // same reference as CVODES (the exact flow on that grid).
-    Progress(kStudy,
-             c.name + ": rk4 on the tolerance study's grid, step " + FormatNumber(c.cvodes_step));
-    const Measurement grid_rk4 = Solve(c, "rk4", tight, c.cvodes_step, problem_ilqr, &seed);
-    // The sweeps, each point from the seed (their wall times are the work-precision data).
-    std::map<std::string, std::vector<Measurement>> sweeps;
-    for (const std::string& name : options.integrators) {
-      const bool fixed_step = name == "euler" || name == "rk4";
-      for (size_t i = 0; i < (fixed_step ? c.steps.size() : tolerances.size()); ++i) {
-        IntegratorOptions o = options.integrator_options;
-        double step = c.cvodes_step;
-        if (fixed_step) {
-          step = c.steps[i];
-        } else {
-          o.rtol = tolerances[i];
-          o.atol = tolerances[i] * 1e-2;
-        }
-        Measurement m = Solve(c, name, o, step, problem_ilqr, &seed);
-        m.setting = fixed_step ? step : tolerances[i];
-        Progress(kStudy, c.name + " " + name + (fixed_step ? " step " : " rtol ") +
-                             FormatNumber(m.setting) + ": J " + FormatNumber(m.J) + ", " +
-                             FormatNumber(m.wall_time) + " s");
-        sweeps[name].push_back(std::move(m));
-      }
-    }
-    // The references, after the sweeps: each warm-started from the most accurate point of its
-    // sweep (rk4 on the finest grid, cvodes_bdf at the tightest tolerance; the seed if that
-    // integrator did not run), the same local optimum a few iterations away. From the seed,
-    // brachiation's cvodes_bdf reference at rtol 1e-12 alone took several minutes of CPU, more
-    // than all its sweeps together. A reference's J moves only within its solve's tolerance.
-    const double finest = c.steps.back() / 2;
-    const Measurement* step_warm = sweeps.count("rk4") ? &sweeps["rk4"].back() : &seed;
-    const Measurement* tolerance_warm =
-        sweeps.count("cvodes_bdf") ? &sweeps["cvodes_bdf"].back() : &seed;
-    Progress(kStudy, c.name + ": reference rk4 at step " + FormatNumber(finest) +
-                         (step_warm == &seed ? ", from the seed" : ", from the finest rk4"));
-    const Measurement step_reference = Solve(c, "rk4", tight, finest, problem_ilqr, step_warm);
-    Progress(kStudy,
-             c.name + ": reference cvodes_bdf at rtol 1e-12, step " + FormatNumber(c.cvodes_step) +
-                 (tolerance_warm == &seed ? ", from the seed" : ", from the tightest cvodes_bdf"));
-    const Measurement tolerance_reference =
-        Solve(c, "cvodes_bdf", tight, c.cvodes_step, problem_ilqr, tolerance_warm);
-    const double grid_rk4_error = std::abs(grid_rk4.J - tolerance_reference.J);
-    {
-      std::string T;
-      for (int k = 0; k < grid_rk4.T.size(); ++k) T += (k ? ";" : "") + Cell(grid_rk4.T[k]);
-      csv->Row({c.name, "rk4", "grid", Cell(c.cvodes_step), Cell(grid_rk4.J), Cell(grid_rk4_error),
-                T, Cell(grid_rk4.gradient_beta), Cell(grid_rk4.wall_time),
-                std::to_string(grid_rk4.iterations)});
-    }
-    results.Set(id + ".reference", "step",
-                {{"integrator", "rk4"},
-                 {"step", finest},
-                 {"J", step_reference.J},
-                 {"T", ToJson(step_reference.T)}});
-    results.Set(id + ".reference", "tolerance",
-                {{"integrator", "cvodes_bdf"},
-                 {"rtol", 1e-12},
-                 {"step", c.cvodes_step},
-                 {"J", tolerance_reference.J}});
-    for (const std::string& name : options.integrators) {
-      const bool fixed_step = name == "euler" || name == "rk4";
-      const std::vector<Measurement>& ms = sweeps[name];
-      std::vector<double> settings, errors, times, T_errors;
-      const Measurement& reference = fixed_step ? step_reference : tolerance_reference;
-      for (const Measurement& m : ms) {
-        const double error = std::abs(m.J - reference.J);
-        Progress(kStudy, c.name + " " + name + (fixed_step ? " step " : " rtol ") +
-                             FormatNumber(m.setting) + ": |J - J_ref| " + FormatNumber(error));
-        std::string T;
-        for (int k = 0; k < m.T.size(); ++k) T += (k ? ";" : "") + Cell(m.T[k]);
-        csv->Row({c.name, name, fixed_step ? "step" : "rtol", Cell(m.setting), Cell(m.J),
-                  Cell(error), T, Cell(m.gradient_beta), Cell(m.wall_time),
-                  std::to_string(m.iterations)});
-        settings.push_back(m.setting);
-        errors.push_back(error);
-        times.push_back(m.wall_time);
-        T_errors.push_back((m.T - reference.T).cwiseAbs().maxCoeff());
-      }
-      results.Set(id + ".settings", name, settings);
-      results.Set(id + ".J", name, Column(ms, &Measurement::J));
-      results.Set(id + ".J_error", name, errors);
-      results.Set(id + ".gradient_beta", name, Column(ms, &Measurement::gradient_beta));
-      results.Set(id + ".wall_time", name, times);
-      if (c.time_optimize) results.Set(id + ".T_error", name, T_errors);
-      results.Set(id + ".observed_order", name, Slope(settings, errors));
-      if (name == "cvodes_bdf") {
-        RecordWorkPrecision(c, tolerance_reference.J, grid_rk4, grid_rk4_error, ms, &results);
-      }
-      if (fixed_step) {
-        for (const Measurement& m : ms) {
-          if (name == "euler" && std::abs(m.setting - c.paper_step) < 1e-12) {
-            results.Set(id + ".euler_bias_at_paper_step", "euler",
-                        (m.J - step_reference.J) / step_reference.J);
-            results.Set(id + ".euler_bias_at_paper_step", "note",
-                        "relative error of Euler's J* at the paper's step " +
-                            FormatNumber(c.paper_step) +
-                            " s against the continuous-time reference");
-          }
-        }
-      }
-    }
-  }
+  for (const ProblemCase& c : cases) StudyProblem(c, options, ilqr, csv.get(), &results);
   csv->Commit();
   results.Set("conv.data", "csv", csv_path);
   results.Write(options.out);
