@@ -3,10 +3,25 @@
 #include <pybind11/numpy.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace multiphase {
 namespace python {
+
+std::string ShapeOf(const py::handle& value) {
+  const Array a = Array::ensure(value);
+  if (!a)
+    return std::string("a ") + std::string(py::str(py::type::handle_of(value).attr("__name__")));
+  std::string s = "shape (";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+double CentralDifferenceStep(double z) {
+  return std::cbrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, std::abs(z));
+}
 namespace {
 
 // The names of the class's fields: its properties (def_readwrite and def_property; only those
@@ -89,7 +104,6 @@ py::list ControlsToPython(const Controls& controls) {
 Controls ControlsFromPython(py::handle controls) {
   Controls out;
   for (py::handle phase : py::iter(controls)) {
-    using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
     const Array a = Array::ensure(phase);
     if (!a || (a.ndim() != 1 && a.ndim() != 2)) {
       throw std::invalid_argument("controls of phase " + std::to_string(out.size()) +
@@ -132,7 +146,6 @@ py::list StackMatrices(const std::vector<std::vector<Matrix>>& matrices) {
 std::vector<std::vector<Matrix>> MatricesFromPython(py::handle matrices, const char* what) {
   std::vector<std::vector<Matrix>> out;
   for (py::handle phase : py::iter(matrices)) {
-    using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
     const Array a = Array::ensure(phase);
     if (!a || a.ndim() != 3) {
       throw std::invalid_argument(std::string(what) + " of phase " + std::to_string(out.size()) +

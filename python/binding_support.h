@@ -5,6 +5,7 @@
 
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>
+#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
@@ -81,6 +82,14 @@ void DefIsValid(py::class_<Options, Extra...>& cls) {
       },
       "The C++ IsValid: (True, '') or (False, the reason).");
 }
+
+// A float array as the bindings read one: C order, other dtypes converted.
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+// "shape (2, 3)" of an array-like, "a str" of anything else: for the messages of wrong results.
+std::string ShapeOf(const py::handle& value);
+// The central-difference step on an input z of a Python model or guard without derivatives:
+// cbrt(eps) max(1, |z|), the step that balances truncation and rounding.
+double CentralDifferenceStep(double z);
 
 // A list of vectors as the rows of one array (states or controls of a phase), and back.
 Matrix StackRows(const std::vector<Vector>& rows, Eigen::Index columns);

@@ -55,17 +55,6 @@ void CheckPhaseMode(const HybridProblem& p, int phase) {
   }
 }
 
-using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
-
-std::string ShapeOf(const py::handle& value) {
-  const Array a = Array::ensure(value);
-  if (!a)
-    return std::string("a ") + std::string(py::str(py::type::handle_of(value).attr("__name__")));
-  std::string s = "shape (";
-  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
-  return s + (a.ndim() == 1 ? ",)" : ")");
-}
-
 // A guard from Python callables: g(x) -> float, gradient(x) -> n floats (None: central
 // differences of g). Every call takes the GIL; a result of the wrong shape is
 // std::invalid_argument, an exception raised in Python a std::runtime_error with its message.
@@ -108,12 +97,11 @@ class PythonGuard final : public Guard {
         *gradient = Eigen::Map<const Vector>(a.data(), n_);
         return g;
       }
-      // Central differences, step cbrt(eps) max(1, |x_i|), as PythonDynamics.
-      const double base = std::cbrt(std::numeric_limits<double>::epsilon());
+      // Central differences, divided by the step actually taken.
       Vector z = x;
       gradient->resize(n_);
       for (int i = 0; i < n_; ++i) {
-        const double h = base * std::max(1.0, std::abs(x[i]));
+        const double h = CentralDifferenceStep(x[i]);
         z[i] = x[i] + h;
         const double zp = z[i], gp = CallG(z);
         z[i] = x[i] - h;

@@ -9,20 +9,11 @@
 #include <string>
 #include <utility>
 
+#include "python/binding_support.h"
+
 namespace multiphase {
 namespace python {
 namespace {
-
-using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
-
-std::string Shape(const py::handle& value) {
-  const Array a = Array::ensure(value);
-  if (!a)
-    return std::string("a ") + std::string(py::str(py::type::handle_of(value).attr("__name__")));
-  std::string s = "shape (";
-  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
-  return s + (a.ndim() == 1 ? ",)" : ")");
-}
 
 // A float array of exactly `ndim` dimensions, else std::invalid_argument naming `what`. The
 // sizes themselves are checked by the callers of every model (CheckDynamicsOutput).
@@ -30,7 +21,7 @@ Array AsArray(const py::handle& value, int ndim, const char* what, const char* e
   const Array a = Array::ensure(value);
   if (!a || a.ndim() != ndim) {
     throw std::invalid_argument(std::string("PythonDynamics: ") + what + " returned " +
-                                Shape(value) + ": expected " + expected);
+                                ShapeOf(value) + ": expected " + expected);
   }
   return a;
 }
@@ -100,12 +91,11 @@ void PythonDynamics::Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, 
       if (fu) CopyMatrix(AsArray(pair[1], 2, "jacobian(x, u)[1]", "an (n, m) array"), fu);
       return;
     }
-    // Central differences on each input, step cbrt(eps) max(1, |z_i|) (the step that balances
-    // truncation and rounding for a central difference), divided by the step actually taken.
-    const double base = std::cbrt(std::numeric_limits<double>::epsilon());
+    // Central differences on each input (CentralDifferenceStep), divided by the step actually
+    // taken.
     Vector xp = x, up = u;
     auto column = [&](double* z, double z0, Vector* out) {
-      const double h = base * std::max(1.0, std::abs(z0));
+      const double h = CentralDifferenceStep(z0);
       *z = z0 + h;
       const double zp = *z;
       const Vector fp = CallF(xp, up);
