@@ -41,10 +41,13 @@ studies: build
 # The full uncertainty sweeps over the ASSUMED values (studies/sweeps/*.json) into
 # paper/generated/sweeps/, on an embedded Dask LocalCluster (one worker per core) or a running
 # cluster (SWEEP_ARGS="--scheduler tcp://HOST:PORT"). Resumable: a rerun skips the samples done.
+# Then report.md is rewritten with the sweeps' section, if make studies has written its results.
 sweep: build
 	@OMP_NUM_THREADS=1 $$(sed -n 's/^MULTIPHASE_PYTHON:[A-Z]*=//p' $(BUILD)/CMakeCache.txt) \
 	  studies/sweep.py --python-path $(BUILD)/python --out paper/generated/sweeps \
 	  $(if $(SAMPLES),--samples $(SAMPLES)) $(SWEEP_ARGS)
+	@if [ -f paper/generated/results.json ]; then python3 studies/report.py --results paper/generated; \
+	  else echo "[sweep] report.md's sweep section is written by the next make studies (no study results yet)"; fi
 
 bench: build
 	@cmake --build $(BUILD) --target bench
