@@ -51,3 +51,7 @@ add_custom_target(bench
           work_precision_bench table1_bench ${_python_bench_depends}
   WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
   COMMENT "Benchmarks (Google Benchmark)" USES_TERMINAL)
+
+# Not a benchmark: the hopper study's time optimizations alone, with their counts and CPU time.
+add_executable(hopper_timeopt_probe hopper_timeopt_probe.cc)
+target_link_libraries(hopper_timeopt_probe PRIVATE Multiphase::temporal Multiphase::models)

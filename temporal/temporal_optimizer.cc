@@ -43,16 +43,36 @@ struct OuterState {
         .cwiseAbs()
         .maxCoeff();
   }
-  bool Converged(const TemporalSolution& at, double tolerance) const {
-    return Stationarity(at) <= tolerance * (1.0 + std::abs(at.solution.cost()));
+  // TemporalOptimizer::GradientFloor(): 0 on a fixed-step integrator.
+  double gradient_floor = 0.0;
+
+  // Converged: the projected gradient below gradient_tolerance (1 + |J|), or, on an adaptive
+  // integrator whose gradient error floor is above that, below the floor: the gradient is then
+  // zero to the accuracy the integrator gives it. Returns why, or "" if not converged.
+  std::string Convergence(const TemporalSolution& at) const {
+    const double scale = 1.0 + std::abs(at.solution.cost());
+    const double g = Stationarity(at);
+    if (g <= gradient_tolerance * scale) return "gradient tolerance reached";
+    if (gradient_floor > gradient_tolerance && g <= gradient_floor * scale) {
+      return "converged to the integrator's accuracy: |dJ/dtau| = " + FormatNumber(g) +
+             " <= " + FormatNumber(gradient_floor * scale) +
+             ", the error floor of dJ*/dtau (" +
+             FormatNumber(TemporalOptimizer::kGradientErrorPerRelativeAccuracy) +
+             " x the integrator's relative accuracy, times 1 + |J|)";
+    }
+    return "";
   }
+  bool Converged(const TemporalSolution& at) const { return !Convergence(at).empty(); }
 
   // The accuracy of dJ*/dtau the outer loop needs now: a tenth of what decides its next move,
-  // the larger of the tolerance and a tenth of the current gradient (tight only near the end).
+  // the larger of the tolerance and a tenth of the current gradient (tight only near the end),
+  // but never below the integrator's error floor: a more accurate inner solve cannot make the
+  // gradient more accurate than that.
   double GradientAccuracy() const {
     if (!have_current || current.problem.phase_count() == 0) return 0.0;
     const double scale = 1.0 + std::abs(current.solution.cost());
-    return 0.1 * std::max(gradient_tolerance * scale, 0.1 * Stationarity(current));
+    const double needed = 0.1 * std::max(gradient_tolerance * scale, 0.1 * Stationarity(current));
+    return std::max(needed, gradient_floor * scale);
   }
 
   // The last evaluations, for the points the outer loop asks for again (a Newton endgame
@@ -241,12 +261,22 @@ class LbfgsMonitor : public ceres::IterationCallback {
     if (at == nullptr) return ceres::SOLVER_CONTINUE;
     state_->Record(*at, options_.log_to_stderr);
     if (s.iteration > 0) ++accepted_steps;
+    // On an adaptive integrator, an accepted step that lowers J by less than J* is known has
+    // told L-BFGS nothing it can trust: its curvature pairs are noise from here on, and its line
+    // searches crawl. The Newton endgame, with the Hessian from gradient differences, decides.
+    const double decrease = state_->current.solution.cost() - at->solution.cost();
+    const double noise =
+        state_->optimizer->CostAccuracy() * (1.0 + std::abs(at->solution.cost()));
+    const bool below_noise = state_->gradient_floor > 0 && s.iteration > 0 && decrease < noise;
     // Line-search trials warm-start from the last accepted iterate, not from whichever trial
     // ran last: on a non-convex inner problem that would make J*(tau) depend on the order of
     // evaluation.
     state_->current = *at;
     state_->have_current = true;
-    if (state_->Converged(*at, options_.gradient_tolerance)) {
+    if (state_->Converged(*at)) return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    if (below_noise) {
+      stalled = "L-BFGS lowered J by " + FormatNumber(decrease) + ", less than J* is known (" +
+                FormatNumber(noise) + ")";
       return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
     }
     // A duration on a bound that its gradient pulls away from: its parametrization has
@@ -266,7 +296,8 @@ class LbfgsMonitor : public ceres::IterationCallback {
   }
 
   int accepted_steps = 0;
-  std::string saturated;  // why the monitor stopped L-BFGS short of convergence, if it did
+  // Why the monitor stopped L-BFGS short of convergence, if it did.
+  std::string saturated, stalled;
 
  private:
   OuterState* state_;
@@ -300,6 +331,7 @@ ceres::GradientProblemSolver::Summary RunLbfgs(const TemporalOptions& options, O
   ceres::Solve(ceres_options, gradient_problem, z.data(), &ceres_summary);
   *accepted_steps = monitor.accepted_steps;
   if (!monitor.saturated.empty()) ceres_summary.message = monitor.saturated;
+  if (!monitor.stalled.empty()) ceres_summary.message = monitor.stalled;
   return ceres_summary;
 }
 
@@ -421,9 +453,9 @@ void SolveLbfgs(const TemporalOptions& options, OuterState* state, TemporalSolut
       return;
     }
     if (!first_run) ++summary.num_restarts;
-    if (state->Converged(state->current, options.gradient_tolerance)) {
+    if (state->Converged(state->current)) {
       summary.termination = TemporalTermination::kConvergence;
-      summary.message = "gradient tolerance reached";
+      summary.message = state->Convergence(state->current);
       break;
     }
     lbfgs_stop = CeresStopReason(ceres_summary);
@@ -436,11 +468,12 @@ void SolveLbfgs(const TemporalOptions& options, OuterState* state, TemporalSolut
       result = NewtonIteration(options, state, &newton_stop);
       if (result == NewtonResult::kImproved) ++newton_steps;
     } while (result == NewtonResult::kImproved &&
-             !state->Converged(state->current, options.gradient_tolerance) &&
+             !state->Converged(state->current) &&
              state->outer_iterations() < options.max_iterations);
-    if (state->Converged(state->current, options.gradient_tolerance)) {
+    if (state->Converged(state->current)) {
       summary.termination = TemporalTermination::kConvergence;
-      summary.message = "gradient tolerance reached (Newton endgame after " + lbfgs_stop + ")";
+      summary.message =
+          state->Convergence(state->current) + " (Newton endgame after " + lbfgs_stop + ")";
       break;
     }
     if (result == NewtonResult::kConverged) {
@@ -484,9 +517,9 @@ void SolveGradientDescent(const TemporalOptions& options, OuterState* state,
   summary.message = "max_iterations reached";
   for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
     const double J = at.solution.cost();
-    if (state->Converged(at, options.gradient_tolerance)) {
+    if (state->Converged(at)) {
       summary.termination = TemporalTermination::kConvergence;
-      summary.message = "gradient tolerance reached";
+      summary.message = state->Convergence(at);
       break;
     }
     const Vector tau = at.problem.durations();
@@ -643,6 +676,10 @@ bool TemporalOptimizer::Evaluate(const HybridProblem& problem, const Vector& dur
   return true;
 }
 
+double TemporalOptimizer::GradientFloor() const {
+  return kGradientErrorPerRelativeAccuracy * integrator_accuracy_;
+}
+
 double TemporalOptimizer::CostAccuracy() const {
   return integrator_accuracy_ + last_expected_reduction_tolerance_;
 }
@@ -665,6 +702,7 @@ TemporalSummary TemporalOptimizer::Solve(const HybridProblem& problem,
   state.start = Clock::now();
   last_expected_reduction_tolerance_ = options_.inner.expected_reduction_tolerance;
   state.gradient_tolerance = options_.gradient_tolerance;
+  state.gradient_floor = GradientFloor();
   if (initial_controls) {  // Seed the warm start.
     state.current.solution.trajectory.phases.resize(problem.phase_count());
     for (int j = 0; j < problem.phase_count(); ++j)

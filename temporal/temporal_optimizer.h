@@ -135,6 +135,11 @@ class TemporalOptimizer {
   // How well J* is known, relative to 1 + |J|: the integrator's relative_accuracy() plus the
   // expected_reduction_tolerance of the last inner solve (as tightened by Evaluate).
   double CostAccuracy() const;
+  // How well dJ*/dtau can be known, relative to 1 + |J|: kGradientErrorPerRelativeAccuracy
+  // times the integrator's relative_accuracy() (0 on euler and rk4, whose gradient is exact to
+  // the inner solve's accuracy). See TemporalOptions::gradient_tolerance for its two uses.
+  double GradientFloor() const;
+  static constexpr double kGradientErrorPerRelativeAccuracy = 1e3;
 
  private:
   TemporalOptions options_;

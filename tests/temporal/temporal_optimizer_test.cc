@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "integrators/integrator_factory.h"
 #include "models/linear_switching.h"
 #include "tests/hybrid/hybrid_test_problems.h"
@@ -138,6 +140,39 @@ TEST(TemporalOptimizer, TableOneCompleteProblemConvergesToItsStationaryPoint) {
   const CurvatureReport curvature = AnalyzeCurvature(optimizer, solution);
   EXPECT_EQ(curvature.classification, "strict local minimum") << curvature.eigenvalues.transpose();
   EXPECT_GT(curvature.eigenvalues[0], 0.0);
+}
+
+// On an adaptive integrator the gradient is known only to its error floor (GradientFloor():
+// 1e3 rtol (1 + |J|); measured 2.3e-4 on this problem at rtol 1e-6,
+// tests/temporal/gradient_accuracy_test.cc), far above gradient_tolerance = 1e-6: the solve
+// stops once the gradient is below the floor, says so, and asks no inner solve for more
+// accuracy than that (measured: 18 inner solves). Fixed-step integrators have no floor (their results must not change).
+TEST(TemporalOptimizer, StopsAtTheIntegratorsGradientFloor) {
+  EXPECT_EQ(TemporalOptimizer(*MakeIntegrator("euler")).GradientFloor(), 0.0);
+  EXPECT_EQ(TemporalOptimizer(*MakeIntegrator("rk4")).GradientFloor(), 0.0);
+  IntegratorOptions coarse;
+  coarse.rtol = 1e-6;
+  coarse.atol = 1e-8;
+  auto cvodes = MakeIntegrator("cvodes_bdf", coarse);
+  TemporalOptions options;
+  options.inner.num_threads = 1;
+  TemporalOptimizer optimizer(*cvodes, options);
+  EXPECT_DOUBLE_EQ(optimizer.GradientFloor(), 1e-3);
+  TemporalSolution solution;
+  const TemporalSummary summary = optimizer.Solve(MakeLinearSwitchingProblem(), nullptr, &solution);
+  ASSERT_EQ(summary.termination, TemporalTermination::kConvergence) << summary.BriefReport();
+  EXPECT_NE(summary.message.find("converged to the integrator's accuracy"), std::string::npos)
+      << summary.BriefReport();
+  EXPECT_LE(summary.final_gradient_norm, 1e-3 * (1.0 + summary.final_cost));
+  EXPECT_GT(summary.final_gradient_norm, 1e-6 * (1.0 + summary.final_cost));
+  EXPECT_LE(summary.num_inner_solves, 30) << summary.BriefReport();
+  // Still Table I's stationary point, to what a gradient error of 1e-3 (1 + |J|) allows.
+  EXPECT_NEAR(summary.final_cost, 6.58762, 1e-3);
+  const Vector T = solution.problem.switch_times();
+  EXPECT_NEAR(T[0], 1.509, 2e-2);
+  EXPECT_NEAR(T[1], 2.730, 2e-2);
+  EXPECT_NEAR(T[2], 4.135, 2e-2);
+  std::printf("%s\n", summary.BriefReport().c_str());
 }
 
 // An optimum on an active bound: phase 1 costs time heavily, so its duration goes to its
