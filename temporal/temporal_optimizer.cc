@@ -55,8 +55,7 @@ struct OuterState {
     if (g <= gradient_tolerance * scale) return "gradient tolerance reached";
     if (gradient_floor > gradient_tolerance && g <= gradient_floor * scale) {
       return "converged to the integrator's accuracy: |dJ/dtau| = " + FormatNumber(g) +
-             " <= " + FormatNumber(gradient_floor * scale) +
-             ", the error floor of dJ*/dtau (" +
+             " <= " + FormatNumber(gradient_floor * scale) + ", the error floor of dJ*/dtau (" +
              FormatNumber(TemporalOptimizer::kGradientErrorPerRelativeAccuracy) +
              " x the integrator's relative accuracy, times 1 + |J|)";
     }
@@ -265,8 +264,7 @@ class LbfgsMonitor : public ceres::IterationCallback {
     // told L-BFGS nothing it can trust: its curvature pairs are noise from here on, and its line
     // searches crawl. The Newton endgame, with the Hessian from gradient differences, decides.
     const double decrease = state_->current.solution.cost() - at->solution.cost();
-    const double noise =
-        state_->optimizer->CostAccuracy() * (1.0 + std::abs(at->solution.cost()));
+    const double noise = state_->optimizer->CostAccuracy() * (1.0 + std::abs(at->solution.cost()));
     const bool below_noise = state_->gradient_floor > 0 && s.iteration > 0 && decrease < noise;
     // Line-search trials warm-start from the last accepted iterate, not from whichever trial
     // ran last: on a non-convex inner problem that would make J*(tau) depend on the order of
@@ -467,8 +465,7 @@ void SolveLbfgs(const TemporalOptions& options, OuterState* state, TemporalSolut
     do {
       result = NewtonIteration(options, state, &newton_stop);
       if (result == NewtonResult::kImproved) ++newton_steps;
-    } while (result == NewtonResult::kImproved &&
-             !state->Converged(state->current) &&
+    } while (result == NewtonResult::kImproved && !state->Converged(state->current) &&
              state->outer_iterations() < options.max_iterations);
     if (state->Converged(state->current)) {
       summary.termination = TemporalTermination::kConvergence;

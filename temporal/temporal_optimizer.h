@@ -45,6 +45,19 @@ struct TemporalOptions {
   // inner tolerances the outer loop asks for near its end): below 3e-7 on euler and rk4; on
   // cvodes_bdf about 2e-4, 1e-5 and 5e-8 at rtol 1e-6, 1e-8 (the default) and 1e-10 (its
   // sensitivities are not error-controlled by default), so there the Newton test decides.
+  // On an adaptive integrator the solve also converges "to the integrator's accuracy" when the
+  // projected gradient is below TemporalOptimizer::GradientFloor() (1 + |J|) = 1e3 rtol (1 + |J|)
+  // (the largest measured floor per unit rtol: 1.1e-5 at rtol 1e-8 on the linear problem; on
+  // the hopper's flight the gradient's scatter between neighbouring tau reaches 1.4e-5 and its
+  // error against rtol 1e-12 is 1.8e-6 at tau = 0.46), and no inner solve is asked for a
+  // gradient more accurate than that floor (OuterState::GradientAccuracy). L-BFGS also hands
+  // over to the Newton endgame there once an accepted step lowers J by less than J* is known
+  // (CostAccuracy() (1 + |J|)): its curvature pairs are noise from then on. Measured on the
+  // hopper (cvodes_bdf, rtol 1e-8, one thread, bench/hopper_timeopt_probe): the individual
+  // flight stopped after 17 inner solves (214 iLQR iterations) at tau 0.541 instead of 80
+  // (1945) at 0.640, J* 4.9e-6 instead of 3.8e-6 (a difference of 1e-6 (1 + |J|), on a J* whose
+  // gradient is within its floor from 0.54 on), the complete cycle after 14 solves instead
+  // of 29. Neither rule can act on euler or rk4 (floor 0): their results are bit-identical.
   double gradient_tolerance = 1e-6;
   // Stop when an outer iteration changes J by less than function_tolerance * |J| (>= 0):
   // converged for kGradientDescent (the paper's rule); for kLbfgs only a stop (the gradient

@@ -146,7 +146,8 @@ TEST(TemporalOptimizer, TableOneCompleteProblemConvergesToItsStationaryPoint) {
 // 1e3 rtol (1 + |J|); measured 2.3e-4 on this problem at rtol 1e-6,
 // tests/temporal/gradient_accuracy_test.cc), far above gradient_tolerance = 1e-6: the solve
 // stops once the gradient is below the floor, says so, and asks no inner solve for more
-// accuracy than that (measured: 18 inner solves). Fixed-step integrators have no floor (their results must not change).
+// accuracy than that (measured: 18 inner solves). Fixed-step integrators have no floor (their
+// results must not change).
 TEST(TemporalOptimizer, StopsAtTheIntegratorsGradientFloor) {
   EXPECT_EQ(TemporalOptimizer(*MakeIntegrator("euler")).GradientFloor(), 0.0);
   EXPECT_EQ(TemporalOptimizer(*MakeIntegrator("rk4")).GradientFloor(), 0.0);
