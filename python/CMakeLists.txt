@@ -60,7 +60,14 @@ if(MULTIPHASE_BUILD_TESTS AND NOT MULTIPHASE_SANITIZE)
     string(REGEX REPLACE "^test_" "python_" _name ${_name})
     add_test(NAME ${_name}
              COMMAND ${MULTIPHASE_PYTHON} -m pytest -q -p no:cacheprovider ${test_file})
-    set_tests_properties(${_name} PROPERTIES LABELS fast ENVIRONMENT "${_env}" TIMEOUT 300)
+    # The sweep tests start Dask clusters (worker processes): 8-13 s each on an idle machine,
+    # above make test-fast's budget of about 10 s a test.
+    if(_name MATCHES "^python_sweep")
+      set(_label slow)
+    else()
+      set(_label fast)
+    endif()
+    set_tests_properties(${_name} PROPERTIES LABELS ${_label} ENVIRONMENT "${_env}" TIMEOUT 300)
   endforeach()
   if(TARGET table1_linear)
     set_tests_properties(python_table1 PROPERTIES FIXTURES_REQUIRED table1_linear)
