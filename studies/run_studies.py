@@ -6,7 +6,8 @@ into results.json and writes report.md.
 The studies are independent programs, and a study's linearization gains only about 1.3x from
 a second thread on this 2-core machine, so two studies side by side on one thread each finish
 sooner than one after the other on two; the results do not depend on the thread count. The
-longest runs start first: their durations are read from the last timings.json, if any.
+longest runs start first: their durations are read from the last timings.json, if any, else
+from the manifest's measured "seconds".
 
 Then the small uncertainty sweeps (studies/sweep.py --small: 8 samples of each definition of
 studies/sweeps/ at reduced sizes, into <out>/sweeps/<name>_small/) on a LocalCluster, unless
@@ -104,8 +105,10 @@ def main():
     threads = max(1, (os.cpu_count() or 1) // args.jobs)
     last = previous_durations(args.out)
     selected = {run["name"] for run in runs}
-    # Longest first (by the last run's durations; unknown ones first, in the manifest's order).
-    waiting = sorted(runs, key=lambda r: -last.get(r["name"], float("inf")))
+    # Longest first: by the last run's durations, else by the manifest's measured "seconds"
+    # (on a fresh clone the manifest's order would leave hopper_qtf100, the longest, alone at
+    # the end: 344 s measured against about 270 s longest first); unknown ones first.
+    waiting = sorted(runs, key=lambda r: -last.get(r["name"], r.get("seconds", float("inf"))))
     running, done, timings = [], set(), {}
     start = time.time()
     failed = None
