@@ -655,7 +655,7 @@ SimulationResult EventSimulator::Run(int initial_mode, const Vector& x0,
         record.to_mode = tr.to_mode;
         record.state_before = x;
         if (tr.jump) {
-          record.state_after.resize(tr.jump->output_size());
+          SizeJumpOutput(*tr.jump, &record.state_after, nullptr);
           tr.jump->Evaluate(x, &record.state_after, nullptr);
           CheckSize(
               system_->TransitionLabel(outcome.transition) + " jump JumpMap::Evaluate: x_plus",

@@ -20,6 +20,14 @@ class JumpMap {
   virtual void Evaluate(const ConstVectorRef& x_minus, Vector* x_plus, Matrix* jacobian) const = 0;
 };
 
+// What a caller does before JumpMap::Evaluate (as SizeDynamicsOutput for a Dynamics): gives
+// x_plus, and the Jacobian when it is not null, the jump's sizes; no-ops once they have them.
+inline void SizeJumpOutput(const JumpMap& jump, Vector* x_plus, Matrix* jacobian) {
+  if (x_plus->size() != jump.output_size()) x_plus->resize(jump.output_size());
+  if (jacobian && (jacobian->rows() != jump.output_size() || jacobian->cols() != jump.input_size()))
+    jacobian->resize(jump.output_size(), jump.input_size());
+}
+
 // x+ = Gamma x- + gamma.
 class AffineJump : public JumpMap {
  public:

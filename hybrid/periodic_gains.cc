@@ -146,8 +146,8 @@ CycleEvents MakeCycleEvents(const HybridProblem& problem, const Trajectory& cycl
   const Vector& x_end = cycle.phases.back().x.back();
   EvaluateGuard(closing_label + " guard", *closing.guard, x_end, &events.end_guard_gradient);
   if (closing.jump) {
-    Vector x_next(closing.jump->output_size());  // preallocated outputs (jumps.h)
-    events.closure_jacobian.resize(closing.jump->output_size(), closing.jump->input_size());
+    Vector x_next;
+    SizeJumpOutput(*closing.jump, &x_next, &events.closure_jacobian);
     closing.jump->Evaluate(x_end, &x_next, &events.closure_jacobian);
     CheckSize(closing_label + " JumpMap::Evaluate: Jacobian", events.closure_jacobian,
               closing.jump->output_size(), closing.jump->input_size());

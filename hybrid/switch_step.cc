@@ -41,8 +41,7 @@ bool Jump(const HybridProblem& problem, int j, const Vector& x_minus, Vector* x_
     if (jacobian) jacobian->setIdentity(x_minus.size(), x_minus.size());
     return true;
   }
-  x_plus->resize(jump->output_size());  // preallocated outputs: no-ops once sized
-  if (jacobian) jacobian->resize(jump->output_size(), jump->input_size());
+  SizeJumpOutput(*jump, x_plus, jacobian);
   try {
     jump->Evaluate(x_minus, x_plus, jacobian);
     if (x_plus->size() != jump->output_size()) {

@@ -171,8 +171,9 @@ void BindCostsAndJumps(py::module_& m) {
           "evaluate",
           [](const JumpMap& j, const Vector& x_minus) {
             CheckSize("state x_minus", x_minus.size(), j.input_size());
-            Vector x_plus(j.output_size());  // outputs arrive sized (jumps.h)
-            Matrix jacobian(j.output_size(), j.input_size());
+            Vector x_plus;
+            Matrix jacobian;
+            SizeJumpOutput(j, &x_plus, &jacobian);
             j.Evaluate(x_minus, &x_plus, &jacobian);
             return py::make_tuple(x_plus, jacobian);
           },

@@ -517,31 +517,34 @@ std::string SummaryLine(const std::string& id, const std::string& name, const Ca
 
 // The figures' entries (the CSV, and the figure unless --no-plots) and, after the results are
 // written, the figures themselves (so that a plot failure loses no result).
+std::string Fig4Path(const StudyOptions& options, const std::string& integrator) {
+  return options.out_dir + "/fig4_brachiation_" + integrator + ".png";
+}
+std::string Fig5Path(const StudyOptions& options) {
+  return options.out_dir + "/fig5_brachiation.png";
+}
+
 void SetFigureResults(const StudyOptions& options, const std::string& csv_path,
                       ResultFile* results) {
-  const std::string fig4 = options.out_dir + "/fig4_brachiation",
-                    fig5 = options.out_dir + "/fig5_brachiation.png";
   for (const std::string& name : options.integrators) {
     // --no-plots: no figure is drawn, so none is named.
     nlohmann::json fig4_entry = {{"data", csv_path}}, fig5_entry = {{"data", csv_path}};
     if (options.plots) {
-      fig4_entry["figure"] = fig4 + "_" + name + ".png";
-      fig5_entry["figure"] = fig5;
+      fig4_entry["figure"] = Fig4Path(options, name);
+      fig5_entry["figure"] = Fig5Path(options);
     }
     results->Set("fig4.brachiation", name, fig4_entry);
     results->Set("fig5.brachiation", name, fig5_entry);
   }
 }
 void DrawFigures(const StudyOptions& options, const std::string& csv_path) {
-  const std::string fig4 = options.out_dir + "/fig4_brachiation",
-                    fig5 = options.out_dir + "/fig5_brachiation.png";
   std::vector<std::string> fig4_arguments = {csv_path};
   for (const std::string& name : options.integrators) {
-    fig4_arguments.push_back(fig4 + "_" + name + ".png");
+    fig4_arguments.push_back(Fig4Path(options, name));
     fig4_arguments.push_back(name);
   }
   RunPlotScript("fig4_brachiation.py", fig4_arguments);
-  RunPlotScript("fig5_brachiation.py", {csv_path, fig5});
+  RunPlotScript("fig5_brachiation.py", {csv_path, Fig5Path(options)});
 }
 
 int Main(int argc, char** argv) {

@@ -432,9 +432,18 @@ def figures(summary, definition, samples_dir, sweep_dir):
         outcome = ("hops", f"{designs[0]}: hops of the complete controller",
                    lambda s: s["result"][f"{designs[0]}.complete.hops"])
         hists = [("J_ratio", "log10 J_complete / J_individual",
-                  lambda s: math.log10(s["result"]["complete.J"] / s["result"]["individual.J"]))] + [(f"{d}.complete.hops", f"{d}: hops of the complete controller",
-                              (lambda s, d=d: s["result"][f"{d}.complete.hops"])) for d in designs]
+                  lambda s: math.log10(s["result"]["complete.J"] / s["result"]["individual.J"]))]
+        hists += [(f"{d}.complete.hops", f"{d}: hops of the complete controller",
+                   (lambda s, d=d: s["result"][f"{d}.complete.hops"])) for d in designs]
     written = []
+
+    def save(fig, suffix):
+        fig.tight_layout()
+        path = os.path.join(sweep_dir, f"{name}_{suffix}.png")
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        written.append(path)
+
     fig, axes = plt.subplots(1, len(hists), figsize=(4 * len(hists), 3.2), squeeze=False)
     for ax, (_, label, get) in zip(axes[0], hists):
         ax.hist([get(s) for s in samples], bins=min(30, max(5, len(samples) // 4)), color="0.4")
@@ -445,34 +454,26 @@ def figures(summary, definition, samples_dir, sweep_dir):
         axes[0][0].axvline(1.0, color="k", ls=":", label="1")
         axes[0][0].legend(fontsize=8)
     fig.suptitle(f"{name}: {len(samples)} samples")
-    fig.tight_layout()
-    path = os.path.join(sweep_dir, f"{name}_hist.png")
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    written.append(path)
+    save(fig, "hist")
 
-    varied = [v["name"] for v in definition["vary"]]
+    varied = definition["vary"]
     fig, axes = plt.subplots(1, len(varied), figsize=(3 * len(varied), 3), squeeze=False, sharey=True)
     if definition["model"] == "hopper":
         key = f"{designs[0]}.complete.push_survived"
         colour = ["tab:green" if s["result"].get(key) else "tab:red" for s in samples]
     else:
         colour = ["tab:green" if s["result"]["complete.bars_reached"] else "tab:red" for s in samples]
-    for ax, v in zip(axes[0], definition["vary"]):
-        v = v["name"]
-        ax.scatter([s["factors"][v] for s in samples], [outcome[2](s) for s in samples], s=10, c=colour)
-        if next(x for x in definition["vary"] if x["name"] == v)["distribution"] == "log_uniform":
+    for ax, v in zip(axes[0], varied):
+        ax.scatter([s["factors"][v["name"]] for s in samples], [outcome[2](s) for s in samples], s=10,
+                   c=colour)
+        if v["distribution"] == "log_uniform":
             ax.set_xscale("log")
-        ax.set_xlabel(f"{v} / default")
+        ax.set_xlabel(f"{v['name']} / default")
     axes[0][0].set_ylabel(outcome[1])
     legend = ("green: it survives the pushes" if definition["model"] == "hopper"
               else "green: every bar reached")
     fig.suptitle(f"{name}: each varied value against the outcome ({legend})")
-    fig.tight_layout()
-    path = os.path.join(sweep_dir, f"{name}_scatter.png")
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    written.append(path)
+    save(fig, "scatter")
     return written
 
 
