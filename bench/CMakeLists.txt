@@ -24,6 +24,10 @@ add_executable(work_precision_bench work_precision_bench.cc)
 target_link_libraries(work_precision_bench PRIVATE Multiphase::hybrid Multiphase::models
                       benchmark::benchmark benchmark::benchmark_main)
 
+add_executable(cvodes_step_bench cvodes_step_bench.cc)
+target_link_libraries(cvodes_step_bench PRIVATE Multiphase::hybrid Multiphase::models
+                      benchmark::benchmark benchmark::benchmark_main)
+
 add_executable(table1_bench table1_bench.cc)
 target_link_libraries(table1_bench PRIVATE Multiphase::temporal Multiphase::models
                       benchmark::benchmark benchmark::benchmark_main)
@@ -45,10 +49,11 @@ add_custom_target(bench
   COMMAND linearize_bench
   COMMAND hopper_bench
   COMMAND work_precision_bench
+  COMMAND cvodes_step_bench
   COMMAND table1_bench
   ${_python_bench}
   DEPENDS integrator_bench ilqr_bench ilqr_core_bench linearize_bench hopper_bench
-          work_precision_bench table1_bench ${_python_bench_depends}
+          work_precision_bench cvodes_step_bench table1_bench ${_python_bench_depends}
   WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
   COMMENT "Benchmarks (Google Benchmark)" USES_TERMINAL)
 

@@ -20,6 +20,8 @@
 
 #include "hybrid/ilqr.h"
 #include "hybrid/individual.h"
+#include "hybrid/rollout.h"
+#include "hybrid/step_profile.h"
 #include "integrators/integrator_factory.h"
 #include "integrators/validation.h"
 #include "models/brachiation.h"
@@ -165,6 +167,30 @@ nlohmann::json Column(const std::vector<Measurement>& ms, double Measurement::*f
 // timing noise (bench/work_precision_bench repeats it).
 constexpr double kWorkPrecisionTarget = 1e-6, kWorkPrecisionRatio = 3.0;
 
+// Where the ratio comes from: each control step of the solution taken again with derivatives
+// (the linearization's step) by cvodes_bdf at the measurement's tolerance and by rk4, one
+// after the other. The solve's ratio is below vs_rk4 times the ratio of iLQR iterations: the
+// backward pass costs the same on both.
+struct ControlStepCost {
+  double internal_steps = 0;  // CVODES internal steps per control step
+  double vs_rk4 = 0;          // a cvodes_bdf control step over an rk4 one, wall time
+};
+
+ControlStepCost MeasureControlSteps(const Measurement& m) {
+  const auto rk4 = MakeIntegrator("rk4");
+  IntegratorOptions o;
+  o.rtol = m.setting;
+  o.atol = m.setting * 1e-2;
+  const auto bdf = MakeIntegrator("cvodes_bdf", o);
+  Trajectory trajectory;
+  std::string error;
+  if (!TrajectoryEvaluator(*rk4, 1).Rollout(m.problem, m.controls, &trajectory, &error))
+    throw std::runtime_error("work-precision step profile: rollout failed: " + error);
+  const StepProfile r = ProfileSteps(m.problem, trajectory, *rk4, StepOutput::kDerivatives, 5);
+  const StepProfile b = ProfileSteps(m.problem, trajectory, *bdf, StepOutput::kDerivatives, 2);
+  return {b.internal_steps, b.seconds_per_step / r.seconds_per_step};
+}
+
 void RecordWorkPrecision(const ProblemCase& c, double J_ref, const Measurement& rk4,
                          double rk4_error, const std::vector<Measurement>& bdf,
                          ResultFile* results) {
@@ -203,6 +229,19 @@ void RecordWorkPrecision(const ProblemCase& c, double J_ref, const Measurement& 
   results->Set(ratio_id, "cvodes_bdf", ratio);
   results->Set(ratio_id, "target", kWorkPrecisionRatio);
   results->Set(ratio_id, "note", note);
+  // Where the time goes, at the point of the ratio (the most accurate one if none met it).
+  const Measurement& profiled = met ? *met : bdf.back();
+  const ControlStepCost cost = MeasureControlSteps(profiled);
+  const std::string steps_id = "conv.work_precision_steps." + c.name;
+  results->Set(steps_id, "cvodes_bdf",
+               {{"rtol", profiled.setting},
+                {"internal_steps_per_control_step", cost.internal_steps},
+                {"control_step_vs_rk4", cost.vs_rk4},
+                {"internal_step_vs_rk4_step", cost.vs_rk4 / cost.internal_steps}});
+  results->Set(steps_id, "note",
+               "each control step of the solution at that rtol taken again with derivatives by "
+               "cvodes_bdf and by rk4: CVODES internal steps per control step (each control step "
+               "restarts it at order 1: u jumps there), and wall time against rk4's");
   Progress(kStudy, c.name + " work-precision: " + note + ": " +
                        (met ? FormatNumber(ratio.get<double>()) : "n/a"));
 }

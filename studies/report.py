@@ -403,10 +403,29 @@ def beyond_the_paper(results):
               if rid.startswith("conv.work_precision_ratio.")]
     if ratios:
         shown = ", ".join(f"{name} {fmt(r)}x" if is_number(r) else f"{name} not reached" for name, r in ratios)
-        lines.append("- **Accurate integration at a price** (`conv.work_precision_ratio.*`): on the same grid, "
-                     "cvodes_bdf at its cheapest tolerance within 1e-6 |J_ref| costs, in wall time, "
-                     f"{shown} that of rk4 (target 3x, not met: each control step restarts BDF at order 1, "
-                     "10-30 internal steps where rk4 takes one; `integrators/cvodes_integrator.cc`).")
+        text = ("- **Accurate integration at a price** (`conv.work_precision_ratio.*`): on the same grid, "
+                "cvodes_bdf at its cheapest tolerance within 1e-6 |J_ref| costs, in wall time, "
+                f"{shown} that of rk4 (target 3x).")
+        steps = {rid.split(".")[-1]: results[rid].get("cvodes_bdf") for rid in sorted(results)
+                 if rid.startswith("conv.work_precision_steps.")}
+        steps = {name: s for name, s in steps.items() if isinstance(s, dict)}
+        if steps:
+            parts = [f"{name} {fmt(s['control_step_vs_rk4'])}x at rtol {fmt(s['rtol'])}: "
+                     f"{fmt(s['internal_steps_per_control_step'])} internal steps, each "
+                     f"{fmt(s['internal_step_vs_rk4_step'])}x a whole rk4 step"
+                     for name, s in steps.items()]
+            floor = min(s["internal_step_vs_rk4_step"] for s in steps.values())
+            text += (" Where the time goes (`conv.work_precision_steps.*`, each control step taken "
+                     "again with derivatives): a cvodes_bdf control step costs " + "; ".join(parts) + ". "
+                     "Every control step restarts BDF at order 1 (u jumps there; "
+                     "`integrators/cvodes_integrator.cc`), and ")
+            if floor > 3:
+                text += ("one internal step with its sensitivities already costs more than 3 rk4 steps "
+                         f"(at least {fmt(floor)}x): the 3x target is out of reach for CVODES "
+                         "restarted at every control step, whatever its tolerance.")
+            else:
+                text += f"one internal step costs as little as {fmt(floor)}x an rk4 step."
+        lines.append(text)
     if "table1.stationary_point.T" in results:
         lines.append("- **What Table I's row (4) is** (`table1.stationary_point.*`, `table1_stationary.png`): the "
                      "discretized complete problem (100 steps a phase) has a stationary point at T = "
