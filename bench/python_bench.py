@@ -3,8 +3,11 @@
 
 1. Overhead of the bindings: each case of bench/table1_bench.cc (C++ model, default options,
    step 0.01 s) timed in that C++ program and through the multiphase module, round after round
-   (the machine is shared: the minimum over the rounds of each side is compared). Target: at
-   most 10% more wall time from Python.
+   (the machine is shared: the minimum over the rounds of each side is compared). Each round
+   runs both sides in fresh processes: a sub-millisecond solve's time depends on the process's
+   memory layout (one C++ process after another differed by up to 25%), so one long-lived
+   Python process against a new C++ one each round would compare one layout against the best
+   of many. Target: at most 10% more wall time from Python.
 2. PythonDynamics: the complete fixed-time solve with Table I's oscillator written in Python
    (with its Jacobian, and without: central differences) against the C++ model, both from
    Python on one thread; the slowdown is reported.
@@ -15,6 +18,7 @@ import argparse
 import copy
 import json
 import subprocess
+import sys
 import time
 
 import numpy as np
@@ -61,6 +65,7 @@ CASES = {
 }
 # Not Table I: one step per phase, so that the difference is the bindings' cost per solve.
 PER_CALL = "BM_CompleteFixed/euler_one_step_per_phase/1"
+PER_CALL_SOLVE = lambda: complete_fixed("euler", 1, 1.0)  # noqa: E731
 
 
 def seconds_per_call(run, min_time):
@@ -74,6 +79,14 @@ def seconds_per_call(run, min_time):
         elapsed = time.perf_counter() - started
         if elapsed >= min_time:
             return elapsed / calls, (time.thread_time() - cpu) / calls
+
+
+def python_seconds(name, min_time):
+    """(wall, calling thread's CPU) time per solve of a case, in a new Python process."""
+    out = subprocess.run([sys.executable, __file__, "--one-case", name,
+                          "--min-time", str(min_time)],
+                         check=True, capture_output=True, text=True).stdout
+    return tuple(json.loads(out))
 
 
 def cxx_seconds(binary, name, min_time):
@@ -107,10 +120,17 @@ def with_python_model(with_jacobian):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--cxx-bench", required=True, help="the table1_bench program")
+    parser.add_argument("--cxx-bench", help="the table1_bench program (required)")
     parser.add_argument("--rounds", type=int, default=15)
     parser.add_argument("--min-time", type=float, default=0.2, help="seconds per measurement")
+    parser.add_argument("--one-case", help=argparse.SUPPRESS)  # the child of python_seconds
     args = parser.parse_args()
+    if args.one_case:
+        make = CASES[args.one_case][0] if args.one_case in CASES else PER_CALL_SOLVE
+        print(json.dumps(seconds_per_call(make(), args.min_time)))
+        return
+    if not args.cxx_bench:
+        parser.error("--cxx-bench is required")
 
     # Wall time is what the target is about; on a shared machine it is noisy, so the calling
     # thread's CPU time is shown beside it: on one thread it is the whole solve's work, less
@@ -121,12 +141,11 @@ def main():
     print(f"{'case':42s} {'wall: C++':>10s} {'Python':>8s} {'overhead':>9s}   "
           f"{'CPU: C++':>9s} {'Python':>8s} {'overhead':>9s}  [ms]")
     worst_wall = worst_cpu = 0.0
-    for name, (make, rounds) in CASES.items():
-        run = make()
+    for name, (_, rounds) in CASES.items():
         cxx, py = [], []
         for _ in range(min(args.rounds, rounds or args.rounds)):  # interleaved, so that a busy
             cxx.append(cxx_seconds(args.cxx_bench, name, args.min_time))  # spell hits both sides
-            py.append(seconds_per_call(run, args.min_time))
+            py.append(python_seconds(name, args.min_time))
         wall = [min(t[0] for t in side) for side in (cxx, py)]
         cpu = [min(t[1] for t in side) for side in (cxx, py)]
         worst_wall = max(worst_wall, wall[1] / wall[0] - 1)
@@ -139,9 +158,8 @@ def main():
           f"{100 * worst_cpu:.1f}% (target "
           f"<= 10%: {'met' if worst_wall <= 0.10 else 'NOT met'} in wall time, "
           f"{'met' if worst_cpu <= 0.10 else 'NOT met'} in CPU time)")
-    run = complete_fixed("euler", 1, 1.0)
     cxx = min(cxx_seconds(args.cxx_bench, PER_CALL, args.min_time)[0] for _ in range(args.rounds))
-    py = min(seconds_per_call(run, args.min_time)[0] for _ in range(args.rounds))
+    py = min(python_seconds(PER_CALL, args.min_time)[0] for _ in range(args.rounds))
     print(f"cost of a call from Python: {1e6 * (py - cxx):.1f} us per solve ({PER_CALL}: "
           f"{1e6 * cxx:.1f} us in C++, {1e6 * py:.1f} us from Python)\n")
 

@@ -9,9 +9,11 @@
 // machine. Counters: ratio, bdf_rtol, bdf_rel_error, rk4_rel_error, bdf_s, rk4_s.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <string>
 
 #include "hybrid/ilqr.h"
 #include "hybrid/individual.h"
@@ -90,6 +92,9 @@ Case BrachiationCase() {
     o.initial_regularization = 1e-3;
     o.regularization_factor = 2.0;
     o.function_tolerance = 1e-9;
+    // The reference at rtol 1e-12 needs more than the default 200 iterations on a phase (554
+    // in all): stopped there, it was 2.1e-6 |J| off, twice the target.
+    o.max_iterations = 1000;
     HybridIlqr solver(integrator, o);
     int phase = 0;
     g_iterations = 0;
@@ -131,11 +136,12 @@ void BM_WorkPrecision(benchmark::State& state, const std::function<Case()>& make
   auto rk4 = MakeIntegrator("rk4");
   double rk4_J = 0, bdf_J = 0, rtol = 0;
   std::unique_ptr<Integrator> bdf;
-  double fastest = 1e300;
+  double fastest = 1e300, closest = 1e300;
   for (double tol : c.tolerances) {  // the cheapest tolerance that meets the bound
     auto candidate = Bdf(tol);
     double J = 0;
     const double seconds = Seconds([&] { J = c.solve(problem, *candidate); });
+    closest = std::min(closest, std::abs(J - J_ref) / std::abs(J_ref));
     if (std::abs(J - J_ref) <= bound && seconds < fastest) {
       fastest = seconds;
       bdf = std::move(candidate);
@@ -144,7 +150,9 @@ void BM_WorkPrecision(benchmark::State& state, const std::function<Case()>& make
     }
   }
   if (!bdf) {
-    state.SkipWithError("cvodes_bdf missed 1e-6 |J_ref| at every tolerance");
+    const std::string message = "cvodes_bdf missed 1e-6 |J_ref| at every tolerance (closest: " +
+                                std::to_string(closest) + " relative)";
+    state.SkipWithError(message.c_str());
     return;
   }
   for (auto _ : state) {

@@ -9,6 +9,7 @@
 // a fixed grid tends to the exact flow on that grid; its reference is cvodes_bdf at rtol 1e-12
 // on the same grid. The references are solved after the sweeps, warm-started from the sweep's
 // most accurate point (see Main).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -221,7 +222,13 @@ void RecordWorkPrecision(const ProblemCase& c, double J_ref, const Measurement& 
            FormatNumber(c.cvodes_step) + " s (J_ref: cvodes_bdf at rtol 1e-12 on that grid)";
   } else {
     results->Set(wp, "cvodes_bdf", nullptr);
-    note = "cvodes_bdf reached 1e-6 |J_ref| at no tolerance of the sweep";
+    const Measurement& closest = *std::min_element(
+        bdf.begin(), bdf.end(), [&](const Measurement& a, const Measurement& b) {
+          return std::abs(a.J - J_ref) < std::abs(b.J - J_ref);
+        });
+    note = "cvodes_bdf reached 1e-6 |J_ref| at no tolerance of the sweep (closest: " +
+           FormatNumber(std::abs(closest.J - J_ref) / std::abs(J_ref)) + " at rtol " +
+           FormatNumber(closest.setting) + ")";
   }
   if (rk4_error > bound)
     note += "; rk4 on this grid misses 1e-6 |J_ref| (" + FormatNumber(rk4_error / std::abs(J_ref)) +
