@@ -15,6 +15,7 @@
 #include <functional>
 #include <string>
 
+#include "core/validation.h"
 #include "hybrid/ilqr.h"
 #include "hybrid/individual.h"
 #include "integrators/integrator_factory.h"
@@ -151,7 +152,7 @@ void BM_WorkPrecision(benchmark::State& state, const std::function<Case()>& make
   }
   if (!bdf) {
     const std::string message = "cvodes_bdf missed 1e-6 |J_ref| at every tolerance (closest: " +
-                                std::to_string(closest) + " relative)";
+                                FormatNumber(closest) + " relative)";
     state.SkipWithError(message.c_str());
     return;
   }

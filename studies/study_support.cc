@@ -175,14 +175,6 @@ void ResultFile::Set(const std::string& id, const std::string& key, const nlohma
   results_[id][key] = value;
 }
 
-void ResultFile::RenamePrefix(const std::string& from, const std::string& to) {
-  nlohmann::json renamed = nlohmann::json::object();
-  for (auto& [id, entry] : results_.items()) {
-    renamed[id.rfind(from, 0) == 0 ? to + id.substr(from.size()) : id] = entry;
-  }
-  results_ = std::move(renamed);
-}
-
 void ResultFile::Write(const std::string& path) const {
   nlohmann::json out = results_;
   for (auto& [id, entry] : out.items()) entry["paper"] = PaperValue(id);

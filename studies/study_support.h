@@ -64,9 +64,6 @@ class ResultFile {
   // Writes the results (WriteFileAtomically); every id gets "paper" from the reference (null
   // if not reported). Throws std::runtime_error if the file cannot be written.
   void Write(const std::string& path) const;
-  // Ids starting with `from` are written starting with `to` instead (for a variant of a study
-  // whose results must not overwrite the main run's), and get no "paper" value.
-  void RenamePrefix(const std::string& from, const std::string& to);
 
  private:
   std::string study_;
