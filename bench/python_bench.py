@@ -17,6 +17,7 @@
 import argparse
 import copy
 import json
+import re
 import subprocess
 import sys
 import time
@@ -123,6 +124,8 @@ def main():
     parser.add_argument("--cxx-bench", help="the table1_bench program (required)")
     parser.add_argument("--rounds", type=int, default=15)
     parser.add_argument("--min-time", type=float, default=0.2, help="seconds per measurement")
+    parser.add_argument("--cases", default="", help="only the cases whose names match this "
+                        "regular expression (the overhead part; the PythonDynamics part always runs)")
     parser.add_argument("--one-case", help=argparse.SUPPRESS)  # the child of python_seconds
     args = parser.parse_args()
     if args.one_case:
@@ -142,6 +145,8 @@ def main():
           f"{'CPU: C++':>9s} {'Python':>8s} {'overhead':>9s}  [ms]")
     worst_wall = worst_cpu = 0.0
     for name, (_, rounds) in CASES.items():
+        if not re.search(args.cases, name):
+            continue
         cxx, py = [], []
         for _ in range(min(args.rounds, rounds or args.rounds)):  # interleaved, so that a busy
             cxx.append(cxx_seconds(args.cxx_bench, name, args.min_time))  # spell hits both sides
