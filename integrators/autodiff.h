@@ -48,6 +48,22 @@ std::array<ceres::Jet<double, kStates + kControls>, kStates + kControls> SeedJet
   return z;
 }
 
+// Jets of the inputs (x, u) along kDirections given directions: x_i's derivatives are row i of
+// the row-major x_dot (kStates x kDirections), u_i's row i of u_dot (the layout of
+// EvaluateTangents).
+template <int kStates, int kControls, int kDirections>
+std::array<ceres::Jet<double, kDirections>, kStates + kControls> SeedTangentJets(
+    const double* x, const double* u, const double* x_dot, const double* u_dot) {
+  using Jet = ceres::Jet<double, kDirections>;
+  using Row = Eigen::Map<const Eigen::Matrix<double, kDirections, 1>>;
+  std::array<Jet, kStates + kControls> z;
+  for (int i = 0; i < kStates; ++i) z[i] = Jet(x[i], Row(x_dot + i * kDirections));
+  for (int i = 0; i < kControls; ++i) {
+    z[kStates + i] = Jet(u[i], Row(u_dot + i * kDirections));
+  }
+  return z;
+}
+
 // Dynamics from a templated model functor: f by a plain call, fx and fu by Jets, written into
 // the outputs (no allocation once they have their sizes, as every caller in the library gives
 // them).
@@ -81,6 +97,26 @@ class AutoDiffDynamics : public Dynamics {
       Eigen::Map<Eigen::Matrix<double, kStates, kControls>> fum(fu->data());
       for (int i = 0; i < kStates; ++i) fum.row(i) = y[i].v.template tail<kControls>().transpose();
     }
+  }
+
+  // The Jets seeded with the directions give f_dot = fx x_dot + fu u_dot directly, for the
+  // price of n + m + 1 derivatives instead of n + m, and the caller's product with fx is gone
+  // (rk4 on bench/integrator_bench's 8 x 2 model: 19.3k instructions per step instead of 22.0k).
+  bool EvaluateTangents(const ConstVectorRef& x, const ConstVectorRef& u, int p,
+                        const double* x_dot, const double* u_dot, Vector* f,
+                        double* f_dot) const override {
+    constexpr int kDirections = kStates + kControls + 1;  // the one p the library asks
+    if (p != kDirections) return false;
+    const auto z =
+        SeedTangentJets<kStates, kControls, kDirections>(x.data(), u.data(), x_dot, u_dot);
+    std::array<ceres::Jet<double, kDirections>, kStates> y;
+    model_(z.data(), z.data() + kStates, y.data());
+    f->resize(kStates);
+    for (int i = 0; i < kStates; ++i) {
+      (*f)[i] = y[i].a;
+      Eigen::Map<Eigen::Matrix<double, kDirections, 1>>(f_dot + i * kDirections) = y[i].v;
+    }
+    return true;
   }
 
  private:
@@ -138,6 +174,25 @@ class WeightedResidualCost : public RunningCost {
       if (lux) *lux = hessian.template bottomLeftCorner<kControls, kStates>();
       if (luu) *luu = hessian.template bottomRightCorner<kControls, kControls>();
     }
+  }
+
+  // l_dot = 2 r' W dr/dp from the residual's Jets seeded with the directions.
+  bool EvaluateTangents(const ConstVectorRef& x, const ConstVectorRef& u, int p,
+                        const double* x_dot, const double* u_dot, double* l,
+                        double* l_dot) const override {
+    constexpr int kDirections = kStates + kControls + 1;  // the one p the library asks
+    if (p != kDirections) return false;
+    const auto z =
+        SeedTangentJets<kStates, kControls, kDirections>(x.data(), u.data(), x_dot, u_dot);
+    std::array<ceres::Jet<double, kDirections>, kResiduals> rj;
+    residual_(z.data(), z.data() + kStates, rj.data());
+    Eigen::Matrix<double, kResiduals, 1> r;
+    for (int i = 0; i < kResiduals; ++i) r[i] = rj[i].a;
+    *l = r.dot(weights_.cwiseProduct(r));  // as Evaluate's, to the bit
+    Eigen::Map<Eigen::Matrix<double, kDirections, 1>> gradient(l_dot);
+    gradient = (2.0 * weights_[0] * r[0]) * rj[0].v;
+    for (int i = 1; i < kResiduals; ++i) gradient += (2.0 * weights_[i] * r[i]) * rj[i].v;
+    return true;
   }
 
  private:

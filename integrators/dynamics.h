@@ -30,6 +30,17 @@ class Dynamics {
   // that arrives with another size (for callers such as tests).
   virtual void Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, Vector* f, Matrix* fx,
                         Matrix* fu) const = 0;
+  // Optional: f and its derivatives along p directions of the inputs, f_dot = fx x_dot + fu u_dot,
+  // without fx and fu. x_dot (n x p), u_dot (m x p) and f_dot (n x p) are row-major arrays (row i:
+  // the derivatives of component i along the p directions); f as for Evaluate. Returns false
+  // when not provided for this p (the default): the caller then uses Evaluate's Jacobians. The
+  // library asks p = n + m + 1 (the rk4 step's sensitivities to x, u and h), where forward-mode
+  // automatic differentiation gets f_dot for about the price of fx and fu (AutoDiffDynamics).
+  virtual bool EvaluateTangents(const ConstVectorRef& /*x*/, const ConstVectorRef& /*u*/, int /*p*/,
+                                const double* /*x_dot*/, const double* /*u_dot*/, Vector* /*f*/,
+                                double* /*f_dot*/) const {
+    return false;
+  }
 };
 
 // Running cost l(x, u), integrated over each step by the integrator. Thread-safe const calls;
@@ -45,6 +56,13 @@ class RunningCost {
   // m x m).
   virtual void Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, double* l, Vector* lx,
                         Vector* lu, Matrix* lxx, Matrix* lux, Matrix* luu) const = 0;
+  // Optional, as Dynamics::EvaluateTangents: l and l_dot = x_dot' lx + u_dot' lu (p values)
+  // for row-major x_dot (n x p) and u_dot (m x p); false when not provided for this p.
+  virtual bool EvaluateTangents(const ConstVectorRef& /*x*/, const ConstVectorRef& /*u*/, int /*p*/,
+                                const double* /*x_dot*/, const double* /*u_dot*/, double* /*l*/,
+                                double* /*l_dot*/) const {
+    return false;
+  }
 };
 
 // What a caller does before Evaluate: gives the outputs that are not null the sizes of the

@@ -60,16 +60,22 @@ std::unique_ptr<Integrator> Rk4Integrator::Clone() const {
 namespace {
 
 // The derivative pass of RK4 with n = N states and m = M controls fixed at compile time (or
-// Eigen::Dynamic): the stage products h fx S_i (n x n times n x (n + m + 1)) are then unrolled
-// instead of going through Eigen's general matrix product, which costs more than the product
-// itself at these sizes. The stage states and the cost are computed as in the value pass.
-// Its buffers: on the stack for fixed sizes, kept in the integrator for dynamic ones.
+// Eigen::Dynamic). K_i = dk_i/dp comes from the models' tangents along S_i when they provide
+// them (EvaluateTangents: automatic differentiation seeded with S_i), else from the Jacobians
+// and the stage products h fx S_i, unrolled for fixed sizes instead of going through Eigen's
+// general matrix product, which costs more than the product itself at these sizes. The stage
+// states and the cost are computed as in the value pass. Its buffers: on the stack for fixed
+// sizes, kept in the integrator for dynamic ones.
 template <int N, int M>
 struct Rk4Buffers {
   static constexpr int P =
       (N == Eigen::Dynamic || M == Eigen::Dynamic) ? Eigen::Dynamic : N + M + 1;
-  // sensitivity accumulates S(1) = [A | B | F_h]; S is the current stage's S_i, K its dk_i/dp.
-  Eigen::Matrix<double, N, P> sensitivity, S, K;
+  // Row-major, the directions' layout of EvaluateTangents (row i: component i's derivatives).
+  using MatrixNP = Eigen::Matrix<double, N, P, Eigen::RowMajor>;
+  // sensitivity accumulates S(1) = [A | B | F_h]; S is the current stage's S_i, K its dk_i/dp;
+  // u_dot = du/dp = [0 | I | 0].
+  MatrixNP sensitivity, S, K;
+  Eigen::Matrix<double, M, P, Eigen::RowMajor> u_dot;
   Eigen::Matrix<double, P, 1> cost_sensitivity, stage_cost_sensitivity;
   Eigen::Matrix<double, N, 1> x_next, k;
 };
@@ -87,6 +93,7 @@ void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
   auto& sensitivity = buffers->sensitivity;
   auto& S = buffers->S;
   auto& K = buffers->K;
+  auto& u_dot = buffers->u_dot;
   auto& cost_sensitivity = buffers->cost_sensitivity;
   auto& stage_cost_sensitivity = buffers->stage_cost_sensitivity;
   auto& x_next = buffers->x_next;
@@ -95,6 +102,8 @@ void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
   sensitivity.leftCols(n).setIdentity();
   S = sensitivity;
   K.resize(n, p);
+  u_dot.setZero(m, p);
+  u_dot.middleCols(n, m).setIdentity();
   cost_sensitivity.setZero(p);
   stage_cost_sensitivity.resize(p);
   x_next = x;
@@ -104,19 +113,42 @@ void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
   if (running_cost) {
     SizeRunningCostOutput(n, m, lx, lu, &result->cost_xx, &result->cost_ux, &result->cost_uu);
   }
+  // Whether the models give tangents: asked at their first call, then kept.
+  bool dynamics_tangents = true, cost_tangents = true;
   double cost = 0.0;
   const ConstVectorRef uv(u);  // the views of the inputs, built once per stage at most
   for (int i = 0; i < 4; ++i) {
     const ConstVectorRef xi(i == 0 ? x : *stage_x);
-    dynamics.Evaluate(xi, uv, f, fx, fu);
-    CheckDynamicsOutput(dynamics, f, fx, fu);  // before the fixed-size maps read them
-    const Eigen::Map<const MatrixNN> fxm(fx->data(), n, n);
-    const Eigen::Map<const MatrixNM> fum(fu->data(), n, m);
+    // K_i = h (fx S_i + [0 | fu | 0]) + [0 | 0 | f]; K holds the term in parentheses until the
+    // pass over its rows below. At stage 1, S_1 = [I | 0 | 0].
+    if (dynamics_tangents) {
+      dynamics_tangents = dynamics.EvaluateTangents(xi, uv, p, S.data(), u_dot.data(), f, K.data());
+    }
+    if (dynamics_tangents) {
+      CheckDynamicsOutput(dynamics, f, nullptr, nullptr);
+    } else {
+      dynamics.Evaluate(xi, uv, f, fx, fu);
+      CheckDynamicsOutput(dynamics, f, fx, fu);  // before the fixed-size maps read them
+      const Eigen::Map<const MatrixNN> fxm(fx->data(), n, n);
+      const Eigen::Map<const MatrixNM> fum(fu->data(), n, m);
+      if (i == 0) {
+        K.leftCols(n) = fxm;
+        K.middleCols(n, m) = fum;
+        K.col(n + m).setZero();
+      } else {
+        // Coefficient-based: at these sizes the blocked general product costs several times
+        // more.
+        K.noalias() = fxm.lazyProduct(S);
+        K.middleCols(n, m) += fum;
+      }
+    }
     const Eigen::Map<const VectorN> fm(f->data(), n);
     double l = 0.0;
     if (running_cost) {
-      // The cost Hessian of the backward pass is h times that of l at (x_k, u_k): stage 1.
+      // The stage's cost sensitivity h dl/dp + [0 | 0 | l], dl/dp = S_i' lx + [0 | lu | 0].
       if (i == 0) {
+        // The cost Hessian of the backward pass is h times that of l at (x_k, u_k): stage 1,
+        // where S_1 = [I | 0 | 0].
         running_cost->Evaluate(xi, uv, &l, lx, lu, &result->cost_xx, &result->cost_ux,
                                &result->cost_uu);
         CheckRunningCostOutput(*running_cost, lx, lu, &result->cost_xx, &result->cost_ux,
@@ -124,33 +156,39 @@ void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
         result->cost_xx *= h;
         result->cost_ux *= h;
         result->cost_uu *= h;
+        stage_cost_sensitivity.head(n) = h * Eigen::Map<const VectorN>(lx->data(), n);
+        stage_cost_sensitivity.segment(n, m) = h * *lu;
+        stage_cost_sensitivity[n + m] = l;
       } else {
-        running_cost->Evaluate(xi, uv, &l, lx, lu, nullptr, nullptr, nullptr);
-        CheckRunningCostOutput(*running_cost, lx, lu, nullptr, nullptr, nullptr);
+        if (cost_tangents) {
+          cost_tangents = running_cost->EvaluateTangents(xi, uv, p, S.data(), u_dot.data(), &l,
+                                                         stage_cost_sensitivity.data());
+        }
+        if (cost_tangents) {
+          stage_cost_sensitivity *= h;
+        } else {
+          running_cost->Evaluate(xi, uv, &l, lx, lu, nullptr, nullptr, nullptr);
+          CheckRunningCostOutput(*running_cost, lx, lu, nullptr, nullptr, nullptr);
+          stage_cost_sensitivity.noalias() =
+              S.transpose().lazyProduct(h * Eigen::Map<const VectorN>(lx->data(), n));
+          stage_cost_sensitivity.segment(n, m) += h * *lu;
+        }
+        stage_cost_sensitivity[n + m] += l;
       }
-    }
-    // K_i = h fx S_i + [0 | h fu | f]; at stage 1, S_1 = [I | 0 | 0].
-    if (i == 0) {
-      K.leftCols(n) = h * fxm;
-      K.middleCols(n, m) = h * fum;
-      K.col(n + m) = fm;
-    } else {
-      // Coefficient-based: at these sizes the blocked general product costs several times more.
-      K.noalias() = (h * fxm).lazyProduct(S);
-      K.middleCols(n, m) += h * fum;
-      K.col(n + m) += fm;
-    }
-    if (running_cost) {
-      stage_cost_sensitivity.noalias() =
-          S.transpose().lazyProduct(h * Eigen::Map<const VectorN>(lx->data(), n));
-      stage_cost_sensitivity.segment(n, m) += h * *lu;
-      stage_cost_sensitivity[n + m] += l;
       cost_sensitivity += kB[i] * stage_cost_sensitivity;
     }
-    sensitivity += kB[i] * K;
-    if (i < 3) {  // S_{i+1} = [I | 0 | 0] + a K_i
-      S = kA[i + 1] * K;
-      S.leftCols(n).diagonal().array() += 1.0;
+    // K_i = h K + [0 | 0 | f]: the sum S(1) += b_i K_i and S_{i+1} = [I | 0 | 0] + a_{i+1} K_i
+    // in one pass over K's rows, with h in the coefficients (as separate 8 x 11 assignments,
+    // 1.0k more instructions per step on an 8 x 2 model).
+    const double bh = kB[i] * h, ah = i < 3 ? kA[i + 1] * h : 0.0;
+    for (int r = 0; r < n; ++r) {
+      sensitivity.row(r) += bh * K.row(r);
+      sensitivity(r, n + m) += kB[i] * fm[r];
+      if (i < 3) {
+        S.row(r) = ah * K.row(r);
+        S(r, n + m) += kA[i + 1] * fm[r];
+        S(r, r) += 1.0;
+      }
     }
     k = h * fm;
     x_next += kB[i] * k;

@@ -5,7 +5,8 @@
 //   euler: F = x + h f, A = I + h fx, B = h fu, F_h = f, c = h l  (the paper's (17), (19)).
 //   rk4:   classic fourth-order Runge-Kutta, the cost by the same stages; stage i has
 //          k_i = h f(x_i) and dk_i/d(x, u, h) = h fx(x_i) S_i + [0 | h fu(x_i) | f(x_i)], with
-//          S_i = dx_i/d(x, u, h), so A, B and F_h come in one pass over the four stages.
+//          S_i = dx_i/d(x, u, h), so A, B and F_h come in one pass over the four stages;
+//          fx S_i from the model's tangents along S_i when it gives them (EvaluateTangents).
 // The state and cost arithmetic is that of Odeint's steppers operation for operation, so rollouts
 // are unchanged to the bit. Each object keeps its scratch (no allocation after the first step
 // of a size); use one object per thread (Clone()).

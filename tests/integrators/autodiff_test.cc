@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cstdlib>
 
 #include "models/test_models.h"
 #include "tests/counting_allocator.h"
@@ -88,6 +89,35 @@ TEST(WeightedResidualCost, AllocatesNothingWithPreallocatedOutputsAndAcceptsView
   EXPECT_EQ(l, l_copy);
   EXPECT_EQ(lx, lx_copy);
   EXPECT_EQ(lu, lu_copy);
+}
+
+// The tangents along p = n + m + 1 directions are the Jacobians times the directions (to
+// rounding: the Jets sum the chain rule in another order), and f and l are Evaluate's to the bit.
+TEST(AutoDiff, TangentsAreTheJacobiansTimesTheDirections) {
+  const CoupledPendula dynamics(CoupledPendulaModel{});
+  const Cost cost({}, Eigen::Vector2d(1.0, 3.0));
+  const Vector x = Vector::LinSpaced(8, -0.4, 0.7), u = Eigen::Vector2d(0.3, -0.2);
+  std::srand(5);
+  using Directions = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  const Directions x_dot = Directions::Random(8, 11), u_dot = Directions::Random(2, 11);
+  Vector f, f_plain, lx, lu;
+  Matrix fx, fu;
+  Directions f_dot(8, 11);
+  ASSERT_TRUE(dynamics.EvaluateTangents(x, u, 11, x_dot.data(), u_dot.data(), &f, f_dot.data()));
+  dynamics.Evaluate(x, u, &f_plain, &fx, &fu);
+  EXPECT_EQ(f, f_plain);
+  const Matrix expected = fx * x_dot + fu * u_dot;
+  EXPECT_LE((f_dot - expected).cwiseAbs().maxCoeff(), 1e-14 * expected.cwiseAbs().maxCoeff());
+  double l = 0.0, l_plain = 0.0;
+  Vector l_dot(11);
+  ASSERT_TRUE(cost.EvaluateTangents(x, u, 11, x_dot.data(), u_dot.data(), &l, l_dot.data()));
+  cost.Evaluate(x, u, &l_plain, &lx, &lu, nullptr, nullptr, nullptr);
+  EXPECT_EQ(l, l_plain);
+  const Vector expected_l = x_dot.transpose() * lx + u_dot.transpose() * lu;
+  EXPECT_LE((l_dot - expected_l).cwiseAbs().maxCoeff(), 1e-14 * expected_l.cwiseAbs().maxCoeff());
+  // Other numbers of directions are left to the Jacobians.
+  EXPECT_FALSE(dynamics.EvaluateTangents(x, u, 10, x_dot.data(), u_dot.data(), &f, f_dot.data()));
+  EXPECT_FALSE(cost.EvaluateTangents(x, u, 10, x_dot.data(), u_dot.data(), &l, l_dot.data()));
 }
 
 }  // namespace

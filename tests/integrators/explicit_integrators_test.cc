@@ -227,6 +227,69 @@ TEST_P(ClosedForm, MatchesTheOdeintStepOfTheAugmentedSystem) {
   }
 }
 
+// A model's Jacobians only (Dynamics and RunningCost without EvaluateTangents): rk4 then takes
+// the stage products h fx S_i; the same step as from the tangents, to rounding.
+class JacobiansOnly : public Dynamics {
+ public:
+  explicit JacobiansOnly(const Dynamics& model) : model_(model) {}
+  int state_size() const override { return model_.state_size(); }
+  int control_size() const override { return model_.control_size(); }
+  void Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, Vector* f, Matrix* fx,
+                Matrix* fu) const override {
+    model_.Evaluate(x, u, f, fx, fu);
+  }
+
+ private:
+  const Dynamics& model_;
+};
+class GradientsOnly : public RunningCost {
+ public:
+  explicit GradientsOnly(const RunningCost& cost) : cost_(cost) {}
+  int state_size() const override { return cost_.state_size(); }
+  int control_size() const override { return cost_.control_size(); }
+  void Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, double* l, Vector* lx, Vector* lu,
+                Matrix* lxx, Matrix* lux, Matrix* luu) const override {
+    cost_.Evaluate(x, u, l, lx, lu, lxx, lux, luu);
+  }
+
+ private:
+  const RunningCost& cost_;
+};
+
+TEST(Rk4Integrator, TangentsAndJacobiansGiveTheSameStep) {
+  const CoupledPendula pendula(CoupledPendulaModel{9.81, 3.0, 0.1});
+  const WeightedResidualCost<TensionLikeResidual, 8, 2, 3> pendula_cost(
+      {}, Eigen::Vector3d(0.5, 0.2, 0.1));
+  const AutoDiffDynamics<Spinning, 3, 1> spinning(Spinning{});  // the dynamic-size path
+  const WeightedResidualCost<SpinningCost, 3, 1, 2> spinning_cost({}, Eigen::Vector2d(0.5, 2.0));
+  const std::pair<const Dynamics*, const RunningCost*> cases[] = {{&pendula, &pendula_cost},
+                                                                  {&spinning, &spinning_cost}};
+  auto integrator = MakeIntegrator("rk4");
+  std::srand(11);
+  for (const auto& [dynamics, cost] : cases) {
+    const JacobiansOnly jacobians(*dynamics);
+    const GradientsOnly gradients(*cost);
+    const int n = dynamics->state_size(), m = dynamics->control_size();
+    for (int trial = 0; trial < 5; ++trial) {
+      const Vector x = Vector::Random(n), u = Vector::Random(m);
+      StepResult tangent, jacobian;
+      ASSERT_TRUE(
+          integrator->Step(*dynamics, cost, x, u, 0.05, StepOutput::kDerivatives, &tangent));
+      ASSERT_TRUE(
+          integrator->Step(jacobians, &gradients, x, u, 0.05, StepOutput::kDerivatives, &jacobian));
+      EXPECT_TRUE(tangent.x_next == jacobian.x_next);
+      EXPECT_EQ(tangent.cost, jacobian.cost);
+      EXPECT_TRUE(Close(tangent.A, jacobian.A, 1e-15));
+      EXPECT_TRUE(Close(tangent.B, jacobian.B, 1e-15));
+      EXPECT_TRUE(Close(tangent.F_h, jacobian.F_h, 1e-15));
+      EXPECT_TRUE(Close(tangent.cost_x, jacobian.cost_x, 1e-15));
+      EXPECT_TRUE(Close(tangent.cost_u, jacobian.cost_u, 1e-15));
+      EXPECT_NEAR(tangent.cost_h, jacobian.cost_h, 1e-15 * (1.0 + std::abs(jacobian.cost_h)));
+      EXPECT_TRUE(tangent.cost_xx == jacobian.cost_xx);
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Explicit, ClosedForm, ::testing::Values("euler", "rk4"));
 
 INSTANTIATE_TEST_SUITE_P(FixedStep, ConvergenceOrder,
