@@ -87,6 +87,8 @@ void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
   using MatrixNN = Eigen::Matrix<double, N, N>;
   using MatrixNM = Eigen::Matrix<double, N, M>;
   using VectorN = Eigen::Matrix<double, N, 1>;
+  using MatrixMN = Eigen::Matrix<double, M, N>;
+  using MatrixMM = Eigen::Matrix<double, M, M>;
   constexpr double kB[4] = {1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0};
   constexpr double kA[4] = {0.0, 0.5, 0.5, 1.0};
   const int n = static_cast<int>(x.size()), m = static_cast<int>(u.size()), p = n + m + 1;
@@ -98,9 +100,11 @@ void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
   auto& stage_cost_sensitivity = buffers->stage_cost_sensitivity;
   auto& x_next = buffers->x_next;
   auto& k = buffers->k;
-  sensitivity.setZero(n, p);
-  sensitivity.leftCols(n).setIdentity();
-  S = sensitivity;
+  // Here and at the end, blocks of fixed sizes (leftCols(n) and the like are runtime-sized:
+  // their loops cost 0.9k more instructions per step on an 8 x 2 model).
+  S.setZero(n, p);
+  for (int r = 0; r < n; ++r) S(r, r) = 1.0;
+  sensitivity = S;
   K.resize(n, p);
   u_dot.setZero(m, p);
   u_dot.middleCols(n, m).setIdentity();
@@ -153,9 +157,9 @@ void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
                                &result->cost_uu);
         CheckRunningCostOutput(*running_cost, lx, lu, &result->cost_xx, &result->cost_ux,
                                &result->cost_uu);
-        result->cost_xx *= h;
-        result->cost_ux *= h;
-        result->cost_uu *= h;
+        Eigen::Map<MatrixNN>(result->cost_xx.data(), n, n) *= h;
+        Eigen::Map<MatrixMN>(result->cost_ux.data(), m, n) *= h;
+        Eigen::Map<MatrixMM>(result->cost_uu.data(), m, m) *= h;
         stage_cost_sensitivity.head(n) = h * Eigen::Map<const VectorN>(lx->data(), n);
         stage_cost_sensitivity.segment(n, m) = h * *lu;
         stage_cost_sensitivity[n + m] = l;
@@ -197,9 +201,12 @@ void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
   }
   result->x_next = x_next;
   result->cost = cost;
-  result->A = sensitivity.leftCols(n);
-  result->B = sensitivity.middleCols(n, m);
-  result->F_h = sensitivity.col(n + m);
+  result->A.resize(n, n);  // no-ops once sized
+  result->B.resize(n, m);
+  result->F_h.resize(n);
+  Eigen::Map<MatrixNN>(result->A.data(), n, n) = sensitivity.template leftCols<N>(n);
+  Eigen::Map<MatrixNM>(result->B.data(), n, m) = sensitivity.template middleCols<M>(n, m);
+  Eigen::Map<VectorN>(result->F_h.data(), n) = sensitivity.col(n + m);
   if (running_cost) {
     result->cost_x = cost_sensitivity.head(n);
     result->cost_u = cost_sensitivity.segment(n, m);
