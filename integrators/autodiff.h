@@ -36,32 +36,46 @@ void EvaluateWithJacobian(const Function& g, const double* z, double* y, Jacobia
   }
 }
 
+// A fixed-size view of an output, sized first (a no-op once it has the size).
+template <int kRows, int kCols, class Dense>
+Eigen::Map<Eigen::Matrix<double, kRows, kCols>> FixedOutput(Dense* output) {
+  output->resize(kRows, kCols);
+  return Eigen::Map<Eigen::Matrix<double, kRows, kCols>>(output->data());
+}
+
 // Jets of the inputs (x, u) of a model: x_i seeded in direction i, u_i in direction
-// kStates + i. Built from the inputs in place, without a copy of them.
+// kStates + i. Built from the inputs in place, without a copy of them, each Jet in its place in
+// the array (assigning into a default array first zeroes every Jet twice: 50 more instructions
+// per call on 8 x 2).
+template <int kStates, int kControls, std::size_t... kIndex>
+std::array<ceres::Jet<double, kStates + kControls>, kStates + kControls> SeedJets(
+    const double* x, const double* u, std::index_sequence<kIndex...>) {
+  using Jet = ceres::Jet<double, kStates + kControls>;
+  return {Jet(kIndex < kStates ? x[kIndex] : u[kIndex - kStates], kIndex)...};
+}
 template <int kStates, int kControls>
 std::array<ceres::Jet<double, kStates + kControls>, kStates + kControls> SeedJets(const double* x,
                                                                                   const double* u) {
-  using Jet = ceres::Jet<double, kStates + kControls>;
-  std::array<Jet, kStates + kControls> z;
-  for (int i = 0; i < kStates; ++i) z[i] = Jet(x[i], i);
-  for (int i = 0; i < kControls; ++i) z[kStates + i] = Jet(u[i], kStates + i);
-  return z;
+  return SeedJets<kStates, kControls>(x, u, std::make_index_sequence<kStates + kControls>());
 }
 
-// Jets of the inputs (x, u) along kDirections given directions: x_i's derivatives are row i of
-// the row-major x_dot (kStates x kDirections), u_i's row i of u_dot (the layout of
-// EvaluateTangents).
+// The same along kDirections given directions: x_i's derivatives are row i of the row-major
+// x_dot (kStates x kDirections), u_i's row i of u_dot (the layout of EvaluateTangents).
+template <int kStates, int kControls, int kDirections, std::size_t... kIndex>
+std::array<ceres::Jet<double, kDirections>, kStates + kControls> SeedTangentJets(
+    const double* x, const double* u, const double* x_dot, const double* u_dot,
+    std::index_sequence<kIndex...>) {
+  using Jet = ceres::Jet<double, kDirections>;
+  using Row = Eigen::Map<const Eigen::Matrix<double, kDirections, 1>>;
+  return {(kIndex < kStates
+               ? Jet(x[kIndex], Row(x_dot + kIndex * kDirections))
+               : Jet(u[kIndex - kStates], Row(u_dot + (kIndex - kStates) * kDirections)))...};
+}
 template <int kStates, int kControls, int kDirections>
 std::array<ceres::Jet<double, kDirections>, kStates + kControls> SeedTangentJets(
     const double* x, const double* u, const double* x_dot, const double* u_dot) {
-  using Jet = ceres::Jet<double, kDirections>;
-  using Row = Eigen::Map<const Eigen::Matrix<double, kDirections, 1>>;
-  std::array<Jet, kStates + kControls> z;
-  for (int i = 0; i < kStates; ++i) z[i] = Jet(x[i], Row(x_dot + i * kDirections));
-  for (int i = 0; i < kControls; ++i) {
-    z[kStates + i] = Jet(u[i], Row(u_dot + i * kDirections));
-  }
-  return z;
+  return SeedTangentJets<kStates, kControls, kDirections>(
+      x, u, x_dot, u_dot, std::make_index_sequence<kStates + kControls>());
 }
 
 // Dynamics from a templated model functor: f by a plain call, fx and fu by Jets, written into
@@ -164,16 +178,18 @@ class WeightedResidualCost : public RunningCost {
     *l = r.dot(weights_.cwiseProduct(r));
     const Eigen::Matrix<double, kResiduals, kInputs> wj = weights_.asDiagonal() * jacobian;
     const Eigen::Matrix<double, kInputs, 1> gradient = 2.0 * wj.transpose() * r;
-    if (lx) *lx = gradient.template head<kStates>();
-    if (lu) *lu = gradient.template tail<kControls>();
-    if (lxx || lux || luu) {
-      // Coefficient-based product: cheaper than the blocked one at these sizes.
-      const Eigen::Matrix<double, kInputs, kInputs> hessian =
-          2.0 * jacobian.transpose().lazyProduct(wj);
-      if (lxx) *lxx = hessian.template topLeftCorner<kStates, kStates>();
-      if (lux) *lux = hessian.template bottomLeftCorner<kControls, kStates>();
-      if (luu) *luu = hessian.template bottomRightCorner<kControls, kControls>();
-    }
+    // Into the outputs through fixed-size maps, each Hessian block by its own coefficient-based
+    // product (cheaper than the blocked one at these sizes): unrolled, without the full Hessian
+    // and the runtime-sized copies of its blocks (0.3k instructions less per call on 8 x 2).
+    const auto jx = jacobian.template leftCols<kStates>();
+    const auto ju = jacobian.template rightCols<kControls>();
+    const auto wjx = wj.template leftCols<kStates>();
+    const auto wju = wj.template rightCols<kControls>();
+    if (lx) FixedOutput<kStates, 1>(lx) = gradient.template head<kStates>();
+    if (lu) FixedOutput<kControls, 1>(lu) = gradient.template tail<kControls>();
+    if (lxx) FixedOutput<kStates, kStates>(lxx) = 2.0 * jx.transpose().lazyProduct(wjx);
+    if (lux) FixedOutput<kControls, kStates>(lux) = 2.0 * ju.transpose().lazyProduct(wjx);
+    if (luu) FixedOutput<kControls, kControls>(luu) = 2.0 * ju.transpose().lazyProduct(wju);
   }
 
   // l_dot = 2 r' W dr/dp from the residual's Jets seeded with the directions.
