@@ -62,8 +62,8 @@ StepSequence Brachiation() {
   return Along(problem, &guess);
 }
 
-void BM_ControlStep(benchmark::State& state, const std::function<StepSequence()>& make,
-                    double rtol, StepOutput output) {
+void BM_ControlStep(benchmark::State& state, const std::function<StepSequence()>& make, double rtol,
+                    StepOutput output) {
   const StepSequence s = make();
   IntegratorOptions options;
   options.rtol = rtol;

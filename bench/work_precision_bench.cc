@@ -151,8 +151,9 @@ void BM_WorkPrecision(benchmark::State& state, const std::function<Case()>& make
     }
   }
   if (!bdf) {
-    const std::string message = "cvodes_bdf missed 1e-6 |J_ref| at every tolerance (closest: " +
-                                FormatNumber(closest) + " relative)";
+    const std::string message =
+        "cvodes_bdf missed 1e-6 |J_ref| at every tolerance (closest: " + FormatNumber(closest) +
+        " relative)";
     state.SkipWithError(message.c_str());
     return;
   }

@@ -12,12 +12,11 @@ namespace multiphase {
 StepProfile ProfileSteps(const HybridProblem& problem, const Trajectory& trajectory,
                          Integrator& integrator, StepOutput output, int passes) {
   if (passes < 1)
-    throw std::invalid_argument("ProfileSteps: passes must be >= 1, got " +
-                                std::to_string(passes));
+    throw std::invalid_argument("ProfileSteps: passes must be >= 1, got " + std::to_string(passes));
   if (trajectory.phases.size() != problem.phases.size())
     throw std::invalid_argument("ProfileSteps: the trajectory has " +
-                                std::to_string(trajectory.phases.size()) +
-                                " phases, the problem " + std::to_string(problem.phase_count()));
+                                std::to_string(trajectory.phases.size()) + " phases, the problem " +
+                                std::to_string(problem.phase_count()));
   StepProfile profile;
   for (int j = 0; j < problem.phase_count(); ++j) {
     const PhaseTrajectory& path = trajectory.phases[j];

@@ -222,8 +222,8 @@ void RecordWorkPrecision(const ProblemCase& c, double J_ref, const Measurement& 
            FormatNumber(c.cvodes_step) + " s (J_ref: cvodes_bdf at rtol 1e-12 on that grid)";
   } else {
     results->Set(wp, "cvodes_bdf", nullptr);
-    const Measurement& closest = *std::min_element(
-        bdf.begin(), bdf.end(), [&](const Measurement& a, const Measurement& b) {
+    const Measurement& closest =
+        *std::min_element(bdf.begin(), bdf.end(), [&](const Measurement& a, const Measurement& b) {
           return std::abs(a.J - J_ref) < std::abs(b.J - J_ref);
         });
     note = "cvodes_bdf reached 1e-6 |J_ref| at no tolerance of the sweep (closest: " +

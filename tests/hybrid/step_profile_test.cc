@@ -24,8 +24,8 @@ Case Table1() {
   for (auto& phase : u)
     for (auto& step : phase) step.setConstant(0.5);  // moving, so CVODES takes several steps
   std::string error;
-  EXPECT_TRUE(TrajectoryEvaluator(*MakeIntegrator("rk4"), 1)
-                  .Rollout(c.problem, u, &c.trajectory, &error))
+  EXPECT_TRUE(
+      TrajectoryEvaluator(*MakeIntegrator("rk4"), 1).Rollout(c.problem, u, &c.trajectory, &error))
       << error;
   return c;
 }
