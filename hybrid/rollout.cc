@@ -1,5 +1,6 @@
 #include "hybrid/rollout.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -242,21 +243,39 @@ bool TrajectoryEvaluator::Linearize(const HybridProblem& problem, const Trajecto
   const int total = phase_begin_[phases];
   // Each thread gets a contiguous share of equal size of the flattened steps.
   int threads = std::min(num_threads(), std::max(1, total));
-  // The first linearization runs on every thread (which sizes each thread's buffers) and
-  // measures the parallel wall time per step, the second runs on one thread and measures the
-  // serial one; later ones use the threads only when that was faster by 10% and the serial
-  // work is above min_parallel_seconds. Measured rather than assumed: on this project's 2-core
-  // virtual machine, even idle, two threads were slower than one for Table I at every size
-  // (linearize_bench, 2026-12: euler 3000 steps 691 us on one thread, 1508 us on two; rk4
-  // 2072 us against 2437 us), while on a real 2-core machine they halve large linearizations.
-  // The serial path is probed again every 32 calls, so a changed load is noticed.
+  // The first linearization runs on one thread and measures the serial wall time per step.
+  // Only when that work is above min_parallel_seconds is the pool tried (its worker thread is
+  // started then: below, the process stays single-threaded, and glibc's malloc with it), and
+  // the threads are then used when they were measured faster by 10%. Measured rather than
+  // assumed: on this project's 2-core virtual machine, even idle, two threads were slower than
+  // one for Table I at every size (linearize_bench, 2026-12: euler 3000 steps 704 us on one
+  // thread, 1586 us on two; rk4 2072 us against 2437 us), while on a real 2-core machine they
+  // halve large linearizations. The path not taken is probed again after 32 calls, then after
+  // twice as many each time the choice stands (up to 1024), so that a changed load is noticed
+  // at little cost (with a probe every 32 calls and the worker started at once, two threads
+  // stayed 3-7% slower than one there: ilqr_core_bench, Table I at 100-10^4 steps per phase).
   ++linearizations_;
-  if (threads > 1 && parallel_seconds_per_step_ >= 0.0 && min_parallel_seconds_ > 0.0) {
-    const bool probe = serial_seconds_per_step_ < 0.0;
-    const bool reprobe_parallel = linearizations_ % 32 == 0;
-    const bool worth_it = serial_seconds_per_step_ * total >= min_parallel_seconds_ &&
-                          parallel_seconds_per_step_ < 0.9 * serial_seconds_per_step_;
-    if (probe || (!worth_it && !reprobe_parallel)) threads = 1;
+  if (threads > 1 && min_parallel_seconds_ > 0.0) {
+    const bool large = serial_seconds_per_step_ >= 0.0 &&
+                       serial_seconds_per_step_ * total >= min_parallel_seconds_;
+    if (!large) {
+      threads = 1;
+    } else if (parallel_seconds_per_step_ >= 0.0) {  // both measured: choose, and re-probe
+      const bool worth_it = parallel_seconds_per_step_ < 0.9 * serial_seconds_per_step_;
+      if (worth_it != threads_worth_it_) {  // the choice changed: probe soon again
+        probe_interval_ = kFirstProbeInterval;
+        next_probe_ = linearizations_ + probe_interval_;
+        threads_worth_it_ = worth_it;
+      }
+      const bool reprobe = linearizations_ >= next_probe_;
+      if (reprobe) {
+        next_probe_ = linearizations_ + probe_interval_;
+        probe_interval_ = std::min(2 * probe_interval_, kLastProbeInterval);
+      }
+      if (worth_it == reprobe) threads = 1;
+    } else {  // the first parallel run: its measurement
+      next_probe_ = linearizations_ + probe_interval_;
+    }
   }
   auto run = [&](int t) {
     std::string& thread_error = errors_[t];

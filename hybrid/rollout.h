@@ -90,6 +90,11 @@ class TrajectoryEvaluator {
   // the runs of each; < 0: not measured yet), and the number of linearizations so far.
   double serial_seconds_per_step_ = -1.0, parallel_seconds_per_step_ = -1.0;
   long linearizations_ = 0;
+  // When the path not taken is measured again (see Linearize): the call's number, the
+  // interval that doubles while the choice stands, and the choice.
+  static constexpr long kFirstProbeInterval = 32, kLastProbeInterval = 1024;
+  long next_probe_ = 0, probe_interval_ = kFirstProbeInterval;
+  bool threads_worth_it_ = false;
   // Scratch reused by every call.
   StepResult step_;
   Vector x_, dx_, feedback_, x_plus_;

@@ -5,12 +5,11 @@
 
 namespace multiphase {
 
-WorkerPool::WorkerPool(int threads) {
+WorkerPool::WorkerPool(int threads) : size_(threads) {
   if (threads < 1) {
     throw std::invalid_argument("WorkerPool threads = " + std::to_string(threads) +
                                 ": must be >= 1");
   }
-  for (int i = 1; i < threads; ++i) workers_.emplace_back([this, i] { WorkerLoop(i); });
 }
 
 WorkerPool::~WorkerPool() {
@@ -23,9 +22,13 @@ WorkerPool::~WorkerPool() {
 }
 
 void WorkerPool::RunErased(int count, Call call, const void* task) {
-  if (count <= 1 || workers_.empty()) {
+  if (count <= 1 || size_ == 1) {
     for (int t = 0; t < count; ++t) call(task, t);
     return;
+  }
+  if (workers_.empty()) {
+    workers_.reserve(size_ - 1);
+    for (int i = 1; i < size_; ++i) workers_.emplace_back([this, i] { WorkerLoop(i); });
   }
   {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -1,7 +1,9 @@
-// A fixed set of worker threads, started once and reused by every parallel loop (the
-// linearization of each iLQR iteration), so that a loop costs a wake-up and a join instead of
-// thread creation. Run() blocks until every share is done; it is not reentrant and must be
-// called from one thread at a time (each TrajectoryEvaluator owns its pool).
+// A fixed set of worker threads, started at the first parallel loop and reused by every later
+// one (the linearization of each iLQR iteration), so that a loop costs a wake-up and a join
+// instead of thread creation. Until then the process has no thread of the pool: a pool that
+// is never needed costs nothing (glibc's malloc, for one, stays on its single-thread path).
+// Run() blocks until every share is done; it is not reentrant and must be called from one
+// thread at a time (each TrajectoryEvaluator owns its pool).
 #ifndef MULTIPHASE_HYBRID_WORKER_POOL_H_
 #define MULTIPHASE_HYBRID_WORKER_POOL_H_
 
@@ -20,10 +22,11 @@ class WorkerPool {
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
 
-  int size() const { return static_cast<int>(workers_.size()) + 1; }
+  int size() const { return size_; }
 
   // Calls task(t) for t = 0..count-1 (count <= size()), share 0 on the calling thread, and
-  // returns when all have returned. task must not throw. No allocation.
+  // returns when all have returned. task must not throw. No allocation after the first call
+  // with count > 1 (which starts the workers).
   template <class Task>
   void Run(int count, const Task& task) {
     RunErased(
@@ -35,7 +38,8 @@ class WorkerPool {
   void RunErased(int count, Call call, const void* task);
   void WorkerLoop(int index);
 
-  std::vector<std::thread> workers_;
+  int size_;
+  std::vector<std::thread> workers_;  // started by the first RunErased with count > 1
   std::mutex mutex_;
   std::condition_variable start_, done_;
   Call call_ = nullptr;
