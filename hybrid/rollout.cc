@@ -14,14 +14,17 @@ namespace multiphase {
 namespace {
 
 // The fast pass of CheckLinearization: no strings, no allocation (it runs every iteration).
-bool AllFinite(const Linearization& lin) {
+// With first_derivatives_checked (Linearize: Integrator::Step has checked each step's A, B,
+// F_h and cost gradient), only the steps' cost Hessians are left to look at.
+bool AllFinite(const Linearization& lin, bool first_derivatives_checked) {
   for (const auto& phase : lin.steps) {
     for (const StepResult& r : phase) {
-      if (!r.A.allFinite() || !r.B.allFinite() || !r.F_h.allFinite() || !r.cost_x.allFinite() ||
-          !r.cost_u.allFinite() || !std::isfinite(r.cost_h) || !r.cost_xx.allFinite() ||
-          !r.cost_ux.allFinite() || !r.cost_uu.allFinite()) {
+      if (!first_derivatives_checked &&
+          (!r.A.allFinite() || !r.B.allFinite() || !r.F_h.allFinite() || !r.cost_x.allFinite() ||
+           !r.cost_u.allFinite() || !std::isfinite(r.cost_h))) {
         return false;
       }
+      if (!r.cost_xx.allFinite() || !r.cost_ux.allFinite() || !r.cost_uu.allFinite()) return false;
     }
   }
   for (size_t j = 0; j < lin.jump_jacobians.size(); ++j) {
@@ -37,7 +40,7 @@ bool AllFinite(const Linearization& lin) {
 
 bool CheckLinearization(const HybridProblem& problem, const Linearization& lin,
                         std::string* error) {
-  if (AllFinite(lin)) return true;
+  if (AllFinite(lin, /*first_derivatives_checked=*/false)) return true;
   // Names the first non-finite entry of a term, e.g. "phase 1 step 3: cost_xx[0,1] = nan".
   auto finite = [error](const std::string& what, const Matrix& value) {
     for (Eigen::Index c = 0; c < value.cols(); ++c) {
@@ -353,6 +356,8 @@ bool TrajectoryEvaluator::Linearize(const HybridProblem& problem, const Trajecto
     lin->terminal_gradient.setZero(n);
     lin->terminal_hessian.setZero(n, n);
   }
+  // The full check, which names the entry, only when the fast one finds something.
+  if (AllFinite(*lin, /*first_derivatives_checked=*/true)) return true;
   return CheckLinearization(problem, *lin, error);
 }
 

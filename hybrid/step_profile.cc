@@ -29,10 +29,10 @@ StepProfile ProfileSteps(const HybridProblem& problem, const Trajectory& traject
     profile.steps += problem.phases[j].steps;
   }
   const auto* cvodes = dynamic_cast<const CvodesIntegrator*>(&integrator);
+  CvodesIntegrator::Stats total;  // of the first pass (every pass takes the same steps)
   StepResult r;
   double fastest = 1e300;
   for (int pass = 0; pass < passes; ++pass) {
-    CvodesIntegrator::Stats total;
     const auto start = std::chrono::steady_clock::now();
     for (int j = 0; j < problem.phase_count(); ++j) {
       const Phase& phase = problem.phases[j];
@@ -43,7 +43,7 @@ StepProfile ProfileSteps(const HybridProblem& problem, const Trajectory& traject
         if (!r.ok)
           throw std::runtime_error("ProfileSteps: phase " + std::to_string(j) + ", step " +
                                    std::to_string(k) + ": " + r.message);
-        if (!cvodes) continue;
+        if (!cvodes || pass > 0) continue;
         const CvodesIntegrator::Stats& last = cvodes->last_stats();
         total.steps += last.steps;
         total.rhs_evals += last.rhs_evals;
@@ -54,14 +54,14 @@ StepProfile ProfileSteps(const HybridProblem& problem, const Trajectory& traject
     }
     fastest = std::min(
         fastest, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    const double n = profile.steps;  // the counters are the same on every pass
-    profile.internal_steps = total.steps / n;
-    profile.rhs_evals = total.rhs_evals / n;
-    profile.sensitivity_rhs_evals = total.sensitivity_rhs_evals / n;
-    profile.newton_iterations = total.nonlinear_iterations / n;
-    profile.linear_setups = total.linear_setups / n;
   }
-  profile.seconds_per_step = fastest / profile.steps;
+  const double n = profile.steps;
+  profile.seconds_per_step = fastest / n;
+  profile.internal_steps = total.steps / n;
+  profile.rhs_evals = total.rhs_evals / n;
+  profile.sensitivity_rhs_evals = total.sensitivity_rhs_evals / n;
+  profile.newton_iterations = total.nonlinear_iterations / n;
+  profile.linear_setups = total.linear_setups / n;
   return profile;
 }
 

@@ -71,11 +71,26 @@ std::array<ceres::Jet<double, kDirections>, kStates + kControls> SeedTangentJets
                ? Jet(x[kIndex], Row(x_dot + kIndex * kDirections))
                : Jet(u[kIndex - kStates], Row(u_dot + (kIndex - kStates) * kDirections)))...};
 }
-template <int kStates, int kControls, int kDirections>
-std::array<ceres::Jet<double, kDirections>, kStates + kControls> SeedTangentJets(
-    const double* x, const double* u, const double* x_dot, const double* u_dot) {
-  return SeedTangentJets<kStates, kControls, kDirections>(
-      x, u, x_dot, u_dot, std::make_index_sequence<kStates + kControls>());
+
+// The one number of directions EvaluateTangents provides: the rk4 step's sensitivities to x, u
+// and h (other numbers are left to the Jacobians).
+template <int kStates, int kControls>
+constexpr int kTangentDirections = kStates + kControls + 1;
+template <int kStates, int kControls>
+using TangentJet = ceres::Jet<double, kTangentDirections<kStates, kControls>>;
+
+// g(x, u) with its outputs as Jets along the directions of EvaluateTangents (x_dot and u_dot
+// row-major, p of them); false, and nothing evaluated, when p is not kTangentDirections.
+template <int kStates, int kControls, std::size_t kOutputs, class Function>
+bool EvaluateAlongDirections(const Function& g, const ConstVectorRef& x, const ConstVectorRef& u,
+                             int p, const double* x_dot, const double* u_dot,
+                             std::array<TangentJet<kStates, kControls>, kOutputs>* y) {
+  constexpr int kDirections = kTangentDirections<kStates, kControls>;
+  if (p != kDirections) return false;
+  const auto z = SeedTangentJets<kStates, kControls, kDirections>(
+      x.data(), u.data(), x_dot, u_dot, std::make_index_sequence<kStates + kControls>());
+  g(z.data(), z.data() + kStates, y->data());
+  return true;
 }
 
 // Dynamics from a templated model functor: f by a plain call, fx and fu by Jets, written into
@@ -119,12 +134,10 @@ class AutoDiffDynamics : public Dynamics {
   bool EvaluateTangents(const ConstVectorRef& x, const ConstVectorRef& u, int p,
                         const double* x_dot, const double* u_dot, Vector* f,
                         double* f_dot) const override {
-    constexpr int kDirections = kStates + kControls + 1;  // the one p the library asks
-    if (p != kDirections) return false;
-    const auto z =
-        SeedTangentJets<kStates, kControls, kDirections>(x.data(), u.data(), x_dot, u_dot);
-    std::array<ceres::Jet<double, kDirections>, kStates> y;
-    model_(z.data(), z.data() + kStates, y.data());
+    constexpr int kDirections = kTangentDirections<kStates, kControls>;
+    std::array<TangentJet<kStates, kControls>, kStates> y;
+    if (!EvaluateAlongDirections<kStates, kControls>(model_, x, u, p, x_dot, u_dot, &y))
+      return false;
     f->resize(kStates);
     for (int i = 0; i < kStates; ++i) {
       (*f)[i] = y[i].a;
@@ -196,12 +209,10 @@ class WeightedResidualCost : public RunningCost {
   bool EvaluateTangents(const ConstVectorRef& x, const ConstVectorRef& u, int p,
                         const double* x_dot, const double* u_dot, double* l,
                         double* l_dot) const override {
-    constexpr int kDirections = kStates + kControls + 1;  // the one p the library asks
-    if (p != kDirections) return false;
-    const auto z =
-        SeedTangentJets<kStates, kControls, kDirections>(x.data(), u.data(), x_dot, u_dot);
-    std::array<ceres::Jet<double, kDirections>, kResiduals> rj;
-    residual_(z.data(), z.data() + kStates, rj.data());
+    constexpr int kDirections = kTangentDirections<kStates, kControls>;
+    std::array<TangentJet<kStates, kControls>, kResiduals> rj;
+    if (!EvaluateAlongDirections<kStates, kControls>(residual_, x, u, p, x_dot, u_dot, &rj))
+      return false;
     Eigen::Matrix<double, kResiduals, 1> r;
     for (int i = 0; i < kResiduals; ++i) r[i] = rj[i].a;
     *l = r.dot(weights_.cwiseProduct(r));  // as Evaluate's, to the bit

@@ -204,6 +204,25 @@ HybridProblem MakeBrachiationProblem(const BrachiationParameters& parameters,
   return problem;
 }
 
+std::vector<double> BrachiationBarErrors(const BrachiationParameters& parameters,
+                                         const BrachiationTaskParameters& task,
+                                         const Trajectory& trajectory) {
+  const size_t phases = trajectory.phases.size();
+  if (phases > task.bar_distances.size()) {
+    throw std::invalid_argument("BrachiationBarErrors: the trajectory has " +
+                                std::to_string(phases) + " phases, the task " +
+                                std::to_string(task.bar_distances.size()) + " bars");
+  }
+  std::vector<double> errors;
+  errors.reserve(phases);
+  for (size_t j = 0; j < phases; ++j) {
+    double r[2];
+    GripperPosition(parameters.links(j % 2 == 0 ? 1 : 2), trajectory.phases[j].x.back().data(), r);
+    errors.push_back(std::hypot(r[0] - task.bar_distances[j], r[1]));
+  }
+  return errors;
+}
+
 std::vector<Vector> BrachiationGuessControls(const Phase& phase, int index, const Vector& start,
                                              const BrachiationFirstGuess& guess) {
   CheckSize("brachiation guess start state", start.size(), 8);

@@ -34,6 +34,7 @@
 #include "hybrid/jumps.h"
 #include "hybrid/point_costs.h"
 #include "hybrid/problem.h"
+#include "hybrid/trajectory.h"
 #include "integrators/autodiff.h"
 
 namespace multiphase {
@@ -320,6 +321,13 @@ std::shared_ptr<const HybridSystem> MakeBrachiationSystem(const BrachiationParam
 // clamped into the bounds. Throws std::invalid_argument on invalid parameters.
 HybridProblem MakeBrachiationProblem(const BrachiationParameters& parameters = {},
                                      const BrachiationTaskParameters& task = {});
+
+// What the task asks at each bar: the gripper's distance (m) to bar j at the end of phase j
+// (the pre-grasp state), with the links of the phase's mode (1, 2, 1, ...). Throws
+// std::invalid_argument if the trajectory has more phases than the task has bars.
+std::vector<double> BrachiationBarErrors(const BrachiationParameters& parameters,
+                                         const BrachiationTaskParameters& task,
+                                         const Trajectory& trajectory);
 
 // A deterministic first guess for the commands (ASSUMED). Hanging at rest with zero commands is
 // an equilibrium where J's gradient in u is exactly zero, so iLQR cannot start there. The

@@ -142,6 +142,10 @@ void BindBrachiation(py::module_& m) {
       py::arg("phase"), py::arg("index"), py::arg("start"),
       py::arg("guess") = BrachiationFirstGuess{},
       "The first guess (steps, 2) for phase `index` from its start (post-jump) state.");
+  m.def("brachiation_bar_errors", &BrachiationBarErrors, py::arg("parameters"), py::arg("task"),
+        py::arg("trajectory"),
+        "The gripper's distance (m) to bar j at the end of phase j of a trajectory, with the "
+        "links of the phase's mode: what the task asks at each bar.");
 }
 
 void BindHopper(py::module_& m) {

@@ -91,14 +91,14 @@ Measures Measure(const BrachiationParameters& parameters, const BrachiationTaskP
   Measures m;
   m.T = problem.switch_times();
   m.cost = trajectory.cost;
+  for (double error : BrachiationBarErrors(parameters, task, trajectory))
+    m.error_mm.push_back(1e3 * error);
   for (int j = 0; j < problem.phase_count(); ++j) {
     const BrachiationLinkParameters& links = parameters.links(j % 2 == 0 ? 1 : 2);
     const PhaseTrajectory& pt = trajectory.phases[j];
     const Vector& x = pt.x.back();
-    double r[2], rd[2];
-    GripperPosition(links, x.data(), r);
+    double rd[2];
     GripperVelocity(links, x.data(), x.data() + 2, rd);
-    m.error_mm.push_back(1e3 * std::hypot(r[0] - task.bar_distances[j], r[1]));
     m.speed.push_back(std::hypot(rd[0], rd[1]));
     for (const Vector& s : pt.x) {
       m.peak_tension =

@@ -253,12 +253,14 @@ void RecordWorkPrecision(const ProblemCase& c, double J_ref, const Measurement& 
                        (met ? FormatNumber(ratio.get<double>()) : "n/a"));
 }
 
+constexpr char kAllProblems[] = "linear,brachiation,hopper";
+
 // The problems named by --problems: whole names only (not substrings), each known, at least
 // one; checked before any work. --quick (the test suite) leaves brachiation out unless asked
 // for: its solves take seconds.
+
 std::set<std::string> ParseProblems(std::string option, bool quick) {
-  const std::string all_problems = "linear,brachiation,hopper";
-  if (quick && option == all_problems) option = "linear,hopper";
+  if (quick && option == kAllProblems) option = "linear,hopper";
   std::set<std::string> problems;
   std::stringstream list(option);
   for (std::string name; std::getline(list, name, ',');) {
@@ -357,6 +359,15 @@ std::vector<ProblemCase> MakeProblemCases(const std::set<std::string>& problems,
   return cases;
 }
 
+// One row of conv_data.csv: a measurement and its error against its reference.
+void WriteRow(const ProblemCase& c, const std::string& integrator, const char* setting_kind,
+              double setting, const Measurement& m, double error, CsvWriter* csv) {
+  std::string T;
+  for (int k = 0; k < m.T.size(); ++k) T += (k ? ";" : "") + Cell(m.T[k]);
+  csv->Row({c.name, integrator, setting_kind, Cell(setting), Cell(m.J), Cell(error), T,
+            Cell(m.gradient_beta), Cell(m.wall_time), std::to_string(m.iterations)});
+}
+
 bool IsFixedStep(const std::string& integrator) {
   return !MakeIntegrator(integrator)->is_adaptive();
 }
@@ -376,10 +387,7 @@ void RecordSweep(const ProblemCase& c, const std::string& name, const std::vecto
     const double error = std::abs(m.J - reference.J);
     Progress(kStudy, c.name + " " + name + (fixed_step ? " step " : " rtol ") +
                          FormatNumber(m.setting) + ": |J - J_ref| " + FormatNumber(error));
-    std::string T;
-    for (int k = 0; k < m.T.size(); ++k) T += (k ? ";" : "") + Cell(m.T[k]);
-    csv->Row({c.name, name, fixed_step ? "step" : "rtol", Cell(m.setting), Cell(m.J), Cell(error),
-              T, Cell(m.gradient_beta), Cell(m.wall_time), std::to_string(m.iterations)});
+    WriteRow(c, name, fixed_step ? "step" : "rtol", m.setting, m, error, csv);
     settings.push_back(m.setting);
     errors.push_back(error);
     times.push_back(m.wall_time);
@@ -468,13 +476,7 @@ void StudyProblem(const ProblemCase& c, const StudyOptions& options, const IlqrO
   const Measurement tolerance_reference =
       Solve(c, "cvodes_bdf", tight, c.cvodes_step, problem_ilqr, tolerance_warm);
   const double grid_rk4_error = std::abs(grid_rk4.J - tolerance_reference.J);
-  {
-    std::string T;
-    for (int k = 0; k < grid_rk4.T.size(); ++k) T += (k ? ";" : "") + Cell(grid_rk4.T[k]);
-    csv->Row({c.name, "rk4", "grid", Cell(c.cvodes_step), Cell(grid_rk4.J), Cell(grid_rk4_error), T,
-              Cell(grid_rk4.gradient_beta), Cell(grid_rk4.wall_time),
-              std::to_string(grid_rk4.iterations)});
-  }
+  WriteRow(c, "rk4", "grid", c.cvodes_step, grid_rk4, grid_rk4_error, csv);
   results->Set(id + ".reference", "step",
                {{"integrator", "rk4"},
                 {"step", finest},
@@ -494,7 +496,7 @@ void StudyProblem(const ProblemCase& c, const StudyOptions& options, const IlqrO
 int Main(int argc, char** argv) {
   namespace po = boost::program_options;
   po::options_description extra("Convergence options");
-  std::string problems_option = "linear,brachiation,hopper";
+  std::string problems_option = kAllProblems;
   extra.add_options()("problems",
                       po::value<std::string>(&problems_option)->default_value(problems_option),
                       "problems to study, comma-separated (linear, brachiation, hopper)");

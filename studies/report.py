@@ -495,8 +495,11 @@ def sweep_definitions():
     return sorted(f[:-5] for f in os.listdir(directory) if f.endswith(".json"))
 
 
-def sweeps_section(results_dir):
-    """The answers of the uncertainty sweeps over the ASSUMED values, from their summary.json."""
+def sweeps_section(results_dir, reference):
+    """The answers of the uncertainty sweeps over the ASSUMED values, from their summary.json,
+    beside the paper's values (reference.json)."""
+    def paper(rid):
+        return fmt(reference[rid]["value"])
     lines = ["## Uncertainty sweeps over the ASSUMED values", "",
              "The paper does not publish its hopper parameters, hopper weights or brachiation weights; "
              "ours are ASSUMED (`docs/models.md`). `make sweep` (studies/sweep.py, on Dask) reruns the "
@@ -527,19 +530,21 @@ def sweeps_section(results_dir):
             lines += ["", f"- complete beats individual in J: {_share(o.get('complete_beats_individual_J'))}",
                       f"- complete, time opt.: T_1 {_spread(d.get('complete.T_1'))}, T_f "
                       f"{_spread(d.get('complete.T_f'))} s, J {_spread(d.get('complete.J'))} (paper: "
-                      "(0.410, 0.487), J 1.624)",
+                      f"{paper('hop.complete_timeopt.T')}, J {paper('hop.complete_timeopt.J')})",
                       f"- individual, time opt.: T_1 {_spread(d.get('individual.T_1'))}, T_f "
                       f"{_spread(d.get('individual.T_f'))} s, J {_spread(d.get('individual.J'))} (paper: "
-                      "(0.410, 0.490), J 1.686)", ""]
+                      f"{paper('hop.ind_timeopt.T')}, J {paper('hop.ind_timeopt.J')})", ""]
         elif s["model"] == "brachiation":
-            paper = s.get("paper_ratio", 94.65 / 33.10)
+            ratio = s.get("paper_ratio") or (reference["brach.ind_fixed.J"]["value"] /
+                                             reference["brach.complete_timeopt.J"]["value"])
             lines += [f"- J_ind_fixed / J_complete_timeopt: median [quartiles] {_spread(d.get('J_ratio'))} "
-                      f"against the paper's {paper:.2f}",
+                      f"against the paper's {ratio:.2f}",
                       f"- ratio above 1 (time optimization pays): {_share(o.get('J_ratio_above_1'))}; at "
-                      f"least the paper's {paper:.2f}: {_share(o.get('J_ratio_at_least_paper'))}",
+                      f"least the paper's {ratio:.2f}: {_share(o.get('J_ratio_at_least_paper'))}",
                       f"- every bar reached (gripper within 10 mm): complete {_share(o.get('complete.every_bar_reached'))}, "
                       f"individual {_share(o.get('ind_fixed.every_bar_reached'))}",
-                      f"- complete, time opt.: T_f {_spread(d.get('complete.T_f'))} s (paper 4.23)", ""]
+                      f"- complete, time opt.: T_f {_spread(d.get('complete.T_f'))} s (paper "
+                      f"{fmt(reference['brach.complete_timeopt.T']['value'][-1])})", ""]
         if s.get("failures"):
             lines += ["- failed samples: " + "; ".join(f"{f['index']}: {short(f['error'], 100)}"
                                                      for f in s["failures"][:5]), ""]
@@ -700,7 +705,7 @@ def main(argv=None):
     lines += [f"**Status: {status}.**", ""]
     lines += scorecard(reference, results, evaluation) + [""]
     lines += ["## What this project adds", ""] + beyond_the_paper(results) + [""]
-    lines += sweeps_section(args.results)
+    lines += sweeps_section(args.results, reference)
 
     problems = ([f"- not covered: `{m}` (its study did not run)" for m in evaluation["not_covered"]] +
                 [f"- missing: `{m}`" for m in evaluation["missing"]] +

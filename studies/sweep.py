@@ -49,6 +49,17 @@ TOP_FIELDS = {"name": str, "about": str, "model": str, "samples": int, "seed": i
 REQUIRED = ("name", "model", "samples", "seed", "integrator", "vary", "record")
 
 
+def paper_value(rid):
+    """A value the paper reports, from paper/reference.json."""
+    with open(os.path.join(ROOT, "paper", "reference.json")) as f:
+        return json.load(f)[rid]["value"]
+
+
+def paper_brachiation_ratio():
+    """The paper's J_ind_fixed / J_complete_timeopt (Sec. IV-B: 94.65 / 33.10)."""
+    return paper_value("brach.ind_fixed.J") / paper_value("brach.complete_timeopt.J")
+
+
 class DefinitionError(ValueError):
     pass
 
@@ -395,7 +406,7 @@ def summarize(definition, samples_dir, wall_time, ran):
                 if key in record:
                     d[key] = distribution(x[key] for x in r)
     elif definition["model"] == "brachiation":
-        paper = definition.get("summary", {}).get("paper_ratio", 94.65 / 33.10)
+        paper = definition.get("summary", {}).get("paper_ratio") or paper_brachiation_ratio()
         summary["paper_ratio"] = paper
         if "J_ratio" in definition["record"]:
             d["J_ratio"] = distribution(x["J_ratio"] for x in r)
@@ -450,7 +461,8 @@ def figures(summary, definition, samples_dir, sweep_dir):
         ax.set_xlabel(label)
         ax.set_ylabel("samples")
     if definition["model"] == "brachiation":
-        axes[0][0].axvline(summary.get("paper_ratio", 2.86), color="r", ls="--", label="paper 2.86")
+        paper = summary["paper_ratio"]
+        axes[0][0].axvline(paper, color="r", ls="--", label=f"paper {paper:.2f}")
         axes[0][0].axvline(1.0, color="k", ls=":", label="1")
         axes[0][0].legend(fontsize=8)
     fig.suptitle(f"{name}: {len(samples)} samples")

@@ -9,7 +9,6 @@ task: it returns the sample's quantities, or raises (the engine records the mess
 Workers import this module by name: a worker started by hand needs studies/ and build/python on
 its PYTHONPATH (README.md, "Uncertainty sweeps").
 """
-import math
 import os
 import time
 
@@ -71,8 +70,9 @@ HOPPER_QUANTITIES = (
                "push_termination")])
 
 
-def _termination(run):
-    return str(run.termination).split(".")[-1]
+def _termination(outcome):
+    """The name of a run's or a summary's termination (e.g. TIME_LIMIT, CONVERGENCE)."""
+    return str(outcome.termination).split(".")[-1]
 
 
 def run_hopper(options, values):
@@ -110,7 +110,7 @@ def run_hopper(options, values):
         raise RuntimeError("individual, time optimization: " + ind.message)
     out["complete.T"] = [float(v) for v in complete.problem.switch_times()]
     out["complete.J"] = float(complete.solution.cost())
-    out["complete.termination"] = str(cs.termination).split(".")[-1]
+    out["complete.termination"] = _termination(cs)
     out["individual.T"] = [float(v) for v in ind.problem.switch_times()]
     out["individual.J"] = float(ind.cost())
     out["individual.termination"] = ind.message or "usable"
@@ -176,17 +176,6 @@ BRACHIATION_QUANTITIES = (
     "complete.termination")
 
 
-def _gripper_errors_mm(parameters, task, problem, trajectory):
-    errors = []
-    for j in range(problem.phase_count):
-        links = parameters.mode1 if j % 2 == 0 else parameters.mode2
-        q = trajectory.phases[j].x[-1]
-        r = (links.l1 * math.sin(q[0]) + links.l2 * math.sin(q[0] + q[1]),
-             -links.l1 * math.cos(q[0]) - links.l2 * math.cos(q[0] + q[1]))
-        errors.append(1e3 * math.hypot(r[0] - task.bar_distances[j], r[1]))
-    return errors
-
-
 def run_brachiation(options, values):
     mp = _mp()
     parameters = mp.BrachiationParameters()
@@ -225,8 +214,10 @@ def run_brachiation(options, values):
     summary, complete = optimizer.solve(problem, individual.combined.trajectory.controls())
     if not summary.is_solution_usable():
         raise RuntimeError("complete, time optimization: " + summary.brief_report())
-    ind_errors = _gripper_errors_mm(parameters, task, individual.problem, individual.combined.trajectory)
-    c_errors = _gripper_errors_mm(parameters, task, complete.problem, complete.solution.trajectory)
+    ind_errors = [1e3 * e for e in mp.brachiation_bar_errors(parameters, task,
+                                                              individual.combined.trajectory)]
+    c_errors = [1e3 * e for e in mp.brachiation_bar_errors(parameters, task,
+                                                            complete.solution.trajectory)]
     tol = options["bar_tolerance_mm"]
     j_ind, j_c = float(individual.cost()), float(complete.solution.cost())
     return {"J_ratio": j_ind / j_c, "ind_fixed.J": j_ind, "complete.J": j_c,
@@ -236,7 +227,7 @@ def run_brachiation(options, values):
             "complete.bars_reached": max(c_errors) < tol,
             "ind_fixed.max_gripper_error_mm": max(ind_errors),
             "complete.max_gripper_error_mm": max(c_errors),
-            "complete.termination": str(summary.termination).split(".")[-1]}
+            "complete.termination": _termination(summary)}
 
 
 # ---- a toy model for the tests of the engine: y = a * b, and failures on demand ----

@@ -14,6 +14,8 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "integrators/validation.h"
 
@@ -451,9 +453,9 @@ void SolveLbfgs(const TemporalOptions& options, OuterState* state, TemporalSolut
       return;
     }
     if (!first_run) ++summary.num_restarts;
-    if (state->Converged(state->current)) {
+    if (std::string why = state->Convergence(state->current); !why.empty()) {
       summary.termination = TemporalTermination::kConvergence;
-      summary.message = state->Convergence(state->current);
+      summary.message = std::move(why);
       break;
     }
     lbfgs_stop = CeresStopReason(ceres_summary);
@@ -467,10 +469,9 @@ void SolveLbfgs(const TemporalOptions& options, OuterState* state, TemporalSolut
       if (result == NewtonResult::kImproved) ++newton_steps;
     } while (result == NewtonResult::kImproved && !state->Converged(state->current) &&
              state->outer_iterations() < options.max_iterations);
-    if (state->Converged(state->current)) {
+    if (const std::string why = state->Convergence(state->current); !why.empty()) {
       summary.termination = TemporalTermination::kConvergence;
-      summary.message =
-          state->Convergence(state->current) + " (Newton endgame after " + lbfgs_stop + ")";
+      summary.message = why + " (Newton endgame after " + lbfgs_stop + ")";
       break;
     }
     if (result == NewtonResult::kConverged) {
@@ -514,9 +515,9 @@ void SolveGradientDescent(const TemporalOptions& options, OuterState* state,
   summary.message = "max_iterations reached";
   for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
     const double J = at.solution.cost();
-    if (state->Converged(at)) {
+    if (std::string why = state->Convergence(at); !why.empty()) {
       summary.termination = TemporalTermination::kConvergence;
-      summary.message = state->Convergence(at);
+      summary.message = std::move(why);
       break;
     }
     const Vector tau = at.problem.durations();

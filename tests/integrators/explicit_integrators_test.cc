@@ -152,6 +152,16 @@ struct SpinningCost {
   }
 };
 
+// A step's derivatives (A, B, F_h and the cost gradient) against another's, to `tolerance`.
+void ExpectSameDerivatives(const StepResult& actual, const StepResult& expected, double tolerance) {
+  EXPECT_TRUE(Close(actual.A, expected.A, tolerance));
+  EXPECT_TRUE(Close(actual.B, expected.B, tolerance));
+  EXPECT_TRUE(Close(actual.F_h, expected.F_h, tolerance));
+  EXPECT_TRUE(Close(actual.cost_x, expected.cost_x, tolerance));
+  EXPECT_TRUE(Close(actual.cost_u, expected.cost_u, tolerance));
+  EXPECT_NEAR(actual.cost_h, expected.cost_h, tolerance * (1.0 + std::abs(expected.cost_h)));
+}
+
 class ClosedForm : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ClosedForm, MatchesTheOdeintStepOnADynamicSize) {
@@ -166,12 +176,7 @@ TEST_P(ClosedForm, MatchesTheOdeintStepOnADynamicSize) {
     testing::OdeintReferenceStep(GetParam(), dynamics, &cost, x, u, 0.02, StepOutput::kDerivatives,
                                  &reference);
     EXPECT_TRUE(Close(closed.x_next, reference.x_next, 1e-14));
-    EXPECT_TRUE(Close(closed.A, reference.A, 1e-14));
-    EXPECT_TRUE(Close(closed.B, reference.B, 1e-14));
-    EXPECT_TRUE(Close(closed.F_h, reference.F_h, 1e-14));
-    EXPECT_TRUE(Close(closed.cost_x, reference.cost_x, 1e-14));
-    EXPECT_TRUE(Close(closed.cost_u, reference.cost_u, 1e-14));
-    EXPECT_NEAR(closed.cost_h, reference.cost_h, 1e-14 * (1.0 + std::abs(reference.cost_h)));
+    ExpectSameDerivatives(closed, reference, 1e-14);
   }
 }
 
@@ -279,12 +284,7 @@ TEST(Rk4Integrator, TangentsAndJacobiansGiveTheSameStep) {
           integrator->Step(jacobians, &gradients, x, u, 0.05, StepOutput::kDerivatives, &jacobian));
       EXPECT_TRUE(tangent.x_next == jacobian.x_next);
       EXPECT_EQ(tangent.cost, jacobian.cost);
-      EXPECT_TRUE(Close(tangent.A, jacobian.A, 1e-15));
-      EXPECT_TRUE(Close(tangent.B, jacobian.B, 1e-15));
-      EXPECT_TRUE(Close(tangent.F_h, jacobian.F_h, 1e-15));
-      EXPECT_TRUE(Close(tangent.cost_x, jacobian.cost_x, 1e-15));
-      EXPECT_TRUE(Close(tangent.cost_u, jacobian.cost_u, 1e-15));
-      EXPECT_NEAR(tangent.cost_h, jacobian.cost_h, 1e-15 * (1.0 + std::abs(jacobian.cost_h)));
+      ExpectSameDerivatives(tangent, jacobian, 1e-15);
       EXPECT_TRUE(tangent.cost_xx == jacobian.cost_xx);
     }
   }
