@@ -53,6 +53,32 @@ TEST(BrachiationParameters, ModeTwoIsModeOneSwapped) {
   EXPECT_NO_THROW(BrachiationTaskParameters().Validate());
 }
 
+// Each phase's end against its bar, with the links of its mode: hanging straight down, the
+// gripper is l1 + l2 below the handhold; swung up horizontally (q1 = pi/2), it is at x = l1 + l2.
+TEST(BrachiationBarErrors, MeasuresEachPhaseEndAgainstItsBarWithItsModesLinks) {
+  const BrachiationParameters p;
+  BrachiationTaskParameters task;
+  task.bar_distances = {0.4, 0.5};
+  Trajectory trajectory;
+  trajectory.phases.resize(2);
+  trajectory.phases[0].x = {Vector::Zero(8)};  // hanging (mode 1)
+  Vector up = Vector::Zero(8);
+  up[0] = M_PI / 2;
+  trajectory.phases[1].x = {Vector::Zero(8), up};  // horizontal (mode 2)
+  const std::vector<double> e = BrachiationBarErrors(p, task, trajectory);
+  ASSERT_EQ(e.size(), 2u);
+  EXPECT_NEAR(e[0], std::hypot(0.4, p.mode1.l1 + p.mode1.l2), 1e-15);
+  EXPECT_NEAR(e[1], std::abs(p.mode2.l1 + p.mode2.l2 - 0.5), 1e-15);
+  task.bar_distances.pop_back();
+  try {
+    BrachiationBarErrors(p, task, trajectory);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("2 phases, the task 1 bars"), std::string::npos)
+        << error.what();
+  }
+}
+
 TEST(BrachiationDynamics, HangingAtRestIsAnEquilibrium) {
   for (int mode : {1, 2}) {
     const auto dynamics = MakeBrachiationDynamics(BrachiationParameters(), mode);
