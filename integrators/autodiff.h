@@ -205,10 +205,11 @@ class WeightedResidualCost : public RunningCost {
     if (luu) FixedOutput<kControls, kControls>(luu) = 2.0 * ju.transpose().lazyProduct(wju);
   }
 
-  // l_dot = 2 r' W dr/dp from the residual's Jets seeded with the directions.
+  // l_dot = 2 r' W dr/dp from the residual's Jets seeded with the directions, and l_ddot the
+  // Gauss-Newton 2 (dr/dp)' W dr/dp, as Evaluate's Hessian along them.
   bool EvaluateTangents(const ConstVectorRef& x, const ConstVectorRef& u, int p,
-                        const double* x_dot, const double* u_dot, double* l,
-                        double* l_dot) const override {
+                        const double* x_dot, const double* u_dot, double* l, double* l_dot,
+                        double* l_ddot) const override {
     constexpr int kDirections = kTangentDirections<kStates, kControls>;
     std::array<TangentJet<kStates, kControls>, kResiduals> rj;
     if (!EvaluateAlongDirections<kStates, kControls>(residual_, x, u, p, x_dot, u_dot, &rj))
@@ -219,6 +220,13 @@ class WeightedResidualCost : public RunningCost {
     Eigen::Map<Eigen::Matrix<double, kDirections, 1>> gradient(l_dot);
     gradient = (2.0 * weights_[0] * r[0]) * rj[0].v;
     for (int i = 1; i < kResiduals; ++i) gradient += (2.0 * weights_[i] * r[i]) * rj[i].v;
+    if (l_ddot) {
+      Eigen::Map<Eigen::Matrix<double, kDirections, kDirections, Eigen::RowMajor>> hessian(l_ddot);
+      hessian = (2.0 * weights_[0]) * rj[0].v * rj[0].v.transpose();
+      for (int i = 1; i < kResiduals; ++i) {
+        hessian.noalias() += (2.0 * weights_[i]) * rj[i].v * rj[i].v.transpose();
+      }
+    }
     return true;
   }
 

@@ -261,6 +261,11 @@ struct CvodesIntegrator::Workspace {
     data.dS.resize(n, parameters);
     final_sensitivities.resize(n, parameters);
     final_cost_sensitivities.resize(parameters);
+    dense_state = MakeSerialVector(size, context.get());
+    dense_sensitivities = std::make_unique<NVectorArray>(parameters, state.get());
+    dense_S.resize(n, parameters);
+    SizeRunningCostOutput(n, m, &lx, &lu, &lxx, &lux, &luu);
+    cost_hessian.resize(n + m, n + m);
   }
 
   SundialsContext context;
@@ -275,6 +280,12 @@ struct CvodesIntegrator::Workspace {
   std::string solver_message;
   Matrix final_sensitivities;  // S(1) and qS(1), read out after the solve
   Eigen::RowVectorXd final_cost_sensitivities;
+  // The step-cost Hessian's quadrature (see DoStep): CVODES's dense output at the Gauss nodes
+  // of each internal step, l's Hessian blocks there and the (n + m) x (n + m) sum.
+  NVectorPtr dense_state;
+  std::unique_ptr<NVectorArray> dense_sensitivities;
+  Matrix dense_S, lxx, lux, luu, lxx_S, lux_S, cost_hessian;
+  Vector lx, lu;
 };
 
 CvodesIntegrator::CvodesIntegrator(Method method, const IntegratorOptions& options)
@@ -282,6 +293,12 @@ CvodesIntegrator::CvodesIntegrator(Method method, const IntegratorOptions& optio
   std::string error;
   if (!options_.IsValid(&error)) {
     throw std::invalid_argument("integrator options for " + name() + ": " + error);
+  }
+  if (options_.substeps != 1) {
+    throw std::invalid_argument("integrator options for " + name() +
+                                ": substeps = " + std::to_string(options_.substeps) +
+                                ": must be 1 (an adaptive integrator chooses its own internal "
+                                "steps; substeps are the fixed-step integrators')");
   }
 }
 
@@ -363,7 +380,26 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
   // what costs the steps, not the first step.
 
   realtype s = 0.0;
-  const int flag = CVode(mem, 1.0, ws.state.get(), &s, CV_NORMAL);
+  int flag = 0;
+  const bool cost_hessian = derivatives && running_cost != nullptr;
+  if (!cost_hessian) {
+    flag = CVode(mem, 1.0, ws.state.get(), &s, CV_NORMAL);
+  } else {
+    // The step-cost Hessian for the backward pass, exact up to the tolerance: c is the integral
+    // of h l(x(s), u) over [0, 1], so its Gauss-Newton Hessian in (x_k, u_k) is the integral of
+    // h D(s)' H(s) D(s), D = [S_x S_u; 0 I] and H the Hessian blocks of l along the flow. The
+    // internal steps one at a time (the same steps CV_NORMAL takes to the stop time), each
+    // followed by a three-point Gauss-Legendre rule on CVODES's interpolating polynomials of the
+    // state and the sensitivities (CVodeGetDky, CVodeGetSensDky).
+    ws.cost_hessian.setZero();
+    realtype previous = 0.0;
+    while (s < 1.0) {
+      flag = CVode(mem, 1.0, ws.state.get(), &s, CV_ONE_STEP);
+      if (flag < 0) break;
+      AccumulateCostHessian(ws, *running_cost, u, h, previous, s);
+      previous = s;
+    }
+  }
   RecordStats(mem, derivatives, &last_stats_);
   ws.data.equations = nullptr;
   if (flag < 0) {
@@ -406,7 +442,40 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
   // against 23 and 24 with the sensitivity (convergence study, linear).
   result->F_h = S.col(n + m);
   result->cost_h = qS[n + m];
+  if (cost_hessian) {
+    result->cost_xx = ws.cost_hessian.topLeftCorner(n, n);
+    result->cost_ux = ws.cost_hessian.bottomLeftCorner(m, n);
+    result->cost_uu = ws.cost_hessian.bottomRightCorner(m, m);
+  }
   return true;
+}
+
+void CvodesIntegrator::AccumulateCostHessian(Workspace& ws, const RunningCost& running_cost,
+                                             const Vector& u, double h, double from, double to) {
+  // Gauss-Legendre nodes on [0, 1] and their weights (exact for polynomials of degree 5).
+  static const double kNodes[3] = {0.5 - 0.5 * std::sqrt(0.6), 0.5, 0.5 + 0.5 * std::sqrt(0.6)};
+  static constexpr double kWeights[3] = {5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0};
+  void* mem = ws.memory.get();
+  const int n = ws.n, m = ws.m;
+  const ConstVectorRef uv(u);
+  for (int g = 0; g < 3; ++g) {
+    const double s = from + kNodes[g] * (to - from);
+    CheckSundialsFlag(CVodeGetDky(mem, s, 0, ws.dense_state.get()), "CVodeGetDky");
+    CheckSundialsFlag(CVodeGetSensDky(mem, s, 0, ws.dense_sensitivities->get()), "CVodeGetSensDky");
+    LoadSensitivities(ws.dense_sensitivities->get(), ws.parameters, n, &ws.dense_S);
+    double l = 0.0;
+    running_cost.Evaluate(ConstVectorRef(View(ws.dense_state.get(), n)), uv, &l, &ws.lx, &ws.lu,
+                          &ws.lxx, &ws.lux, &ws.luu);
+    CheckRunningCostOutput(running_cost, &ws.lx, &ws.lu, &ws.lxx, &ws.lux, &ws.luu);
+    const auto Sz = ws.dense_S.leftCols(n + m);  // d x(s) / d(x_k, u_k)
+    ws.lxx_S.noalias() = ws.lxx * Sz;
+    ws.lux_S.noalias() = ws.lux * Sz;
+    const double w = kWeights[g] * (to - from) * h;
+    ws.cost_hessian.noalias() += w * (Sz.transpose() * ws.lxx_S);
+    ws.cost_hessian.bottomRows(m) += w * ws.lux_S;
+    ws.cost_hessian.rightCols(m) += w * ws.lux_S.transpose();
+    ws.cost_hessian.bottomRightCorner(m, m) += w * ws.luu;
+  }
 }
 
 }  // namespace multiphase

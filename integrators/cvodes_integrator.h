@@ -46,10 +46,15 @@ class CvodesIntegrator : public Integrator {
  protected:
   bool DoStep(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
               const Vector& u, double h, StepOutput output, StepResult* result) override;
+  bool fills_cost_hessians() const override { return true; }
 
  private:
   struct Workspace;
   Workspace& WorkspaceFor(int n, int m);
+  // Adds the Gauss-Legendre quadrature of the step-cost Hessian over the internal step
+  // [from, to] to the workspace's sum.
+  void AccumulateCostHessian(Workspace& ws, const RunningCost& running_cost, const Vector& u,
+                             double h, double from, double to);
 
   Method method_;
   IntegratorOptions options_;

@@ -57,10 +57,14 @@ class RunningCost {
   virtual void Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, double* l, Vector* lx,
                         Vector* lu, Matrix* lxx, Matrix* lux, Matrix* luu) const = 0;
   // Optional, as Dynamics::EvaluateTangents: l and l_dot = x_dot' lx + u_dot' lu (p values)
-  // for row-major x_dot (n x p) and u_dot (m x p); false when not provided for this p.
+  // for row-major x_dot (n x p) and u_dot (m x p); false when not provided for this p. When
+  // l_ddot is not null, also the Hessian along the directions (p x p, row-major),
+  // D' [lxx lux'; lux luu] D with D = [x_dot; u_dot] and the Hessian Evaluate gives (so
+  // possibly Gauss-Newton): what the rk4 step's exact cost model needs at each stage, for a
+  // residual cost r' W r at the price of r outer products of r_dot instead of D' H D.
   virtual bool EvaluateTangents(const ConstVectorRef& /*x*/, const ConstVectorRef& /*u*/, int /*p*/,
                                 const double* /*x_dot*/, const double* /*u_dot*/, double* /*l*/,
-                                double* /*l_dot*/) const {
+                                double* /*l_dot*/, double* /*l_ddot*/) const {
     return false;
   }
 };

@@ -1,11 +1,64 @@
 #include "integrators/explicit_integrators.h"
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <string>
+
 #include "integrators/validation.h"
 
 namespace multiphase {
+namespace {
+
+// The explicit steps' stability bounds on the negative real axis: Euler's |1 + z| <= 1 reaches
+// z = -2, RK4's 1 + z + z^2/2 + z^3/6 + z^4/24 reaches z = -2.785 (Hairer & Wanner, Solving
+// ODEs II, Sec. IV.2).
+constexpr double kEulerStabilityBound = 2.0;
+constexpr double kRk4StabilityBound = 2.785;
+
+// Whether h rho(fx) <= bound, rho the spectral radius of fx at the step's start: a step past
+// it returns an amplified fast mode, garbage that a solver would otherwise take as a result.
+// The bound is necessary, not sufficient: modes near the imaginary axis may still grow slowly
+// inside it (Euler on an undamped oscillator grows by sqrt(1 + (h w)^2) a step: the paper's
+// own baseline), which the check leaves alone. Cheap on every step: Gershgorin's bounds
+// (rho <= the largest absolute row and column sums), O(n^2), and only when both exceed the
+// bound the eigenvalues themselves. A non-finite fx passes: the non-finite check names it.
+template <class Jacobian>
+bool CheckExplicitStability(const char* name, double bound, double h, const Jacobian& fx,
+                            const Vector& x, const Vector& u, std::string* message) {
+  const double rows = fx.cwiseAbs().rowwise().sum().maxCoeff();
+  if (!(h * rows > bound) || !std::isfinite(rows)) return true;
+  const double columns = fx.cwiseAbs().colwise().sum().maxCoeff();
+  if (!(h * columns > bound)) return true;
+  const Eigen::EigenSolver<Matrix> eigen(Matrix(fx), /*computeEigenvectors=*/false);
+  const double rho = eigen.info() == Eigen::Success ? eigen.eigenvalues().cwiseAbs().maxCoeff()
+                                                    : std::min(rows, columns);
+  if (!(h * rho > bound)) return true;
+  *message = std::string(name) + ": unstable step: h |lambda|max = " + FormatNumber(h * rho) +
+             " (h = " + FormatNumber(h) + ", |lambda|max of df/dx = " + FormatNumber(rho) +
+             ") exceeds " + name + "'s stability bound " + FormatNumber(bound) +
+             " at x = " + FormatVector(x) + ", u = " + FormatVector(u) +
+             "; cures: IntegratorOptions::substeps >= " +
+             std::to_string(static_cast<int>(std::ceil(h * rho / bound))) +
+             " (sub-steps of h / substeps), an implicit integrator (radau5, implicit_euler), "
+             "or cvodes_bdf";
+  return false;
+}
+
+}  // namespace
+
+namespace {
+IntegratorOptions WithSubsteps(int substeps) {
+  IntegratorOptions options;
+  options.substeps = substeps;
+  return options;
+}
+}  // namespace
+
+EulerIntegrator::EulerIntegrator(const IntegratorOptions& options) : Integrator(options.substeps) {}
 
 std::unique_ptr<Integrator> EulerIntegrator::Clone() const {
-  return std::make_unique<EulerIntegrator>();
+  return std::make_unique<EulerIntegrator>(WithSubsteps(substeps()));
 }
 
 bool EulerIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* running_cost,
@@ -30,6 +83,11 @@ bool EulerIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runnin
   SizeDynamicsOutput(n, m, &f_, &fx_, &fu_);
   dynamics.Evaluate(xv, uv, &f_, &fx_, &fu_);
   CheckDynamicsOutput(dynamics, &f_, &fx_, &fu_);
+  // Only here: a value step has no fx, and the linearization of every accepted trajectory
+  // checks each of its steps.
+  if (!CheckExplicitStability("euler", kEulerStabilityBound, h, fx_, x, u, &result->message)) {
+    return false;
+  }
   result->x_next = x + h * f_;
   result->A = h * fx_;
   result->A.diagonal().array() += 1.0;
@@ -53,8 +111,10 @@ bool EulerIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runnin
   return true;
 }
 
+Rk4Integrator::Rk4Integrator(const IntegratorOptions& options) : Integrator(options.substeps) {}
+
 std::unique_ptr<Integrator> Rk4Integrator::Clone() const {
-  return std::make_unique<Rk4Integrator>();
+  return std::make_unique<Rk4Integrator>(WithSubsteps(substeps()));
 }
 
 namespace {
@@ -77,13 +137,29 @@ struct Rk4Buffers {
   MatrixNP sensitivity, S, K;
   Eigen::Matrix<double, M, P, Eigen::RowMajor> u_dot;
   Eigen::Matrix<double, P, 1> cost_sensitivity, stage_cost_sensitivity;
+  // The cost model h sum_i b_i D_i' H_i D_i along p (its (x, u) block is the step's), and one
+  // stage's D_i' H_i D_i, D_i = [S_i; u_dot].
+  Eigen::Matrix<double, P, P, Eigen::RowMajor> cost_hessian, stage_hessian;
   Eigen::Matrix<double, N, 1> x_next, k;
 };
 
+// D' [lxx lux'; lux luu] D for D = [S; u_dot] (n + m rows, p directions): a stage's cost
+// Hessian along p from the running cost's Hessian blocks, for costs without tangents.
+template <class Hessian, class States, class Controls>
+void HessianAlongDirections(const States& S, const Controls& u_dot, const Matrix& lxx,
+                            const Matrix& lux, const Matrix& luu, Hessian* out) {
+  const Matrix lxx_S = lxx * S, lux_S = lux * S;
+  out->noalias() = S.transpose() * lxx_S;
+  const Matrix cross = u_dot.transpose() * lux_S;
+  *out += cross + cross.transpose();
+  out->noalias() += u_dot.transpose() * (luu * u_dot);
+}
+
 template <int N, int M>
-void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
+bool Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
                     const Vector& u, double h, Vector* f, Matrix* fx, Matrix* fu, Vector* lx,
-                    Vector* lu, Vector* stage_x, Rk4Buffers<N, M>* buffers, StepResult* result) {
+                    Vector* lu, Matrix* lxx, Matrix* lux, Matrix* luu, Vector* stage_x,
+                    Rk4Buffers<N, M>* buffers, StepResult* result) {
   using MatrixNN = Eigen::Matrix<double, N, N>;
   using MatrixNM = Eigen::Matrix<double, N, M>;
   using VectorN = Eigen::Matrix<double, N, 1>;
@@ -98,6 +174,8 @@ void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
   auto& u_dot = buffers->u_dot;
   auto& cost_sensitivity = buffers->cost_sensitivity;
   auto& stage_cost_sensitivity = buffers->stage_cost_sensitivity;
+  auto& cost_hessian = buffers->cost_hessian;
+  auto& stage_hessian = buffers->stage_hessian;
   auto& x_next = buffers->x_next;
   auto& k = buffers->k;
   // Here and at the end, blocks of fixed sizes (leftCols(n) and the like are runtime-sized:
@@ -110,13 +188,13 @@ void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
   u_dot.middleCols(n, m).setIdentity();
   cost_sensitivity.setZero(p);
   stage_cost_sensitivity.resize(p);
+  cost_hessian.setZero(p, p);
+  stage_hessian.resize(p, p);
   x_next = x;
   k.resize(n);
   // The models' outputs, preallocated (no-ops once sized).
   SizeDynamicsOutput(n, m, f, fx, fu);
-  if (running_cost) {
-    SizeRunningCostOutput(n, m, lx, lu, &result->cost_xx, &result->cost_ux, &result->cost_uu);
-  }
+  if (running_cost) SizeRunningCostOutput(n, m, lx, lu, lxx, lux, luu);
   // Whether the models give tangents: asked at their first call, then kept.
   bool dynamics_tangents = true, cost_tangents = true;
   double cost = 0.0;
@@ -146,40 +224,35 @@ void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
         K.middleCols(n, m) += fum;
       }
     }
+    // At stage 1 the first n columns of K are fx(x_k): the stability check's matrix.
+    if (i == 0 && !CheckExplicitStability("rk4", kRk4StabilityBound, h, K.template leftCols<N>(n),
+                                          x, u, &result->message)) {
+      return false;
+    }
     const Eigen::Map<const VectorN> fm(f->data(), n);
     double l = 0.0;
     if (running_cost) {
-      // The stage's cost sensitivity h dl/dp + [0 | 0 | l], dl/dp = S_i' lx + [0 | lu | 0].
-      if (i == 0) {
-        // The cost Hessian of the backward pass is h times that of l at (x_k, u_k): stage 1,
-        // where S_1 = [I | 0 | 0].
-        running_cost->Evaluate(xi, uv, &l, lx, lu, &result->cost_xx, &result->cost_ux,
-                               &result->cost_uu);
-        CheckRunningCostOutput(*running_cost, lx, lu, &result->cost_xx, &result->cost_ux,
-                               &result->cost_uu);
-        Eigen::Map<MatrixNN>(result->cost_xx.data(), n, n) *= h;
-        Eigen::Map<MatrixMN>(result->cost_ux.data(), m, n) *= h;
-        Eigen::Map<MatrixMM>(result->cost_uu.data(), m, m) *= h;
-        stage_cost_sensitivity.head(n) = h * Eigen::Map<const VectorN>(lx->data(), n);
-        stage_cost_sensitivity.segment(n, m) = h * *lu;
-        stage_cost_sensitivity[n + m] = l;
-      } else {
-        if (cost_tangents) {
-          cost_tangents = running_cost->EvaluateTangents(xi, uv, p, S.data(), u_dot.data(), &l,
-                                                         stage_cost_sensitivity.data());
-        }
-        if (cost_tangents) {
-          stage_cost_sensitivity *= h;
-        } else {
-          running_cost->Evaluate(xi, uv, &l, lx, lu, nullptr, nullptr, nullptr);
-          CheckRunningCostOutput(*running_cost, lx, lu, nullptr, nullptr, nullptr);
-          stage_cost_sensitivity.noalias() =
-              S.transpose().lazyProduct(h * Eigen::Map<const VectorN>(lx->data(), n));
-          stage_cost_sensitivity.segment(n, m) += h * *lu;
-        }
-        stage_cost_sensitivity[n + m] += l;
+      // The stage's cost sensitivity h dl/dp + [0 | 0 | l], dl/dp = S_i' lx + [0 | lu | 0], and
+      // its Hessian along p, D_i' H_i D_i: the step's cost c = h sum b_i l(x_i, u) has the
+      // Gauss-Newton Hessian h sum b_i D_i' H_i D_i in (x_k, u_k), exact for a quadratic l on
+      // linear dynamics (the stages are then affine in x_k, u_k).
+      if (cost_tangents) {
+        cost_tangents =
+            running_cost->EvaluateTangents(xi, uv, p, S.data(), u_dot.data(), &l,
+                                           stage_cost_sensitivity.data(), stage_hessian.data());
       }
+      if (!cost_tangents) {
+        running_cost->Evaluate(xi, uv, &l, lx, lu, lxx, lux, luu);
+        CheckRunningCostOutput(*running_cost, lx, lu, lxx, lux, luu);
+        stage_cost_sensitivity.noalias() =
+            S.transpose().lazyProduct(Eigen::Map<const VectorN>(lx->data(), n));
+        stage_cost_sensitivity.segment(n, m) += *lu;
+        HessianAlongDirections(S, u_dot, *lxx, *lux, *luu, &stage_hessian);
+      }
+      stage_cost_sensitivity *= h;
+      stage_cost_sensitivity[n + m] += l;
       cost_sensitivity += kB[i] * stage_cost_sensitivity;
+      cost_hessian += (kB[i] * h) * stage_hessian;
     }
     // K_i = h K + [0 | 0 | f]: the sum S(1) += b_i K_i and S_{i+1} = [I | 0 | 0] + a_{i+1} K_i
     // in one pass over K's rows, with h in the coefficients (as separate 8 x 11 assignments,
@@ -211,7 +284,16 @@ void Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
     result->cost_x = cost_sensitivity.head(n);
     result->cost_u = cost_sensitivity.segment(n, m);
     result->cost_h = cost_sensitivity[n + m];
+    SizeRunningCostOutput(n, m, nullptr, nullptr, &result->cost_xx, &result->cost_ux,
+                          &result->cost_uu);
+    Eigen::Map<MatrixNN>(result->cost_xx.data(), n, n) =
+        cost_hessian.template topLeftCorner<N, N>(n, n);
+    Eigen::Map<MatrixMN>(result->cost_ux.data(), m, n) =
+        cost_hessian.template block<M, N>(n, 0, m, n);
+    Eigen::Map<MatrixMM>(result->cost_uu.data(), m, m) =
+        cost_hessian.template block<M, M>(n, n, m, m);
   }
+  return true;
 }
 
 }  // namespace
@@ -227,18 +309,17 @@ bool Rk4Integrator::DoStep(const Dynamics& dynamics, const RunningCost* running_
     // the pendulum; 8 x 2: brachiation and the coupled pendula).
     if (n == 2 && m == 1) {
       Rk4Buffers<2, 1> buffers;
-      Rk4Derivatives(dynamics, running_cost, x, u, h, &f_, &fx_, &fu_, &lx_, &lu_, &stage_x_,
-                     &buffers, result);
-    } else if (n == 8 && m == 2) {
-      Rk4Buffers<8, 2> buffers;
-      Rk4Derivatives(dynamics, running_cost, x, u, h, &f_, &fx_, &fu_, &lx_, &lu_, &stage_x_,
-                     &buffers, result);
-    } else {
-      if (!dynamic_buffers_) dynamic_buffers_ = std::make_shared<DynamicBuffers>();
-      Rk4Derivatives(dynamics, running_cost, x, u, h, &f_, &fx_, &fu_, &lx_, &lu_, &stage_x_,
-                     dynamic_buffers_.get(), result);
+      return Rk4Derivatives(dynamics, running_cost, x, u, h, &f_, &fx_, &fu_, &lx_, &lu_, &lxx_,
+                            &lux_, &luu_, &stage_x_, &buffers, result);
     }
-    return true;
+    if (n == 8 && m == 2) {
+      Rk4Buffers<8, 2> buffers;
+      return Rk4Derivatives(dynamics, running_cost, x, u, h, &f_, &fx_, &fu_, &lx_, &lu_, &lxx_,
+                            &lux_, &luu_, &stage_x_, &buffers, result);
+    }
+    if (!dynamic_buffers_) dynamic_buffers_ = std::make_shared<DynamicBuffers>();
+    return Rk4Derivatives(dynamics, running_cost, x, u, h, &f_, &fx_, &fu_, &lx_, &lu_, &lxx_,
+                          &lux_, &luu_, &stage_x_, dynamic_buffers_.get(), result);
   }
   // Odeint's classic RK4 tableau, with the step ds = 1 of the normalized step.
   constexpr double kB[4] = {1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0};
@@ -256,9 +337,24 @@ bool Rk4Integrator::DoStep(const Dynamics& dynamics, const RunningCost* running_
       running_cost->Evaluate(xi, uv, &l, nullptr, nullptr, nullptr, nullptr, nullptr);
     }
     k_ = h * f_;
+    if (i < 3) stage_k_[i] = k_;
     result->x_next += kB[i] * k_;
     cost += kB[i] * (h * l);
     if (i < 3) stage_x_ = x + kA[i + 1] * k_;
+  }
+  // A value step has no fx: Hairer's stiffness estimate from the stages it has (Hairer &
+  // Wanner II, Sec. IV.2), h rho ~ |k_3 - k_2| / |x_3 - x_2| with x_3 - x_2 = (k_2 - k_1) / 2,
+  // for free, decides whether fx is worth evaluating for the exact check. It sees only the
+  // modes the stages excite; the linearization checks every accepted step exactly.
+  const double excited = (stage_k_[2] - stage_k_[1]).squaredNorm();
+  if (excited >
+      0.25 * kRk4StabilityBound * kRk4StabilityBound * (stage_k_[1] - stage_k_[0]).squaredNorm()) {
+    SizeDynamicsOutput(n, m, &f_, &fx_, &fu_);
+    dynamics.Evaluate(ConstVectorRef(x), uv, &f_, &fx_, &fu_);
+    CheckDynamicsOutput(dynamics, &f_, &fx_, &fu_);
+    if (!CheckExplicitStability("rk4", kRk4StabilityBound, h, fx_, x, u, &result->message)) {
+      return false;
+    }
   }
   result->cost = cost;
   return true;

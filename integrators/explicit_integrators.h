@@ -19,6 +19,8 @@ namespace multiphase {
 
 class EulerIntegrator : public Integrator {
  public:
+  // Reads substeps (the tolerances are not its); throws std::invalid_argument if invalid.
+  explicit EulerIntegrator(const IntegratorOptions& options = {});
   std::string name() const override { return "euler"; }
   std::unique_ptr<Integrator> Clone() const override;
 
@@ -34,6 +36,8 @@ class EulerIntegrator : public Integrator {
 
 class Rk4Integrator : public Integrator {
  public:
+  // As EulerIntegrator's.
+  explicit Rk4Integrator(const IntegratorOptions& options = {});
   std::string name() const override { return "rk4"; }
   std::unique_ptr<Integrator> Clone() const override;
 
@@ -46,7 +50,8 @@ class Rk4Integrator : public Integrator {
   struct DynamicBuffers;  // the derivative pass's buffers for sizes without a fixed-size path
   std::shared_ptr<DynamicBuffers> dynamic_buffers_;
   Vector stage_x_, k_, f_, lx_, lu_;
-  Matrix fx_, fu_;
+  Vector stage_k_[3];  // k_1..k_3 of a value step, for its stiffness estimate
+  Matrix fx_, fu_, lxx_, lux_, luu_;
 };
 
 }  // namespace multiphase

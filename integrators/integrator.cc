@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <exception>
+#include <stdexcept>
+#include <string>
 
 #include "integrators/validation.h"
 
@@ -23,7 +25,17 @@ bool IntegratorOptions::IsValid(std::string* error) const {
     *error = "max_internal_steps = " + std::to_string(max_internal_steps) + ": must be > 0";
     return false;
   }
+  if (substeps < 1) {
+    *error = "substeps = " + std::to_string(substeps) + ": must be >= 1";
+    return false;
+  }
   return true;
+}
+
+Integrator::Integrator(int substeps) : substeps_(substeps) {
+  if (substeps < 1) {
+    throw std::invalid_argument("substeps = " + std::to_string(substeps) + ": must be >= 1");
+  }
 }
 
 namespace {
@@ -57,7 +69,15 @@ bool Integrator::Step(const Dynamics& dynamics, const RunningCost* running_cost,
   if (!x.allFinite()) CheckFinite("state x", x);
   if (!u.allFinite()) CheckFinite("control u", u);
   if (!(h > 0.0) || !std::isfinite(h)) CheckPositive("step length h", h);
+  if (substeps_ == 1) return StepOnce(dynamics, running_cost, x, u, h, output, result);
+  return StepComposed(dynamics, running_cost, x, u, h, output, result);
+}
 
+bool Integrator::StepOnce(const Dynamics& dynamics, const RunningCost* running_cost,
+                          const Vector& x, const Vector& u, double h, StepOutput output,
+                          StepResult* result) {
+  const int n = dynamics.state_size();
+  const int m = dynamics.control_size();
   result->ok = true;
   result->message.clear();
   // The one place where an exception from the model (dynamics or running cost, a wrongly sized
@@ -113,6 +133,79 @@ bool Integrator::Step(const Dynamics& dynamics, const RunningCost* running_cost,
       result->cost_ux.setZero(m, n);
       result->cost_uu.setZero(m, m);
     }
+  }
+  return true;
+}
+
+bool Integrator::StepComposed(const Dynamics& dynamics, const RunningCost* running_cost,
+                              const Vector& x, const Vector& u, double h, StepOutput output,
+                              StepResult* result) {
+  const int n = dynamics.state_size(), m = dynamics.control_size(), k = substeps_;
+  const double sub_h = h / k;
+  const bool derivatives = output == StepOutput::kDerivatives;
+  // Sub-step j maps x_j to x_{j+1} = F(x_j, u, h / k). S = dx_j/d(x, u, h) (n x (n + m + 1))
+  // follows S <- A_j S + [0 | B_j | F_h,j / k]; the cost's gradient gains c_j's along S, and
+  // its Gauss-Newton Hessian T' H_j T with T = d(x_j, u)/d(x, u) = [S_x S_u; 0 I]: the
+  // composition of exact models is exact (affine sub-steps compose to an affine step).
+  sub_x_ = x;
+  double cost = 0.0;
+  if (derivatives) {
+    sensitivity_.setZero(n, n + m + 1);
+    sensitivity_.leftCols(n).setIdentity();
+    cost_gradient_.setZero(n + m + 1);
+    cost_hessian_.setZero(n + m, n + m);
+    chain_.setZero(n + m, n + m);
+    chain_.bottomRightCorner(m, m).setIdentity();
+    chain_hessian_.resize(n + m, n + m);
+  }
+  for (int j = 0; j < k; ++j) {
+    if (!StepOnce(dynamics, running_cost, sub_x_, u, sub_h, output, &sub_step_)) {
+      result->ok = false;
+      result->message = "sub-step " + std::to_string(j + 1) + " of " + std::to_string(k) + ": " +
+                        sub_step_.message;
+      return false;
+    }
+    cost += sub_step_.cost;
+    if (derivatives) {
+      const StepResult& r = sub_step_;
+      cost_gradient_.noalias() += sensitivity_.topRows(n).transpose() * r.cost_x;
+      cost_gradient_.segment(n, m) += r.cost_u;
+      cost_gradient_[n + m] += r.cost_h / k;
+      chain_.topRows(n) = sensitivity_.leftCols(n + m);
+      chain_hessian_.topLeftCorner(n, n) = r.cost_xx;
+      chain_hessian_.bottomLeftCorner(m, n) = r.cost_ux;
+      chain_hessian_.topRightCorner(n, m) = r.cost_ux.transpose();
+      chain_hessian_.bottomRightCorner(m, m) = r.cost_uu;
+      cost_hessian_.noalias() += chain_.transpose() * chain_hessian_ * chain_;
+      // S's update last: the cost terms above use S at the sub-step's start.
+      chain_hessian_.topRows(n).noalias() = r.A * sensitivity_.leftCols(n + m);  // scratch
+      sensitivity_.leftCols(n + m) = chain_hessian_.topRows(n);
+      sensitivity_.middleCols(n, m) += r.B;
+      sensitivity_.col(n + m) = r.A * sensitivity_.col(n + m) + r.F_h / k;
+    }
+    sub_x_.swap(sub_step_.x_next);
+  }
+  result->ok = true;
+  result->message.clear();
+  result->x_next = sub_x_;
+  result->cost = cost;
+  if (derivatives) {
+    result->A = sensitivity_.leftCols(n);
+    result->B = sensitivity_.middleCols(n, m);
+    result->F_h = sensitivity_.col(n + m);
+    result->cost_x = cost_gradient_.head(n);
+    result->cost_u = cost_gradient_.segment(n, m);
+    result->cost_h = cost_gradient_[n + m];
+    result->cost_xx = cost_hessian_.topLeftCorner(n, n);
+    result->cost_ux = cost_hessian_.bottomLeftCorner(m, n);
+    result->cost_uu = cost_hessian_.bottomRightCorner(m, m);
+  }
+  if (!AllFinite(*result, output)) {
+    result->ok = false;
+    result->message = name() + ": non-finite result of " + std::to_string(k) +
+                      " sub-steps of length " + FormatNumber(sub_h) +
+                      " from x = " + FormatVector(x) + ", u = " + FormatVector(u);
+    return false;
   }
   return true;
 }

@@ -30,9 +30,13 @@ struct StepResult {
   Vector cost_x;        // dc/dx (n).
   Vector cost_u;        // dc/du (m).
   double cost_h = 0.0;  // dc/dh.
-  // Hessian blocks of c for the backward pass: h times the Hessian of l at (x_k, u_k) (exact
-  // for Euler; for exact flows a Gauss-Newton-like approximation that only affects the speed
-  // of convergence, not the converged answer, which the exact gradients decide).
+  // Hessian blocks of c in (x_k, u_k) for the backward pass, the Gauss-Newton form of the step
+  // actually taken: the integral over the step of D' H D, H the Hessian blocks of l along the
+  // step and D = d(x(t), u)/d(x_k, u_k) (euler: h H(x_k, u_k); rk4: h sum_i b_i D_i' H_i D_i
+  // over its stages; cvodes: a Gauss quadrature on its dense output). It leaves out l's
+  // gradient times the state's second derivatives, so it is exact for linear dynamics with a
+  // quadratic l; elsewhere it affects the speed of convergence, not the converged answer,
+  // which the exact gradients decide.
   Matrix cost_xx, cost_ux, cost_uu;
 
   // Numerical failure (e.g. CV_TOO_MUCH_WORK, a non-finite state): ok = false and a message.
@@ -44,7 +48,8 @@ struct StepResult {
 // roundoff (it fails with CV_TOO_MUCH_ACC).
 constexpr double kMinRelativeTolerance = 1e-15;
 
-// Settings of the adaptive (CVODES) integrators; the fixed-step ones ignore them.
+// Settings of the integrators: the tolerances are the adaptive (CVODES) ones', which the
+// fixed-step ones ignore; substeps is the fixed-step ones'.
 struct IntegratorOptions {
   // Relative and absolute tolerances on the state, the running-cost quadrature and (estimated
   // from these) the sensitivities. rtol in [kMinRelativeTolerance, 1); atol > 0 and finite.
@@ -57,12 +62,20 @@ struct IntegratorOptions {
   // step sizes the state needs, which on the test models keeps them within a few tolerances
   // of the exact derivatives (tests/integrators) at a third of the internal steps.
   bool sensitivity_error_control = false;
+  // Fixed-step integrators: each step of length h is taken as `substeps` equal sub-steps of
+  // h / substeps, with the exact derivatives of the composed map (A, B, F_h, the cost, its
+  // gradient and its Hessian model). What acados calls sim_method_num_steps: the cure for an
+  // explicit step past its stability bound. Must be >= 1; adaptive integrators choose their
+  // own internal steps and accept only 1.
+  int substeps = 1;
 
   bool IsValid(std::string* error) const;
 };
 
 class Integrator {
  public:
+  // Throws std::invalid_argument if substeps < 1.
+  explicit Integrator(int substeps = 1);
   virtual ~Integrator() = default;
 
   // The name the factory knows it by ("euler", "rk4", "cvodes_bdf", "cvodes_adams").
@@ -76,6 +89,8 @@ class Integrator {
   // integrator, 0 for a fixed-step one (its step is the exact map being optimized). The
   // optimizers take J and its gradients as known no better than this.
   virtual double relative_accuracy() const { return 0.0; }
+  // Sub-steps per step (IntegratorOptions::substeps).
+  int substeps() const { return substeps_; }
 
   // Advances one step. running_cost may be null (then c = 0). Throws std::invalid_argument on
   // sizes that do not match the dynamics, h <= 0, or NaN/Inf in x, u or h. Returns
@@ -91,9 +106,25 @@ class Integrator {
   // are validated. Returns false with result->message on a numerical failure.
   virtual bool DoStep(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
                       const Vector& u, double h, StepOutput output, StepResult* result) = 0;
-  // Whether DoStep also fills cost_xx, cost_ux and cost_uu for kDerivatives (h times the
-  // Hessian of l at (x_k, u_k)), sparing Step a second evaluation of the running cost.
+  // Whether DoStep also fills cost_xx, cost_ux and cost_uu for kDerivatives (the built-in
+  // integrators do, with the exact model above). Otherwise Step sets them to h times the
+  // Hessian of l at (x_k, u_k), exact only for Euler.
   virtual bool fills_cost_hessians() const { return false; }
+
+ private:
+  // One (sub-)step: DoStep with its exceptions turned into a failed step, the finiteness check,
+  // the cost terms without a running cost, and the Hessian blocks DoStep does not fill.
+  bool StepOnce(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
+                const Vector& u, double h, StepOutput output, StepResult* result);
+  // substeps_ > 1 sub-steps of h / substeps_ composed, with the chain rule for the derivatives.
+  bool StepComposed(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
+                    const Vector& u, double h, StepOutput output, StepResult* result);
+
+  int substeps_;
+  // StepComposed's buffers (one integrator per thread: Clone).
+  StepResult sub_step_;
+  Vector sub_x_, cost_gradient_;
+  Matrix sensitivity_, chain_, chain_hessian_, cost_hessian_;
 };
 
 }  // namespace multiphase

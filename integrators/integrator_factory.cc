@@ -15,8 +15,10 @@ struct Registry {
   std::map<std::string, IntegratorMaker> makers;
 
   Registry() {
-    makers["euler"] = [](const IntegratorOptions&) { return std::make_unique<EulerIntegrator>(); };
-    makers["rk4"] = [](const IntegratorOptions&) { return std::make_unique<Rk4Integrator>(); };
+    makers["euler"] = [](const IntegratorOptions& o) {
+      return std::make_unique<EulerIntegrator>(o);
+    };
+    makers["rk4"] = [](const IntegratorOptions& o) { return std::make_unique<Rk4Integrator>(o); };
     makers["cvodes_bdf"] = [](const IntegratorOptions& o) {
       return std::make_unique<CvodesIntegrator>(CvodesIntegrator::Method::kBdf, o);
     };
@@ -56,7 +58,13 @@ std::unique_ptr<Integrator> MakeIntegrator(const std::string& name,
     throw std::invalid_argument("unknown integrator '" + name +
                                 "'; known: " + JoinNames(IntegratorNames()));
   }
-  return maker(options);
+  std::unique_ptr<Integrator> integrator = maker(options);
+  if (integrator->substeps() != options.substeps) {  // a maker that ignored the option
+    throw std::invalid_argument(
+        "integrator '" + name + "' does not take substeps = " + std::to_string(options.substeps) +
+        " (it made one with " + std::to_string(integrator->substeps()) + ")");
+  }
+  return integrator;
 }
 
 void RegisterIntegrator(const std::string& name, IntegratorMaker maker) {

@@ -11,7 +11,8 @@ set(MULTIPHASE_SLOW_TESTS "")
 # Single slow tests of an otherwise fast executable, as <executable>=<gtest filter> (measured
 # with ctest: the re-optimized central differences on CVODES take 25-40 s each).
 set(MULTIPHASE_SLOW_TEST_FILTERS
-    "duration_gradient_test=*/DurationGradientTest.*/cvodes_*_pendulum")
+    "duration_gradient_test=*/DurationGradientTest.*/cvodes_*_pendulum"
+    "ilqr_stiff_test=*/StiffLqTest.*/cvodes_adams_alpha_h_100")
 
 # tests/<folder>/<name>_test.cc mirrors <folder>/<name>.cc; one executable each.
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*_test.cc)

@@ -7,10 +7,13 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <string>
 
 #include "hybrid/point_costs.h"
 #include "integrators/integrator_factory.h"
+#include "integrators/validation.h"
 #include "models/linear_switching.h"
+#include "models/servo_joint.h"
 #include "models/test_models.h"
 #include "tests/integrators/odeint_reference.h"
 #include "tests/test_support.h"
@@ -215,13 +218,16 @@ TEST_P(ClosedForm, MatchesTheOdeintStepOfTheAugmentedSystem) {
       EXPECT_TRUE(Close(closed.cost_x, reference.cost_x, 1e-14));
       EXPECT_TRUE(Close(closed.cost_u, reference.cost_u, 1e-14));
       EXPECT_NEAR(closed.cost_h, reference.cost_h, 1e-14 * (1.0 + std::abs(reference.cost_h)));
-      // The Hessian blocks are h times those of l at (x_k, u_k).
-      double l;
-      Matrix lxx, lux, luu;
-      cost->Evaluate(x, u, &l, nullptr, nullptr, &lxx, &lux, &luu);
-      EXPECT_TRUE(Close(closed.cost_xx, h * lxx, 1e-15));
-      EXPECT_TRUE(Close(closed.cost_ux, h * lux, 1e-15));
-      EXPECT_TRUE(Close(closed.cost_uu, h * luu, 1e-15));
+      // Euler's Hessian blocks are h times those of l at (x_k, u_k); rk4's exact model is
+      // checked in tests/integrators/integrator_test.cc (CostModelIsExact...).
+      if (GetParam() == "euler") {
+        double l;
+        Matrix lxx, lux, luu;
+        cost->Evaluate(x, u, &l, nullptr, nullptr, &lxx, &lux, &luu);
+        EXPECT_TRUE(Close(closed.cost_xx, h * lxx, 1e-15));
+        EXPECT_TRUE(Close(closed.cost_ux, h * lux, 1e-15));
+        EXPECT_TRUE(Close(closed.cost_uu, h * luu, 1e-15));
+      }
       // Rollouts (values only) are those of Odeint to the bit.
       StepResult reference_value;
       testing::OdeintReferenceStep(GetParam(), dynamics, cost, x, u, h, StepOutput::kValue,
@@ -285,7 +291,9 @@ TEST(Rk4Integrator, TangentsAndJacobiansGiveTheSameStep) {
       EXPECT_TRUE(tangent.x_next == jacobian.x_next);
       EXPECT_EQ(tangent.cost, jacobian.cost);
       ExpectSameDerivatives(tangent, jacobian, 1e-15);
-      EXPECT_TRUE(tangent.cost_xx == jacobian.cost_xx);
+      EXPECT_TRUE(MatricesClose(tangent.cost_xx, jacobian.cost_xx, 1e-14));
+      EXPECT_TRUE(MatricesClose(tangent.cost_ux, jacobian.cost_ux, 1e-14));
+      EXPECT_TRUE(MatricesClose(tangent.cost_uu, jacobian.cost_uu, 1e-14));
     }
   }
 }
@@ -295,6 +303,154 @@ INSTANTIATE_TEST_SUITE_P(Explicit, ClosedForm, ::testing::Values("euler", "rk4")
 INSTANTIATE_TEST_SUITE_P(FixedStep, ConvergenceOrder,
                          ::testing::Values(OrderCase{"euler", 1.0}, OrderCase{"rk4", 4.0}),
                          [](const auto& test) { return test.param.integrator; });
+
+// The fast servo of models/servo_joint.h: its eigenvalue -alpha makes alpha h the stiffness.
+ServoJoint FastServo(double alpha) { return ServoJoint(ServoJointModel{alpha, 25.0, 1.0}); }
+
+struct StabilityCase {
+  std::string integrator;
+  double bound;
+};
+class ExplicitStability : public ::testing::TestWithParam<StabilityCase> {};
+
+TEST_P(ExplicitStability, StepPastTheBoundFailsNamingTheCure) {
+  const double h = 0.01, bound = GetParam().bound;
+  auto integrator = MakeIntegrator(GetParam().integrator);
+  const Vector x = Eigen::Vector3d(1.0, 0.0, 0.0), u = Vector::Zero(1);
+  StepResult r;
+  // Just inside the bound: a step; just past it: a failure that says why and what helps.
+  EXPECT_TRUE(
+      integrator->Step(FastServo(0.99 * bound / h), nullptr, x, u, h, StepOutput::kDerivatives, &r))
+      << r.message;
+  EXPECT_FALSE(integrator->Step(FastServo(1.05 * bound / h), nullptr, x, u, h,
+                                StepOutput::kDerivatives, &r));
+  EXPECT_TRUE(
+      testing::Contains(r.message, "unstable step: h |lambda|max = " + FormatNumber(1.05 * bound)));
+  EXPECT_TRUE(testing::Contains(r.message, "stability bound " + FormatNumber(bound)));
+  EXPECT_TRUE(testing::Contains(r.message, "substeps >= 2"));
+  EXPECT_TRUE(testing::Contains(r.message, "radau5"));
+  EXPECT_TRUE(testing::Contains(r.message, "cvodes_bdf"));
+  // Sub-steps of h / 2 are within the bound again.
+  IntegratorOptions halved;
+  halved.substeps = 2;
+  EXPECT_TRUE(
+      MakeIntegrator(GetParam().integrator, halved)
+          ->Step(FastServo(1.05 * bound / h), nullptr, x, u, h, StepOutput::kDerivatives, &r))
+      << r.message;
+}
+
+INSTANTIATE_TEST_SUITE_P(Bounds, ExplicitStability,
+                         ::testing::Values(StabilityCase{"euler", 2.0},
+                                           StabilityCase{"rk4", 2.785}),
+                         [](const auto& test) { return test.param.integrator; });
+
+TEST(Rk4Integrator, ValueStepPastTheBoundFailsWhenItExcitesTheFastMode) {
+  // A rollout's value steps have no fx; their stages' stiffness estimate sees the excited
+  // servo mode (m far from u) and the exact check refuses the step.
+  Rk4Integrator rk4;
+  StepResult r;
+  EXPECT_FALSE(rk4.Step(FastServo(300.0), nullptr, Eigen::Vector3d(1.0, 0.0, 0.0), Vector::Zero(1),
+                        0.01, StepOutput::kValue, &r));
+  EXPECT_TRUE(testing::Contains(r.message, "unstable step"));
+  // Inside the bound the same step succeeds, and its value is the derivative step's.
+  StepResult value, derivatives;
+  ASSERT_TRUE(rk4.Step(FastServo(250.0), nullptr, Eigen::Vector3d(1.0, 0.0, 0.0), Vector::Zero(1),
+                       0.01, StepOutput::kValue, &value));
+  ASSERT_TRUE(rk4.Step(FastServo(250.0), nullptr, Eigen::Vector3d(1.0, 0.0, 0.0), Vector::Zero(1),
+                       0.01, StepOutput::kDerivatives, &derivatives));
+  EXPECT_EQ(value.x_next, derivatives.x_next);
+}
+
+class Substeps : public ::testing::TestWithParam<std::string> {};
+
+// k sub-steps are k steps of h / k, composed here by hand: the state and cost by the steps
+// themselves, A, B, F_h and the cost gradient by the chain rule, the Hessian model by
+// T' H T with T = d(x_j, u)/d(x, u).
+TEST_P(Substeps, AreStepsOfHOverKComposedByHand) {
+  const CoupledPendula dynamics(CoupledPendulaModel{});
+  const WeightedResidualCost<Effort, 8, 2, 1> effort({}, Vector::Constant(1, 0.3));
+  const int k = 3, n = 8, m = 2;
+  const double h = 0.03;
+  IntegratorOptions options;
+  options.substeps = k;
+  auto composed = MakeIntegrator(GetParam(), options);
+  auto single = MakeIntegrator(GetParam());
+  EXPECT_EQ(composed->substeps(), k);
+  const Vector x0 = Vector::LinSpaced(n, -0.4, 0.6), u = Eigen::Vector2d(0.5, -0.2);
+  StepResult r;
+  ASSERT_TRUE(composed->Step(dynamics, &effort, x0, u, h, StepOutput::kDerivatives, &r))
+      << r.message;
+
+  Vector x = x0;
+  double cost = 0.0;
+  Matrix S = Matrix::Zero(n, n + m + 1);  // d x_j / d(x0, u, h)
+  S.leftCols(n).setIdentity();
+  Vector gradient = Vector::Zero(n + m + 1);
+  Matrix hessian = Matrix::Zero(n + m, n + m);
+  for (int j = 0; j < k; ++j) {
+    StepResult s;
+    ASSERT_TRUE(single->Step(dynamics, &effort, x, u, h / k, StepOutput::kDerivatives, &s));
+    Matrix T = Matrix::Identity(n + m, n + m);
+    T.topRows(n) = S.leftCols(n + m);
+    Matrix H(n + m, n + m);
+    H << s.cost_xx, s.cost_ux.transpose(), s.cost_ux, s.cost_uu;
+    hessian += T.transpose() * H * T;
+    Vector g(n + m + 1);
+    g << s.cost_x, s.cost_u, s.cost_h / k;
+    gradient += S.transpose() * s.cost_x;
+    gradient.tail(m + 1) += g.tail(m + 1);
+    Matrix next = s.A * S;
+    next.middleCols(n, m) += s.B;
+    next.col(n + m) += s.F_h / k;
+    S = next;
+    cost += s.cost;
+    x = s.x_next;
+  }
+  EXPECT_EQ(r.x_next, x);
+  EXPECT_DOUBLE_EQ(r.cost, cost);
+  EXPECT_TRUE(MatricesClose(r.A, S.leftCols(n), 1e-14));
+  EXPECT_TRUE(MatricesClose(r.B, S.middleCols(n, m), 1e-14));
+  EXPECT_TRUE(MatricesClose(r.F_h, S.col(n + m), 1e-14));
+  EXPECT_TRUE(MatricesClose(r.cost_x, gradient.head(n), 1e-14));
+  EXPECT_TRUE(MatricesClose(r.cost_u, gradient.segment(n, m), 1e-14));
+  EXPECT_NEAR(r.cost_h, gradient[n + m], 1e-14 * (1 + std::abs(gradient[n + m])));
+  EXPECT_TRUE(MatricesClose(r.cost_xx, hessian.topLeftCorner(n, n), 1e-14));
+  EXPECT_TRUE(MatricesClose(r.cost_ux, hessian.bottomLeftCorner(m, n), 1e-14));
+  EXPECT_TRUE(MatricesClose(r.cost_uu, hessian.bottomRightCorner(m, m), 1e-14));
+  // The value step composes the same sub-steps.
+  StepResult value;
+  ASSERT_TRUE(composed->Step(dynamics, &effort, x0, u, h, StepOutput::kValue, &value));
+  EXPECT_EQ(value.x_next, r.x_next);
+  EXPECT_EQ(value.cost, r.cost);
+}
+
+TEST_P(Substeps, AFailedSubStepIsNamed) {
+  IntegratorOptions options;
+  options.substeps = 2;
+  auto integrator = MakeIntegrator(GetParam(), options);
+  StepResult r;
+  // 3 times the bound in one step is 1.5 times it in each of two sub-steps: still unstable.
+  EXPECT_FALSE(integrator->Step(FastServo(3 * 2.785 / 0.01), nullptr,
+                                Eigen::Vector3d(1.0, 0.0, 0.0), Vector::Zero(1), 0.01,
+                                StepOutput::kDerivatives, &r));
+  EXPECT_TRUE(testing::Contains(r.message, "sub-step 1 of 2: "));
+  EXPECT_TRUE(testing::Contains(r.message, "unstable step"));
+}
+
+INSTANTIATE_TEST_SUITE_P(FixedStep, Substeps, ::testing::Values("euler", "rk4"));
+
+TEST(Substeps, AreValidated) {
+  IntegratorOptions options;
+  options.substeps = 0;
+  EXPECT_THROW(MakeIntegrator("rk4", options), std::invalid_argument);
+  options.substeps = 2;
+  try {
+    MakeIntegrator("cvodes_bdf", options);
+    FAIL() << "expected a refusal";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_TRUE(testing::Contains(e.what(), "substeps = 2: must be 1"));
+  }
+}
 
 }  // namespace
 }  // namespace multiphase

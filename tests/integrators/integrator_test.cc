@@ -10,8 +10,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "hybrid/point_costs.h"
 #include "integrators/integrator_factory.h"
 #include "models/linear_switching.h"
+#include "models/servo_joint.h"
 #include "models/test_models.h"
 #include "tests/test_support.h"
 
@@ -36,18 +38,24 @@ template <int kStates, int kControls>
 using NonlinearCost =
     WeightedResidualCost<NonlinearResidual<kStates, kControls>, kStates, kControls, 3>;
 
-IntegratorOptions TightOptions() {
+// A test parameter is a factory name, with "_xK" for K sub-steps ("rk4_x3").
+std::string BaseName(const std::string& param) { return param.substr(0, param.find("_x")); }
+IntegratorOptions TightOptions(const std::string& param) {
   IntegratorOptions options;
   options.rtol = 1e-11;
   options.atol = 1e-13;
+  const auto at = param.find("_x");
+  if (at != std::string::npos) options.substeps = std::stoi(param.substr(at + 2));
   return options;
 }
 
-bool IsAdaptive(const std::string& name) { return MakeIntegrator(name)->is_adaptive(); }
+bool IsAdaptive(const std::string& param) { return MakeIntegrator(BaseName(param))->is_adaptive(); }
 
 class IntegratorContract : public ::testing::TestWithParam<std::string> {
  protected:
-  std::unique_ptr<Integrator> Make() const { return MakeIntegrator(GetParam(), TightOptions()); }
+  std::unique_ptr<Integrator> Make() const {
+    return MakeIntegrator(BaseName(GetParam()), TightOptions(GetParam()));
+  }
 
   // Checks [A B F_h; cost_x' cost_u' cost_h] against central differences of (x_next, cost).
   void CheckDerivatives(const Dynamics& dynamics, const RunningCost* cost, const Vector& x,
@@ -109,7 +117,57 @@ TEST_P(IntegratorContract, WithoutRunningCostTheCostIsZero) {
   EXPECT_TRUE(r.cost_uu.isZero());
 }
 
-TEST_P(IntegratorContract, CostHessianIsStepTimesRunningCostHessian) {
+// A residual cost linear in (x, u), so quadratic: through the models' tangents (rk4) as well as
+// their Hessian blocks.
+struct LinearResidual {
+  template <typename T>
+  void operator()(const T* x, const T* u, T* r) const {
+    r[0] = x[0] - x[1] + 0.3 * u[0];
+    r[1] = x[2] - 0.5;
+    r[2] = u[0] + 0.2 * x[1];
+  }
+};
+using LinearResidualCost = WeightedResidualCost<LinearResidual, 3, 1, 3>;
+
+// On linear dynamics with a quadratic running cost, the step's cost is exactly quadratic in
+// (x_k, u_k), and the model the step reports (cost, gradient, Hessian blocks) must be it: its
+// value at another point equals the step's cost there. A fast servo (alpha h = 1.5, stable for
+// every explicit step) moves the state far within the step, where h times l's Hessian at the
+// step's start is far off.
+TEST_P(IntegratorContract, CostModelIsExactForLinearDynamicsAndQuadraticCost) {
+  const ServoJoint dynamics(ServoJointModel{150.0, 40.0, 1.0});
+  Matrix Q = Matrix::Identity(3, 3);
+  Q(0, 1) = Q(1, 0) = -0.5;
+  const QuadraticRunningCost quadratic(Q, Eigen::Vector3d(0.1, -0.2, 0.3),
+                                       Matrix::Constant(1, 1, 2), Vector::Constant(1, 0.4));
+  const LinearResidualCost residual({}, Eigen::Vector3d(1.0, 2.0, 0.5));
+  const Vector x = Eigen::Vector3d(0.2, -0.1, 0.4), u = Vector::Constant(1, 0.7);
+  const Vector dx = Eigen::Vector3d(-0.3, 0.2, 0.1), du = Vector::Constant(1, -0.5);
+  const double h = 0.01;
+  const bool adaptive = IsAdaptive(GetParam());
+  for (const RunningCost* cost :
+       {static_cast<const RunningCost*>(&quadratic), static_cast<const RunningCost*>(&residual)}) {
+    auto integrator = Make();
+    StepResult r, moved;
+    ASSERT_TRUE(integrator->Step(dynamics, cost, x, u, h, StepOutput::kDerivatives, &r))
+        << r.message;
+    ASSERT_TRUE(integrator->Step(dynamics, cost, x + dx, u + du, h, StepOutput::kValue, &moved))
+        << moved.message;
+    const double model = r.cost + r.cost_x.dot(dx) + r.cost_u.dot(du) +
+                         0.5 * dx.dot(r.cost_xx * dx) + du.dot(r.cost_ux * dx) +
+                         0.5 * du.dot(r.cost_uu * du);
+    // The quadratic part alone: h times l's Hessian at (x_k, u_k) would miss it by O(1).
+    const double curvature = moved.cost - r.cost - r.cost_x.dot(dx) - r.cost_u.dot(du);
+    EXPECT_NEAR(moved.cost, model, (adaptive ? 1e-8 : 1e-12) * std::abs(curvature))
+        << "curvature " << curvature;
+    EXPECT_TRUE(MatricesClose(r.cost_xx, r.cost_xx.transpose(), 1e-15));
+    const Vector affine = r.x_next + r.A * dx + r.B * du;
+    EXPECT_TRUE(MatricesClose(moved.x_next, affine, adaptive ? 1e-9 : 1e-14));
+  }
+}
+
+TEST_P(IntegratorContract, EulerCostHessianIsStepTimesRunningCostHessian) {
+  if (Make()->name() != "euler") GTEST_SKIP() << "Euler's model only";
   const DampedPendulum dynamics(DampedPendulumModel{});
   const NonlinearCost<2, 1> cost({}, Eigen::Vector3d(1.0, 0.1, 0.5));
   const Vector x = Eigen::Vector2d(0.7, -0.3), u = Vector::Constant(1, 0.4);
@@ -120,9 +178,14 @@ TEST_P(IntegratorContract, CostHessianIsStepTimesRunningCostHessian) {
   double l;
   Matrix lxx, lux, luu;
   cost.Evaluate(x, u, &l, nullptr, nullptr, &lxx, &lux, &luu);
-  EXPECT_TRUE(MatricesClose(r.cost_xx, h * lxx, 1e-14));
-  EXPECT_TRUE(MatricesClose(r.cost_ux, h * lux, 1e-14));
-  EXPECT_TRUE(MatricesClose(r.cost_uu, h * luu, 1e-14));
+  const double k = integrator->substeps();
+  if (k == 1) {
+    EXPECT_TRUE(MatricesClose(r.cost_xx, h * lxx, 1e-14));
+    EXPECT_TRUE(MatricesClose(r.cost_ux, h * lux, 1e-14));
+    EXPECT_TRUE(MatricesClose(r.cost_uu, h * luu, 1e-14));
+  } else {  // sub-steps: near it, not equal
+    EXPECT_TRUE(MatricesClose(r.cost_uu, h * luu, 0.1));
+  }
 }
 
 TEST_P(IntegratorContract, CloneGivesTheSameStep) {
@@ -130,6 +193,7 @@ TEST_P(IntegratorContract, CloneGivesTheSameStep) {
   auto a = Make();
   auto b = a->Clone();
   EXPECT_EQ(a->name(), b->name());
+  EXPECT_EQ(a->substeps(), b->substeps());
   Vector x = Vector::LinSpaced(8, -0.5, 0.5);
   StepResult ra, rb;
   ASSERT_TRUE(
@@ -271,8 +335,8 @@ struct BlowUpModel {
 
 TEST_P(IntegratorContract, NonFiniteResultIsAFailureNotAnException) {
   const AutoDiffDynamics<BlowUpModel, 1, 1> dynamics(BlowUpModel{});
-  auto integrator = MakeIntegrator(GetParam(), [] {
-    IntegratorOptions o;
+  auto integrator = MakeIntegrator(BaseName(GetParam()), [this] {
+    IntegratorOptions o = TightOptions(GetParam());
     o.max_internal_steps = 50;
     return o;
   }());
@@ -286,7 +350,8 @@ TEST_P(IntegratorContract, NonFiniteResultIsAFailureNotAnException) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllIntegrators, IntegratorContract,
-                         ::testing::Values("euler", "rk4", "cvodes_bdf", "cvodes_adams"),
+                         ::testing::Values("euler", "rk4", "cvodes_bdf", "cvodes_adams", "euler_x3",
+                                           "rk4_x3"),
                          [](const auto& test) { return test.param; });
 
 }  // namespace
