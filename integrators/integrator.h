@@ -60,7 +60,10 @@ struct IntegratorOptions {
   // Whether the sensitivities (and the cost's) take part in CVODES's error test, with
   // tolerances estimated from the state's. Off by default: the sensitivities then follow the
   // step sizes the state needs, which on the test models keeps them within a few tolerances
-  // of the exact derivatives (tests/integrators) at a third of the internal steps.
+  // of the exact derivatives (tests/integrators) at a third of the internal steps. Turn it on
+  // where the state can be at rest while its sensitivities are not (x = 0 under u = 0): the
+  // state then needs no internal steps, and the sensitivities of a few giant ones are off by
+  // far more than the tolerance.
   bool sensitivity_error_control = false;
   // Fixed-step integrators: each step of length h is taken as `substeps` equal sub-steps of
   // h / substeps, with the exact derivatives of the composed map (A, B, F_h, the cost, its
