@@ -3,6 +3,7 @@ multiphase_library(integrators
     cvodes_integrator.cc
     dynamics.cc
     explicit_integrators.cc
+    implicit_integrators.cc
     integrator.cc
     integrator_factory.cc
     step_equations.cc

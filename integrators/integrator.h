@@ -32,7 +32,9 @@ struct StepResult {
   double cost_h = 0.0;  // dc/dh.
   // Hessian blocks of c for the backward pass: h times the Hessian of l at (x_k, u_k) (exact
   // for Euler; for exact flows a Gauss-Newton-like approximation that only affects the speed
-  // of convergence, not the converged answer, which the exact gradients decide).
+  // of convergence, not the converged answer, which the exact gradients decide). The Radau
+  // IIA integrators give the Gauss-Newton form through their stages instead
+  // (implicit_integrators.h), exact for linear dynamics and a quadratic cost.
   Matrix cost_xx, cost_ux, cost_uu;
 
   // Numerical failure (e.g. CV_TOO_MUCH_WORK, a non-finite state): ok = false and a message.
@@ -65,7 +67,8 @@ class Integrator {
  public:
   virtual ~Integrator() = default;
 
-  // The name the factory knows it by ("euler", "rk4", "cvodes_bdf", "cvodes_adams").
+  // The name the factory knows it by ("euler", "rk4", "implicit_euler", "radau5", "cvodes_bdf",
+  // "cvodes_adams").
   virtual std::string name() const = 0;
   // An independent copy (own solver memory), for running steps on another thread.
   virtual std::unique_ptr<Integrator> Clone() const = 0;
@@ -92,7 +95,8 @@ class Integrator {
   virtual bool DoStep(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
                       const Vector& u, double h, StepOutput output, StepResult* result) = 0;
   // Whether DoStep also fills cost_xx, cost_ux and cost_uu for kDerivatives (h times the
-  // Hessian of l at (x_k, u_k)), sparing Step a second evaluation of the running cost.
+  // Hessian of l at (x_k, u_k), or its own model of them), sparing Step a second evaluation of
+  // the running cost.
   virtual bool fills_cost_hessians() const { return false; }
 };
 

@@ -6,6 +6,7 @@
 
 #include "integrators/cvodes_integrator.h"
 #include "integrators/explicit_integrators.h"
+#include "integrators/implicit_integrators.h"
 
 namespace multiphase {
 namespace {
@@ -17,6 +18,12 @@ struct Registry {
   Registry() {
     makers["euler"] = [](const IntegratorOptions&) { return std::make_unique<EulerIntegrator>(); };
     makers["rk4"] = [](const IntegratorOptions&) { return std::make_unique<Rk4Integrator>(); };
+    makers["radau5"] = [](const IntegratorOptions&) {
+      return std::make_unique<Radau5Integrator>();
+    };
+    makers["implicit_euler"] = [](const IntegratorOptions&) {
+      return std::make_unique<ImplicitEulerIntegrator>();
+    };
     makers["cvodes_bdf"] = [](const IntegratorOptions& o) {
       return std::make_unique<CvodesIntegrator>(CvodesIntegrator::Method::kBdf, o);
     };

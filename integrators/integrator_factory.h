@@ -14,8 +14,8 @@ namespace multiphase {
 
 using IntegratorMaker = std::function<std::unique_ptr<Integrator>(const IntegratorOptions&)>;
 
-// Built in: "euler", "rk4", "cvodes_bdf", "cvodes_adams". Throws std::invalid_argument on an
-// unknown name (listing the known ones) or on invalid options.
+// Built in: "euler", "rk4", "implicit_euler", "radau5", "cvodes_bdf", "cvodes_adams". Throws
+// std::invalid_argument on an unknown name (listing the known ones) or on invalid options.
 std::unique_ptr<Integrator> MakeIntegrator(const std::string& name,
                                            const IntegratorOptions& options = {});
 

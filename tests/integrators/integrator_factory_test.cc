@@ -9,7 +9,8 @@ namespace multiphase {
 namespace {
 
 TEST(IntegratorFactory, MakesEveryBuiltInByName) {
-  for (const std::string name : {"euler", "rk4", "cvodes_bdf", "cvodes_adams"}) {
+  for (const std::string name :
+       {"euler", "rk4", "implicit_euler", "radau5", "cvodes_bdf", "cvodes_adams"}) {
     EXPECT_EQ(MakeIntegrator(name)->name(), name);
   }
 }
@@ -19,7 +20,7 @@ TEST(IntegratorFactory, MakesEveryBuiltInByName) {
 TEST(IntegratorFactory, CapabilitiesSayWhatKindOfStepItIs) {
   IntegratorOptions options;
   options.rtol = 1e-7;
-  for (const std::string name : {"euler", "rk4"}) {
+  for (const std::string name : {"euler", "rk4", "implicit_euler", "radau5"}) {
     const auto integrator = MakeIntegrator(name, options);
     EXPECT_FALSE(integrator->is_adaptive()) << name;
     EXPECT_EQ(integrator->relative_accuracy(), 0.0) << name;
@@ -38,7 +39,9 @@ TEST(IntegratorFactory, UnknownNameListsTheKnownOnes) {
     MakeIntegrator("rk5");
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "unknown integrator 'rk5'; known: cvodes_adams, cvodes_bdf, euler, rk4");
+    EXPECT_STREQ(e.what(),
+                 "unknown integrator 'rk5'; known: cvodes_adams, cvodes_bdf, euler, "
+                 "implicit_euler, radau5, rk4");
   }
 }
 

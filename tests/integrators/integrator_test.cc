@@ -110,6 +110,9 @@ TEST_P(IntegratorContract, WithoutRunningCostTheCostIsZero) {
 }
 
 TEST_P(IntegratorContract, CostHessianIsStepTimesRunningCostHessian) {
+  if (GetParam() == "implicit_euler" || GetParam() == "radau5") {
+    GTEST_SKIP() << "the Gauss-Newton form through the stages (implicit_integrators_test)";
+  }
   const DampedPendulum dynamics(DampedPendulumModel{});
   const NonlinearCost<2, 1> cost({}, Eigen::Vector3d(1.0, 0.1, 0.5));
   const Vector x = Eigen::Vector2d(0.7, -0.3), u = Vector::Constant(1, 0.4);
@@ -286,7 +289,8 @@ TEST_P(IntegratorContract, NonFiniteResultIsAFailureNotAnException) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllIntegrators, IntegratorContract,
-                         ::testing::Values("euler", "rk4", "cvodes_bdf", "cvodes_adams"),
+                         ::testing::Values("euler", "rk4", "implicit_euler", "radau5", "cvodes_bdf",
+                                           "cvodes_adams"),
                          [](const auto& test) { return test.param; });
 
 }  // namespace

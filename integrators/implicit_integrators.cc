@@ -1,0 +1,245 @@
+#include "integrators/implicit_integrators.h"
+
+#include <cmath>
+#include <limits>
+
+#include "integrators/validation.h"
+
+namespace multiphase {
+namespace {
+
+constexpr double kSqrt6 = 2.449489742783178098197284074705891;
+
+// Radau IIA of order 5: Hairer & Wanner, Solving ODEs II, Sec. IV.5, Table 5.6, row-major.
+// Nodes c = ((4 - sqrt 6) / 10, (4 + sqrt 6) / 10, 1); the last row is b.
+constexpr double kRadau5Matrix[9] = {(88.0 - 7.0 * kSqrt6) / 360.0,
+                                     (296.0 - 169.0 * kSqrt6) / 1800.0,
+                                     (-2.0 + 3.0 * kSqrt6) / 225.0,
+                                     (296.0 + 169.0 * kSqrt6) / 1800.0,
+                                     (88.0 + 7.0 * kSqrt6) / 360.0,
+                                     (-2.0 - 3.0 * kSqrt6) / 225.0,
+                                     (16.0 - kSqrt6) / 36.0,
+                                     (16.0 + kSqrt6) / 36.0,
+                                     1.0 / 9.0};
+// Radau IIA with one stage: implicit Euler.
+constexpr double kImplicitEulerMatrix[1] = {1.0};
+
+constexpr double kEpsilon = std::numeric_limits<double>::epsilon();
+// Newton stops when its update is below kUpdateTolerance (|x| + |Z|) in the max norm. The stage
+// states X_j = x + Z_j carry a rounding error of eps |X_j|, and so does their effect on Z
+// (M^{-1} h (A (x) I) fx has norm about min(1, h |fx|)): 10 eps is a few roundoffs above that
+// floor. The update is still applied, so with Newton's quadratic convergence the stages are
+// left within rounding of the exact solution. kStallTolerance: updates that no longer halve
+// are rounding noise (a model whose f loses digits to cancellation has a higher floor); they
+// are accepted below 1e-12 (|x| + |Z|), not iterated on until the iteration limit.
+constexpr double kUpdateTolerance = 10.0 * kEpsilon;
+constexpr double kStallTolerance = 1e-12;
+
+}  // namespace
+
+RadauIIAIntegrator::RadauIIAIntegrator(int stages, const double* butcher_matrix)
+    : stages_(stages), butcher_matrix_(butcher_matrix) {}
+
+Matrix RadauIIAIntegrator::ButcherMatrix() const {
+  Matrix matrix(stages_, stages_);
+  for (int i = 0; i < stages_; ++i) {
+    for (int j = 0; j < stages_; ++j) matrix(i, j) = a(i, j);
+  }
+  return matrix;
+}
+
+void RadauIIAIntegrator::Resize(int n, int m) {
+  if (n == sized_states_ && m == sized_controls_) return;
+  const int s = stages_, p = n + m + 1;
+  z_.resize(s * n);
+  residual_.resize(s * n);
+  update_.resize(s * n);
+  stage_x_.resize(n);
+  f_.assign(s, Vector(n));
+  fx_.assign(s, Matrix(n, n));
+  fu_.assign(s, Matrix(n, m));
+  newton_matrix_.resize(s * n, s * n);
+  lu_ = Eigen::PartialPivLU<Matrix>(s * n);
+  rhs_.resize(s * n, p);
+  dz_dp_.resize(s * n, p);
+  sx_.resize(n, n);
+  su_.resize(n, m);
+  lxx_sx_.resize(n, n);
+  lxx_su_.resize(n, m);
+  lux_sx_.resize(m, n);
+  lux_su_.resize(m, m);
+  stage_cost_.assign(s, 0.0);
+  sized_states_ = n;
+  sized_controls_ = m;
+}
+
+bool RadauIIAIntegrator::Fail(const std::string& what, double h, int iterations,
+                              StepResult* result) const {
+  result->message = name() + ": " + what + " (step length h = " + FormatNumber(h) +
+                    ", Newton iteration " + std::to_string(iterations) + " of at most " +
+                    std::to_string(kMaxNewtonIterations) + ", residual norm " +
+                    FormatNumber(last_residual_norm_) + ", last update norm " +
+                    FormatNumber(last_update_norm_) +
+                    "): take smaller steps (IntegratorOptions::substeps, more steps per phase) "
+                    "or an adaptive stiff integrator (cvodes_bdf)";
+  return false;
+}
+
+bool RadauIIAIntegrator::SolveStages(const Dynamics& dynamics, const Vector& x, const Vector& u,
+                                     double h, StepResult* result) {
+  const int s = stages_, n = static_cast<int>(x.size());
+  const ConstVectorRef uv(u);
+  const double x_scale = x.lpNorm<Eigen::Infinity>();
+  double previous_update = std::numeric_limits<double>::infinity();
+  last_residual_norm_ = last_update_norm_ = 0.0;
+  z_.setZero();  // Z = 0: the first update is a linearly implicit (Rosenbrock-like) predictor.
+  for (int iteration = 1; iteration <= kMaxNewtonIterations; ++iteration) {
+    last_newton_iterations_ = iteration;
+    // f, fx and fu at every stage, by the same call in the value and the derivative pass, so
+    // that both iterate on the same numbers to the bit whatever a model computes when asked
+    // for derivatives (automatic differentiation gets fu with fx). fu is for the derivatives'
+    // right-hand sides, from the last iteration. At Z = 0 all stages are at x: one call.
+    for (int j = 0; j < s; ++j) {
+      if (iteration == 1 && j > 0) {
+        f_[j] = f_[0];
+        fx_[j] = fx_[0];
+        fu_[j] = fu_[0];
+        continue;
+      }
+      stage_x_ = x + z_.segment(j * n, n);
+      dynamics.Evaluate(stage_x_, uv, &f_[j], &fx_[j], &fu_[j]);
+      CheckDynamicsOutput(dynamics, &f_[j], &fx_[j], &fu_[j]);
+    }
+    // The residual G(Z) = Z - h (A (x) I) F(Z) and the Newton matrix
+    // M = dG/dZ = I - h (A (x) I) blockdiag(fx(X_j)).
+    for (int i = 0; i < s; ++i) {
+      auto residual = residual_.segment(i * n, n);
+      residual = z_.segment(i * n, n);
+      for (int j = 0; j < s; ++j) {
+        residual -= (h * a(i, j)) * f_[j];
+        newton_matrix_.block(i * n, j * n, n, n) = (-h * a(i, j)) * fx_[j];
+      }
+    }
+    newton_matrix_.diagonal().array() += 1.0;
+    last_residual_norm_ = residual_.lpNorm<Eigen::Infinity>();
+    lu_.compute(newton_matrix_);
+    const auto pivots = lu_.matrixLU().diagonal().cwiseAbs();
+    if (!std::isfinite(last_residual_norm_) || !pivots.allFinite()) {
+      return Fail("non-finite stage values", h, iteration, result);
+    }
+    // Singular to working precision: the step crosses a pole of the method's stability
+    // function (h fx has an eigenvalue near 1 / (eigenvalue of A), a growing mode).
+    if (!(pivots.minCoeff() > kEpsilon * pivots.maxCoeff())) {
+      return Fail("the Newton matrix I - h (A x I) fx is singular", h, iteration, result);
+    }
+    update_.noalias() = lu_.solve(residual_);
+    z_ -= update_;
+    const double update = update_.lpNorm<Eigen::Infinity>();
+    last_update_norm_ = update;
+    if (!std::isfinite(update)) return Fail("non-finite Newton update", h, iteration, result);
+    // The factorization and the Jacobians stay those at the iterate before this (tiny) update:
+    // the derivatives' M, within the tolerance of the returned stages (see kUpdateTolerance).
+    const double scale = x_scale + z_.lpNorm<Eigen::Infinity>();
+    if (update <= kUpdateTolerance * scale ||
+        (update <= kStallTolerance * scale && update > 0.5 * previous_update)) {
+      return true;
+    }
+    previous_update = update;
+  }
+  return Fail("Newton's method on the stage equations did not converge", h, kMaxNewtonIterations,
+              result);
+}
+
+bool RadauIIAIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* running_cost,
+                                const Vector& x, const Vector& u, double h, StepOutput output,
+                                StepResult* result) {
+  const int s = stages_, n = static_cast<int>(x.size()), m = static_cast<int>(u.size());
+  Resize(n, m);
+  for (int j = 0; j < s; ++j) SizeDynamicsOutput(n, m, &f_[j], &fx_[j], &fu_[j]);
+  if (!SolveStages(dynamics, x, u, h, result)) return false;
+  const ConstVectorRef uv(u);
+  // Stiffly accurate: the step ends at the last stage.
+  result->x_next = x + z_.segment((s - 1) * n, n);
+  // The cost's values by a call without derivatives in both passes (the derivative pass asks
+  // for the gradients separately), so that both give the same c to the bit.
+  double weighted_cost = 0.0;
+  if (running_cost) {
+    for (int i = 0; i < s; ++i) {
+      stage_x_ = x + z_.segment(i * n, n);
+      running_cost->Evaluate(stage_x_, uv, &stage_cost_[i], nullptr, nullptr, nullptr, nullptr,
+                             nullptr);
+      weighted_cost += a(s - 1, i) * stage_cost_[i];  // b_i = a_si
+    }
+  }
+  result->cost = h * weighted_cost;
+  if (output == StepOutput::kValue) return true;
+
+  // dZ/dp = M^{-1} (A (x) I) [h fx_j | h fu_j | f_j]: M is that of the last Newton iteration,
+  // already factored.
+  for (int i = 0; i < s; ++i) {
+    auto rhs = rhs_.middleRows(i * n, n);
+    rhs.setZero();
+    for (int j = 0; j < s; ++j) {
+      rhs.leftCols(n) += (h * a(i, j)) * fx_[j];
+      rhs.middleCols(n, m) += (h * a(i, j)) * fu_[j];
+      rhs.col(n + m) += a(i, j) * f_[j];
+    }
+  }
+  dz_dp_.noalias() = lu_.solve(rhs_);
+  const auto last = dz_dp_.middleRows((s - 1) * n, n);
+  result->A = last.leftCols(n);
+  result->A.diagonal().array() += 1.0;
+  result->B = last.middleCols(n, m);
+  result->F_h = last.col(n + m);
+  if (!running_cost) return true;  // Integrator::Step zeroes the cost terms.
+
+  // c = h sum_i b_i l(X_i, u) with X_i = x + Z_i: dX_i/dp = [I | 0 | 0] + dZ_i/dp.
+  SizeRunningCostOutput(n, m, &lx_, &lu_gradient_, &lxx_, &lux_, &luu_);
+  result->cost_x.setZero(n);
+  result->cost_u.setZero(m);
+  result->cost_h = weighted_cost;
+  result->cost_xx.setZero(n, n);
+  result->cost_ux.setZero(m, n);
+  result->cost_uu.setZero(m, m);
+  for (int i = 0; i < s; ++i) {
+    stage_x_ = x + z_.segment(i * n, n);
+    double l = 0.0;
+    running_cost->Evaluate(stage_x_, uv, &l, &lx_, &lu_gradient_, &lxx_, &lux_, &luu_);
+    CheckRunningCostOutput(*running_cost, &lx_, &lu_gradient_, &lxx_, &lux_, &luu_);
+    const double w = h * a(s - 1, i);
+    const auto stage_dz = dz_dp_.middleRows(i * n, n);
+    sx_ = stage_dz.leftCols(n);  // dX_i/dx_k
+    sx_.diagonal().array() += 1.0;
+    su_ = stage_dz.middleCols(n, m);  // dX_i/du_k
+    result->cost_x.noalias() += w * (sx_.transpose() * lx_);
+    result->cost_u.noalias() += w * (su_.transpose() * lx_);
+    result->cost_u += w * lu_gradient_;
+    result->cost_h += w * stage_dz.col(n + m).dot(lx_);
+    // G_i' H_i G_i with G_i = [sx su; 0 I]: xx = sx' lxx sx, ux = su' lxx sx + lux sx,
+    // uu = su' lxx su + lux su + (lux su)' + luu.
+    lxx_sx_.noalias() = lxx_ * sx_;
+    lxx_su_.noalias() = lxx_ * su_;
+    lux_sx_.noalias() = lux_ * sx_;
+    lux_su_.noalias() = lux_ * su_;
+    result->cost_xx.noalias() += w * (sx_.transpose() * lxx_sx_);
+    result->cost_ux.noalias() += w * (su_.transpose() * lxx_sx_);
+    result->cost_ux += w * lux_sx_;
+    result->cost_uu.noalias() += w * (su_.transpose() * lxx_su_);
+    result->cost_uu += w * (lux_su_ + lux_su_.transpose() + luu_);
+  }
+  return true;
+}
+
+Radau5Integrator::Radau5Integrator() : RadauIIAIntegrator(3, kRadau5Matrix) {}
+
+std::unique_ptr<Integrator> Radau5Integrator::Clone() const {
+  return std::make_unique<Radau5Integrator>();
+}
+
+ImplicitEulerIntegrator::ImplicitEulerIntegrator() : RadauIIAIntegrator(1, kImplicitEulerMatrix) {}
+
+std::unique_ptr<Integrator> ImplicitEulerIntegrator::Clone() const {
+  return std::make_unique<ImplicitEulerIntegrator>();
+}
+
+}  // namespace multiphase
