@@ -2,7 +2,8 @@
 // with and without all sensitivities (A, B, dF/dh, running cost and its gradient); and on
 // Table I's 2-state, 1-control oscillator. The rows ".../odeint_reference/..." time the
 // derivative step the closed forms replaced (Boost.Odeint on the augmented sensitivity system,
-// kept as the tests' reference), so that the speed-up is a ratio measured in one run.
+// kept as the tests' reference), so that the speed-up is a ratio measured in one run. The
+// implicit steps (implicit_euler, radau5) on both sizes, for their cost against rk4's.
 #include <benchmark/benchmark.h>
 
 #include <functional>
@@ -78,7 +79,8 @@ void BM_StepTable1(benchmark::State& state, const StepFunction& step) {
 }
 
 void RegisterAll() {
-  for (const std::string name : {"euler", "rk4", "cvodes_bdf", "cvodes_adams"}) {
+  for (const std::string name :
+       {"euler", "rk4", "implicit_euler", "radau5", "cvodes_bdf", "cvodes_adams"}) {
     benchmark::RegisterBenchmark(("Step/" + name + "/value").c_str(), BM_Step,
                                  IntegratorStep(name, StepOutput::kValue));
     benchmark::RegisterBenchmark(("Step/" + name + "/derivatives").c_str(), BM_Step,
@@ -93,6 +95,12 @@ void RegisterAll() {
                                  IntegratorStep(name, StepOutput::kDerivatives));
     benchmark::RegisterBenchmark(("StepTable1/" + name + "/odeint_reference/derivatives").c_str(),
                                  BM_StepTable1, OdeintReferenceStep(name));
+  }
+  for (const std::string name : {"implicit_euler", "radau5"}) {
+    benchmark::RegisterBenchmark(("StepTable1/" + name + "/value").c_str(), BM_StepTable1,
+                                 IntegratorStep(name, StepOutput::kValue));
+    benchmark::RegisterBenchmark(("StepTable1/" + name + "/derivatives").c_str(), BM_StepTable1,
+                                 IntegratorStep(name, StepOutput::kDerivatives));
   }
 }
 

@@ -119,7 +119,9 @@ TEST_P(NoAllocation, AfterTheFirstIterationWithControlBounds) {
 
 INSTANTIATE_TEST_SUITE_P(Core, NoAllocation,
                          ::testing::Values(Case{"euler_1", "euler", 1}, Case{"euler_2", "euler", 2},
-                                           Case{"rk4_1", "rk4", 1}, Case{"rk4_2", "rk4", 2}),
+                                           Case{"rk4_1", "rk4", 1}, Case{"rk4_2", "rk4", 2},
+                                           Case{"radau5_1", "radau5", 1},
+                                           Case{"radau5_2", "radau5", 2}),
                          [](const auto& test) { return test.param.label; });
 
 }  // namespace

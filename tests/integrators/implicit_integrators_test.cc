@@ -321,6 +321,33 @@ TEST_P(ImplicitIntegrator, OrderOfStateAndCostOnANonlinearPendulum) {
   EXPECT_NEAR(LogLogSlope(steps, cost_errors), Order(GetParam()), 0.2);
 }
 
+// The derivatives of one step against those of the exact flow (the variational equations,
+// solved by CVODES to 1e-13): A and B have the local error of the state, O(h^(order + 1)).
+TEST_P(ImplicitIntegrator, DerivativesApproachTheVariationalEquationsAtTheMethodsOrder) {
+  const DampedPendulum dynamics(DampedPendulumModel{});
+  const Vector x = Eigen::Vector2d(1.2, -0.4), u = Vector::Constant(1, 0.5);
+  IntegratorOptions tight;
+  tight.rtol = 1e-13;
+  tight.atol = 1e-14;
+  tight.sensitivity_error_control = true;
+  auto reference = MakeIntegrator("cvodes_bdf", tight);
+  auto integrator = Make();
+  std::vector<double> steps, errors;
+  // radau5's errors reach the reference's accuracy below h = 0.01; implicit Euler's come
+  // nearer their asymptotic slope on shorter steps.
+  const double longest = GetParam() == "radau5" ? 0.2 : 0.05;
+  for (double h = longest; h > longest / 20.0; h /= 2.0) {
+    StepResult exact, r;
+    ASSERT_TRUE(reference->Step(dynamics, nullptr, x, u, h, StepOutput::kDerivatives, &exact));
+    ASSERT_TRUE(integrator->Step(dynamics, nullptr, x, u, h, StepOutput::kDerivatives, &r));
+    Matrix error(2, 3);
+    error << r.A - exact.A, r.B - exact.B;
+    steps.push_back(h);
+    errors.push_back(error.norm());
+  }
+  EXPECT_NEAR(LogLogSlope(steps, errors), Order(GetParam()) + 1.0, 0.3);
+}
+
 // L-stability: on x' = lambda (x - g) with h lambda = -1e6 the step all but removes the
 // deviation from g, |R(h lambda)| = 1e-6 (implicit Euler) or 3e-6 (radau5), where an
 // A-stable method such as the trapezoidal rule would keep |R| near 1. The slow state of a
