@@ -50,8 +50,8 @@ def test_the_solvers_check_their_options_as_in_cpp():
 
 
 def test_integrators_by_name_and_options():
-    assert mp.integrator_names() == [
-        "cvodes_adams", "cvodes_bdf", "euler", "implicit_euler", "radau5", "rk4"]
+    names = ["cvodes_adams", "cvodes_bdf", "euler", "implicit_euler", "radau5", "rk4"]
+    assert mp.integrator_names() == names
     with pytest.raises(ValueError, match="unknown integrator 'rk5'; known: cvodes_adams"):
         mp.make_integrator("rk5")
     cvodes = mp.make_integrator("cvodes_bdf", rtol=1e-10)
