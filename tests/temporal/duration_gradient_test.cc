@@ -86,7 +86,8 @@ TEST_P(DurationGradientTest, MatchesCentralDifferencesOfTheReoptimizedCost) {
 
 std::vector<GradientCase> AllCases() {
   std::vector<GradientCase> cases;
-  for (const std::string integrator : {"euler", "rk4", "cvodes_bdf", "cvodes_adams"})
+  for (const std::string integrator :
+       {"euler", "rk4", "implicit_euler", "radau5", "cvodes_bdf", "cvodes_adams"})
     for (const std::string problem : {"linear", "pendulum"}) cases.push_back({integrator, problem});
   return cases;
 }
