@@ -22,15 +22,12 @@ constexpr double kSqrt6 = 2.449489742783178098197284074705891;
 
 // Radau IIA of order 5: Hairer & Wanner, Solving ODEs II, Sec. IV.5, Table 5.6, row-major.
 // Nodes c = ((4 - sqrt 6) / 10, (4 + sqrt 6) / 10, 1); the last row is b.
-constexpr double kRadau5Matrix[9] = {(88.0 - 7.0 * kSqrt6) / 360.0,
-                                     (296.0 - 169.0 * kSqrt6) / 1800.0,
-                                     (-2.0 + 3.0 * kSqrt6) / 225.0,
-                                     (296.0 + 169.0 * kSqrt6) / 1800.0,
-                                     (88.0 + 7.0 * kSqrt6) / 360.0,
-                                     (-2.0 - 3.0 * kSqrt6) / 225.0,
-                                     (16.0 - kSqrt6) / 36.0,
-                                     (16.0 + kSqrt6) / 36.0,
-                                     1.0 / 9.0};
+// clang-format off
+constexpr double kRadau5Matrix[9] = {
+    (88 - 7 * kSqrt6) / 360,     (296 - 169 * kSqrt6) / 1800, (-2 + 3 * kSqrt6) / 225,
+    (296 + 169 * kSqrt6) / 1800, (88 + 7 * kSqrt6) / 360,     (-2 - 3 * kSqrt6) / 225,
+    (16 - kSqrt6) / 36,          (16 + kSqrt6) / 36,          1.0 / 9};
+// clang-format on
 // Radau IIA with one stage: implicit Euler.
 constexpr double kImplicitEulerMatrix[1] = {1.0};
 

@@ -236,6 +236,28 @@ TEST(RadauIIAIntegrator, NewtonIterations) {
   EXPECT_LE(radau5.last_newton_iterations(), 5);
 }
 
+// f = -x + 3 (rounding error of x at the exponent of 1024): noise of up to 3e-13 in f, above
+// the update tolerance of 10 eps. Newton still stops in a few iterations (at a stalled update).
+struct NoisyDecay {
+  template <typename T>
+  void operator()(const T* x, const T* u, T* xdot) const {
+    xdot[0] = -x[0] + 3.0 * (((x[0] + 1024.0) - 1024.0) - x[0]) + u[0];
+  }
+};
+
+TEST_P(ImplicitIntegrator, NewtonStopsAtTheRoundingNoiseOfTheModel) {
+  const AutoDiffDynamics<NoisyDecay, 1, 1> dynamics(NoisyDecay{});
+  auto integrator = Make();
+  for (double x0 : {0.3, 0.7, 1.1}) {
+    StepResult r;
+    ASSERT_TRUE(integrator->Step(dynamics, nullptr, Vector::Constant(1, x0), Vector::Zero(1), 1.0,
+                                 StepOutput::kDerivatives, &r))
+        << r.message;
+    EXPECT_LE(static_cast<RadauIIAIntegrator&>(*integrator).last_newton_iterations(), 5);
+    EXPECT_NEAR(r.x_next[0], StabilityMatrix(GetParam(), -Matrix::Ones(1, 1))(0, 0) * x0, 1e-11);
+  }
+}
+
 // The tableau: row sums c, the order conditions B(5) (sum_i b_i c_i^(k-1) = 1/k, k <= 5) and
 // C(3) (sum_j a_ij c_j^(k-1) = c_i^k / k, k <= 3) of Radau IIA with three stages.
 TEST(Radau5Integrator, ButcherMatrixMeetsTheOrderConditions) {
