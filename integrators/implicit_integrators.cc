@@ -1,12 +1,12 @@
-// What a step costs against rk4 (bench/integrator_bench, CPU time, medians of 7 runs on the
-// shared 2-core machine; value step / step with derivatives):
+// What a step costs against rk4 (bench/integrator_bench, CPU time, the fastest of 10 runs on
+// the shared 2-core machine, medians within 15% of these ratios; value step / with derivatives):
 //   8 x 2 (coupled pendula, h = 1e-3, 3 Newton iterations):
-//     rk4 0.63 / 1.86 us; implicit_euler 2.4 / 5.0 us (3.8x / 2.7x); radau5 13.9 / 21.9 us
-//     (22x / 12x). About 60% of a radau5 step is Eigen's LU of the 24 x 24 Newton matrix (one
+//     rk4 0.59 / 2.1 us; implicit_euler 2.3 / 5.1 us (3.9x / 2.4x); radau5 14.5 / 23.8 us
+//     (24x / 11x). About 60% of a radau5 step is Eigen's LU of the 24 x 24 Newton matrix (one
 //     per iteration) and, with derivatives, its solve for the 11 directions.
 //   2 x 1 (Table I's oscillator, h = 1e-2, 2 iterations: linear, the second confirms):
-//     rk4 0.16 / 0.27 us; implicit_euler 0.34 / 1.2 us (2.1x / 4.5x); radau5 1.1 / 2.7 us
-//     (6.8x / 9.9x).
+//     rk4 0.15 / 0.25 us; implicit_euler 0.33 / 1.1 us (2.3x / 4.4x); radau5 1.0 / 2.4 us
+//     (7.0x / 9.6x).
 // The value step costs as much Newton as the derivative step: both run the same iterations.
 #include "integrators/implicit_integrators.h"
 
