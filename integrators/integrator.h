@@ -33,7 +33,7 @@ struct StepResult {
   // Hessian blocks of c in (x_k, u_k) for the backward pass, the Gauss-Newton form of the step
   // actually taken: the integral over the step of D' H D, H the Hessian blocks of l along the
   // step and D = d(x(t), u)/d(x_k, u_k) (euler: h H(x_k, u_k); rk4: h sum_i b_i D_i' H_i D_i
-  // over its stages; cvodes: a Gauss quadrature on its dense output). It leaves out l's
+  // over its stages, as radau5 and implicit_euler; cvodes: a Gauss quadrature on its dense output). It leaves out l's
   // gradient times the state's second derivatives, so it is exact for linear dynamics with a
   // quadratic l; elsewhere it affects the speed of convergence, not the converged answer,
   // which the exact gradients decide.
@@ -81,7 +81,8 @@ class Integrator {
   explicit Integrator(int substeps = 1);
   virtual ~Integrator() = default;
 
-  // The name the factory knows it by ("euler", "rk4", "cvodes_bdf", "cvodes_adams").
+  // The name the factory knows it by ("euler", "rk4", "implicit_euler", "radau5", "cvodes_bdf",
+  // "cvodes_adams").
   virtual std::string name() const = 0;
   // An independent copy (own solver memory), for running steps on another thread.
   virtual std::unique_ptr<Integrator> Clone() const = 0;

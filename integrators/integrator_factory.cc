@@ -6,6 +6,7 @@
 
 #include "integrators/cvodes_integrator.h"
 #include "integrators/explicit_integrators.h"
+#include "integrators/implicit_integrators.h"
 
 namespace multiphase {
 namespace {
@@ -19,6 +20,12 @@ struct Registry {
       return std::make_unique<EulerIntegrator>(o);
     };
     makers["rk4"] = [](const IntegratorOptions& o) { return std::make_unique<Rk4Integrator>(o); };
+    makers["radau5"] = [](const IntegratorOptions& o) {
+      return std::make_unique<Radau5Integrator>(o);
+    };
+    makers["implicit_euler"] = [](const IntegratorOptions& o) {
+      return std::make_unique<ImplicitEulerIntegrator>(o);
+    };
     makers["cvodes_bdf"] = [](const IntegratorOptions& o) {
       return std::make_unique<CvodesIntegrator>(CvodesIntegrator::Method::kBdf, o);
     };

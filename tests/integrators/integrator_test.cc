@@ -350,8 +350,8 @@ TEST_P(IntegratorContract, NonFiniteResultIsAFailureNotAnException) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllIntegrators, IntegratorContract,
-                         ::testing::Values("euler", "rk4", "cvodes_bdf", "cvodes_adams", "euler_x3",
-                                           "rk4_x3"),
+                         ::testing::Values("euler", "rk4", "cvodes_bdf", "cvodes_adams", "radau5",
+                                           "implicit_euler", "euler_x3", "rk4_x3", "radau5_x2"),
                          [](const auto& test) { return test.param; });
 
 }  // namespace
