@@ -93,7 +93,8 @@ TEST(StiffLq, Rk4PastItsBoundFailsNamingTheCure) {
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryIntegrator, StiffLqTest,
-                         ::testing::Combine(::testing::Values("euler", "rk4", "cvodes_bdf",
+                         ::testing::Combine(::testing::Values("euler", "rk4", "radau5",
+                                                              "implicit_euler", "cvodes_bdf",
                                                               "cvodes_adams"),
                                             ::testing::Values(0.1, 1.0, 10.0, 100.0)),
                          [](const ::testing::TestParamInfo<StiffCase>& info) {
