@@ -139,20 +139,25 @@ struct Rk4Buffers {
   Eigen::Matrix<double, P, 1> cost_sensitivity, stage_cost_sensitivity;
   // The cost model h sum_i b_i D_i' H_i D_i along p (its (x, u) block is the step's), and one
   // stage's D_i' H_i D_i, D_i = [S_i; u_dot].
-  Eigen::Matrix<double, P, P, Eigen::RowMajor> cost_hessian, stage_hessian;
+  Eigen::Matrix<double, P, P, Eigen::RowMajor> cost_hessian, stage_hessian, stage_cross;
+  MatrixNP lxx_S;  // HessianAlongDirections' scratch
+  Eigen::Matrix<double, M, P, Eigen::RowMajor> lux_S, luu_u_dot;
   Eigen::Matrix<double, N, 1> x_next, k;
 };
 
 // D' [lxx lux'; lux luu] D for D = [S; u_dot] (n + m rows, p directions): a stage's cost
-// Hessian along p from the running cost's Hessian blocks, for costs without tangents.
-template <class Hessian, class States, class Controls>
-void HessianAlongDirections(const States& S, const Controls& u_dot, const Matrix& lxx,
-                            const Matrix& lux, const Matrix& luu, Hessian* out) {
-  const Matrix lxx_S = lxx * S, lux_S = lux * S;
-  out->noalias() = S.transpose() * lxx_S;
-  const Matrix cross = u_dot.transpose() * lux_S;
-  *out += cross + cross.transpose();
-  out->noalias() += u_dot.transpose() * (luu * u_dot);
+// Hessian along p from the running cost's Hessian blocks, for costs without tangents; the
+// products in the buffers' scratch (no allocation).
+template <class Buffers>
+void HessianAlongDirections(const Matrix& lxx, const Matrix& lux, const Matrix& luu,
+                            Buffers* b) {
+  b->lxx_S.noalias() = lxx * b->S;
+  b->lux_S.noalias() = lux * b->S;
+  b->stage_hessian.noalias() = b->S.transpose() * b->lxx_S;
+  b->stage_cross.noalias() = b->u_dot.transpose() * b->lux_S;
+  b->stage_hessian += b->stage_cross + b->stage_cross.transpose();
+  b->luu_u_dot.noalias() = luu * b->u_dot;
+  b->stage_hessian.noalias() += b->u_dot.transpose() * b->luu_u_dot;
 }
 
 template <int N, int M>
@@ -247,7 +252,7 @@ bool Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
         stage_cost_sensitivity.noalias() =
             S.transpose().lazyProduct(Eigen::Map<const VectorN>(lx->data(), n));
         stage_cost_sensitivity.segment(n, m) += *lu;
-        HessianAlongDirections(S, u_dot, *lxx, *lux, *luu, &stage_hessian);
+        HessianAlongDirections(*lxx, *lux, *luu, buffers);
       }
       stage_cost_sensitivity *= h;
       stage_cost_sensitivity[n + m] += l;
