@@ -5,6 +5,7 @@ multiphase_library(integrators
     explicit_integrators.cc
     integrator.cc
     integrator_factory.cc
+    linear_dynamics.cc
     step_equations.cc
     sundials_support.cc
   PUBLIC_LIBS
