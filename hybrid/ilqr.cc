@@ -348,8 +348,17 @@ Matrix RegularizedHessian(const Matrix& Quu, double lambda) {
   return H;
 }
 
-Policy IlqrSolution::MakePolicy(const HybridProblem& problem, const PolicyOptions& options) const {
-  return Policy(problem, trajectory, gains, options);
+Policy IlqrSolution::MakePolicy(const HybridProblem& target, const PolicyOptions& options) const {
+  return Policy(target, trajectory, gains, options);
+}
+
+Policy IlqrSolution::MakePolicy(const PolicyOptions& options) const {
+  if (!problem) {
+    throw std::invalid_argument(
+        "IlqrSolution::MakePolicy: the solution has no problem (not from a solver): pass the "
+        "problem solved");
+  }
+  return MakePolicy(*problem, options);
 }
 
 HybridIlqr::HybridIlqr(const Integrator& integrator, const IlqrOptions& options)
@@ -375,6 +384,7 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
   const auto start = Clock::now();
   // Everything is validated here, once; the loops below trust their own buffers.
   problem.Validate();
+  solution->problem = std::make_shared<const HybridProblem>(problem);
   IlqrSummary summary;
   // Records up to a bound reserved at once, so that iterations do not reallocate.
   summary.iterations.reserve(std::min(options_.max_iterations, 1000));

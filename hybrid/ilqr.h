@@ -117,11 +117,17 @@ struct IlqrSolution {
   std::vector<std::vector<Vector>> feedforward;  // l of the last backward pass
   // The derivatives at `trajectory` (the last backward pass used them).
   std::shared_ptr<const Linearization> linearization;
+  // The problem solved, as the solver saw it (set by HybridIlqr::Solve and the individual
+  // driver; null in a solution built by hand), so that a policy cannot be made for another one.
+  std::shared_ptr<const HybridProblem> problem;
 
   // The locally optimal feedback law u = u_opt + L_opt (x - x_opt), clamped into the bounds,
-  // as a Policy of `problem` (the problem solved). Throws std::invalid_argument as Policy's
-  // constructor.
-  Policy MakePolicy(const HybridProblem& problem, const PolicyOptions& options = {}) const;
+  // as a Policy of the problem solved. Throws std::invalid_argument as Policy's constructor, or
+  // if `problem` is null.
+  Policy MakePolicy(const PolicyOptions& options = {}) const;
+  // The same law as a Policy of `target` (the problem solved, or one that differs from it only
+  // where the policy does not look, e.g. its initial state).
+  Policy MakePolicy(const HybridProblem& target, const PolicyOptions& options = {}) const;
   double cost() const { return trajectory.cost.total(); }
 };
 

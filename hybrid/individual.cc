@@ -78,6 +78,7 @@ IndividualSolution SolveIndividually(const HybridProblem& problem, const Integra
     result.combined.gains.push_back(phase.gains[0]);
     result.combined.feedforward.push_back(phase.feedforward[0]);
   }
+  result.combined.problem = std::make_shared<const HybridProblem>(result.problem);
   TrajectoryEvaluator evaluator(integrator, 1);
   std::string error;
   if (!evaluator.Rollout(result.problem, controls, &result.combined.trajectory, &error)) {

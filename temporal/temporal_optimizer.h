@@ -119,6 +119,11 @@ struct TemporalSolution {
   IlqrSolution solution;      // the inner solution at them
   IlqrSummary inner_summary;  // of that inner solve
   DurationGradient gradient;  // dJ*/dtau there
+
+  // The inner solution's feedback law as a Policy of `problem` (IlqrSolution::MakePolicy).
+  Policy MakePolicy(const PolicyOptions& options = {}) const {
+    return solution.MakePolicy(problem, options);
+  }
 };
 
 class TemporalOptimizer {

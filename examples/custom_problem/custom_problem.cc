@@ -78,7 +78,7 @@ int main() {
   // 5 cm off: the second phase starts when the cart actually hits the wall.
   mp::PolicyOptions indexing;
   indexing.indexing = mp::PolicyIndexing::kTimeSinceEvent;
-  const mp::Policy policy = solution.solution.MakePolicy(solution.problem, indexing);
+  const mp::Policy policy = solution.MakePolicy(indexing);  // of the problem solved
   mp::EventSimulatorOptions options;
   options.max_time = T[1];  // the nominal movement (past its end the last control is held)
   const mp::EventSimulator simulator(system, options);

@@ -189,5 +189,32 @@ TEST(Policy, AnIlqrSolutionsPolicyReplaysItsTrajectory) {
   EXPECT_THROW(evaluator.Rollout(other, policy, &replay, &error), std::invalid_argument);
 }
 
+// A solution carries the problem it solves: its policy needs no problem, and is the same.
+TEST(Policy, ASolutionKeepsItsProblem) {
+  const HybridProblem problem = testing::PendulumSwingProblem(40);
+  auto rk4 = MakeIntegrator("rk4");
+  HybridIlqr solver(*rk4);
+  IlqrSolution solution;
+  ASSERT_TRUE(solver.Solve(problem, nullptr, &solution).IsSolutionUsable());
+  ASSERT_TRUE(solution.problem);
+  EXPECT_EQ(solution.problem->durations(), problem.durations());
+  EXPECT_EQ(solution.problem->initial_state, problem.initial_state);
+  const Policy own = solution.MakePolicy(), given = solution.MakePolicy(problem);
+  for (int j = 0; j < problem.phase_count(); ++j) {
+    EXPECT_EQ(own.duration(j), given.duration(j));
+    EXPECT_EQ(own.feedforward(j), given.feedforward(j));
+    EXPECT_EQ(own.gains()[j], given.gains()[j]);
+  }
+  IlqrSolution by_hand;
+  by_hand.trajectory = solution.trajectory;
+  by_hand.gains = solution.gains;
+  try {
+    by_hand.MakePolicy();
+    ADD_FAILURE() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_TRUE(testing::Contains(e.what(), "the solution has no problem"));
+  }
+}
+
 }  // namespace
 }  // namespace multiphase

@@ -30,6 +30,11 @@ TEST(TemporalOptimizer, LbfgsReachesAStationaryPoint) {
   EXPECT_LE(summary.final_gradient_norm, 1e-6 * (1.0 + summary.final_cost));
   EXPECT_LT(summary.final_cost, summary.initial_cost);
   EXPECT_TRUE(solution.problem.durations().isApprox(summary.final_durations));
+  // The inner solution keeps the problem at the optimized durations, not the one given.
+  ASSERT_TRUE(solution.solution.problem);
+  EXPECT_EQ(solution.solution.problem->durations(), solution.problem.durations());
+  EXPECT_EQ(solution.MakePolicy().duration(1), solution.problem.phases[1].duration);
+  EXPECT_EQ(solution.solution.MakePolicy().duration(1), solution.problem.phases[1].duration);
   const CurvatureReport curvature = AnalyzeCurvature(optimizer, solution);
   EXPECT_EQ(curvature.classification, "strict local minimum") << curvature.eigenvalues.transpose();
 }
@@ -103,6 +108,8 @@ TEST(TemporalOptimizer, IndividualTimeOptimizationOptimizesEachPhase) {
   for (int j = 0; j < 3; ++j) {
     EXPECT_DOUBLE_EQ(individual.problem.phases[j].duration, summaries[j].final_durations[0]);
   }
+  ASSERT_TRUE(individual.combined.problem);
+  EXPECT_EQ(individual.combined.problem->durations(), individual.problem.durations());
   HybridIlqr fixed(*euler);
   EXPECT_LT(individual.cost(), SolveIndividually(problem, fixed).cost());
 }
