@@ -38,6 +38,8 @@ class AffineGuard : public Guard {
   // Throws std::invalid_argument if a is empty or a or b is not finite.
   AffineGuard(const Vector& a, double b);
   int state_size() const override { return static_cast<int>(a_.size()); }
+  const Vector& a() const { return a_; }
+  double b() const { return b_; }
   double Evaluate(const ConstVectorRef& x, Vector* gradient) const override;
 
  private:

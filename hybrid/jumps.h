@@ -37,6 +37,8 @@ class AffineJump : public JumpMap {
   static AffineJump Identity(int n);
   int input_size() const override { return static_cast<int>(Gamma_.cols()); }
   int output_size() const override { return static_cast<int>(Gamma_.rows()); }
+  const Matrix& Gamma() const { return Gamma_; }
+  const Vector& gamma() const { return gamma_; }
   void Evaluate(const ConstVectorRef& x_minus, Vector* x_plus, Matrix* jacobian) const override;
 
  private:

@@ -27,6 +27,8 @@ class QuadraticPointCost : public PointCost {
   // with a negative eigenvalue.
   QuadraticPointCost(const Matrix& Q, const Vector& target);
   int state_size() const override { return static_cast<int>(target_.size()); }
+  const Matrix& Q() const { return Q_; }
+  const Vector& target() const { return target_; }
   void Evaluate(const ConstVectorRef& x, double* value, Vector* gradient,
                 Matrix* hessian) const override;
 
@@ -83,6 +85,10 @@ class QuadraticRunningCost : public RunningCost {
   QuadraticRunningCost(const Matrix& Q, const Vector& x_ref, const Matrix& R, const Vector& u_ref);
   int state_size() const override { return static_cast<int>(x_ref_.size()); }
   int control_size() const override { return static_cast<int>(u_ref_.size()); }
+  const Matrix& Q() const { return Q_; }
+  const Vector& x_ref() const { return x_ref_; }
+  const Matrix& R() const { return R_; }
+  const Vector& u_ref() const { return u_ref_; }
   void Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, double* l, Vector* lx, Vector* lu,
                 Matrix* lxx, Matrix* lux, Matrix* luu) const override;
 

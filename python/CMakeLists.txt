@@ -15,10 +15,12 @@ pybind11_add_module(multiphase_python MODULE NO_EXTRAS
   module.cc
   binding_support.cc
   python_dynamics.cc
+  python_parts.cc
   integrators.cc
   hybrid.cc
   temporal.cc
-  models.cc)
+  models.cc
+  saving.cc)
 target_include_directories(multiphase_python PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(multiphase_python PRIVATE Multiphase::temporal Multiphase::models)
 # GCC 12 reports a false maybe-uninitialized in pybind11's Eigen caster for fixed-size vectors
@@ -77,4 +79,21 @@ if(MULTIPHASE_BUILD_TESTS AND NOT MULTIPHASE_SANITIZE)
            COMMAND ${MULTIPHASE_PYTHON} ${PROJECT_SOURCE_DIR}/examples/python/table1.py --quick
                    --figure ${PROJECT_BINARY_DIR}/python-example/table1.png)
   set_tests_properties(python_example_table1 PROPERTIES LABELS fast ENVIRONMENT "${_env}")
+
+  # A model written as a C++ functor, compiled into its own extension module against this build
+  # tree (as examples/custom_problem is, tests/CMakeLists.txt) and handed to multiphase as a
+  # Dynamics; cart_wall.py checks its solves against LinearDynamics, PythonDynamics and the
+  # same problem solved by a C++ program. Slow: it compiles a pybind11 module.
+  set(_cpp_model ${PROJECT_BINARY_DIR}/examples/python_cpp_model)
+  add_test(NAME python_example_cpp_model
+           COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test
+                   ${PROJECT_SOURCE_DIR}/examples/python_cpp_model ${_cpp_model}
+                   --build-generator ${CMAKE_GENERATOR}
+                   --build-options -DMultiphase_DIR=${PROJECT_BINARY_DIR} -DCMAKE_BUILD_TYPE=Release
+                                   -DPython3_EXECUTABLE=${MULTIPHASE_PYTHON}
+                   --test-command ${MULTIPHASE_PYTHON}
+                                  ${PROJECT_SOURCE_DIR}/examples/python_cpp_model/cart_wall.py
+                                  --cxx ${_cpp_model}/cart_wall_timing)
+  set_tests_properties(python_example_cpp_model PROPERTIES LABELS slow TIMEOUT 900
+                       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python:${_cpp_model}")
 endif()

@@ -38,6 +38,8 @@ void BindIntegrators(py::module_& m);
 void BindHybrid(py::module_& m);
 void BindTemporal(py::module_& m);
 void BindModels(py::module_& m);
+// Last: pickle, save and load on the types bound by the others (saving.cc).
+void BindSaving(py::module_& m);
 
 // Sets each keyword argument on `self` as the field of that name. A keyword that names no
 // field is a TypeError listing the fields, as Python does for an unexpected keyword.
@@ -81,6 +83,12 @@ void DefIsValid(py::class_<Options, Extra...>& cls) {
         return py::make_tuple(ok, error);
       },
       "The C++ IsValid: (True, '') or (False, the reason).");
+}
+
+// A DeprecationWarning at the caller's line (an exception if the warning filters make it one):
+// old names are kept, warning, for one release.
+inline void WarnDeprecated(const char* message) {
+  if (PyErr_WarnEx(PyExc_DeprecationWarning, message, 1) != 0) throw py::error_already_set();
 }
 
 // A float array as the bindings read one: C order, other dtypes converted.

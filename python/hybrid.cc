@@ -24,6 +24,7 @@
 #include "integrators/validation.h"
 #include "python/binding_support.h"
 #include "python/python_dynamics.h"
+#include "python/python_parts.h"
 #include "python/solvers.h"
 
 namespace multiphase {
@@ -55,81 +56,61 @@ void CheckPhaseMode(const HybridProblem& p, int phase) {
   }
 }
 
-// A guard from Python callables: g(x) -> float, gradient(x) -> n floats (None: central
-// differences of g). Every call takes the GIL; a result of the wrong shape is
-// std::invalid_argument, an exception raised in Python a std::runtime_error with its message.
-class PythonGuard final : public Guard {
- public:
-  PythonGuard(py::object g, int n, py::object gradient)
-      : g_(std::move(g)), gradient_(std::move(gradient)), n_(n) {
-    if (n_ < 1)
-      throw std::invalid_argument("PythonGuard: n = " + std::to_string(n_) + ": must be >= 1");
-    if (!PyCallable_Check(g_.ptr())) throw std::invalid_argument("PythonGuard: g is not callable");
-    if (!gradient_.is_none() && !PyCallable_Check(gradient_.ptr()))
-      throw std::invalid_argument("PythonGuard: gradient is neither None nor callable");
+py::list UpdateFeedforward(const IlqrSolution& s) {
+  py::list out;
+  for (const auto& phase : s.feedforward) {
+    out.append(py::cast(StackRows(phase, phase.empty() ? 0 : phase.front().size())));
   }
-  ~PythonGuard() override {
-    if (!Py_IsInitialized()) {
-      g_.release();
-      gradient_.release();
-      return;
-    }
-    py::gil_scoped_acquire gil;
-    g_ = py::object();
-    gradient_ = py::object();
-  }
-  int state_size() const override { return n_; }
-  bool has_gradient() const { return !gradient_.is_none(); }
+  return out;
+}
 
-  double Evaluate(const ConstVectorRef& x, Vector* gradient) const override {
-    py::gil_scoped_acquire gil;
-    try {
-      const double g = CallG(x);
-      if (gradient == nullptr) return g;
-      if (has_gradient()) {
-        const py::object result = gradient_(Array(n_, x.data()));
-        const Array a = Array::ensure(result);
-        if (!a || a.ndim() != 1 || a.shape(0) != n_) {
-          throw std::invalid_argument("PythonGuard: gradient(x) returned " + ShapeOf(result) +
-                                      ": expected a 1-D array of " + std::to_string(n_) +
-                                      " floats");
-        }
-        *gradient = Eigen::Map<const Vector>(a.data(), n_);
-        return g;
-      }
-      // Central differences, divided by the step actually taken.
-      Vector z = x;
-      gradient->resize(n_);
-      for (int i = 0; i < n_; ++i) {
-        const double h = CentralDifferenceStep(x[i]);
-        z[i] = x[i] + h;
-        const double zp = z[i], gp = CallG(z);
-        z[i] = x[i] - h;
-        const double zm = z[i], gm = CallG(z);
-        z[i] = x[i];
-        (*gradient)[i] = (gp - gm) / (zp - zm);
-      }
-      return g;
-    } catch (py::error_already_set& e) {
-      throw std::runtime_error("PythonGuard: " + std::string(py::str(e.type().attr("__name__"))) +
-                               ": " + std::string(py::str(e.value())));
-    }
+const HybridProblem& ProblemOf(const IlqrSolution& s) {
+  if (!s.problem) {
+    throw std::invalid_argument(
+        "the solution has no problem (not made by a solver): use "
+        "trajectory.state_times(problem, phase)");
   }
+  return *s.problem;
+}
 
- private:
-  double CallG(const ConstVectorRef& x) const {
-    const py::object result = g_(Array(n_, x.data()));
-    const Array a = Array::ensure(result);
-    if (!a || a.size() != 1 || a.ndim() > 1) {
-      throw std::invalid_argument("PythonGuard: g(x) returned " + ShapeOf(result) +
-                                  ": expected a float");
-    }
-    return a.data()[0];
+// The times of a trajectory of `problem`: phase j's states at T_{j-1} + k h_j (k = 0..n_j, the
+// last exactly T_j) or its controls at the steps' starts (k < n_j), T_0 the initial time; all
+// phases one after the other for no phase (the switch instants twice among the states: the
+// pre-jump state of one phase, the post-jump state of the next).
+Vector TrajectoryTimes(const HybridProblem& p, const Trajectory& t, std::optional<int> phase,
+                       bool states) {
+  CheckSize("trajectory phases", static_cast<Eigen::Index>(t.phases.size()), p.phase_count());
+  for (int j = 0; j < p.phase_count(); ++j) {
+    const size_t steps = states ? t.phases[j].x.size() : t.phases[j].u.size();
+    CheckSize("trajectory phase " + std::to_string(j) + (states ? " states" : " controls"),
+              static_cast<Eigen::Index>(steps), p.phases[j].steps + (states ? 1 : 0));
   }
+  if (phase && (*phase < 0 || *phase >= p.phase_count())) {
+    throw std::invalid_argument("phase = " + std::to_string(*phase) + ": expected in [0, " +
+                                std::to_string(p.phase_count()) + ")");
+  }
+  std::vector<double> out;
+  double start = p.initial_time;
+  for (int j = 0; j < p.phase_count(); ++j) {
+    const Phase& ph = p.phases[j];
+    if (!phase || *phase == j) {
+      for (int k = 0; k < ph.steps; ++k) out.push_back(start + k * ph.step_length());
+      if (states) out.push_back(start + ph.duration);
+    }
+    start += ph.duration;
+  }
+  return Eigen::Map<const Vector>(out.data(), static_cast<Eigen::Index>(out.size()));
+}
 
-  py::object g_, gradient_;
-  int n_;
-};
+// The rows of every phase's states (or controls) one after the other.
+Matrix StackPhases(const Trajectory& t, bool states) {
+  std::vector<Vector> rows;
+  for (const PhaseTrajectory& p : t.phases) {
+    const std::vector<Vector>& part = states ? p.x : p.u;
+    rows.insert(rows.end(), part.begin(), part.end());
+  }
+  return StackRows(rows, rows.empty() ? 0 : rows.front().size());
+}
 
 template <class Record>
 py::list Records(const std::vector<Record>& records) {
@@ -149,7 +130,11 @@ void BindCostsAndJumps(py::module_& m) {
             double value = 0.0;
             Vector gradient(x.size());  // outputs arrive sized (point_costs.h)
             Matrix hessian(x.size(), x.size());
-            c.Evaluate(x, &value, &gradient, &hessian);
+            try {
+              c.Evaluate(x, &value, &gradient, &hessian);
+            } catch (const PythonModelError& e) {
+              throw py::error_already_set(e.error());  // the Python exception itself
+            }
             return py::make_tuple(value, gradient, hessian);
           },
           py::arg("x"), "(value, gradient, hessian) at x.");
@@ -174,7 +159,11 @@ void BindCostsAndJumps(py::module_& m) {
             Vector x_plus;
             Matrix jacobian;
             SizeJumpOutput(j, &x_plus, &jacobian);
-            j.Evaluate(x_minus, &x_plus, &jacobian);
+            try {
+              j.Evaluate(x_minus, &x_plus, &jacobian);
+            } catch (const PythonModelError& e) {
+              throw py::error_already_set(e.error());
+            }
             return py::make_tuple(x_plus, jacobian);
           },
           py::arg("x_minus"), "(x_plus, Gamma) at x_minus.");
@@ -184,6 +173,7 @@ void BindCostsAndJumps(py::module_& m) {
       .def_static(
           "identity", [](int n) { return std::make_shared<AffineJump>(AffineJump::Identity(n)); },
           py::arg("n"));
+  BindPythonCosts(m);
 }
 
 void BindSystem(py::module_& m) {
@@ -209,15 +199,7 @@ void BindSystem(py::module_& m) {
   py::class_<AffineGuard, Guard, std::shared_ptr<AffineGuard>>(
       m, "AffineGuard", "g(x) = a' x + b, e.g. a wall at position p: a = e_position, b = -p.")
       .def(py::init<const Vector&, double>(), py::arg("a"), py::arg("b"));
-  py::class_<PythonGuard, Guard, std::shared_ptr<PythonGuard>>(m, "PythonGuard", R"doc(
-A guard written in Python: g(x) -> float on a state of n entries, and gradient(x) -> a 1-D
-array of n floats (None: central differences of g, as PythonDynamics). A result of the wrong
-shape or size is a ValueError naming it (the simulator rethrows it); an exception raised by g
-is a RuntimeError naming it (one raised inside CVODES's root finding ends the run as a
-NUMERICAL_FAILURE with that message instead). Each call takes the GIL.)doc")
-      .def(py::init<py::object, int, py::object>(), py::arg("g"), py::arg("n"),
-           py::arg("gradient") = py::none())
-      .def_property_readonly("has_gradient", &PythonGuard::has_gradient);
+  BindPythonGuard(m);
 
   py::class_<Mode> mode(m, "Mode",
                         "A mode of a HybridSystem: a name and its flow (hybrid_system.h).");
@@ -400,7 +382,32 @@ void BindProblem(py::module_& m) {
       .def(
           "controls", [](const Trajectory& t) { return ControlsToPython(t.controls()); },
           "Per phase a (n_j, m) array.")
-      .def_property_readonly("final_state", &Trajectory::final_state);
+      .def_property_readonly("final_state", &Trajectory::final_state)
+      .def(
+          "stacked_states", [](const Trajectory& t) { return StackPhases(t, true); },
+          "(sum_j (n_j + 1), n): every phase's states one after the other (each switch's pre- "
+          "and post-jump states both); ValueError if the phases' state sizes differ.")
+      .def(
+          "stacked_controls", [](const Trajectory& t) { return StackPhases(t, false); },
+          "(sum_j n_j, m): every phase's controls one after the other.")
+      .def(
+          "state_times",
+          [](const Trajectory& t, const HybridProblem& problem, std::optional<int> phase) {
+            return TrajectoryTimes(problem, t, phase, true);
+          },
+          py::arg("problem"), py::arg("phase") = py::none(),
+          "The times of phases[phase].x on `problem` (the problem of the trajectory: its "
+          "initial time and durations): T_{j-1} + k h_j for k = 0..n_j, the last exactly T_j. "
+          "None: all phases, as stacked_states() (each switch instant twice). "
+          "IlqrSolution.state_times(phase) needs no problem.")
+      .def(
+          "control_times",
+          [](const Trajectory& t, const HybridProblem& problem, std::optional<int> phase) {
+            return TrajectoryTimes(problem, t, phase, false);
+          },
+          py::arg("problem"), py::arg("phase") = py::none(),
+          "The start times T_{j-1} + k h_j (k < n_j) of the steps of phases[phase].u, over which "
+          "each control is held; None: all phases, as stacked_controls().");
 
   py::class_<Linearization, std::shared_ptr<Linearization>>(
       m, "Linearization", "The derivatives of everything J depends on, at one trajectory.")
@@ -477,7 +484,10 @@ iLQR's own.)doc")
             const std::vector<Vector>& u = p.feedforward(phase);
             return StackRows(u, u.empty() ? 0 : u.front().size());
           },
-          py::arg("phase"), "(n_j, m): u_ff of each step.")
+          py::arg("phase"),
+          "(n_j, m): u_ff of each step, the controls the policy plays at x = x_ref (a "
+          "solution's policy: its optimal controls u_opt; not IlqrSolution.update_feedforward, "
+          "the iLQR's last correction).")
       .def(
           "reference",
           [](const Policy& p, int phase) {
@@ -608,24 +618,64 @@ void BindIlqr(py::module_& m) {
       .def_property_readonly(
           "gains", [](const IlqrSolution& s) { return StackMatrices(s.gains); },
           "Per phase a (n_j, m, n) array: L_opt of each step.")
+      .def_property_readonly("update_feedforward", &UpdateFeedforward,
+                             "Per phase a (n_j, m) array: l_k of the last backward pass, the "
+                             "feedforward term of the iLQR's update du = alpha l + L dx (a "
+                             "correction, near zero at convergence; not a control: the "
+                             "controls are trajectory.controls(), which a policy's "
+                             "feedforward(j) plays).")
       .def_property_readonly(
           "feedforward",
           [](const IlqrSolution& s) {
-            py::list out;
-            for (const auto& phase : s.feedforward) {
-              out.append(py::cast(StackRows(phase, phase.empty() ? 0 : phase.front().size())));
-            }
-            return out;
+            WarnDeprecated(
+                "IlqrSolution.feedforward is deprecated: it is update_feedforward "
+                "(l of the last backward pass), not Policy.feedforward(j) (the "
+                "controls u_opt)");
+            return UpdateFeedforward(s);
           },
-          "Per phase a (n_j, m) array: l of the last backward pass.")
+          "Deprecated alias of update_feedforward (removed in the next release).")
       .def_property_readonly("linearization",
                              [](const IlqrSolution& s) {
                                return std::const_pointer_cast<Linearization>(s.linearization);
                              })
-      .def("make_policy", &IlqrSolution::MakePolicy, py::arg("problem"),
-           py::arg("options") = PolicyOptions{},
-           "The locally optimal law u_opt + L_opt (x - x_opt) as a Policy of `problem` (the "
-           "problem solved).")
+      .def_property_readonly(
+          "problem",
+          [](const IlqrSolution& s) -> std::optional<HybridProblem> {
+            if (!s.problem) return std::nullopt;
+            return *s.problem;
+          },
+          "A copy of the problem solved (its durations those of the solve), or None for a "
+          "solution not made by a solver.")
+      .def(
+          "make_policy",
+          [](const IlqrSolution& s, const PolicyOptions& options) { return s.MakePolicy(options); },
+          py::arg("options") = PolicyOptions{},
+          "The locally optimal law u_opt + L_opt (x - x_opt) as a Policy of the problem solved "
+          "(ValueError for a solution without one: pass the problem).")
+      .def(
+          "make_policy",
+          [](const IlqrSolution& s, const HybridProblem& problem, const PolicyOptions& options) {
+            return s.MakePolicy(problem, options);
+          },
+          py::arg("problem"), py::arg("options") = PolicyOptions{},
+          "The same law as a Policy of `problem` (the problem solved, or one differing only in "
+          "what a policy does not keep, e.g. its initial state).")
+      .def(
+          "state_times",
+          [](const IlqrSolution& s, std::optional<int> phase) {
+            return TrajectoryTimes(ProblemOf(s), s.trajectory, phase, true);
+          },
+          py::arg("phase") = py::none(),
+          "The times of trajectory.phases[phase].x on the problem solved; all phases "
+          "concatenated (as trajectory.stacked_states()) for None.")
+      .def(
+          "control_times",
+          [](const IlqrSolution& s, std::optional<int> phase) {
+            return TrajectoryTimes(ProblemOf(s), s.trajectory, phase, false);
+          },
+          py::arg("phase") = py::none(),
+          "The start times of the steps of trajectory.phases[phase].u; all phases concatenated "
+          "(as trajectory.stacked_controls()) for None.")
       .def("cost", &IlqrSolution::cost);
 
   m.def("regularized_hessian", &RegularizedHessian, py::arg("Quu"), py::arg("regularization"));
@@ -828,7 +878,7 @@ disturbances, fall predicates -- take it for each call).)doc")
               SolveScope scope(python_model);
               return s.Simulate(x0, policy, push.value_or(Disturbance{}), fall, t0, initial_phase);
             }();
-            if (python_model) RaisePendingInterrupt(ModelsOf(&s.system()));
+            if (python_model) RaisePendingInterrupt(PythonParts(&s.system()));
             return result;
           },
           py::arg("x0"), py::arg("policy"), py::arg("disturbance") = py::none(),
@@ -844,7 +894,7 @@ disturbances, fall predicates -- take it for each call).)doc")
               SolveScope scope(python_model);
               return s.Simulate(initial_mode, x0, law, push.value_or(Disturbance{}), fall, t0);
             }();
-            if (python_model) RaisePendingInterrupt(ModelsOf(&s.system()));
+            if (python_model) RaisePendingInterrupt(PythonParts(&s.system()));
             return result;
           },
           py::arg("initial_mode"), py::arg("x0"), py::arg("law"),
@@ -874,7 +924,7 @@ disturbances, fall predicates -- take it for each call).)doc")
           SolveScope scope(python_model);
           return SimulatePolicies(system, runs, python_model ? 1 : threads);
         }();
-        if (python_model) RaisePendingInterrupt(ModelsOf(system.get()));
+        if (python_model) RaisePendingInterrupt(PythonParts(system.get()));
         return results;
       },
       py::arg("system"), py::arg("runs"), py::arg("threads") = 1,

@@ -4,6 +4,7 @@
 #include "integrators/dynamics.h"
 #include "integrators/integrator.h"
 #include "integrators/integrator_factory.h"
+#include "integrators/linear_dynamics.h"
 #include "integrators/validation.h"
 #include "python/binding_support.h"
 #include "python/python_dynamics.h"
@@ -34,6 +35,18 @@ void BindIntegrators(py::module_& m) {
           },
           py::arg("x"), py::arg("u"), "(f, fx, fu) at (x, u).");
   BindPythonDynamics(m);
+  py::class_<LinearDynamics, Dynamics, std::shared_ptr<LinearDynamics>>(m, "LinearDynamics", R"doc(
+An affine mode xdot = A x + B u + c in C++, with its exact Jacobians (fx = A, fu = B).
+
+LinearDynamics(A, B, c): A (n, n), B (n, m) (m = 0: an (n, 0) array for a mode without
+controls), c (n,). ValueError naming the argument and both sizes, or the first NaN or Inf. A
+linear model needs no C++ of its own: it solves at C++ speed and keeps the GIL released and the
+parallel linearization, unlike PythonDynamics.)doc")
+      .def(py::init<const Matrix&, const Matrix&, const Vector&>(), py::arg("A"), py::arg("B"),
+           py::arg("c"))
+      .def_property_readonly("A", &LinearDynamics::A)
+      .def_property_readonly("B", &LinearDynamics::B)
+      .def_property_readonly("c", &LinearDynamics::c);
 
   py::class_<RunningCost, std::shared_ptr<RunningCost>>(
       m, "RunningCost", "l(x, u), integrated over each step by the integrator.")
@@ -48,7 +61,11 @@ void BindIntegrators(py::module_& m) {
             Vector lx, lu;
             Matrix lxx, lux, luu;
             SizeRunningCostOutput(x.size(), u.size(), &lx, &lu, &lxx, &lux, &luu);
-            c.Evaluate(x, u, &l, &lx, &lu, &lxx, &lux, &luu);
+            try {
+              c.Evaluate(x, u, &l, &lx, &lu, &lxx, &lux, &luu);
+            } catch (const PythonModelError& e) {
+              throw py::error_already_set(e.error());
+            }
             CheckRunningCostOutput(c, &lx, &lu, &lxx, &lux, &luu);
             return py::make_tuple(l, lx, lu, lxx, lux, luu);
           },
@@ -119,7 +136,7 @@ void BindIntegrators(py::module_& m) {
         // Held GIL: one step is microseconds, less than a release costs.
         integrator.Step(*dynamics, running_cost.get(), x, u, h,
                         derivatives ? StepOutput::kDerivatives : StepOutput::kValue, &result);
-        RaisePendingInterrupt({dynamics.get()});
+        RaisePendingInterrupt({AsPythonPart(dynamics.get()), AsPythonPart(running_cost.get())});
         return result;
       },
       py::arg("integrator"), py::arg("dynamics"), py::arg("running_cost"), py::arg("x"),

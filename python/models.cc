@@ -281,7 +281,7 @@ void BindHopperAnalysis(py::module_& m) {
           SolveScope scope(python_model);
           return SimulatePassiveHopper(system, initial, options, duration);
         }();
-        if (python_model) RaisePendingInterrupt(ModelsOf(system.get()));
+        if (python_model) RaisePendingInterrupt(PythonParts(system.get()));
         return result;
       },
       py::arg("system"), py::arg("initial"), py::arg("options") = EventSimulatorOptions{},
@@ -391,7 +391,7 @@ void BindHopperAnalysis(py::module_& m) {
           SolveScope scope(python_model);
           return RunHopperControllers(system, params, controllers, x0, o);
         }();
-        if (python_model) RaisePendingInterrupt(ModelsOf(system.get()));
+        if (python_model) RaisePendingInterrupt(PythonParts(system.get()));
         return runs;
       },
       py::arg("system"), py::arg("params"), py::arg("controllers"), py::arg("x0"),

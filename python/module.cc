@@ -11,4 +11,5 @@ PYBIND11_MODULE(multiphase, m) {
   mp::BindHybrid(m);
   mp::BindTemporal(m);
   mp::BindModels(m);
+  mp::BindSaving(m);
 }

@@ -33,35 +33,53 @@ void CopyMatrix(const Array& a, Matrix* out) {
 
 }  // namespace
 
-PythonModelError::PythonModelError(py::error_already_set error)
-    : std::runtime_error("PythonDynamics: " + std::string(py::str(error.type().attr("__name__"))) +
+PythonModelError::PythonModelError(const std::string& adapter, py::error_already_set error)
+    : std::runtime_error(adapter + ": " + std::string(py::str(error.type().attr("__name__"))) +
                          ": " + std::string(py::str(error.value()))),
       error_(std::make_shared<py::error_already_set>(std::move(error))) {}
 
+std::shared_ptr<py::error_already_set> PythonCallables::TakeInterrupt() const {
+  return std::exchange(interrupt_, nullptr);
+}
+
+void PythonCallables::ThrowInterrupted() const {
+  throw std::runtime_error(std::string(adapter_) + ": interrupted (" +
+                           std::string(py::str(interrupt_->type().attr("__name__"))) + ")");
+}
+
+void PythonCallables::DropCallables(std::initializer_list<py::object*> callables) {
+  if (!Py_IsInitialized()) {
+    for (py::object* c : callables) c->release();
+    return;
+  }
+  py::gil_scoped_acquire gil;
+  for (py::object* c : callables) *c = py::object();
+}
+
+void PythonCallables::CheckCallable(const py::object& callable, const char* what,
+                                    bool optional) const {
+  if (optional && callable.is_none()) return;
+  if (!PyCallable_Check(callable.ptr())) {
+    throw std::invalid_argument(std::string(adapter_) + ": " + what +
+                                (optional ? " is neither None nor callable" : " is not callable"));
+  }
+}
+
 PythonDynamics::PythonDynamics(py::object f, int n, int m, py::object jacobian)
-    : f_(std::move(f)), jacobian_(std::move(jacobian)), n_(n), m_(m) {
+    : PythonCallables("PythonDynamics"),
+      f_(std::move(f)),
+      jacobian_(std::move(jacobian)),
+      n_(n),
+      m_(m) {
   if (n_ < 1)
     throw std::invalid_argument("PythonDynamics: n = " + std::to_string(n_) + ": must be >= 1");
   if (m_ < 0)
     throw std::invalid_argument("PythonDynamics: m = " + std::to_string(m_) + ": must be >= 0");
-  if (!PyCallable_Check(f_.ptr())) throw std::invalid_argument("PythonDynamics: f is not callable");
-  if (!jacobian_.is_none() && !PyCallable_Check(jacobian_.ptr())) {
-    throw std::invalid_argument("PythonDynamics: jacobian is neither None nor callable");
-  }
+  CheckCallable(f_, "f", false);
+  CheckCallable(jacobian_, "jacobian", true);
 }
 
-PythonDynamics::~PythonDynamics() {
-  // The callables are Python objects: drop them under the GIL, or leak them once the
-  // interpreter is gone.
-  if (!Py_IsInitialized()) {
-    f_.release();
-    jacobian_.release();
-    return;
-  }
-  py::gil_scoped_acquire gil;
-  f_ = py::object();
-  jacobian_ = py::object();
-}
+PythonDynamics::~PythonDynamics() { DropCallables({&f_, &jacobian_}); }
 
 Vector PythonDynamics::CallF(const ConstVectorRef& x, const ConstVectorRef& u) const {
   // Fresh arrays on every call: the callable may keep them.
@@ -72,12 +90,7 @@ Vector PythonDynamics::CallF(const ConstVectorRef& x, const ConstVectorRef& u) c
 
 void PythonDynamics::Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, Vector* f,
                               Matrix* fx, Matrix* fu) const {
-  py::gil_scoped_acquire gil;
-  if (interrupt_) {
-    throw std::runtime_error("PythonDynamics: interrupted (" +
-                             std::string(py::str(interrupt_->type().attr("__name__"))) + ")");
-  }
-  try {
+  CallPython([&] {
     *f = CallF(x, u);
     if (fx == nullptr && fu == nullptr) return;
     if (has_jacobian()) {
@@ -119,49 +132,53 @@ void PythonDynamics::Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, 
       fu->resize(n_, m_);
       for (int i = 0; i < m_; ++i) column(&up[i], u[i], &c), fu->col(i) = c;
     }
-  } catch (py::error_already_set& e) {
-    if (!e.matches(PyExc_Exception)) interrupt_ = std::make_shared<py::error_already_set>(e);
-    throw PythonModelError(std::move(e));
-  }
-}
-
-std::shared_ptr<py::error_already_set> PythonDynamics::TakeInterrupt() const {
-  return std::exchange(interrupt_, nullptr);
+  });
 }
 
 bool IsPythonModel(const Dynamics* dynamics) {
   return dynamic_cast<const PythonDynamics*>(dynamics) != nullptr;
 }
 
-std::vector<const Dynamics*> ModelsOf(const HybridSystem* system) {
-  std::vector<const Dynamics*> models;
-  if (system == nullptr) return models;
-  for (const Mode& mode : system->modes) models.push_back(mode.dynamics.get());
-  return models;
-}
-
-bool HasPythonModel(const HybridSystem* system) {
-  for (const Dynamics* d : ModelsOf(system)) {
-    if (IsPythonModel(d)) return true;
+std::vector<const PythonCallables*> PythonParts(const HybridSystem* system) {
+  std::vector<const PythonCallables*> parts;
+  if (system == nullptr) return parts;
+  auto add = [&parts](const PythonCallables* part) {
+    if (part) parts.push_back(part);
+  };
+  for (const Mode& mode : system->modes) add(AsPythonPart(mode.dynamics.get()));
+  for (const Transition& t : system->transitions) {
+    add(AsPythonPart(t.jump.get()));
+    add(AsPythonPart(t.guard.get()));
   }
-  return false;
+  return parts;
 }
 
-bool HasPythonModel(const HybridProblem& problem) { return HasPythonModel(problem.system.get()); }
+std::vector<const PythonCallables*> PythonParts(const HybridProblem& problem) {
+  std::vector<const PythonCallables*> parts = PythonParts(problem.system.get());
+  auto add = [&parts](const PythonCallables* part) {
+    if (part) parts.push_back(part);
+  };
+  for (const Phase& phase : problem.phases) add(AsPythonPart(phase.running_cost.get()));
+  for (const Switch& s : problem.switches) add(AsPythonPart(s.via_cost.get()));
+  add(AsPythonPart(problem.terminal_cost.get()));
+  return parts;
+}
 
-void RaisePendingInterrupt(const std::vector<const Dynamics*>& models) {
+bool HasPythonModel(const HybridSystem* system) { return !PythonParts(system).empty(); }
+bool HasPythonModel(const HybridProblem& problem) { return !PythonParts(problem).empty(); }
+
+void RaisePendingInterrupt(const std::vector<const PythonCallables*>& parts) {
   std::shared_ptr<py::error_already_set> first;
-  for (const Dynamics* d : models) {
-    const auto* python = dynamic_cast<const PythonDynamics*>(d);
-    if (python == nullptr) continue;
-    std::shared_ptr<py::error_already_set> interrupt = python->TakeInterrupt();
+  for (const PythonCallables* part : parts) {
+    if (part == nullptr) continue;
+    std::shared_ptr<py::error_already_set> interrupt = part->TakeInterrupt();
     if (!first) first = std::move(interrupt);
   }
   if (first) throw py::error_already_set(*first);
 }
 
 void RaisePendingInterrupt(const HybridProblem& problem) {
-  RaisePendingInterrupt(ModelsOf(problem.system.get()));
+  RaisePendingInterrupt(PythonParts(problem));
 }
 
 void BindPythonDynamics(py::module_& m) {

@@ -92,7 +92,9 @@ void BindTemporal(py::module_& m) {
       .def_readwrite("problem", &TemporalSolution::problem)
       .def_readwrite("solution", &TemporalSolution::solution)
       .def_readwrite("inner_summary", &TemporalSolution::inner_summary)
-      .def_readwrite("gradient", &TemporalSolution::gradient);
+      .def_readwrite("gradient", &TemporalSolution::gradient)
+      .def("make_policy", &TemporalSolution::MakePolicy, py::arg("options") = PolicyOptions{},
+           "The inner solution's law as a Policy of `problem` (the optimized durations).");
 
   py::class_<PyTemporalOptimizer>(m, "TemporalOptimizer", R"doc(
 The optimization of the switch instants and the final time with the inner iLQR
@@ -145,22 +147,41 @@ as HybridIlqr: without the GIL for C++ models, one thread with the GIL for a Pyt
           py::arg("problem"),
           "How well J* is known, relative to 1 + |J| (for this problem's solver).");
 
+  const auto individually_timed = [](const HybridProblem& problem, PyTemporalOptimizer& optimizer,
+                                     py::handle initial_controls) {
+    const std::optional<Controls> initial = OptionalControls(initial_controls);
+    std::vector<TemporalSummary> summaries;
+    IndividualSolution solution =
+        optimizer.Run(problem, "TemporalOptimizer", [&](TemporalOptimizer& o) {
+          return SolveIndividuallyWithTimeOptimization(problem, o, &summaries,
+                                                       initial ? &*initial : nullptr);
+        });
+    return std::make_pair(std::move(summaries), std::move(solution));
+  };
   m.def(
-      "solve_individually_with_time_optimization",
-      [](const HybridProblem& problem, PyTemporalOptimizer& optimizer,
-         py::handle initial_controls) {
-        const std::optional<Controls> initial = OptionalControls(initial_controls);
-        std::vector<TemporalSummary> summaries;
-        IndividualSolution solution =
-            optimizer.Run(problem, "TemporalOptimizer", [&](TemporalOptimizer& o) {
-              return SolveIndividuallyWithTimeOptimization(problem, o, &summaries,
-                                                           initial ? &*initial : nullptr);
-            });
-        return py::make_tuple(std::move(solution), summaries);
+      "solve_individually_timed",
+      [individually_timed](const HybridProblem& problem, PyTemporalOptimizer& optimizer,
+                           py::handle initial_controls) {
+        auto result = individually_timed(problem, optimizer, initial_controls);
+        return py::make_tuple(std::move(result.first), std::move(result.second));
       },
       py::arg("problem"), py::arg("optimizer"), py::arg("initial_controls") = py::none(),
-      "The individual optimization with each phase's duration optimized: (IndividualSolution, "
-      "a TemporalSummary per phase).");
+      "The individual optimization with each phase's duration optimized (C++ "
+      "SolveIndividuallyWithTimeOptimization): (a TemporalSummary per phase, "
+      "IndividualSolution), summaries first as every solve() returns them.");
+  m.def(
+      "solve_individually_with_time_optimization",
+      [individually_timed](const HybridProblem& problem, PyTemporalOptimizer& optimizer,
+                           py::handle initial_controls) {
+        WarnDeprecated(
+            "solve_individually_with_time_optimization is deprecated: use "
+            "solve_individually_timed, which returns (summaries, solution)");
+        auto result = individually_timed(problem, optimizer, initial_controls);
+        return py::make_tuple(std::move(result.second), std::move(result.first));
+      },
+      py::arg("problem"), py::arg("optimizer"), py::arg("initial_controls") = py::none(),
+      "Deprecated (removed in the next release): solve_individually_timed with the results in "
+      "the old order, (IndividualSolution, a TemporalSummary per phase).");
 
   py::class_<CurvatureReport>(m, "CurvatureReport", "How J*(tau) curves at a point.")
       .def_readonly("hessian", &CurvatureReport::hessian)

@@ -104,7 +104,7 @@ def run_hopper(options, values):
     ind_fixed = mp.solve_individually(problem, solver)
     if not ind_fixed.is_solution_usable():
         raise RuntimeError("individual, fixed durations: " + ind_fixed.message)
-    ind, _ = mp.solve_individually_with_time_optimization(
+    _, ind = mp.solve_individually_timed(
         problem, optimizer, ind_fixed.combined.trajectory.controls())
     if not ind.is_solution_usable():
         raise RuntimeError("individual, time optimization: " + ind.message)

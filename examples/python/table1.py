@@ -47,7 +47,7 @@ def solve_rows(integrator_name, problem, descent_iterations):
     rows = {}
     individual = mp.solve_individually(problem, ilqr)
     rows["ind_fixed"] = (problem.switch_times(), individual.cost(), None)
-    individual, _ = mp.solve_individually_with_time_optimization(problem, descent)
+    _, individual = mp.solve_individually_timed(problem, descent)
     rows["ind_timeopt"] = (individual.problem.switch_times(), individual.cost(), None)
     summary, fixed = ilqr.solve(problem)
     if not summary.is_solution_usable():

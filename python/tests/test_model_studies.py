@@ -29,7 +29,7 @@ def hopper():
     assert complete_summary.is_solution_usable(), complete_summary.brief_report()
     individual = mp.solve_individually(problem, solver)
     assert individual.is_solution_usable(), individual.message
-    timed, summaries = mp.solve_individually_with_time_optimization(
+    summaries, timed = mp.solve_individually_timed(
         problem, optimizer, individual.combined.trajectory.controls())
     assert timed.is_solution_usable(), timed.message
     assert len(summaries) == 2

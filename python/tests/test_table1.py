@@ -58,7 +58,7 @@ def test_time_optimization_reaches_the_study_switch_times(problem, table1_result
     assert close(solution.solution.cost(), table1_result[row + ".J"][integrator], 1e-10)
     assert len(summary.iterations) - 1 == table1_result[row + ".outer_iterations"][integrator]
 
-    individual, summaries = mp.solve_individually_with_time_optimization(problem, optimizer)
+    summaries, individual = mp.solve_individually_timed(problem, optimizer)
     assert individual.is_solution_usable(), individual.message
     assert len(summaries) == problem.phase_count
     row = "table1.ind_timeopt" + suffix
