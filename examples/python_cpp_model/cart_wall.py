@@ -117,8 +117,7 @@ def check(program):
           + (" and the C++ program" if program else "") + ":", reference)
 
 
-def timings(program, how, repeat):
-    integrators = ["euler", "rk4", "cvodes_bdf"]
+def timings(program, how, repeat, integrators):
     rows = []
     if program:
         rows.append(("the model in C++ (cart_wall_timing)", cxx(program, integrators, how, repeat)))
@@ -148,9 +147,11 @@ def main():
     parser.add_argument("--solve", choices=("timeopt", "fixed"), default="timeopt",
                         help="what --time measures (default: the time optimization)")
     parser.add_argument("--repeat", type=int, default=3, help="solves per cell (the fastest)")
+    parser.add_argument("--integrators", default="euler,rk4,cvodes_bdf",
+                        help="what --time measures, comma-separated")
     args = parser.parse_args()
     if args.time:
-        timings(args.cxx, args.solve, args.repeat)
+        timings(args.cxx, args.solve, args.repeat, args.integrators.split(","))
     else:
         check(args.cxx)
 
