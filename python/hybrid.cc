@@ -392,8 +392,8 @@ void BindProblem(py::module_& m) {
           "(sum_j n_j, m): every phase's controls one after the other.")
       .def(
           "state_times",
-          [](const Trajectory& t, const HybridProblem& problem, std::optional<int> phase) {
-            return TrajectoryTimes(problem, t, phase, true);
+          [](const Trajectory& t, const HybridProblem& of, std::optional<int> j) {
+            return TrajectoryTimes(of, t, j, true);
           },
           py::arg("problem"), py::arg("phase") = py::none(),
           "The times of phases[phase].x on `problem` (the problem of the trajectory: its "
@@ -402,8 +402,8 @@ void BindProblem(py::module_& m) {
           "IlqrSolution.state_times(phase) needs no problem.")
       .def(
           "control_times",
-          [](const Trajectory& t, const HybridProblem& problem, std::optional<int> phase) {
-            return TrajectoryTimes(problem, t, phase, false);
+          [](const Trajectory& t, const HybridProblem& of, std::optional<int> j) {
+            return TrajectoryTimes(of, t, j, false);
           },
           py::arg("problem"), py::arg("phase") = py::none(),
           "The start times T_{j-1} + k h_j (k < n_j) of the steps of phases[phase].u, over which "
@@ -648,14 +648,14 @@ void BindIlqr(py::module_& m) {
           "solution not made by a solver.")
       .def(
           "make_policy",
-          [](const IlqrSolution& s, const PolicyOptions& options) { return s.MakePolicy(options); },
+          [](const IlqrSolution& s, const PolicyOptions& o) { return s.MakePolicy(o); },
           py::arg("options") = PolicyOptions{},
           "The locally optimal law u_opt + L_opt (x - x_opt) as a Policy of the problem solved "
           "(ValueError for a solution without one: pass the problem).")
       .def(
           "make_policy",
-          [](const IlqrSolution& s, const HybridProblem& problem, const PolicyOptions& options) {
-            return s.MakePolicy(problem, options);
+          [](const IlqrSolution& s, const HybridProblem& target, const PolicyOptions& o) {
+            return s.MakePolicy(target, o);
           },
           py::arg("problem"), py::arg("options") = PolicyOptions{},
           "The same law as a Policy of `problem` (the problem solved, or one differing only in "
