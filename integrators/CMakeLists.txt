@@ -6,6 +6,7 @@ multiphase_library(integrators
     implicit_integrators.cc
     integrator.cc
     integrator_factory.cc
+    linear_dynamics.cc
     step_equations.cc
     sundials_support.cc
   PUBLIC_LIBS
