@@ -110,14 +110,31 @@ TEST(AutoDiff, TangentsAreTheJacobiansTimesTheDirections) {
   EXPECT_LE((f_dot - expected).cwiseAbs().maxCoeff(), 1e-14 * expected.cwiseAbs().maxCoeff());
   double l = 0.0, l_plain = 0.0;
   Vector l_dot(11);
-  ASSERT_TRUE(cost.EvaluateTangents(x, u, 11, x_dot.data(), u_dot.data(), &l, l_dot.data()));
-  cost.Evaluate(x, u, &l_plain, &lx, &lu, nullptr, nullptr, nullptr);
+  Directions l_ddot(11, 11);
+  ASSERT_TRUE(
+      cost.EvaluateTangents(x, u, 11, x_dot.data(), u_dot.data(), &l, l_dot.data(), l_ddot.data()));
+  Matrix lxx, lux, luu;
+  cost.Evaluate(x, u, &l_plain, &lx, &lu, &lxx, &lux, &luu);
   EXPECT_EQ(l, l_plain);
   const Vector expected_l = x_dot.transpose() * lx + u_dot.transpose() * lu;
   EXPECT_LE((l_dot - expected_l).cwiseAbs().maxCoeff(), 1e-14 * expected_l.cwiseAbs().maxCoeff());
+  // The Hessian along the directions is Evaluate's (Gauss-Newton) Hessian projected on them.
+  Directions D(10, 11);
+  D << x_dot, u_dot;
+  Matrix H(10, 10);
+  H << lxx, lux.transpose(), lux, luu;
+  const Matrix expected_ll = D.transpose() * H * D;
+  EXPECT_LE((l_ddot - expected_ll).cwiseAbs().maxCoeff(),
+            1e-13 * expected_ll.cwiseAbs().maxCoeff());
+  // Without l_ddot, the same l and l_dot.
+  Vector l_dot_only(11);
+  ASSERT_TRUE(
+      cost.EvaluateTangents(x, u, 11, x_dot.data(), u_dot.data(), &l, l_dot_only.data(), nullptr));
+  EXPECT_EQ(l_dot_only, l_dot);
   // Other numbers of directions are left to the Jacobians.
   EXPECT_FALSE(dynamics.EvaluateTangents(x, u, 10, x_dot.data(), u_dot.data(), &f, f_dot.data()));
-  EXPECT_FALSE(cost.EvaluateTangents(x, u, 10, x_dot.data(), u_dot.data(), &l, l_dot.data()));
+  EXPECT_FALSE(
+      cost.EvaluateTangents(x, u, 10, x_dot.data(), u_dot.data(), &l, l_dot.data(), nullptr));
 }
 
 }  // namespace
