@@ -467,8 +467,10 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
     const char* converged = nullptr;
     if (small_change) {
       converged = "function tolerance reached by a full step";
-    } else if (record.gradient_norm <= options_.gradient_tolerance * scale) {
-      converged = "gradient tolerance reached (max |Qu| over the free controls)";
+    } else if (record.gradient_norm <= options_.gradient_tolerance * std::sqrt(scale)) {
+      converged =
+          "gradient tolerance reached (max |Qu| over the free controls <= "
+          "gradient_tolerance sqrt(1 + |J|))";
     } else if (record.expected_reduction < options_.expected_reduction_tolerance * scale) {
       converged = "expected reduction below tolerance";
     } else if (record.expected_reduction < noise_floor * scale &&
@@ -526,10 +528,19 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
     if (failed_trials == record.line_search_trials) {
       // Not even the smallest step could be simulated: more regularization only shortens the
       // step further, so this is the integrator's or the model's failure, not a lack of decrease.
+      // After accepted steps the current iterate is finite and the best found (e.g. at the edge
+      // of a region where the model is NaN): it is returned as NO_CONVERGENCE, with the cause.
       finish_iteration(record);
-      summary.termination = IlqrTermination::kFailure;
       summary.message = "line search: all " + std::to_string(failed_trials) +
                         " trial rollouts failed; last: " + error;
+      if (J < summary.initial_cost) {
+        summary.termination = IlqrTermination::kNoConvergence;
+        summary.failed_after_progress = true;
+        summary.message += " (after J fell from " + FormatNumber(summary.initial_cost) + " to " +
+                           FormatNumber(J) + "; the last accepted iterate is returned)";
+      } else {
+        summary.termination = IlqrTermination::kFailure;
+      }
       break;
     }
 

@@ -45,7 +45,10 @@ struct IlqrOptions {
   // that is noise that only costs line searches.
   double expected_reduction_tolerance = 1e-12;
   // Converged when the controls are first-order optimal: max |Qu| over the free controls of
-  // all steps (IlqrIteration::gradient_norm) <= gradient_tolerance * (1 + |J|); >= 0.
+  // all steps (IlqrIteration::gradient_norm) <= gradient_tolerance * sqrt(1 + |J|); >= 0.
+  // The square root: for a cost quadratic in the controls |Qu| grows like sqrt(J - J*), so a
+  // bound growing like J would pass at any far-off first guess (docs/design.md, "Stopping
+  // tests").
   double gradient_tolerance = 1e-10;
   // Regularization lambda (dimensionless, see the header): starts here (>= 0); on a failed
   // backward pass or line search it grows by a factor that itself grows by
@@ -73,13 +76,15 @@ struct IlqrOptions {
 
 enum class IlqrTermination {
   kConvergence,    // a tolerance was met
-  kNoConvergence,  // max_iterations reached, or no decrease even at max regularization (the
-                   // best trajectory found is returned)
+  kNoConvergence,  // max_iterations reached, no decrease even at max regularization, or
+                   // every trial rollout of a line search failed after J had decreased
+                   // (failed_after_progress; the message names the cause): the best
+                   // trajectory found is returned
   kFailure,        // numerical failure: the initial rollout or a linearization failed (a
                    // step, a non-finite or wrongly sized derivative, a model that threw), every
                    // trial rollout of a line search failed (the message carries the last one's
-                   // error), the expected reduction is not finite, or Quu is not positive
-                   // definite at max regularization
+                   // error) before any step was accepted, the expected reduction is not
+                   // finite, or Quu is not positive definite at max regularization
 };
 const char* ToString(IlqrTermination termination);
 
@@ -106,6 +111,10 @@ struct IlqrSummary {
   int num_failed_rollouts = 0;
   int num_linearizations = 0;
   double total_time = 0.0;  // seconds
+  // The solve ran into a numerical failure (every trial rollout of a line search failed, e.g.
+  // a model that is NaN beyond some region) after J had decreased: NO_CONVERGENCE with the
+  // last accepted iterate, not FAILURE, since that iterate is finite and the best found.
+  bool failed_after_progress = false;
 
   bool IsSolutionUsable() const { return termination != IlqrTermination::kFailure; }
   std::string BriefReport() const;

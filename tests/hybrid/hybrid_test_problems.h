@@ -65,7 +65,15 @@ inline HybridProblem PendulumSwingProblem(int steps_per_phase = 100) {
 // the linearization at u = 0 succeed, and every line-search trial fails).
 class FaultyDynamics : public Dynamics {
  public:
-  enum class Fault { kNone, kShortF, kLargeFx, kThrows, kNanAwayFromZeroControl };
+  enum class Fault {
+    kNone,
+    kShortF,
+    kLargeFx,
+    kThrows,
+    kNanAwayFromZeroControl,
+    kNanBeyondUnitPosition,  // f is NaN where x[0] > 1 (a model with a singular region)
+    kNanJacobian,            // fx(0, 1) is NaN, f and fu finite
+  };
   FaultyDynamics(std::shared_ptr<const Dynamics> inner, Fault fault)
       : inner_(std::move(inner)), fault_(fault) {}
   int state_size() const override { return inner_->state_size(); }
@@ -77,6 +85,8 @@ class FaultyDynamics : public Dynamics {
     if (fault_ == Fault::kShortF) f->resize(1);
     if (fault_ == Fault::kLargeFx && fx) fx->setZero(3, 3);
     if (fault_ == Fault::kNanAwayFromZeroControl && u.norm() > 0) f->setConstant(NAN);
+    if (fault_ == Fault::kNanBeyondUnitPosition && x[0] > 1.0) f->setConstant(NAN);
+    if (fault_ == Fault::kNanJacobian && fx) (*fx)(0, 1) = NAN;
   }
 
  private:

@@ -386,6 +386,92 @@ TEST(HybridIlqr, ReportsProgressAndIterations) {
   EXPECT_NE(summary.BriefReport().find("CONVERGENCE"), std::string::npos);
 }
 
+// ---- Stopping tests that scale alone cannot meet (issue 25). ----
+
+// One phase of x1' = x2, x2' = k x1 + u (k > 0: open-loop unstable), cost x'Qx + r u^2 and a
+// terminal x'Qf x, from x0 = (scale, 0): J grows like scale^2, |Qu| like scale.
+HybridProblem UnstableLinearProblem(double scale, int steps = 100) {
+  auto system = std::make_shared<HybridSystem>();
+  system->AddMode("unstable", std::make_shared<LinearOscillator>(LinearOscillatorModel{-4.0}));
+  HybridProblem problem;
+  problem.system = system;
+  problem.initial_state = Eigen::Vector2d(scale, 0.0);
+  Phase phase;
+  phase.running_cost = std::make_shared<QuadraticRunningCost>(
+      Matrix::Identity(2, 2), Vector::Zero(2), Matrix::Constant(1, 1, 0.1), Vector::Zero(1));
+  phase.steps = steps;
+  phase.duration = 2.0;
+  problem.phases.push_back(phase);
+  problem.terminal_cost =
+      std::make_shared<QuadraticPointCost>(10.0 * Matrix::Identity(2, 2), Vector::Zero(2));
+  return problem;
+}
+
+// Its optimum on euler, in closed form: J* = x0' P_0 x0 from the discrete Riccati recursion of
+// x+ = (I + h Ac) x + h b u with step cost h (x'Qx + r u^2).
+double UnstableLinearOptimum(double scale, int steps = 100) {
+  const double h = 2.0 / steps, r = 0.1;
+  Matrix A(2, 2), Ac(2, 2);
+  Ac << 0, 1, 4, 0;
+  A = Matrix::Identity(2, 2) + h * Ac;
+  const Vector B = h * Eigen::Vector2d(0, 1);
+  Matrix P = 10.0 * Matrix::Identity(2, 2);
+  for (int k = 0; k < steps; ++k) {
+    const double s = h * r + B.dot(P * B);
+    const Matrix BPA = B.transpose() * P * A;
+    P = h * Matrix::Identity(2, 2) + A.transpose() * P * A - BPA.transpose() * BPA / s;
+  }
+  const Vector x0 = Eigen::Vector2d(scale, 0.0);
+  return x0.dot(P * x0);
+}
+
+// The probe: at x0 = (1e10, 0) the first guess u = 0 has J ~ 1e23 and max |Qu| ~ 1e10, which
+// passed the old test |Qu| <= 1e-10 (1 + |J|) at once. The Newton step reaches the optimum.
+TEST(HybridIlqrStopping, AFarOffFirstGuessOfAnUnstableSystemIteratesToTheOptimum) {
+  auto euler = MakeIntegrator("euler");
+  HybridIlqr solver(*euler);
+  IlqrSolution solution;
+  const IlqrSummary summary = solver.Solve(UnstableLinearProblem(1e10), nullptr, &solution);
+  const double optimum = UnstableLinearOptimum(1e10);
+  EXPECT_GT(summary.initial_cost, 1e22);
+  EXPECT_EQ(summary.termination, IlqrTermination::kConvergence) << summary.BriefReport();
+  EXPECT_GE(summary.iterations.size(), 2u) << summary.BriefReport();
+  EXPECT_NEAR(solution.cost(), optimum, 1e-9 * optimum) << summary.BriefReport();
+  EXPECT_LT(summary.final_cost, 1e-2 * summary.initial_cost);
+}
+
+// Whatever the scale of the start, a CONVERGENCE is never reported while the model still
+// expects to lower J by a sizeable fraction of 1 + |J|, and J is then the optimum.
+TEST(HybridIlqrStopping, NoConvergenceWhileTheExpectedDecreaseIsALargeFractionOfJ) {
+  for (const std::string name : {"euler", "rk4"}) {
+    auto integrator = MakeIntegrator(name);
+    HybridIlqr solver(*integrator);
+    for (const double scale : {1.0, 1e3, 1e6, 1e10, 1e50}) {
+      IlqrSolution solution;
+      const IlqrSummary s = solver.Solve(UnstableLinearProblem(scale), nullptr, &solution);
+      ASSERT_FALSE(s.iterations.empty());
+      const IlqrIteration& last = s.iterations.back();
+      if (s.termination == IlqrTermination::kConvergence) {
+        EXPECT_LE(last.expected_reduction, 1e-6 * (1.0 + std::abs(last.cost)))
+            << name << " at scale " << scale << ": " << s.BriefReport();
+      }
+      EXPECT_EQ(s.termination, IlqrTermination::kConvergence) << name << ": " << s.BriefReport();
+      if (name == "euler") {
+        const double optimum = UnstableLinearOptimum(scale);
+        EXPECT_NEAR(solution.cost(), optimum, 1e-8 * optimum) << scale << ": " << s.BriefReport();
+      }
+    }
+    for (const HybridProblem& problem :
+         {MakeLinearSwitchingProblem(), testing::PendulumSwingProblem()}) {
+      IlqrSolution solution;
+      const IlqrSummary s = solver.Solve(problem, nullptr, &solution);
+      ASSERT_EQ(s.termination, IlqrTermination::kConvergence) << name << ": " << s.BriefReport();
+      EXPECT_LE(s.iterations.back().expected_reduction, 1e-6 * (1.0 + std::abs(s.final_cost)))
+          << name << ": " << s.BriefReport();
+    }
+  }
+}
+
 // ---- Failure paths: a failure is a FAILURE with its cause, never a usable result. ----
 
 using testing::Contains;
@@ -411,6 +497,33 @@ TEST(HybridIlqrFailures, EveryTrialFailingIsAFailureWithTheLastRolloutsMessage) 
                        "step 0: euler: non-finite result"));
   EXPECT_EQ(s.iterations.size(), 1u);
   EXPECT_EQ(s.num_failed_rollouts, 14);
+}
+
+// A model that is NaN beyond x1 = 1 while the via point pulls x1 to 2: the iterates approach
+// the edge of that region, where every trial rollout fails. The finite iterate reached there,
+// far below the first J, is returned as NO_CONVERGENCE with the cause, not as a FAILURE.
+TEST(HybridIlqrFailures, AFailureAfterProgressKeepsTheLastAcceptedIterate) {
+  auto euler = MakeIntegrator("euler");
+  HybridIlqr solver(*euler);
+  IlqrSolution solution;
+  const HybridProblem problem = WithFaultyDynamics(MakeLinearSwitchingProblem(), 0,
+                                                   FaultyDynamics::Fault::kNanBeyondUnitPosition);
+  const IlqrSummary s = solver.Solve(problem, nullptr, &solution);
+  EXPECT_EQ(s.termination, IlqrTermination::kNoConvergence) << s.BriefReport();
+  EXPECT_TRUE(s.failed_after_progress) << s.BriefReport();
+  EXPECT_TRUE(s.IsSolutionUsable());
+  EXPECT_TRUE(Contains(s.message, "trial rollouts failed; last: phase 0 step"));
+  EXPECT_TRUE(Contains(s.message, "after J fell from"));
+  EXPECT_LT(s.final_cost, 0.5 * s.initial_cost) << s.BriefReport();
+  EXPECT_EQ(solution.cost(), s.final_cost);
+  // The returned iterate is the accepted one: finite, inside the region, its cost its own.
+  TrajectoryEvaluator evaluator(*euler, 1);
+  Trajectory replay;
+  std::string error;
+  ASSERT_TRUE(evaluator.Rollout(problem, solution.trajectory.controls(), &replay, &error)) << error;
+  EXPECT_EQ(replay.cost.total(), s.final_cost);
+  const std::vector<Vector>& x = solution.trajectory.phases[0].x;  // the last is phase 1's
+  for (size_t k = 0; k + 1 < x.size(); ++k) EXPECT_LE(x[k][0], 1.0) << k;
 }
 
 // A point cost whose gradient is finite but so large that the expected reduction overflows.
