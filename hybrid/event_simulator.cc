@@ -57,7 +57,9 @@ Eigen::Map<Vector> View(N_Vector v) {
 // What the CVODES callbacks see. Exceptions must not cross the C library: a callback catches
 // them and returns -1 (unrecoverable). std::invalid_argument (bad input, e.g. a disturbance term
 // of the wrong size) is rethrown after CVode returns; any other message is kept for the result.
-// A non-finite right-hand side returns 1, so that CVODES retries with a smaller step.
+// A non-finite right-hand side is unrecoverable too (-1), with the evaluation named, and the
+// first failure sticks for the rest of the segment (Rhs): retried with ever smaller steps the
+// run only crept up to CV_TOO_MUCH_WORK (26,000 steps), the NaN unnamed.
 struct CallbackData {
   const Dynamics* dynamics = nullptr;
   const DisturbanceTerm* disturbance = nullptr;
@@ -87,6 +89,10 @@ int Guarded(void* user_data, Body body) {
 
 int Rhs(realtype t, N_Vector y, N_Vector ydot, void* user_data) {
   return Guarded(user_data, [&](CallbackData& d) {
+    // Once the model has failed in this segment, so does every later call: CVODES, given a
+    // failure at a trial state, would otherwise retry from states where the model still works
+    // and creep up to the singular region until CV_TOO_MUCH_WORK (measured: 26,000 steps).
+    if (!d.error.empty()) return -1;
     d.x = View(y);
     d.dynamics->Evaluate(d.x, d.u, &d.f, nullptr, nullptr);
     CheckDynamicsOutput(*d.dynamics, &d.f, nullptr, nullptr);
@@ -103,7 +109,11 @@ int Rhs(realtype t, N_Vector y, N_Vector ydot, void* user_data) {
       d.f += term;
     }
     View(ydot) = d.f;
-    return d.f.allFinite() ? 0 : 1;
+    if (d.f.allFinite()) return 0;
+    d.error = d.system->ModeLabel(d.mode) + ": non-finite right-hand side " + FormatVector(d.f) +
+              " at t = " + FormatNumber(t) + ", x = " + FormatVector(d.x) +
+              ", u = " + FormatVector(d.u);
+    return -1;
   });
 }
 

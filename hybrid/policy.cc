@@ -46,6 +46,15 @@ Policy::Policy(const HybridProblem& problem, const Trajectory& reference,
     CheckSize(label + " controls", pt.u.size(), phase.steps);
     CheckSize(label + " states", pt.x.size(), phase.steps + 1);
     CheckSize(label + " gains", gains[j].size(), phase.steps);
+    // Equal step counts are not enough: at other durations the same controls run on another
+    // schedule (a time-optimized solution played on the input problem ends far off).
+    if (pt.duration != 0.0 &&
+        std::abs(pt.duration - phase.duration) > kDurationTolerance * phase.duration) {
+      throw std::invalid_argument(
+          label + ": the problem's duration " + FormatNumber(phase.duration) +
+          " differs from the reference trajectory's " + FormatNumber(pt.duration) +
+          " (build the policy from the problem that was solved, e.g. TemporalSolution::problem)");
+    }
     for (int k = 0; k < phase.steps; ++k) {
       const std::string at = label + " step " + std::to_string(k);
       CheckSize(at + " control", pt.u[k].size(), m);

@@ -55,10 +55,13 @@ class Policy {
   Policy() = default;
   // The policy of `reference` (a trajectory of `problem`: n_j + 1 states and n_j controls per
   // phase) with gains[j][k] (m_j x n_j). Throws std::invalid_argument on an invalid problem,
-  // sizes that do not match it, non-finite entries, invalid options or an ignored state out of
-  // range.
+  // sizes that do not match it, a phase whose duration differs from the one the reference was
+  // rolled out with (PhaseTrajectory::duration, when recorded) by more than
+  // kDurationTolerance relative, non-finite entries, invalid options or an ignored state out
+  // of range.
   Policy(const HybridProblem& problem, const Trajectory& reference,
          std::vector<std::vector<Matrix>> gains, const PolicyOptions& options = {});
+  static constexpr double kDurationTolerance = 1e-12;
 
   // u at step `step` (in [0, n_j)) of phase `phase`, as in a time-based rollout.
   Vector ControlAtStep(int phase, int step, const Vector& x) const;

@@ -64,7 +64,11 @@ void HybridProblem::Validate() const {
       throw std::invalid_argument(label + " duration = " + FormatNumber(p.duration) +
                                   ": durations must be > 0");
     }
-    CheckFinite(label + " time_cost_weight", p.time_cost_weight);
+    // A negative weight rewards time: J is then unbounded below in the durations.
+    if (!(p.time_cost_weight >= 0.0) || !std::isfinite(p.time_cost_weight)) {
+      throw std::invalid_argument(label + " time_cost_weight = " +
+                                  FormatNumber(p.time_cost_weight) + ": must be >= 0 and finite");
+    }
     if (p.running_cost) {
       CheckSize(label + " running cost state size", p.running_cost->state_size(), n);
       CheckSize(label + " running cost control size", p.running_cost->control_size(), m);

@@ -28,7 +28,7 @@ struct Phase {
   std::shared_ptr<const RunningCost> running_cost;  // Null: no running cost.
   int steps = 0;                                    // n_j > 0.
   double duration = 0.0;                            // tau_j > 0.
-  double time_cost_weight = 0.0;                    // w_j: adds w_j tau_j to J.
+  double time_cost_weight = 0.0;                    // w_j >= 0: adds w_j tau_j to J.
   Vector control_lower, control_upper;              // Empty: unbounded. Entries may be -/+inf.
   Vector nominal_control;                           // First guess; empty: zero (clamped).
 
@@ -54,8 +54,8 @@ struct HybridProblem {
   // (HybridSystem::Validate), no phases, a mode index out of range, a number of switches other
   // than phases - 1, a switch whose transition does not lead from its phase's mode to the next
   // phase's, state or control sizes that do not chain (x0, costs, bounds, nominal controls),
-  // steps <= 0, durations <= 0 or non-finite, a lower bound above its upper bound, a NaN
-  // anywhere.
+  // steps <= 0, durations <= 0 or non-finite, a time_cost_weight < 0, a lower bound above its
+  // upper bound, a NaN anywhere.
   void Validate() const;
 
   // The system's parts each phase and switch uses (indices are not checked: Validate first).

@@ -144,6 +144,7 @@ bool TrajectoryEvaluator::RolloutImpl(const HybridProblem& problem, const Contro
     pt.u.resize(phase.steps);
     pt.step_cost.resize(phase.steps);
     pt.x[0] = x;
+    pt.duration = phase.duration;
     for (int k = 0; k < phase.steps; ++k) {
       control(j, k, pt.x[k], &pt.u[k]);
       ClampInPlace(phase, &pt.u[k]);

@@ -28,6 +28,9 @@ struct PhaseTrajectory {
   std::vector<Vector> x;          // n_j + 1 states
   std::vector<Vector> u;          // n_j controls
   std::vector<double> step_cost;  // c_k, the running cost of each step
+  // tau_j of the rollout that wrote it (0: not recorded, e.g. built by hand): a Policy built
+  // on a problem with other durations would play these controls on another schedule.
+  double duration = 0.0;
 };
 
 struct Trajectory {

@@ -393,7 +393,9 @@ void BindProblem(py::module_& m) {
             return Vector(Eigen::Map<const Vector>(p.step_cost.data(),
                                                    static_cast<Eigen::Index>(p.step_cost.size())));
           },
-          "(n_j,): the running cost of each step.");
+          "(n_j,): the running cost of each step.")
+      .def_readonly("duration", &PhaseTrajectory::duration,
+                    "tau_j of the rollout that wrote it (0: not recorded).");
   py::class_<Trajectory>(m, "Trajectory", "Per phase: states, controls, step costs; the cost.")
       .def_readonly("phases", &Trajectory::phases)
       .def_readonly("cost", &Trajectory::cost)
@@ -598,6 +600,7 @@ void BindIlqr(py::module_& m) {
       .def_readonly("num_failed_rollouts", &IlqrSummary::num_failed_rollouts)
       .def_readonly("num_linearizations", &IlqrSummary::num_linearizations)
       .def_readonly("total_time", &IlqrSummary::total_time)
+      .def_readonly("failed_after_progress", &IlqrSummary::failed_after_progress)
       .def("is_solution_usable", &IlqrSummary::IsSolutionUsable)
       .def("brief_report", &IlqrSummary::BriefReport)
       .def("__repr__",

@@ -301,6 +301,43 @@ TEST(EventSimulator, NumericalFailureIsRecordedNotThrown) {
   EXPECT_NEAR(s.final_time, 1.0, 1e-12);
 }
 
+// y' = NaN below y = 0.5 (a model with a singular region), or a throw there.
+class SingularBelowHalf : public Dynamics {
+ public:
+  explicit SingularBelowHalf(bool throws) : throws_(throws) {}
+  int state_size() const override { return 2; }
+  int control_size() const override { return 1; }
+  void Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, Vector* f, Matrix* fx,
+                Matrix* fu) const override {
+    inner_.Evaluate(x, u, f, fx, fu);
+    if (x[0] >= 0.5) return;
+    if (throws_) throw std::runtime_error("model undefined below 0.5");
+    (*f)[1] = std::numeric_limits<double>::quiet_NaN();
+  }
+
+ private:
+  PointMass inner_{PointMassModel{}};
+  bool throws_;
+};
+
+// The first non-finite evaluation (or the model's exception) ends the run at once, named,
+// instead of CVODES shrinking its step against it until CV_TOO_MUCH_WORK.
+TEST(EventSimulator, AModelFailureIsNamedAtOnce) {
+  for (const bool throws : {false, true}) {
+    std::vector<Mode> modes = {{"singular", std::make_shared<SingularBelowHalf>(throws)}};
+    const EventSimulator simulator(SystemOf(modes, {}), TightOptions());
+    const SimulationResult r = simulator.Simulate(0, State(1.0, 0.0), ZeroLaw());
+    EXPECT_EQ(r.termination, SimulationTermination::kNumericalFailure) << r.BriefReport();
+    EXPECT_EQ(r.message.find("CV_TOO_MUCH_WORK"), std::string::npos) << r.message;
+    EXPECT_NE(r.message.find(throws ? "model undefined below 0.5"
+                                    : "mode 0 (singular): non-finite right-hand side ["),
+              std::string::npos)
+        << r.message;
+    EXPECT_LT(r.internal_steps, 1000) << r.BriefReport();
+    EXPECT_NEAR(r.final_time, std::sqrt(2 * 0.5 / kGravity), 0.05) << r.BriefReport();
+  }
+}
+
 void ExpectInvalidOption(const std::string& option, const EventSimulatorOptions& options) {
   std::string error;
   EXPECT_FALSE(options.IsValid(&error)) << option;

@@ -189,5 +189,30 @@ TEST(Policy, AnIlqrSolutionsPolicyReplaysItsTrajectory) {
   EXPECT_THROW(evaluator.Rollout(other, policy, &replay, &error), std::invalid_argument);
 }
 
+// The same step counts at other durations (the input problem of a time optimization instead
+// of the solved one) would play the controls on another schedule: the policy is refused,
+// naming the phase and both durations.
+TEST(Policy, AProblemWithOtherDurationsThanTheSolutionsIsRefused) {
+  const HybridProblem problem = testing::PendulumSwingProblem(40);
+  auto rk4 = MakeIntegrator("rk4");
+  HybridIlqr solver(*rk4);
+  IlqrSolution solution;
+  ASSERT_TRUE(solver.Solve(problem, nullptr, &solution).IsSolutionUsable());
+  EXPECT_EQ(solution.trajectory.phases[1].duration, 1.0);
+  HybridProblem other = problem;
+  other.phases[1].duration = 1.25;
+  try {
+    solution.MakePolicy(other);
+    FAIL() << "a policy at other durations was built";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(),
+                 "policy phase 1: the problem's duration 1.25 differs from the reference "
+                 "trajectory's 1 (build the policy from the problem that was solved, e.g. "
+                 "TemporalSolution::problem)");
+  }
+  EXPECT_THROW(Policy(other, solution.trajectory, solution.gains), std::invalid_argument);
+  EXPECT_NO_THROW(solution.MakePolicy(problem));
+}
+
 }  // namespace
 }  // namespace multiphase

@@ -49,6 +49,9 @@ TEST(HybridProblem, RejectsEachKindOfBadInput) {
   EditSystem(&p).modes[1].dynamics = nullptr;
   ExpectInvalid(p, "mode 1 (mode 2) has no dynamics");
   p = good;
+  p.phases[1].time_cost_weight = -1.0;  // J would be unbounded below in tau_1
+  ExpectInvalid(p, "phase 1 (mode 2) time_cost_weight = -1: must be >= 0 and finite");
+  p = good;
   p.phases[1].mode = 3;
   ExpectInvalid(p, "phase 1 (mode 2) mode = 3: expected in [0, 2]");
   p = good;
@@ -128,7 +131,7 @@ TEST(HybridProblem, RejectsEachKindOfBadInput) {
   ExpectInvalid(p, "phase 2 (mode 3) running cost control size has size 2: expected 1");
   p = good;
   p.phases[0].time_cost_weight = std::nan("");
-  ExpectInvalid(p, "phase 0 (mode 1) time_cost_weight = nan: must be finite");
+  ExpectInvalid(p, "phase 0 (mode 1) time_cost_weight = nan: must be >= 0 and finite");
 }
 
 TEST(HybridProblem, SetDurationsChecksItsInput) {
