@@ -99,10 +99,46 @@ Vector ProjectOntoFeasibleDurations(FinalTime final_time, const Vector& lower_in
   return lower + (w.array() - theta).cwiseMax(0.0).matrix();
 }
 
-Vector ProjectedGradient(FinalTime final_time, const Vector& lower, const Vector& upper,
+Vector ProjectedGradient(FinalTime final_time, const Vector& lower_in, const Vector& upper_in,
                          const Vector& tau, const Vector& g) {
-  CheckSize("duration gradient", g.size(), tau.size());
-  return tau - ProjectOntoFeasibleDurations(final_time, lower, upper, tau.sum(), tau - g);
+  const Eigen::Index n = tau.size();
+  CheckSize("duration gradient", g.size(), n);
+  const Vector lower = lower_in.size() ? lower_in : Vector::Zero(n);
+  const Vector upper =
+      upper_in.size() ? upper_in : Vector::Constant(n, std::numeric_limits<double>::infinity());
+  CheckSize("lower durations", lower.size(), n);
+  CheckSize("upper durations", upper.size(), n);
+  const auto near = [&](Eigen::Index j) {
+    return DurationParametrization::kOnBoundTolerance * (1.0 + std::abs(tau[j]));
+  };
+  Vector projected = g;
+  if (final_time == FinalTime::kFree) {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if ((tau[j] <= lower[j] + near(j) && g[j] > 0) || (tau[j] >= upper[j] - near(j) && g[j] < 0))
+        projected[j] = 0.0;
+    }
+    return projected;
+  }
+  // On sum(dtau) = 0: g minus its mean over the phases not held on their lower bound. Holding a
+  // phase (its g_j above the mean: descent would shorten it) lowers the mean, which may hold
+  // more; this ends after at most n rounds (the projection onto the tangent cone).
+  std::vector<bool> held(n, false);
+  double mean = 0.0;
+  for (bool changed = true; changed;) {
+    changed = false;
+    double sum = 0.0;
+    int count = 0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (!held[j]) sum += g[j], ++count;
+    }
+    if (count == 0) break;
+    mean = sum / count;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (!held[j] && tau[j] <= lower[j] + near(j) && g[j] > mean) held[j] = changed = true;
+    }
+  }
+  for (Eigen::Index j = 0; j < n; ++j) projected[j] = held[j] ? 0.0 : g[j] - mean;
+  return projected;
 }
 
 Vector DurationParametrization::ProjectedGradient(const Vector& tau, const Vector& g) const {

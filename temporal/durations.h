@@ -38,10 +38,13 @@ class DurationParametrization {
   const Vector& lower() const { return lower_; }
   const Vector& upper() const { return upper_; }
 
-  // The projected gradient of L-BFGS-B (Byrd, Lu, Nocedal & Zhu 1995), tau - P(tau - g) with P
-  // the projection onto the feasible durations (the box [lower, upper]; for a fixed final time
-  // also sum(tau) = T_f): zero exactly at a first-order optimum, on a bound or inside. Inside
-  // and with a free final time it is g itself; with a fixed one, g minus its mean.
+  // The projected gradient, in the gradient's own units (J per second): g with the components
+  // that push into a bound the duration sits on removed (set to 0), and for a fixed final time
+  // projected onto sum(dtau) = 0 over the other phases (g_j minus their mean; a phase on its
+  // lower bound whose g_j exceeds that mean is removed). Zero exactly at a first-order optimum,
+  // on a bound or inside; inside and with a free final time it is g itself. "On a bound" is
+  // within kOnBoundTolerance (1 + tau_j). (Not L-BFGS-B's tau - P(tau - g): that is a step in
+  // seconds, at most the distance to the bound, whatever the size of g.)
   Vector ProjectedGradient(const Vector& durations, const Vector& gradient) const;
   // Whether duration j sits on one of its bounds (within kOnBoundTolerance (1 + tau_j)) with
   // the gradient pushing into it: such a duration stays put in a Newton step. Always false

@@ -52,6 +52,9 @@ struct OuterState {
   // integrator whose gradient error floor is above that, below the floor: the gradient is then
   // zero to the accuracy the integrator gives it. Returns why, or "" if not converged.
   std::string Convergence(const TemporalSolution& at) const {
+    // An inner solve stopped by a numerical failure holds controls short of optimal: its J and
+    // gradient are not J*(tau)'s, so no test passes there (the solve ends NO_CONVERGENCE).
+    if (at.inner_summary.failed_after_progress) return "";
     const double scale = 1.0 + std::abs(at.solution.cost());
     const double g = Stationarity(at);
     if (g <= gradient_tolerance * scale) return "gradient tolerance reached";
@@ -496,6 +499,20 @@ void SolveLbfgs(const TemporalOptions& options, OuterState* state, TemporalSolut
   }
 }
 
+// What a solve that did not converge adds to its message: the inner failures that stopped it
+// (the last accepted iterate is returned, as the iLQR returns its own after a failure).
+void NameInnerFailures(const TemporalSolution& solution, TemporalSummary* summary) {
+  if (summary->termination != TemporalTermination::kNoConvergence) return;
+  if (solution.inner_summary.failed_after_progress) {
+    summary->message += "; the inner solve at the final durations stopped on a failure: " +
+                        solution.inner_summary.message;
+  } else if (summary->num_failed_inner_solves > 0 &&
+             summary->message.rfind("max_iterations reached", 0) != 0) {
+    summary->message += "; " + std::to_string(summary->num_failed_inner_solves) +
+                        " inner solves failed, the last: " + summary->last_inner_failure;
+  }
+}
+
 void SolveGradientDescent(const TemporalOptions& options, OuterState* state,
                           TemporalSolution* solution) {
   TemporalSummary& summary = *state->summary;
@@ -542,7 +559,8 @@ void SolveGradientDescent(const TemporalOptions& options, OuterState* state,
     }
     state->current = at;
     state->Record(at, options.log_to_stderr);
-    if (J - at.solution.cost() < options.function_tolerance * std::abs(J)) {
+    if (J - at.solution.cost() < options.function_tolerance * std::abs(J) &&
+        !at.inner_summary.failed_after_progress) {
       summary.termination = TemporalTermination::kConvergence;
       summary.message = "function tolerance reached";
       break;
@@ -713,6 +731,7 @@ TemporalSummary TemporalOptimizer::Solve(const HybridProblem& problem,
     SolveGradientDescent(options_, &state, solution);
   }
   if (!summary.iterations.empty()) {
+    NameInnerFailures(*solution, &summary);
     summary.initial_cost = summary.iterations.front().cost;
     summary.final_cost = solution->solution.cost();
     summary.final_durations = solution->problem.durations();

@@ -38,8 +38,10 @@ struct TemporalOptions {
   // Converged when max_j |dJ/dtau_j| <= gradient_tolerance * (1 + |J|) (the scale of every
   // test here and in the iLQR: a J* near 0, e.g. a flight phase that only has to land, would
   // otherwise ask for a gradient far below its error floor), with dJ/dtau the projected
-  // gradient (DurationParametrization::ProjectedGradient: on sum(dtau) = 0 for a fixed final
-  // time, and zero into an active duration bound); >= 0. kLbfgs also converges when its Newton
+  // gradient (DurationParametrization::ProjectedGradient: the gradient itself, in J per
+  // second, on sum(dtau) = 0 for a fixed final time, with the components pushing into a bound
+  // the duration sits on removed), and never at a point whose inner solve stopped on a
+  // failure (IlqrSummary::failed_after_progress); >= 0. kLbfgs also converges when its Newton
   // endgame finds J* at a minimum to the accuracy J* is known (see CostAccuracy). The gradient
   // has an error floor (tests/temporal/gradient_accuracy_test.cc, relative to 1 + |J|, at the
   // inner tolerances the outer loop asks for near its end): below 3e-7 on euler and rk4; on
@@ -80,6 +82,9 @@ struct TemporalOptions {
   bool IsValid(std::string* error) const;
 };
 
+// kFailure only when no inner solve succeeded at the start; a solve that made progress and
+// then ran into failing inner solves ends kNoConvergence with its last accepted iterate and
+// the failures named, as the iLQR does (IlqrSummary::failed_after_progress).
 enum class TemporalTermination { kConvergence, kNoConvergence, kFailure };
 const char* ToString(TemporalTermination termination);
 
@@ -87,7 +92,7 @@ struct TemporalIteration {
   int iteration = 0;
   Vector durations;            // tau after the iteration
   double cost = 0.0;           // J*(tau)
-  double gradient_norm = 0.0;  // max |dJ/dtau| (projected for a fixed final time)
+  double gradient_norm = 0.0;  // max |projected dJ/dtau| (ProjectedGradient, J per second)
   int inner_solves = 0;        // iLQR solves in this iteration (line-search trials included)
   int inner_iterations = 0;    // their iLQR iterations
   double time = 0.0;           // seconds since the start

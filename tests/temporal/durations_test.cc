@@ -106,5 +106,26 @@ TEST(DurationParametrization, ProjectedGradientIsZeroOnlyAtFirstOrderOptima) {
   EXPECT_NEAR(p[2], -0.1, 1e-12);
 }
 
+// The projected gradient is the gradient, in its own units, not the step to a bound: half a
+// second from its lower bound, a gradient of 1e8 pushing into it stays 1e8 (L-BFGS-B's
+// tau - P(tau - g) would be 0.5), and only on the bound does it vanish.
+TEST(DurationParametrization, ProjectedGradientKeepsItsSizeAwayFromTheBound) {
+  const Vector g = Vector::Constant(1, 1e8);
+  const DurationParametrization bounded(FinalTime::kFree, Vector::Constant(1, 1.0),
+                                        Vector::Constant(1, 0.5));
+  EXPECT_EQ(bounded.ProjectedGradient(Vector::Constant(1, 1.0), g)[0], 1e8);
+  EXPECT_EQ(bounded.ProjectedGradient(Vector::Constant(1, 0.5 + 1e-6), g)[0], 1e8);
+  EXPECT_EQ(bounded.ProjectedGradient(Vector::Constant(1, 0.5 + 1e-9), g)[0], 0.0);
+  // Fixed final time, weights (1e6, 0) at (1, 1): the difference on sum(dtau) = 0, until the
+  // first phase reaches its bound.
+  const DurationParametrization fixed(FinalTime::kFixed, Eigen::Vector2d(1.0, 1.0),
+                                      Eigen::Vector2d(0.2, 0.2));
+  const Vector weights = Eigen::Vector2d(1e6, 0.0);
+  EXPECT_TRUE(testing::MatricesClose(fixed.ProjectedGradient(Eigen::Vector2d(1.0, 1.0), weights),
+                                     Eigen::Vector2d(5e5, -5e5), 1e-15));
+  EXPECT_TRUE(testing::MatricesClose(fixed.ProjectedGradient(Eigen::Vector2d(0.2, 1.8), weights),
+                                     Vector::Zero(2), 1e-15));
+}
+
 }  // namespace
 }  // namespace multiphase

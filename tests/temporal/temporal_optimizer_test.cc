@@ -228,6 +228,126 @@ TEST(TemporalOptimizer, NamesAPhaseWhoseDurationCollapses) {
       << summary.message;
 }
 
+// ---- Stopping tests that scale alone cannot meet (issue 25). ----
+
+// Phases of x1' = x2, x2' = -x1 + u (one mode, an identity switch between phases), running
+// cost 0.1 u^2, terminal 100 |x - (1, 0)|^2, 50 steps and 1 s each, time weights as given.
+HybridProblem OscillatorProblem(const std::vector<double>& time_weights) {
+  auto system = std::make_shared<HybridSystem>();
+  system->AddMode("oscillator", std::make_shared<LinearOscillator>(LinearOscillatorModel{1.0}));
+  Transition same;
+  same.from_mode = same.to_mode = 0;
+  if (time_weights.size() > 1) system->AddTransition(same);
+  HybridProblem problem;
+  problem.system = system;
+  problem.initial_state = Vector::Zero(2);
+  for (const double w : time_weights) {
+    Phase phase;
+    phase.running_cost = std::make_shared<QuadraticRunningCost>(
+        Matrix::Zero(2, 2), Vector::Zero(2), Matrix::Constant(1, 1, 0.1), Vector::Zero(1));
+    phase.steps = 50;
+    phase.duration = 1.0;
+    phase.time_cost_weight = w;
+    problem.phases.push_back(phase);
+  }
+  problem.switches.resize(time_weights.size() - 1);
+  problem.terminal_cost = std::make_shared<QuadraticPointCost>(100.0 * Matrix::Identity(2, 2),
+                                                               Eigen::Vector2d(1.0, 0.0));
+  return problem;
+}
+
+// J* at given durations: the inner problem is linear-quadratic on euler, solved with every
+// tolerance at 0 (it ends on max_iterations, at the optimum to rounding).
+double OptimalCostAt(HybridProblem problem, const Vector& durations) {
+  problem.set_durations(durations);
+  auto euler = MakeIntegrator("euler");
+  IlqrOptions exact;
+  exact.function_tolerance = exact.expected_reduction_tolerance = exact.gradient_tolerance = 0.0;
+  exact.max_iterations = 10;
+  HybridIlqr solver(*euler, exact);
+  IlqrSolution solution;
+  solver.Solve(problem, nullptr, &solution);
+  return solution.cost();
+}
+
+// The probe: a time weight of 1e8 makes dJ/dtau ~ 1e8, and the optimum is the duration's lower
+// bound. The old measure, tau - P(tau - g), was the 0.5 s left to the bound and passed
+// 1e-6 (1 + |J|) at the first point; the projected gradient is 1e8 there.
+TEST(TemporalOptimizerStopping, AHeavyTimeWeightDrivesTheDurationToItsBound) {
+  auto euler = MakeIntegrator("euler");
+  TemporalOptions options;
+  options.lower_durations = Vector::Constant(1, 0.5);
+  TemporalOptimizer optimizer(*euler, options);
+  TemporalSolution solution;
+  const HybridProblem problem = OscillatorProblem({1e8});
+  const TemporalSummary summary = optimizer.Solve(problem, nullptr, &solution);
+  ASSERT_FALSE(summary.iterations.empty());
+  EXPECT_NEAR(summary.iterations.front().gradient_norm, 1e8, 1e6);  // the real gradient
+  EXPECT_EQ(summary.termination, TemporalTermination::kConvergence) << summary.BriefReport();
+  EXPECT_GT(summary.iterations.size(), 1u) << summary.BriefReport();
+  EXPECT_NEAR(solution.problem.durations()[0], 0.5, 1e-7) << summary.BriefReport();
+  const double optimum = OptimalCostAt(problem, Vector::Constant(1, 0.5));
+  EXPECT_NEAR(summary.final_cost, optimum, 1e-7 * optimum) << summary.BriefReport();
+  EXPECT_LE(summary.final_gradient_norm, 1e-6 * (1.0 + summary.final_cost));
+}
+
+// The probe: a fixed final time of 2 s with time weights (1e6, 0). The first phase shrinks to
+// its lower bound and the second takes the rest; the old measure passed at (1, 1).
+TEST(TemporalOptimizerStopping, AFixedFinalTimeMovesTheTimeToTheCheapPhase) {
+  auto euler = MakeIntegrator("euler");
+  TemporalOptions options;
+  options.final_time = FinalTime::kFixed;
+  options.lower_durations = Eigen::Vector2d(0.2, 0.2);
+  TemporalOptimizer optimizer(*euler, options);
+  TemporalSolution solution;
+  const HybridProblem problem = OscillatorProblem({1e6, 0.0});
+  const TemporalSummary summary = optimizer.Solve(problem, nullptr, &solution);
+  ASSERT_FALSE(summary.iterations.empty());
+  EXPECT_GT(summary.iterations.front().gradient_norm, 1e5);  // (g0 - g1) / 2 ~ 5e5
+  EXPECT_EQ(summary.termination, TemporalTermination::kConvergence) << summary.BriefReport();
+  const Vector tau = solution.problem.durations();
+  EXPECT_NEAR(tau[0], 0.2, 1e-7) << summary.BriefReport();
+  EXPECT_NEAR(tau.sum(), 2.0, 1e-12);
+  const double optimum = OptimalCostAt(problem, Eigen::Vector2d(0.2, 1.8));
+  EXPECT_NEAR(summary.final_cost, optimum, 2e-7 * optimum) << summary.BriefReport();
+}
+
+TEST(TemporalOptimizerStopping, ANegativeTimeWeightIsRejectedNamingThePhase) {
+  auto euler = MakeIntegrator("euler");
+  TemporalOptimizer optimizer(*euler);
+  TemporalSolution solution;
+  HybridProblem problem = OscillatorProblem({0.0, -1.0});
+  try {
+    optimizer.Solve(problem, nullptr, &solution);
+    FAIL() << "a negative time weight was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("phase 1 time_cost_weight = -1: must be >= 0"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// The iLQR's decision for a failure after progress (IlqrSummary::failed_after_progress), in
+// the outer loop: never CONVERGENCE at such a point, and not FAILURE either: NO_CONVERGENCE
+// with the best point found and the inner solve's cause.
+TEST(TemporalOptimizerStopping, InnerFailuresAfterProgressEndInNoConvergenceNamingThem) {
+  auto euler = MakeIntegrator("euler");
+  TemporalOptions options;
+  options.max_iterations = 3;
+  TemporalOptimizer optimizer(*euler, options);
+  TemporalSolution solution;
+  const HybridProblem problem = testing::WithFaultyDynamics(
+      MakeLinearSwitchingProblem(), 0, testing::FaultyDynamics::Fault::kNanBeyondUnitPosition);
+  const TemporalSummary summary = optimizer.Solve(problem, nullptr, &solution);
+  EXPECT_EQ(summary.termination, TemporalTermination::kNoConvergence) << summary.BriefReport();
+  EXPECT_TRUE(summary.IsSolutionUsable());
+  EXPECT_TRUE(solution.inner_summary.failed_after_progress) << summary.BriefReport();
+  EXPECT_NE(summary.message.find("the inner solve at the final durations stopped on a failure"),
+            std::string::npos)
+      << summary.message;
+  EXPECT_NE(summary.message.find("trial rollouts failed"), std::string::npos) << summary.message;
+}
+
 TEST(TemporalOptimizer, RejectsInvalidOptions) {
   auto euler = MakeIntegrator("euler");
   TemporalOptions options;
