@@ -167,7 +167,12 @@ void KeepErrorMessage(int, const char* module, const char* function, char* messa
                                                message);
 }
 
-void RecordStats(void* mem, bool sensitivities, CvodesIntegrator::Stats* stats) {
+// Reads CVODES's counters; call it after the step's failure message is kept, since a getter
+// that fails reports through the error handler too. linear_solver: false for Adams, whose
+// fixed-point corrector has none (CVodeGetNumJacEvals would fail, and format a message, on
+// every step).
+void RecordStats(void* mem, bool sensitivities, bool linear_solver,
+                 CvodesIntegrator::Stats* stats) {
   *stats = CvodesIntegrator::Stats();
   CVodeGetNumSteps(mem, &stats->steps);
   CVodeGetNumRhsEvals(mem, &stats->rhs_evals);
@@ -175,8 +180,10 @@ void RecordStats(void* mem, bool sensitivities, CvodesIntegrator::Stats* stats) 
     CVodeGetSensNumRhsEvals(mem, &stats->sensitivity_rhs_evals);
     CVodeGetSensNumNonlinSolvIters(mem, &stats->sensitivity_nonlinear_iterations);
   }
-  CVodeGetNumLinSolvSetups(mem, &stats->linear_setups);
-  CVodeGetNumJacEvals(mem, &stats->jacobian_evals);
+  if (linear_solver) {
+    CVodeGetNumLinSolvSetups(mem, &stats->linear_setups);
+    CVodeGetNumJacEvals(mem, &stats->jacobian_evals);
+  }
   CVodeGetNumNonlinSolvIters(mem, &stats->nonlinear_iterations);
   CVodeGetNumErrTestFails(mem, &stats->error_test_failures);
   CVodeGetLastOrder(mem, &stats->last_order);
@@ -364,14 +371,14 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
 
   realtype s = 0.0;
   const int flag = CVode(mem, 1.0, ws.state.get(), &s, CV_NORMAL);
-  RecordStats(mem, derivatives, &last_stats_);
   ws.data.equations = nullptr;
-  if (flag < 0) {
+  if (flag < 0) {  // CVODES's message first: any later call may overwrite it
     result->message = name() + ": CVode failed: " + CvodeFlagName(flag);
     if (!ws.data.error.empty()) result->message += " (" + ws.data.error + ")";
     if (!ws.solver_message.empty()) result->message += " (" + ws.solver_message + ")";
-    return false;
   }
+  RecordStats(mem, derivatives, method_ == Method::kBdf, &last_stats_);
+  if (flag < 0) return false;
   result->x_next = state.head(n);
   if (ws.cost_in_state) {
     result->cost = state[n];

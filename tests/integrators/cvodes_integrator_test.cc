@@ -85,6 +85,13 @@ TEST_P(CvodesTolerance, TooMuchWorkIsReportedNotThrown) {
                                        1e4, StepOutput::kDerivatives, &r));
   EXPECT_FALSE(ok);
   EXPECT_NE(r.message.find("CV_TOO_MUCH_WORK"), std::string::npos) << r.message;
+  // CVODES's own reason, read before the counters are: Adams has no linear solver, and its
+  // Jacobian counter's failure used to overwrite the message.
+  EXPECT_NE(r.message.find("mxstep steps taken"), std::string::npos) << r.message;
+  EXPECT_EQ(r.message.find("Linear solver memory is NULL"), std::string::npos) << r.message;
+  if (GetParam() == CvodesIntegrator::Method::kAdams) {
+    EXPECT_EQ(integrator.last_stats().jacobian_evals, 0);
+  }
   // The integrator recovers for the next step.
   EXPECT_TRUE(integrator.Step(dynamics, nullptr, Eigen::Vector2d(1, 0), Vector::Zero(1), 0.001,
                               StepOutput::kDerivatives, &r))
