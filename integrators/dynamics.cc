@@ -1,5 +1,8 @@
 #include "integrators/dynamics.h"
 
+#include <cmath>
+#include <exception>
+
 #include "core/validation.h"
 
 namespace multiphase {
@@ -24,6 +27,37 @@ void CheckRunningCostOutput(const RunningCost& cost, const Vector* lx, const Vec
   if (bad(lxx, n, n)) CheckSize("RunningCost::Evaluate: lxx", *lxx, n, n);
   if (bad(lux, m, n)) CheckSize("RunningCost::Evaluate: lux", *lux, m, n);
   if (bad(luu, m, m)) CheckSize("RunningCost::Evaluate: luu", *luu, m, m);
+}
+
+std::string DescribeNonFiniteDynamics(const Dynamics& dynamics, const ConstVectorRef& x,
+                                      const ConstVectorRef& u) {
+  const int n = dynamics.state_size(), m = dynamics.control_size();
+  Vector f(n);
+  Matrix fx(n, n), fu(n, m);
+  try {
+    dynamics.Evaluate(x, u, &f, &fx, &fu);
+    CheckDynamicsOutput(dynamics, &f, &fx, &fu);
+  } catch (const std::exception&) {
+    return "";
+  }
+  const std::string at = " at x = " + FormatVector(x) + ", u = " + FormatVector(u);
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(f[i]))
+      return "the dynamics' f[" + std::to_string(i) + "] = " + FormatNumber(f[i]) + at;
+  }
+  const auto entry = [&](const char* name, const Matrix& a) -> std::string {
+    for (Eigen::Index c = 0; c < a.cols(); ++c) {
+      for (Eigen::Index r = 0; r < a.rows(); ++r) {
+        if (!std::isfinite(a(r, c))) {
+          return std::string("the dynamics' Jacobian ") + name + "[" + std::to_string(r) + "," +
+                 std::to_string(c) + "] = " + FormatNumber(a(r, c)) + at;
+        }
+      }
+    }
+    return "";
+  };
+  std::string found = entry("fx", fx);
+  return found.empty() ? entry("fu", fu) : found;
 }
 
 }  // namespace multiphase

@@ -6,6 +6,8 @@
 #ifndef MULTIPHASE_INTEGRATORS_DYNAMICS_H_
 #define MULTIPHASE_INTEGRATORS_DYNAMICS_H_
 
+#include <string>
+
 #include "core/types.h"
 
 namespace multiphase {
@@ -90,6 +92,13 @@ void CheckDynamicsOutput(const Dynamics& dynamics, const Vector* f, const Matrix
                          const Matrix* fu);
 void CheckRunningCostOutput(const RunningCost& cost, const Vector* lx, const Vector* lu,
                             const Matrix* lxx, const Matrix* lux, const Matrix* luu);
+
+// For the message of a failed step: evaluates f, fx and fu at (x, u) and names the first
+// non-finite entry, e.g. "the dynamics' Jacobian fx[0,1] = nan at x = [1, 2], u = [0]"; empty
+// if all are finite (or the model throws, which its own message reports). Only failure paths
+// call it: it evaluates the model once more.
+std::string DescribeNonFiniteDynamics(const Dynamics& dynamics, const ConstVectorRef& x,
+                                      const ConstVectorRef& u);
 
 }  // namespace multiphase
 

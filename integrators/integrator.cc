@@ -74,12 +74,17 @@ bool Integrator::Step(const Dynamics& dynamics, const RunningCost* running_cost,
   if (!ok) {
     result->ok = false;
     if (result->message.empty()) result->message = name() + ": step failed";
+    // A NaN in the model's own output at the step's start is the likely cause: name it.
+    const std::string model = DescribeNonFiniteDynamics(dynamics, x, u);
+    if (!model.empty()) result->message += "; " + model;
     return false;
   }
   if (!AllFinite(*result, output)) {
     result->ok = false;
     result->message = name() + ": non-finite result of a step of length " + FormatNumber(h) +
                       " from x = " + FormatVector(x) + ", u = " + FormatVector(u);
+    const std::string model = DescribeNonFiniteDynamics(dynamics, x, u);
+    if (!model.empty()) result->message += "; " + model;
     return false;
   }
   if (running_cost == nullptr) {  // Exactly zero, whatever an adaptive quadrature returned.

@@ -285,6 +285,33 @@ TEST_P(IntegratorContract, NonFiniteResultIsAFailureNotAnException) {
   EXPECT_FALSE(r.message.empty());
 }
 
+// f and fu finite, fx(0, 1) NaN: the step's failure names the Jacobian entry and where, as the
+// cost and jump checks name theirs.
+class NanJacobianPendulum : public Dynamics {
+ public:
+  int state_size() const override { return 2; }
+  int control_size() const override { return 1; }
+  void Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, Vector* f, Matrix* fx,
+                Matrix* fu) const override {
+    inner_.Evaluate(x, u, f, fx, fu);
+    if (fx) (*fx)(0, 1) = std::numeric_limits<double>::quiet_NaN();
+  }
+
+ private:
+  DampedPendulum inner_{DampedPendulumModel{}};
+};
+
+TEST_P(IntegratorContract, ANanJacobianIsNamed) {
+  const NanJacobianPendulum dynamics;
+  auto integrator = MakeIntegrator(GetParam());
+  StepResult r;
+  const bool ok = integrator->Step(dynamics, nullptr, Eigen::Vector2d(0.5, 0.0), Vector::Zero(1),
+                                   0.01, StepOutput::kDerivatives, &r);
+  EXPECT_FALSE(ok);
+  EXPECT_NE(r.message.find("the dynamics' Jacobian fx[0,1] = nan at x = "), std::string::npos)
+      << r.message;
+}
+
 INSTANTIATE_TEST_SUITE_P(AllIntegrators, IntegratorContract,
                          ::testing::Values("euler", "rk4", "cvodes_bdf", "cvodes_adams"),
                          [](const auto& test) { return test.param; });
