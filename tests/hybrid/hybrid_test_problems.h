@@ -72,7 +72,6 @@ class FaultyDynamics : public Dynamics {
     kThrows,
     kNanAwayFromZeroControl,
     kNanBeyondUnitPosition,  // f is NaN where x[0] > 1 (a model with a singular region)
-    kNanJacobian,            // fx(0, 1) is NaN, f and fu finite
   };
   FaultyDynamics(std::shared_ptr<const Dynamics> inner, Fault fault)
       : inner_(std::move(inner)), fault_(fault) {}
@@ -86,7 +85,6 @@ class FaultyDynamics : public Dynamics {
     if (fault_ == Fault::kLargeFx && fx) fx->setZero(3, 3);
     if (fault_ == Fault::kNanAwayFromZeroControl && u.norm() > 0) f->setConstant(NAN);
     if (fault_ == Fault::kNanBeyondUnitPosition && x[0] > 1.0) f->setConstant(NAN);
-    if (fault_ == Fault::kNanJacobian && fx) (*fx)(0, 1) = NAN;
   }
 
  private:
