@@ -57,5 +57,6 @@ def test_the_event_simulator_names_a_model_failure_at_once(kind):
     expected = ("ZeroDivisionError: undefined below 0.5" if kind == "raises"
                 else "mode 0 (singular): non-finite right-hand side")
     assert expected in run.message, run.message
-    assert run.internal_steps < 1000, run.brief_report()
+    # About 7 CVODES steps per control sample, as the run needs (it ran into 26,000 before).
+    assert run.internal_steps < 10 * run.control_samples, run.brief_report()
     assert abs(run.final_time - np.sqrt(2 * 0.5 / 9.81)) < 0.05
