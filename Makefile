@@ -12,7 +12,7 @@ CXX_SOURCES = $(shell git ls-files '*.h' '*.cc' 2>/dev/null)
 SAMPLES ?=
 SWEEP_ARGS ?=
 
-.PHONY: all deps configure build test test-fast studies sweep bench sanitize format format-check clean
+.PHONY: all deps configure build test test-fast studies studies-full sweep bench sanitize format format-check clean
 
 all: build
 
@@ -37,6 +37,11 @@ test-fast: build
 # Reruns every study of the paper and writes paper/generated/ (results.json, figures, report.md).
 studies: build
 	@cmake --build $(BUILD) --target studies
+
+# make studies and the runs it leaves out to stay within its time (the manifest's full_only:
+# the hopper's sensitivity to its ASSUMED periodicity weight, about 200 s).
+studies-full: build
+	@cmake --build $(BUILD) --target studies-full
 
 # The full uncertainty sweeps over the ASSUMED values (studies/sweeps/*.json) into
 # paper/generated/sweeps/, on an embedded Dask LocalCluster (one worker per core) or a running

@@ -72,11 +72,16 @@ parallel linearization, unlike PythonDynamics.)doc")
           py::arg("x"), py::arg("u"), "(l, lx, lu, lxx, lux, luu) at (x, u).");
 
   py::class_<IntegratorOptions> options(
-      m, "IntegratorOptions", "Settings of the adaptive (CVODES) integrators (integrator.h).");
+      m, "IntegratorOptions",
+      "Settings of the integrators: the tolerances of the adaptive (CVODES) ones, the sub-steps "
+      "of the fixed-step ones (integrator.h).");
   options.def_readwrite("rtol", &IntegratorOptions::rtol)
       .def_readwrite("atol", &IntegratorOptions::atol)
       .def_readwrite("max_internal_steps", &IntegratorOptions::max_internal_steps)
-      .def_readwrite("sensitivity_error_control", &IntegratorOptions::sensitivity_error_control);
+      .def_readwrite("sensitivity_error_control", &IntegratorOptions::sensitivity_error_control)
+      .def_readwrite("substeps", &IntegratorOptions::substeps,
+                     "Fixed-step integrators: sub-steps of h / substeps per step (>= 1); "
+                     "adaptive ones accept only 1.");
   DefKeywordInit(options,
                  std::function<void(const IntegratorOptions&)>(&CheckValid<IntegratorOptions>));
   DefIsValid(options);
@@ -89,6 +94,7 @@ parallel linearization, unlike PythonDynamics.)doc")
       .def_property_readonly("name", &Integrator::name)
       .def_property_readonly("is_adaptive", &Integrator::is_adaptive)
       .def_property_readonly("relative_accuracy", &Integrator::relative_accuracy)
+      .def_property_readonly("substeps", &Integrator::substeps)
       .def("clone", [](const Integrator& i) { return std::shared_ptr<Integrator>(i.Clone()); })
       .def("__repr__", [](const Integrator& i) { return "<Integrator " + i.name() + ">"; });
 

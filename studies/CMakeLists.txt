@@ -69,3 +69,11 @@ add_custom_target(studies
   DEPENDS ${MULTIPHASE_STUDIES}
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
   COMMENT "Rerunning every study of the paper into paper/generated/" USES_TERMINAL)
+# The same with the runs the manifest marks full_only (the hopper's sensitivity to an ASSUMED
+# weight), which would take make studies past its 5 minutes.
+add_custom_target(studies-full
+  COMMAND ${MULTIPHASE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/run_studies.py --full
+          --bin ${CMAKE_CURRENT_BINARY_DIR} --out ${PROJECT_SOURCE_DIR}/paper/generated
+  DEPENDS ${MULTIPHASE_STUDIES}
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+  COMMENT "Rerunning every study, the full_only ones included, into paper/generated/" USES_TERMINAL)

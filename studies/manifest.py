@@ -75,6 +75,7 @@ class Manifest:
             run.setdefault("quick_label", "fast")
             run.setdefault("needs", [])
             run.setdefault("rename", {})
+            run.setdefault("full_only", False)
             if run["name"] in names:
                 raise ContractError(f"{what}: run '{run['name']}' is listed twice")
             for need in run["needs"]:

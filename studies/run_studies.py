@@ -18,6 +18,7 @@ Usage: run_studies.py --bin <dir of the study programs> --out <paper/generated>
                       [--jobs N]            (default: the number of cores, at most 2)
                       [--python-path DIR]   (the multiphase module; default <bin>/../python)
                       [--no-sweeps]
+                      [--full]              (also the full_only runs: make studies-full)
 """
 import argparse
 import json
@@ -95,11 +96,20 @@ def main():
     parser.add_argument("--python-path", default=None,
                         help="the directory of the multiphase module (default: <bin>/../python)")
     parser.add_argument("--no-sweeps", action="store_true", help="skip the small uncertainty sweeps")
+    parser.add_argument("--full", action="store_true",
+                        help="also the runs marked full_only (make studies-full)")
     args = parser.parse_args()
     if args.jobs < 1:
         parser.error(f"--jobs: expected at least 1, got {args.jobs}")
     manifest = study_manifest.Manifest.load()
-    runs = manifest.runs if args.runs is None else [manifest.run(name) for name in args.runs]
+    if args.runs is None:
+        runs = [run for run in manifest.runs if args.full or not run["full_only"]]
+        for run in manifest.runs:
+            if run not in runs:
+                print(f"[studies] {run['name']} is left to make studies-full (its ids are not "
+                      f"covered here)", flush=True)
+    else:
+        runs = [manifest.run(name) for name in args.runs]
     os.makedirs(os.path.join(args.out, "logs"), exist_ok=True)
     # Threads per study: the cores shared among the studies running at once.
     threads = max(1, (os.cpu_count() or 1) // args.jobs)
@@ -143,7 +153,7 @@ def main():
             r.process.terminate()
             r.process.wait()
         return 1
-    if not args.no_sweeps and args.runs is None:
+    if not args.no_sweeps and args.runs is None:  # --full or not
         run_small_sweeps(args, os.path.dirname(os.path.abspath(__file__)), timings)
     with open(os.path.join(args.out, "timings.json"), "w") as f:
         json.dump({"studies": timings, "total": time.time() - start, "jobs": args.jobs,

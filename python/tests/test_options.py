@@ -12,6 +12,7 @@ BAD = [
     (mp.TemporalOptions, "initial_step_limit", 2.0),
     (mp.IntegratorOptions, "rtol", 1e-17),
     (mp.IntegratorOptions, "atol", 0.0),
+    (mp.IntegratorOptions, "substeps", 0),
     (mp.EventSimulatorOptions, "control_interval", 0.0),
 ]
 
@@ -59,6 +60,9 @@ def test_integrators_by_name_and_options():
     with pytest.raises(ValueError, match="^integrator options: atol = -1: must be > 0 and finite$"):
         mp.make_integrator("cvodes_bdf", mp.IntegratorOptions(), atol=-1.0)
     assert mp.make_integrator("euler").relative_accuracy == 0.0
+    assert mp.make_integrator("radau5", substeps=4).substeps == 4
+    with pytest.raises(ValueError, match="substeps = 2: must be 1"):
+        mp.make_integrator("cvodes_bdf", substeps=2)
 
 
 def test_unknown_keywords_are_type_errors_naming_the_fields():
