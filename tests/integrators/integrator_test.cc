@@ -367,7 +367,7 @@ class NanJacobianPendulum : public Dynamics {
 
 TEST_P(IntegratorContract, ANanJacobianIsNamed) {
   const NanJacobianPendulum dynamics;
-  auto integrator = MakeIntegrator(GetParam());
+  auto integrator = Make();
   StepResult r;
   const bool ok = integrator->Step(dynamics, nullptr, Eigen::Vector2d(0.5, 0.0), Vector::Zero(1),
                                    0.01, StepOutput::kDerivatives, &r);
