@@ -26,7 +26,7 @@ import manifest as study_manifest  # noqa: E402
 import hopper_notes  # noqa: E402
 
 ROOT = os.path.dirname(HERE)
-INTEGRATOR_ORDER = ("euler", "rk4", "cvodes_bdf", "cvodes_adams")
+INTEGRATOR_ORDER = ("euler", "rk4", "implicit_euler", "radau5", "cvodes_bdf", "cvodes_adams")
 SCORE_INTEGRATORS = ("euler", "cvodes_bdf")
 META_KEYS = {"paper", "note"}
 # Relative differences up to this are "reproduced" without a qualifier.
@@ -456,6 +456,70 @@ def beyond_the_paper(results):
     return lines
 
 
+# ---- the stiff work-precision map (studies/stiff_servo.cc) ----
+
+STIFF_LEVELS = ("1e_4", "1e_6", "1e_8")
+
+
+def _setting(point):
+    if "rtol" in point:
+        return f"{point['integrator']} rtol {fmt(point['rtol'])}"
+    return f"{point['integrator']} x{point['substeps']}"
+
+
+def _ratio(point, other):
+    if not isinstance(point, dict) or not isinstance(other, dict) or not other.get("wall_time"):
+        return "-"
+    return f"{point['wall_time'] / other['wall_time']:.3g}"
+
+
+def which_integrator(results):
+    """Problem -> the cheapest integrator to each accuracy, with its time against the cheapest rk4
+    and cvodes_bdf that reach it (stiff.servo_*.cheapest_*)."""
+    problems = sorted({rid.split(".")[1] for rid in results if rid.startswith("stiff.servo_")},
+                      key=lambda name: float(name[len("servo_ah"):].replace("p", ".")))
+    if not problems:
+        return []
+    lines = ["Which integrator wins where (`stiff.servo_*.cheapest_*`, Figs. `stiff_servo_*.png`): the "
+             "servo joint (`models/servo_joint.h`, h = 0.01) at each alpha h, the cheapest configuration "
+             "(wall time of the iLQR solve from zero controls) whose J* is within the accuracy of the exact "
+             "zero-order-hold optimum; x k: k substeps. Columns /rk4 and /bdf: its time over the cheapest "
+             "rk4 and cvodes_bdf reaching the same accuracy (- : that one reaches it nowhere in the sweep).", "",
+             "| problem | accuracy | cheapest | wall time [s] | /rk4 | /bdf | cheapest rk4 | cheapest cvodes_bdf |",
+             "|---|---|---|---|---|---|---|---|"]
+    for name in problems:
+        alpha_h = name[len("servo_ah"):].replace("p", ".")
+        for level in STIFF_LEVELS:
+            entry = results.get(f"stiff.{name}.cheapest_{level}")
+            if not entry:
+                continue
+            best, rk4, bdf = entry.get("best"), entry.get("rk4"), entry.get("cvodes_bdf")
+            lines.append(f"| alpha h = {alpha_h} | {level.replace('_', '-')} | "
+                         f"{_setting(best) if isinstance(best, dict) else 'none'} | "
+                         f"{fmt(best['wall_time']) if isinstance(best, dict) else '-'} | "
+                         f"{_ratio(best, rk4)} | {_ratio(best, bdf)} | "
+                         f"{_setting(rk4) if isinstance(rk4, dict) else '-'} | "
+                         f"{_setting(bdf) if isinstance(bdf, dict) else '-'} |")
+    benchmarks = []
+    for rid in sorted(r for r in results if r.startswith("stiff.benchmark.")):
+        entry = results[rid]
+        ratio, target = entry.get("radau5"), entry.get("target")
+        text = f"`{rid.split('.')[-1]}` {fmt(ratio)}"
+        if is_number(target):
+            text += f" (target <= {fmt(target)}: {'met' if entry.get('met') else 'not met'})"
+        benchmarks.append(text)
+    if benchmarks:
+        lines += ["", "Benchmark, radau5 over rk4 at matched accuracy, one run (`stiff.benchmark.*`): "
+                  + "; ".join(benchmarks) + "."]
+    for rid in sorted(r for r in results if r.startswith("stiff.timeopt_radau5.")):
+        t = results[rid].get("radau5")
+        if isinstance(t, dict):
+            lines += ["", f"Time optimization with radau5 (`{rid}`): {t.get('termination')}, "
+                      f"tau = {fmt(t.get('durations'))}, J* = {fmt(t.get('J'))}, "
+                      f"{t.get('outer_iterations')} outer iterations."]
+    return lines
+
+
 # ---- the uncertainty sweeps (studies/sweep.py) ----
 
 SWEEP_DESIGNS = [("one_cycle", "the paper's one-cycle gains"), ("periodic", "periodic gains"),
@@ -705,6 +769,9 @@ def main(argv=None):
     lines += [f"**Status: {status}.**", ""]
     lines += scorecard(reference, results, evaluation) + [""]
     lines += ["## What this project adds", ""] + beyond_the_paper(results) + [""]
+    stiff = which_integrator(results)
+    if stiff:
+        lines += ["## Which integrator to choose", ""] + stiff + [""]
     lines += sweeps_section(args.results, reference)
 
     problems = ([f"- not covered: `{m}` (its study did not run)" for m in evaluation["not_covered"]] +

@@ -1,0 +1,446 @@
+// The stiff work-precision map: which integrator reaches J* cheapest on a stiff problem, and at
+// which accuracy. The problem is models/servo_joint.h (the project's own fast-actuator LQ
+// problem, not from the paper) at alpha h in {0.1, 1, 10, 100, 1000}, h = 0.01: its exact
+// zero-order-hold optimum J_ref is known (hybrid/lq_reference.h), so every integrator's error
+// |J* - J_ref| / J_ref is measured against the true discrete answer, not against another
+// integrator.
+//
+// For each alpha h and each integrator configuration (euler, rk4, radau5, implicit_euler with
+// substeps 1, 2, 4, ...; cvodes_bdf and cvodes_adams over rtol), HybridIlqr solves from zero
+// controls; the work is the solve's wall time, the fastest of a few repeats (the machine is
+// shared). An explicit configuration past its stability bound is skipped on the integrator's own
+// refusal (the rollout fails with "unstable step"), not by a formula of ours. A fixed-step
+// family's sweep stops at the first configuration that reaches the finest accuracy level, at
+// the mode's largest substeps (1024, euler and implicit_euler 256; --full: 4096), or after a
+// solve slower than 5 s (--full: 20 s): the sizes are in MakeSizes.
+//
+// Then per alpha h and accuracy level the cheapest configuration reaching it, its cost against
+// the cheapest rk4 and cvodes_bdf that do, the benchmark ratios (radau5 against rk4),
+// and the time optimization with radau5 on the stiffest problem.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "hybrid/ilqr.h"
+#include "hybrid/lq_reference.h"
+#include "hybrid/rollout.h"
+#include "hybrid/step_profile.h"
+#include "integrators/integrator_factory.h"
+#include "integrators/validation.h"
+#include "models/servo_joint.h"
+#include "studies/study_support.h"
+#include "temporal/temporal_optimizer.h"
+
+namespace multiphase {
+namespace studies {
+namespace {
+
+constexpr char kStudy[] = "stiff_servo";
+constexpr double kStep = 0.01;  // h of models/servo_joint.h's defaults (1 s in 100 steps)
+// The accuracy levels of the map (relative error of J*).
+const std::vector<double> kLevels = {1e-4, 1e-5, 1e-6, 1e-8};
+
+struct Config {
+  std::string integrator;
+  int substeps = 1;  // fixed-step integrators
+  double rtol = 0;   // adaptive ones (atol = rtol / 100)
+  std::string Label() const {
+    return integrator +
+           (rtol > 0 ? " rtol " + FormatNumber(rtol) : " substeps " + std::to_string(substeps));
+  }
+  nlohmann::json Setting() const {
+    return rtol > 0 ? nlohmann::json{{"rtol", rtol}} : nlohmann::json{{"substeps", substeps}};
+  }
+};
+
+struct Point {
+  Config config;
+  double J = 0, error = 0;    // J* and |J* - J_ref| / J_ref
+  double discrete_error = 0;  // fixed-step: |J* - J_disc| / J_disc, J_disc the map's own optimum
+  double wall_time = 0;       // fastest of the repeats [s]
+  int iterations = 0;
+  std::string termination;
+};
+
+struct Sizes {
+  std::vector<double> alpha_h;
+  std::vector<int> substeps;  // candidates, ascending
+  std::vector<double> tolerances;
+  int repeats = 3;
+  double max_repeat_seconds = 0.5;  // no further repeat once the repeats took this long
+  // The first-order families (euler, implicit_euler) stop at this many substeps: their error
+  // halves per doubling, 1e-8 is out of reach, and 1024 substeps take seconds.
+  int first_order_max_substeps = std::numeric_limits<int>::max();
+  double max_seconds = 5.0;  // a fixed-step family's sweep stops after a solve slower than this
+  // cvodes_adams only up to this alpha h: a non-stiff method, its internal steps are bound by
+  // stability there (alpha h 100: 2.4-6.8 s a solve, 1000: 10 s), outside make studies' time.
+  double adams_max_alpha_h = std::numeric_limits<double>::infinity();
+};
+
+HybridProblem ServoProblem(double alpha_h) {
+  ServoJointParameters p;
+  p.servo_bandwidth = alpha_h / kStep;
+  return MakeServoJointProblem(p);
+}
+
+std::unique_ptr<Integrator> MakeConfigured(const Config& c) {
+  IntegratorOptions o;
+  if (c.rtol > 0) {
+    o.rtol = c.rtol;
+    o.atol = c.rtol * 1e-2;
+    // The first iterate is at rest (x = 0, u = 0): without the sensitivities in the error
+    // test they come out of a few giant internal steps (integrators/integrator.h).
+    o.sensitivity_error_control = true;
+  } else {
+    o.substeps = c.substeps;
+  }
+  return MakeIntegrator(c.integrator, o);
+}
+
+// One configuration: the solve (repeated for its time), or false if the integrator refused it
+// (unstable step) with *refusal set. Any other failure throws.
+bool Measure(const HybridProblem& problem, double J_ref, const Config& config,
+             const IlqrOptions& ilqr_options, int repeats, double max_repeat_seconds, Point* point,
+             std::string* refusal) {
+  auto integrator = MakeConfigured(config);
+  point->config = config;
+  point->wall_time = std::numeric_limits<double>::infinity();
+  double total = 0;
+  for (int r = 0; r < repeats; ++r) {
+    HybridIlqr ilqr(*integrator, ilqr_options);
+    IlqrSolution solution;
+    const auto start = std::chrono::steady_clock::now();
+    const IlqrSummary s = ilqr.Solve(problem, nullptr, &solution);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!s.IsSolutionUsable()) {
+      if (s.message.find("unstable step") != std::string::npos) {
+        *refusal = s.message;
+        return false;
+      }
+      // Any other failure is a point of the map too (it reaches no accuracy level).
+      point->J = point->error = std::numeric_limits<double>::quiet_NaN();
+      point->wall_time = seconds;
+      point->termination = ToString(s.termination);
+      *refusal = s.BriefReport();
+      return true;
+    }
+    point->wall_time = std::min(point->wall_time, seconds);
+    point->J = s.final_cost;
+    point->iterations = static_cast<int>(s.iterations.size());
+    point->termination = ToString(s.termination);
+    // A slow solve's time is far above the machine's noise: the repeats stop after
+    // max_repeat_seconds of them. Fast ones (a few ms) repeat until 0.1 s of them, at most 20
+    // times: their minimum needs more samples.
+    total += seconds;
+    if (total > max_repeat_seconds) break;
+    if (r + 1 == repeats && total < 0.1 && repeats < 20) ++repeats;
+  }
+  point->error = std::abs(point->J - J_ref) / J_ref;
+  if (!integrator->is_adaptive() && point->termination == "CONVERGENCE") {
+    const double J_disc = SolveLqExactly(problem, integrator.get()).cost;
+    point->discrete_error = std::abs(point->J - J_disc) / J_disc;
+  }
+  return true;
+}
+
+// "1e_6": an accuracy level in a result id (ids allow no '-' or '.').
+std::string LevelTag(double level) {
+  return "1e_" + std::to_string(static_cast<int>(std::lround(-std::log10(level))));
+}
+
+// "ah0p1", "ah100": an alpha h in a result id.
+std::string AlphaTag(double alpha_h) {
+  std::string s = FormatNumber(alpha_h);
+  std::replace(s.begin(), s.end(), '.', 'p');
+  return "ah" + s;
+}
+
+const Point* Cheapest(const std::vector<Point>& points, double level,
+                      const std::string& integrator = "") {
+  const Point* best = nullptr;
+  for (const Point& p : points) {
+    if (!integrator.empty() && p.config.integrator != integrator) continue;
+    if (p.termination != "CONVERGENCE" || p.error > level) continue;
+    if (!best || p.wall_time < best->wall_time) best = &p;
+  }
+  return best;
+}
+
+nlohmann::json PointJson(const Point* p) {
+  if (!p) return nullptr;
+  nlohmann::json j = p->config.Setting();
+  j["integrator"] = p->config.integrator;
+  j["relative_error"] = p->error;
+  j["wall_time"] = p->wall_time;
+  j["iterations"] = p->iterations;
+  return j;
+}
+
+const std::vector<std::string> kFixedStep = {"euler", "rk4", "radau5", "implicit_euler"};
+const std::vector<std::string> kAdaptive = {"cvodes_bdf", "cvodes_adams"};
+
+// One alpha h: the reference, every family's sweep, and its records.
+std::vector<Point> StudyStiffness(double alpha_h, const Sizes& sizes,
+                                  const std::vector<std::string>& integrators,
+                                  const IlqrOptions& ilqr, CsvWriter* csv, ResultFile* results) {
+  const HybridProblem problem = ServoProblem(alpha_h);
+  const double J_ref = SolveLqExactly(problem).cost;
+  const std::string id = "stiff.servo_" + AlphaTag(alpha_h);
+  Progress(kStudy,
+           "alpha h " + FormatNumber(alpha_h) + ": exact ZOH optimum J_ref " + FormatNumber(J_ref));
+  results->Set(id + ".reference", "exact_zoh",
+               {{"J", J_ref}, {"alpha", alpha_h / kStep}, {"h", kStep}, {"alpha_h", alpha_h}});
+  std::vector<Point> points;
+  std::map<std::string, std::vector<int>> unstable;
+  for (const std::string& name : integrators) {
+    const bool adaptive = std::count(kAdaptive.begin(), kAdaptive.end(), name) > 0;
+    if (name == "cvodes_adams" && alpha_h > sizes.adams_max_alpha_h) {
+      Progress(kStudy, "alpha h " + FormatNumber(alpha_h) + " cvodes_adams: left out (--full)");
+      continue;
+    }
+    std::vector<Config> configs;
+    if (adaptive) {
+      for (double rtol : sizes.tolerances) configs.push_back({name, 1, rtol});
+    } else {
+      const bool first_order = name == "euler" || name == "implicit_euler";
+      for (int s : sizes.substeps)
+        if (!first_order || s <= sizes.first_order_max_substeps) configs.push_back({name, s, 0});
+    }
+    for (const Config& config : configs) {
+      Point p;
+      std::string refusal;
+      if (!Measure(problem, J_ref, config, ilqr, sizes.repeats, sizes.max_repeat_seconds, &p,
+                   &refusal)) {
+        Progress(kStudy, "alpha h " + FormatNumber(alpha_h) + " " + config.Label() +
+                             ": refused (unstable step)");
+        unstable[name].push_back(config.substeps);
+        continue;
+      }
+      Progress(kStudy, "alpha h " + FormatNumber(alpha_h) + " " + config.Label() + ": rel. error " +
+                           FormatNumber(p.error) + ", " + FormatNumber(p.wall_time) + " s, " +
+                           std::to_string(p.iterations) + " it., " + p.termination +
+                           (p.termination == "FAILURE" ? ": " + refusal : std::string()));
+      csv->Row({Cell(alpha_h), name, std::to_string(config.substeps), Cell(config.rtol), Cell(p.J),
+                Cell(p.error), Cell(p.discrete_error), Cell(p.wall_time),
+                std::to_string(p.iterations), p.termination});
+      points.push_back(p);
+      if (!adaptive && (p.error <= kLevels.back() || p.wall_time > sizes.max_seconds)) break;
+    }
+  }
+  // The sweeps, one list per integrator.
+  std::map<std::string, nlohmann::json> sweeps;
+  for (const Point& p : points) {
+    nlohmann::json j = p.config.Setting();
+    j["relative_error"] = p.error;
+    j["wall_time"] = p.wall_time;
+    j["iterations"] = p.iterations;
+    j["termination"] = p.termination;
+    if (p.config.rtol == 0) j["vs_own_discrete_optimum"] = p.discrete_error;
+    sweeps[p.config.integrator].push_back(j);
+  }
+  for (const auto& [name, list] : sweeps) results->Set(id + ".sweep", name, list);
+  results->Set(id + ".sweep", "note",
+               "per configuration: |J* - J_ref| / J_ref against the exact ZOH optimum, the wall "
+               "time of the iLQR solve from zero controls (fastest of " +
+                   std::to_string(sizes.repeats) +
+                   " repeats or more, up to 20, until 0.1 s of them; none after " +
+                   FormatNumber(sizes.max_repeat_seconds) +
+                   " s of them), its iterations and "
+                   "termination; fixed-step: also "
+                   "|J* - J_disc| / J_disc against the integrator's own discrete optimum");
+  for (const auto& [name, list] : unstable) results->Set(id + ".unstable_substeps", name, list);
+  if (!unstable.empty())
+    results->Set(id + ".unstable_substeps", "note",
+                 "substeps the explicit integrator refused (its step past the stability bound)");
+  // The cheapest per level, overall and per integrator.
+  for (double level : kLevels) {
+    const std::string cid = id + ".cheapest_" + LevelTag(level);
+    const Point* best = Cheapest(points, level);
+    results->Set(cid, "best", PointJson(best));
+    for (const std::string& name : integrators)
+      results->Set(cid, name, PointJson(Cheapest(points, level, name)));
+    for (const char* against : {"rk4", "cvodes_bdf"}) {
+      const Point* other = Cheapest(points, level, against);
+      results->Set(cid, std::string("best_vs_") + against,
+                   best && other ? nlohmann::json(best->wall_time / other->wall_time)
+                                 : nlohmann::json(nullptr));
+    }
+    results->Set(
+        cid, "note",
+        "the cheapest configuration (wall time) with |J* - J_ref| <= " + FormatNumber(level) +
+            " J_ref that ends CONVERGENCE, overall (best) and per integrator (null: none "
+            "of the sweep reached it); best_vs_*: its time over that integrator's "
+            "cheapest");
+    Progress(kStudy, "alpha h " + FormatNumber(alpha_h) + " to " + FormatNumber(level) +
+                         ": cheapest " + (best ? best->config.Label() : std::string("none")));
+  }
+  return points;
+}
+
+// The benchmark: the cheapest radau5 over the cheapest rk4 reaching `level`.
+void RecordRatio(const std::map<double, std::vector<Point>>& map, double alpha_h, double level,
+                 double target, ResultFile* results) {
+  const auto it = map.find(alpha_h);
+  if (it == map.end()) return;
+  const Point* radau = Cheapest(it->second, level, "radau5");
+  const Point* rk4 = Cheapest(it->second, level, "rk4");
+  const std::string rid =
+      "stiff.benchmark.radau5_vs_rk4_" + AlphaTag(alpha_h) + "_" + LevelTag(level);
+  const nlohmann::json ratio =
+      radau && rk4 ? nlohmann::json(radau->wall_time / rk4->wall_time) : nlohmann::json(nullptr);
+  results->Set(rid, "radau5", ratio);
+  results->Set(rid, "radau5_config", PointJson(radau));
+  results->Set(rid, "rk4_config", PointJson(rk4));
+  results->Set(rid, "target", target > 0 ? nlohmann::json(target) : nlohmann::json(nullptr));
+  if (target > 0 && !ratio.is_null()) results->Set(rid, "met", ratio.get<double>() <= target);
+  results->Set(rid, "note",
+               "wall time of the cheapest radau5 over that of the cheapest rk4 (with substeps), "
+               "both reaching |J* - J_ref| <= " +
+                   FormatNumber(level) + " J_ref at alpha h " + FormatNumber(alpha_h) +
+                   ", measured in the same run" +
+                   (target > 0 ? "; the issue's target: at most " + FormatNumber(target)
+                               : std::string("; no target")));
+  Progress(kStudy, rid + ": " + (ratio.is_null() ? "n/a" : FormatNumber(ratio.get<double>())));
+  if (!radau || !rk4) return;
+  // Where the ratio comes from: the ratio of sub-steps times that of one sub-step's cost (with
+  // derivatives, along the exact optimum's trajectory), times that of the iterations.
+  const HybridProblem problem = ServoProblem(alpha_h);
+  const Controls controls = SolveLqExactly(problem).controls;
+  nlohmann::json cost;
+  for (const Point* p : {radau, rk4}) {
+    auto integrator = MakeConfigured(p->config);
+    Trajectory trajectory;
+    std::string error;
+    if (!TrajectoryEvaluator(*integrator, 1).Rollout(problem, controls, &trajectory, &error))
+      throw std::runtime_error(rid + ": rollout failed: " + error);
+    const StepProfile profile =
+        ProfileSteps(problem, trajectory, *integrator, StepOutput::kDerivatives, 3);
+    cost[p->config.integrator] = {
+        {"substeps", p->config.substeps},
+        {"seconds_per_substep", profile.seconds_per_step / p->config.substeps},
+        {"iterations", p->iterations}};
+  }
+  cost["substep_cost_ratio"] = cost["radau5"]["seconds_per_substep"].get<double>() /
+                               cost["rk4"]["seconds_per_substep"].get<double>();
+  results->Set(rid, "where_the_time_goes", cost);
+}
+
+// The time optimization with radau5 on a stiff servo problem (its dJ/dtau is exact): a unit
+// time cost per phase makes the durations a strict minimum (without it, longer phases always
+// cost less effort).
+void StudyTimeOptimization(double alpha_h, int substeps, const IlqrOptions& ilqr,
+                           ResultFile* results) {
+  HybridProblem problem = ServoProblem(alpha_h);
+  for (Phase& phase : problem.phases) phase.time_cost_weight = 1.0;
+  IntegratorOptions o;
+  o.substeps = substeps;
+  auto radau5 = MakeIntegrator("radau5", o);
+  TemporalOptions temporal;
+  temporal.inner = ilqr;
+  TemporalOptimizer optimizer(*radau5, temporal);
+  TemporalSolution solution;
+  const TemporalSummary s = optimizer.Solve(problem, nullptr, &solution);
+  const std::string rid = "stiff.timeopt_radau5." + AlphaTag(alpha_h);
+  results->Set(rid, "radau5",
+               {{"termination", ToString(s.termination)},
+                {"J", s.final_cost},
+                {"durations", ToJson(s.final_durations)},
+                {"gradient_norm", s.final_gradient_norm},
+                {"outer_iterations", static_cast<int>(s.iterations.size())},
+                {"inner_iterations", s.num_inner_iterations},
+                {"substeps", substeps},
+                {"wall_time", s.total_time}});
+  results->Set(rid, "note",
+               "TemporalOptimizer with radau5 on the servo problem at alpha h " +
+                   FormatNumber(alpha_h) +
+                   " with a unit time cost per phase, from tau = (1, 1) and zero controls");
+  Progress(kStudy, rid + ": " + s.BriefReport());
+}
+
+Sizes MakeSizes(bool quick, bool full) {
+  Sizes s;
+  if (quick) {
+    s.alpha_h = {1, 10};
+    s.substeps = {1, 2, 4, 8};
+    s.tolerances = {1e-4, 1e-6};
+    s.repeats = 1;
+    return s;
+  }
+  s.alpha_h = {0.1, 1, 10, 100, 1000};
+  // make studies' default keeps to about 40 s here: every other tolerance, and cvodes_adams
+  // only where it is not stiff.
+  if (full) {
+    s.tolerances = {1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10};
+  } else {
+    s.tolerances = {1e-4, 1e-6, 1e-8};
+    s.adams_max_alpha_h = 10;
+  }
+  // --full: the powers of 2 and the midpoints between them (1.5 times), up to 4096.
+  const int max_substeps = full ? 4096 : 1024;
+  for (int k = 1; k <= max_substeps; k *= 2) {
+    s.substeps.push_back(k);
+    if (full && k >= 2 && k * 3 / 2 <= max_substeps) s.substeps.push_back(k * 3 / 2);
+  }
+  s.repeats = full ? 5 : 3;
+  s.max_repeat_seconds = full ? 5.0 : 0.5;
+  s.max_seconds = full ? 20.0 : 5.0;
+  if (!full) s.first_order_max_substeps = 256;
+  return s;
+}
+
+int Main(int argc, char** argv) {
+  namespace po = boost::program_options;
+  po::options_description extra("Stiff servo options");
+  bool full = false;
+  extra.add_options()("full", po::bool_switch(&full),
+                      "every size: substeps 1, 2, 3, 4, 6, 8, ... up to 4096, rtol 1e-4 to 1e-10 "
+                      "by decades, cvodes_adams at every alpha h, 5 repeats");
+  StudyOptions options;
+  if (!ParseStudyOptions(argc, argv, kStudy,
+                         {"euler", "rk4", "radau5", "implicit_euler", "cvodes_bdf", "cvodes_adams"},
+                         &extra, &options))
+    return 0;
+  if (full && options.quick) throw std::invalid_argument("--full and --quick exclude each other");
+  const Sizes sizes = MakeSizes(options.quick, full);
+  IlqrOptions ilqr = StudyIlqrOptions(options);
+
+  ResultFile results(kStudy);
+  const std::string csv_path = options.out_dir + "/stiff_servo_data.csv";
+  auto csv = std::make_unique<CsvWriter>(
+      csv_path, std::vector<std::string>{"alpha_h", "integrator", "substeps", "rtol", "J",
+                                         "relative_error", "vs_own_discrete_optimum", "wall_time",
+                                         "iterations", "termination"});
+  std::map<double, std::vector<Point>> map;
+  for (double alpha_h : sizes.alpha_h)
+    map[alpha_h] = StudyStiffness(alpha_h, sizes, options.integrators, ilqr, csv.get(), &results);
+  csv->Commit();
+  results.Set("stiff.data", "csv", "stiff_servo_data.csv");
+  RecordRatio(map, 1000, 1e-6, 1.0 / 30, &results);
+  RecordRatio(map, 100, 1e-5, 1.0 / 3, &results);
+  RecordRatio(map, 10, 1e-6, 0, &results);
+  StudyTimeOptimization(options.quick ? 10 : 1000, 1, ilqr, &results);
+  results.Write(options.out);
+  if (options.plots) {
+    for (double alpha_h : sizes.alpha_h) {
+      RunPlotScript("stiff_servo.py",
+                    {csv_path, Cell(alpha_h),
+                     options.out_dir + "/stiff_servo_" + AlphaTag(alpha_h) + ".png"});
+    }
+  }
+  std::printf("written: %s\n", options.out.c_str());
+  return 0;
+}
+
+}  // namespace
+}  // namespace studies
+}  // namespace multiphase
+
+int main(int argc, char** argv) {
+  return multiphase::studies::RunStudy(multiphase::studies::Main, argc, argv);
+}
