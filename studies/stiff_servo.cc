@@ -398,16 +398,26 @@ int Main(int argc, char** argv) {
   namespace po = boost::program_options;
   po::options_description extra("Stiff servo options");
   bool full = false;
+  double only_alpha_h = 0;
   extra.add_options()("full", po::bool_switch(&full),
                       "every size: substeps 1, 2, 3, 4, 6, 8, ... up to 4096, rtol 1e-4 to 1e-10 "
-                      "by decades, cvodes_adams at every alpha h, 5 repeats");
+                      "by decades, cvodes_adams at every alpha h, 5 repeats")(
+      "alpha-h", po::value<double>(&only_alpha_h)->default_value(0),
+      "only this alpha h of the mode's list (0: all; for profiling one of them)");
   StudyOptions options;
   if (!ParseStudyOptions(argc, argv, kStudy,
                          {"euler", "rk4", "radau5", "implicit_euler", "cvodes_bdf", "cvodes_adams"},
                          &extra, &options))
     return 0;
   if (full && options.quick) throw std::invalid_argument("--full and --quick exclude each other");
-  const Sizes sizes = MakeSizes(options.quick, full);
+  Sizes sizes = MakeSizes(options.quick, full);
+  RequireNonNegative("--alpha-h", only_alpha_h);
+  if (only_alpha_h > 0) {
+    if (std::count(sizes.alpha_h.begin(), sizes.alpha_h.end(), only_alpha_h) == 0)
+      throw std::invalid_argument("--alpha-h " + FormatNumber(only_alpha_h) +
+                                  ": not one of this mode's alpha h");
+    sizes.alpha_h = {only_alpha_h};
+  }
   IlqrOptions ilqr = StudyIlqrOptions(options);
 
   ResultFile results(kStudy);
