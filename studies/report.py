@@ -511,12 +511,15 @@ def which_integrator(results):
     if benchmarks:
         lines += ["", "Benchmark, radau5 over rk4 at matched accuracy, one run (`stiff.benchmark.*`): "
                   + "; ".join(benchmarks) + "."]
-    for rid in sorted(r for r in results if r.startswith("stiff.timeopt_radau5.")):
-        t = results[rid].get("radau5")
-        if isinstance(t, dict):
-            lines += ["", f"Time optimization with radau5 (`{rid}`): {t.get('termination')}, "
-                      f"tau = {fmt(t.get('durations'))}, J* = {fmt(t.get('J'))}, "
-                      f"{t.get('outer_iterations')} outer iterations."]
+    t = results.get("stiff.timeopt_radau5.result", {}).get("radau5")
+    if isinstance(t, dict):
+        lines += ["", f"Time optimization with radau5 at alpha h = {fmt(t.get('alpha_h'))} "
+                  f"(`stiff.timeopt_radau5.*`): {t.get('termination')}, tau = {fmt(t.get('durations'))}, "
+                  f"J* = {fmt(t.get('J'))}, {t.get('outer_iterations')} outer iterations."]
+    converged = results.get("stiff.all_converged", {})
+    if converged:
+        lines += ["", "Every solve ended CONVERGENCE (`stiff.all_converged`): " + ", ".join(
+            f"{k} {fmt(v)}" for k, v in converged.items() if k not in META_KEYS) + "."]
     return lines
 
 

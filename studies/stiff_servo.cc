@@ -27,11 +27,13 @@
 #include <stdexcept>
 
 #include "hybrid/ilqr.h"
+#include "hybrid/individual.h"
 #include "hybrid/lq_reference.h"
 #include "hybrid/rollout.h"
 #include "hybrid/step_profile.h"
 #include "integrators/integrator_factory.h"
 #include "integrators/validation.h"
+#include "models/brachiation.h"
 #include "models/servo_joint.h"
 #include "studies/study_support.h"
 #include "temporal/temporal_optimizer.h"
@@ -346,9 +348,13 @@ void StudyTimeOptimization(double alpha_h, int substeps, const IlqrOptions& ilqr
   TemporalOptimizer optimizer(*radau5, temporal);
   TemporalSolution solution;
   const TemporalSummary s = optimizer.Solve(problem, nullptr, &solution);
-  const std::string rid = "stiff.timeopt_radau5." + AlphaTag(alpha_h);
+  const std::string rid = "stiff.timeopt_radau5.result";
+  results->Set("stiff.timeopt_radau5.termination", "radau5", ToString(s.termination));
+  results->Set("stiff.timeopt_radau5.termination", "note",
+               "how the time optimization with radau5 ended (" + rid + ")");
   results->Set(rid, "radau5",
                {{"termination", ToString(s.termination)},
+                {"alpha_h", alpha_h},
                 {"J", s.final_cost},
                 {"durations", ToJson(s.final_durations)},
                 {"gradient_norm", s.final_gradient_norm},
@@ -359,8 +365,118 @@ void StudyTimeOptimization(double alpha_h, int substeps, const IlqrOptions& ilqr
   results->Set(rid, "note",
                "TemporalOptimizer with radau5 on the servo problem at alpha h " +
                    FormatNumber(alpha_h) +
-                   " with a unit time cost per phase, from tau = (1, 1) and zero controls");
+                   " (at the initial durations: h = 0.01) with a unit time cost per phase, from "
+                   "tau = (1, 1) and zero controls");
   Progress(kStudy, rid + ": " + s.BriefReport());
+}
+
+// The stiff variant of one of the paper's own models: brachiation (Sec. IV-B) with its servo
+// bandwidth alpha (models/brachiation.h, the paper's 50 rad/s) raised to 500 and 5000 rad/s,
+// on a 10 ms control grid (alpha h = 0.5, 5, 50). The individual problem at the paper's fixed
+// times, every solve from the paper-style first guess (BrachiationGuessControls); the reference
+// is cvodes_bdf at rtol 1e-10 on the same grid, and the error |J* - J_ref| / J_ref.
+struct BrachiationPoint {
+  Config config;
+  double J = 0, error = 0, wall_time = 0;
+  int iterations = 0;
+  bool converged = false;  // every phase's solve ended CONVERGENCE
+  std::string message;
+};
+
+BrachiationPoint SolveBrachiation(double alpha, const Config& config) {
+  BrachiationParameters bp;
+  bp.servo_bandwidth = Eigen::Vector2d(alpha, alpha);
+  BrachiationTaskParameters task;
+  task.step = 0.01;
+  const HybridProblem problem = MakeBrachiationProblem(bp, task);
+  IlqrOptions o;  // as the brachiation and convergence studies: short line searches
+  o.step_size_factor = 0.3;
+  o.min_step_size = 0.09;
+  o.initial_regularization = 1e-3;
+  o.regularization_factor = 2.0;
+  o.function_tolerance = 1e-9;
+  o.num_threads = 1;
+  auto integrator = MakeConfigured(config);
+  BrachiationPoint point;
+  point.config = config;
+  HybridIlqr solver(*integrator, o);
+  int phase = 0;
+  point.converged = true;
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    const IndividualSolution ind =
+        SolveIndividually(problem, *integrator, [&](HybridProblem* sub, IlqrSolution* out) {
+          const Controls guess = {
+              BrachiationGuessControls(sub->phases[0], phase++, sub->initial_state)};
+          const IlqrSummary s = solver.Solve(*sub, &guess, out);
+          point.iterations += static_cast<int>(s.iterations.size());
+          point.converged = point.converged && s.termination == IlqrTermination::kConvergence;
+          return s;
+        });
+    point.wall_time =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!ind.IsSolutionUsable()) {
+      point.converged = false;
+      point.J = std::numeric_limits<double>::quiet_NaN();
+      point.message = ind.message;
+    } else {
+      point.J = ind.cost();
+    }
+  } catch (const std::runtime_error& e) {
+    point.converged = false;
+    point.J = std::numeric_limits<double>::quiet_NaN();
+    point.message = e.what();
+  }
+  return point;
+}
+
+void StudyBrachiation(ResultFile* results) {
+  for (double alpha : {50.0, 500.0, 5000.0}) {
+    const std::string id = "stiff.brach_a" + FormatNumber(alpha);
+    Progress(kStudy, "brachiation, servo bandwidth " + FormatNumber(alpha) +
+                         " rad/s: reference cvodes_bdf rtol 1e-10");
+    const BrachiationPoint reference = SolveBrachiation(alpha, {"cvodes_bdf", 1, 1e-10});
+    if (!(reference.J > 0))
+      throw std::runtime_error(id + ": the reference failed: " + reference.message);
+    results->Set(id + ".reference", "cvodes_bdf",
+                 {{"J", reference.J},
+                  {"rtol", 1e-10},
+                  {"wall_time", reference.wall_time},
+                  {"converged", reference.converged}});
+    std::vector<Config> configs;
+    for (int s : {1, 2, 4, 8, 16, 32, 64}) configs.push_back({"rk4", s, 0});
+    for (int s : {1, 2, 4}) configs.push_back({"radau5", s, 0});
+    for (double rtol : {1e-6, 1e-8}) configs.push_back({"cvodes_bdf", 1, rtol});
+    std::map<std::string, nlohmann::json> sweeps;
+    int rk4_stable = 0;  // rk4 configurations measured (stop after three)
+    for (const Config& config : configs) {
+      if (config.integrator == "rk4" && rk4_stable >= 3) continue;
+      BrachiationPoint p = SolveBrachiation(alpha, config);
+      if (p.message.find("unstable step") != std::string::npos) {
+        Progress(kStudy, id + " " + config.Label() + ": refused (unstable step)");
+        continue;
+      }
+      if (config.integrator == "rk4") ++rk4_stable;
+      p.error = std::abs(p.J - reference.J) / reference.J;
+      Progress(kStudy, id + " " + config.Label() + ": rel. error " + FormatNumber(p.error) + ", " +
+                           FormatNumber(p.wall_time) + " s, " + std::to_string(p.iterations) +
+                           " it." + (p.converged ? "" : ", not converged " + p.message));
+      nlohmann::json j = config.Setting();
+      j["relative_error"] = std::isfinite(p.error) ? nlohmann::json(p.error) : nullptr;
+      j["wall_time"] = p.wall_time;
+      j["iterations"] = p.iterations;
+      j["converged"] = p.converged;
+      sweeps[config.integrator].push_back(j);
+    }
+    for (const auto& [name, list] : sweeps) results->Set(id + ".sweep", name, list);
+    results->Set(id + ".sweep", "note",
+                 "brachiation (the paper's model, Sec. IV-B) with the servo bandwidth " +
+                     FormatNumber(alpha) +
+                     " rad/s (the paper's: 50), the individual problem at the paper's fixed "
+                     "times on a 10 ms grid, each solve once from the first guess: |J* - J_ref| / "
+                     "J_ref against cvodes_bdf at rtol 1e-10, wall time, iLQR iterations, whether "
+                     "every phase ended CONVERGENCE");
+  }
 }
 
 Sizes MakeSizes(bool quick, bool full) {
@@ -397,13 +513,15 @@ Sizes MakeSizes(bool quick, bool full) {
 int Main(int argc, char** argv) {
   namespace po = boost::program_options;
   po::options_description extra("Stiff servo options");
-  bool full = false;
+  bool full = false, brachiation = false;
   double only_alpha_h = 0;
   extra.add_options()("full", po::bool_switch(&full),
                       "every size: substeps 1, 2, 3, 4, 6, 8, ... up to 4096, rtol 1e-4 to 1e-10 "
                       "by decades, cvodes_adams at every alpha h, 5 repeats")(
       "alpha-h", po::value<double>(&only_alpha_h)->default_value(0),
-      "only this alpha h of the mode's list (0: all; for profiling one of them)");
+      "only this alpha h of the mode's list (0: all; for profiling one of them)")(
+      "brachiation", po::bool_switch(&brachiation),
+      "also brachiation with servo bandwidths 50, 500, 5000 rad/s (minutes; on with --full)");
   StudyOptions options;
   if (!ParseStudyOptions(argc, argv, kStudy,
                          {"euler", "rk4", "radau5", "implicit_euler", "cvodes_bdf", "cvodes_adams"},
@@ -431,10 +549,26 @@ int Main(int argc, char** argv) {
     map[alpha_h] = StudyStiffness(alpha_h, sizes, options.integrators, ilqr, csv.get(), &results);
   csv->Commit();
   results.Set("stiff.data", "csv", "stiff_servo_data.csv");
+  // Whether every solve an integrator accepted (not refused as unstable) ended CONVERGENCE.
+  for (const std::string& name : options.integrators) {
+    bool all = true, any = false;
+    for (const auto& [alpha_h, points] : map) {
+      for (const Point& p : points) {
+        if (p.config.integrator != name) continue;
+        any = true;
+        all = all && p.termination == "CONVERGENCE";
+      }
+    }
+    if (any) results.Set("stiff.all_converged", name, all);
+  }
+  results.Set("stiff.all_converged", "note",
+              "whether every solve of the integrator's sweeps (every alpha h, every setting it "
+              "did not refuse) ended CONVERGENCE");
   RecordRatio(map, 1000, 1e-6, 1.0 / 30, &results);
   RecordRatio(map, 100, 1e-5, 1.0 / 3, &results);
   RecordRatio(map, 10, 1e-6, 0, &results);
   StudyTimeOptimization(options.quick ? 10 : 1000, 1, ilqr, &results);
+  if (brachiation || full) StudyBrachiation(&results);
   results.Write(options.out);
   if (options.plots) {
     for (double alpha_h : sizes.alpha_h) {
