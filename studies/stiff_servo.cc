@@ -11,7 +11,7 @@
 // shared). An explicit configuration past its stability bound is skipped on the integrator's own
 // refusal (the rollout fails with "unstable step"), not by a formula of ours. A fixed-step
 // family's sweep stops at the first configuration that reaches the finest accuracy level, at
-// the mode's largest substeps (1024, euler and implicit_euler 256; --full: 4096), or after a
+// the mode's largest substeps (1024, euler and implicit_euler 64; --full: 4096), or after a
 // solve slower than 5 s (--full: 20 s): the sizes are in MakeSizes.
 //
 // Then per alpha h and accuracy level the cheapest configuration reaching it, its cost against
@@ -506,7 +506,7 @@ Sizes MakeSizes(bool quick, bool full) {
   s.repeats = full ? 5 : 3;
   s.max_repeat_seconds = full ? 5.0 : 0.5;
   s.max_seconds = full ? 20.0 : 5.0;
-  if (!full) s.first_order_max_substeps = 256;
+  if (!full) s.first_order_max_substeps = 64;
   return s;
 }
 
