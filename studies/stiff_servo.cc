@@ -105,7 +105,8 @@ std::unique_ptr<Integrator> MakeConfigured(const Config& c) {
 }
 
 // One configuration: the solve (repeated for its time), or false if the integrator refused it
-// (unstable step) with *refusal set. Any other failure throws.
+// (unstable step) with *refusal set. Any other failure is a point with termination FAILURE, J
+// NaN and *refusal its report.
 bool Measure(const HybridProblem& problem, double J_ref, const Config& config,
              const IlqrOptions& ilqr_options, int repeats, double max_repeat_seconds, Point* point,
              std::string* refusal) {
