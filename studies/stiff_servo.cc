@@ -522,7 +522,7 @@ int Main(int argc, char** argv) {
       "alpha-h", po::value<double>(&only_alpha_h)->default_value(0),
       "only this alpha h of the mode's list (0: all; for profiling one of them)")(
       "brachiation", po::bool_switch(&brachiation),
-      "also brachiation with servo bandwidths 50, 500, 5000 rad/s (50: 4 min; the 500 rad/s "
+      "also brachiation with servo bandwidths 50, 500, 5000 rad/s (50: 5 min; the 500 rad/s "
       "reference alone took more than 12 min; on with --full)");
   StudyOptions options;
   if (!ParseStudyOptions(argc, argv, kStudy,
