@@ -149,8 +149,7 @@ struct Rk4Buffers {
 // Hessian along p from the running cost's Hessian blocks, for costs without tangents; the
 // products in the buffers' scratch (no allocation).
 template <class Buffers>
-void HessianAlongDirections(const Matrix& lxx, const Matrix& lux, const Matrix& luu,
-                            Buffers* b) {
+void HessianAlongDirections(const Matrix& lxx, const Matrix& lux, const Matrix& luu, Buffers* b) {
   b->lxx_S.noalias() = lxx * b->S;
   b->lux_S.noalias() = lux * b->S;
   b->stage_hessian.noalias() = b->S.transpose() * b->lxx_S;

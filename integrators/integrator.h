@@ -33,10 +33,10 @@ struct StepResult {
   // Hessian blocks of c in (x_k, u_k) for the backward pass, the Gauss-Newton form of the step
   // actually taken: the integral over the step of D' H D, H the Hessian blocks of l along the
   // step and D = d(x(t), u)/d(x_k, u_k) (euler: h H(x_k, u_k); rk4: h sum_i b_i D_i' H_i D_i
-  // over its stages, as radau5 and implicit_euler; cvodes: a Gauss quadrature on its dense output). It leaves out l's
-  // gradient times the state's second derivatives, so it is exact for linear dynamics with a
-  // quadratic l; elsewhere it affects the speed of convergence, not the converged answer,
-  // which the exact gradients decide.
+  // over its stages, as radau5 and implicit_euler; cvodes: a Gauss quadrature on its dense output).
+  // It leaves out l's gradient times the state's second derivatives, so it is exact for linear
+  // dynamics with a quadratic l; elsewhere it affects the speed of convergence, not the converged
+  // answer, which the exact gradients decide.
   Matrix cost_xx, cost_ux, cost_uu;
 
   // Numerical failure (e.g. CV_TOO_MUCH_WORK, a non-finite state): ok = false and a message.
