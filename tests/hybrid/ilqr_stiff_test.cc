@@ -97,10 +97,10 @@ INSTANTIATE_TEST_SUITE_P(EveryIntegrator, StiffLqTest,
                                                               "implicit_euler", "cvodes_bdf",
                                                               "cvodes_adams"),
                                             ::testing::Values(0.1, 1.0, 10.0, 100.0)),
-                         [](const ::testing::TestParamInfo<StiffCase>& info) {
-                           std::string alpha = FormatNumber(std::get<1>(info.param));
+                         [](const ::testing::TestParamInfo<StiffCase>& test) {
+                           std::string alpha = FormatNumber(std::get<1>(test.param));
                            std::replace(alpha.begin(), alpha.end(), '.', 'p');
-                           return std::get<0>(info.param) + "_alpha_h_" + alpha;
+                           return std::get<0>(test.param) + "_alpha_h_" + alpha;
                          });
 
 }  // namespace

@@ -88,9 +88,9 @@ TEST(LinearDynamics, AnUncontrolledModeHasNoControls) {
 TEST(LinearDynamics, BadInputsAreNamed) {
   const Matrix A = OscillatorA(1.0);
   const Vector b = Eigen::Vector2d(0, 1), c = Vector::Zero(2);
-  auto message = [](const Matrix& A, const Matrix& B, const Vector& c) {
+  auto message = [](const Matrix& a, const Matrix& b_matrix, const Vector& offset) {
     try {
-      const LinearDynamics dynamics(A, B, c);
+      const LinearDynamics dynamics(a, b_matrix, offset);
     } catch (const std::invalid_argument& e) {
       return std::string(e.what());
     }
