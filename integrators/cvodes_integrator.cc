@@ -396,7 +396,7 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
     // of h l(x(s), u) over [0, 1], so its Gauss-Newton Hessian in (x_k, u_k) is the integral of
     // h D(s)' H(s) D(s), D = [S_x S_u; 0 I] and H the Hessian blocks of l along the flow. The
     // internal steps one at a time (the same steps CV_NORMAL takes to the stop time), each
-    // followed by a three-point Gauss-Legendre rule on CVODES's interpolating polynomials of the
+    // followed by a two-point Gauss-Legendre rule on CVODES's interpolating polynomials of the
     // state and the sensitivities (CVodeGetDky, CVodeGetSensDky).
     ws.cost_hessian.setZero();
     realtype previous = 0.0;
@@ -459,13 +459,16 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
 
 void CvodesIntegrator::AccumulateCostHessian(Workspace& ws, const RunningCost& running_cost,
                                              const Vector& u, double h, double from, double to) {
-  // Gauss-Legendre nodes on [0, 1] and their weights (exact for polynomials of degree 5).
-  static const double kNodes[3] = {0.5 - 0.5 * std::sqrt(0.6), 0.5, 0.5 + 0.5 * std::sqrt(0.6)};
-  static constexpr double kWeights[3] = {5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0};
+  // Two-point Gauss-Legendre nodes on [0, 1] (exact for cubics; the internal steps are short
+  // enough for the state's tolerance, and the stiff LQ family's first step meets its expected
+  // reduction to 1e-5 with them): each node costs a dense output of every sensitivity and a
+  // Hessian of l, a quarter of a cvodes_bdf derivative step on the 8 x 2 model with three.
+  static const double kNodes[2] = {0.5 - 0.5 / std::sqrt(3.0), 0.5 + 0.5 / std::sqrt(3.0)};
+  static constexpr double kWeights[2] = {0.5, 0.5};
   void* mem = ws.memory.get();
   const int n = ws.n, m = ws.m;
   const ConstVectorRef uv(u);
-  for (int g = 0; g < 3; ++g) {
+  for (int g = 0; g < 2; ++g) {
     const double s = from + kNodes[g] * (to - from);
     CheckSundialsFlag(CVodeGetDky(mem, s, 0, ws.dense_state.get()), "CVodeGetDky");
     CheckSundialsFlag(CVodeGetSensDky(mem, s, 0, ws.dense_sensitivities->get()), "CVodeGetSensDky");

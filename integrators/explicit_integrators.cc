@@ -146,17 +146,22 @@ struct Rk4Buffers {
 };
 
 // D' [lxx lux'; lux luu] D for D = [S; u_dot] (n + m rows, p directions): a stage's cost
-// Hessian along p from the running cost's Hessian blocks, for costs without tangents; the
-// products in the buffers' scratch (no allocation).
-template <class Buffers>
+// Hessian along p from the running cost's Hessian blocks, for costs without tangents. Through
+// fixed-size maps and coefficient-based products into the buffers' scratch (no allocation; the
+// runtime-sized general product cost twice the rest of a 2 x 1 step).
+template <int N, int M, class Buffers>
 void HessianAlongDirections(const Matrix& lxx, const Matrix& lux, const Matrix& luu, Buffers* b) {
-  b->lxx_S.noalias() = lxx * b->S;
-  b->lux_S.noalias() = lux * b->S;
-  b->stage_hessian.noalias() = b->S.transpose() * b->lxx_S;
-  b->stage_cross.noalias() = b->u_dot.transpose() * b->lux_S;
+  const Eigen::Index n = lxx.rows(), m = luu.rows();
+  const Eigen::Map<const Eigen::Matrix<double, N, N>> lxx_map(lxx.data(), n, n);
+  const Eigen::Map<const Eigen::Matrix<double, M, N>> lux_map(lux.data(), m, n);
+  const Eigen::Map<const Eigen::Matrix<double, M, M>> luu_map(luu.data(), m, m);
+  b->lxx_S.noalias() = lxx_map.lazyProduct(b->S);
+  b->lux_S.noalias() = lux_map.lazyProduct(b->S);
+  b->stage_hessian.noalias() = b->S.transpose().lazyProduct(b->lxx_S);
+  b->stage_cross.noalias() = b->u_dot.transpose().lazyProduct(b->lux_S);
   b->stage_hessian += b->stage_cross + b->stage_cross.transpose();
-  b->luu_u_dot.noalias() = luu * b->u_dot;
-  b->stage_hessian.noalias() += b->u_dot.transpose() * b->luu_u_dot;
+  b->luu_u_dot.noalias() = luu_map.lazyProduct(b->u_dot);
+  b->stage_hessian.noalias() += b->u_dot.transpose().lazyProduct(b->luu_u_dot);
 }
 
 template <int N, int M>
@@ -251,7 +256,7 @@ bool Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
         stage_cost_sensitivity.noalias() =
             S.transpose().lazyProduct(Eigen::Map<const VectorN>(lx->data(), n));
         stage_cost_sensitivity.segment(n, m) += *lu;
-        HessianAlongDirections(*lxx, *lux, *luu, buffers);
+        HessianAlongDirections<N, M>(*lxx, *lux, *luu, buffers);
       }
       stage_cost_sensitivity *= h;
       stage_cost_sensitivity[n + m] += l;
