@@ -11,6 +11,7 @@
 #include "integrators/implicit_integrators.h"
 
 #include <cmath>
+#include <complex>
 #include <limits>
 
 #include "integrators/validation.h"
@@ -35,8 +36,8 @@ constexpr double kEpsilon = std::numeric_limits<double>::epsilon();
 // Newton stops when its update is below kUpdateTolerance (|x| + |Z|) in the max norm. The stage
 // states X_j = x + Z_j carry a rounding error of eps |X_j|, and so does their effect on Z
 // (M^{-1} h (A (x) I) fx has norm about min(1, h |fx|)): 10 eps is a few roundoffs above that
-// floor. The update is still applied, so with Newton's quadratic convergence the stages are
-// left within rounding of the exact solution. kStallTolerance: updates that no longer halve
+// floor. The update is still applied, and the iteration contracts by at least kMaxContraction
+// (else it turns to full Newton), so the stages are left within rounding of the exact solution. kStallTolerance: updates that no longer halve
 // are rounding noise (a model whose f loses digits to cancellation has a higher floor); they
 // are accepted below 1e-12 (|x| + |Z|), not iterated on until the iteration limit.
 constexpr double kUpdateTolerance = 10.0 * kEpsilon;
@@ -45,7 +46,24 @@ constexpr double kStallTolerance = 1e-12;
 }  // namespace
 
 RadauIIAIntegrator::RadauIIAIntegrator(int stages, const double* butcher_matrix, int substeps)
-    : Integrator(substeps), stages_(stages), butcher_matrix_(butcher_matrix) {}
+    : Integrator(substeps), stages_(stages), butcher_matrix_(butcher_matrix) {
+  // Radau IIA's A has distinct eigenvalues (radau5: one real, one complex pair), so it is
+  // diagonalizable with well-conditioned eigenvectors.
+  const Eigen::EigenSolver<Matrix> eigen(ButcherMatrix());
+  eigenvalues_ = eigen.eigenvalues();
+  eigenvectors_ = eigen.eigenvectors();
+  inverse_eigenvectors_ = eigenvectors_.inverse();
+  // EigenSolver gives a complex pair as adjacent conjugate eigenvalues with conjugate
+  // eigenvectors; the second member's terms are the conjugates of the first's.
+  for (int k = 0; k < stages; ++k) {
+    const double imaginary = eigenvalues_[k].imag();
+    if (imaginary < 0.0) continue;
+    TransformedBlock block;
+    block.k = k;
+    block.pair = imaginary > 0.0;
+    blocks_.push_back(block);
+  }
+}
 
 namespace {
 IntegratorOptions WithSubsteps(int substeps) {
@@ -75,6 +93,13 @@ void RadauIIAIntegrator::Resize(int n, int m) {
   fu_.assign(s, Matrix(n, m));
   newton_matrix_.resize(s * n, s * n);
   lu_ = Eigen::PartialPivLU<Matrix>(s * n);
+  for (TransformedBlock& block : blocks_) {
+    const int size = block.pair ? 2 * n : n;
+    block.matrix.resize(size, size);
+    block.lu = Eigen::PartialPivLU<Matrix>(size);
+    block.rhs.resize(size);
+    block.solution.resize(size);
+  }
   rhs_.resize(s * n, p);
   dz_dp_.resize(s * n, p);
   sx_.resize(n, n);
@@ -100,6 +125,81 @@ bool RadauIIAIntegrator::Fail(const std::string& what, double h, int iterations,
   return false;
 }
 
+namespace {
+// Singular to working precision (pivots of an LU factorization): the step crosses a pole of
+// the method's stability function (h fx has an eigenvalue near 1 / (eigenvalue of A), a
+// growing mode).
+template <typename Pivots>
+bool IsSingular(const Pivots& pivots) {
+  return !(pivots.minCoeff() > kEpsilon * pivots.maxCoeff());
+}
+constexpr char kSingular[] = "the Newton matrix I - h (A x I) fx is singular";
+}  // namespace
+
+bool RadauIIAIntegrator::FactorTransformed(const Matrix& J0, double h, int iteration,
+                                           StepResult* result) {
+  const int n = static_cast<int>(J0.rows());
+  for (TransformedBlock& block : blocks_) {
+    const std::complex<double> mu = eigenvalues_[block.k];
+    // (I - h mu J0) (p + i q) = r + i s, mu = a + i b:
+    //   [I - h a J0, h b J0; -h b J0, I - h a J0] (p, q) = (r, s).
+    block.matrix.topLeftCorner(n, n) = (-h * mu.real()) * J0;
+    if (block.pair) {
+      block.matrix.topRightCorner(n, n) = (h * mu.imag()) * J0;
+      block.matrix.bottomLeftCorner(n, n) = -block.matrix.topRightCorner(n, n);
+      block.matrix.bottomRightCorner(n, n) = block.matrix.topLeftCorner(n, n);
+    }
+    block.matrix.diagonal().array() += 1.0;
+    block.lu.compute(block.matrix);
+    const auto pivots = block.lu.matrixLU().diagonal().cwiseAbs();
+    if (!pivots.allFinite()) return Fail("non-finite stage values", h, iteration, result);
+    if (IsSingular(pivots)) return Fail(kSingular, h, iteration, result);
+  }
+  return true;
+}
+
+void RadauIIAIntegrator::SolveTransformed() {
+  const int s = stages_, n = static_cast<int>(stage_x_.size());
+  // P^{-1} = (V (x) I) blockdiag((I - h mu_k J0)^{-1}) (V^{-1} (x) I). A pair's second member
+  // contributes the conjugate of the first's term, so the pair adds twice its real part.
+  update_.setZero();
+  for (TransformedBlock& block : blocks_) {
+    block.rhs.setZero();
+    for (int j = 0; j < s; ++j) {
+      const std::complex<double> c = inverse_eigenvectors_(block.k, j);
+      const auto residual = residual_.segment(j * n, n);
+      block.rhs.head(n) += c.real() * residual;
+      if (block.pair) block.rhs.tail(n) += c.imag() * residual;
+    }
+    block.solution.noalias() = block.lu.solve(block.rhs);
+    for (int i = 0; i < s; ++i) {
+      const std::complex<double> v = eigenvectors_(i, block.k);
+      auto update = update_.segment(i * n, n);
+      if (block.pair) {
+        update += (2.0 * v.real()) * block.solution.head(n);
+        update -= (2.0 * v.imag()) * block.solution.tail(n);
+      } else {
+        update += v.real() * block.solution;
+      }
+    }
+  }
+}
+
+bool RadauIIAIntegrator::FactorNewtonMatrix(double h, int iteration, StepResult* result) {
+  const int s = stages_, n = static_cast<int>(stage_x_.size());
+  for (int i = 0; i < s; ++i) {
+    for (int j = 0; j < s; ++j) {
+      newton_matrix_.block(i * n, j * n, n, n) = (-h * a(i, j)) * fx_[j];
+    }
+  }
+  newton_matrix_.diagonal().array() += 1.0;
+  lu_.compute(newton_matrix_);
+  const auto pivots = lu_.matrixLU().diagonal().cwiseAbs();
+  if (!pivots.allFinite()) return Fail("non-finite stage values", h, iteration, result);
+  if (IsSingular(pivots)) return Fail(kSingular, h, iteration, result);
+  return true;
+}
+
 bool RadauIIAIntegrator::SolveStages(const Dynamics& dynamics, const Vector& x, const Vector& u,
                                      double h, StepResult* result) {
   const int s = stages_, n = static_cast<int>(x.size());
@@ -107,58 +207,58 @@ bool RadauIIAIntegrator::SolveStages(const Dynamics& dynamics, const Vector& x, 
   const double x_scale = x.lpNorm<Eigen::Infinity>();
   double previous_update = std::numeric_limits<double>::infinity();
   last_residual_norm_ = last_update_norm_ = 0.0;
-  z_.setZero();  // Z = 0: the first update is a linearly implicit (Rosenbrock-like) predictor.
+  // Z = 0: every stage at x, one call, with the Jacobian J0 of the simplified iteration (its
+  // first update is a linearly implicit, Rosenbrock-like, predictor). The value and the
+  // derivative pass make the same calls, so that both iterate on the same numbers to the bit
+  // whatever a model computes when asked for derivatives (automatic differentiation gets f
+  // with fx).
+  z_.setZero();
+  dynamics.Evaluate(x, uv, &f_[0], &fx_[0], &fu_[0]);
+  CheckDynamicsOutput(dynamics, &f_[0], &fx_[0], &fu_[0]);
+  for (int j = 1; j < s; ++j) f_[j] = f_[0];
+  last_newton_iterations_ = 1;
+  if (!FactorTransformed(fx_[0], h, 1, result)) return false;
+  bool full_newton = false;
   for (int iteration = 1; iteration <= kMaxNewtonIterations; ++iteration) {
     last_newton_iterations_ = iteration;
-    // f, fx and fu at every stage, by the same call in the value and the derivative pass, so
-    // that both iterate on the same numbers to the bit whatever a model computes when asked
-    // for derivatives (automatic differentiation gets fu with fx). fu is for the derivatives'
-    // right-hand sides, from the last iteration. At Z = 0 all stages are at x: one call.
-    for (int j = 0; j < s; ++j) {
-      if (iteration == 1 && j > 0) {
-        f_[j] = f_[0];
-        fx_[j] = fx_[0];
-        fu_[j] = fu_[0];
-        continue;
+    if (iteration > 1) {
+      for (int j = 0; j < s; ++j) {
+        stage_x_ = x + z_.segment(j * n, n);
+        if (full_newton) {
+          dynamics.Evaluate(stage_x_, uv, &f_[j], &fx_[j], &fu_[j]);
+          CheckDynamicsOutput(dynamics, &f_[j], &fx_[j], &fu_[j]);
+        } else {
+          dynamics.Evaluate(stage_x_, uv, &f_[j], nullptr, nullptr);
+          CheckDynamicsOutput(dynamics, &f_[j], nullptr, nullptr);
+        }
       }
-      stage_x_ = x + z_.segment(j * n, n);
-      dynamics.Evaluate(stage_x_, uv, &f_[j], &fx_[j], &fu_[j]);
-      CheckDynamicsOutput(dynamics, &f_[j], &fx_[j], &fu_[j]);
     }
-    // The residual G(Z) = Z - h (A (x) I) F(Z) and the Newton matrix
-    // M = dG/dZ = I - h (A (x) I) blockdiag(fx(X_j)).
+    // The residual G(Z) = Z - h (A (x) I) F(Z).
     for (int i = 0; i < s; ++i) {
       auto residual = residual_.segment(i * n, n);
       residual = z_.segment(i * n, n);
-      for (int j = 0; j < s; ++j) {
-        residual -= (h * a(i, j)) * f_[j];
-        newton_matrix_.block(i * n, j * n, n, n) = (-h * a(i, j)) * fx_[j];
-      }
+      for (int j = 0; j < s; ++j) residual -= (h * a(i, j)) * f_[j];
     }
-    newton_matrix_.diagonal().array() += 1.0;
     last_residual_norm_ = residual_.lpNorm<Eigen::Infinity>();
-    lu_.compute(newton_matrix_);
-    const auto pivots = lu_.matrixLU().diagonal().cwiseAbs();
-    if (!std::isfinite(last_residual_norm_) || !pivots.allFinite()) {
+    if (!std::isfinite(last_residual_norm_)) {
       return Fail("non-finite stage values", h, iteration, result);
     }
-    // Singular to working precision: the step crosses a pole of the method's stability
-    // function (h fx has an eigenvalue near 1 / (eigenvalue of A), a growing mode).
-    if (!(pivots.minCoeff() > kEpsilon * pivots.maxCoeff())) {
-      return Fail("the Newton matrix I - h (A x I) fx is singular", h, iteration, result);
+    if (full_newton) {
+      if (!FactorNewtonMatrix(h, iteration, result)) return false;
+      update_.noalias() = lu_.solve(residual_);
+    } else {
+      SolveTransformed();
     }
-    update_.noalias() = lu_.solve(residual_);
     z_ -= update_;
     const double update = update_.lpNorm<Eigen::Infinity>();
     last_update_norm_ = update;
     if (!std::isfinite(update)) return Fail("non-finite Newton update", h, iteration, result);
-    // The factorization and the Jacobians stay those at the iterate before this (tiny) update:
-    // the derivatives' M, within the tolerance of the returned stages (see kUpdateTolerance).
     const double scale = x_scale + z_.lpNorm<Eigen::Infinity>();
     if (update <= kUpdateTolerance * scale ||
         (update <= kStallTolerance * scale && update > 0.5 * previous_update)) {
       return true;
     }
+    if (!full_newton && update > kMaxContraction * previous_update) full_newton = true;
     previous_update = update;
   }
   return Fail("Newton's method on the stage equations did not converge", h, kMaxNewtonIterations,
@@ -189,8 +289,14 @@ bool RadauIIAIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* run
   result->cost = h * weighted_cost;
   if (output == StepOutput::kValue) return true;
 
-  // dZ/dp = M^{-1} (A (x) I) [h fx_j | h fu_j | f_j]: M is that of the last Newton iteration,
-  // already factored.
+  // dZ/dp = M^{-1} (A (x) I) [h fx_j | h fu_j | f_j], with the model's Jacobians at the
+  // converged stages.
+  for (int j = 0; j < s; ++j) {
+    stage_x_ = x + z_.segment(j * n, n);
+    dynamics.Evaluate(stage_x_, uv, &f_[j], &fx_[j], &fu_[j]);
+    CheckDynamicsOutput(dynamics, &f_[j], &fx_[j], &fu_[j]);
+  }
+  if (!FactorNewtonMatrix(h, last_newton_iterations_, result)) return false;
   for (int i = 0; i < s; ++i) {
     auto rhs = rhs_.middleRows(i * n, n);
     rhs.setZero();
