@@ -7,6 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/validation.h"
 #include "integrators/step_equations.h"
 #include "integrators/sundials_support.h"
 
@@ -306,6 +307,11 @@ CvodesIntegrator::CvodesIntegrator(Method method, const IntegratorOptions& optio
                                 ": substeps = " + std::to_string(options_.substeps) +
                                 ": must be 1 (an adaptive integrator chooses its own internal "
                                 "steps; substeps are the fixed-step integrators')");
+  }
+  if (options_.substep_growth != 1.0) {
+    throw std::invalid_argument("integrator options for " + name() +
+                                ": substep_growth = " + FormatNumber(options_.substep_growth) +
+                                ": must be 1 (an adaptive integrator has no sub-steps)");
   }
 }
 

@@ -47,18 +47,11 @@ bool CheckExplicitStability(const char* name, double bound, double h, const Jaco
 
 }  // namespace
 
-namespace {
-IntegratorOptions WithSubsteps(int substeps) {
-  IntegratorOptions options;
-  options.substeps = substeps;
-  return options;
-}
-}  // namespace
-
-EulerIntegrator::EulerIntegrator(const IntegratorOptions& options) : Integrator(options.substeps) {}
+EulerIntegrator::EulerIntegrator(const IntegratorOptions& options)
+    : Integrator(options.substeps, options.substep_growth) {}
 
 std::unique_ptr<Integrator> EulerIntegrator::Clone() const {
-  return std::make_unique<EulerIntegrator>(WithSubsteps(substeps()));
+  return std::make_unique<EulerIntegrator>(SubstepOptions());
 }
 
 bool EulerIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* running_cost,
@@ -111,10 +104,11 @@ bool EulerIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runnin
   return true;
 }
 
-Rk4Integrator::Rk4Integrator(const IntegratorOptions& options) : Integrator(options.substeps) {}
+Rk4Integrator::Rk4Integrator(const IntegratorOptions& options)
+    : Integrator(options.substeps, options.substep_growth) {}
 
 std::unique_ptr<Integrator> Rk4Integrator::Clone() const {
-  return std::make_unique<Rk4Integrator>(WithSubsteps(substeps()));
+  return std::make_unique<Rk4Integrator>(SubstepOptions());
 }
 
 namespace {

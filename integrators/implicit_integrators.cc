@@ -37,16 +37,20 @@ constexpr double kEpsilon = std::numeric_limits<double>::epsilon();
 // states X_j = x + Z_j carry a rounding error of eps |X_j|, and so does their effect on Z
 // (M^{-1} h (A (x) I) fx has norm about min(1, h |fx|)): 10 eps is a few roundoffs above that
 // floor. The update is still applied, and the iteration contracts by at least kMaxContraction
-// (else it turns to full Newton), so the stages are left within rounding of the exact solution. kStallTolerance: updates that no longer halve
-// are rounding noise (a model whose f loses digits to cancellation has a higher floor); they
-// are accepted below 1e-12 (|x| + |Z|), not iterated on until the iteration limit.
+// (else it turns to full Newton), so the stages are left within rounding of the exact solution.
+// kStallTolerance: updates that no longer halve are rounding noise (a model whose f loses digits to
+// cancellation has a higher floor); they are accepted below 1e-12 (|x| + |Z|), not iterated on
+// until the iteration limit.
 constexpr double kUpdateTolerance = 10.0 * kEpsilon;
 constexpr double kStallTolerance = 1e-12;
 
 }  // namespace
 
-RadauIIAIntegrator::RadauIIAIntegrator(int stages, const double* butcher_matrix, int substeps)
-    : Integrator(substeps), stages_(stages), butcher_matrix_(butcher_matrix) {
+RadauIIAIntegrator::RadauIIAIntegrator(int stages, const double* butcher_matrix,
+                                       const IntegratorOptions& options)
+    : Integrator(options.substeps, options.substep_growth),
+      stages_(stages),
+      butcher_matrix_(butcher_matrix) {
   // Radau IIA's A has distinct eigenvalues (radau5: one real, one complex pair), so it is
   // diagonalizable with well-conditioned eigenvectors.
   const Eigen::EigenSolver<Matrix> eigen(ButcherMatrix());
@@ -64,14 +68,6 @@ RadauIIAIntegrator::RadauIIAIntegrator(int stages, const double* butcher_matrix,
     blocks_.push_back(block);
   }
 }
-
-namespace {
-IntegratorOptions WithSubsteps(int substeps) {
-  IntegratorOptions options;
-  options.substeps = substeps;
-  return options;
-}
-}  // namespace
 
 Matrix RadauIIAIntegrator::ButcherMatrix() const {
   Matrix matrix(stages_, stages_);
@@ -352,17 +348,17 @@ bool RadauIIAIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* run
 }
 
 Radau5Integrator::Radau5Integrator(const IntegratorOptions& options)
-    : RadauIIAIntegrator(3, kRadau5Matrix, options.substeps) {}
+    : RadauIIAIntegrator(3, kRadau5Matrix, options) {}
 
 std::unique_ptr<Integrator> Radau5Integrator::Clone() const {
-  return std::make_unique<Radau5Integrator>(WithSubsteps(substeps()));
+  return std::make_unique<Radau5Integrator>(SubstepOptions());
 }
 
 ImplicitEulerIntegrator::ImplicitEulerIntegrator(const IntegratorOptions& options)
-    : RadauIIAIntegrator(1, kImplicitEulerMatrix, options.substeps) {}
+    : RadauIIAIntegrator(1, kImplicitEulerMatrix, options) {}
 
 std::unique_ptr<Integrator> ImplicitEulerIntegrator::Clone() const {
-  return std::make_unique<ImplicitEulerIntegrator>(WithSubsteps(substeps()));
+  return std::make_unique<ImplicitEulerIntegrator>(SubstepOptions());
 }
 
 }  // namespace multiphase

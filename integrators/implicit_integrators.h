@@ -54,8 +54,8 @@ class RadauIIAIntegrator : public Integrator {
   static constexpr double kMaxContraction = 0.5;
 
  protected:
-  // butcher_matrix: s x s, row-major, with static storage duration.
-  RadauIIAIntegrator(int stages, const double* butcher_matrix, int substeps);
+  // butcher_matrix: s x s, row-major, with static storage duration; options: the sub-steps'.
+  RadauIIAIntegrator(int stages, const double* butcher_matrix, const IntegratorOptions& options);
 
   bool DoStep(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
               const Vector& u, double h, StepOutput output, StepResult* result) override;

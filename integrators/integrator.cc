@@ -29,13 +29,34 @@ bool IntegratorOptions::IsValid(std::string* error) const {
     *error = "substeps = " + std::to_string(substeps) + ": must be >= 1";
     return false;
   }
+  if (!(substep_growth >= 1.0) || !std::isfinite(std::pow(substep_growth, substeps))) {
+    *error = "substep_growth = " + FormatNumber(substep_growth) +
+             ": must be >= 1, with substep_growth^substeps finite (substeps = " +
+             std::to_string(substeps) + ")";
+    return false;
+  }
   return true;
 }
 
-Integrator::Integrator(int substeps) : substeps_(substeps) {
-  if (substeps < 1) {
-    throw std::invalid_argument("substeps = " + std::to_string(substeps) + ": must be >= 1");
-  }
+Integrator::Integrator(int substeps, double substep_growth)
+    : substeps_(substeps), substep_growth_(substep_growth) {
+  IntegratorOptions options;
+  options.substeps = substeps;
+  options.substep_growth = substep_growth;
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  // Sub-step j: h r^j (r - 1) / (r^k - 1), written as r^j / sum_i r^i (also for r = 1).
+  double sum = 0.0;
+  for (int j = 0; j < substeps; ++j) sum += std::pow(substep_growth, j);
+  substep_fractions_.resize(substeps);
+  for (int j = 0; j < substeps; ++j) substep_fractions_[j] = std::pow(substep_growth, j) / sum;
+}
+
+IntegratorOptions Integrator::SubstepOptions() const {
+  IntegratorOptions options;
+  options.substeps = substeps_;
+  options.substep_growth = substep_growth_;
+  return options;
 }
 
 namespace {
@@ -146,12 +167,12 @@ bool Integrator::StepComposed(const Dynamics& dynamics, const RunningCost* runni
                               const Vector& x, const Vector& u, double h, StepOutput output,
                               StepResult* result) {
   const int n = dynamics.state_size(), m = dynamics.control_size(), k = substeps_;
-  const double sub_h = h / k;
   const bool derivatives = output == StepOutput::kDerivatives;
-  // Sub-step j maps x_j to x_{j+1} = F(x_j, u, h / k). S = dx_j/d(x, u, h) (n x (n + m + 1))
-  // follows S <- A_j S + [0 | B_j | F_h,j / k]; the cost's gradient gains c_j's along S, and
-  // its Gauss-Newton Hessian T' H_j T with T = d(x_j, u)/d(x, u) = [S_x S_u; 0 I]: the
-  // composition of exact models is exact (affine sub-steps compose to an affine step).
+  // Sub-step j maps x_j to x_{j+1} = F(x_j, u, w_j h), w_j = substep_fractions_[j].
+  // S = dx_j/d(x, u, h) (n x (n + m + 1)) follows S <- A_j S + [0 | B_j | w_j F_h,j]; the cost's
+  // gradient gains c_j's along S, and its Gauss-Newton Hessian T' H_j T with T = d(x_j, u)/d(x, u)
+  // = [S_x S_u; 0 I]: the composition of exact models is exact (affine sub-steps compose to an
+  // affine step).
   sub_x_ = x;
   double cost = 0.0;
   if (derivatives) {
@@ -162,9 +183,11 @@ bool Integrator::StepComposed(const Dynamics& dynamics, const RunningCost* runni
     chain_.setZero(n + m, n + m);
     chain_.bottomRightCorner(m, m).setIdentity();
     chain_hessian_.resize(n + m, n + m);
+    next_sensitivity_.resize(n, n + m + 1);
   }
   for (int j = 0; j < k; ++j) {
-    if (!StepOnce(dynamics, running_cost, sub_x_, u, sub_h, output, &sub_step_)) {
+    const double w = substep_fractions_[j];
+    if (!StepOnce(dynamics, running_cost, sub_x_, u, w * h, output, &sub_step_)) {
       result->ok = false;
       result->message = "sub-step " + std::to_string(j + 1) + " of " + std::to_string(k) + ": " +
                         sub_step_.message;
@@ -175,7 +198,7 @@ bool Integrator::StepComposed(const Dynamics& dynamics, const RunningCost* runni
       const StepResult& r = sub_step_;
       cost_gradient_.noalias() += sensitivity_.topRows(n).transpose() * r.cost_x;
       cost_gradient_.segment(n, m) += r.cost_u;
-      cost_gradient_[n + m] += r.cost_h / k;
+      cost_gradient_[n + m] += w * r.cost_h;
       chain_.topRows(n) = sensitivity_.leftCols(n + m);
       chain_hessian_.topLeftCorner(n, n) = r.cost_xx;
       chain_hessian_.bottomLeftCorner(m, n) = r.cost_ux;
@@ -183,10 +206,10 @@ bool Integrator::StepComposed(const Dynamics& dynamics, const RunningCost* runni
       chain_hessian_.bottomRightCorner(m, m) = r.cost_uu;
       cost_hessian_.noalias() += chain_.transpose() * chain_hessian_ * chain_;
       // S's update last: the cost terms above use S at the sub-step's start.
-      chain_hessian_.topRows(n).noalias() = r.A * sensitivity_.leftCols(n + m);  // scratch
-      sensitivity_.leftCols(n + m) = chain_hessian_.topRows(n);
+      next_sensitivity_.noalias() = r.A * sensitivity_;
+      sensitivity_.swap(next_sensitivity_);
       sensitivity_.middleCols(n, m) += r.B;
-      sensitivity_.col(n + m) = r.A * sensitivity_.col(n + m) + r.F_h / k;
+      sensitivity_.col(n + m) += w * r.F_h;
     }
     sub_x_.swap(sub_step_.x_next);
   }
@@ -208,7 +231,7 @@ bool Integrator::StepComposed(const Dynamics& dynamics, const RunningCost* runni
   if (!AllFinite(*result, output)) {
     result->ok = false;
     result->message = name() + ": non-finite result of " + std::to_string(k) +
-                      " sub-steps of length " + FormatNumber(sub_h) +
+                      " sub-steps of a step of length " + FormatNumber(h) +
                       " from x = " + FormatVector(x) + ", u = " + FormatVector(u);
     return false;
   }

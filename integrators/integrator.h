@@ -9,6 +9,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "integrators/dynamics.h"
 
@@ -71,14 +72,23 @@ struct IntegratorOptions {
   // explicit step past its stability bound. Must be >= 1; adaptive integrators choose their
   // own internal steps and accept only 1.
   int substeps = 1;
+  // Fixed-step integrators: the ratio r of consecutive sub-steps' lengths, >= 1 (1: equal
+  // sub-steps). With r > 1, sub-step j of k has length h r^j (r - 1) / (r^k - 1): the first
+  // are short. Meant for the implicit (L-stable) integrators on stiff problems: each control
+  // jump at a step's start excites the fast modes, whose transient lasts about 1 / |lambda|;
+  // growing sub-steps resolve it with about log_r(h |lambda|) of them where equal ones need
+  // about h |lambda|. Explicit integrators gain nothing (every sub-step is bound by stability).
+  // r^k must be finite; adaptive integrators accept only 1.
+  double substep_growth = 1.0;
 
   bool IsValid(std::string* error) const;
 };
 
 class Integrator {
  public:
-  // Throws std::invalid_argument if substeps < 1.
-  explicit Integrator(int substeps = 1);
+  // The sub-step settings (IntegratorOptions::substeps, substep_growth); throws
+  // std::invalid_argument if they are invalid.
+  explicit Integrator(int substeps = 1, double substep_growth = 1.0);
   virtual ~Integrator() = default;
 
   // The name the factory knows it by ("euler", "rk4", "implicit_euler", "radau5", "cvodes_bdf",
@@ -93,8 +103,9 @@ class Integrator {
   // integrator, 0 for a fixed-step one (its step is the exact map being optimized). The
   // optimizers take J and its gradients as known no better than this.
   virtual double relative_accuracy() const { return 0.0; }
-  // Sub-steps per step (IntegratorOptions::substeps).
+  // Sub-steps per step and their growth (IntegratorOptions::substeps, substep_growth).
   int substeps() const { return substeps_; }
+  double substep_growth() const { return substep_growth_; }
 
   // Advances one step. running_cost may be null (then c = 0). Throws std::invalid_argument on
   // sizes that do not match the dynamics, h <= 0, or NaN/Inf in x, u or h. Returns
@@ -106,6 +117,8 @@ class Integrator {
             const Vector& u, double h, StepOutput output, StepResult* result);
 
  protected:
+  // IntegratorOptions with this integrator's sub-step settings (for Clone()).
+  IntegratorOptions SubstepOptions() const;
   // Fills x_next and cost, and for kDerivatives A, B, F_h, cost_x, cost_u, cost_h. Inputs
   // are validated. Returns false with result->message on a numerical failure.
   virtual bool DoStep(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
@@ -120,15 +133,18 @@ class Integrator {
   // the cost terms without a running cost, and the Hessian blocks DoStep does not fill.
   bool StepOnce(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
                 const Vector& u, double h, StepOutput output, StepResult* result);
-  // substeps_ > 1 sub-steps of h / substeps_ composed, with the chain rule for the derivatives.
+  // substeps_ > 1 sub-steps of h substep_fractions_[j] composed, with the chain rule for the
+  // derivatives.
   bool StepComposed(const Dynamics& dynamics, const RunningCost* running_cost, const Vector& x,
                     const Vector& u, double h, StepOutput output, StepResult* result);
 
   int substeps_;
+  double substep_growth_;
+  std::vector<double> substep_fractions_;  // sub-step lengths over h, summing to 1
   // StepComposed's buffers (one integrator per thread: Clone).
   StepResult sub_step_;
   Vector sub_x_, cost_gradient_;
-  Matrix sensitivity_, chain_, chain_hessian_, cost_hessian_;
+  Matrix sensitivity_, next_sensitivity_, chain_, chain_hessian_, cost_hessian_;
 };
 
 }  // namespace multiphase

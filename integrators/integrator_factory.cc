@@ -4,6 +4,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "core/validation.h"
 #include "integrators/cvodes_integrator.h"
 #include "integrators/explicit_integrators.h"
 #include "integrators/implicit_integrators.h"
@@ -70,6 +71,11 @@ std::unique_ptr<Integrator> MakeIntegrator(const std::string& name,
     throw std::invalid_argument(
         "integrator '" + name + "' does not take substeps = " + std::to_string(options.substeps) +
         " (it made one with " + std::to_string(integrator->substeps()) + ")");
+  }
+  if (integrator->substep_growth() != options.substep_growth) {
+    throw std::invalid_argument("integrator '" + name + "' does not take substep_growth = " +
+                                FormatNumber(options.substep_growth) + " (it made one with " +
+                                FormatNumber(integrator->substep_growth()) + ")");
   }
   return integrator;
 }

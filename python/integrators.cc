@@ -81,7 +81,12 @@ parallel linearization, unlike PythonDynamics.)doc")
       .def_readwrite("sensitivity_error_control", &IntegratorOptions::sensitivity_error_control)
       .def_readwrite("substeps", &IntegratorOptions::substeps,
                      "Fixed-step integrators: sub-steps of h / substeps per step (>= 1); "
-                     "adaptive ones accept only 1.");
+                     "adaptive ones accept only 1.")
+      .def_readwrite("substep_growth", &IntegratorOptions::substep_growth,
+                     "Fixed-step integrators: the ratio of consecutive sub-steps' lengths (>= 1; "
+                     "1: equal). Growing sub-steps resolve the fast transient a control jump "
+                     "excites on a stiff problem, with an implicit integrator; adaptive ones "
+                     "accept only 1.");
   DefKeywordInit(options,
                  std::function<void(const IntegratorOptions&)>(&CheckValid<IntegratorOptions>));
   DefIsValid(options);
@@ -95,6 +100,7 @@ parallel linearization, unlike PythonDynamics.)doc")
       .def_property_readonly("is_adaptive", &Integrator::is_adaptive)
       .def_property_readonly("relative_accuracy", &Integrator::relative_accuracy)
       .def_property_readonly("substeps", &Integrator::substeps)
+      .def_property_readonly("substep_growth", &Integrator::substep_growth)
       .def("clone", [](const Integrator& i) { return std::shared_ptr<Integrator>(i.Clone()); })
       .def("__repr__", [](const Integrator& i) { return "<Integrator " + i.name() + ">"; });
 

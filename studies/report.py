@@ -464,7 +464,8 @@ STIFF_LEVELS = ("1e_4", "1e_6", "1e_8")
 def _setting(point):
     if "rtol" in point:
         return f"{point['integrator']} rtol {fmt(point['rtol'])}"
-    return f"{point['integrator']} x{point['substeps']}"
+    growth = point.get("substep_growth")
+    return f"{point['integrator']} x{point['substeps']}" + (f" growth {fmt(growth)}" if growth else "")
 
 
 def _ratio(point, other):
@@ -483,7 +484,8 @@ def which_integrator(results):
     lines = ["Which integrator wins where (`stiff.servo_*.cheapest_*`, Figs. `stiff_servo_*.png`): the "
              "servo joint (`models/servo_joint.h`, h = 0.01) at each alpha h, the cheapest configuration "
              "(wall time of the iLQR solve from zero controls) whose J* is within the accuracy of the exact "
-             "zero-order-hold optimum; x k: k substeps. Columns /rk4 and /bdf: its time over the cheapest "
+             "zero-order-hold optimum; x k: k substeps (growth r: each sub-step r times the one before, "
+             "IntegratorOptions::substep_growth). Columns /rk4 and /bdf: its time over the cheapest "
              "rk4 and cvodes_bdf reaching the same accuracy (- : that one reaches it nowhere in the sweep).", "",
              "| problem | accuracy | cheapest | wall time [s] | /rk4 | /bdf | cheapest rk4 | cheapest cvodes_bdf |",
              "|---|---|---|---|---|---|---|---|"]

@@ -6,7 +6,8 @@
 // integrator.
 //
 // For each alpha h and each integrator configuration (euler, rk4, radau5, implicit_euler with
-// substeps 1, 2, 4, ...; cvodes_bdf and cvodes_adams over rtol), HybridIlqr solves from zero
+// substeps 1, 2, 4, ..., the implicit ones also with sub-steps growing by kSubstepGrowth;
+// cvodes_bdf and cvodes_adams over rtol), HybridIlqr solves from zero
 // controls; the work is the solve's wall time, the fastest of a few repeats (the machine is
 // shared). An explicit configuration past its stability bound is skipped on the integrator's own
 // refusal (the rollout fails with "unstable step"), not by a formula of ours. A fixed-step
@@ -49,16 +50,27 @@ const std::vector<double> kLevels = {1e-4, 1e-5, 1e-6, 1e-8};
 
 struct Config {
   std::string integrator;
-  int substeps = 1;  // fixed-step integrators
-  double rtol = 0;   // adaptive ones (atol = rtol / 100)
+  int substeps = 1;     // fixed-step integrators
+  double rtol = 0;      // adaptive ones (atol = rtol / 100)
+  double growth = 1.0;  // IntegratorOptions::substep_growth
   std::string Label() const {
-    return integrator +
-           (rtol > 0 ? " rtol " + FormatNumber(rtol) : " substeps " + std::to_string(substeps));
+    if (rtol > 0) return integrator + " rtol " + FormatNumber(rtol);
+    return integrator + " substeps " + std::to_string(substeps) +
+           (growth != 1.0 ? " growth " + FormatNumber(growth) : "");
   }
   nlohmann::json Setting() const {
-    return rtol > 0 ? nlohmann::json{{"rtol", rtol}} : nlohmann::json{{"substeps", substeps}};
+    if (rtol > 0) return {{"rtol", rtol}};
+    nlohmann::json j = {{"substeps", substeps}};
+    if (growth != 1.0) j["substep_growth"] = growth;
+    return j;
   }
 };
+
+// The growing sub-steps' ratio for the implicit integrators (IntegratorOptions::substep_growth):
+// each control jump at a step's start excites the servo, whose transient lasts about 1 / alpha;
+// with ratio 2 the first of k sub-steps is h / (2^k - 1), so about log2(alpha h) of them reach
+// alpha h_1 ~ 1 where equal ones need alpha h. Not tuned: the sweep runs k = 2, 4, 8, ...
+constexpr double kSubstepGrowth = 2.0;
 
 struct Point {
   Config config;
@@ -100,6 +112,7 @@ std::unique_ptr<Integrator> MakeConfigured(const Config& c) {
     o.sensitivity_error_control = true;
   } else {
     o.substeps = c.substeps;
+    o.substep_growth = c.growth;
   }
   return MakeIntegrator(c.integrator, o);
 }
@@ -207,33 +220,42 @@ std::vector<Point> StudyStiffness(double alpha_h, const Sizes& sizes,
       Progress(kStudy, "alpha h " + FormatNumber(alpha_h) + " cvodes_adams: left out (--full)");
       continue;
     }
-    std::vector<Config> configs;
+    // The families: each swept until it reaches the finest level (or its time runs out).
+    std::vector<std::vector<Config>> families(1);
     if (adaptive) {
-      for (double rtol : sizes.tolerances) configs.push_back({name, 1, rtol});
+      for (double rtol : sizes.tolerances) families[0].push_back({name, 1, rtol});
     } else {
       const bool first_order = name == "euler" || name == "implicit_euler";
-      for (int s : sizes.substeps)
-        if (!first_order || s <= sizes.first_order_max_substeps) configs.push_back({name, s, 0});
-    }
-    for (const Config& config : configs) {
-      Point p;
-      std::string refusal;
-      if (!Measure(problem, J_ref, config, ilqr, sizes.repeats, sizes.max_repeat_seconds, &p,
-                   &refusal)) {
-        Progress(kStudy, "alpha h " + FormatNumber(alpha_h) + " " + config.Label() +
-                             ": refused (unstable step)");
-        unstable[name].push_back(config.substeps);
-        continue;
+      const bool implicit = name == "radau5" || name == "implicit_euler";
+      if (implicit) families.emplace_back();
+      for (int s : sizes.substeps) {
+        if (first_order && s > sizes.first_order_max_substeps) continue;
+        families[0].push_back({name, s, 0});
+        if (implicit && s > 1) families[1].push_back({name, s, 0, kSubstepGrowth});
       }
-      Progress(kStudy, "alpha h " + FormatNumber(alpha_h) + " " + config.Label() + ": rel. error " +
-                           FormatNumber(p.error) + ", " + FormatNumber(p.wall_time) + " s, " +
-                           std::to_string(p.iterations) + " it., " + p.termination +
-                           (p.termination == "FAILURE" ? ": " + refusal : std::string()));
-      csv->Row({Cell(alpha_h), name, std::to_string(config.substeps), Cell(config.rtol), Cell(p.J),
-                Cell(p.error), Cell(p.discrete_error), Cell(p.wall_time),
-                std::to_string(p.iterations), p.termination});
-      points.push_back(p);
-      if (!adaptive && (p.error <= kLevels.back() || p.wall_time > sizes.max_seconds)) break;
+    }
+    for (const std::vector<Config>& configs : families) {
+      for (const Config& config : configs) {
+        Point p;
+        std::string refusal;
+        if (!Measure(problem, J_ref, config, ilqr, sizes.repeats, sizes.max_repeat_seconds, &p,
+                     &refusal)) {
+          Progress(kStudy, "alpha h " + FormatNumber(alpha_h) + " " + config.Label() +
+                               ": refused (unstable step)");
+          unstable[name].push_back(config.substeps);
+          continue;
+        }
+        Progress(kStudy, "alpha h " + FormatNumber(alpha_h) + " " + config.Label() +
+                             ": rel. error " + FormatNumber(p.error) + ", " +
+                             FormatNumber(p.wall_time) + " s, " + std::to_string(p.iterations) +
+                             " it., " + p.termination +
+                             (p.termination == "FAILURE" ? ": " + refusal : std::string()));
+        csv->Row({Cell(alpha_h), name, std::to_string(config.substeps), Cell(config.growth),
+                  Cell(config.rtol), Cell(p.J), Cell(p.error), Cell(p.discrete_error),
+                  Cell(p.wall_time), std::to_string(p.iterations), p.termination});
+        points.push_back(p);
+        if (!adaptive && (p.error <= kLevels.back() || p.wall_time > sizes.max_seconds)) break;
+      }
     }
   }
   // The sweeps, one list per integrator.
@@ -543,9 +565,9 @@ int Main(int argc, char** argv) {
   ResultFile results(kStudy);
   const std::string csv_path = options.out_dir + "/stiff_servo_data.csv";
   auto csv = std::make_unique<CsvWriter>(
-      csv_path, std::vector<std::string>{"alpha_h", "integrator", "substeps", "rtol", "J",
-                                         "relative_error", "vs_own_discrete_optimum", "wall_time",
-                                         "iterations", "termination"});
+      csv_path, std::vector<std::string>{"alpha_h", "integrator", "substeps", "substep_growth",
+                                         "rtol", "J", "relative_error", "vs_own_discrete_optimum",
+                                         "wall_time", "iterations", "termination"});
   std::map<double, std::vector<Point>> map;
   for (double alpha_h : sizes.alpha_h)
     map[alpha_h] = StudyStiffness(alpha_h, sizes, options.integrators, ilqr, csv.get(), &results);

@@ -28,13 +28,16 @@ def main(csv_path, alpha_h, png_path):
                 continue
             error = float(row["relative_error"])
             # An error at roundoff is drawn at 1e-14 (log axis).
-            series[row["integrator"]].append((max(error, 1e-14), float(row["wall_time"]),
+            name = row["integrator"]
+            if float(row.get("substep_growth") or 1) != 1:
+                name += f" growth {float(row['substep_growth']):g}"
+            series[name].append((max(error, 1e-14), float(row["wall_time"]),
                                               row["substeps"] if float(row["rtol"]) == 0 else row["rtol"]))
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     for name, points in series.items():
-        color, marker = STYLE.get(name, ("black", "x"))
+        color, marker = STYLE.get(name.split(" ")[0], ("black", "x"))
         ax.loglog([p[0] for p in points], [p[1] for p in points], marker=marker, color=color,
-                  label=name, linestyle="-", linewidth=0.8)
+                  label=name, linestyle="--" if " growth " in name else "-", linewidth=0.8)
     for level in LEVELS:
         ax.axvline(level, color="gray", linestyle=":", linewidth=0.8)
     ax.set_xlabel("|J* - J_ref| / J_ref")

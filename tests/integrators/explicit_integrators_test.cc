@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <string>
 
 #include "hybrid/point_costs.h"
@@ -363,19 +364,22 @@ TEST(Rk4Integrator, ValueStepPastTheBoundFailsWhenItExcitesTheFastMode) {
 
 class Substeps : public ::testing::TestWithParam<std::string> {};
 
-// k sub-steps are k steps of h / k, composed here by hand: the state and cost by the steps
-// themselves, A, B, F_h and the cost gradient by the chain rule, the Hessian model by
-// T' H T with T = d(x_j, u)/d(x, u).
-TEST_P(Substeps, AreStepsOfHOverKComposedByHand) {
+// k sub-steps are k steps of h / k (substep_growth 1), or of h r^j (r - 1) / (r^k - 1) (growth
+// r), composed here by hand: the state and cost by the steps themselves, A, B, F_h and the
+// cost gradient by the chain rule (d h_j / d h = h_j / h), the Hessian model by T' H T with
+// T = d(x_j, u)/d(x, u).
+void ExpectComposedByHand(const std::string& name, double growth) {
   const CoupledPendula dynamics(CoupledPendulaModel{});
   const WeightedResidualCost<Effort, 8, 2, 1> effort({}, Vector::Constant(1, 0.3));
   const int k = 3, n = 8, m = 2;
   const double h = 0.03;
   IntegratorOptions options;
   options.substeps = k;
-  auto composed = MakeIntegrator(GetParam(), options);
-  auto single = MakeIntegrator(GetParam());
+  options.substep_growth = growth;
+  auto composed = MakeIntegrator(name, options);
+  auto single = MakeIntegrator(name);
   EXPECT_EQ(composed->substeps(), k);
+  EXPECT_EQ(composed->substep_growth(), growth);
   const Vector x0 = Vector::LinSpaced(n, -0.4, 0.6), u = Eigen::Vector2d(0.5, -0.2);
   StepResult r;
   ASSERT_TRUE(composed->Step(dynamics, &effort, x0, u, h, StepOutput::kDerivatives, &r))
@@ -388,26 +392,28 @@ TEST_P(Substeps, AreStepsOfHOverKComposedByHand) {
   Vector gradient = Vector::Zero(n + m + 1);
   Matrix hessian = Matrix::Zero(n + m, n + m);
   for (int j = 0; j < k; ++j) {
+    const double fraction =
+        growth == 1.0 ? 1.0 / k : std::pow(growth, j) * (growth - 1) / (std::pow(growth, k) - 1);
     StepResult s;
-    ASSERT_TRUE(single->Step(dynamics, &effort, x, u, h / k, StepOutput::kDerivatives, &s));
+    ASSERT_TRUE(single->Step(dynamics, &effort, x, u, fraction * h, StepOutput::kDerivatives, &s));
     Matrix T = Matrix::Identity(n + m, n + m);
     T.topRows(n) = S.leftCols(n + m);
     Matrix H(n + m, n + m);
     H << s.cost_xx, s.cost_ux.transpose(), s.cost_ux, s.cost_uu;
     hessian += T.transpose() * H * T;
     Vector g(n + m + 1);
-    g << s.cost_x, s.cost_u, s.cost_h / k;
+    g << s.cost_x, s.cost_u, fraction * s.cost_h;
     gradient += S.transpose() * s.cost_x;
     gradient.tail(m + 1) += g.tail(m + 1);
     Matrix next = s.A * S;
     next.middleCols(n, m) += s.B;
-    next.col(n + m) += s.F_h / k;
+    next.col(n + m) += fraction * s.F_h;
     S = next;
     cost += s.cost;
     x = s.x_next;
   }
-  EXPECT_EQ(r.x_next, x);
-  EXPECT_DOUBLE_EQ(r.cost, cost);
+  EXPECT_TRUE(MatricesClose(r.x_next, x, 1e-15));
+  EXPECT_NEAR(r.cost, cost, 1e-15 * std::abs(cost));
   EXPECT_TRUE(MatricesClose(r.A, S.leftCols(n), 1e-14));
   EXPECT_TRUE(MatricesClose(r.B, S.middleCols(n, m), 1e-14));
   EXPECT_TRUE(MatricesClose(r.F_h, S.col(n + m), 1e-14));
@@ -422,6 +428,13 @@ TEST_P(Substeps, AreStepsOfHOverKComposedByHand) {
   ASSERT_TRUE(composed->Step(dynamics, &effort, x0, u, h, StepOutput::kValue, &value));
   EXPECT_EQ(value.x_next, r.x_next);
   EXPECT_EQ(value.cost, r.cost);
+}
+
+TEST_P(Substeps, AreStepsOfHOverKComposedByHand) {
+  for (double growth : {1.0, 2.5}) {
+    SCOPED_TRACE("substep_growth " + std::to_string(growth));
+    ExpectComposedByHand(GetParam(), growth);
+  }
 }
 
 TEST_P(Substeps, AFailedSubStepIsNamed) {
@@ -449,6 +462,24 @@ TEST(Substeps, AreValidated) {
     FAIL() << "expected a refusal";
   } catch (const std::invalid_argument& e) {
     EXPECT_TRUE(testing::Contains(e.what(), "substeps = 2: must be 1"));
+  }
+  for (double growth : {0.5, std::numeric_limits<double>::quiet_NaN(), 1e308}) {
+    options.substep_growth = growth;
+    try {
+      MakeIntegrator("radau5", options);
+      FAIL() << "expected a refusal of substep_growth " << growth;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_TRUE(testing::Contains(e.what(), "substep_growth = "));
+      EXPECT_TRUE(testing::Contains(e.what(), "must be >= 1"));
+    }
+  }
+  options.substeps = 1;
+  options.substep_growth = 2.0;
+  try {
+    MakeIntegrator("cvodes_bdf", options);
+    FAIL() << "expected a refusal";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_TRUE(testing::Contains(e.what(), "substep_growth = 2: must be 1"));
   }
 }
 
