@@ -28,6 +28,10 @@ add_executable(cvodes_step_bench cvodes_step_bench.cc)
 target_link_libraries(cvodes_step_bench PRIVATE Multiphase::hybrid Multiphase::models
                       benchmark::benchmark benchmark::benchmark_main)
 
+add_executable(stiff_bench stiff_bench.cc)
+target_link_libraries(stiff_bench PRIVATE Multiphase::hybrid Multiphase::models
+                      benchmark::benchmark benchmark::benchmark_main)
+
 add_executable(table1_bench table1_bench.cc)
 target_link_libraries(table1_bench PRIVATE Multiphase::temporal Multiphase::models
                       benchmark::benchmark benchmark::benchmark_main)
@@ -50,10 +54,11 @@ add_custom_target(bench
   COMMAND hopper_bench
   COMMAND work_precision_bench
   COMMAND cvodes_step_bench
+  COMMAND stiff_bench
   COMMAND table1_bench
   ${_python_bench}
   DEPENDS integrator_bench ilqr_bench ilqr_core_bench linearize_bench hopper_bench
-          work_precision_bench cvodes_step_bench table1_bench ${_python_bench_depends}
+          work_precision_bench cvodes_step_bench stiff_bench table1_bench ${_python_bench_depends}
   WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
   COMMENT "Benchmarks (Google Benchmark)" USES_TERMINAL)
 

@@ -513,6 +513,26 @@ def which_integrator(results):
     if benchmarks:
         lines += ["", "Benchmark, radau5 over rk4 at matched accuracy, one run (`stiff.benchmark.*`): "
                   + "; ".join(benchmarks) + "."]
+    brach = sorted((rid for rid in results if rid.startswith("stiff.brach_a") and rid.endswith(".reference")),
+                   key=lambda rid: float(rid.split(".")[1][len("brach_a"):]))
+    if brach:
+        lines += ["", "Brachiation with faster servos (`stiff.brach_a*`): the paper's model (Sec. IV-B) with its "
+                  "servo bandwidth raised from 50 rad/s, the individual problem at the paper's times on a 10 ms "
+                  "grid, every solve from the same start (the 50 rad/s optimum); J_ref by radau5 with 64 "
+                  "sub-steps (uncertainty: against 32). The cheapest rk4 and radau5 to 1e-6 by time per iLQR "
+                  "iteration (the iteration counts from a shared start measure the path, not the integrator).", "",
+                  "| servo bandwidth [rad/s] | alpha h | J_ref | uncertainty | cheapest rk4 | cheapest radau5 | "
+                  "radau5/rk4 per iteration | whole solves |", "|---|---|---|---|---|---|---|---|"]
+        for rid in brach:
+            name = rid.split(".")[1]
+            ref = results[rid].get("radau5", {})
+            cheap = results.get(f"stiff.{name}.cheapest_1e_6", {})
+            rk4, radau = cheap.get("rk4"), cheap.get("radau5")
+            lines.append(f"| {name[len('brach_a'):]} | {fmt(ref.get('alpha_h'))} | {fmt(ref.get('J'))} | "
+                         f"{fmt(ref.get('uncertainty'))} | "
+                         f"{_setting(rk4) if isinstance(rk4, dict) else 'none'} | "
+                         f"{_setting(radau) if isinstance(radau, dict) else 'none'} | "
+                         f"{fmt(cheap.get('radau5_vs_rk4'))} | {fmt(cheap.get('radau5_vs_rk4_solve'))} |")
     t = results.get("stiff.timeopt_radau5.result", {}).get("radau5")
     if isinstance(t, dict):
         lines += ["", f"Time optimization with radau5 at alpha h = {fmt(t.get('alpha_h'))} "

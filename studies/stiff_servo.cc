@@ -395,9 +395,18 @@ void StudyTimeOptimization(double alpha_h, int substeps, const IlqrOptions& ilqr
 
 // The stiff variant of one of the paper's own models: brachiation (Sec. IV-B) with its servo
 // bandwidth alpha (models/brachiation.h, the paper's 50 rad/s) raised to 500 and 5000 rad/s,
-// on a 10 ms control grid (alpha h = 0.5, 5, 50). The individual problem at the paper's fixed
-// times, every solve from the paper-style first guess (BrachiationGuessControls); the reference
-// is cvodes_bdf at rtol 1e-10 on the same grid, and the error |J* - J_ref| / J_ref.
+// on a 10 ms control grid (alpha h = 0.5, 5, 50), the individual problem at the paper's fixed
+// times. Every solve at a bandwidth starts from the same controls: at 50 rad/s the optimum of
+// the paper's model by rk4 x4 on this grid from the paper-style first guess
+// (BrachiationGuessControls), at the faster ones radau5 x1's optimum from the last: from the
+// first guess itself the configurations land in different local optima (50 rad/s: J* 7.27 on
+// rk4 x1, 6.754 on rk4 x4), which would measure the path and not the integrator. The reference
+// J_ref: radau5 with 64 equal sub-steps (alpha h_sub <= 0.8), its own uncertainty
+// |J(32) - J(64)| / J(64) recorded beside it. (Not growing sub-steps: their last one stays
+// h / 2 however many there are, so they do not converge to the flow.) The work of a
+// configuration is its time per iLQR iteration: from the shared start the iteration counts
+// differ with the path (6 to 50 at 50 rad/s, where the start is rk4 x4's own optimum), which
+// measures the optimizer, not the integrator; the whole solve's time is recorded beside it.
 struct BrachiationPoint {
   Config config;
   double J = 0, error = 0, wall_time = 0;
@@ -406,32 +415,48 @@ struct BrachiationPoint {
   std::string message;
 };
 
-BrachiationPoint SolveBrachiation(double alpha, const Config& config) {
+HybridProblem BrachiationProblem(double alpha) {
   BrachiationParameters bp;
   bp.servo_bandwidth = Eigen::Vector2d(alpha, alpha);
   BrachiationTaskParameters task;
   task.step = 0.01;
-  const HybridProblem problem = MakeBrachiationProblem(bp, task);
-  IlqrOptions o;  // as the brachiation and convergence studies: short line searches
+  return MakeBrachiationProblem(bp, task);
+}
+
+// The brachiation study's line search and regularization (studies/brachiation.cc), with
+// tolerances tight enough for J* to 1e-9: each solve starts near its optimum.
+IlqrOptions BrachiationStiffIlqrOptions() {
+  IlqrOptions o;
   o.step_size_factor = 0.3;
   o.min_step_size = 0.09;
-  o.initial_regularization = 1e-3;
+  o.min_regularization = 1e-3;
   o.regularization_factor = 2.0;
-  o.function_tolerance = 1e-9;
+  o.function_tolerance = 1e-12;
+  o.expected_reduction_tolerance = 1e-13;
+  o.max_iterations = 300;
   o.num_threads = 1;
+  return o;
+}
+
+// Each phase from guess[phase] (null: the paper-style first guess).
+BrachiationPoint SolveBrachiation(const HybridProblem& problem, const Config& config,
+                                  const std::vector<Controls>* guess,
+                                  IndividualSolution* solution = nullptr) {
   auto integrator = MakeConfigured(config);
   BrachiationPoint point;
   point.config = config;
-  HybridIlqr solver(*integrator, o);
+  HybridIlqr solver(*integrator, BrachiationStiffIlqrOptions());
   int phase = 0;
   point.converged = true;
   const auto start = std::chrono::steady_clock::now();
   try {
-    const IndividualSolution ind =
+    IndividualSolution ind =
         SolveIndividually(problem, *integrator, [&](HybridProblem* sub, IlqrSolution* out) {
-          const Controls guess = {
-              BrachiationGuessControls(sub->phases[0], phase++, sub->initial_state)};
-          const IlqrSummary s = solver.Solve(*sub, &guess, out);
+          const Controls first =
+              guess ? (*guess)[phase]
+                    : Controls{BrachiationGuessControls(sub->phases[0], phase, sub->initial_state)};
+          ++phase;
+          const IlqrSummary s = solver.Solve(*sub, &first, out);
           point.iterations += static_cast<int>(s.iterations.size());
           point.converged = point.converged && s.termination == IlqrTermination::kConvergence;
           return s;
@@ -445,6 +470,7 @@ BrachiationPoint SolveBrachiation(double alpha, const Config& config) {
     } else {
       point.J = ind.cost();
     }
+    if (solution) *solution = std::move(ind);
   } catch (const std::runtime_error& e) {
     point.converged = false;
     point.J = std::numeric_limits<double>::quiet_NaN();
@@ -453,52 +479,129 @@ BrachiationPoint SolveBrachiation(double alpha, const Config& config) {
   return point;
 }
 
-void StudyBrachiation(ResultFile* results) {
-  for (double alpha : {50.0, 500.0, 5000.0}) {
+nlohmann::json BrachiationPointJson(const BrachiationPoint& p) {
+  nlohmann::json j = p.config.Setting();
+  j["integrator"] = p.config.integrator;
+  j["relative_error"] = std::isfinite(p.error) ? nlohmann::json(p.error) : nullptr;
+  j["wall_time"] = p.wall_time;
+  j["iterations"] = p.iterations;
+  j["time_per_iteration"] = p.wall_time / std::max(1, p.iterations);
+  j["converged"] = p.converged;
+  return j;
+}
+
+// alphas: the servo bandwidths; adaptive: also cvodes_bdf (slow: 120x rk4 a step).
+void StudyBrachiation(const std::vector<double>& alphas, bool adaptive, ResultFile* results) {
+  Progress(kStudy, "brachiation: the shared start, rk4 at 50 rad/s from the first guess");
+  IndividualSolution start;
+  const BrachiationPoint first =
+      SolveBrachiation(BrachiationProblem(50.0), {"rk4", 4, 0}, nullptr, &start);
+  if (!(first.J > 0)) throw std::runtime_error("brachiation start failed: " + first.message);
+  std::vector<Controls> warm;
+  const auto keep = [&warm](const IndividualSolution& solution) {
+    warm.clear();
+    for (const IlqrSolution& phase : solution.phases) warm.push_back(phase.trajectory.controls());
+  };
+  keep(start);
+  for (double alpha : alphas) {
     const std::string id = "stiff.brach_a" + FormatNumber(alpha);
-    Progress(kStudy, "brachiation, servo bandwidth " + FormatNumber(alpha) +
-                         " rad/s: reference cvodes_bdf rtol 1e-10");
-    const BrachiationPoint reference = SolveBrachiation(alpha, {"cvodes_bdf", 1, 1e-10});
-    if (!(reference.J > 0))
-      throw std::runtime_error(id + ": the reference failed: " + reference.message);
-    results->Set(id + ".reference", "cvodes_bdf",
-                 {{"J", reference.J},
-                  {"rtol", 1e-10},
-                  {"wall_time", reference.wall_time},
-                  {"converged", reference.converged}});
-    std::vector<Config> configs;
-    for (int s : {1, 2, 4, 8, 16, 32, 64}) configs.push_back({"rk4", s, 0});
-    for (int s : {1, 2, 4}) configs.push_back({"radau5", s, 0});
-    for (double rtol : {1e-6, 1e-8}) configs.push_back({"cvodes_bdf", 1, rtol});
-    std::map<std::string, nlohmann::json> sweeps;
-    int rk4_stable = 0;  // rk4 configurations measured (stop after three)
-    for (const Config& config : configs) {
-      if (config.integrator == "rk4" && rk4_stable >= 3) continue;
-      BrachiationPoint p = SolveBrachiation(alpha, config);
-      if (p.message.find("unstable step") != std::string::npos) {
-        Progress(kStudy, id + " " + config.Label() + ": refused (unstable step)");
-        continue;
-      }
-      if (config.integrator == "rk4") ++rk4_stable;
-      p.error = std::abs(p.J - reference.J) / reference.J;
-      Progress(kStudy, id + " " + config.Label() + ": rel. error " + FormatNumber(p.error) + ", " +
-                           FormatNumber(p.wall_time) + " s, " + std::to_string(p.iterations) +
-                           " it." + (p.converged ? "" : ", not converged " + p.message));
-      nlohmann::json j = config.Setting();
-      j["relative_error"] = std::isfinite(p.error) ? nlohmann::json(p.error) : nullptr;
-      j["wall_time"] = p.wall_time;
-      j["iterations"] = p.iterations;
-      j["converged"] = p.converged;
-      sweeps[config.integrator].push_back(j);
+    const HybridProblem problem = BrachiationProblem(alpha);
+    if (alpha != 50.0) {
+      // A faster servo moves the joints otherwise under the same commands: the start is
+      // carried over by radau5 x1 (stable at any alpha h, the cheapest step) from the last one.
+      IndividualSolution carried;
+      const BrachiationPoint p = SolveBrachiation(problem, {"radau5", 1, 0}, &warm, &carried);
+      if (!(p.J > 0)) throw std::runtime_error(id + ": the start failed: " + p.message);
+      Progress(kStudy, id + ": start by radau5 x1 from the last, " + std::to_string(p.iterations) +
+                           " it., " + FormatNumber(p.wall_time) + " s");
+      keep(carried);
     }
+    Progress(kStudy, id + ": reference radau5, 32 and 64 equal sub-steps");
+    const BrachiationPoint coarse = SolveBrachiation(problem, {"radau5", 32, 0}, &warm);
+    const BrachiationPoint reference = SolveBrachiation(problem, {"radau5", 64, 0}, &warm);
+    if (!(reference.J > 0) || !reference.converged) {
+      throw std::runtime_error(
+          id + ": the reference did not converge (J " + FormatNumber(reference.J) + ", " +
+          std::to_string(reference.iterations) + " iterations) " + reference.message);
+    }
+    Progress(kStudy, id + ": J_ref " + FormatNumber(reference.J) + ", uncertainty " +
+                         FormatNumber(std::abs(coarse.J - reference.J) / reference.J) + ", " +
+                         FormatNumber(reference.wall_time) + " s");
+    const double uncertainty = std::abs(coarse.J - reference.J) / reference.J;
+    results->Set(id + ".reference", "radau5",
+                 {{"J", reference.J},
+                  {"substeps", 64},
+                  {"uncertainty", uncertainty},
+                  {"alpha_h", alpha * 0.01},
+                  {"wall_time", reference.wall_time}});
+    std::vector<std::vector<Config>> families = {{}, {}, {}};
+    for (int k : {1, 2, 4, 8, 16, 32, 64, 128}) families[0].push_back({"rk4", k, 0});
+    families[1].push_back({"radau5", 1, 0});
+    for (int k : {2, 4, 8}) families[1].push_back({"radau5", k, 0, 2.0});
+    if (adaptive)
+      for (double rtol : {1e-6, 1e-8}) families[2].push_back({"cvodes_bdf", 1, rtol});
+    std::vector<BrachiationPoint> points;
+    for (const auto& family : families) {
+      for (const Config& config : family) {
+        BrachiationPoint p = SolveBrachiation(problem, config, &warm);
+        if (p.message.find("unstable step") != std::string::npos) {
+          Progress(kStudy, id + " " + config.Label() + ": refused (unstable step)");
+          continue;
+        }
+        p.error = std::abs(p.J - reference.J) / reference.J;
+        Progress(kStudy, id + " " + config.Label() + ": rel. error " + FormatNumber(p.error) +
+                             ", " + FormatNumber(p.wall_time) + " s, " +
+                             std::to_string(p.iterations) + " it." +
+                             (p.converged ? "" : ", not converged " + p.message));
+        points.push_back(p);
+        // Down to the reference's own uncertainty, no further.
+        if (p.config.rtol == 0 && p.error <= std::max(1e-8, 10 * uncertainty)) break;
+      }
+    }
+    std::map<std::string, nlohmann::json> sweeps;
+    for (const BrachiationPoint& p : points)
+      sweeps[p.config.integrator].push_back(BrachiationPointJson(p));
     for (const auto& [name, list] : sweeps) results->Set(id + ".sweep", name, list);
     results->Set(id + ".sweep", "note",
                  "brachiation (the paper's model, Sec. IV-B) with the servo bandwidth " +
                      FormatNumber(alpha) +
                      " rad/s (the paper's: 50), the individual problem at the paper's fixed "
-                     "times on a 10 ms grid, each solve once from the first guess: |J* - J_ref| / "
-                     "J_ref against cvodes_bdf at rtol 1e-10, wall time, iLQR iterations, whether "
-                     "every phase ended CONVERGENCE");
+                     "times on a 10 ms grid, every solve once from the same start (the 50 rad/s "
+                     "optimum): |J* - J_ref| / J_ref against radau5 x64, wall time, "
+                     "iLQR iterations, whether every phase ended CONVERGENCE");
+    // The cheapest radau5 and rk4 reaching 1e-6 by time per iteration, one solve each.
+    const auto per_iteration = [](const BrachiationPoint& p) {
+      return p.wall_time / std::max(1, p.iterations);
+    };
+    const auto cheapest = [&](const std::string& name) -> const BrachiationPoint* {
+      const BrachiationPoint* best = nullptr;
+      for (const BrachiationPoint& p : points) {
+        if (p.config.integrator != name || !p.converged || !(p.error <= 1e-6)) continue;
+        if (!best || per_iteration(p) < per_iteration(*best)) best = &p;
+      }
+      return best;
+    };
+    const BrachiationPoint* radau = cheapest("radau5");
+    const BrachiationPoint* rk4 = cheapest("rk4");
+    results->Set(id + ".cheapest_1e_6", "radau5",
+                 radau ? BrachiationPointJson(*radau) : nlohmann::json(nullptr));
+    results->Set(id + ".cheapest_1e_6", "rk4",
+                 rk4 ? BrachiationPointJson(*rk4) : nlohmann::json(nullptr));
+    const bool both = radau && rk4;
+    results->Set(id + ".cheapest_1e_6", "radau5_vs_rk4",
+                 both ? nlohmann::json(per_iteration(*radau) / per_iteration(*rk4))
+                      : nlohmann::json(nullptr));
+    results->Set(
+        id + ".cheapest_1e_6", "radau5_vs_rk4_solve",
+        both ? nlohmann::json(radau->wall_time / rk4->wall_time) : nlohmann::json(nullptr));
+    results->Set(id + ".cheapest_1e_6", "note",
+                 "the cheapest radau5 and rk4 configuration (time per iLQR iteration) with "
+                 "|J* - J_ref| <= 1e-6 J_ref whose phases all converged; radau5_vs_rk4: the "
+                 "ratio of their times per iteration, radau5_vs_rk4_solve: of their whole "
+                 "solves (one solve each)");
+    Progress(kStudy, id + ": radau5 over rk4 at 1e-6, per iteration: " +
+                         (both ? FormatNumber(per_iteration(*radau) / per_iteration(*rk4))
+                               : std::string("-")));
   }
 }
 
@@ -544,8 +647,8 @@ int Main(int argc, char** argv) {
       "alpha-h", po::value<double>(&only_alpha_h)->default_value(0),
       "only this alpha h of the mode's list (0: all; for profiling one of them)")(
       "brachiation", po::bool_switch(&brachiation),
-      "also brachiation with servo bandwidths 50, 500, 5000 rad/s (50: 5 min; the 500 rad/s "
-      "reference alone took more than 12 min; on with --full)");
+      "brachiation with servo bandwidths 50, 500, 5000 rad/s and cvodes_bdf (make studies: 50 "
+      "and 5000 rad/s, rk4 and radau5; on with --full)");
   StudyOptions options;
   if (!ParseStudyOptions(argc, argv, kStudy,
                          {"euler", "rk4", "radau5", "implicit_euler", "cvodes_bdf", "cvodes_adams"},
@@ -592,7 +695,12 @@ int Main(int argc, char** argv) {
   RecordRatio(map, 100, 1e-5, 1.0 / 3, &results);
   RecordRatio(map, 10, 1e-6, 0, &results);
   StudyTimeOptimization(options.quick ? 10 : 1000, 1, ilqr, &results);
-  if (brachiation || full) StudyBrachiation(&results);
+  if (!options.quick) {
+    if (brachiation || full)
+      StudyBrachiation({50, 500, 5000}, true, &results);
+    else
+      StudyBrachiation({50, 5000}, false, &results);
+  }
   results.Write(options.out);
   if (options.plots) {
     for (double alpha_h : sizes.alpha_h) {
