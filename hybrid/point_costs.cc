@@ -40,6 +40,34 @@ double QuadraticForm(const Matrix& W, const ConstVectorRef& v, const Vector& ref
   return value;
 }
 
+// e' W e (as QuadraticForm, to the bit), and along the directions V (n x p, row-major)
+// l_dot += 2 V' W e and l_ddot += 2 V' W V (p x p, row-major, when not null).
+double AddQuadraticTangents(const Matrix& W, const ConstVectorRef& v, const Vector& ref, int p,
+                            const double* V, double* l_dot, double* l_ddot) {
+  const Eigen::Index n = v.size();
+  double value = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double row = 0.0;
+    for (Eigen::Index j = 0; j < n; ++j) row += W(i, j) * (v[j] - ref[j]);
+    value += (v[i] - ref[i]) * row;
+    for (int k = 0; k < p; ++k) l_dot[k] += 2.0 * row * V[i * p + k];
+  }
+  if (l_ddot) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      for (Eigen::Index j = 0; j < n; ++j) {
+        const double w = 2.0 * W(i, j);
+        if (w == 0.0) continue;
+        for (int a = 0; a < p; ++a) {
+          const double wa = w * V[i * p + a];
+          if (wa == 0.0) continue;
+          for (int b = 0; b < p; ++b) l_ddot[a * p + b] += wa * V[j * p + b];
+        }
+      }
+    }
+  }
+  return value;
+}
+
 }  // namespace
 
 QuadraticPointCost::QuadraticPointCost(const Matrix& Q, const Vector& target)
@@ -80,6 +108,16 @@ void QuadraticRunningCost::Evaluate(const ConstVectorRef& x, const ConstVectorRe
   if (lxx) *lxx = 2.0 * Q_;
   if (lux) lux->setZero(u_ref_.size(), x_ref_.size());
   if (luu) *luu = 2.0 * R_;
+}
+
+bool QuadraticRunningCost::EvaluateTangents(const ConstVectorRef& x, const ConstVectorRef& u, int p,
+                                            const double* x_dot, const double* u_dot, double* l,
+                                            double* l_dot, double* l_ddot) const {
+  std::fill(l_dot, l_dot + p, 0.0);
+  if (l_ddot) std::fill(l_ddot, l_ddot + p * p, 0.0);
+  const double state = AddQuadraticTangents(Q_, x, x_ref_, p, x_dot, l_dot, l_ddot);
+  *l = state + AddQuadraticTangents(R_, u, u_ref_, p, u_dot, l_dot, l_ddot);
+  return true;
 }
 
 }  // namespace multiphase

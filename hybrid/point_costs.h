@@ -91,6 +91,12 @@ class QuadraticRunningCost : public RunningCost {
   const Vector& u_ref() const { return u_ref_; }
   void Evaluate(const ConstVectorRef& x, const ConstVectorRef& u, double* l, Vector* lx, Vector* lu,
                 Matrix* lxx, Matrix* lux, Matrix* luu) const override;
+  // l as Evaluate's (to the bit), l_dot = 2 (X' Q e_x + U' R e_u), l_ddot = 2 (X' Q X + U' R U)
+  // for the directions X (n x p) and U (m x p): the rk4 step's stage model without forming
+  // D' H D from the full Hessians (zero weights skipped).
+  bool EvaluateTangents(const ConstVectorRef& x, const ConstVectorRef& u, int p,
+                        const double* x_dot, const double* u_dot, double* l, double* l_dot,
+                        double* l_ddot) const override;
 
  private:
   Matrix Q_, R_;

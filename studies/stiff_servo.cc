@@ -425,7 +425,7 @@ HybridProblem BrachiationProblem(double alpha) {
 
 // The brachiation study's line search and regularization (studies/brachiation.cc), with
 // tolerances tight enough for J* to 1e-9: each solve starts near its optimum.
-IlqrOptions BrachiationStiffIlqrOptions() {
+IlqrOptions BrachiationStiffIlqrOptions(int max_iterations) {
   IlqrOptions o;
   o.step_size_factor = 0.3;
   o.min_step_size = 0.09;
@@ -433,19 +433,19 @@ IlqrOptions BrachiationStiffIlqrOptions() {
   o.regularization_factor = 2.0;
   o.function_tolerance = 1e-12;
   o.expected_reduction_tolerance = 1e-13;
-  o.max_iterations = 300;
+  o.max_iterations = max_iterations;
   o.num_threads = 1;
   return o;
 }
 
 // Each phase from guess[phase] (null: the paper-style first guess).
 BrachiationPoint SolveBrachiation(const HybridProblem& problem, const Config& config,
-                                  const std::vector<Controls>* guess,
+                                  const std::vector<Controls>* guess, int max_iterations,
                                   IndividualSolution* solution = nullptr) {
   auto integrator = MakeConfigured(config);
   BrachiationPoint point;
   point.config = config;
-  HybridIlqr solver(*integrator, BrachiationStiffIlqrOptions());
+  HybridIlqr solver(*integrator, BrachiationStiffIlqrOptions(max_iterations));
   int phase = 0;
   point.converged = true;
   const auto start = std::chrono::steady_clock::now();
@@ -491,11 +491,13 @@ nlohmann::json BrachiationPointJson(const BrachiationPoint& p) {
 }
 
 // alphas: the servo bandwidths; adaptive: also cvodes_bdf (slow: 120x rk4 a step).
-void StudyBrachiation(const std::vector<double>& alphas, bool adaptive, ResultFile* results) {
+// max_iterations: per phase and solve.
+void StudyBrachiation(const std::vector<double>& alphas, bool adaptive, int max_iterations,
+                      ResultFile* results) {
   Progress(kStudy, "brachiation: the shared start, rk4 at 50 rad/s from the first guess");
   IndividualSolution start;
   const BrachiationPoint first =
-      SolveBrachiation(BrachiationProblem(50.0), {"rk4", 4, 0}, nullptr, &start);
+      SolveBrachiation(BrachiationProblem(50.0), {"rk4", 4, 0}, nullptr, max_iterations, &start);
   if (!(first.J > 0)) throw std::runtime_error("brachiation start failed: " + first.message);
   std::vector<Controls> warm;
   const auto keep = [&warm](const IndividualSolution& solution) {
@@ -510,15 +512,18 @@ void StudyBrachiation(const std::vector<double>& alphas, bool adaptive, ResultFi
       // A faster servo moves the joints otherwise under the same commands: the start is
       // carried over by radau5 x1 (stable at any alpha h, the cheapest step) from the last one.
       IndividualSolution carried;
-      const BrachiationPoint p = SolveBrachiation(problem, {"radau5", 1, 0}, &warm, &carried);
+      const BrachiationPoint p =
+          SolveBrachiation(problem, {"radau5", 1, 0}, &warm, max_iterations, &carried);
       if (!(p.J > 0)) throw std::runtime_error(id + ": the start failed: " + p.message);
       Progress(kStudy, id + ": start by radau5 x1 from the last, " + std::to_string(p.iterations) +
                            " it., " + FormatNumber(p.wall_time) + " s");
       keep(carried);
     }
     Progress(kStudy, id + ": reference radau5, 32 and 64 equal sub-steps");
-    const BrachiationPoint coarse = SolveBrachiation(problem, {"radau5", 32, 0}, &warm);
-    const BrachiationPoint reference = SolveBrachiation(problem, {"radau5", 64, 0}, &warm);
+    const BrachiationPoint coarse =
+        SolveBrachiation(problem, {"radau5", 32, 0}, &warm, max_iterations);
+    const BrachiationPoint reference =
+        SolveBrachiation(problem, {"radau5", 64, 0}, &warm, max_iterations);
     if (!(reference.J > 0) || !reference.converged) {
       throw std::runtime_error(
           id + ": the reference did not converge (J " + FormatNumber(reference.J) + ", " +
@@ -543,7 +548,7 @@ void StudyBrachiation(const std::vector<double>& alphas, bool adaptive, ResultFi
     std::vector<BrachiationPoint> points;
     for (const auto& family : families) {
       for (const Config& config : family) {
-        BrachiationPoint p = SolveBrachiation(problem, config, &warm);
+        BrachiationPoint p = SolveBrachiation(problem, config, &warm, max_iterations);
         if (p.message.find("unstable step") != std::string::npos) {
           Progress(kStudy, id + " " + config.Label() + ": refused (unstable step)");
           continue;
@@ -648,7 +653,7 @@ int Main(int argc, char** argv) {
       "only this alpha h of the mode's list (0: all; for profiling one of them)")(
       "brachiation", po::bool_switch(&brachiation),
       "brachiation with servo bandwidths 50, 500, 5000 rad/s and cvodes_bdf (make studies: 50 "
-      "and 5000 rad/s, rk4 and radau5; on with --full)");
+      "rad/s, rk4 and radau5; on with --full)");
   StudyOptions options;
   if (!ParseStudyOptions(argc, argv, kStudy,
                          {"euler", "rk4", "radau5", "implicit_euler", "cvodes_bdf", "cvodes_adams"},
@@ -695,11 +700,15 @@ int Main(int argc, char** argv) {
   RecordRatio(map, 100, 1e-5, 1.0 / 3, &results);
   RecordRatio(map, 10, 1e-6, 0, &results);
   StudyTimeOptimization(options.quick ? 10 : 1000, 1, ilqr, &results);
+  // make studies: the paper's 50 rad/s alone (radau5 against rk4 where it is not stiff); the
+  // faster servos take the iLQR hundreds of iterations a phase (5000 rad/s: 612 from the
+  // 50 rad/s optimum with radau5 x1, and its x32 reference stopped unconverged at 300 a phase),
+  // so they run behind --brachiation and --full, with up to 3000.
   if (!options.quick) {
     if (brachiation || full)
-      StudyBrachiation({50, 500, 5000}, true, &results);
+      StudyBrachiation({50, 500, 5000}, true, 3000, &results);
     else
-      StudyBrachiation({50, 5000}, false, &results);
+      StudyBrachiation({50}, false, 300, &results);
   }
   results.Write(options.out);
   if (options.plots) {

@@ -5,7 +5,9 @@
 
 #include <cmath>
 
+#include "hybrid/point_costs.h"
 #include "models/linear_switching.h"
+#include "tests/test_support.h"
 
 namespace multiphase {
 namespace {
@@ -164,6 +166,36 @@ TEST(PointCosts, RejectBadWeights) {
                                     -Matrix::Identity(1, 1), Vector::Zero(1)),
                std::invalid_argument);
   EXPECT_NO_THROW(QuadraticPointCost(Matrix::Zero(2, 2), Vector::Zero(2)));  // semidefinite
+}
+
+// The tangents against Evaluate: l to the bit, l_dot = D' grad, l_ddot = D' H D for
+// D = [X; U] (row-major directions), with a full Q and a diagonal R.
+TEST(PointCosts, QuadraticRunningCostTangentsMatchEvaluate) {
+  Matrix Q(3, 3);
+  Q << 2.0, 0.5, 0.0, 0.5, 1.0, -0.2, 0.0, -0.2, 3.0;
+  const QuadraticRunningCost cost(Q, Eigen::Vector3d(0.1, -0.2, 0.3), Matrix::Identity(2, 2) * 0.7,
+                                  Eigen::Vector2d(1.0, -1.0));
+  const Vector x = Eigen::Vector3d(0.4, 0.9, -1.1), u = Eigen::Vector2d(0.3, 0.8);
+  const int p = 4;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> X(3, p), U(2, p);
+  X << 1, 0, 0.5, -1, 0, 2, 0.1, 0, 0.3, 0, -0.7, 1;
+  U << 0, 1, 0, 0.2, -1, 0, 0.4, 0;
+  double l = 0, l_ref = 0;
+  Vector l_dot(p);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> l_ddot(p, p);
+  ASSERT_TRUE(cost.EvaluateTangents(x, u, p, X.data(), U.data(), &l, l_dot.data(), l_ddot.data()));
+  Vector lx(3), lu(2);
+  Matrix lxx(3, 3), lux(2, 3), luu(2, 2);
+  cost.Evaluate(x, u, &l_ref, &lx, &lu, &lxx, &lux, &luu);
+  EXPECT_EQ(l, l_ref);
+  Matrix D(5, p);
+  D << X, U;
+  Matrix H(5, 5);
+  H << lxx, lux.transpose(), lux, luu;
+  Vector g(5);
+  g << lx, lu;
+  EXPECT_TRUE(testing::MatricesClose(l_dot, D.transpose() * g, 1e-14));
+  EXPECT_TRUE(testing::MatricesClose(Matrix(l_ddot), D.transpose() * H * D, 1e-14));
 }
 
 TEST(LinearSwitchingParameters, RejectBadValues) {
