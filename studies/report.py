@@ -518,8 +518,9 @@ def which_integrator(results):
     if brach:
         lines += ["", "Brachiation with faster servos (`stiff.brach_a*`): the paper's model (Sec. IV-B) with its "
                   "servo bandwidth raised from 50 rad/s, the individual problem at the paper's times on a 10 ms "
-                  "grid, every solve from the same start (the 50 rad/s optimum); J_ref by radau5 with 64 "
-                  "sub-steps (uncertainty: against 32). The cheapest rk4 and radau5 to 1e-6 by time per iLQR "
+                  "grid, every solve from the same start (the 50 rad/s optimum, carried over by radau5 x1 to the "
+                  "faster ones); J_ref by radau5 with K equal sub-steps, K = 32 up to alpha h 5 and 128 above "
+                  "(uncertainty: against K / 2). The cheapest rk4 and radau5 to 1e-6 by time per iLQR "
                   "iteration (the iteration counts from a shared start measure the path, not the integrator).", "",
                   "| servo bandwidth [rad/s] | alpha h | J_ref | uncertainty | cheapest rk4 | cheapest radau5 | "
                   "radau5/rk4 per iteration | whole solves |", "|---|---|---|---|---|---|---|---|"]
@@ -567,14 +568,42 @@ def _spread(d, digits=3):
     return f"{d['median']:.{digits}g} [{d['q1']:.{digits}g}, {d['q3']:.{digits}g}]"
 
 
-def load_sweep_summary(results_dir, name):
-    """(summary, small): the full sweep's summary.json if present, else make studies' small one."""
-    for sub, small in ((name, False), (name + "_small", True)):
-        path = os.path.join(results_dir, "sweeps", sub, "summary.json")
-        if os.path.exists(path):
-            with open(path) as f:
-                return json.load(f), small
-    return None, False
+PAPER_SWEEPS = os.path.join(ROOT, "paper", "sweeps")
+
+
+def _read_json(path):
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        return json.load(f)
+
+
+def load_sweep_summaries(results_dir, name):
+    """(full, small): the full sweep's summary (a fresh `make sweep`'s in results_dir/sweeps, else
+    the one committed under paper/sweeps, with the commit it was computed at) and make studies'
+    small one; None where absent."""
+    full = (_read_json(os.path.join(results_dir, "sweeps", name, "summary.json"))
+            or _read_json(os.path.join(PAPER_SWEEPS, name, "summary.json")))
+    small = _read_json(os.path.join(results_dir, "sweeps", name + "_small", "summary.json"))
+    return full, small
+
+
+def current_definition_hash(name):
+    """The hash of studies/sweeps/<name>.json as sweep.py computes it for the full sweep."""
+    import sweep
+    with open(os.path.join(HERE, "sweeps", name + ".json")) as f:
+        return sweep.definition_hash(sweep.effective(json.load(f)))
+
+
+def _sweep_head(s, small):
+    t = s.get("wall_time_per_sample", {})
+    head = (f"**{s['name']}**: {s['ok']} of {s['samples']} samples completed, {s['failed']} failed"
+            + (f", {s['missing']} not run" if s.get("missing") else "")
+            + (f"; {t['median']:.1f} s median wall time per sample" if t.get("n") else "") + ".")
+    if small:
+        head += (" **Small sweep of `make studies`** (reduced steps, iterations and run lengths: "
+                 "the plumbing, not the answer; `make sweep` runs the full one).")
+    return head
 
 
 def sweep_definitions():
@@ -595,18 +624,27 @@ def sweeps_section(results_dir, reference):
              "per-sample studies over them (definitions: `studies/sweeps/*.json`). Fractions: k/n = "
              "fraction [95% Wilson interval], over the samples that completed.", ""]
     for name in sweep_definitions():
-        s, small = load_sweep_summary(results_dir, name)
+        full, small_summary = load_sweep_summaries(results_dir, name)
+        s, small = (full, False) if full else (small_summary, True)
         if s is None:
             lines += [f"**{name}: not run.** `make sweep` runs it (`make studies` runs a small one).", ""]
             continue
-        t = s.get("wall_time_per_sample", {})
-        head = (f"**{s['name']}**: {s['ok']} of {s['samples']} samples completed, {s['failed']} failed"
-                + (f", {s['missing']} not run" if s.get("missing") else "")
-                + (f"; {t['median']:.1f} s median wall time per sample" if t.get("n") else "") + ".")
-        if small:
-            head += (" **Small sweep of `make studies`** (reduced steps, iterations and run lengths: "
-                     "the plumbing, not the answer; `make sweep` runs the full one).")
-        lines += [head, ""]
+        lines += [_sweep_head(s, small), ""]
+        if full:
+            computed = full.get("computed_at")
+            if computed:
+                lines += [f"- computed at commit `{computed.get('commit', '?')[:12]}` on {computed.get('date', '?')} "
+                          f"(`paper/sweeps/{name}/summary.json`; {computed.get('how', '')})"]
+            current = current_definition_hash(name)
+            if full.get("definition_hash") != current:
+                lines += [f"- **the definition has changed since** (hash `{full.get('definition_hash')}`, now "
+                          f"`{current}`): these fractions answer the old one; rerun `make sweep`"]
+            else:
+                lines += [f"- definition unchanged since (hash `{current}`)"]
+            if small_summary:
+                lines += ["- plumbing check, make studies' small sweep: " +
+                          _sweep_head(small_summary, False).replace("**", "")]
+            lines += [""]
         o, d = s.get("outcomes", {}), s.get("distributions", {})
         if s["model"] == "hopper":
             designs = [(k, label) for k, label in SWEEP_DESIGNS if any(x.startswith(k + ".") for x in o)]
@@ -639,8 +677,12 @@ def sweeps_section(results_dir, reference):
                                                      for f in s["failures"][:5]), ""]
         sub = s["name"]
         for png, caption in ((f"{sub}_hist.png", "histograms"), (f"{sub}_scatter.png", "each varied value against the outcome")):
-            if os.path.exists(os.path.join(results_dir, "sweeps", sub, png)):
-                lines += [f"**{sub}: {caption}** (`sweeps/{sub}/{png}`)", "", f"![{png}](sweeps/{sub}/{png})", ""]
+            # A fresh make sweep's figures beside report.md, else the committed ones.
+            for directory, link in ((os.path.join(results_dir, "sweeps", sub), f"sweeps/{sub}/{png}"),
+                                    (os.path.join(PAPER_SWEEPS, sub), f"../sweeps/{sub}/{png}")):
+                if os.path.exists(os.path.join(directory, png)):
+                    lines += [f"**{sub}: {caption}** (`{link}`)", "", f"![{png}]({link})", ""]
+                    break
     return lines
 
 
