@@ -616,8 +616,11 @@ def sweep_definitions():
 def sweeps_section(results_dir, reference):
     """The answers of the uncertainty sweeps over the ASSUMED values, from their summary.json,
     beside the paper's values (reference.json)."""
+    def value(rid):  # None where the reference lacks it (a reduced reference, as in the tests)
+        return reference.get(rid, {}).get("value")
+
     def paper(rid):
-        return fmt(reference[rid]["value"])
+        return fmt(value(rid))
     lines = ["## Uncertainty sweeps over the ASSUMED values", "",
              "The paper does not publish its hopper parameters, hopper weights or brachiation weights; "
              "ours are ASSUMED (`docs/models.md`). `make sweep` (studies/sweep.py, on Dask) reruns the "
@@ -662,8 +665,10 @@ def sweeps_section(results_dir, reference):
                       f"{_spread(d.get('individual.T_f'))} s, J {_spread(d.get('individual.J'))} (paper: "
                       f"{paper('hop.ind_timeopt.T')}, J {paper('hop.ind_timeopt.J')})", ""]
         elif s["model"] == "brachiation":
-            ratio = s.get("paper_ratio") or (reference["brach.ind_fixed.J"]["value"] /
-                                             reference["brach.complete_timeopt.J"]["value"])
+            ratio = s.get("paper_ratio") or (
+                value("brach.ind_fixed.J") / value("brach.complete_timeopt.J")
+                if is_number(value("brach.ind_fixed.J")) and is_number(value("brach.complete_timeopt.J"))
+                else float("nan"))
             lines += [f"- J_ind_fixed / J_complete_timeopt: median [quartiles] {_spread(d.get('J_ratio'))} "
                       f"against the paper's {ratio:.2f}",
                       f"- ratio above 1 (time optimization pays): {_share(o.get('J_ratio_above_1'))}; at "
@@ -671,7 +676,7 @@ def sweeps_section(results_dir, reference):
                       f"- every bar reached (gripper within 10 mm): complete {_share(o.get('complete.every_bar_reached'))}, "
                       f"individual {_share(o.get('ind_fixed.every_bar_reached'))}",
                       f"- complete, time opt.: T_f {_spread(d.get('complete.T_f'))} s (paper "
-                      f"{fmt(reference['brach.complete_timeopt.T']['value'][-1])})", ""]
+                      f"{fmt((value('brach.complete_timeopt.T') or [None])[-1])})", ""]
         if s.get("failures"):
             lines += ["- failed samples: " + "; ".join(f"{f['index']}: {short(f['error'], 100)}"
                                                      for f in s["failures"][:5]), ""]
