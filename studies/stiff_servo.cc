@@ -401,10 +401,10 @@ void StudyTimeOptimization(double alpha_h, int substeps, const IlqrOptions& ilqr
 // (BrachiationGuessControls), at the faster ones radau5 x1's optimum from the last: from the
 // first guess itself the configurations land in different local optima (50 rad/s: J* 7.27 on
 // rk4 x1, 6.754 on rk4 x4), which would measure the path and not the integrator. The reference
-// J_ref: radau5 with 64 equal sub-steps (alpha h_sub <= 0.8), its own uncertainty
-// |J(32) - J(64)| / J(64) recorded beside it. (Not growing sub-steps: their last one stays
-// h / 2 however many there are, so they do not converge to the flow.) The work of a
-// configuration is its time per iLQR iteration: from the shared start the iteration counts
+// J_ref: radau5 with K equal sub-steps, K = 32 up to alpha h = 5 and 128 above (alpha h_sub
+// <= 0.4), its own uncertainty |J(K/2) - J(K)| / J(K) recorded beside it. (Not growing sub-steps:
+// their last one stays h / 2 however many there are, so they do not converge to the flow.) The work
+// of a configuration is its time per iLQR iteration: from the shared start the iteration counts
 // differ with the path (6 to 50 at 50 rad/s, where the start is rk4 x4's own optimum), which
 // measures the optimizer, not the integrator; the whole solve's time is recorded beside it.
 struct BrachiationPoint {
@@ -519,11 +519,13 @@ void StudyBrachiation(const std::vector<double>& alphas, bool adaptive, int max_
                            " it., " + FormatNumber(p.wall_time) + " s");
       keep(carried);
     }
-    Progress(kStudy, id + ": reference radau5, 32 and 64 equal sub-steps");
+    const int K = alpha * 0.01 <= 5 ? 32 : 128;
+    Progress(kStudy, id + ": reference radau5, " + std::to_string(K / 2) + " and " +
+                         std::to_string(K) + " equal sub-steps");
     const BrachiationPoint coarse =
-        SolveBrachiation(problem, {"radau5", 32, 0}, &warm, max_iterations);
+        SolveBrachiation(problem, {"radau5", K / 2, 0}, &warm, max_iterations);
     const BrachiationPoint reference =
-        SolveBrachiation(problem, {"radau5", 64, 0}, &warm, max_iterations);
+        SolveBrachiation(problem, {"radau5", K, 0}, &warm, max_iterations);
     if (!(reference.J > 0) || !reference.converged) {
       throw std::runtime_error(
           id + ": the reference did not converge (J " + FormatNumber(reference.J) + ", " +
@@ -535,7 +537,7 @@ void StudyBrachiation(const std::vector<double>& alphas, bool adaptive, int max_
     const double uncertainty = std::abs(coarse.J - reference.J) / reference.J;
     results->Set(id + ".reference", "radau5",
                  {{"J", reference.J},
-                  {"substeps", 64},
+                  {"substeps", K},
                   {"uncertainty", uncertainty},
                   {"alpha_h", alpha * 0.01},
                   {"wall_time", reference.wall_time}});
@@ -572,7 +574,8 @@ void StudyBrachiation(const std::vector<double>& alphas, bool adaptive, int max_
                      FormatNumber(alpha) +
                      " rad/s (the paper's: 50), the individual problem at the paper's fixed "
                      "times on a 10 ms grid, every solve once from the same start (the 50 rad/s "
-                     "optimum): |J* - J_ref| / J_ref against radau5 x64, wall time, "
+                     "optimum): |J* - J_ref| / J_ref against radau5 with 32 (128 above alpha h 5) "
+                     "sub-steps, wall time, "
                      "iLQR iterations, whether every phase ended CONVERGENCE");
     // The cheapest radau5 and rk4 reaching 1e-6 by time per iteration, one solve each.
     const auto per_iteration = [](const BrachiationPoint& p) {
