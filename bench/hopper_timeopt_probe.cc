@@ -29,7 +29,8 @@ int main(int argc, char** argv) {
   const std::string name = argc > 1 ? argv[1] : "cvodes_bdf";
   const std::string cases = argc > 2 ? argv[2] : "both";
   const double scale = argc > 3 ? std::stod(argv[3]) : 1.0;
-  const double inner_tolerance = argc > 4 ? std::stod(argv[4]) : 1e-7;
+  const HopperSolverSettings settings;  // the study's
+  const double inner_tolerance = argc > 4 ? std::stod(argv[4]) : settings.ilqr.function_tolerance;
   const bool verbose = argc > 5 && std::stoi(argv[5]) != 0;
   const HopperParameters params;
   HopperTaskParameters task;
@@ -37,7 +38,7 @@ int main(int argc, char** argv) {
   const HopperInitialCondition ic = ComputePassiveInitialCondition(params, task);
   const HybridProblem problem = MakeHopperProblem(params, task, ic);
   auto integrator = MakeIntegrator(name);
-  IlqrOptions ilqr;
+  IlqrOptions ilqr = settings.ilqr;
   ilqr.num_threads = 1;
   ilqr.function_tolerance = ilqr.expected_reduction_tolerance = inner_tolerance;
   TemporalOptions temporal;

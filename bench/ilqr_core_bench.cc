@@ -171,13 +171,12 @@ void RegisterAll() {
     c.problem = MakeBrachiationProblem();
     auto euler = MakeIntegrator("euler");
     c.initial = BrachiationGuess(c.problem, *euler);
-    // The study's line-search settings; a fixed number of iterations (the study runs to a
-    // tolerance on each phase separately).
+    // The model's line-search and regularization settings; a fixed number of iterations and the
+    // library's stopping tolerances (the study runs to its tolerance on each phase separately).
+    c.options = BrachiationSolverSettings().ilqr;
     c.options.max_iterations = 15;
-    c.options.step_size_factor = 0.3;
-    c.options.min_step_size = 0.09;
-    c.options.regularization_factor = 2.0;
-    c.options.min_regularization = 1e-3;
+    c.options.function_tolerance = IlqrOptions().function_tolerance;
+    c.options.expected_reduction_tolerance = IlqrOptions().expected_reduction_tolerance;
     return c;
   };
   Register("brachiation", brachiation, "euler");

@@ -87,12 +87,10 @@ Case BrachiationCase() {
     return MakeBrachiationProblem(BrachiationParameters{}, task);
   };
   c.solve = [](const HybridProblem& problem, const Integrator& integrator) {
-    IlqrOptions o;  // as the brachiation and convergence studies: short line searches
-    o.step_size_factor = 0.3;
-    o.min_step_size = 0.09;
-    o.initial_regularization = 1e-3;
-    o.regularization_factor = 2.0;
+    // The model's settings with the convergence study's stopping tests (studies/convergence.cc).
+    IlqrOptions o = BrachiationSolverSettings().ilqr;
     o.function_tolerance = 1e-9;
+    o.expected_reduction_tolerance = IlqrOptions().expected_reduction_tolerance;
     // The reference at rtol 1e-12 needs more than the default 200 iterations on a phase (554
     // in all): stopped there, it was 2.1e-6 |J| off, twice the target.
     o.max_iterations = 1000;

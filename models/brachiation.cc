@@ -241,4 +241,27 @@ std::vector<Vector> BrachiationGuessControls(const Phase& phase, int index, cons
   return u;
 }
 
+BrachiationSolverSettings::BrachiationSolverSettings() {
+  ilqr.max_iterations = 300;
+  ilqr.step_size_factor = 0.3;
+  ilqr.min_step_size = 0.09;
+  ilqr.regularization_factor = 2.0;
+  ilqr.min_regularization = 1e-3;
+  ilqr.function_tolerance = 3e-6;
+  ilqr.expected_reduction_tolerance = 1e-9;
+  temporal.method = TemporalMethod::kGradientDescent;
+  temporal.max_iterations = 40;
+  temporal.gradient_tolerance = 1e-2;
+  temporal.function_tolerance = 1e-6;
+  temporal.learning_rate = 5e-3;
+}
+
+TemporalOptions BrachiationSolverSettings::TimeOptimization(int phase_count) const {
+  TemporalOptions o = temporal;
+  o.inner = ilqr;
+  if (o.method == TemporalMethod::kLbfgs)
+    o.lower_durations = Vector::Constant(phase_count, min_duration);
+  return o;
+}
+
 }  // namespace multiphase

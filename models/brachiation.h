@@ -31,11 +31,13 @@
 #include <string>
 #include <vector>
 
+#include "hybrid/ilqr.h"
 #include "hybrid/jumps.h"
 #include "hybrid/point_costs.h"
 #include "hybrid/problem.h"
 #include "hybrid/trajectory.h"
 #include "integrators/autodiff.h"
+#include "temporal/temporal_optimizer.h"
 
 namespace multiphase {
 
@@ -344,6 +346,32 @@ struct BrachiationFirstGuess {
 // state; clamped into the phase's bounds.
 std::vector<Vector> BrachiationGuessControls(const Phase& phase, int index, const Vector& start,
                                              const BrachiationFirstGuess& guess = {});
+
+// The solver settings of the brachiation task: its study (studies/brachiation.cc), the
+// convergence study's brachiation case (with its own stopping tolerances), the uncertainty
+// sweep (studies/sweep_models.py, through the bindings) and the tests. Chosen on this task
+// (the measurements: studies/brachiation.cc's header).
+struct BrachiationSolverSettings {
+  BrachiationSolverSettings();  // the values below
+
+  // iLQR: the line search tries alpha = 1, 0.3, 0.09, then the regularization doubles, from
+  // 1e-3 (min_regularization: it never falls back to 0); at most 300 iterations; stop when an
+  // accepted step changes J by less than 3e-6 J or the expected reduction is below
+  // 1e-9 (1 + |J|). The library's defaults (alpha halved down to 1e-4, lambda from 1e-8) spent
+  // most of their rollouts on tiny steps here.
+  IlqrOptions ilqr;
+  // The time optimization: the paper's descent (28), eta = 5e-3, at most 40 iterations, stopped
+  // at |dJ/dtau| <= 0.01 (1 + |J|) (about 0.15 ms from the optimum at J = 4.3 and the curvature
+  // along tau_2, about 370 /s^2) or when an iteration lowers J by less than 1e-6 J. Its `inner` is
+  // not read: set `ilqr`.
+  TemporalOptions temporal;
+  // kLbfgs only: the lower bound on every duration, s (the paper's descent takes no bounds).
+  double min_duration = 0.2;
+
+  // `temporal` with `ilqr` as its inner iLQR and, for kLbfgs, the lower bound min_duration on
+  // each of `phase_count` durations.
+  TemporalOptions TimeOptimization(int phase_count) const;
+};
 
 }  // namespace multiphase
 

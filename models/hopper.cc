@@ -379,4 +379,15 @@ ForceInputMap MakeHopperPushInputMap(const HopperParameters& params) {
   };
 }
 
+HopperSolverSettings::HopperSolverSettings() {
+  ilqr.function_tolerance = ilqr.expected_reduction_tolerance = 1e-7;
+  temporal.learning_rate = 1e-4;
+}
+
+TemporalOptions HopperSolverSettings::TimeOptimization() const {
+  TemporalOptions o = temporal;
+  o.inner = ilqr;
+  return o;
+}
+
 }  // namespace multiphase

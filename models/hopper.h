@@ -43,9 +43,11 @@
 #include "hybrid/event_simulator.h"
 #include "hybrid/guard.h"
 #include "hybrid/hybrid_system.h"
+#include "hybrid/ilqr.h"
 #include "hybrid/jumps.h"
 #include "hybrid/problem.h"
 #include "integrators/autodiff.h"
+#include "temporal/temporal_optimizer.h"
 
 namespace multiphase {
 
@@ -363,6 +365,23 @@ HybridProblem MakeHopperProblem(const HopperParameters& params, const HopperTask
 // The same from ComputePassiveInitialCondition(params, task).
 HybridProblem MakeHopperProblem(const HopperParameters& params = {},
                                 const HopperTaskParameters& task = {});
+
+// The solver settings of the hopper's one-cycle optimizations: its study (studies/hopper.cc),
+// the uncertainty sweep (studies/sweep_models.py, through the bindings) and the tests.
+struct HopperSolverSettings {
+  HopperSolverSettings();  // the values below
+
+  // iLQR: the library's defaults but the function and expected-reduction tolerances, 1e-7:
+  // below it CVODES's J (rtol 1e-8) is noise, and the iLQR would spend its last iterations on
+  // line searches that cannot succeed.
+  IlqrOptions ilqr;
+  // The time optimization: Ceres L-BFGS with the library's defaults; for kGradientDescent (the
+  // paper's descent (28)) eta = 1e-4. Its `inner` is not read: set `ilqr`.
+  TemporalOptions temporal;
+
+  // `temporal` with `ilqr` as its inner iLQR.
+  TemporalOptions TimeOptimization() const;
+};
 
 // The hopper as a hybrid system, the one description the problem and the event simulator
 // share: modes {flight, stance} (HopperMode); transitions touchdown (flight -> stance, y_foot

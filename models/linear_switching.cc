@@ -82,4 +82,18 @@ HybridProblem MakeLinearSwitchingProblem(const LinearSwitchingParameters& p) {
   return problem;
 }
 
+LinearSwitchingSolverSettings::LinearSwitchingSolverSettings() {
+  descent.method = TemporalMethod::kGradientDescent;
+  descent.learning_rate = 3e-3;
+  descent.function_tolerance = 1e-6;
+  descent.max_iterations = 3000;
+  lbfgs.method = TemporalMethod::kLbfgs;
+}
+
+TemporalOptions LinearSwitchingSolverSettings::TimeOptimization(TemporalMethod method) const {
+  TemporalOptions o = method == TemporalMethod::kGradientDescent ? descent : lbfgs;
+  o.inner = ilqr;
+  return o;
+}
+
 }  // namespace multiphase

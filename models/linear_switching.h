@@ -12,8 +12,10 @@
 
 #include <array>
 
+#include "hybrid/ilqr.h"
 #include "hybrid/problem.h"
 #include "integrators/autodiff.h"
+#include "temporal/temporal_optimizer.h"
 
 namespace multiphase {
 
@@ -56,6 +58,27 @@ std::shared_ptr<const HybridSystem> MakeLinearSwitchingSystem(
 // The problem of Table I on that system: each mode once, in order, with the via points and the
 // terminal target.
 HybridProblem MakeLinearSwitchingProblem(const LinearSwitchingParameters& parameters = {});
+
+// The solver settings of Table I (studies/table1_linear.cc, the convergence study's linear
+// case, the tests, and Python through the bindings). Rows (2) and (4) are where the paper's
+// descent stops, not optima, so its learning rate and stopping rule decide them; the paper
+// gives neither (ASSUMED).
+struct LinearSwitchingSolverSettings {
+  LinearSwitchingSolverSettings();  // the values below
+
+  // Every iLQR solve: the library's defaults.
+  IlqrOptions ilqr;
+  // The paper's descent (28): eta = 3e-3, stopped when an iteration lowers J by less than
+  // 1e-6 J, at most 3000 iterations.
+  TemporalOptions descent;
+  // The Ceres L-BFGS refinement beside it: the library's defaults (at most 200 iterations; on
+  // Euler it follows J* towards ever longer phases).
+  TemporalOptions lbfgs;
+
+  // `descent` (kGradientDescent) or `lbfgs` (kLbfgs) with `ilqr` as its inner iLQR (their own
+  // `inner` is not read: set `ilqr`).
+  TemporalOptions TimeOptimization(TemporalMethod method) const;
+};
 
 }  // namespace multiphase
 

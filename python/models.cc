@@ -401,6 +401,37 @@ void BindHopperAnalysis(py::module_& m) {
       "the GIL.");
 }
 
+// Each model's solver settings, as its study uses them (the sweeps read theirs here).
+void BindSolverSettings(py::module_& m) {
+  py::class_<LinearSwitchingSolverSettings> linear(
+      m, "LinearSwitchingSolverSettings",
+      "Table I's solver settings (linear_switching.h): ilqr, descent (the paper's (28)), lbfgs.");
+  linear.def_readwrite("ilqr", &LinearSwitchingSolverSettings::ilqr)
+      .def_readwrite("descent", &LinearSwitchingSolverSettings::descent)
+      .def_readwrite("lbfgs", &LinearSwitchingSolverSettings::lbfgs)
+      .def("time_optimization", &LinearSwitchingSolverSettings::TimeOptimization, py::arg("method"),
+           "descent or lbfgs as TemporalOptions, with ilqr as their inner.");
+  DefKeywordInit(linear, {});
+
+  py::class_<BrachiationSolverSettings> brachiation(
+      m, "BrachiationSolverSettings", "The brachiation task's solver settings (brachiation.h).");
+  brachiation.def_readwrite("ilqr", &BrachiationSolverSettings::ilqr)
+      .def_readwrite("temporal", &BrachiationSolverSettings::temporal)
+      .def_readwrite("min_duration", &BrachiationSolverSettings::min_duration)
+      .def("time_optimization", &BrachiationSolverSettings::TimeOptimization,
+           py::arg("phase_count"),
+           "temporal with ilqr as its inner and, for L-BFGS, min_duration on every phase.");
+  DefKeywordInit(brachiation, {});
+
+  py::class_<HopperSolverSettings> hopper(m, "HopperSolverSettings",
+                                          "The hopper's solver settings (hopper.h).");
+  hopper.def_readwrite("ilqr", &HopperSolverSettings::ilqr)
+      .def_readwrite("temporal", &HopperSolverSettings::temporal)
+      .def("time_optimization", &HopperSolverSettings::TimeOptimization,
+           "temporal with ilqr as its inner.");
+  DefKeywordInit(hopper, {});
+}
+
 }  // namespace
 
 void BindModels(py::module_& m) {
@@ -408,6 +439,7 @@ void BindModels(py::module_& m) {
   BindBrachiation(m);
   BindHopper(m);
   BindHopperAnalysis(m);
+  BindSolverSettings(m);
 }
 
 }  // namespace python

@@ -43,11 +43,14 @@
 //   - When Euler has run first, the adaptive integrators are warm-started from the Euler
 //     solution of the same case resampled to their grid (each phase in normalized time, at
 //     Euler's optimized durations for the complete case).
-//   - iLQR: line search alpha in {1, 0.3, 0.09}, then the regularization doubles, starting from
-//     1e-3 (the defaults, halving alpha down to 1e-4 and climbing from 1e-8, spent most of
-//     their rollouts on tiny steps here); stop when an accepted step changes J by less than
-//     3e-6 J (--ilqr-tolerance). The outer loop stops at |dJ/dtau| <= 0.01 J (about 0.04 /s,
-//     i.e. about 0.1 ms from the optimum at the curvature measured along tau_2, ~370 /s^2).
+//   - iLQR and time optimization: the model's settings (BrachiationSolverSettings,
+//     models/brachiation.h; --ilqr-tolerance, --ilqr-iterations, --outer-iterations,
+//     --learning-rate, --min-duration change them): line search alpha in {1, 0.3, 0.09}, then
+//     the regularization doubles, never below 1e-3 (the defaults, halving alpha down to 1e-4
+//     and climbing from 1e-8, spent most of their rollouts on tiny steps here); stop when an
+//     accepted step changes J by less than 3e-6 J. The outer loop stops at |dJ/dtau| <=
+//     0.01 (1 + |J|) (about 0.05 /s at J = 4.3, i.e. about 0.15 ms from the optimum at the
+//     curvature measured along tau_2, ~370 /s^2).
 #include "models/brachiation.h"
 
 #include <algorithm>
@@ -263,10 +266,8 @@ void AddNotes(ResultFile* results, const std::vector<std::string>& integrators) 
 struct BrachiationStudyOptions {
   StudyOptions common;
   double fine_dt = 0.0;  // Euler's and RK4's step (--dt, else the task's nominal step)
-  double coarse_dt = 0.01, min_duration = 0.2, learning_rate = 5e-3;
-  double ilqr_tolerance = 3e-6;
-  int outer_iterations = 40, ilqr_iterations = 300;
-  TemporalMethod method = TemporalMethod::kGradientDescent;
+  double coarse_dt = 0.01;
+  BrachiationSolverSettings solver;  // the command line's defaults
   BrachiationFirstGuess guess;
 };
 
@@ -277,21 +278,27 @@ bool ParseBrachiationOptions(int argc, char** argv, const BrachiationTaskParamet
   namespace po = boost::program_options;
   std::string method_name = "gradient_descent";
   BrachiationFirstGuess& guess = o->guess;
+  IlqrOptions& ilqr = o->solver.ilqr;
+  TemporalOptions& temporal = o->solver.temporal;
   po::options_description extra("Brachiation options");
   extra.add_options()(
       "coarse-dt", po::value<double>(&o->coarse_dt)->default_value(o->coarse_dt),
       "control step of the adaptive integrators (cvodes_*), s; --dt sets Euler's and RK4's")(
       "temporal-method", po::value<std::string>(&method_name)->default_value(method_name),
       "time optimization: gradient_descent (the paper's (28)) or lbfgs (Ceres)")(
-      "learning-rate", po::value<double>(&o->learning_rate)->default_value(o->learning_rate),
+      "learning-rate",
+      po::value<double>(&temporal.learning_rate)->default_value(temporal.learning_rate),
       "eta of the paper's gradient descent on beta (28)")(
-      "outer-iterations", po::value<int>(&o->outer_iterations)->default_value(o->outer_iterations),
+      "outer-iterations",
+      po::value<int>(&temporal.max_iterations)->default_value(temporal.max_iterations),
       "iteration limit of the time optimization")(
-      "ilqr-tolerance", po::value<double>(&o->ilqr_tolerance)->default_value(o->ilqr_tolerance),
+      "ilqr-tolerance",
+      po::value<double>(&ilqr.function_tolerance)->default_value(ilqr.function_tolerance),
       "iLQR stops when an accepted step changes J by less than this times J")(
-      "ilqr-iterations", po::value<int>(&o->ilqr_iterations)->default_value(o->ilqr_iterations),
+      "ilqr-iterations", po::value<int>(&ilqr.max_iterations)->default_value(ilqr.max_iterations),
       "iteration limit of each iLQR solve")(
-      "min-duration", po::value<double>(&o->min_duration)->default_value(o->min_duration),
+      "min-duration",
+      po::value<double>(&o->solver.min_duration)->default_value(o->solver.min_duration),
       "lbfgs: lower bound on each phase duration, s")(
       "pump-amplitude",
       po::value<double>(&guess.pump_amplitude)->default_value(guess.pump_amplitude),
@@ -308,16 +315,17 @@ bool ParseBrachiationOptions(int argc, char** argv, const BrachiationTaskParamet
   if (method_name != "gradient_descent" && method_name != "lbfgs")
     throw std::invalid_argument("--temporal-method '" + method_name +
                                 "': expected gradient_descent or lbfgs");
-  o->method = method_name == "lbfgs" ? TemporalMethod::kLbfgs : TemporalMethod::kGradientDescent;
+  temporal.method =
+      method_name == "lbfgs" ? TemporalMethod::kLbfgs : TemporalMethod::kGradientDescent;
   if (!(o->coarse_dt > 0))
     throw std::invalid_argument("--coarse-dt = " + FormatNumber(o->coarse_dt) + ": must be > 0");
-  RequirePositive("--learning-rate", o->learning_rate);
-  RequireAtLeastOne("--outer-iterations", o->outer_iterations);
-  RequireNonNegative("--ilqr-tolerance", o->ilqr_tolerance);
-  RequireAtLeastOne("--ilqr-iterations", o->ilqr_iterations);
-  RequirePositive("--min-duration", o->min_duration);
-  if (o->method != TemporalMethod::kLbfgs && options.given.count("min-duration")) {
-    throw std::invalid_argument("--min-duration = " + FormatNumber(o->min_duration) +
+  RequirePositive("--learning-rate", temporal.learning_rate);
+  RequireAtLeastOne("--outer-iterations", temporal.max_iterations);
+  RequireNonNegative("--ilqr-tolerance", ilqr.function_tolerance);
+  RequireAtLeastOne("--ilqr-iterations", ilqr.max_iterations);
+  RequirePositive("--min-duration", o->solver.min_duration);
+  if (temporal.method != TemporalMethod::kLbfgs && options.given.count("min-duration")) {
+    throw std::invalid_argument("--min-duration = " + FormatNumber(o->solver.min_duration) +
                                 ": applies only to --temporal-method lbfgs (the paper's gradient "
                                 "descent takes no duration bounds)");
   }
@@ -338,9 +346,10 @@ bool ParseBrachiationOptions(int argc, char** argv, const BrachiationTaskParamet
   if (options.quick) {
     o->fine_dt = std::max(o->fine_dt, 5e-3);
     o->coarse_dt = std::max(o->coarse_dt, 0.025);
-    o->outer_iterations = std::min(o->outer_iterations, 2);
-    o->ilqr_iterations = std::min(o->ilqr_iterations, 25);
+    temporal.max_iterations = std::min(temporal.max_iterations, 2);
+    ilqr.max_iterations = std::min(ilqr.max_iterations, 25);
   }
+  ilqr = StudyIlqrOptions(options, ilqr);
   return true;
 }
 
@@ -382,26 +391,13 @@ void SetSetupResults(const BrachiationStudyOptions& o, const BrachiationTaskPara
       FormatNumber(o.coarse_dt) +
       " s control grid, warm-started from the euler solution resampled; complete case started "
       "from the individual solution at the paper's times; time optimization by " +
-      (o.method == TemporalMethod::kGradientDescent
-           ? "the paper's gradient descent on beta (28), eta = " + FormatNumber(o.learning_rate)
+      (o.solver.temporal.method == TemporalMethod::kGradientDescent
+           ? "the paper's gradient descent on beta (28), eta = " +
+                 FormatNumber(o.solver.temporal.learning_rate)
            : std::string("Ceres L-BFGS")) +
       " (free final time), alternating with warm-started iLQR";
   results->Set("brach.strategy", "all", strategy);
   results->Set("brach.strategy", "note", strategy);
-}
-
-// iLQR: line search alpha in {1, 0.3, 0.09}, then the regularization doubles from 1e-3 (see
-// the header).
-IlqrOptions BrachiationIlqrOptions(const BrachiationStudyOptions& o) {
-  IlqrOptions ilqr = StudyIlqrOptions(o.common);
-  ilqr.max_iterations = o.ilqr_iterations;
-  ilqr.step_size_factor = 0.3;
-  ilqr.min_step_size = 0.09;
-  ilqr.regularization_factor = 2.0;
-  ilqr.min_regularization = 1e-3;
-  ilqr.function_tolerance = o.ilqr_tolerance;
-  ilqr.expected_reduction_tolerance = 1e-9;
-  return ilqr;
 }
 
 // The individual optimization at the paper's fixed times, swing after swing, each from the
@@ -462,20 +458,11 @@ CaseResult SolveCompleteTimeopt(const BrachiationStudyOptions& o,
                                 const BrachiationParameters& parameters,
                                 const BrachiationTaskParameters& task,
                                 const HybridProblem& start_problem, const Controls& start_controls,
-                                const Integrator& integrator, const IlqrOptions& ilqr,
-                                ResultFile* results) {
+                                const Integrator& integrator, ResultFile* results) {
   const std::string name = integrator.name();
   Progress(kStudy, name + ": complete optimization with time optimization from durations " +
                        FormatVector(start_problem.durations()));
-  TemporalOptions temporal;
-  temporal.inner = ilqr;
-  temporal.method = o.method;
-  temporal.max_iterations = o.outer_iterations;
-  temporal.gradient_tolerance = 1e-2;
-  temporal.function_tolerance = 1e-6;
-  temporal.learning_rate = o.learning_rate;
-  if (o.method == TemporalMethod::kLbfgs)
-    temporal.lower_durations = Vector::Constant(start_problem.phase_count(), o.min_duration);
+  TemporalOptions temporal = o.solver.TimeOptimization(start_problem.phase_count());
   temporal.log_to_stderr = true;
   TemporalOptimizer optimizer(integrator, temporal);
   const auto t0 = Clock::now();
@@ -570,7 +557,7 @@ int Main(int argc, char** argv) {
     BrachiationTaskParameters task = nominal_task;
     task.step = adaptive ? o.coarse_dt : o.fine_dt;
     const bool warm = adaptive && euler_cases.count("ind_fixed");
-    const IlqrOptions ilqr = BrachiationIlqrOptions(o);
+    const IlqrOptions& ilqr = o.solver.ilqr;
     const HybridProblem fixed_problem = MakeBrachiationProblem(parameters, task);
     Progress(kStudy,
              name + ": individual optimization at the fixed times (2.0, 2.6, 3.1, 3.75), step " +
@@ -592,8 +579,8 @@ int Main(int argc, char** argv) {
       start_problem = MakeBrachiationProblem(parameters, at);
       start_controls = ResampleControls(e.trajectory.controls(), start_problem);
     }
-    const CaseResult complete_case = SolveCompleteTimeopt(
-        o, parameters, task, start_problem, start_controls, *integrator, ilqr, &results);
+    const CaseResult complete_case = SolveCompleteTimeopt(o, parameters, task, start_problem,
+                                                          start_controls, *integrator, &results);
 
     WriteTrajectory(csv.get(), "ind_fixed", name, parameters, task, ind_case.problem,
                     ind_case.trajectory);

@@ -50,9 +50,21 @@ struct ProblemCase {
   bool individual = false;
   std::function<std::vector<Vector>(const HybridProblem& subproblem, int phase)> phase_guess =
       nullptr;
-  std::function<void(IlqrOptions*)> tune_ilqr = nullptr;       // problem-specific iLQR settings
+  IlqrOptions ilqr;  // the model's iLQR settings with this study's stopping tests (AccurateStops)
   std::vector<double> tolerances = {1e-4, 1e-6, 1e-8, 1e-10};  // CVODES rtol (atol = rtol/100)
 };
+
+// A model's iLQR settings (its SolverSettings, models/*.h) with this study's stopping tests:
+// it measures errors of J* down to 1e-6 |J_ref| and below, so every solve stops far below them
+// (the library's default tolerances unless given), where the models' own studies stop earlier
+// (the hopper at 1e-7, brachiation at 3e-6 J). The rest (line search, regularization,
+// iterations) is the model's.
+IlqrOptions AccurateStops(IlqrOptions model,
+                          double function_tolerance = IlqrOptions().function_tolerance) {
+  model.function_tolerance = function_tolerance;
+  model.expected_reduction_tolerance = IlqrOptions().expected_reduction_tolerance;
+  return model;
+}
 
 struct Measurement {
   double setting = 0;
@@ -296,6 +308,7 @@ std::vector<ProblemCase> MakeProblemCases(const std::set<std::string>& problems,
          0.01,
          true,
          "linear switching system with a unit time cost per phase, switch instants optimized"});
+    cases.back().ilqr = AccurateStops(LinearSwitchingSolverSettings().ilqr);
     // 1e-9 too: at 1e-8 the error of J* is 0.9e-6 |J_ref|, too close to the work-precision
     // target (1e-6) to count on.
     cases.back().tolerances = {1e-4, 1e-6, 1e-8, 1e-9, 1e-10};
@@ -321,13 +334,9 @@ std::vector<ProblemCase> MakeProblemCases(const std::set<std::string>& problems,
     };
     c.steps = {0.004, 0.002, 0.001};
     c.tolerances = {1e-4, 1e-6, 1e-8};
-    c.tune_ilqr = [](IlqrOptions* o) {  // as the brachiation study: short line searches
-      o->step_size_factor = 0.3;
-      o->min_step_size = 0.09;
-      o->initial_regularization = 1e-3;
-      o->regularization_factor = 2.0;
-      o->function_tolerance = 1e-9;
-    };
+    // Stops at 1e-9 J, this case's own tolerance since it was written (the model's 3e-6 J would
+    // hide the errors measured).
+    c.ilqr = AccurateStops(BrachiationSolverSettings().ilqr, 1e-9);
     cases.push_back(c);
   }
   if (problems.count("hopper")) {
@@ -347,6 +356,7 @@ std::vector<ProblemCase> MakeProblemCases(const std::set<std::string>& problems,
                      "hopper cycle at the passive flight and stance durations"});
     // 1e-11 too: J* is small (0.036), and at rtol 1e-10 its error is still 1.1e-6 |J_ref|.
     cases.back().tolerances = {1e-4, 1e-6, 1e-8, 1e-10, 1e-11};
+    cases.back().ilqr = AccurateStops(HopperSolverSettings().ilqr);
   }
   if (quick) {
     for (ProblemCase& c : cases) {
@@ -418,12 +428,11 @@ void RecordSweep(const ProblemCase& c, const std::string& name, const std::vecto
 
 // One problem: the seed, rk4 on the tolerance study's grid, the sweeps of every integrator,
 // the two references, and the records.
-void StudyProblem(const ProblemCase& c, const StudyOptions& options, const IlqrOptions& ilqr,
-                  CsvWriter* csv, ResultFile* results) {
+void StudyProblem(const ProblemCase& c, const StudyOptions& options, CsvWriter* csv,
+                  ResultFile* results) {
   const std::string id = "conv." + c.name;
   const std::vector<double>& tolerances = c.tolerances;
-  IlqrOptions problem_ilqr = ilqr;
-  if (c.tune_ilqr) c.tune_ilqr(&problem_ilqr);
+  const IlqrOptions problem_ilqr = StudyIlqrOptions(options, c.ilqr);
   Progress(kStudy, c.name + ": " + c.description);
   // Every solve starts from one seed, rk4 on the coarsest grid, so that all of them find the
   // same local optimum.
@@ -507,13 +516,12 @@ int Main(int argc, char** argv) {
   const std::vector<ProblemCase> cases =
       MakeProblemCases(ParseProblems(problems_option, options.quick), options.quick);
 
-  const IlqrOptions ilqr = StudyIlqrOptions(options);
   ResultFile results(kStudy);
   const std::string csv_path = options.out_dir + "/conv_data.csv";
   auto csv = std::make_unique<CsvWriter>(
       csv_path, std::vector<std::string>{"problem", "integrator", "setting_kind", "setting", "J",
                                          "error", "T", "grad_beta", "wall_time", "iterations"});
-  for (const ProblemCase& c : cases) StudyProblem(c, options, ilqr, csv.get(), &results);
+  for (const ProblemCase& c : cases) StudyProblem(c, options, csv.get(), &results);
   csv->Commit();
   results.Set("conv.data", "csv", csv_path);
   results.Write(options.out);

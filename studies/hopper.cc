@@ -9,10 +9,9 @@
 //
 // Time optimization: the library's Ceres L-BFGS (--temporal-method gd: the paper's descent),
 // the complete case warm-started from the complete solution at the passive durations, each
-// individual phase from the individual solution there. Inner tolerance 1e-7
-// (--inner-tolerance): below it CVODES's J (rtol 1e-8) is noise, and the iLQR would spend its
-// last iterations on line searches that cannot succeed. The notes on the ids are written by
-// the report (studies/hopper_notes.py).
+// individual phase from the individual solution there. The solver settings are the model's
+// (HopperSolverSettings, models/hopper.h; --inner-tolerance and --learning-rate change them).
+// The notes on the ids are written by the report (studies/hopper_notes.py).
 #include "models/hopper.h"
 
 #include <chrono>
@@ -46,7 +45,7 @@ struct HopperStudyOptions {
   StudyOptions common;
   double multicycle_time = 60.0, push_time = 6.0;
   double sim_rtol = 1e-10, sim_atol = 1e-12;
-  double inner_tolerance = 1e-7, learning_rate = 1e-4;
+  HopperSolverSettings solver;  // the command line's defaults
   std::string method = "lbfgs";
   bool feed_back_x = false, no_gain_scan = false;
   double terminal_weight_scale = 1.0;
@@ -55,6 +54,8 @@ struct HopperStudyOptions {
 // False after --help. Throws std::invalid_argument on bad values.
 bool ParseHopperOptions(int argc, char** argv, HopperStudyOptions* o) {
   namespace po = boost::program_options;
+  IlqrOptions& ilqr = o->solver.ilqr;
+  double inner_tolerance = ilqr.function_tolerance;
   po::options_description extra("Hopper options");
   extra.add_options()("multicycle-time",
                       po::value<double>(&o->multicycle_time)->default_value(o->multicycle_time),
@@ -67,9 +68,11 @@ bool ParseHopperOptions(int argc, char** argv, HopperStudyOptions* o) {
       "absolute tolerance of the event simulator")(
       "temporal-method", po::value<std::string>(&o->method)->default_value(o->method),
       "time optimization: lbfgs (Ceres L-BFGS) or gd (the paper's descent (28))")(
-      "learning-rate", po::value<double>(&o->learning_rate)->default_value(o->learning_rate),
+      "learning-rate",
+      po::value<double>(&o->solver.temporal.learning_rate)
+          ->default_value(o->solver.temporal.learning_rate),
       "eta of the paper's descent (28), for --temporal-method gd")(
-      "inner-tolerance", po::value<double>(&o->inner_tolerance)->default_value(o->inner_tolerance),
+      "inner-tolerance", po::value<double>(&inner_tolerance)->default_value(inner_tolerance),
       "iLQR function and expected-reduction tolerance of every solve (CVODES's J carries noise of "
       "about 1e-7 at the default --rtol, below which line searches only fail)")(
       "terminal-weight-scale", po::value<double>(&o->terminal_weight_scale)->default_value(1.0),
@@ -87,7 +90,11 @@ bool ParseHopperOptions(int argc, char** argv, HopperStudyOptions* o) {
   }
   RequirePositive("--multicycle-time", o->multicycle_time);
   RequirePositive("--push-time", o->push_time);
-  RequirePositive("--inner-tolerance", o->inner_tolerance);
+  RequirePositive("--inner-tolerance", inner_tolerance);
+  ilqr.function_tolerance = ilqr.expected_reduction_tolerance = inner_tolerance;
+  ilqr = StudyIlqrOptions(o->common, ilqr);
+  o->solver.temporal.method =
+      o->method == "gd" ? TemporalMethod::kGradientDescent : TemporalMethod::kLbfgs;
   RequireNonNegative("--terminal-weight-scale", o->terminal_weight_scale);
   if (o->common.quick) {  // the test suite's sizes: 98 steps a cycle, short runs
     o->multicycle_time = std::min(o->multicycle_time, 4.0);
@@ -437,12 +444,8 @@ int Main(int argc, char** argv) {
   for (const std::string& name : options.integrators) {
     const auto integrator_start = std::chrono::steady_clock::now();
     auto integrator = MakeIntegrator(name, options.integrator_options);
-    IlqrOptions ilqr = StudyIlqrOptions(options);
-    ilqr.function_tolerance = ilqr.expected_reduction_tolerance = o.inner_tolerance;
-    TemporalOptions temporal;
-    temporal.method = o.method == "gd" ? TemporalMethod::kGradientDescent : TemporalMethod::kLbfgs;
-    temporal.learning_rate = o.learning_rate;
-    temporal.inner = ilqr;
+    const IlqrOptions& ilqr = o.solver.ilqr;
+    TemporalOptions temporal = o.solver.TimeOptimization();
     temporal.log_to_stderr = options.verbose;
     if (options.quick) temporal.max_iterations = 4;
     HybridIlqr solver(*integrator, ilqr);

@@ -142,11 +142,10 @@ void Progress(const std::string& study, const std::string& message) {
   std::cerr << "[" << study << "] " << message << std::endl;
 }
 
-IlqrOptions StudyIlqrOptions(const StudyOptions& options) {
-  IlqrOptions ilqr;
-  ilqr.num_threads = options.threads;
-  ilqr.log_to_stderr = options.verbose;
-  return ilqr;
+IlqrOptions StudyIlqrOptions(const StudyOptions& options, IlqrOptions settings) {
+  settings.num_threads = options.threads;
+  settings.log_to_stderr = options.verbose;
+  return settings;
 }
 
 const nlohmann::json& PaperReference() {

@@ -52,8 +52,9 @@ int RunStudy(int (*body)(int, char**), int argc, char** argv);
 // One progress line on stderr, prefixed with the study's name.
 void Progress(const std::string& study, const std::string& message);
 
-// iLQR options for a study: its verbosity and threads.
-IlqrOptions StudyIlqrOptions(const StudyOptions& options);
+// A model's iLQR settings (the library's defaults if none) with the study's verbosity and
+// threads.
+IlqrOptions StudyIlqrOptions(const StudyOptions& options, IlqrOptions settings = {});
 
 class ResultFile {
  public:

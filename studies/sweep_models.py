@@ -2,8 +2,9 @@
 
 Each model declares what a definition may vary (with the default it varies around: the
 ASSUMED values of models/*.h, read from the bindings), its options (with their defaults: the
-sizes and solver settings of the C++ study, studies/hopper.cc and studies/brachiation.cc) and
-the quantities a sample can record. run_sample(model, options, values, index, seed) is the
+sizes of the C++ study, studies/hopper.cc and studies/brachiation.cc, and the solver settings of
+models/*.h, HopperSolverSettings and BrachiationSolverSettings, read from the bindings: this
+module holds none of its own) and the quantities a sample can record. run_sample(model, options, values, index, seed) is the
 task: it returns the sample's quantities, or raises (the engine records the message).
 
 Workers import this module by name: a worker started by hand needs studies/ and build/python on
@@ -30,16 +31,19 @@ def _mp():
 
 # ---- the hopper (Sec. IV-C): the paper's claims on its ASSUMED parameters and weights ----
 
-HOPPER_OPTIONS = {
-    "dt": 1e-3,                 # the nominal step (s), the C++ study's
-    "multicycle_time": 60.0,    # the unpushed runs (s)
-    "push_time": 6.0,           # the runs under the paper's two pushes (s)
-    "temporal_max_iterations": 200,  # TemporalOptions default, as hopper.cc
-    "inner_tolerance": 1e-7,    # iLQR function / expected-reduction tolerance (hopper.cc)
-    "sim_rtol": 1e-10,
-    "sim_atol": 1e-12,
-    "designs": ["one_cycle", "periodic", "periodic_bryson"],
-}
+def _hopper_options():
+    settings = _mp().HopperSolverSettings()
+    return {
+        "dt": 1e-3,                 # the nominal step (s), the C++ study's
+        "multicycle_time": 60.0,    # the unpushed runs (s)
+        "push_time": 6.0,           # the runs under the paper's two pushes (s)
+        # The model's settings, changed by a definition as hopper.cc's command line does.
+        "temporal_max_iterations": settings.temporal.max_iterations,
+        "inner_tolerance": settings.ilqr.function_tolerance,  # and expected_reduction_tolerance
+        "sim_rtol": 1e-10,
+        "sim_atol": 1e-12,
+        "designs": ["one_cycle", "periodic", "periodic_bryson"],
+    }
 HOPPER_CASES = ("complete_timeopt", "ind_timeopt")
 
 
@@ -86,11 +90,13 @@ def run_hopper(options, values):
     initial = mp.compute_passive_initial_condition(params, task)
     problem = mp.make_hopper_problem(params, task, initial)
     integrator = mp.make_integrator(options["integrator"])
-    ilqr = mp.IlqrOptions(num_threads=1, function_tolerance=options["inner_tolerance"],
-                          expected_reduction_tolerance=options["inner_tolerance"])
+    settings = mp.HopperSolverSettings()
+    ilqr = settings.ilqr
+    ilqr.num_threads = 1
+    ilqr.function_tolerance = ilqr.expected_reduction_tolerance = options["inner_tolerance"]
+    settings.temporal.max_iterations = options["temporal_max_iterations"]
     solver = mp.HybridIlqr(integrator, ilqr)
-    optimizer = mp.TemporalOptimizer(integrator, max_iterations=options["temporal_max_iterations"],
-                                     inner=ilqr)
+    optimizer = mp.TemporalOptimizer(integrator, settings.time_optimization())
     out = {"k_h": initial.k_h, "k_r": initial.k_r}
 
     # The one-cycle optimizations (hopper.cc OptimizeCycles): complete, from the passive
@@ -145,17 +151,21 @@ def run_hopper(options, values):
 
 # ---- brachiation (Sec. IV-B): the ratio J_ind_fixed / J_complete_timeopt ----
 
-BRACHIATION_OPTIONS = {
-    "step": 1e-3,                  # Euler's step (s), the C++ study's
-    "bars": 4,                     # the first n bars of the task (the paper: 4)
-    "ilqr_iterations": 300,
-    "ilqr_tolerance": 3e-6,
-    "outer_iterations": 40,
-    "temporal_method": "gradient_descent",  # the paper's (28), the C++ study's default
-    "learning_rate": 5e-3,
-    "min_duration": 0.2,           # lbfgs only
-    "bar_tolerance_mm": 10.0,      # a bar is reached when the gripper ends within this
-}
+def _brachiation_options():
+    settings = _mp().BrachiationSolverSettings()
+    lbfgs = settings.temporal.method == _mp().TemporalMethod.LBFGS
+    return {
+        "step": 1e-3,                  # Euler's step (s), the C++ study's
+        "bars": 4,                     # the first n bars of the task (the paper: 4)
+        # The model's settings, changed by a definition as brachiation.cc's command line does.
+        "ilqr_iterations": settings.ilqr.max_iterations,
+        "ilqr_tolerance": settings.ilqr.function_tolerance,
+        "outer_iterations": settings.temporal.max_iterations,
+        "temporal_method": "lbfgs" if lbfgs else "gradient_descent",
+        "learning_rate": settings.temporal.learning_rate,
+        "min_duration": settings.min_duration,  # lbfgs only
+        "bar_tolerance_mm": 10.0,      # a bar is reached when the gripper ends within this
+    }
 
 
 def _brachiation_task():
@@ -191,11 +201,16 @@ def run_brachiation(options, values):
     task.time_weight = float(values["w_T"])
     problem = mp.make_brachiation_problem(parameters, task)
     integrator = mp.make_integrator(options["integrator"])
-    # brachiation.cc's iLQR settings.
-    ilqr = mp.IlqrOptions(num_threads=1, max_iterations=options["ilqr_iterations"],
-                          step_size_factor=0.3, min_step_size=0.09, regularization_factor=2.0,
-                          min_regularization=1e-3, function_tolerance=options["ilqr_tolerance"],
-                          expected_reduction_tolerance=1e-9)
+    settings = mp.BrachiationSolverSettings()
+    ilqr = settings.ilqr
+    ilqr.num_threads = 1
+    ilqr.max_iterations = options["ilqr_iterations"]
+    ilqr.function_tolerance = options["ilqr_tolerance"]
+    lbfgs = options["temporal_method"] == "lbfgs"
+    settings.temporal.method = mp.TemporalMethod.LBFGS if lbfgs else mp.TemporalMethod.GRADIENT_DESCENT
+    settings.temporal.max_iterations = options["outer_iterations"]
+    settings.temporal.learning_rate = options["learning_rate"]
+    settings.min_duration = options["min_duration"]
     solver = mp.HybridIlqr(integrator, ilqr)
     individual = mp.solve_individually(
         problem, integrator,
@@ -203,14 +218,7 @@ def run_brachiation(options, values):
             sub.phases[0], j, sub.initial_state)]))
     if not individual.is_solution_usable():
         raise RuntimeError("individual, fixed times: " + individual.message)
-    lbfgs = options["temporal_method"] == "lbfgs"
-    temporal = dict(inner=ilqr, max_iterations=options["outer_iterations"],
-                    gradient_tolerance=1e-2, function_tolerance=1e-6,
-                    learning_rate=options["learning_rate"],
-                    method=mp.TemporalMethod.LBFGS if lbfgs else mp.TemporalMethod.GRADIENT_DESCENT)
-    if lbfgs:
-        temporal["lower_durations"] = np.full(problem.phase_count, options["min_duration"])
-    optimizer = mp.TemporalOptimizer(integrator, **temporal)
+    optimizer = mp.TemporalOptimizer(integrator, settings.time_optimization(problem.phase_count))
     summary, complete = optimizer.solve(problem, individual.combined.trajectory.controls())
     if not summary.is_solution_usable():
         raise RuntimeError("complete, time optimization: " + summary.brief_report())
@@ -249,16 +257,25 @@ def run_toy(options, values, index):
 
 
 class Model:
+    """`options`: a dict, or a callable returning it (read from the bindings when first asked
+    for, as the varied values' defaults are)."""
+
     def __init__(self, varied, options, quantities, integrators, run):
-        self.varied, self.options, self.quantities = varied, options, tuple(quantities)
+        self.varied, self._options, self.quantities = varied, options, tuple(quantities)
         self.integrators, self.run = integrators, run
+
+    @property
+    def options(self):
+        if callable(self._options):
+            self._options = self._options()
+        return self._options
 
 
 MODELS = {
-    "hopper": Model(HOPPER_VARIED, HOPPER_OPTIONS, HOPPER_QUANTITIES,
+    "hopper": Model(HOPPER_VARIED, _hopper_options, HOPPER_QUANTITIES,
                     ("euler", "rk4", "cvodes_bdf", "cvodes_adams"),
                     lambda o, v, i: run_hopper(o, v)),
-    "brachiation": Model(BRACHIATION_VARIED, BRACHIATION_OPTIONS, BRACHIATION_QUANTITIES,
+    "brachiation": Model(BRACHIATION_VARIED, _brachiation_options, BRACHIATION_QUANTITIES,
                          ("euler", "rk4", "cvodes_bdf", "cvodes_adams"),
                          lambda o, v, i: run_brachiation(o, v)),
     "toy": Model(TOY_VARIED, TOY_OPTIONS, TOY_QUANTITIES, ("none",), run_toy),

@@ -111,11 +111,11 @@ void AddNotes(ResultFile* results, double step, double learning_rate, double gd_
 // Row (4) as it is: the stationary point of the discretized complete problem against the steps
 // per phase, its flat direction, and J* along it. On rk4, whose step derivatives are exact and
 // whose steps agree with the exact flow to about 1e-9 here (the cvodes_bdf rows are the check).
-void AnalyzeStationaryPoint(const LinearSwitchingParameters& base, const StudyOptions& options,
-                            ResultFile* results) {
+void AnalyzeStationaryPoint(const LinearSwitchingParameters& base, const IlqrOptions& ilqr,
+                            const StudyOptions& options, ResultFile* results) {
   auto rk4 = MakeIntegrator("rk4");
-  TemporalOptions o;
-  o.inner = StudyIlqrOptions(options);
+  TemporalOptions o;  // run to convergence: the library's L-BFGS defaults
+  o.inner = ilqr;
   o.log_to_stderr = options.verbose;
   TemporalOptimizer optimizer(*rk4, o);
   const std::vector<int> steps_per_phase =
@@ -198,30 +198,35 @@ void AnalyzeStationaryPoint(const LinearSwitchingParameters& base, const StudyOp
 
 struct Table1Options {
   StudyOptions common;
-  double learning_rate = 3e-3, gd_tolerance = 1e-6;
-  int gd_iterations = 3000, lbfgs_iterations = 200;
+  LinearSwitchingSolverSettings solver;  // the command line's defaults
 };
 
 // False after --help. Throws std::invalid_argument on bad values.
 bool ParseTable1Options(int argc, char** argv, Table1Options* o) {
   namespace po = boost::program_options;
+  TemporalOptions& descent = o->solver.descent;
+  int& lbfgs_iterations = o->solver.lbfgs.max_iterations;
   po::options_description extra("Table I options");
-  extra.add_options()("learning-rate",
-                      po::value<double>(&o->learning_rate)->default_value(o->learning_rate),
-                      "eta of the paper's gradient descent on beta (28)")(
-      "gd-function-tolerance", po::value<double>(&o->gd_tolerance)->default_value(o->gd_tolerance),
+  extra.add_options()(
+      "learning-rate",
+      po::value<double>(&descent.learning_rate)->default_value(descent.learning_rate),
+      "eta of the paper's gradient descent on beta (28)")(
+      "gd-function-tolerance",
+      po::value<double>(&descent.function_tolerance)->default_value(descent.function_tolerance),
       "the paper's descent stops when an iteration lowers J by less than this times J")(
-      "gd-iterations", po::value<int>(&o->gd_iterations)->default_value(o->gd_iterations),
+      "gd-iterations",
+      po::value<int>(&descent.max_iterations)->default_value(descent.max_iterations),
       "iteration limit of the paper's descent")(
-      "lbfgs-iterations", po::value<int>(&o->lbfgs_iterations)->default_value(o->lbfgs_iterations),
+      "lbfgs-iterations", po::value<int>(&lbfgs_iterations)->default_value(lbfgs_iterations),
       "iteration limit of the Ceres L-BFGS refinement (on Euler it follows J* towards ever longer "
       "phases)");
   if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "cvodes_bdf"}, &extra, &o->common))
     return false;
-  RequirePositive("--learning-rate", o->learning_rate);
-  RequireNonNegative("--gd-function-tolerance", o->gd_tolerance);
-  RequireAtLeastOne("--gd-iterations", o->gd_iterations);
-  RequireAtLeastOne("--lbfgs-iterations", o->lbfgs_iterations);
+  RequirePositive("--learning-rate", descent.learning_rate);
+  RequireNonNegative("--gd-function-tolerance", descent.function_tolerance);
+  RequireAtLeastOne("--gd-iterations", descent.max_iterations);
+  RequireAtLeastOne("--lbfgs-iterations", lbfgs_iterations);
+  o->solver.ilqr = StudyIlqrOptions(o->common, o->solver.ilqr);
   return true;
 }
 
@@ -287,7 +292,7 @@ nlohmann::json OptimizeTimes(const HybridProblem& problem, const Integrator& int
 }
 
 // Euler's L-BFGS endpoint, evaluated on accurate integration at the same steps.
-void EvaluateEulerEndpointAccurately(const HybridProblem& problem, const StudyOptions& options,
+void EvaluateEulerEndpointAccurately(const HybridProblem& problem, const IlqrOptions& ilqr,
                                      ResultFile* results) {
   const nlohmann::json& written = results->json();
   if (!written.contains("table1.complete_timeopt_lbfgs.T") ||
@@ -297,7 +302,7 @@ void EvaluateEulerEndpointAccurately(const HybridProblem& problem, const StudyOp
   const Vector tau = DurationsFromSwitchTimes(Eigen::Map<const Vector>(T.data(), T.size()));
   auto accurate = MakeIntegrator("cvodes_bdf");
   TemporalOptions o;
-  o.inner = StudyIlqrOptions(options);
+  o.inner = ilqr;
   TemporalOptimizer probe(*accurate, o);
   TemporalSolution at;
   IlqrSummary inner;
@@ -345,8 +350,8 @@ int Main(int argc, char** argv) {
   if (options.dt > 0) parameters.step = options.dt;
   if (options.quick) {
     parameters.step = 0.05;
-    t.gd_iterations = std::min(t.gd_iterations, 40);
-    t.lbfgs_iterations = std::min(t.lbfgs_iterations, 10);
+    t.solver.descent.max_iterations = std::min(t.solver.descent.max_iterations, 40);
+    t.solver.lbfgs.max_iterations = std::min(t.solver.lbfgs.max_iterations, 10);
   }
   const HybridProblem problem = MakeLinearSwitchingProblem(parameters);
   const Vector paper_T = (Vector(3) << 1.43, 2.65, 4.05).finished();  // Table I, row (4)
@@ -356,7 +361,7 @@ int Main(int argc, char** argv) {
 
   for (const std::string& name : options.integrators) {
     auto integrator = MakeIntegrator(name, options.integrator_options);
-    const IlqrOptions ilqr = StudyIlqrOptions(options);
+    const IlqrOptions& ilqr = t.solver.ilqr;
     HybridIlqr solver(*integrator, ilqr);
     Progress(kStudy, name + ": complete and individual, fixed times (1, 2, 3), step " +
                          FormatNumber(parameters.step) + " s");
@@ -377,17 +382,8 @@ int Main(int argc, char** argv) {
     // the phases lengthen, so the table is a property of that descent, not of a minimizer. The
     // Ceres L-BFGS refinement, this project's default, is run beside it for comparison.
     for (const TemporalMethod method : {TemporalMethod::kGradientDescent, TemporalMethod::kLbfgs}) {
-      TemporalOptions o;
-      o.inner = ilqr;
+      TemporalOptions o = t.solver.TimeOptimization(method);
       o.log_to_stderr = options.verbose;
-      o.method = method;
-      if (method == TemporalMethod::kGradientDescent) {
-        o.learning_rate = t.learning_rate;
-        o.function_tolerance = t.gd_tolerance;
-        o.max_iterations = t.gd_iterations;
-      } else {
-        o.max_iterations = t.lbfgs_iterations;
-      }
       comparison.push_back(OptimizeTimes(problem, *integrator, o,
                                          method == TemporalMethod::kLbfgs ? "_lbfgs" : "", &results,
                                          &rows));
@@ -405,11 +401,12 @@ int Main(int argc, char** argv) {
                   ToJson(at_paper.gradient.duration));
     }
   }
-  EvaluateEulerEndpointAccurately(problem, options, &results);
-  AnalyzeStationaryPoint(parameters, options, &results);
+  EvaluateEulerEndpointAccurately(problem, t.solver.ilqr, &results);
+  AnalyzeStationaryPoint(parameters, t.solver.ilqr, options, &results);
   results.Set("table1.method_comparison", "runs", comparison);
   results.Set("table1.step", "all", parameters.step);
-  AddNotes(&results, parameters.step, t.learning_rate, t.gd_tolerance);
+  AddNotes(&results, parameters.step, t.solver.descent.learning_rate,
+           t.solver.descent.function_tolerance);
   results.Write(options.out);
 
   PrintTables(parameters.step, rows, comparison);

@@ -40,10 +40,11 @@ def paper_values():
 def solve_rows(integrator_name, problem, descent_iterations):
     """The four rows on one integrator: {row: (switch times, J, trajectory or None)}."""
     integrator = mp.make_integrator(integrator_name)
-    ilqr = mp.HybridIlqr(integrator)
-    descent = mp.TemporalOptimizer(integrator, method=mp.TemporalMethod.GRADIENT_DESCENT,
-                                   learning_rate=3e-3, function_tolerance=1e-6,
-                                   max_iterations=descent_iterations)
+    settings = mp.LinearSwitchingSolverSettings()  # the C++ study's (models/linear_switching.h)
+    ilqr = mp.HybridIlqr(integrator, settings.ilqr)
+    options = settings.time_optimization(mp.TemporalMethod.GRADIENT_DESCENT)
+    options.max_iterations = descent_iterations
+    descent = mp.TemporalOptimizer(integrator, options)
     rows = {}
     individual = mp.solve_individually(problem, ilqr)
     rows["ind_fixed"] = (problem.switch_times(), individual.cost(), None)

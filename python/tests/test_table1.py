@@ -7,9 +7,8 @@ import pytest
 import multiphase as mp
 
 STEP = 0.05  # the study's --quick step
-GD = dict(method=mp.TemporalMethod.GRADIENT_DESCENT, learning_rate=3e-3, function_tolerance=1e-6,
-          max_iterations=40)  # the study's defaults for the paper's descent, capped by --quick
-LBFGS = dict(max_iterations=10)  # the study's L-BFGS, capped by --quick
+GD, LBFGS = mp.TemporalMethod.GRADIENT_DESCENT, mp.TemporalMethod.LBFGS
+QUICK_ITERATIONS = {GD: 40, LBFGS: 10}  # the study's --quick caps of the outer iterations
 
 
 def close(a, b, rel):
@@ -22,7 +21,16 @@ def problem():
 
 
 def inner():
-    return mp.IlqrOptions(num_threads=1)  # the study's quick runs: --threads 1
+    ilqr = mp.LinearSwitchingSolverSettings().ilqr  # the model's, as the study's
+    ilqr.num_threads = 1  # the study's quick runs: --threads 1
+    return ilqr
+
+
+def time_optimization(method):
+    """The model's settings of the study's descent or L-BFGS, capped as the study's --quick."""
+    o = mp.LinearSwitchingSolverSettings(ilqr=inner()).time_optimization(method)
+    o.max_iterations = min(o.max_iterations, QUICK_ITERATIONS[method])
+    return o
 
 
 @pytest.mark.parametrize("integrator", ["euler", "cvodes_bdf"])
@@ -50,7 +58,7 @@ def test_individual_fixed_time_equals_the_study(problem, table1_result, integrat
 @pytest.mark.parametrize("method,suffix", [(GD, ""), (LBFGS, "_lbfgs")])
 def test_time_optimization_reaches_the_study_switch_times(problem, table1_result, integrator,
                                                           method, suffix):
-    optimizer = mp.TemporalOptimizer(mp.make_integrator(integrator), inner=inner(), **method)
+    optimizer = mp.TemporalOptimizer(mp.make_integrator(integrator), time_optimization(method))
     summary, solution = optimizer.solve(problem)
     assert summary.is_solution_usable(), summary.brief_report()
     row = "table1.complete_timeopt" + suffix

@@ -483,5 +483,30 @@ TEST(BrachiationProblem, InvalidParametersThrowNamingTheParameter) {
   ExpectThrowNaming([] { MakeBrachiationDynamics({}, 3); }, "brachiation mode = 3");
 }
 
+// The time optimization's inner iLQR is the settings' `ilqr` as changed after construction (a
+// study's command line changes it), and only L-BFGS gets the duration bounds (the paper's
+// descent takes none).
+TEST(BrachiationSolverSettings, TimeOptimizationTakesTheIlqrAndBoundsOnlyLbfgs) {
+  BrachiationSolverSettings settings;
+  settings.ilqr.max_iterations = 7;
+  settings.ilqr.function_tolerance = 1e-5;
+  const TemporalOptions descent = settings.TimeOptimization(4);
+  EXPECT_EQ(descent.method, TemporalMethod::kGradientDescent);
+  EXPECT_EQ(descent.inner.max_iterations, 7);
+  EXPECT_EQ(descent.inner.function_tolerance, 1e-5);
+  EXPECT_EQ(descent.inner.min_regularization, settings.ilqr.min_regularization);
+  EXPECT_EQ(descent.lower_durations.size(), 0);
+  std::string error;
+  EXPECT_TRUE(descent.IsValid(&error)) << error;
+  settings.temporal.method = TemporalMethod::kLbfgs;
+  settings.min_duration = 0.3;
+  const TemporalOptions lbfgs = settings.TimeOptimization(3);
+  EXPECT_EQ(lbfgs.inner.max_iterations, 7);
+  ASSERT_EQ(lbfgs.lower_durations.size(), 3);
+  EXPECT_EQ(lbfgs.lower_durations.minCoeff(), 0.3);
+  EXPECT_EQ(lbfgs.lower_durations.maxCoeff(), 0.3);
+  EXPECT_TRUE(lbfgs.IsValid(&error)) << error;
+}
+
 }  // namespace
 }  // namespace multiphase

@@ -569,5 +569,19 @@ TEST(Hopper, BrysonWeightsMakeEveryControlCostOneAtItsLargestValue) {
   expect_message([&] { MakeHopperControlCost(Eigen::Vector4d(1, 1, 0, 1)); }, "R[2]");
 }
 
+// The time optimization's inner iLQR is the settings' `ilqr` as changed after construction (the
+// study's --inner-tolerance changes it).
+TEST(HopperSolverSettings, TimeOptimizationTakesTheIlqr) {
+  HopperSolverSettings settings;
+  EXPECT_EQ(settings.TimeOptimization().inner.function_tolerance, 1e-7);
+  settings.ilqr.function_tolerance = settings.ilqr.expected_reduction_tolerance = 1e-9;
+  const TemporalOptions o = settings.TimeOptimization();
+  EXPECT_EQ(o.inner.function_tolerance, 1e-9);
+  EXPECT_EQ(o.inner.expected_reduction_tolerance, 1e-9);
+  EXPECT_EQ(o.method, TemporalMethod::kLbfgs);
+  std::string error;
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+}
+
 }  // namespace
 }  // namespace multiphase
