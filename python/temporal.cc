@@ -3,10 +3,86 @@
 #include "python/solvers.h"
 #include "temporal/duration_gradient.h"
 #include "temporal/durations.h"
+#include "temporal/method_comparison.h"
 #include "temporal/temporal_optimizer.h"
 
 namespace multiphase {
 namespace python {
+namespace {
+
+// temporal/method_comparison.h: the four ways of solving, as the studies run them.
+void BindMethodComparison(py::module_& m) {
+  py::enum_<TimedStart>(m, "TimedStart", "Where a timed way starts (method_comparison.h).")
+      .value("NOMINAL", TimedStart::kNominal)
+      .value("FIXED_SOLUTION", TimedStart::kFixedSolution)
+      .value("INDIVIDUAL_FIXED", TimedStart::kIndividualFixed)
+      .value("GIVEN", TimedStart::kGiven);
+
+  py::class_<MethodComparisonOptions> comparison_options(
+      m, "MethodComparisonOptions",
+      "Which ways run, where the timed ones start, the individual way's first guess per phase "
+      "(phase_guess(subproblem, phase) -> a list of controls, or None) and the curvatures.");
+  comparison_options.def_readwrite("complete_fixed", &MethodComparisonOptions::complete_fixed)
+      .def_readwrite("complete_timed", &MethodComparisonOptions::complete_timed)
+      .def_readwrite("individual_fixed", &MethodComparisonOptions::individual_fixed)
+      .def_readwrite("individual_timed", &MethodComparisonOptions::individual_timed)
+      .def_readwrite("complete_timed_start", &MethodComparisonOptions::complete_timed_start)
+      .def_readwrite("individual_timed_start", &MethodComparisonOptions::individual_timed_start)
+      .def_readwrite("phase_guess", &MethodComparisonOptions::phase_guess)
+      .def_readwrite("analyze_complete_curvature",
+                     &MethodComparisonOptions::analyze_complete_curvature)
+      .def_readwrite("analyze_individual_curvature",
+                     &MethodComparisonOptions::analyze_individual_curvature);
+  DefKeywordInit(comparison_options, std::function<void(const MethodComparisonOptions&)>(
+                                         &CheckValid<MethodComparisonOptions>));
+  DefIsValid(comparison_options);
+
+  py::class_<CompleteFixedResult>(m, "CompleteFixedResult", "The complete way at fixed durations.")
+      .def_readonly("ran", &CompleteFixedResult::ran)
+      .def_readonly("summary", &CompleteFixedResult::summary)
+      .def_readonly("solution", &CompleteFixedResult::solution);
+  py::class_<CompleteTimedResult>(m, "CompleteTimedResult",
+                                  "The complete way with the durations optimized.")
+      .def_readonly("ran", &CompleteTimedResult::ran)
+      .def_readonly("summary", &CompleteTimedResult::summary)
+      .def_readonly("solution", &CompleteTimedResult::solution)
+      .def_readonly("curvature", &CompleteTimedResult::curvature);
+  py::class_<IndividualResult>(m, "IndividualResult", "An individual way, fixed or timed.")
+      .def_readonly("ran", &IndividualResult::ran)
+      .def_readonly("solution", &IndividualResult::solution)
+      .def_readonly("phase_summaries", &IndividualResult::phase_summaries)
+      .def_readonly("phase_curvatures", &IndividualResult::phase_curvatures);
+  py::class_<MethodComparison>(m, "MethodComparison", "The four ways of solving and their results.")
+      .def_readonly("complete_fixed", &MethodComparison::complete_fixed)
+      .def_readonly("complete_timed", &MethodComparison::complete_timed)
+      .def_readonly("individual_fixed", &MethodComparison::individual_fixed)
+      .def_readonly("individual_timed", &MethodComparison::individual_timed)
+      .def_readonly("message", &MethodComparison::message)
+      .def("is_solution_usable", &MethodComparison::IsSolutionUsable);
+
+  m.def(
+      "compare_methods",
+      [](const HybridProblem& problem, const Integrator& integrator, const IlqrOptions& ilqr,
+         const TemporalOptions& temporal, const MethodComparisonOptions& options) {
+        // As a solver's solve: one thread and the GIL kept for a Python model.
+        const bool python_model = HasPythonModel(problem);
+        MethodComparison result = [&] {
+          SolveScope scope(python_model);
+          return python_model ? CompareMethods(problem, integrator, OneThread(ilqr),
+                                               OneThread(temporal), options)
+                              : CompareMethods(problem, integrator, ilqr, temporal, options);
+        }();
+        if (python_model) RaisePendingInterrupt(problem);
+        return result;
+      },
+      py::arg("problem"), py::arg("integrator"), py::arg("ilqr"), py::arg("temporal"),
+      py::arg("options") = MethodComparisonOptions{},
+      "The ways asked for (C++ CompareMethods): complete fixed, individual fixed, complete "
+      "timed, individual timed, each timed one from where options says; the fixed ways by "
+      "iLQR with `ilqr`, the timed ones by one TemporalOptimizer with `temporal`.");
+}
+
+}  // namespace
 
 void BindTemporal(py::module_& m) {
   py::enum_<TemporalMethod>(m, "TemporalMethod")
@@ -206,6 +282,7 @@ as HybridIlqr: without the GIL for C++ models, one thread with the GIL for a Pyt
 
   m.def("scaling_factors", &ScalingFactors, py::arg("nominal_durations"), py::arg("durations"),
         "The paper's beta_j = tau0_j / tau_j.");
+  BindMethodComparison(m);
 }
 
 }  // namespace python

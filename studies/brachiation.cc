@@ -64,6 +64,7 @@
 #include "integrators/integrator_factory.h"
 #include "integrators/validation.h"
 #include "studies/study_support.h"
+#include "temporal/method_comparison.h"
 #include "temporal/temporal_optimizer.h"
 
 namespace multiphase {
@@ -424,23 +425,25 @@ CaseResult SolveIndividualFixed(const BrachiationStudyOptions& o,
                  "stops at once");
   }
   const auto t0 = Clock::now();
-  int phase_index = 0, ind_iterations = 0;
+  MethodComparisonOptions ways;  // the individual way alone
+  ways.complete_fixed = ways.complete_timed = ways.individual_timed = false;
+  ways.phase_guess = [&](const HybridProblem& sub, int j) {
+    return warm_start
+               ? ResamplePhaseControls(warm_start->trajectory.phases[j].u, sub.phases[0].steps)
+               : BrachiationGuessControls(sub.phases[0], j, sub.initial_state, o.guess);
+  };
+  const MethodComparison comparison =
+      CompareMethods(fixed_problem, integrator, solver->options(), TemporalOptions{}, ways);
+  if (!comparison.IsSolutionUsable()) throw std::runtime_error(name + ": " + comparison.message);
+  const IndividualSolution& ind = comparison.individual_fixed.solution;
+  int ind_iterations = 0;
   std::string ind_termination;
-  const IndividualSolution ind =
-      SolveIndividually(fixed_problem, integrator, [&](HybridProblem* sub, IlqrSolution* solution) {
-        const int j = phase_index++;
-        const Controls u0 = {
-            warm_start
-                ? ResamplePhaseControls(warm_start->trajectory.phases[j].u, sub->phases[0].steps)
-                : BrachiationGuessControls(sub->phases[0], j, sub->initial_state, o.guess)};
-        const IlqrSummary s = solver->Solve(*sub, &u0, solution);
-        ind_iterations += static_cast<int>(s.iterations.size());
-        ind_termination += (j ? "; " : "") + std::string(ToString(s.termination));
-        Progress(kStudy, "  swing " + std::to_string(j + 1) + ": " + s.BriefReport());
-        return s;
-      });
-  if (!ind.IsSolutionUsable())
-    throw std::runtime_error(name + ": individual optimization failed: " + ind.message);
+  for (size_t j = 0; j < ind.summaries.size(); ++j) {
+    const IlqrSummary& s = ind.summaries[j];
+    ind_iterations += static_cast<int>(s.iterations.size());
+    ind_termination += (j ? "; " : "") + std::string(ToString(s.termination));
+    Progress(kStudy, "  swing " + std::to_string(j + 1) + ": " + s.BriefReport());
+  }
   CaseResult c;
   c.problem = ind.problem;
   c.trajectory = ind.combined.trajectory;
@@ -464,11 +467,16 @@ CaseResult SolveCompleteTimeopt(const BrachiationStudyOptions& o,
                        FormatVector(start_problem.durations()));
   TemporalOptions temporal = o.solver.TimeOptimization(start_problem.phase_count());
   temporal.log_to_stderr = true;
-  TemporalOptimizer optimizer(integrator, temporal);
+  MethodComparisonOptions ways;  // the complete timed way alone, from the given controls
+  ways.complete_fixed = ways.individual_fixed = ways.individual_timed = false;
+  ways.complete_timed_start = TimedStart::kGiven;
+  ways.given_controls = start_controls;
   const auto t0 = Clock::now();
-  TemporalSolution complete;
-  const TemporalSummary summary = optimizer.Solve(start_problem, &start_controls, &complete);
-  if (!summary.IsSolutionUsable()) throw std::runtime_error(name + ": " + summary.BriefReport());
+  const MethodComparison comparison =
+      CompareMethods(start_problem, integrator, temporal.inner, temporal, ways);
+  if (!comparison.IsSolutionUsable()) throw std::runtime_error(name + ": " + comparison.message);
+  const TemporalSummary& summary = comparison.complete_timed.summary;
+  const TemporalSolution& complete = comparison.complete_timed.solution;
   Progress(kStudy, "  " + summary.BriefReport());
   CaseResult c;
   c.problem = complete.problem;

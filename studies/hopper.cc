@@ -19,11 +19,12 @@
 #include <cstdio>
 #include <map>
 
-#include "hybrid/individual.h"
+#include "hybrid/rollout.h"
 #include "integrators/integrator_factory.h"
 #include "integrators/validation.h"
 #include "models/hopper_analysis.h"
 #include "studies/study_support.h"
+#include "temporal/method_comparison.h"
 #include "temporal/temporal_optimizer.h"
 
 namespace multiphase {
@@ -158,30 +159,30 @@ HopperCycle CycleOf(const HybridProblem& problem, const IlqrSolution& solution) 
   return {problem, solution.trajectory, solution.gains};
 }
 
-// The four nominal cycles of one integrator, by case name, with their ids.
-std::map<std::string, HopperCycle> OptimizeCycles(const HybridProblem& problem,
-                                                  const HopperStudyOptions& o,
-                                                  const HopperParameters& params,
-                                                  const std::string& name, HybridIlqr* solver,
-                                                  TemporalOptimizer* optimizer,
-                                                  ResultFile* results) {
+// The four nominal cycles of one integrator, by case name, with their ids: the four ways of
+// CompareMethods, each timed one warm-started from its fixed solution.
+std::map<std::string, HopperCycle> OptimizeCycles(
+    const HybridProblem& problem, const HopperStudyOptions& o, const HopperParameters& params,
+    const Integrator& integrator, const TemporalOptions& temporal, ResultFile* results) {
+  const std::string name = integrator.name();
+  Progress(kStudy, name +
+                       ": complete and individual (flight, then stance) cycles at the passive "
+                       "durations, then with time optimization (" +
+                       o.method + ")");
+  MethodComparisonOptions ways;  // each timed way from its fixed solution
+  // What kind of point the complete one is: d2J*/dtau2 by differences of the gradient.
+  ways.analyze_complete_curvature = !o.common.quick;
+  const MethodComparison c = CompareMethods(problem, integrator, o.solver.ilqr, temporal, ways);
+  if (!c.IsSolutionUsable()) throw std::runtime_error(name + " " + c.message);
   std::map<std::string, HopperCycle> cycles;
-  Progress(kStudy, name + ": complete cycle at the passive durations");
-  IlqrSolution fixed;
-  const IlqrSummary fs = solver->Solve(problem, nullptr, &fixed);
-  if (!fs.IsSolutionUsable())
-    throw std::runtime_error(name + " complete, fixed durations: " + fs.BriefReport());
-  cycles["complete_fixed"] = CycleOf(problem, fixed);
+  const IlqrSummary& fs = c.complete_fixed.summary;
+  cycles["complete_fixed"] = CycleOf(problem, c.complete_fixed.solution);
   results->Set("hop.complete_fixed.iterations", name, fs.iterations.size());
   results->Set("hop.complete_fixed.wall_time", name, fs.total_time);
 
-  Progress(kStudy, name + ": complete cycle, time optimization (" + o.method + ")");
-  TemporalSolution timed;
-  const Controls fixed_controls = fixed.trajectory.controls();
-  const TemporalSummary cs = optimizer->Solve(problem, &fixed_controls, &timed);
+  const TemporalSummary& cs = c.complete_timed.summary;
+  const TemporalSolution& timed = c.complete_timed.solution;
   Progress(kStudy, "  " + cs.BriefReport());
-  if (timed.solution.trajectory.phases.empty())
-    throw std::runtime_error(name + " complete: " + Termination(cs));
   const std::string c_id = "hop.complete_timeopt";
   results->Set(c_id + ".gradient_norm", name, cs.final_gradient_norm);
   results->Set(c_id + ".outer_iterations", name, OuterIterations(cs));
@@ -190,8 +191,8 @@ std::map<std::string, HopperCycle> OptimizeCycles(const HybridProblem& problem,
   results->Set(c_id + ".termination", name, Termination(cs));
   cycles["complete_timeopt"] = CycleOf(timed.problem, timed.solution);
   results->Set(c_id + ".wall_time", name, cs.total_time + fs.total_time);
-  if (!o.common.quick) {  // what kind of point it is: d2J*/dtau2 by differences of the gradient
-    const CurvatureReport curvature = AnalyzeCurvature(*optimizer, timed);
+  if (c.complete_timed.curvature) {
+    const CurvatureReport& curvature = *c.complete_timed.curvature;
     results->Set(c_id + ".curvature", name, curvature.classification);
     results->Set(c_id + ".hessian_eigenvalues", name, ToJson(curvature.eigenvalues));
     // How far the stationary point is, by a Newton step (s): independent of J's scale.
@@ -199,22 +200,12 @@ std::map<std::string, HopperCycle> OptimizeCycles(const HybridProblem& problem,
     results->Set(c_id + ".newton_step", name, ToJson(newton));
   }
 
-  // Individual: flight, then stance from its end mapped through the touchdown; at the
-  // passive durations, then with each phase's duration optimized, warm-started from there.
-  Progress(kStudy, name + ": individual (flight, then stance) at the passive durations");
-  const IndividualSolution ind_fixed = SolveIndividually(problem, *solver);
-  if (!ind_fixed.IsSolutionUsable())
-    throw std::runtime_error(name + ": individual optimization failed: " + ind_fixed.message);
+  // Individual: flight, then stance from its end mapped through the touchdown.
+  const IndividualSolution& ind_fixed = c.individual_fixed.solution;
   cycles["ind_fixed"] = CycleOf(ind_fixed.problem, ind_fixed.combined);
   results->Set("hop.ind_fixed.phase_costs", name, ind_fixed.phase_costs);
 
-  Progress(kStudy, name + ": individual, time optimization of each phase (" + o.method + ")");
-  std::vector<TemporalSummary> phase_summaries;
-  const Controls ind_fixed_controls = ind_fixed.combined.trajectory.controls();
-  const IndividualSolution ind = SolveIndividuallyWithTimeOptimization(
-      problem, *optimizer, &phase_summaries, &ind_fixed_controls);
-  if (!ind.IsSolutionUsable())
-    throw std::runtime_error(name + ": individual time optimization failed: " + ind.message);
+  const IndividualSolution& ind = c.individual_timed.solution;
   cycles["ind_timeopt"] = CycleOf(ind.problem, ind.combined);
   const Vector Ti = ind.problem.switch_times();
   const std::string i_id = "hop.ind_timeopt";
@@ -223,7 +214,7 @@ std::map<std::string, HopperCycle> OptimizeCycles(const HybridProblem& problem,
   nlohmann::json gradients = nlohmann::json::array(), iterations = nlohmann::json::array(),
                  terminations = nlohmann::json::array();
   double ind_time = 0.0;
-  for (const TemporalSummary& s : phase_summaries) {
+  for (const TemporalSummary& s : c.individual_timed.phase_summaries) {
     gradients.push_back(s.final_gradient_norm);
     iterations.push_back(OuterIterations(s));
     terminations.push_back(Termination(s));
@@ -233,8 +224,8 @@ std::map<std::string, HopperCycle> OptimizeCycles(const HybridProblem& problem,
   results->Set(i_id + ".outer_iterations", name, iterations);
   results->Set(i_id + ".termination", name, terminations);
   results->Set(i_id + ".wall_time", name, ind_time);
-  for (const char* c : kCases)
-    SetCycleResults(results, "hop." + std::string(c), name, params, cycles.at(c));
+  for (const char* case_name : kCases)
+    SetCycleResults(results, "hop." + std::string(case_name), name, params, cycles.at(case_name));
   Progress(kStudy, "  complete T = " + FormatVector(timed.problem.switch_times()) +
                        ", J = " + FormatNumber(timed.solution.cost()) + "; individual T = " +
                        FormatVector(Ti) + ", J = " + FormatNumber(ind.cost()));
@@ -444,18 +435,16 @@ int Main(int argc, char** argv) {
   for (const std::string& name : options.integrators) {
     const auto integrator_start = std::chrono::steady_clock::now();
     auto integrator = MakeIntegrator(name, options.integrator_options);
-    const IlqrOptions& ilqr = o.solver.ilqr;
     TemporalOptions temporal = o.solver.TimeOptimization();
     temporal.log_to_stderr = options.verbose;
     if (options.quick) temporal.max_iterations = 4;
-    HybridIlqr solver(*integrator, ilqr);
-    TemporalOptimizer optimizer(*integrator, temporal);
 
     const std::map<std::string, HopperCycle> cycles =
-        OptimizeCycles(problem, o, params, name, &solver, &optimizer, &results);
+        OptimizeCycles(problem, o, params, *integrator, temporal, &results);
     nlohmann::json& tables = design_tables[name];
+    TrajectoryEvaluator evaluator(*integrator, o.solver.ilqr.num_threads);
     const HopperControllers controllers =
-        DesignControllers(cycles, o, task, name, &solver.evaluator(), &results, &tables);
+        DesignControllers(cycles, o, task, name, &evaluator, &results, &tables);
     HopperRunOptions run_options;
     run_options.simulator = simulator;
     run_options.simulator.sample_interval = 0.01;

@@ -95,25 +95,15 @@ def run_hopper(options, values):
     ilqr.num_threads = 1
     ilqr.function_tolerance = ilqr.expected_reduction_tolerance = options["inner_tolerance"]
     settings.temporal.max_iterations = options["temporal_max_iterations"]
-    solver = mp.HybridIlqr(integrator, ilqr)
-    optimizer = mp.TemporalOptimizer(integrator, settings.time_optimization())
     out = {"k_h": initial.k_h, "k_r": initial.k_r}
 
-    # The one-cycle optimizations (hopper.cc OptimizeCycles): complete, from the passive
-    # durations' solution; individual (flight, then stance), each phase's duration optimized.
-    fs, fixed = solver.solve(problem)
-    if not fs.is_solution_usable():
-        raise RuntimeError("complete, fixed durations: " + fs.brief_report())
-    cs, complete = optimizer.solve(problem, fixed.trajectory.controls())
-    if not cs.is_solution_usable():
-        raise RuntimeError("complete, time optimization: " + cs.brief_report())
-    ind_fixed = mp.solve_individually(problem, solver)
-    if not ind_fixed.is_solution_usable():
-        raise RuntimeError("individual, fixed durations: " + ind_fixed.message)
-    _, ind = mp.solve_individually_timed(
-        problem, optimizer, ind_fixed.combined.trajectory.controls())
-    if not ind.is_solution_usable():
-        raise RuntimeError("individual, time optimization: " + ind.message)
+    # The one-cycle optimizations, the four ways of hopper.cc (OptimizeCycles): complete and
+    # individual (flight, then stance), each timed one from its solution at the passive durations.
+    ways = mp.compare_methods(problem, integrator, ilqr, settings.time_optimization())
+    if not ways.is_solution_usable():
+        raise RuntimeError(ways.message)
+    cs, complete = ways.complete_timed.summary, ways.complete_timed.solution
+    ind = ways.individual_timed.solution
     out["complete.T"] = [float(v) for v in complete.problem.switch_times()]
     out["complete.J"] = float(complete.solution.cost())
     out["complete.termination"] = _termination(cs)
@@ -211,17 +201,19 @@ def run_brachiation(options, values):
     settings.temporal.max_iterations = options["outer_iterations"]
     settings.temporal.learning_rate = options["learning_rate"]
     settings.min_duration = options["min_duration"]
-    solver = mp.HybridIlqr(integrator, ilqr)
-    individual = mp.solve_individually(
-        problem, integrator,
-        lambda sub, j: solver.solve(sub, [mp.brachiation_guess_controls(
-            sub.phases[0], j, sub.initial_state)]))
-    if not individual.is_solution_usable():
-        raise RuntimeError("individual, fixed times: " + individual.message)
-    optimizer = mp.TemporalOptimizer(integrator, settings.time_optimization(problem.phase_count))
-    summary, complete = optimizer.solve(problem, individual.combined.trajectory.controls())
-    if not summary.is_solution_usable():
-        raise RuntimeError("complete, time optimization: " + summary.brief_report())
+    # The two ways of brachiation.cc: the individual one at the paper's fixed times from the
+    # model's first guess, then the complete one with time optimization, warm-started from it.
+    ways = mp.compare_methods(
+        problem, integrator, ilqr, settings.time_optimization(problem.phase_count),
+        mp.MethodComparisonOptions(
+            complete_fixed=False, individual_timed=False,
+            complete_timed_start=mp.TimedStart.INDIVIDUAL_FIXED,
+            phase_guess=lambda sub, j: mp.brachiation_guess_controls(sub.phases[0], j,
+                                                                     sub.initial_state)))
+    if not ways.is_solution_usable():
+        raise RuntimeError(ways.message)
+    individual = ways.individual_fixed.solution
+    summary, complete = ways.complete_timed.summary, ways.complete_timed.solution
     ind_errors = [1e3 * e for e in mp.brachiation_bar_errors(parameters, task,
                                                               individual.combined.trajectory)]
     c_errors = [1e3 * e for e in mp.brachiation_bar_errors(parameters, task,

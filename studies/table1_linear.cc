@@ -7,11 +7,11 @@
 #include <cstdio>
 #include <iostream>
 
-#include "hybrid/individual.h"
 #include "integrators/integrator_factory.h"
 #include "integrators/validation.h"
 #include "models/linear_switching.h"
 #include "studies/study_support.h"
+#include "temporal/method_comparison.h"
 #include "temporal/temporal_optimizer.h"
 
 namespace multiphase {
@@ -230,45 +230,34 @@ bool ParseTable1Options(int argc, char** argv, Table1Options* o) {
   return true;
 }
 
-// Rows (2) and (4) by one method of time optimization (ids with `suffix`): the individual
-// case, each phase's duration optimized in turn, then the complete one. Returns the complete
-// case's entry of the method comparison.
-nlohmann::json OptimizeTimes(const HybridProblem& problem, const Integrator& integrator,
-                             const TemporalOptions& o, const std::string& suffix,
-                             ResultFile* results, std::vector<Row>* rows) {
-  const std::string name = integrator.name();
-  TemporalOptimizer optimizer(integrator, o);
-  Progress(kStudy, name + ": individual, time optimization by " + ToString(o.method));
-  std::vector<TemporalSummary> phase_summaries;
-  const IndividualSolution ind =
-      SolveIndividuallyWithTimeOptimization(problem, optimizer, &phase_summaries);
-  if (!ind.IsSolutionUsable())
-    throw std::runtime_error("individual time optimization failed: " + ind.message);
+// Rows (2) and (4) by one method of time optimization (ids with `suffix`), from a comparison
+// that ran the individual and the complete timed ways with their curvatures. Returns the
+// complete case's entry of the method comparison.
+nlohmann::json SetTimedRows(const MethodComparison& c, const std::string& name,
+                            TemporalMethod method, const std::string& suffix, ResultFile* results,
+                            std::vector<Row>* rows) {
+  const IndividualSolution& ind = c.individual_timed.solution;
   const std::string ind_id = "table1.ind_timeopt" + suffix;
   SetRow(results, rows, ind_id, name, ind.problem.switch_times(), ind.cost());
   nlohmann::json gradients = nlohmann::json::array(), curvatures = nlohmann::json::array(),
                  iterations = nlohmann::json::array();
   double ind_time = 0.0;
-  for (int j = 0; j < problem.phase_count(); ++j) {
-    const TemporalSummary& s = phase_summaries[j];
+  for (size_t j = 0; j < c.individual_timed.phase_summaries.size(); ++j) {
+    const TemporalSummary& s = c.individual_timed.phase_summaries[j];
     gradients.push_back(s.final_gradient_norm);
     iterations.push_back(s.iterations.size() - 1);
     ind_time += s.total_time;
-    TemporalSolution at{ind.subproblems[j], ind.phases[j], ind.summaries[j],
-                        ComputeDurationGradient(ind.subproblems[j], *ind.phases[j].linearization)};
-    curvatures.push_back(AnalyzeCurvature(optimizer, at).classification);
+    curvatures.push_back(c.individual_timed.phase_curvatures[j].classification);
   }
   results->Set(ind_id + ".gradient_norm", name, gradients);
   results->Set(ind_id + ".curvature", name, curvatures);
   results->Set(ind_id + ".outer_iterations", name, iterations);
   results->Set(ind_id + ".wall_time", name, ind_time);
 
-  Progress(kStudy, name + ": complete, time optimization by " + ToString(o.method));
-  TemporalSolution solution;
-  const TemporalSummary summary = optimizer.Solve(problem, nullptr, &solution);
-  if (!summary.IsSolutionUsable()) throw std::runtime_error(summary.BriefReport());
+  const TemporalSummary& summary = c.complete_timed.summary;
+  const TemporalSolution& solution = c.complete_timed.solution;
+  const CurvatureReport& curvature = *c.complete_timed.curvature;
   Progress(kStudy, "  " + summary.BriefReport());
-  const CurvatureReport curvature = AnalyzeCurvature(optimizer, solution);
   const std::string id = "table1.complete_timeopt" + suffix;
   SetRow(results, rows, id, name, solution.problem.switch_times(), solution.solution.cost());
   results->Set(id + ".gradient_norm", name, summary.final_gradient_norm);
@@ -280,7 +269,7 @@ nlohmann::json OptimizeTimes(const HybridProblem& problem, const Integrator& int
   results->Set(id + ".termination", name,
                std::string(ToString(summary.termination)) + ": " + summary.message);
   return {{"integrator", name},
-          {"method", ToString(o.method)},
+          {"method", ToString(method)},
           {"outer_iterations", summary.iterations.size() - 1},
           {"inner_solves", summary.num_inner_solves},
           {"inner_iterations", summary.num_inner_iterations},
@@ -362,31 +351,36 @@ int Main(int argc, char** argv) {
   for (const std::string& name : options.integrators) {
     auto integrator = MakeIntegrator(name, options.integrator_options);
     const IlqrOptions& ilqr = t.solver.ilqr;
-    HybridIlqr solver(*integrator, ilqr);
-    Progress(kStudy, name + ": complete and individual, fixed times (1, 2, 3), step " +
-                         FormatNumber(parameters.step) + " s");
-    IlqrSolution complete;
-    const IlqrSummary complete_summary = solver.Solve(problem, nullptr, &complete);
-    if (!complete_summary.IsSolutionUsable())
-      throw std::runtime_error(complete_summary.BriefReport());
-    SetRow(&results, &rows, "table1.complete_fixed", name, problem.switch_times(), complete.cost());
-    results.Set("table1.complete_fixed.iterations", name, complete_summary.iterations.size());
-    const IndividualSolution individual = SolveIndividually(problem, solver);
-    if (!individual.IsSolutionUsable())
-      throw std::runtime_error("individual optimization failed: " + individual.message);
-    SetRow(&results, &rows, "table1.ind_fixed", name, problem.switch_times(), individual.cost());
-    results.Set("table1.ind_fixed.phase_costs", name, individual.phase_costs);
-
-    // Rows (2) and (4) by the paper's own procedure, its gradient descent (28) stopped when an
-    // iteration no longer lowers J by gd_tolerance * J: with no time cost J* keeps falling as
-    // the phases lengthen, so the table is a property of that descent, not of a minimizer. The
-    // Ceres L-BFGS refinement, this project's default, is run beside it for comparison.
+    // Rows (1) and (3) at the fixed times (1, 2, 3); rows (2) and (4) by the paper's own
+    // procedure, its gradient descent (28) stopped when an iteration no longer lowers J by
+    // gd_tolerance * J: with no time cost J* keeps falling as the phases lengthen, so the table
+    // is a property of that descent, not of a minimizer. The Ceres L-BFGS refinement, this
+    // project's default, is run beside it for comparison (the fixed rows once). Every timed
+    // solve starts from the nominal controls, as the paper's.
+    MethodComparisonOptions ways;
+    ways.complete_timed_start = ways.individual_timed_start = TimedStart::kNominal;
+    ways.analyze_complete_curvature = ways.analyze_individual_curvature = true;
     for (const TemporalMethod method : {TemporalMethod::kGradientDescent, TemporalMethod::kLbfgs}) {
       TemporalOptions o = t.solver.TimeOptimization(method);
       o.log_to_stderr = options.verbose;
-      comparison.push_back(OptimizeTimes(problem, *integrator, o,
-                                         method == TemporalMethod::kLbfgs ? "_lbfgs" : "", &results,
-                                         &rows));
+      Progress(kStudy, name + ": " + (ways.complete_fixed ? "fixed times (1, 2, 3) and " : "") +
+                           "time optimization by " + ToString(method) + ", step " +
+                           FormatNumber(parameters.step) + " s");
+      const MethodComparison c = CompareMethods(problem, *integrator, ilqr, o, ways);
+      if (!c.IsSolutionUsable()) throw std::runtime_error(name + ": " + c.message);
+      if (c.complete_fixed.ran) {
+        SetRow(&results, &rows, "table1.complete_fixed", name, problem.switch_times(),
+               c.complete_fixed.solution.cost());
+        results.Set("table1.complete_fixed.iterations", name,
+                    c.complete_fixed.summary.iterations.size());
+        const IndividualSolution& individual = c.individual_fixed.solution;
+        SetRow(&results, &rows, "table1.ind_fixed", name, problem.switch_times(),
+               individual.cost());
+        results.Set("table1.ind_fixed.phase_costs", name, individual.phase_costs);
+      }
+      comparison.push_back(SetTimedRows(
+          c, name, method, method == TemporalMethod::kLbfgs ? "_lbfgs" : "", &results, &rows));
+      ways.complete_fixed = ways.individual_fixed = false;
     }
 
     // J* and its gradient at the paper's own switch times (Table I, row 4).

@@ -91,3 +91,30 @@ def test_converged_time_optimization_reaches_the_study_stationary_point(table1_r
         curvature = mp.analyze_curvature(optimizer, solution)
         assert curvature.classification == row["curvature"]
         assert close(curvature.eigenvalues, row["eigenvalues"], 1e-6)
+
+
+@pytest.mark.parametrize("integrator", ["euler", "cvodes_bdf"])
+def test_the_four_ways_of_compare_methods_give_the_study_rows(problem, table1_result, integrator):
+    # Rows (1)-(4) as the study runs them: compare_methods with the paper's descent, every timed
+    # way from the nominal controls, against the numbers of the study's quick run.
+    ways = mp.compare_methods(
+        problem, mp.make_integrator(integrator), inner(), time_optimization(GD),
+        mp.MethodComparisonOptions(complete_timed_start=mp.TimedStart.NOMINAL,
+                                   individual_timed_start=mp.TimedStart.NOMINAL,
+                                   analyze_complete_curvature=True))
+    assert ways.is_solution_usable(), ways.message
+    study = {row: table1_result[row + ".J"][integrator] for row in
+             ("table1.complete_fixed", "table1.ind_fixed", "table1.complete_timeopt",
+              "table1.ind_timeopt")}
+    assert close(ways.complete_fixed.solution.cost(), study["table1.complete_fixed"], 1e-12)
+    assert close(ways.individual_fixed.solution.cost(), study["table1.ind_fixed"], 1e-12)
+    assert close(ways.complete_timed.solution.solution.cost(), study["table1.complete_timeopt"],
+                 1e-12)
+    assert close(ways.individual_timed.solution.cost(), study["table1.ind_timeopt"], 1e-12)
+    assert close(ways.complete_timed.solution.problem.switch_times(),
+                 table1_result["table1.complete_timeopt.T"][integrator], 1e-12)
+    assert close(ways.individual_timed.solution.problem.switch_times(),
+                 table1_result["table1.ind_timeopt.T"][integrator], 1e-12)
+    assert ways.complete_timed.curvature.classification == \
+        table1_result["table1.complete_timeopt.curvature"][integrator]
+    assert len(ways.individual_timed.phase_summaries) == problem.phase_count
