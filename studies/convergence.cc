@@ -50,7 +50,8 @@ struct ProblemCase {
   bool individual = false;
   std::function<std::vector<Vector>(const HybridProblem& subproblem, int phase)> phase_guess =
       nullptr;
-  IlqrOptions ilqr;  // the model's iLQR settings with this study's stopping tests (AccurateStops)
+  // The model's iLQR settings with this study's stopping tests (AccurateStops).
+  IlqrOptions ilqr = IlqrOptions();
   std::vector<double> tolerances = {1e-4, 1e-6, 1e-8, 1e-10};  // CVODES rtol (atol = rtol/100)
 };
 
