@@ -7,11 +7,11 @@
 #include <cstdio>
 #include <iostream>
 
-#include "hybrid/individual.h"
 #include "integrators/integrator_factory.h"
 #include "integrators/validation.h"
 #include "models/linear_switching.h"
 #include "studies/study_support.h"
+#include "temporal/method_comparison.h"
 #include "temporal/temporal_optimizer.h"
 
 namespace multiphase {
@@ -111,11 +111,11 @@ void AddNotes(ResultFile* results, double step, double learning_rate, double gd_
 // Row (4) as it is: the stationary point of the discretized complete problem against the steps
 // per phase, its flat direction, and J* along it. On rk4, whose step derivatives are exact and
 // whose steps agree with the exact flow to about 1e-9 here (the cvodes_bdf rows are the check).
-void AnalyzeStationaryPoint(const LinearSwitchingParameters& base, const StudyOptions& options,
-                            ResultFile* results) {
+void AnalyzeStationaryPoint(const LinearSwitchingParameters& base, const IlqrOptions& ilqr,
+                            const StudyOptions& options, ResultFile* results) {
   auto rk4 = MakeIntegrator("rk4");
-  TemporalOptions o;
-  o.inner = StudyIlqrOptions(options);
+  TemporalOptions o;  // run to convergence: the library's L-BFGS defaults
+  o.inner = ilqr;
   o.log_to_stderr = options.verbose;
   TemporalOptimizer optimizer(*rk4, o);
   const std::vector<int> steps_per_phase =
@@ -198,72 +198,66 @@ void AnalyzeStationaryPoint(const LinearSwitchingParameters& base, const StudyOp
 
 struct Table1Options {
   StudyOptions common;
-  double learning_rate = 3e-3, gd_tolerance = 1e-6;
-  int gd_iterations = 3000, lbfgs_iterations = 200;
+  LinearSwitchingSolverSettings solver;  // the command line's defaults
 };
 
 // False after --help. Throws std::invalid_argument on bad values.
 bool ParseTable1Options(int argc, char** argv, Table1Options* o) {
   namespace po = boost::program_options;
+  TemporalOptions& descent = o->solver.descent;
+  int& lbfgs_iterations = o->solver.lbfgs.max_iterations;
   po::options_description extra("Table I options");
-  extra.add_options()("learning-rate",
-                      po::value<double>(&o->learning_rate)->default_value(o->learning_rate),
-                      "eta of the paper's gradient descent on beta (28)")(
-      "gd-function-tolerance", po::value<double>(&o->gd_tolerance)->default_value(o->gd_tolerance),
+  extra.add_options()(
+      "learning-rate",
+      po::value<double>(&descent.learning_rate)->default_value(descent.learning_rate),
+      "eta of the paper's gradient descent on beta (28)")(
+      "gd-function-tolerance",
+      po::value<double>(&descent.function_tolerance)->default_value(descent.function_tolerance),
       "the paper's descent stops when an iteration lowers J by less than this times J")(
-      "gd-iterations", po::value<int>(&o->gd_iterations)->default_value(o->gd_iterations),
+      "gd-iterations",
+      po::value<int>(&descent.max_iterations)->default_value(descent.max_iterations),
       "iteration limit of the paper's descent")(
-      "lbfgs-iterations", po::value<int>(&o->lbfgs_iterations)->default_value(o->lbfgs_iterations),
+      "lbfgs-iterations", po::value<int>(&lbfgs_iterations)->default_value(lbfgs_iterations),
       "iteration limit of the Ceres L-BFGS refinement (on Euler it follows J* towards ever longer "
       "phases)");
   if (!ParseStudyOptions(argc, argv, kStudy, {"euler", "cvodes_bdf"}, &extra, &o->common))
     return false;
-  RequirePositive("--learning-rate", o->learning_rate);
-  RequireNonNegative("--gd-function-tolerance", o->gd_tolerance);
-  RequireAtLeastOne("--gd-iterations", o->gd_iterations);
-  RequireAtLeastOne("--lbfgs-iterations", o->lbfgs_iterations);
+  RequirePositive("--learning-rate", descent.learning_rate);
+  RequireNonNegative("--gd-function-tolerance", descent.function_tolerance);
+  RequireAtLeastOne("--gd-iterations", descent.max_iterations);
+  RequireAtLeastOne("--lbfgs-iterations", lbfgs_iterations);
+  o->solver.ilqr = StudyIlqrOptions(o->common, o->solver.ilqr);
   return true;
 }
 
-// Rows (2) and (4) by one method of time optimization (ids with `suffix`): the individual
-// case, each phase's duration optimized in turn, then the complete one. Returns the complete
-// case's entry of the method comparison.
-nlohmann::json OptimizeTimes(const HybridProblem& problem, const Integrator& integrator,
-                             const TemporalOptions& o, const std::string& suffix,
-                             ResultFile* results, std::vector<Row>* rows) {
-  const std::string name = integrator.name();
-  TemporalOptimizer optimizer(integrator, o);
-  Progress(kStudy, name + ": individual, time optimization by " + ToString(o.method));
-  std::vector<TemporalSummary> phase_summaries;
-  const IndividualSolution ind =
-      SolveIndividuallyWithTimeOptimization(problem, optimizer, &phase_summaries);
-  if (!ind.IsSolutionUsable())
-    throw std::runtime_error("individual time optimization failed: " + ind.message);
+// Rows (2) and (4) by one method of time optimization (ids with `suffix`), from a comparison
+// that ran the individual and the complete timed ways with their curvatures. Returns the
+// complete case's entry of the method comparison.
+nlohmann::json SetTimedRows(const MethodComparison& c, const std::string& name,
+                            TemporalMethod method, const std::string& suffix, ResultFile* results,
+                            std::vector<Row>* rows) {
+  const IndividualSolution& ind = c.individual_timed.solution;
   const std::string ind_id = "table1.ind_timeopt" + suffix;
   SetRow(results, rows, ind_id, name, ind.problem.switch_times(), ind.cost());
   nlohmann::json gradients = nlohmann::json::array(), curvatures = nlohmann::json::array(),
                  iterations = nlohmann::json::array();
   double ind_time = 0.0;
-  for (int j = 0; j < problem.phase_count(); ++j) {
-    const TemporalSummary& s = phase_summaries[j];
+  for (size_t j = 0; j < c.individual_timed.phase_summaries.size(); ++j) {
+    const TemporalSummary& s = c.individual_timed.phase_summaries[j];
     gradients.push_back(s.final_gradient_norm);
     iterations.push_back(s.iterations.size() - 1);
     ind_time += s.total_time;
-    TemporalSolution at{ind.subproblems[j], ind.phases[j], ind.summaries[j],
-                        ComputeDurationGradient(ind.subproblems[j], *ind.phases[j].linearization)};
-    curvatures.push_back(AnalyzeCurvature(optimizer, at).classification);
+    curvatures.push_back(c.individual_timed.phase_curvatures[j].classification);
   }
   results->Set(ind_id + ".gradient_norm", name, gradients);
   results->Set(ind_id + ".curvature", name, curvatures);
   results->Set(ind_id + ".outer_iterations", name, iterations);
   results->Set(ind_id + ".wall_time", name, ind_time);
 
-  Progress(kStudy, name + ": complete, time optimization by " + ToString(o.method));
-  TemporalSolution solution;
-  const TemporalSummary summary = optimizer.Solve(problem, nullptr, &solution);
-  if (!summary.IsSolutionUsable()) throw std::runtime_error(summary.BriefReport());
+  const TemporalSummary& summary = c.complete_timed.summary;
+  const TemporalSolution& solution = c.complete_timed.solution;
+  const CurvatureReport& curvature = *c.complete_timed.curvature;
   Progress(kStudy, "  " + summary.BriefReport());
-  const CurvatureReport curvature = AnalyzeCurvature(optimizer, solution);
   const std::string id = "table1.complete_timeopt" + suffix;
   SetRow(results, rows, id, name, solution.problem.switch_times(), solution.solution.cost());
   results->Set(id + ".gradient_norm", name, summary.final_gradient_norm);
@@ -275,7 +269,7 @@ nlohmann::json OptimizeTimes(const HybridProblem& problem, const Integrator& int
   results->Set(id + ".termination", name,
                std::string(ToString(summary.termination)) + ": " + summary.message);
   return {{"integrator", name},
-          {"method", ToString(o.method)},
+          {"method", ToString(method)},
           {"outer_iterations", summary.iterations.size() - 1},
           {"inner_solves", summary.num_inner_solves},
           {"inner_iterations", summary.num_inner_iterations},
@@ -287,7 +281,7 @@ nlohmann::json OptimizeTimes(const HybridProblem& problem, const Integrator& int
 }
 
 // Euler's L-BFGS endpoint, evaluated on accurate integration at the same steps.
-void EvaluateEulerEndpointAccurately(const HybridProblem& problem, const StudyOptions& options,
+void EvaluateEulerEndpointAccurately(const HybridProblem& problem, const IlqrOptions& ilqr,
                                      ResultFile* results) {
   const nlohmann::json& written = results->json();
   if (!written.contains("table1.complete_timeopt_lbfgs.T") ||
@@ -297,7 +291,7 @@ void EvaluateEulerEndpointAccurately(const HybridProblem& problem, const StudyOp
   const Vector tau = DurationsFromSwitchTimes(Eigen::Map<const Vector>(T.data(), T.size()));
   auto accurate = MakeIntegrator("cvodes_bdf");
   TemporalOptions o;
-  o.inner = StudyIlqrOptions(options);
+  o.inner = ilqr;
   TemporalOptimizer probe(*accurate, o);
   TemporalSolution at;
   IlqrSummary inner;
@@ -345,8 +339,8 @@ int Main(int argc, char** argv) {
   if (options.dt > 0) parameters.step = options.dt;
   if (options.quick) {
     parameters.step = 0.05;
-    t.gd_iterations = std::min(t.gd_iterations, 40);
-    t.lbfgs_iterations = std::min(t.lbfgs_iterations, 10);
+    t.solver.descent.max_iterations = std::min(t.solver.descent.max_iterations, 40);
+    t.solver.lbfgs.max_iterations = std::min(t.solver.lbfgs.max_iterations, 10);
   }
   const HybridProblem problem = MakeLinearSwitchingProblem(parameters);
   const Vector paper_T = (Vector(3) << 1.43, 2.65, 4.05).finished();  // Table I, row (4)
@@ -356,41 +350,37 @@ int Main(int argc, char** argv) {
 
   for (const std::string& name : options.integrators) {
     auto integrator = MakeIntegrator(name, options.integrator_options);
-    const IlqrOptions ilqr = StudyIlqrOptions(options);
-    HybridIlqr solver(*integrator, ilqr);
-    Progress(kStudy, name + ": complete and individual, fixed times (1, 2, 3), step " +
-                         FormatNumber(parameters.step) + " s");
-    IlqrSolution complete;
-    const IlqrSummary complete_summary = solver.Solve(problem, nullptr, &complete);
-    if (!complete_summary.IsSolutionUsable())
-      throw std::runtime_error(complete_summary.BriefReport());
-    SetRow(&results, &rows, "table1.complete_fixed", name, problem.switch_times(), complete.cost());
-    results.Set("table1.complete_fixed.iterations", name, complete_summary.iterations.size());
-    const IndividualSolution individual = SolveIndividually(problem, solver);
-    if (!individual.IsSolutionUsable())
-      throw std::runtime_error("individual optimization failed: " + individual.message);
-    SetRow(&results, &rows, "table1.ind_fixed", name, problem.switch_times(), individual.cost());
-    results.Set("table1.ind_fixed.phase_costs", name, individual.phase_costs);
-
-    // Rows (2) and (4) by the paper's own procedure, its gradient descent (28) stopped when an
-    // iteration no longer lowers J by gd_tolerance * J: with no time cost J* keeps falling as
-    // the phases lengthen, so the table is a property of that descent, not of a minimizer. The
-    // Ceres L-BFGS refinement, this project's default, is run beside it for comparison.
+    const IlqrOptions& ilqr = t.solver.ilqr;
+    // Rows (1) and (3) at the fixed times (1, 2, 3); rows (2) and (4) by the paper's own
+    // procedure, its gradient descent (28) stopped when an iteration no longer lowers J by
+    // gd_tolerance * J: with no time cost J* keeps falling as the phases lengthen, so the table
+    // is a property of that descent, not of a minimizer. The Ceres L-BFGS refinement, this
+    // project's default, is run beside it for comparison (the fixed rows once). Every timed
+    // solve starts from the nominal controls, as the paper's.
+    MethodComparisonOptions ways;
+    ways.complete_timed_start = ways.individual_timed_start = TimedStart::kNominal;
+    ways.analyze_complete_curvature = ways.analyze_individual_curvature = true;
     for (const TemporalMethod method : {TemporalMethod::kGradientDescent, TemporalMethod::kLbfgs}) {
-      TemporalOptions o;
-      o.inner = ilqr;
+      TemporalOptions o = t.solver.TimeOptimization(method);
       o.log_to_stderr = options.verbose;
-      o.method = method;
-      if (method == TemporalMethod::kGradientDescent) {
-        o.learning_rate = t.learning_rate;
-        o.function_tolerance = t.gd_tolerance;
-        o.max_iterations = t.gd_iterations;
-      } else {
-        o.max_iterations = t.lbfgs_iterations;
+      Progress(kStudy, name + ": " + (ways.complete_fixed ? "fixed times (1, 2, 3) and " : "") +
+                           "time optimization by " + ToString(method) + ", step " +
+                           FormatNumber(parameters.step) + " s");
+      const MethodComparison c = CompareMethods(problem, *integrator, ilqr, o, ways);
+      if (!c.IsSolutionUsable()) throw std::runtime_error(name + ": " + c.message);
+      if (c.complete_fixed.ran) {
+        SetRow(&results, &rows, "table1.complete_fixed", name, problem.switch_times(),
+               c.complete_fixed.solution.cost());
+        results.Set("table1.complete_fixed.iterations", name,
+                    c.complete_fixed.summary.iterations.size());
+        const IndividualSolution& individual = c.individual_fixed.solution;
+        SetRow(&results, &rows, "table1.ind_fixed", name, problem.switch_times(),
+               individual.cost());
+        results.Set("table1.ind_fixed.phase_costs", name, individual.phase_costs);
       }
-      comparison.push_back(OptimizeTimes(problem, *integrator, o,
-                                         method == TemporalMethod::kLbfgs ? "_lbfgs" : "", &results,
-                                         &rows));
+      comparison.push_back(SetTimedRows(
+          c, name, method, method == TemporalMethod::kLbfgs ? "_lbfgs" : "", &results, &rows));
+      ways.complete_fixed = ways.individual_fixed = false;
     }
 
     // J* and its gradient at the paper's own switch times (Table I, row 4).
@@ -405,11 +395,12 @@ int Main(int argc, char** argv) {
                   ToJson(at_paper.gradient.duration));
     }
   }
-  EvaluateEulerEndpointAccurately(problem, options, &results);
-  AnalyzeStationaryPoint(parameters, options, &results);
+  EvaluateEulerEndpointAccurately(problem, t.solver.ilqr, &results);
+  AnalyzeStationaryPoint(parameters, t.solver.ilqr, options, &results);
   results.Set("table1.method_comparison", "runs", comparison);
   results.Set("table1.step", "all", parameters.step);
-  AddNotes(&results, parameters.step, t.learning_rate, t.gd_tolerance);
+  AddNotes(&results, parameters.step, t.solver.descent.learning_rate,
+           t.solver.descent.function_tolerance);
   results.Write(options.out);
 
   PrintTables(parameters.step, rows, comparison);

@@ -7,9 +7,8 @@ import pytest
 import multiphase as mp
 
 STEP = 0.05  # the study's --quick step
-GD = dict(method=mp.TemporalMethod.GRADIENT_DESCENT, learning_rate=3e-3, function_tolerance=1e-6,
-          max_iterations=40)  # the study's defaults for the paper's descent, capped by --quick
-LBFGS = dict(max_iterations=10)  # the study's L-BFGS, capped by --quick
+GD, LBFGS = mp.TemporalMethod.GRADIENT_DESCENT, mp.TemporalMethod.LBFGS
+QUICK_ITERATIONS = {GD: 40, LBFGS: 10}  # the study's --quick caps of the outer iterations
 
 
 def close(a, b, rel):
@@ -22,7 +21,16 @@ def problem():
 
 
 def inner():
-    return mp.IlqrOptions(num_threads=1)  # the study's quick runs: --threads 1
+    ilqr = mp.LinearSwitchingSolverSettings().ilqr  # the model's, as the study's
+    ilqr.num_threads = 1  # the study's quick runs: --threads 1
+    return ilqr
+
+
+def time_optimization(method):
+    """The model's settings of the study's descent or L-BFGS, capped as the study's --quick."""
+    o = mp.LinearSwitchingSolverSettings(ilqr=inner()).time_optimization(method)
+    o.max_iterations = min(o.max_iterations, QUICK_ITERATIONS[method])
+    return o
 
 
 @pytest.mark.parametrize("integrator", ["euler", "cvodes_bdf"])
@@ -50,7 +58,7 @@ def test_individual_fixed_time_equals_the_study(problem, table1_result, integrat
 @pytest.mark.parametrize("method,suffix", [(GD, ""), (LBFGS, "_lbfgs")])
 def test_time_optimization_reaches_the_study_switch_times(problem, table1_result, integrator,
                                                           method, suffix):
-    optimizer = mp.TemporalOptimizer(mp.make_integrator(integrator), inner=inner(), **method)
+    optimizer = mp.TemporalOptimizer(mp.make_integrator(integrator), time_optimization(method))
     summary, solution = optimizer.solve(problem)
     assert summary.is_solution_usable(), summary.brief_report()
     row = "table1.complete_timeopt" + suffix
@@ -83,3 +91,30 @@ def test_converged_time_optimization_reaches_the_study_stationary_point(table1_r
         curvature = mp.analyze_curvature(optimizer, solution)
         assert curvature.classification == row["curvature"]
         assert close(curvature.eigenvalues, row["eigenvalues"], 1e-6)
+
+
+@pytest.mark.parametrize("integrator", ["euler", "cvodes_bdf"])
+def test_the_four_ways_of_compare_methods_give_the_study_rows(problem, table1_result, integrator):
+    # Rows (1)-(4) as the study runs them: compare_methods with the paper's descent, every timed
+    # way from the nominal controls, against the numbers of the study's quick run.
+    ways = mp.compare_methods(
+        problem, mp.make_integrator(integrator), inner(), time_optimization(GD),
+        mp.MethodComparisonOptions(complete_timed_start=mp.TimedStart.NOMINAL,
+                                   individual_timed_start=mp.TimedStart.NOMINAL,
+                                   analyze_complete_curvature=True))
+    assert ways.is_solution_usable(), ways.message
+    study = {row: table1_result[row + ".J"][integrator] for row in
+             ("table1.complete_fixed", "table1.ind_fixed", "table1.complete_timeopt",
+              "table1.ind_timeopt")}
+    assert close(ways.complete_fixed.solution.cost(), study["table1.complete_fixed"], 1e-12)
+    assert close(ways.individual_fixed.solution.cost(), study["table1.ind_fixed"], 1e-12)
+    assert close(ways.complete_timed.solution.solution.cost(), study["table1.complete_timeopt"],
+                 1e-12)
+    assert close(ways.individual_timed.solution.cost(), study["table1.ind_timeopt"], 1e-12)
+    assert close(ways.complete_timed.solution.problem.switch_times(),
+                 table1_result["table1.complete_timeopt.T"][integrator], 1e-12)
+    assert close(ways.individual_timed.solution.problem.switch_times(),
+                 table1_result["table1.ind_timeopt.T"][integrator], 1e-12)
+    assert ways.complete_timed.curvature.classification == \
+        table1_result["table1.complete_timeopt.curvature"][integrator]
+    assert len(ways.individual_timed.phase_summaries) == problem.phase_count
