@@ -423,14 +423,10 @@ HybridProblem BrachiationProblem(double alpha) {
   return MakeBrachiationProblem(bp, task);
 }
 
-// The brachiation study's line search and regularization (studies/brachiation.cc), with
-// tolerances tight enough for J* to 1e-9: each solve starts near its optimum.
+// The model's settings (BrachiationSolverSettings), with stopping tests tight enough for J* to
+// 1e-9: each solve starts near its optimum.
 IlqrOptions BrachiationStiffIlqrOptions(int max_iterations) {
-  IlqrOptions o;
-  o.step_size_factor = 0.3;
-  o.min_step_size = 0.09;
-  o.min_regularization = 1e-3;
-  o.regularization_factor = 2.0;
+  IlqrOptions o = BrachiationSolverSettings().ilqr;
   o.function_tolerance = 1e-12;
   o.expected_reduction_tolerance = 1e-13;
   o.max_iterations = max_iterations;
