@@ -67,6 +67,7 @@ struct EventSimulatorOptions {
     kAdams,  // Nonstiff (fixed-point iteration); the default for mechanical models.
     kBdf,    // Stiff (Newton with a dense difference-quotient Jacobian).
   };
+  // CVODES's linear multistep method: kAdams for nonstiff models, kBdf for stiff ones.
   Method method = Method::kAdams;
   // CVODES relative and absolute tolerances; rtol in (0, 1), atol > 0 and finite.
   double rtol = 1e-10;

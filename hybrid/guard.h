@@ -18,7 +18,7 @@ namespace multiphase {
 enum class CrossingDirection {
   kRising,   // g goes from < 0 to > 0.
   kFalling,  // g goes from > 0 to < 0.
-  kEither,
+  kEither,   // either way.
 };
 
 // g(x) and its gradient. Implementations must be thread-safe for concurrent const calls and

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "hybrid/box_qp.h"
+#include "hybrid/derivative_check.h"
 #include "hybrid/switch_step.h"
 #include "integrators/validation.h"
 
@@ -315,7 +316,17 @@ bool IlqrOptions::IsValid(std::string* error) const {
   if (!(acceptance_ratio > 0 && acceptance_ratio < 1))
     return fail("acceptance_ratio", acceptance_ratio, "in (0, 1)");
   if (num_threads < 1) return fail("num_threads", num_threads, ">= 1");
+  if (!(derivative_check_tolerance > 0))
+    return fail("derivative_check_tolerance", derivative_check_tolerance, "> 0");
   return true;
+}
+
+void WriteLogLine(const LogSink& sink, const std::string& line) {
+  if (sink) {
+    sink(line);
+  } else {
+    std::fprintf(stderr, "%s\n", line.c_str());
+  }
 }
 
 const char* ToString(IlqrTermination termination) {
@@ -406,6 +417,33 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
   }
   if (trial.phases.size() != current.phases.size()) trial = current;  // sizes its buffers
   summary.initial_cost = summary.final_cost = current.cost.total();
+  if (options_.check_derivatives) {
+    // A failure, not a warning: with a wrong derivative the solve would stop at a point that
+    // is not optimal and call it usable, which is what a user who asks for the check must not
+    // get. The first iterate is returned, for a look at where the check ran.
+    std::string found;
+    try {
+      if (const auto mismatch =
+              CheckDerivatives(problem, current, options_.derivative_check_tolerance)) {
+        found = mismatch->Message();
+      }
+    } catch (const std::exception& e) {
+      found = std::string("a model or cost threw at a perturbed input: ") + e.what();
+    }
+    if (!found.empty()) {
+      summary.termination = IlqrTermination::kFailure;
+      summary.message = "derivative check at the first iterate: " + found;
+      solution->trajectory = std::move(current);
+      summary.total_time = Seconds(start);
+      if (options_.log_to_stderr) WriteLogLine(options_.log_sink, "  " + summary.BriefReport());
+      return summary;
+    }
+    if (options_.log_to_stderr) {
+      WriteLogLine(options_.log_sink,
+                   "  iLQR derivative check at the first iterate: every derivative agrees with "
+                   "its central difference");
+    }
+  }
   solution->gains.assign(problem.phase_count(), {});
   solution->feedforward.assign(problem.phase_count(), {});
   // The linearization of the previous solve is reused (its buffers have the sizes already)
@@ -424,12 +462,14 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
     summary.iterations.push_back(record);
     if (options_.callback) options_.callback(record);
     if (options_.log_to_stderr) {
-      std::fprintf(stderr,
-                   "  iLQR %3d  J %.10g  dJ %.3e  expected %.3e  alpha %.3g  lambda %.1e  "
-                   "|Qu| %.2e  %.2fs\n",
-                   record.iteration, record.cost, record.cost_change, record.expected_reduction,
-                   record.step_size, record.regularization, record.gradient_norm,
-                   record.linearization_time + record.backward_time + record.forward_time);
+      char line[256];
+      std::snprintf(line, sizeof(line),
+                    "  iLQR %3d  J %.10g  dJ %.3e  expected %.3e  alpha %.3g  lambda %.1e  "
+                    "|Qu| %.2e  %.2fs",
+                    record.iteration, record.cost, record.cost_change, record.expected_reduction,
+                    record.step_size, record.regularization, record.gradient_norm,
+                    record.linearization_time + record.backward_time + record.forward_time);
+      WriteLogLine(options_.log_sink, line);
     }
   };
 
@@ -583,7 +623,7 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
   solution->trajectory = std::move(current);
   solution->linearization = lin;
   summary.total_time = Seconds(start);
-  if (options_.log_to_stderr) std::fprintf(stderr, "  %s\n", summary.BriefReport().c_str());
+  if (options_.log_to_stderr) WriteLogLine(options_.log_sink, "  " + summary.BriefReport());
   return summary;
 }
 

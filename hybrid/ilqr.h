@@ -32,6 +32,12 @@
 
 namespace multiphase {
 
+// Where a solver's progress lines go (IlqrOptions::log_sink, TemporalOptions::log_sink): one
+// line at a time, without its newline.
+using LogSink = std::function<void(const std::string& line)>;
+// Writes `line` to `sink`, or to stderr (with a newline) if the sink is empty.
+void WriteLogLine(const LogSink& sink, const std::string& line);
+
 struct IlqrOptions {
   // Iterations (linearization + backward pass + line search); >= 1.
   int max_iterations = 200;
@@ -66,10 +72,25 @@ struct IlqrOptions {
   double acceptance_ratio = 1e-4;
   // Threads for the linearization; >= 1.
   int num_threads = 2;
-  // One progress line per iteration on stderr.
+  // One progress line per iteration (and the summary's BriefReport at the end): to log_sink
+  // if set, otherwise to stderr.
   bool log_to_stderr = false;
+  // Receives each progress line (without its newline) instead of stderr when log_to_stderr is
+  // set; empty: stderr. The Python module sets it to write to sys.stderr, which a notebook
+  // shows (the C++ stderr never reaches it).
+  LogSink log_sink;
   // Called after every iteration with its record (may be empty).
   std::function<void(const struct IlqrIteration&)> callback;
+  // Before the first iteration, compare the derivatives the models and costs give at the first
+  // iterate with central differences (CheckDerivatives in derivative_check.h: every step's
+  // fx, fu, lx and lu, every jump's Jacobian and via cost's gradient, the terminal cost's
+  // gradient); the first entry that disagrees ends the solve as kFailure, the message naming
+  // it. Costs 2 (n + m) evaluations of each step's model and cost: a check for a new model,
+  // not for production solves.
+  bool check_derivatives = false;
+  // The check's test: an entry a and its central difference d disagree when
+  // |a - d| > derivative_check_tolerance * max(1, |a|, |d|); > 0.
+  double derivative_check_tolerance = 1e-6;
 
   bool IsValid(std::string* error) const;
 };
@@ -84,7 +105,8 @@ enum class IlqrTermination {
                    // step, a non-finite or wrongly sized derivative, a model that threw), every
                    // trial rollout of a line search failed (the message carries the last one's
                    // error) before any step was accepted, the expected reduction is not
-                   // finite, or Quu is not positive definite at max regularization
+                   // finite, Quu is not positive definite at max regularization, or the
+                   // derivative check (check_derivatives) found a wrong derivative
 };
 const char* ToString(IlqrTermination termination);
 

@@ -31,11 +31,22 @@
 
 namespace multiphase {
 
-enum class PolicyIndexing { kTimeInPhase, kTimeSinceEvent };
-enum class PastPhaseEnd { kHold, kExtrapolate };
+// What "time into a phase" means (the header's "Indexing").
+enum class PolicyIndexing {
+  kTimeInPhase,     // the nominal schedule from the run's start (time-based switching)
+  kTimeSinceEvent,  // the time since the event that started the phase (event-based dynamics)
+};
+// The reference past a phase's end (a late event, or a run longer than a non-cyclic policy).
+enum class PastPhaseEnd {
+  kHold,         // held at x_ref,n-1
+  kExtrapolate,  // extrapolated along the nominal final flow (what the periodic gains assume)
+};
 
 struct PolicyOptions {
+  // How the step k of the phase a run is in is found: by the nominal schedule
+  // (kTimeInPhase, what the optimizer assumed) or by the time since the phase's event.
   PolicyIndexing indexing = PolicyIndexing::kTimeInPhase;
+  // What the reference does past a phase's end: held or extrapolated (PastPhaseEnd).
   PastPhaseEnd past_end = PastPhaseEnd::kHold;
   // After the last phase the first one again; false: the last phase runs on.
   bool cyclic = false;

@@ -77,7 +77,11 @@ struct HopperCycle {
 // depend on x, so the optimal gains' x column is zero (max_x_gain), and a law that ignores x is
 // the same law on every cycle wherever it starts. (x relative to the cycle's start, the other
 // choice, would feed back the distance travelled since lift-off, which no cost asks for.)
-enum class HopperFeedback { kOneCycle, kPeriodic, kPeriodicBryson };
+enum class HopperFeedback {
+  kOneCycle,        // the paper's: the iLQR's gains of one cycle, time-based switching
+  kPeriodic,        // periodic event-based gains with the problem's own costs
+  kPeriodicBryson,  // periodic event-based gains with the control weights by Bryson's rule
+};
 std::string ToString(HopperFeedback design);  // "one_cycle", "periodic", "periodic_bryson"
 
 struct HopperController {

@@ -33,11 +33,16 @@ struct OuterState {
   const HybridProblem* problem = nullptr;
   const DurationParametrization* parametrization = nullptr;
   TemporalSummary* summary = nullptr;
+  const TemporalOptions* options = nullptr;
   Clock::time_point start;
   double gradient_tolerance = 0.0;  // TemporalOptions::gradient_tolerance
   TemporalSolution current;         // the warm start: the last accepted iterate
   bool have_current = false;
   int solves_since_record = 0, iterations_since_record = 0;
+  // What the iteration callback returned last: once it asks to stop, every method returns at
+  // its next check (after the record it was called with) and the callback is not called again.
+  CallbackReturn user_stop = CallbackReturn::kContinue;
+  bool StoppedByUser() const { return user_stop != CallbackReturn::kContinue; }
 
   // max |projected dJ/dtau| (see DurationParametrization::ProjectedGradient).
   double Stationarity(const TemporalSolution& at) const {
@@ -122,7 +127,7 @@ struct OuterState {
     return true;
   }
 
-  void Record(const TemporalSolution& at, bool log) {
+  void Record(const TemporalSolution& at) {
     TemporalIteration it;
     it.iteration = static_cast<int>(summary->iterations.size());
     it.durations = at.problem.durations();
@@ -132,16 +137,26 @@ struct OuterState {
     it.inner_iterations = iterations_since_record;
     it.time = Seconds(start);
     solves_since_record = iterations_since_record = 0;
-    if (log) {
+    if (options->log_to_stderr) {
       std::string tau;
       for (int j = 0; j < it.durations.size(); ++j)
         tau += (j ? ", " : "") + FormatNumber(it.durations[j]);
-      std::fprintf(stderr,
-                   "  time-opt %3d  J %.10g  |dJ/dtau| %.3e  tau (%s)  inner %d/%d  %.1fs\n",
-                   it.iteration, it.cost, it.gradient_norm, tau.c_str(), it.inner_solves,
-                   it.inner_iterations, it.time);
+      std::vector<char> line(128 + tau.size());
+      std::snprintf(line.data(), line.size(),
+                    "  time-opt %3d  J %.10g  |dJ/dtau| %.3e  tau (%s)  inner %d/%d  %.1fs",
+                    it.iteration, it.cost, it.gradient_norm, tau.c_str(), it.inner_solves,
+                    it.inner_iterations, it.time);
+      WriteLogLine(options->log_sink, line.data());
     }
     summary->iterations.push_back(std::move(it));
+    if (options->callback && !StoppedByUser()) {
+      user_stop = options->callback(summary->iterations.back());
+    }
+  }
+  // The message of a solve the callback stopped.
+  std::string UserStopMessage() const {
+    return std::string("the iteration callback returned ") + ToString(user_stop) +
+           " at outer iteration " + std::to_string(summary->iterations.back().iteration);
   }
   int outer_iterations() const { return static_cast<int>(summary->iterations.size()) - 1; }
 };
@@ -263,7 +278,7 @@ class LbfgsMonitor : public ceres::IterationCallback {
       }
     }
     if (at == nullptr) return ceres::SOLVER_CONTINUE;
-    state_->Record(*at, options_.log_to_stderr);
+    state_->Record(*at);
     if (s.iteration > 0) ++accepted_steps;
     // On an adaptive integrator, an accepted step that lowers J by less than J* is known has
     // told L-BFGS nothing it can trust: its curvature pairs are noise from here on, and its line
@@ -276,6 +291,8 @@ class LbfgsMonitor : public ceres::IterationCallback {
     // evaluation.
     state_->current = *at;
     state_->have_current = true;
+    if (state_->StoppedByUser())
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;  // SolveLbfgs names it
     if (state_->Converged(*at)) return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
     if (below_noise) {
       stalled = "L-BFGS lowered J by " + FormatNumber(decrease) + ", less than J* is known (" +
@@ -418,7 +435,7 @@ NewtonResult NewtonIteration(const TemporalOptions& options, OuterState* state,
         J_new <= J + noise && state->Stationarity(candidate) < 0.5 * stationarity;
     if (armijo || within_noise) {
       state->current = std::move(candidate);
-      state->Record(state->current, options.log_to_stderr);
+      state->Record(state->current);
       ++state->summary->num_newton_steps;
       return NewtonResult::kImproved;
     }
@@ -456,6 +473,7 @@ void SolveLbfgs(const TemporalOptions& options, OuterState* state, TemporalSolut
       return;
     }
     if (!first_run) ++summary.num_restarts;
+    if (state->StoppedByUser()) break;
     if (std::string why = state->Convergence(state->current); !why.empty()) {
       summary.termination = TemporalTermination::kConvergence;
       summary.message = std::move(why);
@@ -471,7 +489,8 @@ void SolveLbfgs(const TemporalOptions& options, OuterState* state, TemporalSolut
       result = NewtonIteration(options, state, &newton_stop);
       if (result == NewtonResult::kImproved) ++newton_steps;
     } while (result == NewtonResult::kImproved && !state->Converged(state->current) &&
-             state->outer_iterations() < options.max_iterations);
+             !state->StoppedByUser() && state->outer_iterations() < options.max_iterations);
+    if (state->StoppedByUser()) break;
     if (const std::string why = state->Convergence(state->current); !why.empty()) {
       summary.termination = TemporalTermination::kConvergence;
       summary.message = why + " (Newton endgame after " + lbfgs_stop + ")";
@@ -491,7 +510,7 @@ void SolveLbfgs(const TemporalOptions& options, OuterState* state, TemporalSolut
     break;
   }
   *solution = state->current;
-  if (summary.termination != TemporalTermination::kConvergence) {
+  if (summary.termination == TemporalTermination::kNoConvergence) {
     summary.message +=
         "; |dJ/dtau| = " + FormatNumber(state->Stationarity(*solution)) +
         " is above the tolerance " +
@@ -525,12 +544,13 @@ void SolveGradientDescent(const TemporalOptions& options, OuterState* state,
   }
   state->current = at;
   state->have_current = true;
-  state->Record(at, options.log_to_stderr);
+  state->Record(at);
   Vector beta = Vector::Ones(nominal.size());
   double eta = options.learning_rate;
   summary.termination = TemporalTermination::kNoConvergence;
   summary.message = "max_iterations reached";
-  for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
+  for (int iteration = 1; iteration <= options.max_iterations && !state->StoppedByUser();
+       ++iteration) {
     const double J = at.solution.cost();
     if (std::string why = state->Convergence(at); !why.empty()) {
       summary.termination = TemporalTermination::kConvergence;
@@ -558,7 +578,8 @@ void SolveGradientDescent(const TemporalOptions& options, OuterState* state,
       break;
     }
     state->current = at;
-    state->Record(at, options.log_to_stderr);
+    state->Record(at);
+    if (state->StoppedByUser()) break;
     if (J - at.solution.cost() < options.function_tolerance * std::abs(J) &&
         !at.inner_summary.failed_after_progress) {
       summary.termination = TemporalTermination::kConvergence;
@@ -589,12 +610,28 @@ const char* ToString(TemporalMethod method) {
   return method == TemporalMethod::kLbfgs ? "lbfgs" : "gradient_descent";
 }
 
+const char* ToString(CallbackReturn value) {
+  switch (value) {
+    case CallbackReturn::kContinue:
+      return "CONTINUE";
+    case CallbackReturn::kAbort:
+      return "ABORT";
+    case CallbackReturn::kTerminateSuccessfully:
+      return "TERMINATE_SUCCESSFULLY";
+  }
+  return "UNKNOWN";
+}
+
 const char* ToString(TemporalTermination termination) {
   switch (termination) {
     case TemporalTermination::kConvergence:
       return "CONVERGENCE";
     case TemporalTermination::kNoConvergence:
       return "NO_CONVERGENCE";
+    case TemporalTermination::kUserSuccess:
+      return "USER_SUCCESS";
+    case TemporalTermination::kUserAbort:
+      return "USER_ABORT";
     case TemporalTermination::kFailure:
       return "FAILURE";
   }
@@ -715,6 +752,7 @@ TemporalSummary TemporalOptimizer::Solve(const HybridProblem& problem,
   state.problem = &problem;
   state.parametrization = &parametrization;
   state.summary = &summary;
+  state.options = &options_;
   state.start = Clock::now();
   last_expected_reduction_tolerance_ = options_.inner.expected_reduction_tolerance;
   state.gradient_tolerance = options_.gradient_tolerance;
@@ -730,6 +768,13 @@ TemporalSummary TemporalOptimizer::Solve(const HybridProblem& problem,
   } else {
     SolveGradientDescent(options_, &state, solution);
   }
+  if (state.StoppedByUser()) {
+    summary.termination = state.user_stop == CallbackReturn::kAbort
+                              ? TemporalTermination::kUserAbort
+                              : TemporalTermination::kUserSuccess;
+    summary.message = state.UserStopMessage();
+    *solution = state.current;
+  }
   if (!summary.iterations.empty()) {
     NameInnerFailures(*solution, &summary);
     summary.initial_cost = summary.iterations.front().cost;
@@ -740,7 +785,7 @@ TemporalSummary TemporalOptimizer::Solve(const HybridProblem& problem,
     if (!vanished.empty()) summary.message += "; " + vanished;
   }
   summary.total_time = Seconds(state.start);
-  if (options_.log_to_stderr) std::fprintf(stderr, "  %s\n", summary.BriefReport().c_str());
+  if (options_.log_to_stderr) WriteLogLine(options_.log_sink, "  " + summary.BriefReport());
   return summary;
 }
 

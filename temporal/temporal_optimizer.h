@@ -25,11 +25,35 @@
 
 namespace multiphase {
 
-enum class TemporalMethod { kLbfgs, kGradientDescent };
+enum class TemporalMethod {
+  kLbfgs,            // Ceres's L-BFGS on the duration parameters, with a Newton endgame
+  kGradientDescent,  // the paper's beta <- beta - eta grad_beta J (28)
+};
 const char* ToString(TemporalMethod method);
 
+// What an iteration callback tells the solve (as Ceres's CallbackReturnType).
+enum class CallbackReturn {
+  kContinue,               // go on
+  kAbort,                  // stop now: the solve ends kUserAbort (not a usable solution)
+  kTerminateSuccessfully,  // stop now: the solve ends kUserSuccess with the current iterate
+};
+const char* ToString(CallbackReturn value);
+
+// The record of one outer iteration (TemporalSummary::iterations; the callback's argument).
+struct TemporalIteration {
+  int iteration = 0;           // 0: the starting point
+  Vector durations;            // tau after the iteration
+  double cost = 0.0;           // J*(tau)
+  double gradient_norm = 0.0;  // max |projected dJ/dtau| (ProjectedGradient, J per second)
+  int inner_solves = 0;        // iLQR solves in this iteration (line-search trials included)
+  int inner_iterations = 0;    // their iLQR iterations
+  double time = 0.0;           // seconds since the start
+};
+
 struct TemporalOptions {
+  // The outer method (see the header): kLbfgs (the default) or the paper's kGradientDescent.
   TemporalMethod method = TemporalMethod::kLbfgs;
+  // Whether the final time is optimized with the switch instants (kFree) or held (kFixed).
   FinalTime final_time = FinalTime::kFree;
   // Per phase, or empty: (0, +inf). See DurationParametrization for the rules.
   Vector lower_durations, upper_durations;
@@ -76,27 +100,34 @@ struct TemporalOptions {
   double min_learning_rate = 1e-12;
   // The inner iLQR.
   IlqrOptions inner;
-  // One progress line per outer iteration on stderr.
+  // One progress line per outer iteration (and the BriefReport at the end): to log_sink if
+  // set, otherwise to stderr. The inner iLQR logs by inner.log_to_stderr.
   bool log_to_stderr = false;
+  // Receives each progress line instead of stderr when log_to_stderr is set (IlqrOptions's).
+  LogSink log_sink;
+  // Called with the record of each outer iteration, the starting point (iteration 0)
+  // included, once it is accepted; its return value can stop the solve there
+  // (CallbackReturn). Empty: none.
+  std::function<CallbackReturn(const TemporalIteration&)> callback;
 
   bool IsValid(std::string* error) const;
 };
 
-// kFailure only when no inner solve succeeded at the start; a solve that made progress and
-// then ran into failing inner solves ends kNoConvergence with its last accepted iterate and
-// the failures named, as the iLQR does (IlqrSummary::failed_after_progress).
-enum class TemporalTermination { kConvergence, kNoConvergence, kFailure };
-const char* ToString(TemporalTermination termination);
-
-struct TemporalIteration {
-  int iteration = 0;
-  Vector durations;            // tau after the iteration
-  double cost = 0.0;           // J*(tau)
-  double gradient_norm = 0.0;  // max |projected dJ/dtau| (ProjectedGradient, J per second)
-  int inner_solves = 0;        // iLQR solves in this iteration (line-search trials included)
-  int inner_iterations = 0;    // their iLQR iterations
-  double time = 0.0;           // seconds since the start
+// How a time optimization ended. A solve that made progress and then ran into failing inner
+// solves ends kNoConvergence with its last accepted iterate and the failures named, as the
+// iLQR does (IlqrSummary::failed_after_progress).
+enum class TemporalTermination {
+  kConvergence,    // a tolerance was met (TemporalOptions::gradient_tolerance, the Newton
+                   // test, or function_tolerance for kGradientDescent)
+  kNoConvergence,  // max_iterations reached or no further progress: the last accepted
+                   // iterate is returned
+  kFailure,        // no inner solve succeeded at the start
+  kUserSuccess,    // the callback returned kTerminateSuccessfully: the iterate it saw is
+                   // returned as the answer
+  kUserAbort,      // the callback returned kAbort: the iterate it saw is returned, but the
+                   // solve is not usable (as Ceres's USER_FAILURE)
 };
+const char* ToString(TemporalTermination termination);
 
 struct TemporalSummary {
   TemporalMethod method = TemporalMethod::kLbfgs;
@@ -115,7 +146,10 @@ struct TemporalSummary {
   int num_newton_steps = 0;        // kLbfgs: accepted steps of the Newton endgame
   double total_time = 0.0;         // seconds
 
-  bool IsSolutionUsable() const { return termination != TemporalTermination::kFailure; }
+  bool IsSolutionUsable() const {
+    return termination != TemporalTermination::kFailure &&
+           termination != TemporalTermination::kUserAbort;
+  }
   std::string BriefReport() const;
 };
 

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "integrators/integrator_factory.h"
 #include "models/linear_switching.h"
@@ -380,6 +382,97 @@ TEST(TemporalOptimizer, RejectsInvalidOptions) {
   HybridProblem bad = MakeLinearSwitchingProblem();
   bad.phases[0].steps = -1;
   EXPECT_THROW(optimizer.Solve(bad, nullptr, &solution), std::invalid_argument);
+}
+
+// The callback sees every outer iteration, the start included, in order, with the records
+// the summary keeps; each of its stops ends the solve at once, at the iterate it saw.
+class TemporalCallbackTest : public ::testing::TestWithParam<TemporalMethod> {
+ protected:
+  TemporalOptions Options() const {
+    TemporalOptions options;
+    options.method = GetParam();
+    options.learning_rate = 1e-3;  // small enough to stay in the basin (see above)
+    options.inner.num_threads = 1;
+    return options;
+  }
+};
+
+TEST_P(TemporalCallbackTest, SeesEveryOuterIteration) {
+  auto euler = MakeIntegrator("euler");
+  TemporalOptions options = Options();
+  options.max_iterations = 5;
+  std::vector<TemporalIteration> seen;
+  options.callback = [&seen](const TemporalIteration& it) {
+    seen.push_back(it);
+    return CallbackReturn::kContinue;
+  };
+  TemporalOptimizer optimizer(*euler, options);
+  TemporalSolution solution;
+  const TemporalSummary summary = optimizer.Solve(TimedLinearProblem(), nullptr, &solution);
+  ASSERT_TRUE(summary.IsSolutionUsable()) << summary.BriefReport();
+  ASSERT_EQ(seen.size(), summary.iterations.size());
+  ASSERT_GE(seen.size(), 3u);
+  for (size_t i = 0; i < seen.size(); ++i) {
+    EXPECT_EQ(seen[i].iteration, static_cast<int>(i));
+    EXPECT_EQ(seen[i].cost, summary.iterations[i].cost);
+    EXPECT_EQ(seen[i].durations, summary.iterations[i].durations);
+  }
+}
+
+TEST_P(TemporalCallbackTest, AStopReturnsAtOnceWithItsTermination) {
+  auto euler = MakeIntegrator("euler");
+  for (const CallbackReturn stop :
+       {CallbackReturn::kAbort, CallbackReturn::kTerminateSuccessfully}) {
+    SCOPED_TRACE(ToString(stop));
+    TemporalOptions options = Options();
+    int calls = 0;
+    options.callback = [&calls, stop](const TemporalIteration& it) {
+      ++calls;
+      return it.iteration < 2 ? CallbackReturn::kContinue : stop;
+    };
+    TemporalOptimizer optimizer(*euler, options);
+    TemporalSolution solution;
+    const TemporalSummary summary = optimizer.Solve(TimedLinearProblem(), nullptr, &solution);
+    EXPECT_EQ(calls, 3);
+    ASSERT_EQ(summary.iterations.size(), 3u);  // nothing recorded after the stop
+    EXPECT_EQ(summary.termination, stop == CallbackReturn::kAbort
+                                       ? TemporalTermination::kUserAbort
+                                       : TemporalTermination::kUserSuccess);
+    EXPECT_EQ(summary.IsSolutionUsable(), stop != CallbackReturn::kAbort);
+    EXPECT_EQ(summary.message, std::string("the iteration callback returned ") + ToString(stop) +
+                                   " at outer iteration 2");
+    // The solution is the iterate the callback saw last.
+    EXPECT_EQ(solution.problem.durations(), summary.iterations.back().durations);
+    EXPECT_EQ(summary.final_durations, summary.iterations.back().durations);
+    EXPECT_EQ(summary.final_cost, summary.iterations.back().cost);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, TemporalCallbackTest,
+                         ::testing::Values(TemporalMethod::kLbfgs,
+                                           TemporalMethod::kGradientDescent),
+                         [](const ::testing::TestParamInfo<TemporalMethod>& param_info) {
+                           return std::string(ToString(param_info.param));
+                         });
+
+TEST(TemporalOptimizer, ProgressLinesGoToTheLogSink) {
+  auto euler = MakeIntegrator("euler");
+  TemporalOptions options;
+  options.max_iterations = 2;
+  options.log_to_stderr = true;
+  options.inner.log_to_stderr = true;
+  std::vector<std::string> outer, inner;
+  options.log_sink = [&outer](const std::string& line) { outer.push_back(line); };
+  options.inner.log_sink = [&inner](const std::string& line) { inner.push_back(line); };
+  TemporalOptimizer optimizer(*euler, options);
+  TemporalSolution solution;
+  const TemporalSummary summary = optimizer.Solve(TimedLinearProblem(), nullptr, &solution);
+  ASSERT_EQ(outer.size(), summary.iterations.size() + 1);  // a line each, then the report
+  EXPECT_EQ(outer[0].rfind("  time-opt   0  J ", 0), 0u) << outer[0];
+  EXPECT_EQ(outer.back(), "  " + summary.BriefReport());
+  ASSERT_FALSE(inner.empty());
+  EXPECT_EQ(inner[0].rfind("  iLQR   1  J ", 0), 0u) << inner[0];
+  for (const std::string& line : outer) EXPECT_EQ(line.find('\n'), std::string::npos);
 }
 
 }  // namespace
