@@ -10,8 +10,27 @@ if(NOT Python3_Development.Module_FOUND OR NOT pybind11_FOUND)
                       "does it through scripts/install_deps.sh), or -DMULTIPHASE_BUILD_PYTHON=OFF.")
 endif()
 
+# The docstrings of the bound Options fields and enum values: their comments in the library's
+# headers, extracted at build time (header_docs.py), which fails the build naming any field or
+# value a binding documents that has no comment. Rewritten only when it changes.
+file(GLOB _binding_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+file(GLOB _library_headers CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/core/*.h ${PROJECT_SOURCE_DIR}/integrators/*.h
+     ${PROJECT_SOURCE_DIR}/hybrid/*.h ${PROJECT_SOURCE_DIR}/temporal/*.h
+     ${PROJECT_SOURCE_DIR}/models/*.h)
+set(_header_docs ${CMAKE_CURRENT_BINARY_DIR}/generated/python/header_docs.h)
+add_custom_command(
+  OUTPUT ${_header_docs}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/generated/python
+  COMMAND ${MULTIPHASE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/header_docs.py --output ${_header_docs}
+          --bindings ${_binding_sources} --headers ${_library_headers}
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/header_docs.py ${_binding_sources} ${_library_headers}
+  COMMENT "Docstrings of the bound fields and enum values, from the headers' comments"
+  VERBATIM)
+
 # NO_EXTRAS: no link-time optimization or stripping (the sanitizer tree builds this too).
 pybind11_add_module(multiphase_python MODULE NO_EXTRAS
+  ${_header_docs}
   module.cc
   binding_support.cc
   python_dynamics.cc
@@ -20,8 +39,10 @@ pybind11_add_module(multiphase_python MODULE NO_EXTRAS
   hybrid.cc
   temporal.cc
   models.cc
-  saving.cc)
-target_include_directories(multiphase_python PRIVATE ${PROJECT_SOURCE_DIR})
+  saving.cc
+  solvers.cc)
+target_include_directories(multiphase_python PRIVATE ${PROJECT_SOURCE_DIR}
+                           ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(multiphase_python PRIVATE Multiphase::temporal Multiphase::models)
 # GCC 12 reports a false maybe-uninitialized in pybind11's Eigen caster for fixed-size vectors
 # (eigen/matrix.h: value = Type(rows, cols), then moved), inlined into this target's code.

@@ -3,9 +3,13 @@
 #include <pybind11/numpy.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
+
+#include "python/header_docs.h"  // generated in the build tree (python/header_docs.py)
 
 namespace multiphase {
 namespace python {
@@ -17,6 +21,53 @@ std::string ShapeOf(const py::handle& value) {
   std::string s = "shape (";
   for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
   return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+const char* HeaderDoc(const char* name) {
+  for (const HeaderDocEntry& entry : kHeaderDocs) {
+    if (std::strcmp(entry.name, name) == 0) return entry.doc;
+  }
+  // header_docs.py writes every name the binding files use, so this is a name built otherwise.
+  throw std::logic_error(std::string("HeaderDoc: no header comment extracted for '") + name +
+                         "': name it literally in a binding file (python/header_docs.py)");
+}
+
+std::string PythonEnumName(const std::string& cpp_name) {
+  // kNoConvergence: drop the k, an underscore before each further capital, upper case.
+  std::string out;
+  for (size_t i = 1; i < cpp_name.size(); ++i) {
+    const char c = cpp_name[i];
+    if (std::isupper(static_cast<unsigned char>(c)) && i > 1) out += '_';
+    out += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  }
+  return out;
+}
+
+namespace {
+
+void FreezeEnumDoc(py::handle type) {
+  const py::str doc = type.attr("__doc__");  // through pybind11's static property
+  auto* object = reinterpret_cast<PyTypeObject*>(type.ptr());
+  if (PyDict_SetItemString(object->tp_dict, "__doc__", doc.ptr()) != 0)
+    throw py::error_already_set();
+  PyType_Modified(object);
+}
+
+bool IsBoundEnum(py::handle value) {
+  return PyType_Check(value.ptr()) && py::hasattr(value, "__entries");
+}
+
+}  // namespace
+
+void FreezeEnumDocs(py::module_& m) {
+  for (const auto item : py::dict(m.attr("__dict__"))) {
+    const py::handle value = item.second;
+    if (!PyType_Check(value.ptr())) continue;
+    if (IsBoundEnum(value)) FreezeEnumDoc(value);
+    for (const auto nested : py::dict(value.attr("__dict__"))) {  // Options::Method
+      if (IsBoundEnum(nested.second)) FreezeEnumDoc(nested.second);
+    }
+  }
 }
 
 double CentralDifferenceStep(double z) {

@@ -85,6 +85,28 @@ void DefIsValid(py::class_<Options, Extra...>& cls) {
       "The C++ IsValid: (True, '') or (False, the reason).");
 }
 
+// The docstring of a bound field or enum value: its comment in the C++ header, by its C++ name
+// ("IlqrOptions::max_iterations", "IlqrTermination::kFailure"). python/header_docs.py extracts
+// the comments at build time into header_docs.h, for exactly the names the binding files ask
+// for (here or through the two macros below), and fails the build naming any the headers do
+// not document: the header stays the one source, and Python's help() shows it.
+const char* HeaderDoc(const char* name);
+// cls.def_readwrite(MULTIPHASE_FIELD(IlqrOptions, max_iterations)): the field under its C++
+// name, with its header comment as docstring (def_readonly likewise).
+#define MULTIPHASE_FIELD(Type, field) \
+#field, &Type::field, ::multiphase::python::HeaderDoc(#Type "::" #field)
+// e.value(MULTIPHASE_ENUM_VALUE(IlqrTermination, kNoConvergence)): the value as
+// NO_CONVERGENCE (PythonEnumName), with its header comment as docstring.
+#define MULTIPHASE_ENUM_VALUE(Enum, value)                           \
+  ::multiphase::python::PythonEnumName(#value).c_str(), Enum::value, \
+      ::multiphase::python::HeaderDoc(#Enum "::" #value)
+// How an enum value is spelled in Python: "kNoConvergence" -> "NO_CONVERGENCE".
+std::string PythonEnumName(const std::string& cpp_name);
+// Last in the module's init: each enum's docstring (pybind11's list of its values with their
+// docs) as a plain string in the class's own __dict__, where help() looks. pybind11 computes
+// it in a static property, which __doc__ and inspect.getdoc read but pydoc does not.
+void FreezeEnumDocs(py::module_& m);
+
 // A DeprecationWarning at the caller's line (an exception if the warning filters make it one):
 // old names are kept, warning, for one release.
 inline void WarnDeprecated(const char* message) {

@@ -10,6 +10,7 @@
 #include <string>
 #include <utility>
 
+#include "hybrid/derivative_check.h"
 #include "hybrid/event_simulator.h"
 #include "hybrid/guard.h"
 #include "hybrid/hybrid_system.h"
@@ -179,9 +180,9 @@ void BindCostsAndJumps(py::module_& m) {
 void BindSystem(py::module_& m) {
   py::enum_<CrossingDirection>(m, "CrossingDirection",
                                "Which zero crossings of a guard trigger its transition.")
-      .value("RISING", CrossingDirection::kRising)
-      .value("FALLING", CrossingDirection::kFalling)
-      .value("EITHER", CrossingDirection::kEither);
+      .value(MULTIPHASE_ENUM_VALUE(CrossingDirection, kRising))
+      .value(MULTIPHASE_ENUM_VALUE(CrossingDirection, kFalling))
+      .value(MULTIPHASE_ENUM_VALUE(CrossingDirection, kEither));
 
   py::class_<Guard, std::shared_ptr<Guard>>(
       m, "Guard", "g(x) on the state of the mode a transition leaves, and its gradient (guard.h).")
@@ -435,20 +436,19 @@ void BindProblem(py::module_& m) {
 
 void BindPolicy(py::module_& m) {
   py::enum_<PolicyIndexing>(m, "PolicyIndexing", "What time into a phase means (policy.h).")
-      .value("TIME_IN_PHASE", PolicyIndexing::kTimeInPhase)
-      .value("TIME_SINCE_EVENT", PolicyIndexing::kTimeSinceEvent);
+      .value(MULTIPHASE_ENUM_VALUE(PolicyIndexing, kTimeInPhase))
+      .value(MULTIPHASE_ENUM_VALUE(PolicyIndexing, kTimeSinceEvent));
   py::enum_<PastPhaseEnd>(m, "PastPhaseEnd", "The reference past a phase's end (policy.h).")
-      .value("HOLD", PastPhaseEnd::kHold)
-      .value("EXTRAPOLATE", PastPhaseEnd::kExtrapolate);
+      .value(MULTIPHASE_ENUM_VALUE(PastPhaseEnd, kHold))
+      .value(MULTIPHASE_ENUM_VALUE(PastPhaseEnd, kExtrapolate));
 
   py::class_<PolicyOptions> options(m, "PolicyOptions",
                                     "How a Policy is indexed and run; each field in policy.h.");
-  options.def_readwrite("indexing", &PolicyOptions::indexing)
-      .def_readwrite("past_end", &PolicyOptions::past_end)
-      .def_readwrite("cyclic", &PolicyOptions::cyclic)
-      .def_readwrite("feedback_scale", &PolicyOptions::feedback_scale)
-      .def_readwrite("ignored_states", &PolicyOptions::ignored_states,
-                     "States left out of the feedback (assign a list; the list read is a copy).");
+  options.def_readwrite(MULTIPHASE_FIELD(PolicyOptions, indexing))
+      .def_readwrite(MULTIPHASE_FIELD(PolicyOptions, past_end))
+      .def_readwrite(MULTIPHASE_FIELD(PolicyOptions, cyclic))
+      .def_readwrite(MULTIPHASE_FIELD(PolicyOptions, feedback_scale))
+      .def_readwrite(MULTIPHASE_FIELD(PolicyOptions, ignored_states));
   DefKeywordInit(options, std::function<void(const PolicyOptions&)>(&CheckValid<PolicyOptions>));
   DefIsValid(options);
 
@@ -519,10 +519,10 @@ iLQR's own.)doc")
 
   py::class_<PeriodicGainOptions> gain_options(m, "PeriodicGainOptions",
                                                "The periodic gains' recursion (periodic_gains.h).");
-  gain_options.def_readwrite("max_cycles", &PeriodicGainOptions::max_cycles)
-      .def_readwrite("tolerance", &PeriodicGainOptions::tolerance)
-      .def_readwrite("bound_tolerance", &PeriodicGainOptions::bound_tolerance)
-      .def_readwrite("policy", &PeriodicGainOptions::policy);
+  gain_options.def_readwrite(MULTIPHASE_FIELD(PeriodicGainOptions, max_cycles))
+      .def_readwrite(MULTIPHASE_FIELD(PeriodicGainOptions, tolerance))
+      .def_readwrite(MULTIPHASE_FIELD(PeriodicGainOptions, bound_tolerance))
+      .def_readwrite(MULTIPHASE_FIELD(PeriodicGainOptions, policy));
   DefKeywordInit(gain_options,
                  std::function<void(const PeriodicGainOptions&)>(&CheckValid<PeriodicGainOptions>));
   DefIsValid(gain_options);
@@ -561,28 +561,30 @@ iLQR's own.)doc")
 void BindIlqr(py::module_& m) {
   py::class_<IlqrOptions> options(m, "IlqrOptions",
                                   "The iLQR's settings; each field's exact test is in ilqr.h.");
-  options.def_readwrite("max_iterations", &IlqrOptions::max_iterations)
-      .def_readwrite("function_tolerance", &IlqrOptions::function_tolerance)
-      .def_readwrite("expected_reduction_tolerance", &IlqrOptions::expected_reduction_tolerance)
-      .def_readwrite("gradient_tolerance", &IlqrOptions::gradient_tolerance)
-      .def_readwrite("initial_regularization", &IlqrOptions::initial_regularization)
-      .def_readwrite("regularization_factor", &IlqrOptions::regularization_factor)
-      .def_readwrite("min_regularization", &IlqrOptions::min_regularization)
-      .def_readwrite("max_regularization", &IlqrOptions::max_regularization)
-      .def_readwrite("step_size_factor", &IlqrOptions::step_size_factor)
-      .def_readwrite("min_step_size", &IlqrOptions::min_step_size)
-      .def_readwrite("acceptance_ratio", &IlqrOptions::acceptance_ratio)
-      .def_readwrite("num_threads", &IlqrOptions::num_threads)
-      .def_readwrite("log_to_stderr", &IlqrOptions::log_to_stderr)
-      .def_readwrite("callback", &IlqrOptions::callback,
-                     "Called with each IlqrIteration (None: no callback).");
+  options.def_readwrite(MULTIPHASE_FIELD(IlqrOptions, max_iterations))
+      .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, function_tolerance))
+      .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, expected_reduction_tolerance))
+      .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, gradient_tolerance))
+      .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, initial_regularization))
+      .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, regularization_factor))
+      .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, min_regularization))
+      .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, max_regularization))
+      .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, step_size_factor))
+      .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, min_step_size))
+      .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, acceptance_ratio))
+      .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, num_threads))
+      .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, log_to_stderr))
+      .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, callback))
+      .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, check_derivatives))
+      .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, derivative_check_tolerance));
+  DefLogSink(options, HeaderDoc("IlqrOptions::log_sink"));
   DefKeywordInit(options, std::function<void(const IlqrOptions&)>(&CheckValid<IlqrOptions>));
   DefIsValid(options);
 
   py::enum_<IlqrTermination>(m, "IlqrTermination")
-      .value("CONVERGENCE", IlqrTermination::kConvergence)
-      .value("NO_CONVERGENCE", IlqrTermination::kNoConvergence)
-      .value("FAILURE", IlqrTermination::kFailure);
+      .value(MULTIPHASE_ENUM_VALUE(IlqrTermination, kConvergence))
+      .value(MULTIPHASE_ENUM_VALUE(IlqrTermination, kNoConvergence))
+      .value(MULTIPHASE_ENUM_VALUE(IlqrTermination, kFailure));
 
   py::class_<IlqrIteration> iteration(m, "IlqrIteration", "The record of one iLQR iteration.");
   iteration.def_readonly("iteration", &IlqrIteration::iteration)
@@ -682,6 +684,25 @@ void BindIlqr(py::module_& m) {
       .def("cost", &IlqrSolution::cost);
 
   m.def("regularized_hessian", &RegularizedHessian, py::arg("Quu"), py::arg("regularization"));
+  m.def(
+      "check_derivatives",
+      [](const HybridProblem& problem, const Trajectory& trajectory,
+         double tolerance) -> std::optional<std::string> {
+        problem.Validate();
+        const bool python_model = HasPythonModel(problem);
+        std::optional<DerivativeMismatch> mismatch = [&] {
+          SolveScope scope(python_model);
+          return CheckDerivatives(problem, trajectory, tolerance);
+        }();
+        if (python_model) RaisePendingInterrupt(problem);
+        if (!mismatch) return std::nullopt;
+        return mismatch->Message();
+      },
+      py::arg("problem"), py::arg("trajectory"), py::arg("tolerance") = 1e-6,
+      "The check of IlqrOptions.check_derivatives (derivative_check.h) along `trajectory` (a "
+      "rollout of `problem`): None when every derivative of the models and costs agrees with "
+      "its central difference, else the first entry that does not (phase, step, part, entry, "
+      "both values, the tolerance).");
 
   py::class_<PyHybridIlqr>(m, "HybridIlqr", R"doc(
 The hybrid iLQR on the controls at fixed durations (ilqr.h).
@@ -776,30 +797,30 @@ void BindEventSimulator(py::module_& m) {
   py::class_<EventSimulatorOptions> options(m, "EventSimulatorOptions",
                                             "The simulator's settings (event_simulator.h).");
   py::enum_<EventSimulatorOptions::Method>(options, "Method")
-      .value("ADAMS", EventSimulatorOptions::Method::kAdams)
-      .value("BDF", EventSimulatorOptions::Method::kBdf);
-  options.def_readwrite("method", &EventSimulatorOptions::method)
-      .def_readwrite("rtol", &EventSimulatorOptions::rtol)
-      .def_readwrite("atol", &EventSimulatorOptions::atol)
-      .def_readwrite("max_time", &EventSimulatorOptions::max_time)
-      .def_readwrite("control_interval", &EventSimulatorOptions::control_interval)
-      .def_readwrite("sample_interval", &EventSimulatorOptions::sample_interval)
-      .def_readwrite("record_event_samples", &EventSimulatorOptions::record_event_samples)
-      .def_readwrite("max_events", &EventSimulatorOptions::max_events)
-      .def_readwrite("max_internal_steps", &EventSimulatorOptions::max_internal_steps)
-      .def_readwrite("max_step", &EventSimulatorOptions::max_step)
-      .def_readwrite("min_event_interval", &EventSimulatorOptions::min_event_interval);
+      .value(MULTIPHASE_ENUM_VALUE(EventSimulatorOptions::Method, kAdams))
+      .value(MULTIPHASE_ENUM_VALUE(EventSimulatorOptions::Method, kBdf));
+  options.def_readwrite(MULTIPHASE_FIELD(EventSimulatorOptions, method))
+      .def_readwrite(MULTIPHASE_FIELD(EventSimulatorOptions, rtol))
+      .def_readwrite(MULTIPHASE_FIELD(EventSimulatorOptions, atol))
+      .def_readwrite(MULTIPHASE_FIELD(EventSimulatorOptions, max_time))
+      .def_readwrite(MULTIPHASE_FIELD(EventSimulatorOptions, control_interval))
+      .def_readwrite(MULTIPHASE_FIELD(EventSimulatorOptions, sample_interval))
+      .def_readwrite(MULTIPHASE_FIELD(EventSimulatorOptions, record_event_samples))
+      .def_readwrite(MULTIPHASE_FIELD(EventSimulatorOptions, max_events))
+      .def_readwrite(MULTIPHASE_FIELD(EventSimulatorOptions, max_internal_steps))
+      .def_readwrite(MULTIPHASE_FIELD(EventSimulatorOptions, max_step))
+      .def_readwrite(MULTIPHASE_FIELD(EventSimulatorOptions, min_event_interval));
   DefKeywordInit(options, std::function<void(const EventSimulatorOptions&)>(
                               &CheckValid<EventSimulatorOptions>));
   DefIsValid(options);
 
   py::enum_<SimulationTermination>(m, "SimulationTermination")
-      .value("TIME_LIMIT", SimulationTermination::kTimeLimit)
-      .value("FALL", SimulationTermination::kFall)
-      .value("EVENT_LIMIT", SimulationTermination::kEventLimit)
-      .value("NUMERICAL_FAILURE", SimulationTermination::kNumericalFailure)
-      .value("ZENO", SimulationTermination::kZeno)
-      .value("POLICY_MISMATCH", SimulationTermination::kPolicyMismatch);
+      .value(MULTIPHASE_ENUM_VALUE(SimulationTermination, kTimeLimit))
+      .value(MULTIPHASE_ENUM_VALUE(SimulationTermination, kFall))
+      .value(MULTIPHASE_ENUM_VALUE(SimulationTermination, kEventLimit))
+      .value(MULTIPHASE_ENUM_VALUE(SimulationTermination, kNumericalFailure))
+      .value(MULTIPHASE_ENUM_VALUE(SimulationTermination, kZeno))
+      .value(MULTIPHASE_ENUM_VALUE(SimulationTermination, kPolicyMismatch));
   py::class_<SimulationEvent>(m, "SimulationEvent")
       .def_readonly("time", &SimulationEvent::time)
       .def_readonly("transition", &SimulationEvent::transition)

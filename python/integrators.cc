@@ -75,13 +75,11 @@ parallel linearization, unlike PythonDynamics.)doc")
       m, "IntegratorOptions",
       "Settings of the integrators: the tolerances of the adaptive (CVODES) ones, the sub-steps "
       "of the fixed-step ones (integrator.h).");
-  options.def_readwrite("rtol", &IntegratorOptions::rtol)
-      .def_readwrite("atol", &IntegratorOptions::atol)
-      .def_readwrite("max_internal_steps", &IntegratorOptions::max_internal_steps)
-      .def_readwrite("sensitivity_error_control", &IntegratorOptions::sensitivity_error_control)
-      .def_readwrite("substeps", &IntegratorOptions::substeps,
-                     "Fixed-step integrators: sub-steps of h / substeps per step (>= 1); "
-                     "adaptive ones accept only 1.");
+  options.def_readwrite(MULTIPHASE_FIELD(IntegratorOptions, rtol))
+      .def_readwrite(MULTIPHASE_FIELD(IntegratorOptions, atol))
+      .def_readwrite(MULTIPHASE_FIELD(IntegratorOptions, max_internal_steps))
+      .def_readwrite(MULTIPHASE_FIELD(IntegratorOptions, sensitivity_error_control))
+      .def_readwrite(MULTIPHASE_FIELD(IntegratorOptions, substeps));
   DefKeywordInit(options,
                  std::function<void(const IntegratorOptions&)>(&CheckValid<IntegratorOptions>));
   DefIsValid(options);

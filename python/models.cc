@@ -323,9 +323,9 @@ void BindHopperAnalysis(py::module_& m) {
   DefKeywordInit(cycle_class, {});
 
   py::enum_<HopperFeedback>(m, "HopperFeedback", "The feedback designs (hopper_analysis.h).")
-      .value("ONE_CYCLE", HopperFeedback::kOneCycle)
-      .value("PERIODIC", HopperFeedback::kPeriodic)
-      .value("PERIODIC_BRYSON", HopperFeedback::kPeriodicBryson);
+      .value(MULTIPHASE_ENUM_VALUE(HopperFeedback, kOneCycle))
+      .value(MULTIPHASE_ENUM_VALUE(HopperFeedback, kPeriodic))
+      .value(MULTIPHASE_ENUM_VALUE(HopperFeedback, kPeriodicBryson));
   m.def(
       "hopper_feedback_name", [](HopperFeedback d) { return ToString(d); }, py::arg("design"),
       "'one_cycle', 'periodic', 'periodic_bryson'.");
@@ -360,14 +360,14 @@ void BindHopperAnalysis(py::module_& m) {
 
   py::class_<HopperRunOptions> run_options(m, "HopperRunOptions",
                                            "How run_hopper_controllers runs (hopper_analysis.h).");
-  run_options.def_readwrite("simulator", &HopperRunOptions::simulator)
-      .def_readwrite("multicycle_time", &HopperRunOptions::multicycle_time)
-      .def_readwrite("push_time", &HopperRunOptions::push_time)
-      .def_readwrite("record_push_runs_fully", &HopperRunOptions::record_push_runs_fully)
-      .def_readwrite("gain_scan_cases", &HopperRunOptions::gain_scan_cases)
-      .def_readwrite("gain_scales", &HopperRunOptions::gain_scales)
-      .def_readwrite("push_scales", &HopperRunOptions::push_scales)
-      .def_readwrite("threads", &HopperRunOptions::threads);
+  run_options.def_readwrite(MULTIPHASE_FIELD(HopperRunOptions, simulator))
+      .def_readwrite(MULTIPHASE_FIELD(HopperRunOptions, multicycle_time))
+      .def_readwrite(MULTIPHASE_FIELD(HopperRunOptions, push_time))
+      .def_readwrite(MULTIPHASE_FIELD(HopperRunOptions, record_push_runs_fully))
+      .def_readwrite(MULTIPHASE_FIELD(HopperRunOptions, gain_scan_cases))
+      .def_readwrite(MULTIPHASE_FIELD(HopperRunOptions, gain_scales))
+      .def_readwrite(MULTIPHASE_FIELD(HopperRunOptions, push_scales))
+      .def_readwrite(MULTIPHASE_FIELD(HopperRunOptions, threads));
   DefKeywordInit(run_options,
                  std::function<void(const HopperRunOptions&)>(&CheckValid<HopperRunOptions>));
   DefIsValid(run_options);

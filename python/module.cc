@@ -12,4 +12,5 @@ PYBIND11_MODULE(multiphase, m) {
   mp::BindTemporal(m);
   mp::BindModels(m);
   mp::BindSaving(m);
+  mp::FreezeEnumDocs(m);
 }

@@ -14,6 +14,50 @@
 namespace multiphase {
 namespace python {
 
+// A Python object held by C++ in a std::function, which the solvers copy, also without the
+// GIL: the copies share it, and the last one releases it with the GIL held.
+using SharedObject = std::shared_ptr<py::object>;
+inline SharedObject ShareObject(py::object object) {
+  return SharedObject(new py::object(std::move(object)), [](py::object* held) {
+    py::gil_scoped_acquire gil;
+    delete held;
+  });
+}
+// `value` if it is callable, else a TypeError naming the field.
+py::object CheckCallable(py::object value, const char* field);
+std::string TypeName(py::handle value);
+
+// The progress lines through Python. A Python log_sink (e.g. logging.getLogger("x").info) is
+// called with the GIL; what it raises is reported as unraisable (as logging reports a failing
+// handler) and the solve goes on: an exception cannot cross the C++ solver.
+struct PythonLogSink {
+  SharedObject function;
+  void operator()(const std::string& line) const;
+};
+// With log_to_stderr and no log_sink, the lines go to Python's sys.stderr, looked up at each
+// line (so that a notebook's stream and pytest's capture get them), not to the C++ stderr,
+// which bypasses both.
+void WriteToPythonStderr(const std::string& line);
+IlqrOptions LogThroughPython(IlqrOptions options);
+TemporalOptions LogThroughPython(TemporalOptions options);
+
+// Binds `log_sink` on an Options class: None or a callable taking one line (a str).
+template <class Options>
+void DefLogSink(py::class_<Options>& cls, const char* doc) {
+  cls.def_property(
+      "log_sink",
+      [](const Options& o) -> py::object {
+        if (const auto* sink = o.log_sink.template target<PythonLogSink>()) return *sink->function;
+        return py::none();  // none, or the default one to sys.stderr
+      },
+      [](Options& o, py::object value) {
+        o.log_sink = value.is_none()
+                         ? LogSink()
+                         : LogSink(PythonLogSink{ShareObject(CheckCallable(value, "log_sink"))});
+      },
+      doc);
+}
+
 inline int ThreadsOf(const IlqrOptions& o) { return o.num_threads; }
 inline int ThreadsOf(const TemporalOptions& o) { return o.inner.num_threads; }
 inline IlqrOptions OneThread(IlqrOptions o) {
@@ -33,8 +77,8 @@ class SolverPair {
  public:
   SolverPair(const Integrator& integrator, const Options& options)
       : integrator_(integrator.Clone()),
-        options_(options),
-        solver_(std::make_unique<Solver>(*integrator_, options)) {}
+        options_(LogThroughPython(options)),
+        solver_(std::make_unique<Solver>(*integrator_, options_)) {}
 
   Solver& For(const HybridProblem& problem) {
     if (!HasPythonModel(problem) || ThreadsOf(options_) == 1) return *solver_;
@@ -70,7 +114,8 @@ class PyHybridIlqr : public SolverPair<HybridIlqr, IlqrOptions> {
  public:
   using SolverPair::SolverPair;
   // HybridIlqr::set_options on both (ValueError as there: invalid, or other num_threads).
-  void set_options(const IlqrOptions& options) {
+  void set_options(const IlqrOptions& given) {
+    const IlqrOptions options = LogThroughPython(given);
     solver_->set_options(options);
     if (serial_) serial_->set_options(OneThread(options));
     options_ = options;
