@@ -101,6 +101,29 @@ if(MULTIPHASE_BUILD_TESTS AND NOT MULTIPHASE_SANITIZE)
                    --figure ${PROJECT_BINARY_DIR}/python-example/table1.png)
   set_tests_properties(python_example_table1 PROPERTIES LABELS fast ENVIRONMENT "${_env}")
 
+  # The tutorial notebook, executed as a user's Jupyter would run it (Debian's
+  # jupyter-nbconvert and ipykernel, scripts/install_deps.sh); the executed copy, with its
+  # outputs and figure, goes to the build tree (the committed notebook has no outputs).
+  find_program(MULTIPHASE_NBCONVERT jupyter-nbconvert)
+  set(_tutorial ${PROJECT_SOURCE_DIR}/examples/python/tutorial.ipynb)
+  if(MULTIPHASE_NBCONVERT)
+    add_test(NAME python_example_tutorial
+             COMMAND ${MULTIPHASE_NBCONVERT} --to notebook --execute
+                     --ExecutePreprocessor.timeout=300 --ExecutePreprocessor.kernel_name=python3
+                     --output-dir ${PROJECT_BINARY_DIR}/python-example --output tutorial
+                     ${_tutorial})
+  else()
+    add_test(NAME python_example_tutorial
+             COMMAND ${MULTIPHASE_PYTHON} -c
+                     "print('skipped: jupyter-nbconvert not found (apt-get install jupyter-nbconvert python3-ipykernel)'); raise SystemExit(77)")
+    set_tests_properties(python_example_tutorial PROPERTIES SKIP_RETURN_CODE 77)
+  endif()
+  # Without MPLBACKEND=Agg: the kernel's inline backend (Agg inside, no display needed) puts
+  # the figure into the executed copy. Slow: starting the kernel takes seconds (12 s in all on
+  # the shared 2-core machine).
+  set_tests_properties(python_example_tutorial PROPERTIES LABELS slow TIMEOUT 300
+                       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+
   # A model written as a C++ functor, compiled into its own extension module against this build
   # tree (as examples/custom_problem is, tests/CMakeLists.txt) and handed to multiphase as a
   # Dynamics; cart_wall.py checks its solves against LinearDynamics, PythonDynamics and the

@@ -10,6 +10,7 @@ packages=(
   python3 python3-matplotlib python3-numpy python3-pytest python3-jsonschema
   python3-dev pybind11-dev python3-pybind11
   python3-dask python3-distributed
+  jupyter-nbconvert python3-nbformat python3-nbclient python3-ipykernel
   clang-format
 )
 
