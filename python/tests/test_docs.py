@@ -7,6 +7,8 @@ import inspect
 import pathlib
 import pydoc
 import re
+import subprocess
+import sys
 
 import multiphase as mp
 
@@ -87,3 +89,58 @@ def test_help_shows_the_field_documentation():
     assert "Iterations (linearization + backward pass + line search); >= 1." in text
     text = pydoc.render_doc(mp.EventSimulatorOptions.Method, renderer=pydoc.plaintext)
     assert "BDF : Stiff (Newton" in text
+
+
+def run_header_docs(tmp_path, header, binding):
+    """Runs python/header_docs.py on one header and one binding file."""
+    (tmp_path / "h.h").write_text(header)
+    (tmp_path / "b.cc").write_text(binding)
+    out = tmp_path / "docs.h"
+    result = subprocess.run([sys.executable, str(SOURCE / "python" / "header_docs.py"),
+                             "--output", str(out), "--bindings", str(tmp_path / "b.cc"),
+                             "--headers", str(tmp_path / "h.h")],
+                            capture_output=True, text=True)
+    return result, out.read_text() if out.exists() else ""
+
+
+HEADER = """
+struct FooOptions {
+  // Above, on
+  // two lines.
+  int above = 1;
+  int shares_it = 2;
+
+  double beside = 0.5;  // beside,
+                        // continued.
+  bool undocumented = false;
+  bool IsValid(std::string* error) const;
+};
+enum class Mode {
+  kA,  // the first
+  kB,
+};
+"""
+
+
+def test_header_docs_takes_each_comment_style(tmp_path):
+    result, text = run_header_docs(
+        tmp_path, HEADER,
+        "MULTIPHASE_FIELD(FooOptions, above) MULTIPHASE_FIELD(FooOptions, shares_it)\n"
+        "HeaderDoc(\"FooOptions::beside\") MULTIPHASE_ENUM_VALUE(Mode, kA)\n")
+    assert result.returncode == 0, result.stderr
+    assert '{"FooOptions::above", "Above, on two lines."}' in text
+    assert '{"FooOptions::shares_it", "Above, on two lines."}' in text
+    assert '{"FooOptions::beside", "beside, continued."}' in text
+    assert '{"Mode::kA", "the first"}' in text
+
+
+def test_header_docs_fails_naming_a_field_without_a_comment(tmp_path):
+    result, _ = run_header_docs(tmp_path, HEADER,
+                                "\nMULTIPHASE_FIELD(FooOptions, undocumented)\n"
+                                "MULTIPHASE_ENUM_VALUE(Mode, kB) HeaderDoc(\"FooOptions::nope\")\n")
+    assert result.returncode == 1
+    assert (f"b.cc:2: FooOptions::undocumented is bound with its header comment as docstring, "
+            f"but {tmp_path / 'h.h'}:10 has no comment above or beside it") in result.stderr
+    assert "b.cc:3: Mode::kB is bound" in result.stderr
+    assert "FooOptions::nope is bound with its header comment as docstring, but no header " \
+           "declares it" in result.stderr
