@@ -78,9 +78,11 @@ std::optional<DerivativeMismatch> CheckDynamics(const Dynamics& dynamics, const 
     dynamics.Evaluate(xi, ui, out, nullptr, nullptr);
     CheckDynamicsOutput(dynamics, out, nullptr, nullptr);
   };
-  const Matrix dx = CentralDifferences(x, n, [&](const Vector& xi, Vector* out) { f_of(xi, u, out); });
+  const Matrix dx =
+      CentralDifferences(x, n, [&](const Vector& xi, Vector* out) { f_of(xi, u, out); });
   if (auto bad = Compare(fx, dx, tolerance, where, "dynamics fx", false)) return bad;
-  const Matrix du = CentralDifferences(u, n, [&](const Vector& ui, Vector* out) { f_of(x, ui, out); });
+  const Matrix du =
+      CentralDifferences(u, n, [&](const Vector& ui, Vector* out) { f_of(x, ui, out); });
   return Compare(fu, du, tolerance, where, "dynamics fu", false);
 }
 
@@ -128,19 +130,21 @@ std::optional<DerivativeMismatch> CheckJump(const JumpMap& jump, const Vector& x
   SizeJumpOutput(jump, &x_plus, &jacobian);
   jump.Evaluate(x_minus, &x_plus, &jacobian);
   CheckSize(where + ": jump Jacobian", jacobian, jump.output_size(), jump.input_size());
-  const Matrix d = CentralDifferences(x_minus, jump.output_size(), [&](const Vector& xi, Vector* out) {
-    SizeJumpOutput(jump, out, nullptr);
-    jump.Evaluate(xi, out, nullptr);
-    CheckSize(where + ": jump value", out->size(), jump.output_size());
-  });
+  const Matrix d =
+      CentralDifferences(x_minus, jump.output_size(), [&](const Vector& xi, Vector* out) {
+        SizeJumpOutput(jump, out, nullptr);
+        jump.Evaluate(xi, out, nullptr);
+        CheckSize(where + ": jump value", out->size(), jump.output_size());
+      });
   return Compare(jacobian, d, tolerance, where, "jump Jacobian", false);
 }
 
 }  // namespace
 
 std::string DerivativeMismatch::Message() const {
-  const std::string entry = row < 0 ? "[" + std::to_string(column) + "]"
-                                    : "(" + std::to_string(row) + ", " + std::to_string(column) + ")";
+  const std::string entry = row < 0
+                                ? "[" + std::to_string(column) + "]"
+                                : "(" + std::to_string(row) + ", " + std::to_string(column) + ")";
   return where + ": " + part + entry + " = " + FormatNumber(given) + ", central difference " +
          FormatNumber(central_difference) + " (|difference| " +
          FormatNumber(std::abs(given - central_difference)) + " > tolerance " +
@@ -153,8 +157,8 @@ std::optional<DerivativeMismatch> CheckDerivatives(const HybridProblem& problem,
     throw std::invalid_argument("CheckDerivatives: tolerance = " + FormatNumber(tolerance) +
                                 ": must be > 0");
   }
-  CheckSize("CheckDerivatives: trajectory phases", static_cast<Eigen::Index>(trajectory.phases.size()),
-            problem.phase_count());
+  CheckSize("CheckDerivatives: trajectory phases",
+            static_cast<Eigen::Index>(trajectory.phases.size()), problem.phase_count());
   for (int j = 0; j < problem.phase_count(); ++j) {
     const PhaseTrajectory& phase = trajectory.phases[j];
     const RunningCost* cost = problem.phases[j].running_cost.get();

@@ -23,12 +23,12 @@ namespace multiphase {
 
 // The first entry that disagrees.
 struct DerivativeMismatch {
-  std::string where;  // "phase 1 ('stance'), step 3", "switch 0 (end of phase 0)", ...
-  std::string part;   // "dynamics fx", "dynamics fu", "running cost lx", "running cost lu",
-                      // "via cost gradient", "jump Jacobian", "terminal cost gradient"
-  int row = 0;        // the entry: (row, column) of a Jacobian; a gradient's index is `column`
-  int column = 0;     // and row is -1
-  double given = 0.0;               // what the model or cost returned
+  std::string where;   // "phase 1 ('stance'), step 3", "switch 0 (end of phase 0)", ...
+  std::string part;    // "dynamics fx", "dynamics fu", "running cost lx", "running cost lu",
+                       // "via cost gradient", "jump Jacobian", "terminal cost gradient"
+  int row = 0;         // the entry: (row, column) of a Jacobian; a gradient's index is `column`
+  int column = 0;      // and row is -1
+  double given = 0.0;  // what the model or cost returned
   double central_difference = 0.0;  // what its values say
   double tolerance = 0.0;
 

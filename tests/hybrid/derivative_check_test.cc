@@ -114,8 +114,8 @@ TEST(CheckDerivatives, NamesTheFirstWrongJacobianEntry) {
 
 TEST(CheckDerivatives, NamesAWrongJumpJacobianAndAWrongGradient) {
   const HybridProblem base = PendulumSwingProblem(20);
-  const HybridProblem jump = WithJump(base, 0, std::make_shared<WrongJumpJacobian>(
-                                                   base.system->transitions[0].jump));
+  const HybridProblem jump =
+      WithJump(base, 0, std::make_shared<WrongJumpJacobian>(base.system->transitions[0].jump));
   const auto bad_jump = CheckDerivatives(jump, RolloutOf(jump), 1e-6);
   ASSERT_TRUE(bad_jump.has_value());
   EXPECT_EQ(bad_jump->part, "jump Jacobian");
