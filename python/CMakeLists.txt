@@ -10,8 +10,27 @@ if(NOT Python3_Development.Module_FOUND OR NOT pybind11_FOUND)
                       "does it through scripts/install_deps.sh), or -DMULTIPHASE_BUILD_PYTHON=OFF.")
 endif()
 
+# The docstrings of the bound Options fields and enum values: their comments in the library's
+# headers, extracted at build time (header_docs.py), which fails the build naming any field or
+# value a binding documents that has no comment. Rewritten only when it changes.
+file(GLOB _binding_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+file(GLOB _library_headers CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/core/*.h ${PROJECT_SOURCE_DIR}/integrators/*.h
+     ${PROJECT_SOURCE_DIR}/hybrid/*.h ${PROJECT_SOURCE_DIR}/temporal/*.h
+     ${PROJECT_SOURCE_DIR}/models/*.h)
+set(_header_docs ${CMAKE_CURRENT_BINARY_DIR}/generated/python/header_docs.h)
+add_custom_command(
+  OUTPUT ${_header_docs}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/generated/python
+  COMMAND ${MULTIPHASE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/header_docs.py --output ${_header_docs}
+          --bindings ${_binding_sources} --headers ${_library_headers}
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/header_docs.py ${_binding_sources} ${_library_headers}
+  COMMENT "Docstrings of the bound fields and enum values, from the headers' comments"
+  VERBATIM)
+
 # NO_EXTRAS: no link-time optimization or stripping (the sanitizer tree builds this too).
 pybind11_add_module(multiphase_python MODULE NO_EXTRAS
+  ${_header_docs}
   module.cc
   binding_support.cc
   python_dynamics.cc
@@ -20,8 +39,10 @@ pybind11_add_module(multiphase_python MODULE NO_EXTRAS
   hybrid.cc
   temporal.cc
   models.cc
-  saving.cc)
-target_include_directories(multiphase_python PRIVATE ${PROJECT_SOURCE_DIR})
+  saving.cc
+  solvers.cc)
+target_include_directories(multiphase_python PRIVATE ${PROJECT_SOURCE_DIR}
+                           ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(multiphase_python PRIVATE Multiphase::temporal Multiphase::models)
 # GCC 12 reports a false maybe-uninitialized in pybind11's Eigen caster for fixed-size vectors
 # (eigen/matrix.h: value = Type(rows, cols), then moved), inlined into this target's code.
@@ -79,6 +100,29 @@ if(MULTIPHASE_BUILD_TESTS AND NOT MULTIPHASE_SANITIZE)
            COMMAND ${MULTIPHASE_PYTHON} ${PROJECT_SOURCE_DIR}/examples/python/table1.py --quick
                    --figure ${PROJECT_BINARY_DIR}/python-example/table1.png)
   set_tests_properties(python_example_table1 PROPERTIES LABELS fast ENVIRONMENT "${_env}")
+
+  # The tutorial notebook, executed as a user's Jupyter would run it (Debian's
+  # jupyter-nbconvert and ipykernel, scripts/install_deps.sh); the executed copy, with its
+  # outputs and figure, goes to the build tree (the committed notebook has no outputs).
+  find_program(MULTIPHASE_NBCONVERT jupyter-nbconvert)
+  set(_tutorial ${PROJECT_SOURCE_DIR}/examples/python/tutorial.ipynb)
+  if(MULTIPHASE_NBCONVERT)
+    add_test(NAME python_example_tutorial
+             COMMAND ${MULTIPHASE_NBCONVERT} --to notebook --execute
+                     --ExecutePreprocessor.timeout=300 --ExecutePreprocessor.kernel_name=python3
+                     --output-dir ${PROJECT_BINARY_DIR}/python-example --output tutorial
+                     ${_tutorial})
+  else()
+    add_test(NAME python_example_tutorial
+             COMMAND ${MULTIPHASE_PYTHON} -c
+                     "print('skipped: jupyter-nbconvert not found (apt-get install jupyter-nbconvert python3-ipykernel)'); raise SystemExit(77)")
+    set_tests_properties(python_example_tutorial PROPERTIES SKIP_RETURN_CODE 77)
+  endif()
+  # Without MPLBACKEND=Agg: the kernel's inline backend (Agg inside, no display needed) puts
+  # the figure into the executed copy. Slow: starting the kernel takes seconds (12 s in all on
+  # the shared 2-core machine).
+  set_tests_properties(python_example_tutorial PROPERTIES LABELS slow TIMEOUT 300
+                       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
 
   # A model written as a C++ functor, compiled into its own extension module against this build
   # tree (as examples/custom_problem is, tests/CMakeLists.txt) and handed to multiphase as a
