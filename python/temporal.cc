@@ -13,26 +13,24 @@ namespace {
 // temporal/method_comparison.h: the four ways of solving, as the studies run them.
 void BindMethodComparison(py::module_& m) {
   py::enum_<TimedStart>(m, "TimedStart", "Where a timed way starts (method_comparison.h).")
-      .value("NOMINAL", TimedStart::kNominal)
-      .value("FIXED_SOLUTION", TimedStart::kFixedSolution)
-      .value("INDIVIDUAL_FIXED", TimedStart::kIndividualFixed)
-      .value("GIVEN", TimedStart::kGiven);
+      .value(MULTIPHASE_ENUM_VALUE(TimedStart, kNominal))
+      .value(MULTIPHASE_ENUM_VALUE(TimedStart, kFixedSolution))
+      .value(MULTIPHASE_ENUM_VALUE(TimedStart, kIndividualFixed))
+      .value(MULTIPHASE_ENUM_VALUE(TimedStart, kGiven));
 
   py::class_<MethodComparisonOptions> comparison_options(
       m, "MethodComparisonOptions",
       "Which ways run, where the timed ones start, the individual way's first guess per phase "
       "(phase_guess(subproblem, phase) -> a list of controls, or None) and the curvatures.");
-  comparison_options.def_readwrite("complete_fixed", &MethodComparisonOptions::complete_fixed)
-      .def_readwrite("complete_timed", &MethodComparisonOptions::complete_timed)
-      .def_readwrite("individual_fixed", &MethodComparisonOptions::individual_fixed)
-      .def_readwrite("individual_timed", &MethodComparisonOptions::individual_timed)
-      .def_readwrite("complete_timed_start", &MethodComparisonOptions::complete_timed_start)
-      .def_readwrite("individual_timed_start", &MethodComparisonOptions::individual_timed_start)
-      .def_readwrite("phase_guess", &MethodComparisonOptions::phase_guess)
-      .def_readwrite("analyze_complete_curvature",
-                     &MethodComparisonOptions::analyze_complete_curvature)
-      .def_readwrite("analyze_individual_curvature",
-                     &MethodComparisonOptions::analyze_individual_curvature);
+  comparison_options.def_readwrite(MULTIPHASE_FIELD(MethodComparisonOptions, complete_fixed))
+      .def_readwrite(MULTIPHASE_FIELD(MethodComparisonOptions, complete_timed))
+      .def_readwrite(MULTIPHASE_FIELD(MethodComparisonOptions, individual_fixed))
+      .def_readwrite(MULTIPHASE_FIELD(MethodComparisonOptions, individual_timed))
+      .def_readwrite(MULTIPHASE_FIELD(MethodComparisonOptions, complete_timed_start))
+      .def_readwrite(MULTIPHASE_FIELD(MethodComparisonOptions, individual_timed_start))
+      .def_readwrite(MULTIPHASE_FIELD(MethodComparisonOptions, phase_guess))
+      .def_readwrite(MULTIPHASE_FIELD(MethodComparisonOptions, analyze_complete_curvature))
+      .def_readwrite(MULTIPHASE_FIELD(MethodComparisonOptions, analyze_individual_curvature));
   DefKeywordInit(comparison_options, std::function<void(const MethodComparisonOptions&)>(
                                          &CheckValid<MethodComparisonOptions>));
   DefIsValid(comparison_options);

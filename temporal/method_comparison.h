@@ -35,8 +35,9 @@ struct MethodComparisonOptions {
   bool complete_timed = true;
   bool individual_fixed = true;
   bool individual_timed = true;
+  // Where the complete timed way starts.
   TimedStart complete_timed_start = TimedStart::kFixedSolution;
-  // kNominal or kFixedSolution.
+  // Where the individual timed way starts: kNominal or kFixedSolution.
   TimedStart individual_timed_start = TimedStart::kFixedSolution;
   // complete_timed_start = kGiven: the controls per phase of the problem to start from.
   Controls given_controls;
