@@ -71,6 +71,9 @@ struct Config {
 // with ratio 2 the first of k sub-steps is h / (2^k - 1), so about log2(alpha h) of them reach
 // alpha h_1 ~ 1 where equal ones need alpha h. Not tuned: the sweep runs k = 2, 4, 8, ...
 constexpr double kSubstepGrowth = 2.0;
+// Growing sub-steps resolve the transient, not the step's slow part (the last stays h / 2), so
+// their error levels off; 32 of them put the first at h / 2^32, far below any 1 / alpha here.
+constexpr int kMaxGrowingSubsteps = 32;
 
 struct Point {
   Config config;
@@ -231,7 +234,8 @@ std::vector<Point> StudyStiffness(double alpha_h, const Sizes& sizes,
       for (int s : sizes.substeps) {
         if (first_order && s > sizes.first_order_max_substeps) continue;
         families[0].push_back({name, s, 0});
-        if (implicit && s > 1) families[1].push_back({name, s, 0, kSubstepGrowth});
+        if (implicit && s > 1 && s <= kMaxGrowingSubsteps)
+          families[1].push_back({name, s, 0, kSubstepGrowth});
       }
     }
     for (const std::vector<Config>& configs : families) {
