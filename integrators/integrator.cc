@@ -185,9 +185,12 @@ bool Integrator::StepComposed(const Dynamics& dynamics, const RunningCost* runni
     chain_hessian_.resize(n + m, n + m);
     next_sensitivity_.resize(n, n + m + 1);
   }
+  // Equal sub-steps as h / k (not (1 / k) h): the same numbers to the bit as before growth.
+  const bool equal = substep_growth_ == 1.0;
   for (int j = 0; j < k; ++j) {
     const double w = substep_fractions_[j];
-    if (!StepOnce(dynamics, running_cost, sub_x_, u, w * h, output, &sub_step_)) {
+    const double sub_h = equal ? h / k : w * h;
+    if (!StepOnce(dynamics, running_cost, sub_x_, u, sub_h, output, &sub_step_)) {
       result->ok = false;
       result->message = "sub-step " + std::to_string(j + 1) + " of " + std::to_string(k) + ": " +
                         sub_step_.message;
@@ -198,7 +201,7 @@ bool Integrator::StepComposed(const Dynamics& dynamics, const RunningCost* runni
       const StepResult& r = sub_step_;
       cost_gradient_.noalias() += sensitivity_.topRows(n).transpose() * r.cost_x;
       cost_gradient_.segment(n, m) += r.cost_u;
-      cost_gradient_[n + m] += w * r.cost_h;
+      cost_gradient_[n + m] += equal ? r.cost_h / k : w * r.cost_h;
       chain_.topRows(n) = sensitivity_.leftCols(n + m);
       chain_hessian_.topLeftCorner(n, n) = r.cost_xx;
       chain_hessian_.bottomLeftCorner(m, n) = r.cost_ux;
@@ -206,10 +209,15 @@ bool Integrator::StepComposed(const Dynamics& dynamics, const RunningCost* runni
       chain_hessian_.bottomRightCorner(m, m) = r.cost_uu;
       cost_hessian_.noalias() += chain_.transpose() * chain_hessian_ * chain_;
       // S's update last: the cost terms above use S at the sub-step's start.
-      next_sensitivity_.noalias() = r.A * sensitivity_;
+      next_sensitivity_.leftCols(n + m).noalias() = r.A * sensitivity_.leftCols(n + m);
+      next_sensitivity_.col(n + m).noalias() = r.A * sensitivity_.col(n + m);
+      if (equal) {
+        next_sensitivity_.col(n + m) += r.F_h / k;
+      } else {
+        next_sensitivity_.col(n + m) += w * r.F_h;
+      }
       sensitivity_.swap(next_sensitivity_);
       sensitivity_.middleCols(n, m) += r.B;
-      sensitivity_.col(n + m) += w * r.F_h;
     }
     sub_x_.swap(sub_step_.x_next);
   }
