@@ -26,9 +26,11 @@ void CheckWeightMatrix(const std::string& what, const Matrix& W, Eigen::Index si
   }
 }
 
-// e' W e with e = v - ref, and W e into We when not null; by loops over the (small) sizes so
-// that no temporary is allocated (the costs run on every step of every rollout).
-double QuadraticForm(const Matrix& W, const ConstVectorRef& v, const Vector& ref, Vector* We) {
+// e' W e with e = v - ref, W e into We when not null, and along the directions V (n x p,
+// row-major; p = 0: none) l_dot += 2 V' W e; by loops over the (small) sizes so that no
+// temporary is allocated (the costs run on every step of every rollout).
+double QuadraticForm(const Matrix& W, const ConstVectorRef& v, const Vector& ref, Vector* We,
+                     int p = 0, const double* V = nullptr, double* l_dot = nullptr) {
   const Eigen::Index n = v.size();
   double value = 0.0;
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -36,22 +38,16 @@ double QuadraticForm(const Matrix& W, const ConstVectorRef& v, const Vector& ref
     for (Eigen::Index j = 0; j < n; ++j) row += W(i, j) * (v[j] - ref[j]);
     value += (v[i] - ref[i]) * row;
     if (We) (*We)[i] = row;
+    for (int k = 0; k < p; ++k) l_dot[k] += 2.0 * row * V[i * p + k];
   }
   return value;
 }
 
-// e' W e (as QuadraticForm, to the bit), and along the directions V (n x p, row-major)
-// l_dot += 2 V' W e and l_ddot += 2 V' W V (p x p, row-major, when not null).
+// QuadraticForm with its tangents, and l_ddot += 2 V' W V (p x p, row-major, when not null).
 double AddQuadraticTangents(const Matrix& W, const ConstVectorRef& v, const Vector& ref, int p,
                             const double* V, double* l_dot, double* l_ddot) {
   const Eigen::Index n = v.size();
-  double value = 0.0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    double row = 0.0;
-    for (Eigen::Index j = 0; j < n; ++j) row += W(i, j) * (v[j] - ref[j]);
-    value += (v[i] - ref[i]) * row;
-    for (int k = 0; k < p; ++k) l_dot[k] += 2.0 * row * V[i * p + k];
-  }
+  const double value = QuadraticForm(W, v, ref, nullptr, p, V, l_dot);
   if (l_ddot) {
     for (Eigen::Index i = 0; i < n; ++i) {
       for (Eigen::Index j = 0; j < n; ++j) {
