@@ -1,6 +1,5 @@
 #include "models/hopper_analysis.h"
 
-#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
@@ -8,31 +7,7 @@
 #include "integrators/validation.h"
 
 namespace multiphase {
-namespace {
-
-using namespace hopper;
-
-double MaxAbsGain(const std::vector<std::vector<Matrix>>& gains, int column) {
-  double m = 0.0;
-  for (const auto& phase : gains) {
-    for (const Matrix& L : phase) {
-      m = std::max(m, column < 0 ? L.cwiseAbs().maxCoeff() : L.col(column).cwiseAbs().maxCoeff());
-    }
-  }
-  return m;
-}
-
-Linearization Linearize(const HybridProblem& problem, const Trajectory& trajectory,
-                        TrajectoryEvaluator* evaluator) {
-  Linearization linearization;
-  std::string error;
-  if (!evaluator->Linearize(problem, trajectory, &linearization, &error)) {
-    throw std::runtime_error("hopper cycle linearization: " + error);
-  }
-  return linearization;
-}
-
-}  // namespace
+using namespace hopper;  // this file's states and transitions
 
 SimulationResult SimulatePassiveHopper(const std::shared_ptr<const HybridSystem>& system,
                                        const HopperInitialCondition& initial,
@@ -80,14 +55,7 @@ HopperRunMetrics MeasureHopperRun(const SimulationResult& run, const Vector& x0)
   return m;
 }
 
-double HopperLiftoffRadius(const Matrix& cycle_map) {
-  CheckSize("hopper cycle map", cycle_map, kStates, kStates);
-  const int free_states[] = {kY, kTh, kPhi, kXd, kYd, kThd, kPhid};
-  Matrix P(7, 7);
-  for (int i = 0; i < 7; ++i)
-    for (int j = 0; j < 7; ++j) P(i, j) = cycle_map(free_states[i], free_states[j]);
-  return P.eigenvalues().cwiseAbs().maxCoeff();
-}
+std::vector<int> HopperFreeStatesAtLiftoff() { return {kY, kTh, kPhi, kXd, kYd, kThd, kPhid}; }
 
 std::string ToString(HopperFeedback design) {
   switch (design) {
@@ -101,48 +69,18 @@ std::string ToString(HopperFeedback design) {
   return "unknown";
 }
 
-HopperController DesignHopperController(HopperFeedback design, const HopperCycle& cycle,
-                                        const HopperTaskParameters& task,
-                                        TrajectoryEvaluator* evaluator, bool feed_back_x) {
-  if (!evaluator) throw std::invalid_argument("DesignHopperController: evaluator is null");
-  const HybridProblem& problem = cycle.problem;
-  const Trajectory& trajectory = cycle.trajectory;
-  const CycleEvents events = MakeCycleEvents(problem, trajectory, kHopperLiftoff);
-  PolicyOptions options;
-  options.indexing = PolicyIndexing::kTimeSinceEvent;
-  options.cyclic = true;
-  if (!feed_back_x) options.ignored_states = {kX};
-
-  HopperController c;
-  c.design = design;
-  if (design == HopperFeedback::kOneCycle) {
-    const Linearization own = Linearize(problem, trajectory, evaluator);
-    c.policy = Policy(problem, trajectory, cycle.gains, options);
-    c.time_based_radius = HopperLiftoffRadius(
-        ClosedLoopCycleMap(problem, trajectory, own, events.TimeBased(), cycle.gains));
-    c.event_based_radius =
-        HopperLiftoffRadius(ClosedLoopCycleMap(problem, trajectory, own, events, cycle.gains));
-    c.max_gain = MaxAbsGain(cycle.gains, -1);
-    c.max_x_gain = MaxAbsGain(cycle.gains, kX);
-    return c;
-  }
-  HybridProblem feedback_problem = problem;
+CycleDesignOptions HopperCycleDesign(HopperFeedback design, const HopperTaskParameters& task,
+                                     bool feed_back_x) {
+  CycleDesignOptions o;
+  o.feedback =
+      design == HopperFeedback::kOneCycle ? CycleFeedback::kOneCycle : CycleFeedback::kPeriodic;
+  if (!feed_back_x) o.ignored_states = {kX};
+  o.free_states = HopperFreeStatesAtLiftoff();
+  o.closing_transition = kHopperLiftoff;
   if (design == HopperFeedback::kPeriodicBryson) {
-    const auto bryson = MakeHopperControlCost(HopperBrysonWeights(task));
-    for (Phase& phase : feedback_problem.phases) phase.running_cost = bryson;
+    o.running_cost = MakeHopperControlCost(HopperBrysonWeights(task));
   }
-  const Linearization linearization = Linearize(feedback_problem, trajectory, evaluator);
-  PeriodicGainOptions periodic;
-  options.past_end = PastPhaseEnd::kExtrapolate;  // what the event model assumes
-  periodic.policy = options;
-  c.periodic = ComputePeriodicGains(feedback_problem, trajectory, linearization, events, periodic,
-                                    &c.policy);
-  const std::vector<std::vector<Matrix>> gains = c.policy.gains();
-  c.event_based_radius =
-      HopperLiftoffRadius(ClosedLoopCycleMap(problem, trajectory, linearization, events, gains));
-  c.max_gain = MaxAbsGain(gains, -1);
-  c.max_x_gain = MaxAbsGain(gains, kX);
-  return c;
+  return o;
 }
 
 bool HopperRunOptions::IsValid(std::string* error) const {
@@ -170,64 +108,57 @@ bool HopperRunOptions::IsValid(std::string* error) const {
       return false;
     }
   }
-  if (threads < 1) {
-    *error = "threads = " + std::to_string(threads) + ": must be >= 1";
-    return false;
-  }
   return true;
 }
 
-HopperRuns RunHopperControllers(const std::shared_ptr<const HybridSystem>& system,
-                                const HopperParameters& params,
-                                const HopperControllers& controllers, const Vector& x0,
-                                const HopperRunOptions& options) {
+PolicyBatch MakeHopperRuns(const HopperParameters& params, const CycleControllers& controllers,
+                           const Vector& x0, const HopperRunOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("HopperRunOptions: " + error);
-  // Where each run's result goes, in the order of the runs.
-  std::vector<SimulationResult*> destinations;
-  std::vector<PolicyRun> runs;
-  HopperRuns out;
-  auto add = [&](const HopperController& controller, double gain_scale, bool push,
-                 double push_scale, SimulationResult* destination) {
+  PolicyBatch batch;
+  auto add = [&](const RunKey& key, const CycleController& controller) {
+    const bool push = key.scenario == kHopperPush;
     PolicyRun run;
     run.options = options.simulator;
-    if (push && push_scale == 1.0 && options.record_push_runs_fully) {
+    if (push && key.scale == 1.0 && options.record_push_runs_fully) {
       run.options.sample_interval = 0.0;
     }
     run.options.max_time = push ? options.push_time : options.multicycle_time;
     run.x0 = x0;
     run.policy = controller.policy;
     PolicyOptions scaled = run.policy.options();
-    scaled.feedback_scale = gain_scale;
+    scaled.feedback_scale = push ? 1.0 : key.scale;
     run.policy.set_options(scaled);
-    if (push) run.disturbance = HopperPaperPushes(params, push_scale);
+    if (push) run.disturbance = HopperPaperPushes(params, key.scale);
     run.fall = MakeHopperFallPredicate();
-    runs.push_back(std::move(run));
-    destinations.push_back(destination);
+    batch.Add(key, std::move(run));
   };
   for (const auto& [design, by_case] : controllers) {
     for (const auto& [case_name, controller] : by_case) {
-      add(controller, 1.0, false, 1.0, &out.multicycle[design][case_name]);
-      add(controller, 1.0, true, 1.0, &out.push[design][case_name]);
+      add({design, case_name, kHopperMulticycle, 1.0}, controller);
+      add({design, case_name, kHopperPush, 1.0}, controller);
     }
   }
+  const std::string one_cycle = ToString(HopperFeedback::kOneCycle);
   for (const std::string& case_name : options.gain_scan_cases) {
-    const auto one_cycle = controllers.find(HopperFeedback::kOneCycle);
-    if (one_cycle == controllers.end() || !one_cycle->second.count(case_name)) {
+    const auto designed = controllers.find(one_cycle);
+    if (designed == controllers.end() || !designed->second.count(case_name)) {
       throw std::invalid_argument("HopperRunOptions: gain_scan_cases holds '" + case_name +
                                   "': expected a case with a one-cycle controller");
     }
     for (const double scale : options.gain_scales) {
-      add(one_cycle->second.at(case_name), scale, false, 1.0, &out.gain_scan[case_name][scale]);
+      if (scale == 1.0) continue;  // the base run
+      add({one_cycle, case_name, kHopperMulticycle, scale}, designed->second.at(case_name));
     }
   }
-  for (const auto& [design, by_case] : controllers)
-    for (const auto& [case_name, controller] : by_case)
-      for (const double scale : options.push_scales)
-        add(controller, 1.0, true, scale, &out.push_scan[design][case_name][scale]);
-  std::vector<SimulationResult> results = SimulatePolicies(system, runs, options.threads);
-  for (std::size_t i = 0; i < results.size(); ++i) *destinations[i] = std::move(results[i]);
-  return out;
+  for (const auto& [design, by_case] : controllers) {
+    for (const auto& [case_name, controller] : by_case) {
+      for (const double scale : options.push_scales) {
+        if (scale != 1.0) add({design, case_name, kHopperPush, scale}, controller);
+      }
+    }
+  }
+  return batch;
 }
 
 }  // namespace multiphase

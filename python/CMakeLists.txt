@@ -37,6 +37,7 @@ pybind11_add_module(multiphase_python MODULE NO_EXTRAS
   python_parts.cc
   integrators.cc
   hybrid.cc
+  cycles.cc
   temporal.cc
   models.cc
   saving.cc

@@ -36,6 +36,8 @@ namespace py = pybind11;
 // One function per library folder (integrators.cc, hybrid.cc, temporal.cc, models.cc).
 void BindIntegrators(py::module_& m);
 void BindHybrid(py::module_& m);
+// The cycle design and the batch of policy runs (cycles.cc), after BindHybrid.
+void BindCycles(py::module_& m);
 void BindTemporal(py::module_& m);
 void BindModels(py::module_& m);
 // Last: pickle, save and load on the types bound by the others (saving.cc).

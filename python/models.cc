@@ -300,27 +300,8 @@ void BindHopperAnalysis(py::module_& m) {
   m.def("measure_hopper_run", &MeasureHopperRun, py::arg("run"), py::arg("x0"));
   m.def("hopper_mean_speed", &HopperMeanSpeed, py::arg("run"), py::arg("t0"), py::arg("t1"),
         "Forward speed over the whole cycles within [t0, t1]; NaN with fewer than two lift-offs.");
-  m.def("hopper_liftoff_radius", &HopperLiftoffRadius, py::arg("cycle_map"));
-
-  py::class_<HopperCycle> cycle_class(
-      m, "HopperCycle",
-      "A nominal cycle: its problem (with its durations), trajectory and "
-      "iLQR gains.");
-  cycle_class.def_readwrite("problem", &HopperCycle::problem)
-      .def_readwrite("trajectory", &HopperCycle::trajectory)
-      .def_property(
-          "gains", [](const HopperCycle& c) { return StackMatrices(c.gains); },
-          [](HopperCycle& c, py::handle gains) { c.gains = MatricesFromPython(gains, "gains"); },
-          "Per phase a (n_j, 4, 10) array.")
-      .def_static(
-          "of",
-          [](const HybridProblem& problem, const IlqrSolution& solution) {
-            return HopperCycle{problem, solution.trajectory, solution.gains};
-          },
-          py::arg("problem"), py::arg("solution"),
-          "The cycle of a solution (IlqrSolution, TemporalSolution.solution, "
-          "IndividualSolution.combined) of `problem`.");
-  DefKeywordInit(cycle_class, {});
+  m.def("hopper_free_states_at_liftoff", &HopperFreeStatesAtLiftoff,
+        "The states over which the lift-off-to-lift-off cycle maps are measured.");
 
   py::enum_<HopperFeedback>(m, "HopperFeedback", "The feedback designs (hopper_analysis.h).")
       .value(MULTIPHASE_ENUM_VALUE(HopperFeedback, kOneCycle))
@@ -329,76 +310,29 @@ void BindHopperAnalysis(py::module_& m) {
   m.def(
       "hopper_feedback_name", [](HopperFeedback d) { return ToString(d); }, py::arg("design"),
       "'one_cycle', 'periodic', 'periodic_bryson'.");
+  m.def("hopper_cycle_design", &HopperCycleDesign, py::arg("design"), py::arg("task"),
+        py::arg("feed_back_x") = false,
+        "The CycleDesignOptions of `design` on a hopper cycle (for design_cycle_controller).");
 
-  py::class_<HopperController> controller(m, "HopperController",
-                                          "A design's policy on the event-based dynamics and its "
-                                          "cycle-map radii.");
-  controller.def_readwrite("design", &HopperController::design)
-      .def_readwrite("policy", &HopperController::policy)
-      .def_readwrite("event_based_radius", &HopperController::event_based_radius)
-      .def_readwrite("time_based_radius", &HopperController::time_based_radius)
-      .def_readwrite("max_gain", &HopperController::max_gain)
-      .def_readwrite("max_x_gain", &HopperController::max_x_gain)
-      .def_readwrite("periodic", &HopperController::periodic);
-  m.def(
-      "design_hopper_controller",
-      [](HopperFeedback design, const HopperCycle& cycle, const HopperTaskParameters& task,
-         const Integrator& integrator, bool feed_back_x, int num_threads) {
-        const bool python_model = HasPythonModel(cycle.problem);
-        TrajectoryEvaluator evaluator(integrator, python_model ? 1 : num_threads);
-        HopperController result = [&] {
-          SolveScope scope(python_model);
-          return DesignHopperController(design, cycle, task, &evaluator, feed_back_x);
-        }();
-        if (python_model) RaisePendingInterrupt(cycle.problem);
-        return result;
-      },
-      py::arg("design"), py::arg("cycle"), py::arg("task"), py::arg("integrator"),
-      py::arg("feed_back_x") = false, py::arg("num_threads") = 1,
-      "Designs `design` on `cycle`, linearized with `integrator` (the one the cycle was "
-      "optimized with) on num_threads threads. RuntimeError if the linearization fails.");
-
+  m.attr("HOPPER_MULTICYCLE") = kHopperMulticycle;
+  m.attr("HOPPER_PUSH") = kHopperPush;
   py::class_<HopperRunOptions> run_options(m, "HopperRunOptions",
-                                           "How run_hopper_controllers runs (hopper_analysis.h).");
+                                           "Which runs make_hopper_runs adds (hopper_analysis.h).");
   run_options.def_readwrite(MULTIPHASE_FIELD(HopperRunOptions, simulator))
       .def_readwrite(MULTIPHASE_FIELD(HopperRunOptions, multicycle_time))
       .def_readwrite(MULTIPHASE_FIELD(HopperRunOptions, push_time))
       .def_readwrite(MULTIPHASE_FIELD(HopperRunOptions, record_push_runs_fully))
       .def_readwrite(MULTIPHASE_FIELD(HopperRunOptions, gain_scan_cases))
       .def_readwrite(MULTIPHASE_FIELD(HopperRunOptions, gain_scales))
-      .def_readwrite(MULTIPHASE_FIELD(HopperRunOptions, push_scales))
-      .def_readwrite(MULTIPHASE_FIELD(HopperRunOptions, threads));
+      .def_readwrite(MULTIPHASE_FIELD(HopperRunOptions, push_scales));
   DefKeywordInit(run_options,
                  std::function<void(const HopperRunOptions&)>(&CheckValid<HopperRunOptions>));
   DefIsValid(run_options);
-
-  py::class_<HopperRuns>(m, "HopperRuns",
-                         "The runs by design and case (dicts: multicycle[design][case], "
-                         "push[design][case], gain_scan[case][scale], "
-                         "push_scan[design][case][scale]), each a SimulationResult.")
-      .def_readonly("multicycle", &HopperRuns::multicycle)
-      .def_readonly("push", &HopperRuns::push)
-      .def_readonly("gain_scan", &HopperRuns::gain_scan)
-      .def_readonly("push_scan", &HopperRuns::push_scan);
-  m.def(
-      "run_hopper_controllers",
-      [](std::shared_ptr<HybridSystem> system, const HopperParameters& params,
-         const HopperControllers& controllers, const Vector& x0, const HopperRunOptions& options) {
-        const bool python_model = HasPythonModel(system.get());
-        HopperRunOptions o = options;
-        if (python_model) o.threads = 1;
-        HopperRuns runs = [&] {
-          SolveScope scope(python_model);
-          return RunHopperControllers(system, params, controllers, x0, o);
-        }();
-        if (python_model) RaisePendingInterrupt(PythonParts(system.get()));
-        return runs;
-      },
-      py::arg("system"), py::arg("params"), py::arg("controllers"), py::arg("x0"),
-      py::arg("options") = HopperRunOptions{},
-      "Every controller ({design: {case: HopperController}}) from x0 for the multi-cycle time "
-      "and under the paper's pushes, and the scans, options.threads runs at a time, without "
-      "the GIL.");
+  m.def("make_hopper_runs", &MakeHopperRuns, py::arg("params"), py::arg("controllers"),
+        py::arg("x0"), py::arg("options") = HopperRunOptions{},
+        "The study's runs of every controller ({design name: {cycle name: CycleController}}) "
+        "from x0, as a PolicyBatch: per design and cycle RunKey(design, cycle, HOPPER_MULTICYCLE) "
+        "and RunKey(design, cycle, HOPPER_PUSH), then the scans at their scales.");
 }
 
 // Each model's solver settings, as its study uses them (the sweeps read theirs here).

@@ -9,6 +9,7 @@ PYBIND11_MODULE(multiphase, m) {
   namespace mp = multiphase::python;
   mp::BindIntegrators(m);
   mp::BindHybrid(m);
+  mp::BindCycles(m);
   mp::BindTemporal(m);
   mp::BindModels(m);
   mp::BindSaving(m);

@@ -19,6 +19,8 @@
 #include <cstdio>
 #include <map>
 
+#include "hybrid/cycle_design.h"
+#include "hybrid/policy_batch.h"
 #include "hybrid/rollout.h"
 #include "integrators/integrator_factory.h"
 #include "integrators/validation.h"
@@ -126,7 +128,7 @@ nlohmann::json RunSummary(const SimulationResult& r, const Vector& x0) {
 // A case's instants, its cost and the cost's parts, and the touchdown residuals (pre-impact,
 // at T_1-).
 void SetCycleResults(ResultFile* results, const std::string& id, const std::string& name,
-                     const HopperParameters& p, const HopperCycle& c) {
+                     const HopperParameters& p, const NominalCycle& c) {
   const CostBreakdown& cost = c.trajectory.cost;
   results->Set(id + ".T", name, ToJson(c.problem.switch_times()));
   results->Set(id + ".J", name, cost.total());
@@ -155,13 +157,26 @@ std::string Termination(const TemporalSummary& s) {
                                : "FAILURE: " + s.message);
 }
 
-HopperCycle CycleOf(const HybridProblem& problem, const IlqrSolution& solution) {
+NominalCycle CycleOf(const HybridProblem& problem, const IlqrSolution& solution) {
   return {problem, solution.trajectory, solution.gains};
+}
+
+// The prefix of every id of a run's results: the paper's one-cycle runs under the paper's names
+// (hop.multicycle.<case>_*, and under the pushes hop.push.* for the complete time-optimized
+// cycle, hop.push.complete_fixed_* for the passive one; the other cases' push runs have no
+// ids), ours under their design's (hop.<design>.[push_]<case>_*).
+std::string RunIdPrefix(HopperFeedback design, const std::string& c, bool push) {
+  if (design != HopperFeedback::kOneCycle) {
+    return "hop." + ToString(design) + "." + (push ? "push_" : "") + c + "_";
+  }
+  if (!push) return "hop.multicycle." + c + "_";
+  if (c == "complete_timeopt") return "hop.push.";
+  return c == "complete_fixed" ? "hop.push.complete_fixed_" : "";
 }
 
 // The four nominal cycles of one integrator, by case name, with their ids: the four ways of
 // CompareMethods, each timed one warm-started from its fixed solution.
-std::map<std::string, HopperCycle> OptimizeCycles(
+std::map<std::string, NominalCycle> OptimizeCycles(
     const HybridProblem& problem, const HopperStudyOptions& o, const HopperParameters& params,
     const Integrator& integrator, const TemporalOptions& temporal, ResultFile* results) {
   const std::string name = integrator.name();
@@ -174,7 +189,7 @@ std::map<std::string, HopperCycle> OptimizeCycles(
   ways.analyze_complete_curvature = !o.common.quick;
   const MethodComparison c = CompareMethods(problem, integrator, o.solver.ilqr, temporal, ways);
   if (!c.IsSolutionUsable()) throw std::runtime_error(name + " " + c.message);
-  std::map<std::string, HopperCycle> cycles;
+  std::map<std::string, NominalCycle> cycles;
   const IlqrSummary& fs = c.complete_fixed.summary;
   cycles["complete_fixed"] = CycleOf(problem, c.complete_fixed.solution);
   results->Set("hop.complete_fixed.iterations", name, fs.iterations.size());
@@ -234,23 +249,23 @@ std::map<std::string, HopperCycle> OptimizeCycles(
 
 // The controllers of one integrator, per design per case, with their ids; the design tables
 // (hop.<design>.gains, .hops, .ran_on, .push_survived) go into *tables.
-HopperControllers DesignControllers(const std::map<std::string, HopperCycle>& cycles,
-                                    const HopperStudyOptions& o, const HopperTaskParameters& task,
-                                    const std::string& name, TrajectoryEvaluator* evaluator,
-                                    ResultFile* results, nlohmann::json* tables) {
-  HopperControllers controllers;
+CycleControllers DesignControllers(const std::map<std::string, NominalCycle>& cycles,
+                                   const HopperStudyOptions& o, const HopperTaskParameters& task,
+                                   const std::string& name, TrajectoryEvaluator* evaluator,
+                                   ResultFile* results, nlohmann::json* tables) {
+  CycleControllers controllers;
   for (const char* c : kCases) {
     for (const HopperFeedback design : kDesigns) {
-      HopperController& k = controllers[design][c] =
-          DesignHopperController(design, cycles.at(c), task, evaluator, o.feed_back_x);
+      const CycleController& k = controllers[ToString(design)][c] = DesignCycleController(
+          cycles.at(c), HopperCycleDesign(design, task, o.feed_back_x), evaluator);
       if (design == HopperFeedback::kOneCycle) {
         // Its lift-off-to-lift-off map in the time-based model it was designed in (< 1: it
         // stabilizes the cycle repeated with switches at their instants), and event-based.
-        const std::string id = "hop.multicycle." + std::string(c);
-        results->Set(id + "_time_based_radius", name, k.time_based_radius);
-        results->Set(id + "_event_based_radius", name, k.event_based_radius);
-        results->Set(id + "_max_gain", name, k.max_gain);
-        results->Set(id + "_gain_x_column", name, k.max_x_gain);  // 0: x is not fed back
+        const std::string id = RunIdPrefix(design, c, false);
+        results->Set(id + "time_based_radius", name, k.time_based_radius);
+        results->Set(id + "event_based_radius", name, k.event_based_radius);
+        results->Set(id + "max_gain", name, k.max_gain);
+        results->Set(id + "gain_x_column", name, k.max_gain_by_state[kX]);  // 0: x not fed back
         Progress(kStudy, "  one-cycle gains, " + std::string(c) + ": time-based cycle map radius " +
                              FormatNumber(k.time_based_radius));
         continue;
@@ -274,15 +289,20 @@ std::string Num(double v) {
 
 // The ids and records of one integrator's runs. The records follow the runs' order of the
 // tables: per design, per case, the multi-cycle run, then the push run.
-void SetRunResults(const HopperRuns& runs, const HopperStudyOptions& o, const Vector& x0,
-                   const std::string& name, ResultFile* results, nlohmann::json* tables,
-                   CsvWriter* csv, CsvWriter* events_csv) {
+void SetRunResults(const PolicyBatchResults& runs, const HopperRunOptions& run_options,
+                   const HopperStudyOptions& o, const Vector& x0, const std::string& name,
+                   ResultFile* results, nlohmann::json* tables, CsvWriter* csv,
+                   CsvWriter* events_csv) {
+  auto run_of = [&](HopperFeedback d, const std::string& c, const char* scenario,
+                    double scale = 1.0) -> const SimulationResult& {
+    return runs.at({ToString(d), c, scenario, scale});
+  };
   for (const HopperFeedback d : kDesigns) {
     const std::string design = ToString(d);
     const bool paper = d == HopperFeedback::kOneCycle;
     for (const char* c : kCases) {
       for (const bool push : {false, true}) {
-        const SimulationResult& r = (push ? runs.push : runs.multicycle).at(d).at(c);
+        const SimulationResult& r = run_of(d, c, push ? kHopperPush : kHopperMulticycle);
         const bool ran_on = r.termination == SimulationTermination::kTimeLimit;
         nlohmann::json& table = (*tables)[design];
         if (push) {
@@ -299,42 +319,40 @@ void SetRunResults(const HopperRuns& runs, const HopperStudyOptions& o, const Ve
         const bool figure_case =
             c == std::string("complete_timeopt") || c == std::string("complete_fixed");
         if (push && figure_case) WriteSamples(csv, label, name, r);
-        if (!paper) {
-          results->Set("hop." + design + "." + (push ? "push_" : "") + c + "_run", name,
-                       RunSummary(r, x0));
-        } else if (push && figure_case) {
-          const std::string prefix =
-              c == std::string("complete_timeopt") ? "hop.push." : "hop.push.complete_fixed_";
-          results->Set(prefix + "survived", name, ran_on);
-          results->Set(prefix + "run", name, RunSummary(r, x0));
-          results->Set(prefix + "final_time", name, r.final_time);
+        const std::string id = RunIdPrefix(d, c, push);
+        if (id.empty()) continue;
+        results->Set(id + "run", name, RunSummary(r, x0));
+        if (!paper) continue;
+        if (push) {
+          results->Set(id + "survived", name, ran_on);
+          results->Set(id + "final_time", name, r.final_time);
           const double before = HopperMeanSpeed(r, 0.0, 1.0),
                        after = HopperMeanSpeed(r, o.push_time - 2.0, o.push_time);
-          if (std::isfinite(before)) results->Set(prefix + "mean_speed_before", name, before);
-          if (std::isfinite(after)) results->Set(prefix + "mean_speed_last_2s", name, after);
-        } else if (!push) {
-          const std::string id = "hop.multicycle." + std::string(c);
-          results->Set(id + "_run", name, RunSummary(r, x0));
+          if (std::isfinite(before)) results->Set(id + "mean_speed_before", name, before);
+          if (std::isfinite(after)) results->Set(id + "mean_speed_last_2s", name, after);
+        } else {
           std::vector<double> first_events;  // the first cycle's touchdown and lift-off times
           for (std::size_t e = 0; e < r.events.size() && e < 2; ++e)
             first_events.push_back(r.events[e].time);
-          results->Set(id + "_first_events", name, first_events);
-          results->Set(id + "_final_time", name, r.final_time);  // the fall time, or the length
-          results->Set(id + "_hops", name, r.completed_cycles);
+          results->Set(id + "first_events", name, first_events);
+          results->Set(id + "final_time", name, r.final_time);  // the fall time, or the length
+          results->Set(id + "hops", name, r.completed_cycles);
         }
       }
     }
   }
   if (!o.no_gain_scan) {
     nlohmann::json gain_scan = nlohmann::json::object(), push_scan = nlohmann::json::object();
-    for (const auto& [c, by_scale] : runs.gain_scan)
-      for (const auto& [scale, r] : by_scale) gain_scan[c][Num(scale)] = r.completed_cycles;
-    for (const auto& [d, by_case] : runs.push_scan) {
-      for (const auto& [c, by_scale] : by_case) {
+    for (const std::string& c : run_options.gain_scan_cases)
+      for (const double scale : run_options.gain_scales)
+        gain_scan[c][Num(scale)] =
+            run_of(HopperFeedback::kOneCycle, c, kHopperMulticycle, scale).completed_cycles;
+    for (const HopperFeedback d : kDesigns) {
+      for (const char* c : kCases) {
         push_scan[ToString(d)][c][Num(1.0)] = (*tables)[ToString(d)]["push_survived"][c];
-        for (const auto& [scale, r] : by_scale)
+        for (const double scale : run_options.push_scales)
           push_scan[ToString(d)][c][Num(scale)] =
-              r.termination == SimulationTermination::kTimeLimit;
+              run_of(d, c, kHopperPush, scale).termination == SimulationTermination::kTimeLimit;
       }
     }
     results->Set("hop.push_scale_scan", name, push_scan);
@@ -342,9 +360,12 @@ void SetRunResults(const HopperRuns& runs, const HopperStudyOptions& o, const Ve
     Progress(kStudy, "  push runs with both forces scaled (true: runs on): " + push_scan.dump());
     Progress(kStudy, "  hops with the gains scaled by 0, 0.5, 2: " + gain_scan.dump());
   }
-  const auto& paper = runs.multicycle.at(HopperFeedback::kOneCycle);
-  results->Set("hop.multicycle.complete_hops", name, paper.at("complete_timeopt").completed_cycles);
-  results->Set("hop.multicycle.individual_hops", name, paper.at("ind_timeopt").completed_cycles);
+  const SimulationResult& complete =
+      run_of(HopperFeedback::kOneCycle, "complete_timeopt", kHopperMulticycle);
+  const SimulationResult& individual =
+      run_of(HopperFeedback::kOneCycle, "ind_timeopt", kHopperMulticycle);
+  results->Set("hop.multicycle.complete_hops", name, complete.completed_cycles);
+  results->Set("hop.multicycle.individual_hops", name, individual.completed_cycles);
   for (const HopperFeedback d : {HopperFeedback::kPeriodic, HopperFeedback::kPeriodicBryson}) {
     const std::string id = "hop." + ToString(d) + ".";
     const nlohmann::json& t = (*tables)[ToString(d)];
@@ -354,8 +375,8 @@ void SetRunResults(const HopperRuns& runs, const HopperStudyOptions& o, const Ve
     results->Set(id + "individual_hops", name, t["hops"]["ind_timeopt"]);
     results->Set(id + "push.survived", name, t["push_survived"]["complete_timeopt"]);
   }
-  WriteSamples(csv, "multicycle_complete_timeopt", name, paper.at("complete_timeopt"));
-  WriteSamples(csv, "multicycle_ind_timeopt", name, paper.at("ind_timeopt"));
+  WriteSamples(csv, "multicycle_complete_timeopt", name, complete);
+  WriteSamples(csv, "multicycle_ind_timeopt", name, individual);
 }
 
 void PrintTable(const nlohmann::json& r, const std::map<std::string, nlohmann::json>& tables,
@@ -439,11 +460,11 @@ int Main(int argc, char** argv) {
     temporal.log_to_stderr = options.verbose;
     if (options.quick) temporal.max_iterations = 4;
 
-    const std::map<std::string, HopperCycle> cycles =
+    const std::map<std::string, NominalCycle> cycles =
         OptimizeCycles(problem, o, params, *integrator, temporal, &results);
     nlohmann::json& tables = design_tables[name];
     TrajectoryEvaluator evaluator(*integrator, o.solver.ilqr.num_threads);
-    const HopperControllers controllers =
+    const CycleControllers controllers =
         DesignControllers(cycles, o, task, name, &evaluator, &results, &tables);
     HopperRunOptions run_options;
     run_options.simulator = simulator;
@@ -456,12 +477,12 @@ int Main(int argc, char** argv) {
       run_options.gain_scales = {0.0, 0.5, 2.0};
       run_options.push_scales = {0.25, 0.5, 0.75, 1.25, 1.5, 2.0};
     }
-    run_options.threads = options.threads;
     Progress(kStudy, name + ": event-based runs (" + FormatNumber(o.multicycle_time) +
                          " s, pushes " + FormatNumber(o.push_time) + " s)");
-    const HopperRuns runs =
-        RunHopperControllers(problem.system, params, controllers, ic.state, run_options);
-    SetRunResults(runs, o, ic.state, name, &results, &tables, csv.get(), events_csv.get());
+    const PolicyBatchResults runs = MakeHopperRuns(params, controllers, ic.state, run_options)
+                                        .Simulate(problem.system, options.threads);
+    SetRunResults(runs, run_options, o, ic.state, name, &results, &tables, csv.get(),
+                  events_csv.get());
     for (const char* c : kCases) {
       WriteTrajectory(cycle_csv.get(), c, name, cycles.at(c).problem, cycles.at(c).trajectory);
     }

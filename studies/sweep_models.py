@@ -113,22 +113,24 @@ def run_hopper(options, values):
     out["complete_beats_individual_J"] = out["complete.J"] < out["individual.J"]
 
     # The controllers on both cycles and their runs on the event-based dynamics.
-    cycles = {"complete_timeopt": mp.HopperCycle.of(complete.problem, complete.solution),
-              "ind_timeopt": mp.HopperCycle.of(ind.problem, ind.combined)}
+    cycles = {"complete_timeopt": mp.NominalCycle.of(complete.problem, complete.solution),
+              "ind_timeopt": mp.NominalCycle.of(ind.problem, ind.combined)}
     designs = {name: getattr(mp.HopperFeedback, name.upper()) for name in options["designs"]}
-    controllers = {d: {c: mp.design_hopper_controller(d, cycle, task, integrator)
-                       for c, cycle in cycles.items()} for d in designs.values()}
+    controllers = {name: {c: mp.design_cycle_controller(cycle, mp.hopper_cycle_design(d, task),
+                                                        integrator)
+                          for c, cycle in cycles.items()} for name, d in designs.items()}
     simulator = mp.EventSimulatorOptions(sample_interval=0.01, rtol=options["sim_rtol"],
                                          atol=options["sim_atol"])
     run_options = mp.HopperRunOptions(multicycle_time=options["multicycle_time"],
-                                      push_time=options["push_time"], threads=1,
+                                      push_time=options["push_time"],
                                       record_push_runs_fully=False, simulator=simulator)
-    runs = mp.run_hopper_controllers(problem.system, params, controllers, initial.state,
-                                     run_options)
+    runs = mp.make_hopper_runs(params, controllers, initial.state, run_options).simulate(
+        problem.system, threads=1)
     limit = mp.SimulationTermination.TIME_LIMIT
-    for name, d in designs.items():
+    for name in designs:
         for case, short in (("complete_timeopt", "complete"), ("ind_timeopt", "individual")):
-            run, push = runs.multicycle[d][case], runs.push[d][case]
+            run = runs[mp.RunKey(name, case, mp.HOPPER_MULTICYCLE)]
+            push = runs[mp.RunKey(name, case, mp.HOPPER_PUSH)]
             key = f"{name}.{short}."
             out[key + "hops"] = int(run.completed_cycles)
             out[key + "runs_on"] = run.termination == limit

@@ -33,8 +33,8 @@ def hopper():
         problem, optimizer, individual.combined.trajectory.controls())
     assert timed.is_solution_usable(), timed.message
     assert len(summaries) == 2
-    cycles = {"complete_timeopt": mp.HopperCycle.of(complete.problem, complete.solution),
-              "ind_timeopt": mp.HopperCycle.of(timed.problem, timed.combined)}
+    cycles = {"complete_timeopt": mp.NominalCycle.of(complete.problem, complete.solution),
+              "ind_timeopt": mp.NominalCycle.of(timed.problem, timed.combined)}
     return dict(params=params, task=task, initial=initial, problem=problem,
                 integrator=integrator, cycles=cycles, fixed=fixed)
 
@@ -55,36 +55,41 @@ def test_a_hopper_with_other_parameters_is_optimized(hopper):
 
 def test_hopper_controllers_run_on_the_event_based_dynamics(hopper):
     cycles, task = hopper["cycles"], hopper["task"]
-    controllers = {d: {c: mp.design_hopper_controller(d, cycle, task, hopper["integrator"])
-                       for c, cycle in cycles.items()} for d in DESIGNS}
-    one = controllers[mp.HopperFeedback.ONE_CYCLE]["complete_timeopt"]
-    periodic = controllers[mp.HopperFeedback.PERIODIC]["complete_timeopt"]
+    names = [mp.hopper_feedback_name(d) for d in DESIGNS]
+    controllers = {mp.hopper_feedback_name(d): {
+        c: mp.design_cycle_controller(cycle, mp.hopper_cycle_design(d, task), hopper["integrator"])
+        for c, cycle in cycles.items()} for d in DESIGNS}
+    one = controllers["one_cycle"]["complete_timeopt"]
+    periodic = controllers["periodic"]["complete_timeopt"]
     assert np.isfinite(one.time_based_radius) and np.isnan(periodic.time_based_radius)
     assert periodic.periodic.converged, periodic.periodic.brief_report()
-    assert periodic.event_based_radius < 1 and one.max_x_gain == 0.0
+    assert periodic.event_based_radius < 1 and one.max_gain_by_state[0] == 0.0  # x: not fed back
     assert periodic.policy.options.indexing == mp.PolicyIndexing.TIME_SINCE_EVENT
     assert periodic.policy.options.cyclic
 
-    options = mp.HopperRunOptions(multicycle_time=3.0, push_time=2.5, threads=2,
+    options = mp.HopperRunOptions(multicycle_time=3.0, push_time=2.5,
                                   gain_scan_cases=["complete_timeopt"], gain_scales=[0.0],
                                   simulator=mp.EventSimulatorOptions(sample_interval=0.01))
     system = hopper["problem"].system
-    runs = mp.run_hopper_controllers(system, hopper["params"], controllers,
-                                     hopper["initial"].state, options)
-    for d in DESIGNS:
+    batch = mp.make_hopper_runs(hopper["params"], controllers, hopper["initial"].state, options)
+    assert len(batch) == 2 * len(names) * len(cycles) + 1
+    runs = batch.simulate(system, threads=2)
+    assert set(runs) == set(batch.keys)
+    for d in names:
         for c in cycles:
-            run, push = runs.multicycle[d][c], runs.push[d][c]
+            run = runs[mp.RunKey(d, c, mp.HOPPER_MULTICYCLE)]
+            push = runs[mp.RunKey(d, c, mp.HOPPER_PUSH, 1.0)]
             metrics = mp.measure_hopper_run(run, hopper["initial"].state)
             assert metrics.hops == run.completed_cycles >= 1
             assert len(metrics.liftoff_deviations) == metrics.hops
             survived = push.termination == mp.SimulationTermination.TIME_LIMIT
             assert survived == (push.final_time >= options.push_time - 1e-9)
     # The periodic design on the complete cycle hops on and survives the pushes.
-    best = runs.multicycle[mp.HopperFeedback.PERIODIC]["complete_timeopt"]
+    best = runs[mp.RunKey("periodic", "complete_timeopt", mp.HOPPER_MULTICYCLE)]
     assert best.termination == mp.SimulationTermination.TIME_LIMIT, best.brief_report()
-    assert runs.push[mp.HopperFeedback.PERIODIC]["complete_timeopt"].termination == \
+    assert runs[mp.RunKey("periodic", "complete_timeopt", mp.HOPPER_PUSH)].termination == \
         mp.SimulationTermination.TIME_LIMIT
-    assert set(runs.gain_scan["complete_timeopt"]) == {0.0}
+    assert mp.RunKey("one_cycle", "complete_timeopt", mp.HOPPER_MULTICYCLE, 0.0) in runs
     # A run of the same policy by hand gives the batch's result.
     simulator = mp.EventSimulator(system, mp.EventSimulatorOptions(max_time=3.0,
                                                                    sample_interval=0.01))
@@ -96,8 +101,12 @@ def test_hopper_controllers_run_on_the_event_based_dynamics(hopper):
 
 
 def test_hopper_run_options_are_checked():
-    with pytest.raises(ValueError, match="threads"):
-        mp.HopperRunOptions(threads=0)
+    with pytest.raises(ValueError, match="push_time"):
+        mp.HopperRunOptions(push_time=0.0)
+    with pytest.raises(ValueError, match="already in the batch"):
+        batch = mp.PolicyBatch()
+        batch.add(mp.RunKey("a", "b", "c"), mp.PolicyRun())
+        batch.add(mp.RunKey("a", "b", "c", 1.0), mp.PolicyRun())
     with pytest.raises(ValueError, match="m_l"):
         mp.HopperParameters(m_l=0.0)
 

@@ -1,6 +1,6 @@
-// The hopper's analyses: the paper's pushes, the measures of a run, the lift-off cycle map's
-// radius over the free states, the feedback designs on the passive cycle (the open-loop map
-// against the unforced one, periodic gains that stabilize it) and the batch of controller runs.
+// The hopper's analyses: the paper's pushes, the measures of a run, its three feedback designs
+// as cycle-design options, on the passive cycle (the open-loop map against the unforced one,
+// periodic gains that stabilize it), and the study's batch of controller runs.
 #include "models/hopper_analysis.h"
 
 #include <gtest/gtest.h>
@@ -57,21 +57,11 @@ TEST(HopperAnalysis, RunMetricsCountTheEventsAndMeasureTheLiftoffs) {
   EXPECT_THROW(MeasureHopperRun(run, Vector::Zero(3)), std::invalid_argument);
 }
 
-TEST(HopperAnalysis, LiftoffRadiusIgnoresTheStatesFixedAtLiftoff) {
-  Matrix M = 0.5 * Matrix::Identity(kStates, kStates);
-  M(kX, kX) = M(kR, kR) = M(kRd, kRd) = 7.0;  // x advances; r and rd are set by the lift-off
-  M(kY, kTh) = 0.3;
-  EXPECT_NEAR(HopperLiftoffRadius(M), 0.5, 1e-12);
-  M(kThd, kThd) = -0.9;
-  EXPECT_NEAR(HopperLiftoffRadius(M), 0.9, 1e-12);
-  EXPECT_THROW(HopperLiftoffRadius(Matrix::Identity(7, 7)), std::invalid_argument);
-}
-
 // The passive cycle (its nominal controls rolled out) with zero one-cycle gains.
-HopperCycle PassiveCycle(TrajectoryEvaluator* evaluator) {
+NominalCycle PassiveCycle(TrajectoryEvaluator* evaluator) {
   HopperTaskParameters task;
   task.dt = 5e-3;
-  HopperCycle c;
+  NominalCycle c;
   c.problem = MakeHopperProblem({}, task);
   std::string error;
   EXPECT_TRUE(evaluator->Rollout(c.problem, NominalControls(c.problem), &c.trajectory, &error))
@@ -81,14 +71,29 @@ HopperCycle PassiveCycle(TrajectoryEvaluator* evaluator) {
   return c;
 }
 
+TEST(HopperAnalysis, CycleDesignsNameTheHoppersChoices) {
+  HopperTaskParameters task;
+  const CycleDesignOptions one = HopperCycleDesign(HopperFeedback::kOneCycle, task);
+  EXPECT_EQ(one.feedback, CycleFeedback::kOneCycle);
+  EXPECT_EQ(one.ignored_states, std::vector<int>{kX});
+  EXPECT_EQ(one.free_states, (std::vector<int>{kY, kTh, kPhi, kXd, kYd, kThd, kPhid}));
+  EXPECT_EQ(one.closing_transition, kHopperLiftoff);
+  EXPECT_FALSE(one.running_cost);
+  EXPECT_EQ(HopperCycleDesign(HopperFeedback::kPeriodic, task).feedback, CycleFeedback::kPeriodic);
+  EXPECT_FALSE(HopperCycleDesign(HopperFeedback::kPeriodic, task).running_cost);
+  EXPECT_TRUE(HopperCycleDesign(HopperFeedback::kPeriodicBryson, task).running_cost);
+  EXPECT_TRUE(HopperCycleDesign(HopperFeedback::kOneCycle, task, true).ignored_states.empty());
+  EXPECT_EQ(ToString(HopperFeedback::kPeriodicBryson), "periodic_bryson");
+}
+
 TEST(HopperAnalysis, DesignsGiveTheirPoliciesAndCycleMaps) {
   auto rk4 = MakeIntegrator("rk4");
   TrajectoryEvaluator evaluator(*rk4, 1);
-  const HopperCycle cycle = PassiveCycle(&evaluator);
+  const NominalCycle cycle = PassiveCycle(&evaluator);
   HopperTaskParameters task;
   task.dt = 5e-3;
-  const HopperController open =
-      DesignHopperController(HopperFeedback::kOneCycle, cycle, task, &evaluator);
+  const CycleController open =
+      DesignCycleController(cycle, HopperCycleDesign(HopperFeedback::kOneCycle, task), &evaluator);
   EXPECT_EQ(open.max_gain, 0.0);
   EXPECT_EQ(open.policy.options().indexing, PolicyIndexing::kTimeSinceEvent);
   EXPECT_EQ(open.policy.options().past_end, PastPhaseEnd::kHold);
@@ -100,7 +105,8 @@ TEST(HopperAnalysis, DesignsGiveTheirPoliciesAndCycleMaps) {
   EXPECT_GT(std::abs(open.time_based_radius - open.event_based_radius), 1e-3);
 
   for (const HopperFeedback design : {HopperFeedback::kPeriodic, HopperFeedback::kPeriodicBryson}) {
-    const HopperController c = DesignHopperController(design, cycle, task, &evaluator, true);
+    const CycleController c =
+        DesignCycleController(cycle, HopperCycleDesign(design, task, true), &evaluator);
     EXPECT_TRUE(c.periodic.converged) << ToString(design) << ": " << c.periodic.BriefReport();
     EXPECT_LT(c.event_based_radius, 1.0) << ToString(design);
     EXPECT_TRUE(std::isnan(c.time_based_radius));
@@ -108,49 +114,49 @@ TEST(HopperAnalysis, DesignsGiveTheirPoliciesAndCycleMaps) {
     EXPECT_TRUE(c.policy.options().ignored_states.empty());  // feed_back_x
     EXPECT_GT(c.max_gain, 0.0);
   }
-  EXPECT_EQ(ToString(HopperFeedback::kPeriodicBryson), "periodic_bryson");
-  EXPECT_THROW(DesignHopperController(HopperFeedback::kOneCycle, cycle, task, nullptr),
-               std::invalid_argument);
 }
 
-TEST(HopperAnalysis, ControllerRunsAreFiledByDesignCaseAndScale) {
+TEST(HopperAnalysis, TheStudysRunsAreKeyedByDesignCaseScenarioAndScale) {
   auto rk4 = MakeIntegrator("rk4");
   TrajectoryEvaluator evaluator(*rk4, 1);
-  const HopperCycle cycle = PassiveCycle(&evaluator);
+  const NominalCycle cycle = PassiveCycle(&evaluator);
   HopperTaskParameters task;
   task.dt = 5e-3;
-  HopperControllers controllers;
-  controllers[HopperFeedback::kOneCycle]["passive"] =
-      DesignHopperController(HopperFeedback::kOneCycle, cycle, task, &evaluator);
+  CycleControllers controllers;
+  controllers["one_cycle"]["passive"] =
+      DesignCycleController(cycle, HopperCycleDesign(HopperFeedback::kOneCycle, task), &evaluator);
   HopperRunOptions options;
   options.multicycle_time = 1.0;
   options.push_time = 1.2;  // past the first push
   options.gain_scan_cases = {"passive"};
-  options.gain_scales = {0.0, 2.0};
+  options.gain_scales = {0.0, 1.0, 2.0};  // 1: the base run, not repeated
   options.push_scales = {0.5};
   const Vector x0 = cycle.problem.initial_state;
-  const HopperRuns runs = RunHopperControllers(cycle.problem.system, {}, controllers, x0, options);
-  const SimulationResult& multicycle = runs.multicycle.at(HopperFeedback::kOneCycle).at("passive");
+  const PolicyBatch batch = MakeHopperRuns({}, controllers, x0, options);
+  const std::vector<RunKey> keys = {{"one_cycle", "passive", kHopperMulticycle, 1.0},
+                                    {"one_cycle", "passive", kHopperPush, 1.0},
+                                    {"one_cycle", "passive", kHopperMulticycle, 0.0},
+                                    {"one_cycle", "passive", kHopperMulticycle, 2.0},
+                                    {"one_cycle", "passive", kHopperPush, 0.5}};
+  EXPECT_EQ(batch.keys(), keys);
+  const PolicyBatchResults runs = batch.Simulate(cycle.problem.system, 2);
+  const SimulationResult& multicycle = runs.at(keys[0]);
   EXPECT_EQ(multicycle.termination, SimulationTermination::kTimeLimit) << multicycle.BriefReport();
   EXPECT_NEAR(multicycle.final_time, 1.0, 1e-12);
   EXPECT_GE(multicycle.completed_cycles, 2);  // about 0.49 s a cycle
-  const SimulationResult& push = runs.push.at(HopperFeedback::kOneCycle).at("passive");
+  const SimulationResult& push = runs.at(keys[1]);
   EXPECT_NEAR(push.final_time, 1.2, 1e-12);
   // Zero gains: every gain scale is the same open loop.
-  EXPECT_EQ(runs.gain_scan.at("passive").at(0.0).final_state,
-            runs.gain_scan.at("passive").at(2.0).final_state);
-  EXPECT_EQ(runs.gain_scan.at("passive").at(0.0).final_state, multicycle.final_state);
+  EXPECT_EQ(runs.at(keys[2]).final_state, runs.at(keys[3]).final_state);
+  EXPECT_EQ(runs.at(keys[2]).final_state, multicycle.final_state);
   // The push changes the run; half the push changes it less.
-  const SimulationResult& half = runs.push_scan.at(HopperFeedback::kOneCycle).at("passive").at(0.5);
-  EXPECT_NE(half.final_state, push.final_state);
+  EXPECT_NE(runs.at(keys[4]).final_state, push.final_state);
 
   options.gain_scan_cases = {"other"};
-  EXPECT_THROW(RunHopperControllers(cycle.problem.system, {}, controllers, x0, options),
-               std::invalid_argument);
+  EXPECT_THROW(MakeHopperRuns({}, controllers, x0, options), std::invalid_argument);
   options.gain_scan_cases.clear();
   options.push_time = 0.0;
-  EXPECT_THROW(RunHopperControllers(cycle.problem.system, {}, controllers, x0, options),
-               std::invalid_argument);
+  EXPECT_THROW(MakeHopperRuns({}, controllers, x0, options), std::invalid_argument);
 }
 
 }  // namespace
