@@ -1,6 +1,6 @@
-# The `multiphase` Python module (pybind11): one binding file per library folder, the
-# PythonDynamics adapter on its own. Built for MULTIPHASE_PYTHON (Debian's python3, which has
-# numpy), not for whatever python3 comes first on PATH.
+# The `multiphase` Python module (pybind11): one binding file per library folder (hybrid/: one
+# per header group), the PythonDynamics adapter on its own. Built for MULTIPHASE_PYTHON (Debian's
+# python3, which has numpy), not for whatever python3 comes first on PATH.
 set(Python3_EXECUTABLE ${MULTIPHASE_PYTHON})
 find_package(Python3 COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.6 CONFIG)
@@ -36,7 +36,11 @@ pybind11_add_module(multiphase_python MODULE NO_EXTRAS
   python_dynamics.cc
   python_parts.cc
   integrators.cc
-  hybrid.cc
+  system.cc
+  problem.cc
+  policy.cc
+  ilqr.cc
+  simulator.cc
   temporal.cc
   models.cc
   saving.cc

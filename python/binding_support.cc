@@ -8,7 +8,10 @@
 #include <cstring>
 #include <limits>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
+#include "core/validation.h"
 #include "python/header_docs.h"  // generated in the build tree (python/header_docs.py)
 
 namespace multiphase {
@@ -214,6 +217,31 @@ std::vector<std::vector<Matrix>> MatricesFromPython(py::handle matrices, const c
     out.push_back(std::move(steps));
   }
   return out;
+}
+
+Vector TrajectoryTimes(const HybridProblem& p, const Trajectory& t, std::optional<int> phase,
+                       bool states) {
+  CheckSize("trajectory phases", static_cast<Eigen::Index>(t.phases.size()), p.phase_count());
+  for (int j = 0; j < p.phase_count(); ++j) {
+    const size_t steps = states ? t.phases[j].x.size() : t.phases[j].u.size();
+    CheckSize("trajectory phase " + std::to_string(j) + (states ? " states" : " controls"),
+              static_cast<Eigen::Index>(steps), p.phases[j].steps + (states ? 1 : 0));
+  }
+  if (phase && (*phase < 0 || *phase >= p.phase_count())) {
+    throw std::invalid_argument("phase = " + std::to_string(*phase) + ": expected in [0, " +
+                                std::to_string(p.phase_count()) + ")");
+  }
+  std::vector<double> out;
+  double start = p.initial_time;
+  for (int j = 0; j < p.phase_count(); ++j) {
+    const Phase& ph = p.phases[j];
+    if (!phase || *phase == j) {
+      for (int k = 0; k < ph.steps; ++k) out.push_back(start + k * ph.step_length());
+      if (states) out.push_back(start + ph.duration);
+    }
+    start += ph.duration;
+  }
+  return Eigen::Map<const Vector>(out.data(), static_cast<Eigen::Index>(out.size()));
 }
 
 BusyGuard::BusyGuard(std::atomic<bool>& busy, const char* what) : busy_(busy) {

@@ -11,8 +11,10 @@
 
 #include <atomic>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hybrid/hybrid_system.h"
@@ -33,9 +35,14 @@ namespace python {
 
 namespace py = pybind11;
 
-// One function per library folder (integrators.cc, hybrid.cc, temporal.cc, models.cc).
+// One function per library folder (integrators.cc, temporal.cc, models.cc), hybrid/ in one
+// per header group, in this order (a class is bound before a signature names it).
 void BindIntegrators(py::module_& m);
-void BindHybrid(py::module_& m);
+void BindSystem(py::module_& m);     // system.cc: costs, jumps, guards, modes, transitions
+void BindProblem(py::module_& m);    // problem.cc: phases, switches, problem, trajectories
+void BindPolicy(py::module_& m);     // policy.cc: Policy, the periodic gains
+void BindIlqr(py::module_& m);       // ilqr.cc: HybridIlqr, derivative check, individual
+void BindSimulator(py::module_& m);  // simulator.cc: EventSimulator, simulate_policies
 void BindTemporal(py::module_& m);
 void BindModels(py::module_& m);
 // Last: pickle, save and load on the types bound by the others (saving.cc).
@@ -133,6 +140,31 @@ std::optional<Controls> OptionalControls(py::handle controls);  // None: no cont
 // sequence of 3-D array-likes (`what` names them in the ValueError of a wrong shape).
 py::list StackMatrices(const std::vector<std::vector<Matrix>>& matrices);
 std::vector<std::vector<Matrix>> MatricesFromPython(py::handle matrices, const char* what);
+
+// A field holding shared_ptr<const T> as a property of shared_ptr<T> (pybind11's holders are
+// non-const); None is a null pointer.
+template <class T, class Class, class Owner>
+void DefSharedField(Class& cls, const char* name, std::shared_ptr<const T> Owner::*field,
+                    const char* doc) {
+  cls.def_property(
+      name, [field](const Owner& o) { return std::const_pointer_cast<T>(o.*field); },
+      [field](Owner& o, std::shared_ptr<T> value) { o.*field = std::move(value); }, doc);
+}
+
+// The times of a trajectory of `problem`: phase j's states at T_{j-1} + k h_j (k = 0..n_j, the
+// last exactly T_j) or its controls at the steps' starts (k < n_j), T_0 the initial time; all
+// phases one after the other for no phase (the switch instants twice among the states: the
+// pre-jump state of one phase, the post-jump state of the next).
+Vector TrajectoryTimes(const HybridProblem& p, const Trajectory& t, std::optional<int> phase,
+                       bool states);
+
+// Records (iterations, events) as a Python list of the bound record type.
+template <class Record>
+py::list Records(const std::vector<Record>& records) {
+  py::list out;
+  for (const Record& r : records) out.append(py::cast(r));
+  return out;
+}
 
 // A solve releases the GIL when no Python model takes part: other Python threads run meanwhile
 // and a C++ model keeps its parallel linearization. With a PythonDynamics it keeps the GIL

@@ -1,5 +1,6 @@
 // The `multiphase` module: the library's C++ API with numpy arrays for vectors and matrices.
-// One binding file per library folder; see python/README.md for the conventions.
+// One binding file per library folder, for hybrid/ one per header group; see python/README.md
+// for the conventions.
 #include "python/binding_support.h"
 
 PYBIND11_MODULE(multiphase, m) {
@@ -8,7 +9,11 @@ PYBIND11_MODULE(multiphase, m) {
       "Radulescu & Vijayakumar, IROS 2013): a thin layer over the C++ library.";
   namespace mp = multiphase::python;
   mp::BindIntegrators(m);
-  mp::BindHybrid(m);
+  mp::BindSystem(m);
+  mp::BindProblem(m);
+  mp::BindPolicy(m);
+  mp::BindIlqr(m);
+  mp::BindSimulator(m);
   mp::BindTemporal(m);
   mp::BindModels(m);
   mp::BindSaving(m);
