@@ -91,7 +91,7 @@ int Rhs(realtype t, N_Vector y, N_Vector ydot, void* user_data) {
   return Guarded(user_data, [&](CallbackData& d) {
     // Once the model has failed in this segment, so does every later call: CVODES, given a
     // failure at a trial state, would otherwise retry from states where the model still works
-    // and creep up to the singular region until CV_TOO_MUCH_WORK (measured: 26,000 steps).
+    // and creep up to the singular region until CV_TOO_MUCH_WORK (docs/performance.md).
     if (!d.error.empty()) return -1;
     d.x = View(y);
     d.dynamics->Evaluate(d.x, d.u, &d.f, nullptr, nullptr);

@@ -88,13 +88,10 @@ Controls Trajectory::controls() const {
 
 namespace {
 
-// The smallest expected one-thread linearization time for which the pool is used. Measured by
-// bench/linearize_bench.cc on the project's 2-core machine (Table I, euler): a parallel
-// linearization costs about 20 us more than the serial one when there is nothing to share
-// (N = 30 steps per phase: 35 us against 14 us), the wake-up and the join of the worker, so two
-// threads can only win above about 40 us of serial work; the default asks for five times that,
-// because on a shared machine the second core is often busy (with a load of 9 on 2 cores, two
-// threads merely broke even at 1000 steps per phase: 681 us against 692 us).
+// The smallest expected one-thread linearization time for which the pool is used: five times
+// the serial work above which two threads can win at all (the wake-up and the join of the
+// worker cost that much), because a shared machine's second core is often busy
+// (bench/linearize_bench.cc; the measurements: docs/performance.md).
 constexpr double kDefaultMinParallelSeconds = 200e-6;
 
 using Clock = std::chrono::steady_clock;
@@ -251,13 +248,10 @@ bool TrajectoryEvaluator::Linearize(const HybridProblem& problem, const Trajecto
   // Only when that work is above min_parallel_seconds is the pool tried (its worker thread is
   // started then: below, the process stays single-threaded, and glibc's malloc with it), and
   // the threads are then used when they were measured faster by 10%. Measured rather than
-  // assumed: on this project's 2-core virtual machine, even idle, two threads were slower than
-  // one for Table I at every size (linearize_bench, 2026-12: euler 3000 steps 704 us on one
-  // thread, 1586 us on two; rk4 2072 us against 2437 us), while on a real 2-core machine they
-  // halve large linearizations. The path not taken is probed again after 32 calls, then after
-  // twice as many each time the choice stands (up to 1024), so that a changed load is noticed
-  // at little cost (with a probe every 32 calls and the worker started at once, two threads
-  // stayed 3-7% slower than one there: ilqr_core_bench, Table I at 100-10^4 steps per phase).
+  // assumed: on a virtual machine two threads can be slower than one at every size, on a real
+  // one they halve large linearizations (docs/performance.md). The path not taken is probed
+  // again after 32 calls, then after twice as many each time the choice stands (up to 1024),
+  // so that a changed load is noticed at little cost.
   ++linearizations_;
   if (threads > 1 && min_parallel_seconds_ > 0.0) {
     const bool large = serial_seconds_per_step_ >= 0.0 &&

@@ -45,8 +45,7 @@ Eigen::Map<Eigen::Matrix<double, kRows, kCols>> FixedOutput(Dense* output) {
 
 // Jets of the inputs (x, u) of a model: x_i seeded in direction i, u_i in direction
 // kStates + i. Built from the inputs in place, without a copy of them, each Jet in its place in
-// the array (assigning into a default array first zeroes every Jet twice: 50 more instructions
-// per call on 8 x 2).
+// the array (assigning into a default array first would zero every Jet twice).
 template <int kStates, int kControls, std::size_t... kIndex>
 std::array<ceres::Jet<double, kStates + kControls>, kStates + kControls> SeedJets(
     const double* x, const double* u, std::index_sequence<kIndex...>) {
@@ -130,7 +129,7 @@ class AutoDiffDynamics : public Dynamics {
 
   // The Jets seeded with the directions give f_dot = fx x_dot + fu u_dot directly, for the
   // price of n + m + 1 derivatives instead of n + m, and the caller's product with fx is gone
-  // (rk4 on bench/integrator_bench's 8 x 2 model: 19.3k instructions per step instead of 22.0k).
+  // (docs/performance.md).
   bool EvaluateTangents(const ConstVectorRef& x, const ConstVectorRef& u, int p,
                         const double* x_dot, const double* u_dot, Vector* f,
                         double* f_dot) const override {
@@ -193,7 +192,7 @@ class WeightedResidualCost : public RunningCost {
     const Eigen::Matrix<double, kInputs, 1> gradient = 2.0 * wj.transpose() * r;
     // Into the outputs through fixed-size maps, each Hessian block by its own coefficient-based
     // product (cheaper than the blocked one at these sizes): unrolled, without the full Hessian
-    // and the runtime-sized copies of its blocks (0.3k instructions less per call on 8 x 2).
+    // and the runtime-sized copies of its blocks.
     const auto jx = jacobian.template leftCols<kStates>();
     const auto ju = jacobian.template rightCols<kControls>();
     const auto wjx = wj.template leftCols<kStates>();

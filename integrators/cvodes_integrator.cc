@@ -34,7 +34,7 @@ struct CallbackData {
   Eigen::RowVectorXd dqS;
   // f, fx, fu at model_x and lx, lu at cost_x. The staggered corrector calls the sensitivity
   // right-hand side 2-3 times per internal step at one converged state: those calls reuse one
-  // evaluation (callgrind, 8 states: the AutoDiff Jacobians took 5% of a step, now half).
+  // evaluation.
   bool model_valid = false, cost_valid = false;
   Vector model_x, f, cost_x, lx, lu;
   Matrix fx, fu;
@@ -228,11 +228,9 @@ struct CvodesIntegrator::Workspace {
     if (method == Method::kBdf) CheckSundialsFlag(CVodeSetJacFn(mem, RhsJacobian), "CVodeSetJacFn");
 
     // The staggered corrector (the sensitivities corrected after the state has converged,
-    // with the state's Newton matrix): CV_SIMULTANEOUS took 16% more instructions per step
-    // with derivatives (callgrind, 8 states, rtol 1e-8), its iterations running until the
-    // state converged. CVODES's defaults for the linear-solver setup were kept: a
-    // CVodeSetDeltaGammaMaxLSetup of 0.5 changed nothing and 2 cost 24% more (stale Newton
-    // matrices took more sensitivity iterations), and the LU and Jacobian together are ~2%.
+    // with the state's Newton matrix): CV_SIMULTANEOUS costs more, its iterations running
+    // until the state converged. CVODES's defaults for the linear-solver setup are kept (what
+    // was measured against both: docs/performance.md).
     CheckSundialsFlag(
         CVodeSensInit(mem, parameters, CV_STAGGERED, SensitivityRhs, state_sensitivities->get()),
         "CVodeSensInit");
@@ -376,21 +374,14 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
   }
   // The stop time keeps CVODES from stepping past s = 1, where u changes.
   CheckSundialsFlag(CVodeSetStopTime(mem, 1.0), "CVodeSetStopTime");
-  // Every step restarts, value steps too. A rollout's value steps could continue one
-  // integration across the step boundaries instead (tried: the step from x_next on the same
-  // model and h kept the BDF history, the stop time at each boundary, the cost as the growth of
-  // one quadrature). With u held constant that took 1.4 internal steps per step against 14.8,
-  // but with u changing at every boundary the history across the jump of f left errors of
-  // 1e3 to 1e11 tolerances against the exact flow (linear oscillator, 100 steps of 0.01,
-  // rtol 1e-8 and 1e-10) where the restarted steps stayed within 3e3 (the global error of
-  // the 100 steps): CVODES must be reinitialized where the right-hand side jumps.
+  // Every step restarts, value steps too: continuing one integration across the step
+  // boundaries keeps the history across the jump of f where u changes, and CVODES must be
+  // reinitialized where the right-hand side jumps (docs/performance.md).
   //
-  // No CVodeSetInitStep: CVODES's own first step is tiny (1e-9 of the step at rtol 1e-8, bound
-  // by the cost quadrature that starts at 0), but it may grow 10^4-fold after one step, and a
-  // first step estimated from x'' (tried) left the internal step counts unchanged (10 on the
-  // 8-state model at h = 1e-3, 16-18 on the linear oscillator at h = 0.01, rtol 1e-8): the
-  // order ramp after each restart (order 1, then one order up at most every q + 1 steps) is
-  // what costs the steps, not the first step.
+  // No CVodeSetInitStep: CVODES's own first step is tiny (bound by the cost quadrature that
+  // starts at 0), but it may grow fast, and the order ramp after each restart (order 1, then
+  // one order up at most every q + 1 steps) is what costs the steps, not the first step (a
+  // first step estimated from x'' changed nothing: docs/performance.md).
 
   realtype s = 0.0;
   int flag = 0;
@@ -447,12 +438,10 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
   result->cost_x = qS.head(n).transpose();
   result->cost_u = qS.segment(n, m).transpose();
   // F_h and dc/dh are sensitivities too, although the model is autonomous and the exact flow
-  // gives dF/dh = f(x_next, u), dc/dh = l(x_next, u) without one (tried: 10 sensitivities
-  // instead of 11 on 8 states, 9% fewer instructions per step). Those are the derivatives of
+  // gives dF/dh = f(x_next, u), dc/dh = l(x_next, u) without one. Those are the derivatives of
   // the exact flow; the sensitivity, on CVODES's own steps, is the derivative of the map it
-  // computed, and the outer loop needs the gradient of the J it sees: on the linear problem
-  // with its durations optimized, rtol 1e-8 and 1e-9 took 50 and 46 iterations with f(x_next)
-  // against 23 and 24 with the sensitivity (convergence study, linear).
+  // computed, and the outer loop needs the gradient of the J it sees (with f(x_next) it took
+  // twice the iterations: docs/performance.md).
   result->F_h = S.col(n + m);
   result->cost_h = qS[n + m];
   if (cost_hessian) {

@@ -181,8 +181,8 @@ bool Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
   auto& stage_hessian = buffers->stage_hessian;
   auto& x_next = buffers->x_next;
   auto& k = buffers->k;
-  // Here and at the end, blocks of fixed sizes (leftCols(n) and the like are runtime-sized:
-  // their loops cost 0.9k more instructions per step on an 8 x 2 model).
+  // Here and at the end, blocks of fixed sizes (leftCols(n) and the like are runtime-sized,
+  // and their loops cost more: docs/performance.md).
   S.setZero(n, p);
   for (int r = 0; r < n; ++r) S(r, r) = 1.0;
   sensitivity = S;
@@ -258,8 +258,8 @@ bool Rk4Derivatives(const Dynamics& dynamics, const RunningCost* running_cost, c
       cost_hessian += (kB[i] * h) * stage_hessian;
     }
     // K_i = h K + [0 | 0 | f]: the sum S(1) += b_i K_i and S_{i+1} = [I | 0 | 0] + a_{i+1} K_i
-    // in one pass over K's rows, with h in the coefficients (as separate 8 x 11 assignments,
-    // 1.0k more instructions per step on an 8 x 2 model).
+    // in one pass over K's rows, with h in the coefficients (cheaper than separate
+    // assignments: docs/performance.md).
     const double bh = kB[i] * h, ah = i < 3 ? kA[i + 1] * h : 0.0;
     for (int r = 0; r < n; ++r) {
       sensitivity.row(r) += bh * K.row(r);

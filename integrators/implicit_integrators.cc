@@ -1,12 +1,6 @@
-// What a step costs against rk4 (bench/integrator_bench, CPU time, medians of 3 in one run on
-// the shared 2-core machine; value step / with derivatives):
-//   8 x 2 (coupled pendula, h = 1e-3): rk4 0.59 / 2.2 us; implicit_euler 1.3 / 4.1 us
-//     (2.2x / 1.9x); radau5 4.5 / 15 us (7.7x / 7.0x). Before the simplified Newton below (full
-//     Newton, one LU of the 24 x 24 matrix per iteration): radau5 14.5 / 22 us.
-//   2 x 1 (Table I's oscillator, h = 1e-2): rk4 0.15 / 0.35 us; implicit_euler 0.33 / 1.0 us;
-//     radau5 0.81 / 2.6 us (5.5x / 7.6x).
 // A value step needs f at the stages and one Jacobian; a derivative step adds the Jacobians at
-// the converged stages and one factorization of the full Newton matrix.
+// the converged stages and one factorization of the full Newton matrix (what a step costs
+// against rk4: docs/performance.md).
 #include "integrators/implicit_integrators.h"
 
 #include <cmath>

@@ -63,8 +63,8 @@ namespace {
 
 // Every entry of A finite: a * 0 is 0 for finite a and NaN for an infinite or NaN one, so the
 // sum is 0 exactly when all are. A vectorized sum, where Eigen's allFinite() compares entry by
-// entry: on an 8 x 2 rk4 step 0.4k instructions less; the smaller outputs keep allFinite(),
-// cheaper than a sum for a few entries (all by sums: 8 x 2 60 less, 2 x 1 36 more).
+// entry, for the large outputs; the smaller ones keep allFinite(), cheaper than a sum for a few
+// entries (docs/performance.md).
 bool AllFinite(const StepResult& r, StepOutput output) {
   if (!std::isfinite(r.cost) || !r.x_next.allFinite()) return false;
   if (output == StepOutput::kValue) return true;

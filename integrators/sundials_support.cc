@@ -56,8 +56,8 @@ namespace {
 // Dense LU with partial pivoting, factored in place in the SUNDIALS dense matrix (column-major)
 // as SUNLinSol_Dense does, but with tight loops: in a CVODES step with forward sensitivities
 // nearly every linear solve is one small back-substitution (one per sensitivity per corrector
-// iteration), and Debian's SUNDlsMat_denseGETRS took about 1,900 instructions for an 8 x 8
-// solve (callgrind: 22% of a step with 11 sensitivities). These loops take about 250.
+// iteration), and Debian's SUNDlsMat_denseGETRS took several times what these loops take
+// (docs/performance.md).
 struct SmallDenseLu {
   std::vector<sunindextype> pivots;
   sunindextype last_flag = 0;

@@ -67,23 +67,15 @@ struct TemporalOptions {
   // the duration sits on removed), and never at a point whose inner solve stopped on a
   // failure (IlqrSummary::failed_after_progress); >= 0. kLbfgs also converges when its Newton
   // endgame finds J* at a minimum to the accuracy J* is known (see CostAccuracy). The gradient
-  // has an error floor (tests/temporal/gradient_accuracy_test.cc, relative to 1 + |J|, at the
-  // inner tolerances the outer loop asks for near its end): below 3e-7 on euler and rk4; on
-  // cvodes_bdf about 2e-4, 1e-5 and 5e-8 at rtol 1e-6, 1e-8 (the default) and 1e-10 (its
-  // sensitivities are not error-controlled by default), so there the Newton test decides.
+  // has an error floor (tests/temporal/gradient_accuracy_test.cc): tiny on euler and rk4, on
+  // cvodes_bdf large enough at the default rtol that the Newton test decides there.
   // On an adaptive integrator the solve also converges "to the integrator's accuracy" when the
-  // projected gradient is below TemporalOptimizer::GradientFloor() (1 + |J|) = 1e3 rtol (1 + |J|)
-  // (the largest measured floor per unit rtol: 1.1e-5 at rtol 1e-8 on the linear problem; on
-  // the hopper's flight the gradient's scatter between neighbouring tau reaches 1.4e-5 and its
-  // error against rtol 1e-12 is 1.8e-6 at tau = 0.46), and no inner solve is asked for a
-  // gradient more accurate than that floor (OuterState::GradientAccuracy). L-BFGS also hands
-  // over to the Newton endgame there once an accepted step lowers J by less than J* is known
-  // (CostAccuracy() (1 + |J|)): its curvature pairs are noise from then on. Measured on the
-  // hopper (cvodes_bdf, rtol 1e-8, one thread, bench/hopper_timeopt_probe): the individual
-  // flight stopped after 17 inner solves (214 iLQR iterations) at tau 0.541 instead of 80
-  // (1945) at 0.640, J* 4.9e-6 instead of 3.8e-6 (a difference of 1e-6 (1 + |J|), on a J* whose
-  // gradient is within its floor from 0.54 on), the complete cycle after 14 solves instead
-  // of 29. Neither rule can act on euler or rk4 (floor 0): their results are bit-identical.
+  // projected gradient is below TemporalOptimizer::GradientFloor() (1 + |J|) = 1e3 rtol (1 + |J|),
+  // and no inner solve is asked for a gradient more accurate than that floor
+  // (OuterState::GradientAccuracy). L-BFGS also hands over to the Newton endgame there once an
+  // accepted step lowers J by less than J* is known (CostAccuracy() (1 + |J|)): its curvature
+  // pairs are noise from then on. Neither rule can act on euler or rk4 (floor 0). The floors
+  // measured and what the rules save: docs/performance.md.
   double gradient_tolerance = 1e-6;
   // Stop when an outer iteration changes J by less than function_tolerance * |J| (>= 0):
   // converged for kGradientDescent (the paper's rule); for kLbfgs only a stop (the gradient
