@@ -59,7 +59,8 @@ struct CycleEvents {
 // mode to the first phase's; -1: the one transition between those modes. Throws
 // std::invalid_argument on an invalid problem, a cycle whose phases or states do not match it,
 // a closing transition out of range, between other modes or without a guard, and on a guard or
-// jump that misbehaves (EvaluateGuard, EvaluateSwitch's checks).
+// jump that misbehaves (EvaluateGuard's checks; the closing jump's Jacobian from
+// JumpMap::Evaluate checked for its size and finite entries).
 CycleEvents MakeCycleEvents(const HybridProblem& problem, const Trajectory& cycle,
                             int closing_transition = -1);
 

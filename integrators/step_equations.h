@@ -1,4 +1,7 @@
-// The equations of one step on s in [0, 1] (see integrator.h), shared by every integrator:
+// The equations of one step on s in [0, 1] (see integrator.h), as CVODES integrates them
+// (cvodes_integrator.cc) and the tests' Boost.Odeint reference does
+// (tests/integrators/odeint_reference.h); euler, rk4 and the Radau IIA steps differentiate their
+// own discrete maps in closed form instead (explicit_integrators.h, implicit_integrators.h):
 //   dx/ds  = h f(x, u)                         x(0) = x_k
 //   dq/ds  = h l(x, u)                         q(0) = 0       (q(1) = c_k)
 // and their forward sensitivities to the parameters p = (x_k, u_k, h), P = n + m + 1:
