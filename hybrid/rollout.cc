@@ -89,8 +89,8 @@ Controls Trajectory::controls() const {
 namespace {
 
 // The smallest expected one-thread linearization time for which the pool is used: five times
-// the serial work above which two threads can win at all (the wake-up and the join of the
-// worker cost that much), because a shared machine's second core is often busy
+// the serial work at which a second thread's saving merely pays for the wake-up and the join of
+// the worker, because on a shared machine the second core is often busy
 // (bench/linearize_bench.cc; the measurements: docs/performance.md).
 constexpr double kDefaultMinParallelSeconds = 200e-6;
 

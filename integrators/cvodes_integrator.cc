@@ -374,9 +374,10 @@ bool CvodesIntegrator::DoStep(const Dynamics& dynamics, const RunningCost* runni
   }
   // The stop time keeps CVODES from stepping past s = 1, where u changes.
   CheckSundialsFlag(CVodeSetStopTime(mem, 1.0), "CVodeSetStopTime");
-  // Every step restarts, value steps too: continuing one integration across the step
-  // boundaries keeps the history across the jump of f where u changes, and CVODES must be
-  // reinitialized where the right-hand side jumps (docs/performance.md).
+  // Every step restarts, value steps too: one integration continued across the step
+  // boundaries would carry the BDF history across the jump of f where u changes, which costs
+  // far more accuracy than the restarts cost steps. CVODES must be reinitialized where the
+  // right-hand side jumps (docs/performance.md).
   //
   // No CVodeSetInitStep: CVODES's own first step is tiny (bound by the cost quadrature that
   // starts at 0), but it may grow fast, and the order ramp after each restart (order 1, then
