@@ -4,7 +4,7 @@ hopper weights or brachiation weights; docs/models.md), run on Dask.
 A sweep is a JSON definition (studies/sweeps/<name>.json): the model, the values it varies
 and how (uniform within +-x% of the default, or log-uniform within x/ and *factor), the number
 of samples, the integrator, the model's options and the quantities each sample records
-(studies/sweep_models.py). Each sample is one Dask task with its own seed,
+(studies/sweep_models/). Each sample is one Dask task with its own seed,
 SeedSequence(seed).spawn: sample i's values depend only on the definition and i.
 
 Results survive interruption: each finished sample is written at once, atomically, to
@@ -41,6 +41,7 @@ DEFINITIONS = os.path.join(HERE, "sweeps")
 DEFAULT_OUT = os.path.join(ROOT, "paper", "generated", "sweeps")
 DEFAULT_PYTHON_PATH = os.path.join(ROOT, "build", "python")
 sys.path.insert(0, HERE)
+from sweep_statistics import distribution  # noqa: E402
 
 DISTRIBUTIONS = {"uniform_relative": "relative", "log_uniform": "factor"}
 TOP_FIELDS = {"name": str, "about": str, "model": str, "samples": int, "seed": int,
@@ -49,15 +50,10 @@ TOP_FIELDS = {"name": str, "about": str, "model": str, "samples": int, "seed": i
 REQUIRED = ("name", "model", "samples", "seed", "integrator", "vary", "record")
 
 
-def paper_value(rid):
-    """A value the paper reports, from paper/reference.json."""
-    with open(os.path.join(ROOT, "paper", "reference.json")) as f:
-        return json.load(f)[rid]["value"]
-
-
-def paper_brachiation_ratio():
-    """The paper's J_ind_fixed / J_complete_timeopt (Sec. IV-B: 94.65 / 33.10)."""
-    return paper_value("brach.ind_fixed.J") / paper_value("brach.complete_timeopt.J")
+def model_of(definition):
+    """The definition's model (a sweep_models.Model)."""
+    import sweep_models
+    return sweep_models.MODELS[definition["model"]]
 
 
 class DefinitionError(ValueError):
@@ -141,10 +137,10 @@ def validate(definition, source="definition"):
         _check_type(source, f"options.{key}", value, float if t is float else t)
         if t in (int, float) and not value > 0 and key not in ("sleep",):
             _fail(source, f"options.{key}", "a number > 0", value)
-    if "designs" in options:
-        for d in options["designs"]:
-            if d not in model.options["designs"]:
-                _fail(source, "options.designs", "a list of " + ", ".join(model.options["designs"]), options["designs"])
+    for key in model.subset_options:
+        for choice in options.get(key, []):
+            if choice not in model.options[key]:
+                _fail(source, f"options.{key}", "a list of " + ", ".join(model.options[key]), options[key])
     if not definition["record"]:
         _fail(source, "record", "a non-empty list of quantities", definition["record"])
     for i, q in enumerate(definition["record"]):
@@ -277,7 +273,7 @@ def run(definition, client, out):
     """Runs the samples not yet done; returns the summary (also written to summary.json)."""
     import distributed
     import sweep_models
-    model = sweep_models.MODELS[definition["model"]]
+    model = model_of(definition)
     name, n = definition["name"], definition["samples"]
     digest = definition_hash(definition)
     sweep_dir = os.path.join(out, name)
@@ -333,33 +329,6 @@ def run(definition, client, out):
 
 # ---- the summary ----
 
-def wilson(k, n, z=1.959963984540054):
-    """The 95% Wilson score interval of k successes in n trials ([nan, nan] for n = 0)."""
-    if n == 0:
-        return [float("nan"), float("nan")]
-    p = k / n
-    denominator = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / denominator
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denominator
-    return [max(0.0, centre - half), min(1.0, centre + half)]
-
-
-def fraction(samples, test):
-    flags = [bool(test(s)) for s in samples]
-    k, n = sum(flags), len(flags)
-    return {"k": k, "n": n, "fraction": k / n if n else None, "wilson95": wilson(k, n)}
-
-
-def distribution(values):
-    import numpy as np
-    v = np.asarray([x for x in values if x is not None and math.isfinite(x)], dtype=float)
-    if v.size == 0:
-        return {"n": 0}
-    q = np.percentile(v, [0, 25, 50, 75, 100])
-    return {"n": int(v.size), "min": q[0], "q1": q[1], "median": q[2], "q3": q[3], "max": q[4],
-            "mean": float(v.mean())}
-
-
 def load_samples(samples_dir, n):
     samples = [read_sample(samples_dir, i) for i in range(n)]
     return [s for s in samples if s is not None]
@@ -370,6 +339,7 @@ def summarize(definition, samples_dir, wall_time, ran):
     ok = [s for s in samples if s["status"] == "ok"]
     failed = [s for s in samples if s["status"] == "failed"]
     times = [s["wall_time"] for s in ok if "wall_time" in s]
+    outcomes, distributions, extra = model_of(definition).summarize(definition, [s["result"] for s in ok])
     summary = {
         "name": definition["name"], "model": definition["model"],
         "definition_hash": definition_hash(definition), "definition": definition,
@@ -378,49 +348,9 @@ def summarize(definition, samples_dir, wall_time, ran):
         "failures": [{"index": s["index"], "error": s["error"]} for s in failed][:20],
         "wall_time_per_sample": distribution(times),
         "this_run": {"samples_run": ran, "wall_time": wall_time},
-        "outcomes": {}, "distributions": {},
+        "outcomes": outcomes, "distributions": distributions,
+        **extra,
     }
-    r = [s["result"] for s in ok]
-    o, d = summary["outcomes"], summary["distributions"]
-    if definition["model"] == "hopper":
-        record = set(definition["record"])
-        if "complete_beats_individual_J" in record:
-            o["complete_beats_individual_J"] = fraction(r, lambda x: x["complete_beats_individual_J"])
-        for key in ("complete.J", "individual.J"):
-            if key in record:
-                d[key] = distribution(x[key] for x in r)
-        for key, i in (("complete.T_1", 0), ("complete.T_f", 1), ("individual.T_1", 0), ("individual.T_f", 1)):
-            source = key.rsplit(".", 1)[0] + ".T"
-            if source in record:
-                d[key] = distribution(x[source][i] for x in r)
-        designs = definition.get("options", {}).get("designs", ["one_cycle", "periodic", "periodic_bryson"])
-        for design in designs:
-            claims = {"complete_runs_on": (f"{design}.complete.runs_on", lambda v: v),
-                      "complete_survives_pushes": (f"{design}.complete.push_survived", lambda v: v),
-                      "individual_falls": (f"{design}.individual.runs_on", lambda v: not v)}
-            for claim, (key, test) in claims.items():
-                if key in record:
-                    o[f"{design}.{claim}"] = fraction(r, lambda x, k=key, t=test: t(x[k]))
-            for case in ("complete", "individual"):
-                key = f"{design}.{case}.hops"
-                if key in record:
-                    d[key] = distribution(x[key] for x in r)
-    elif definition["model"] == "brachiation":
-        paper = definition.get("summary", {}).get("paper_ratio") or paper_brachiation_ratio()
-        summary["paper_ratio"] = paper
-        if "J_ratio" in definition["record"]:
-            d["J_ratio"] = distribution(x["J_ratio"] for x in r)
-            o["J_ratio_above_1"] = fraction(r, lambda x: x["J_ratio"] > 1)
-            o["J_ratio_at_least_paper"] = fraction(r, lambda x: x["J_ratio"] >= paper)
-        for case in ("complete", "ind_fixed"):
-            if f"{case}.bars_reached" in definition["record"]:
-                o[f"{case}.every_bar_reached"] = fraction(r, lambda x, c=case: x[f"{c}.bars_reached"])
-            if f"{case}.T" in definition["record"]:
-                d[f"{case}.T_f"] = distribution(x[f"{case}.T"][-1] for x in r)
-                d[f"{case}.T_1"] = distribution(x[f"{case}.T"][0] for x in r)
-    elif definition["model"] == "toy":
-        d["y"] = distribution(x["y"] for x in r)
-        o["positive"] = fraction(r, lambda x: x["positive"])
     return summary
 
 
@@ -430,22 +360,13 @@ def figures(summary, definition, samples_dir, sweep_dir):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    model = model_of(definition)
     samples = [s for s in load_samples(samples_dir, definition["samples"]) if s["status"] == "ok"]
-    if not samples or definition["model"] == "toy":
+    hists = model.histograms(definition)
+    if not samples or not hists:
         return []
     name = definition["name"]
-    if definition["model"] == "brachiation":
-        outcome = ("J_ratio", "J_ind_fixed / J_complete_timeopt", lambda s: s["result"]["J_ratio"])
-        hists = [outcome, ("complete.T_f", "complete, time opt.: T_f (s)",
-                           lambda s: s["result"]["complete.T"][-1])]
-    else:
-        designs = definition.get("options", {}).get("designs") or ["one_cycle"]
-        outcome = ("hops", f"{designs[0]}: hops of the complete controller",
-                   lambda s: s["result"][f"{designs[0]}.complete.hops"])
-        hists = [("J_ratio", "log10 J_complete / J_individual",
-                  lambda s: math.log10(s["result"]["complete.J"] / s["result"]["individual.J"]))]
-        hists += [(f"{d}.complete.hops", f"{d}: hops of the complete controller",
-                   (lambda s, d=d: s["result"][f"{d}.complete.hops"])) for d in designs]
+    outcome = model.scatter_outcome(definition)
     written = []
 
     def save(fig, suffix):
@@ -460,21 +381,14 @@ def figures(summary, definition, samples_dir, sweep_dir):
         ax.hist([get(s) for s in samples], bins=min(30, max(5, len(samples) // 4)), color="0.4")
         ax.set_xlabel(label)
         ax.set_ylabel("samples")
-    if definition["model"] == "brachiation":
-        paper = summary["paper_ratio"]
-        axes[0][0].axvline(paper, color="r", ls="--", label=f"paper {paper:.2f}")
-        axes[0][0].axvline(1.0, color="k", ls=":", label="1")
-        axes[0][0].legend(fontsize=8)
+    model.mark_histogram(axes[0][0], summary)
     fig.suptitle(f"{name}: {len(samples)} samples")
     save(fig, "hist")
 
     varied = definition["vary"]
     fig, axes = plt.subplots(1, len(varied), figsize=(3 * len(varied), 3), squeeze=False, sharey=True)
-    if definition["model"] == "hopper":
-        key = f"{designs[0]}.complete.push_survived"
-        colour = ["tab:green" if s["result"].get(key) else "tab:red" for s in samples]
-    else:
-        colour = ["tab:green" if s["result"]["complete.bars_reached"] else "tab:red" for s in samples]
+    green, legend = model.scatter_colour(definition)
+    colour = ["tab:green" if green(s) else "tab:red" for s in samples]
     for ax, v in zip(axes[0], varied):
         ax.scatter([s["factors"][v["name"]] for s in samples], [outcome[2](s) for s in samples], s=10,
                    c=colour)
@@ -482,8 +396,6 @@ def figures(summary, definition, samples_dir, sweep_dir):
             ax.set_xscale("log")
         ax.set_xlabel(f"{v['name']} / default")
     axes[0][0].set_ylabel(outcome[1])
-    legend = ("green: it survives the pushes" if definition["model"] == "hopper"
-              else "green: every bar reached")
     fig.suptitle(f"{name}: each varied value against the outcome ({legend})")
     save(fig, "scatter")
     return written

@@ -46,6 +46,7 @@ def test_a_bad_definition_names_the_field_expected_and_actual(change, message):
 
 def test_sample_values_are_deterministic_per_index():
     import sweep_models
+    import sweep_statistics
     model = sweep_models.MODELS["toy"]
     a = [sweep.sample_values(TOY, model, i) for i in range(3)]
     assert a == [sweep.sample_values(TOY, model, i) for i in range(3)]
@@ -53,8 +54,8 @@ def test_sample_values_are_deterministic_per_index():
     for _, factors, values in a:
         assert 0.5 <= factors["a"] <= 1.5 and 0.1 <= factors["b"] <= 10
         assert values["b"] == pytest.approx([factors["b"], 2 * factors["b"]])
-    assert sweep.wilson(0, 8)[0] == 0.0 and sweep.wilson(8, 8)[1] == 1.0
-    lo, hi = sweep.wilson(5, 10)
+    assert sweep_statistics.wilson(0, 8)[0] == 0.0 and sweep_statistics.wilson(8, 8)[1] == 1.0
+    lo, hi = sweep_statistics.wilson(5, 10)
     assert lo == pytest.approx(0.2366, abs=1e-4) and hi == pytest.approx(0.7634, abs=1e-4)
 
 
