@@ -4,8 +4,9 @@ report the words). report.py calls add_notes on a hopper run's file before it re
 variant's ids, so that hopper_qtf100 gets the same notes on its own numbers.
 
 The integrators are named cvodes_bdf first, then in the report's order (euler, rk4,
-cvodes_adams).
+cvodes_adams). beyond_the_paper writes the report's lines on what the hopper studies add.
 """
+from report_format import fmt, value_of
 
 # The nominal cycles, in the order of every table of feedback designs (studies/hopper.cc).
 CASES = ("complete_timeopt", "ind_timeopt", "complete_fixed", "ind_fixed")
@@ -160,3 +161,24 @@ def add_notes(r):
         return ("time-optimized controller " + outcome(value("hop.push.run", n)) +
                 "; at the passive durations " + outcome(value("hop.push.complete_fixed_run", n)))
     set_note("hop.push.survived", per_integrator(pushes) + " (pushes at 1.0 s and 2.0 s)")
+
+
+def beyond_the_paper(results):
+    """The report's lines on the hopper's periodic gains and its sensitivity variant (merged
+    results; none for ids absent)."""
+    def v(rid, integrator="cvodes_bdf"):
+        return fmt(value_of(results, rid, integrator))
+
+    lines = []
+    if "hop.periodic_bryson.push.survived" in results:
+        lines.append("- **Periodic event-based gains** (`hybrid/periodic_gains.h`, `hop.periodic.*`, "
+                     "`hop.periodic_bryson.*`): on the same nominal hopping cycle, hops in 60 s "
+                     f"{v('hop.periodic.complete_hops')} (cvodes_bdf design) with the problem's own weights; "
+                     "with Bryson's control weights the complete time-optimized controller survives both "
+                     f"pushes: {v('hop.periodic_bryson.push.survived')} (cvodes_bdf), "
+                     f"{v('hop.periodic_bryson.push.survived', 'euler')} (Euler).")
+    if any(r.startswith("hopsens_qtf100.") for r in results):
+        lines.append("- **Sensitivity to an ASSUMED weight** (`hopsens_qtf100.*`): the hopper with the periodicity "
+                     f"weight Q_Tf times 100: complete controller hops {v('hopsens_qtf100.multicycle.complete_hops')}, "
+                     f"survives the pushes: {v('hopsens_qtf100.push.survived')}.")
+    return lines

@@ -23,7 +23,11 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import manifest as study_manifest  # noqa: E402
+import convergence_notes  # noqa: E402
 import hopper_notes  # noqa: E402
+import sweep_models  # noqa: E402
+import table1_notes  # noqa: E402
+from report_format import fmt, is_number, short  # noqa: E402
 
 ROOT = os.path.dirname(HERE)
 INTEGRATOR_ORDER = ("euler", "rk4", "implicit_euler", "radau5", "cvodes_bdf", "cvodes_adams")
@@ -54,32 +58,11 @@ SCORECARD = [
 
 # The notes of a study's ids, written from the numbers of its result file, per program.
 NOTES = {"hopper": hopper_notes.add_notes}
+# Who writes the lines of "What this project adds", in this order.
+BEYOND_THE_PAPER = (convergence_notes, table1_notes, hopper_notes)
 
 
 # ---- values ----
-
-def is_number(v):
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
-
-
-def fmt(value):
-    """A short cell: numbers to 4 significant digits, booleans yes/no, numeric lists in parentheses."""
-    if value is None:
-        return "-"
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        return f"{value:.4g}"
-    if isinstance(value, list):
-        if all(is_number(v) for v in value):
-            return "(" + ", ".join(fmt(v) for v in value) + ")"
-        return ", ".join(fmt(v) for v in value)
-    if isinstance(value, dict):
-        return "; ".join(f"{k} {fmt(v)}" for k, v in value.items())
-    return str(value).replace("|", "/").replace("\n", " ")
-
 
 def numbers(value):
     if is_number(value):
@@ -374,83 +357,10 @@ def scorecard(reference, results, evaluation):
     return lines + ([""] + notes.lines() if notes.notes else [])
 
 
-def value_of(results, rid, integrator="cvodes_bdf"):
-    entry = results.get(rid, {})
-    return entry.get(integrator)
-
-
-def short(text, limit=60):
-    """The head of a long status string (e.g. a termination with its reason)."""
-    text = str(text)
-    return text if len(text) <= limit else text[: limit - 3].rstrip() + "..."
-
-
 def beyond_the_paper(results):
-    """What the project adds, with a number each where the results hold it."""
-    def v(rid, integrator="cvodes_bdf"):
-        return fmt(value_of(results, rid, integrator))
-
-    lines = []
-    if any(r.startswith("conv.") for r in results):
-        biases = [(rid.split(".")[1], results[rid].get("euler")) for rid in sorted(results)
-                  if rid.startswith("conv.") and rid.endswith(".euler_bias_at_paper_step")]
-        biases = [f"{name} {100 * b:+.3g}%" for name, b in biases if is_number(b)]
-        extra = f" Euler's relative error on J* at the paper's steps: {', '.join(biases)}." if biases else ""
-        lines.append("- **Convergence and work-precision** (`conv.*`, Figs. `conv_*.png`): how J*, the switch "
-                     "instants and dJ/dbeta converge with the step (euler, rk4) and the tolerance (CVODES), with "
-                     f"observed orders.{extra}")
-    ratios = [(rid.split(".")[-1], results[rid].get("cvodes_bdf")) for rid in sorted(results)
-              if rid.startswith("conv.work_precision_ratio.")]
-    if ratios:
-        shown = ", ".join(f"{name} {fmt(r)}x" if is_number(r) else f"{name} not reached" for name, r in ratios)
-        text = ("- **Accurate integration at a price** (`conv.work_precision_ratio.*`): on the same grid, "
-                "cvodes_bdf at its cheapest tolerance within 1e-6 |J_ref| costs, in wall time, "
-                f"{shown} that of rk4 (target 3x).")
-        steps = {rid.split(".")[-1]: results[rid].get("cvodes_bdf") for rid in sorted(results)
-                 if rid.startswith("conv.work_precision_steps.")}
-        steps = {name: s for name, s in steps.items() if isinstance(s, dict)}
-        if steps:
-            parts = [f"{name} {fmt(s['control_step_vs_rk4'])}x at rtol {fmt(s['rtol'])}: "
-                     f"{fmt(s['internal_steps_per_control_step'])} internal steps, each "
-                     f"{fmt(s['internal_step_vs_rk4_step'])}x a whole rk4 step"
-                     for name, s in steps.items()]
-            floor = min(s["internal_step_vs_rk4_step"] for s in steps.values())
-            text += (" Where the time goes (`conv.work_precision_steps.*`, each control step taken "
-                     "again with derivatives): a cvodes_bdf control step costs " + "; ".join(parts) + ". "
-                     "Every control step restarts BDF at order 1 (u jumps there; "
-                     "`integrators/cvodes_integrator.cc`), and ")
-            if floor > 3:
-                text += ("one internal step with its sensitivities already costs more than 3 rk4 steps "
-                         f"(at least {fmt(floor)}x): the 3x target is out of reach for CVODES "
-                         "restarted at every control step, whatever its tolerance.")
-            else:
-                text += f"one internal step costs as little as {fmt(floor)}x an rk4 step."
-        lines.append(text)
-    if "table1.stationary_point.T" in results:
-        lines.append("- **What Table I's row (4) is** (`table1.stationary_point.*`, `table1_stationary.png`): the "
-                     "discretized complete problem (100 steps a phase) has a stationary point at T = "
-                     f"{v('table1.stationary_point.T', 'rk4')}, J* = {v('table1.stationary_point.J', 'rk4')}, where "
-                     "L-BFGS with its Newton endgame ends on accurate integration "
-                     f"({v('table1.complete_timeopt_lbfgs.T')}, J = {v('table1.complete_timeopt_lbfgs.J')}, "
-                     f"{short(value_of(results, 'table1.complete_timeopt_lbfgs.termination', 'cvodes_bdf'))}). Its flat "
-                     "direction is 'lengthen phase 1' and its smallest Hessian eigenvalue falls like 1/N with the "
-                     "steps: in continuous time the point is an inflection. The paper's (1.43, 2.65, 4.05) is where "
-                     "its gradient descent stops (gradient there: "
-                     f"{v('table1.complete_timeopt.gradient_at_paper_T')}). Euler's L-BFGS runs off to T = "
-                     f"{v('table1.complete_timeopt_lbfgs.T', 'euler')}: an artifact of Euler's energy gain, J* there "
-                     f"is {v('table1.euler_endpoint_accurate.J', 'euler')} on Euler but "
-                     f"{v('table1.euler_endpoint_accurate.J')} on accurate integration.")
-    if "hop.periodic_bryson.push.survived" in results:
-        lines.append("- **Periodic event-based gains** (`hybrid/periodic_gains.h`, `hop.periodic.*`, "
-                     "`hop.periodic_bryson.*`): on the same nominal hopping cycle, hops in 60 s "
-                     f"{v('hop.periodic.complete_hops')} (cvodes_bdf design) with the problem's own weights; "
-                     "with Bryson's control weights the complete time-optimized controller survives both "
-                     f"pushes: {v('hop.periodic_bryson.push.survived')} (cvodes_bdf), "
-                     f"{v('hop.periodic_bryson.push.survived', 'euler')} (Euler).")
-    if any(r.startswith("hopsens_qtf100.") for r in results):
-        lines.append("- **Sensitivity to an ASSUMED weight** (`hopsens_qtf100.*`): the hopper with the periodicity "
-                     f"weight Q_Tf times 100: complete controller hops {v('hopsens_qtf100.multicycle.complete_hops')}, "
-                     f"survives the pushes: {v('hopsens_qtf100.push.survived')}.")
+    """What the project adds, with a number each where the results hold it: each study's lines
+    (its notes module), then what every artifact has."""
+    lines = [line for module in BEYOND_THE_PAPER for line in module.beyond_the_paper(results)]
     lines.append("- **Accurate integration beside the paper's Euler** for every artifact (the columns above), "
                  "and the exact gradient dJ*/dtau by the discrete adjoint (`docs/models.md` Sec. 5).")
     return lines
@@ -548,26 +458,6 @@ def which_integrator(results):
 
 # ---- the uncertainty sweeps (studies/sweep.py) ----
 
-SWEEP_DESIGNS = [("one_cycle", "the paper's one-cycle gains"), ("periodic", "periodic gains"),
-                 ("periodic_bryson", "periodic gains, Bryson's weights")]
-SWEEP_CLAIMS = [("complete_runs_on", "the complete controller runs on (60 s)"),
-                ("complete_survives_pushes", "it survives the pushes"),
-                ("individual_falls", "the individual one falls")]
-
-
-def _share(o):
-    if not o or not o.get("n"):
-        return "-"
-    lo, hi = o["wilson95"]
-    return f"{o['k']}/{o['n']} = {o['fraction']:.2f} [{lo:.2f}, {hi:.2f}]"
-
-
-def _spread(d, digits=3):
-    if not d or not d.get("n"):
-        return "-"
-    return f"{d['median']:.{digits}g} [{d['q1']:.{digits}g}, {d['q3']:.{digits}g}]"
-
-
 PAPER_SWEEPS = os.path.join(ROOT, "paper", "sweeps")
 
 
@@ -619,8 +509,6 @@ def sweeps_section(results_dir, reference):
     def value(rid):  # None where the reference lacks it (a reduced reference, as in the tests)
         return reference.get(rid, {}).get("value")
 
-    def paper(rid):
-        return fmt(value(rid))
     lines = ["## Uncertainty sweeps over the ASSUMED values", "",
              "The paper does not publish its hopper parameters, hopper weights or brachiation weights; "
              "ours are ASSUMED (`docs/models.md`). `make sweep` (studies/sweep.py, on Dask) reruns the "
@@ -648,35 +536,9 @@ def sweeps_section(results_dir, reference):
                 lines += ["- plumbing check, make studies' small sweep: " +
                           _sweep_head(small_summary, False).replace("**", "")]
             lines += [""]
-        o, d = s.get("outcomes", {}), s.get("distributions", {})
-        if s["model"] == "hopper":
-            designs = [(k, label) for k, label in SWEEP_DESIGNS if any(x.startswith(k + ".") for x in o)]
-            lines += ["| claim | " + " | ".join(label for _, label in designs) + " |",
-                      "|---|" + "---|" * len(designs)]
-            for claim, label in SWEEP_CLAIMS:
-                lines.append(f"| {label} | " + " | ".join(_share(o.get(f"{k}.{claim}")) for k, _ in designs) + " |")
-            lines.append("| hops of the complete controller, median [quartiles] | " +
-                         " | ".join(_spread(d.get(f"{k}.complete.hops")) for k, _ in designs) + " |")
-            lines += ["", f"- complete beats individual in J: {_share(o.get('complete_beats_individual_J'))}",
-                      f"- complete, time opt.: T_1 {_spread(d.get('complete.T_1'))}, T_f "
-                      f"{_spread(d.get('complete.T_f'))} s, J {_spread(d.get('complete.J'))} (paper: "
-                      f"{paper('hop.complete_timeopt.T')}, J {paper('hop.complete_timeopt.J')})",
-                      f"- individual, time opt.: T_1 {_spread(d.get('individual.T_1'))}, T_f "
-                      f"{_spread(d.get('individual.T_f'))} s, J {_spread(d.get('individual.J'))} (paper: "
-                      f"{paper('hop.ind_timeopt.T')}, J {paper('hop.ind_timeopt.J')})", ""]
-        elif s["model"] == "brachiation":
-            ratio = s.get("paper_ratio") or (
-                value("brach.ind_fixed.J") / value("brach.complete_timeopt.J")
-                if is_number(value("brach.ind_fixed.J")) and is_number(value("brach.complete_timeopt.J"))
-                else float("nan"))
-            lines += [f"- J_ind_fixed / J_complete_timeopt: median [quartiles] {_spread(d.get('J_ratio'))} "
-                      f"against the paper's {ratio:.2f}",
-                      f"- ratio above 1 (time optimization pays): {_share(o.get('J_ratio_above_1'))}; at "
-                      f"least the paper's {ratio:.2f}: {_share(o.get('J_ratio_at_least_paper'))}",
-                      f"- every bar reached (gripper within 10 mm): complete {_share(o.get('complete.every_bar_reached'))}, "
-                      f"individual {_share(o.get('ind_fixed.every_bar_reached'))}",
-                      f"- complete, time opt.: T_f {_spread(d.get('complete.T_f'))} s (paper "
-                      f"{fmt((value('brach.complete_timeopt.T') or [None])[-1])})", ""]
+        model = sweep_models.MODELS.get(s["model"])
+        if model is not None:
+            lines += model.report_lines(s, value)
         if s.get("failures"):
             lines += ["- failed samples: " + "; ".join(f"{f['index']}: {short(f['error'], 100)}"
                                                      for f in s["failures"][:5]), ""]
