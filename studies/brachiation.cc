@@ -204,11 +204,9 @@ double Number(const ResultFile& results, const std::string& id, const std::strin
   return results.json().at(id).at(key).get<double>();
 }
 
-// One line per main id, computed from the numbers: why ours differ from the paper's.
-void AddNotes(ResultFile* results, const std::vector<std::string>& integrators) {
-  const double paper_ratio = PaperValue("brach.ind_fixed.J").get<double>() /
-                             PaperValue("brach.complete_timeopt.J").get<double>();
-  std::string ratios, effort_ratios, tf, errors;
+// The ratios J_ind_fixed / J_complete_timeopt, with and without the time cost w_T T_1, per
+// integrator: what must hold of the ASSUMED weights (the notes on them: brachiation_notes.py).
+void SetRatios(ResultFile* results, const std::vector<std::string>& integrators) {
   for (const std::string& name : integrators) {
     const double complete = Number(*results, "brach.complete_timeopt.J", name);
     const double individual = Number(*results, "brach.ind_fixed.J", name);
@@ -216,52 +214,7 @@ void AddNotes(ResultFile* results, const std::vector<std::string>& integrators) 
     const double individual_rest = individual - Number(*results, "brach.ind_fixed.J_time", name);
     results->Set("brach.J_ratio", name, individual / complete);
     results->Set("brach.J_ratio_without_time_cost", name, individual_rest / complete_rest);
-    ratios += (ratios.empty() ? "" : ", ") + name + Format(" %.2f", individual / complete);
-    effort_ratios += (effort_ratios.empty() ? "" : ", ") + name +
-                     Format(" %.2f", individual_rest / complete_rest);
-    const auto& T = results->json().at("brach.complete_timeopt.T").at(name);
-    tf += (tf.empty() ? "" : ", ") + name + Format(" %.3f s", T.back().get<double>());
-    errors +=
-        (errors.empty() ? "" : ", ") + name +
-        Format(" %.1f mm", Number(*results, "brach.complete_timeopt.max_gripper_error_mm", name));
   }
-  results->Set(
-      "brach.J_ratio", "note",
-      Format("J_ind_fixed / J_complete_timeopt; the paper's 94.65 / 33.10 = %.2f", paper_ratio));
-  results->Set("brach.J_ratio_without_time_cost", "note",
-               "the same ratio without the time cost w_T T_1 (about 2 of each J here, with w_T = 1 "
-               "ASSUMED)");
-  const std::string weights =
-      "the cost weights are ASSUMED (docs/models.md Sec. 2; see brach.assumed), so absolute J is "
-      "not "
-      "comparable with the paper's; ";
-  results->Set("brach.complete_timeopt.J", "note",
-               weights + "what must hold is the ratio J_ind_fixed / J_complete_timeopt: " + ratios +
-                   Format(" (paper %.2f); without the time cost w_T T_1: ", paper_ratio) +
-                   effort_ratios);
-  results->Set("brach.ind_fixed.J", "note",
-               weights + "same fixed switch times as the paper; ratio to the complete solution " +
-                   ratios + Format(" (paper %.2f)", paper_ratio));
-  const double paper_tf = PaperValue("brach.complete_timeopt.T").back().get<double>();
-  results->Set("brach.complete_timeopt.T", "note",
-               "switch instants of the ASSUMED cost's local optimum from the paper's times: T_f " +
-                   tf + Format(" (paper %.3f s)", paper_tf) + "; largest gripper error at a bar " +
-                   errors);
-  results->Set("brach.ind_fixed.T", "note", "fixed by the task (the paper's times)");
-  std::string start;
-  for (const std::string& name : integrators) {
-    const auto& tau = results->json().at("brach.complete_timeopt.start_durations").at(name);
-    start += (start.empty() ? "" : "; ") + name +
-             Format(" %.4f at durations (%.3f, %.3f, ",
-                    Number(*results, "brach.complete_timeopt.J_at_start_times", name),
-                    tau[0].get<double>(), tau[1].get<double>()) +
-             Format("%.3f, %.3f)", tau[2].get<double>(), tau[3].get<double>());
-  }
-  results->Set("brach.complete_timeopt.J_at_start_times", "note",
-               "J* of the complete optimization where the time optimization started (the paper's "
-               "fixed times, "
-               "or euler's optimized durations for a warm-started integrator): " +
-                   start);
 }
 
 struct BrachiationStudyOptions {
@@ -606,7 +559,7 @@ int Main(int argc, char** argv) {
   csv->Commit();  // written before the plots read it
 
   SetFigureResults(options, csv_path, &results);
-  AddNotes(&results, options.integrators);
+  SetRatios(&results, options.integrators);
   const double total = Seconds(study_start);
   results.Set("brach.study_wall_time", "all", total);
   results.Set("brach.study_wall_time", "note",

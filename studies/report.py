@@ -23,6 +23,7 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import manifest as study_manifest  # noqa: E402
+import brachiation_notes  # noqa: E402
 import convergence_notes  # noqa: E402
 import hopper_notes  # noqa: E402
 import sweep_models  # noqa: E402
@@ -57,7 +58,7 @@ SCORECARD = [
 
 
 # The notes of a study's ids, written from the numbers of its result file, per program.
-NOTES = {"hopper": hopper_notes.add_notes}
+NOTES = {"hopper": hopper_notes.add_notes, "brachiation": brachiation_notes.add_notes}
 # Who writes the lines of "What this project adds", in this order.
 BEYOND_THE_PAPER = (convergence_notes, table1_notes, hopper_notes)
 

@@ -332,3 +332,46 @@ def test_a_hopper_file_the_notes_cannot_read_is_a_contract_error(tmp_path):
     (tmp_path / run["out"]).write_text(json.dumps(r))
     merged, errors = report.merge(str(tmp_path), manifest, [run])
     assert len(errors) == 1 and "the notes need id or entry 'hop.passive.T'" in errors[0]
+
+
+# ---- the brachiation's notes (studies/brachiation_notes.py), from its result file's numbers ----
+
+import brachiation_notes  # noqa: E402
+
+
+def brachiation_results():
+    """The ids the brachiation notes read, for euler and cvodes_bdf (in the file's sorted order),
+    with round numbers; the paper's values as the study writes them."""
+    return {
+        "brach.J_ratio": {"paper": None, "cvodes_bdf": 2.5, "euler": 2.125},
+        "brach.J_ratio_without_time_cost": {"paper": None, "cvodes_bdf": 3.0, "euler": 2.875},
+        "brach.ind_fixed.J": {"paper": 94.65, "cvodes_bdf": 50.0, "euler": 42.5},
+        "brach.ind_fixed.T": {"paper": [2.0, 2.6, 3.1, 3.75], "cvodes_bdf": [2.0, 2.6, 3.1, 3.75]},
+        "brach.complete_timeopt.J": {"paper": 33.1, "cvodes_bdf": 20.0, "euler": 20.0},
+        "brach.complete_timeopt.T": {"paper": [1.93, 2.55, 3.06, 3.66], "cvodes_bdf": [1.0, 3.5],
+                                     "euler": [1.0, 3.25]},
+        "brach.complete_timeopt.max_gripper_error_mm": {"paper": None, "cvodes_bdf": 1.25, "euler": 0.5},
+        "brach.complete_timeopt.J_at_start_times": {"paper": None, "cvodes_bdf": 21.0, "euler": 22.5},
+        "brach.complete_timeopt.start_durations": {"paper": None, "cvodes_bdf": [2.0, 0.6, 0.5, 0.65],
+                                                   "euler": [2.0, 0.6, 0.5, 0.65]},
+    }
+
+
+def test_brachiation_notes_are_written_from_the_numbers_as_the_study_wrote_them():
+    r = brachiation_results()
+    brachiation_notes.add_notes(r)
+    assert r["brach.J_ratio"]["note"] == "J_ind_fixed / J_complete_timeopt; the paper's 94.65 / 33.10 = 2.86"
+    assert r["brach.complete_timeopt.J"]["note"] == (
+        "the cost weights are ASSUMED (docs/models.md Sec. 2; see brach.assumed), so absolute J is not "
+        "comparable with the paper's; what must hold is the ratio J_ind_fixed / J_complete_timeopt: "
+        "euler 2.12, cvodes_bdf 2.50 (paper 2.86); without the time cost w_T T_1: euler 2.88, cvodes_bdf 3.00")
+    assert r["brach.ind_fixed.J"]["note"].endswith(
+        "same fixed switch times as the paper; ratio to the complete solution euler 2.12, cvodes_bdf 2.50 "
+        "(paper 2.86)")
+    assert r["brach.complete_timeopt.T"]["note"] == (
+        "switch instants of the ASSUMED cost's local optimum from the paper's times: T_f euler 3.250 s, "
+        "cvodes_bdf 3.500 s (paper 3.660 s); largest gripper error at a bar euler 0.5 mm, cvodes_bdf 1.2 mm")
+    assert r["brach.complete_timeopt.J_at_start_times"]["note"].endswith(
+        "warm-started integrator): euler 22.5000 at durations (2.000, 0.600, 0.500, 0.650); "
+        "cvodes_bdf 21.0000 at durations (2.000, 0.600, 0.500, 0.650)")
+    assert r["brach.ind_fixed.T"]["note"] == "fixed by the task (the paper's times)"

@@ -1,0 +1,67 @@
+"""The brachiation study's notes: one line of explanation on each of its main ids, written from
+the numbers of the study's own result file (studies/brachiation.cc writes the numbers, among
+them brach.J_ratio and brach.J_ratio_without_time_cost; the report the words). report.py calls
+add_notes on the run's file before it merges it.
+
+The integrators are named in the report's order (euler first, as the study runs them by
+default: the adaptive ones are warm-started from euler's solution).
+"""
+import json
+import os
+
+ORDER = ("euler", "rk4", "implicit_euler", "radau5", "cvodes_bdf", "cvodes_adams")
+META_KEYS = ("paper", "note")
+REFERENCE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "paper", "reference.json")
+
+
+def paper_value(r, rid):
+    """The paper's value of rid: the one the result file carries, else paper/reference.json's."""
+    value = r.get(rid, {}).get("paper")
+    if value is None:
+        with open(REFERENCE) as f:
+            value = json.load(f)[rid]["value"]
+    return value
+
+
+def add_notes(r):
+    """Adds the "note" of every main brachiation id to the result file r (a dict of id ->
+    entry), in place."""
+    ran = [k for k in r["brach.complete_timeopt.J"] if k not in META_KEYS]
+    names = [n for n in ORDER if n in ran] + [n for n in ran if n not in ORDER]
+
+    def value(rid, name):
+        return r[rid][name]
+
+    def per_integrator(text, separator=", "):
+        return separator.join(name + text(name) for name in names)
+
+    paper_ratio = paper_value(r, "brach.ind_fixed.J") / paper_value(r, "brach.complete_timeopt.J")
+    ratios = per_integrator(lambda n: " %.2f" % value("brach.J_ratio", n))
+    effort_ratios = per_integrator(lambda n: " %.2f" % value("brach.J_ratio_without_time_cost", n))
+    tf = per_integrator(lambda n: " %.3f s" % value("brach.complete_timeopt.T", n)[-1])
+    errors = per_integrator(lambda n: " %.1f mm" % value("brach.complete_timeopt.max_gripper_error_mm", n))
+
+    r["brach.J_ratio"]["note"] = "J_ind_fixed / J_complete_timeopt; the paper's 94.65 / 33.10 = %.2f" % paper_ratio
+    r["brach.J_ratio_without_time_cost"]["note"] = (
+        "the same ratio without the time cost w_T T_1 (about 2 of each J here, with w_T = 1 ASSUMED)")
+    weights = ("the cost weights are ASSUMED (docs/models.md Sec. 2; see brach.assumed), so absolute J is "
+               "not comparable with the paper's; ")
+    r["brach.complete_timeopt.J"]["note"] = (
+        weights + "what must hold is the ratio J_ind_fixed / J_complete_timeopt: " + ratios +
+        " (paper %.2f); without the time cost w_T T_1: " % paper_ratio + effort_ratios)
+    r["brach.ind_fixed.J"]["note"] = (
+        weights + "same fixed switch times as the paper; ratio to the complete solution " + ratios +
+        " (paper %.2f)" % paper_ratio)
+    paper_tf = paper_value(r, "brach.complete_timeopt.T")[-1]
+    r["brach.complete_timeopt.T"]["note"] = (
+        "switch instants of the ASSUMED cost's local optimum from the paper's times: T_f " + tf +
+        " (paper %.3f s)" % paper_tf + "; largest gripper error at a bar " + errors)
+    r["brach.ind_fixed.T"]["note"] = "fixed by the task (the paper's times)"
+
+    def start(n):
+        tau = value("brach.complete_timeopt.start_durations", n)
+        return " %.4f at durations (%.3f, %.3f, %.3f, %.3f)" % (
+            value("brach.complete_timeopt.J_at_start_times", n), *tau[:4])
+    r["brach.complete_timeopt.J_at_start_times"]["note"] = (
+        "J* of the complete optimization where the time optimization started (the paper's fixed times, "
+        "or euler's optimized durations for a warm-started integrator): " + per_integrator(start, "; "))
