@@ -84,7 +84,8 @@ if(MULTIPHASE_BUILD_TESTS AND NOT MULTIPHASE_SANITIZE)
     add_test(NAME ${_name}
              COMMAND ${MULTIPHASE_PYTHON} -m pytest -q -p no:cacheprovider ${test_file})
     # The sweep tests start Dask clusters (worker processes): 8-13 s each on an idle machine,
-    # above make test-fast's budget of about 10 s a test.
+    # above make test-fast's budget of about 10 s a test; python_sweep_matches_study runs the
+    # hopper and brachiation studies' quick mode.
     if(_name MATCHES "^python_sweep")
       set(_label slow)
     else()
