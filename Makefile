@@ -6,6 +6,10 @@ CMAKE_FLAGS ?=
 CLANG_FORMAT ?= clang-format
 # Every C++ file under version control (the style is .clang-format's).
 CXX_SOURCES = $(shell git ls-files '*.h' '*.cc' 2>/dev/null)
+BLACK ?= black
+FLAKE8 ?= flake8
+# Every Python file under version control (black's style, pyproject.toml; flake8's checks, .flake8).
+PY_SOURCES = $(shell git ls-files '*.py' 2>/dev/null)
 
 # make sweep: SAMPLES=N overrides the definitions' sample counts; SWEEP_ARGS passes anything else
 # to studies/sweep.py (e.g. SWEEP_ARGS="--scheduler tcp://HOST:8786" or "hopper_claims").
@@ -65,16 +69,22 @@ sanitize: deps
 	@$(MAKE) --no-print-directory test-fast BUILD=build-sanitize \
 	  CMAKE_FLAGS="$(CMAKE_FLAGS) -DMULTIPHASE_SANITIZE=ON -DMULTIPHASE_WERROR=ON -DMULTIPHASE_BUILD_BENCH=OFF -DMULTIPHASE_BUILD_PYTHON=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo"
 
-# Rewrites every C++ file in the style of .clang-format.
+# Rewrites every C++ file in the style of .clang-format, every Python file in black's.
 format: deps
 	@$(CLANG_FORMAT) -i $(CXX_SOURCES)
+	@$(BLACK) -q $(PY_SOURCES)
 
-# Fails (and lists the files) if any C++ file differs from what `make format` would write.
+# Fails (and lists the files) if any C++ or Python file differs from what `make format` would
+# write, or if flake8 finds anything in a Python file.
 format-check: deps
 	@$(CLANG_FORMAT) --dry-run -Werror $(CXX_SOURCES) 2>/dev/null || { \
 	  for f in $(CXX_SOURCES); do \
 	    $(CLANG_FORMAT) --dry-run -Werror $$f >/dev/null 2>&1 || echo "not formatted: $$f"; \
 	  done; echo "run 'make format'"; exit 1; }
+	@$(BLACK) -q --check $(PY_SOURCES) || { \
+	  $(BLACK) --check $(PY_SOURCES) 2>&1 | sed -n 's/^would reformat /not formatted: /p'; \
+	  echo "run 'make format'"; exit 1; }
+	@$(FLAKE8) $(PY_SOURCES)
 
 clean:
 	rm -rf $(BUILD) build-sanitize paper/generated

@@ -11,7 +11,7 @@ packages=(
   python3-dev pybind11-dev python3-pybind11
   python3-dask python3-distributed
   jupyter-nbconvert python3-nbformat python3-nbclient python3-ipykernel
-  clang-format
+  clang-format black flake8
 )
 
 missing=()

@@ -42,26 +42,44 @@ def add_notes(r):
     errors = per_integrator(lambda n: " %.1f mm" % value("brach.complete_timeopt.max_gripper_error_mm", n))
 
     r["brach.J_ratio"]["note"] = "J_ind_fixed / J_complete_timeopt; the paper's 94.65 / 33.10 = %.2f" % paper_ratio
-    r["brach.J_ratio_without_time_cost"]["note"] = (
-        "the same ratio without the time cost w_T T_1 (about 2 of each J here, with w_T = 1 ASSUMED)")
-    weights = ("the cost weights are ASSUMED (docs/models.md Sec. 2; see brach.assumed), so absolute J is "
-               "not comparable with the paper's; ")
+    r["brach.J_ratio_without_time_cost"][
+        "note"
+    ] = "the same ratio without the time cost w_T T_1 (about 2 of each J here, with w_T = 1 ASSUMED)"
+    weights = (
+        "the cost weights are ASSUMED (docs/models.md Sec. 2; see brach.assumed), so absolute J is "
+        "not comparable with the paper's; "
+    )
     r["brach.complete_timeopt.J"]["note"] = (
-        weights + "what must hold is the ratio J_ind_fixed / J_complete_timeopt: " + ratios +
-        " (paper %.2f); without the time cost w_T T_1: " % paper_ratio + effort_ratios)
+        weights
+        + "what must hold is the ratio J_ind_fixed / J_complete_timeopt: "
+        + ratios
+        + " (paper %.2f); without the time cost w_T T_1: " % paper_ratio
+        + effort_ratios
+    )
     r["brach.ind_fixed.J"]["note"] = (
-        weights + "same fixed switch times as the paper; ratio to the complete solution " + ratios +
-        " (paper %.2f)" % paper_ratio)
+        weights
+        + "same fixed switch times as the paper; ratio to the complete solution "
+        + ratios
+        + " (paper %.2f)" % paper_ratio
+    )
     paper_tf = paper_value(r, "brach.complete_timeopt.T")[-1]
     r["brach.complete_timeopt.T"]["note"] = (
-        "switch instants of the ASSUMED cost's local optimum from the paper's times: T_f " + tf +
-        " (paper %.3f s)" % paper_tf + "; largest gripper error at a bar " + errors)
+        "switch instants of the ASSUMED cost's local optimum from the paper's times: T_f "
+        + tf
+        + " (paper %.3f s)" % paper_tf
+        + "; largest gripper error at a bar "
+        + errors
+    )
     r["brach.ind_fixed.T"]["note"] = "fixed by the task (the paper's times)"
 
     def start(n):
         tau = value("brach.complete_timeopt.start_durations", n)
         return " %.4f at durations (%.3f, %.3f, %.3f, %.3f)" % (
-            value("brach.complete_timeopt.J_at_start_times", n), *tau[:4])
+            value("brach.complete_timeopt.J_at_start_times", n),
+            *tau[:4],
+        )
+
     r["brach.complete_timeopt.J_at_start_times"]["note"] = (
         "J* of the complete optimization where the time optimization started (the paper's fixed times, "
-        "or euler's optimized durations for a warm-started integrator): " + per_integrator(start, "; "))
+        "or euler's optimized durations for a warm-started integrator): " + per_integrator(start, "; ")
+    )

@@ -83,8 +83,10 @@ class Manifest:
                     raise ContractError(f"{what}: run '{run['name']}' needs '{need}', which does not run before it")
             for own in run["owns"]:
                 if own["prefix"] in prefixes:
-                    raise ContractError(f"{what}: id prefix '{own['prefix']}' is owned by both "
-                                        f"'{prefixes[own['prefix']]}' and '{run['name']}'")
+                    raise ContractError(
+                        f"{what}: id prefix '{own['prefix']}' is owned by both "
+                        f"'{prefixes[own['prefix']]}' and '{run['name']}'"
+                    )
                 prefixes[own["prefix"]] = run["name"]
             names.add(run["name"])
             seen.append(run)
@@ -130,7 +132,7 @@ def rename_id(result_id, rename):
     """Applies a run's rename rules (the longest matching prefix) to one id."""
     for old in sorted(rename, key=len, reverse=True):
         if result_id.startswith(old):
-            return rename[old] + result_id[len(old):]
+            return rename[old] + result_id[len(old) :]
     return result_id
 
 

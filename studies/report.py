@@ -16,7 +16,6 @@ Usage: report.py --results <dir> [--reference paper/reference.json]
 """
 import argparse
 import json
-import math
 import os
 import sys
 
@@ -65,6 +64,7 @@ BEYOND_THE_PAPER = (convergence_notes, table1_notes, hopper_notes)
 
 # ---- values ----
 
+
 def numbers(value):
     if is_number(value):
         return [float(value)]
@@ -88,6 +88,7 @@ def is_structured(value):
 
 # ---- the check rules ----
 
+
 def evaluate_check(check, entry, paper):
     """The failure messages of one check on one result entry (empty: passed).
 
@@ -104,8 +105,10 @@ def evaluate_check(check, entry, paper):
         if "relative" in check:
             diff = relative_difference(ours, paper)
             if diff is None or diff > check["relative"]:
-                failures.append(f"{integrator} {fmt(ours)} differs from the paper's {fmt(paper)} by "
-                                f"{'?' if diff is None else f'{100 * diff:.2f}%'} > {100 * check['relative']:.2f}%")
+                failures.append(
+                    f"{integrator} {fmt(ours)} differs from the paper's {fmt(paper)} by "
+                    f"{'?' if diff is None else f'{100 * diff:.2f}%'} > {100 * check['relative']:.2f}%"
+                )
         if check.get("at_most_paper"):
             a, b = numbers(ours), numbers(paper)
             if a is None or b is None or a[0] > b[0] * (1 + check.get("slack", 0.0)):
@@ -168,6 +171,7 @@ def passed(evaluation):
 
 # ---- merging ----
 
+
 def merge(results_dir, manifest, runs):
     """Reads the result file of every run (validating it), applies the run's renames, and makes
     paths relative to results_dir. Returns (merged results, contract errors)."""
@@ -219,6 +223,7 @@ def relocate(value, directory, subdir):
 
 
 # ---- the scorecard ----
+
 
 def quantity(rid):
     return rid.split(".")[-1].replace("_", " ")
@@ -362,8 +367,10 @@ def beyond_the_paper(results):
     """What the project adds, with a number each where the results hold it: each study's lines
     (its notes module), then what every artifact has."""
     lines = [line for module in BEYOND_THE_PAPER for line in module.beyond_the_paper(results)]
-    lines.append("- **Accurate integration beside the paper's Euler** for every artifact (the columns above), "
-                 "and the exact gradient dJ*/dtau by the discrete adjoint (`docs/models.md` Sec. 5).")
+    lines.append(
+        "- **Accurate integration beside the paper's Euler** for every artifact (the columns above), "
+        "and the exact gradient dJ*/dtau by the discrete adjoint (`docs/models.md` Sec. 5)."
+    )
     return lines
 
 
@@ -388,31 +395,38 @@ def _ratio(point, other):
 def which_integrator(results):
     """Problem -> the cheapest integrator to each accuracy, with its time against the cheapest rk4
     and cvodes_bdf that reach it (stiff.servo_*.cheapest_*)."""
-    problems = sorted({rid.split(".")[1] for rid in results if rid.startswith("stiff.servo_")},
-                      key=lambda name: float(name[len("servo_ah"):].replace("p", ".")))
+    problems = sorted(
+        {rid.split(".")[1] for rid in results if rid.startswith("stiff.servo_")},
+        key=lambda name: float(name[len("servo_ah") :].replace("p", ".")),
+    )
     if not problems:
         return []
-    lines = ["Which integrator wins where (`stiff.servo_*.cheapest_*`, Figs. `stiff_servo_*.png`): the "
-             "servo joint (`models/servo_joint.h`, h = 0.01) at each alpha h, the cheapest configuration "
-             "(wall time of the iLQR solve from zero controls) whose J* is within the accuracy of the exact "
-             "zero-order-hold optimum; x k: k substeps (growth r: each sub-step r times the one before, "
-             "IntegratorOptions::substep_growth). Columns /rk4 and /bdf: its time over the cheapest "
-             "rk4 and cvodes_bdf reaching the same accuracy (- : that one reaches it nowhere in the sweep).", "",
-             "| problem | accuracy | cheapest | wall time [s] | /rk4 | /bdf | cheapest rk4 | cheapest cvodes_bdf |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "Which integrator wins where (`stiff.servo_*.cheapest_*`, Figs. `stiff_servo_*.png`): the "
+        "servo joint (`models/servo_joint.h`, h = 0.01) at each alpha h, the cheapest configuration "
+        "(wall time of the iLQR solve from zero controls) whose J* is within the accuracy of the exact "
+        "zero-order-hold optimum; x k: k substeps (growth r: each sub-step r times the one before, "
+        "IntegratorOptions::substep_growth). Columns /rk4 and /bdf: its time over the cheapest "
+        "rk4 and cvodes_bdf reaching the same accuracy (- : that one reaches it nowhere in the sweep).",
+        "",
+        "| problem | accuracy | cheapest | wall time [s] | /rk4 | /bdf | cheapest rk4 | cheapest cvodes_bdf |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for name in problems:
-        alpha_h = name[len("servo_ah"):].replace("p", ".")
+        alpha_h = name[len("servo_ah") :].replace("p", ".")
         for level in STIFF_LEVELS:
             entry = results.get(f"stiff.{name}.cheapest_{level}")
             if not entry:
                 continue
             best, rk4, bdf = entry.get("best"), entry.get("rk4"), entry.get("cvodes_bdf")
-            lines.append(f"| alpha h = {alpha_h} | {level.replace('_', '-')} | "
-                         f"{_setting(best) if isinstance(best, dict) else 'none'} | "
-                         f"{fmt(best['wall_time']) if isinstance(best, dict) else '-'} | "
-                         f"{_ratio(best, rk4)} | {_ratio(best, bdf)} | "
-                         f"{_setting(rk4) if isinstance(rk4, dict) else '-'} | "
-                         f"{_setting(bdf) if isinstance(bdf, dict) else '-'} |")
+            lines.append(
+                f"| alpha h = {alpha_h} | {level.replace('_', '-')} | "
+                f"{_setting(best) if isinstance(best, dict) else 'none'} | "
+                f"{fmt(best['wall_time']) if isinstance(best, dict) else '-'} | "
+                f"{_ratio(best, rk4)} | {_ratio(best, bdf)} | "
+                f"{_setting(rk4) if isinstance(rk4, dict) else '-'} | "
+                f"{_setting(bdf) if isinstance(bdf, dict) else '-'} |"
+            )
     benchmarks = []
     for rid in sorted(r for r in results if r.startswith("stiff.benchmark.")):
         entry = results[rid]
@@ -422,38 +436,58 @@ def which_integrator(results):
             text += f" (target <= {fmt(target)}: {'met' if entry.get('met') else 'not met'})"
         benchmarks.append(text)
     if benchmarks:
-        lines += ["", "Benchmark, radau5 over rk4 at matched accuracy, one run (`stiff.benchmark.*`): "
-                  + "; ".join(benchmarks) + "."]
-    brach = sorted((rid for rid in results if rid.startswith("stiff.brach_a") and rid.endswith(".reference")),
-                   key=lambda rid: float(rid.split(".")[1][len("brach_a"):]))
+        lines += [
+            "",
+            "Benchmark, radau5 over rk4 at matched accuracy, one run (`stiff.benchmark.*`): "
+            + "; ".join(benchmarks)
+            + ".",
+        ]
+    brach = sorted(
+        (rid for rid in results if rid.startswith("stiff.brach_a") and rid.endswith(".reference")),
+        key=lambda rid: float(rid.split(".")[1][len("brach_a") :]),
+    )
     if brach:
-        lines += ["", "Brachiation with faster servos (`stiff.brach_a*`): the paper's model (Sec. IV-B) with its "
-                  "servo bandwidth raised from 50 rad/s, the individual problem at the paper's times on a 10 ms "
-                  "grid, every solve from the same start (the 50 rad/s optimum, carried over by radau5 x1 to the "
-                  "faster ones); J_ref by radau5 with K equal sub-steps, K = 32 up to alpha h 5 and 128 above "
-                  "(uncertainty: against K / 2). The cheapest rk4 and radau5 to 1e-6 by time per iLQR "
-                  "iteration (the iteration counts from a shared start measure the path, not the integrator).", "",
-                  "| servo bandwidth [rad/s] | alpha h | J_ref | uncertainty | cheapest rk4 | cheapest radau5 | "
-                  "radau5/rk4 per iteration | whole solves |", "|---|---|---|---|---|---|---|---|"]
+        lines += [
+            "",
+            "Brachiation with faster servos (`stiff.brach_a*`): the paper's model (Sec. IV-B) with its "
+            "servo bandwidth raised from 50 rad/s, the individual problem at the paper's times on a 10 ms "
+            "grid, every solve from the same start (the 50 rad/s optimum, carried over by radau5 x1 to the "
+            "faster ones); J_ref by radau5 with K equal sub-steps, K = 32 up to alpha h 5 and 128 above "
+            "(uncertainty: against K / 2). The cheapest rk4 and radau5 to 1e-6 by time per iLQR "
+            "iteration (the iteration counts from a shared start measure the path, not the integrator).",
+            "",
+            "| servo bandwidth [rad/s] | alpha h | J_ref | uncertainty | cheapest rk4 | cheapest radau5 | "
+            "radau5/rk4 per iteration | whole solves |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
         for rid in brach:
             name = rid.split(".")[1]
             ref = results[rid].get("radau5", {})
             cheap = results.get(f"stiff.{name}.cheapest_1e_6", {})
             rk4, radau = cheap.get("rk4"), cheap.get("radau5")
-            lines.append(f"| {name[len('brach_a'):]} | {fmt(ref.get('alpha_h'))} | {fmt(ref.get('J'))} | "
-                         f"{fmt(ref.get('uncertainty'))} | "
-                         f"{_setting(rk4) if isinstance(rk4, dict) else 'none'} | "
-                         f"{_setting(radau) if isinstance(radau, dict) else 'none'} | "
-                         f"{fmt(cheap.get('radau5_vs_rk4'))} | {fmt(cheap.get('radau5_vs_rk4_solve'))} |")
+            lines.append(
+                f"| {name[len('brach_a'):]} | {fmt(ref.get('alpha_h'))} | {fmt(ref.get('J'))} | "
+                f"{fmt(ref.get('uncertainty'))} | "
+                f"{_setting(rk4) if isinstance(rk4, dict) else 'none'} | "
+                f"{_setting(radau) if isinstance(radau, dict) else 'none'} | "
+                f"{fmt(cheap.get('radau5_vs_rk4'))} | {fmt(cheap.get('radau5_vs_rk4_solve'))} |"
+            )
     t = results.get("stiff.timeopt_radau5.result", {}).get("radau5")
     if isinstance(t, dict):
-        lines += ["", f"Time optimization with radau5 at alpha h = {fmt(t.get('alpha_h'))} "
-                  f"(`stiff.timeopt_radau5.*`): {t.get('termination')}, tau = {fmt(t.get('durations'))}, "
-                  f"J* = {fmt(t.get('J'))}, {t.get('outer_iterations')} outer iterations."]
+        lines += [
+            "",
+            f"Time optimization with radau5 at alpha h = {fmt(t.get('alpha_h'))} "
+            f"(`stiff.timeopt_radau5.*`): {t.get('termination')}, tau = {fmt(t.get('durations'))}, "
+            f"J* = {fmt(t.get('J'))}, {t.get('outer_iterations')} outer iterations.",
+        ]
     converged = results.get("stiff.all_converged", {})
     if converged:
-        lines += ["", "Every solve ended CONVERGENCE (`stiff.all_converged`): " + ", ".join(
-            f"{k} {fmt(v)}" for k, v in converged.items() if k not in META_KEYS) + "."]
+        lines += [
+            "",
+            "Every solve ended CONVERGENCE (`stiff.all_converged`): "
+            + ", ".join(f"{k} {fmt(v)}" for k, v in converged.items() if k not in META_KEYS)
+            + ".",
+        ]
     return lines
 
 
@@ -473,8 +507,9 @@ def load_sweep_summaries(results_dir, name):
     """(full, small): the full sweep's summary (a fresh `make sweep`'s in results_dir/sweeps, else
     the one committed under paper/sweeps, with the commit it was computed at) and make studies'
     small one; None where absent."""
-    full = (_read_json(os.path.join(results_dir, "sweeps", name, "summary.json"))
-            or _read_json(os.path.join(PAPER_SWEEPS, name, "summary.json")))
+    full = _read_json(os.path.join(results_dir, "sweeps", name, "summary.json")) or _read_json(
+        os.path.join(PAPER_SWEEPS, name, "summary.json")
+    )
     small = _read_json(os.path.join(results_dir, "sweeps", name + "_small", "summary.json"))
     return full, small
 
@@ -482,18 +517,24 @@ def load_sweep_summaries(results_dir, name):
 def current_definition_hash(name):
     """The hash of studies/sweeps/<name>.json as sweep.py computes it for the full sweep."""
     import sweep
+
     with open(os.path.join(HERE, "sweeps", name + ".json")) as f:
         return sweep.definition_hash(sweep.effective(json.load(f)))
 
 
 def _sweep_head(s, small):
     t = s.get("wall_time_per_sample", {})
-    head = (f"**{s['name']}**: {s['ok']} of {s['samples']} samples completed, {s['failed']} failed"
-            + (f", {s['missing']} not run" if s.get("missing") else "")
-            + (f"; {t['median']:.1f} s median wall time per sample" if t.get("n") else "") + ".")
+    head = (
+        f"**{s['name']}**: {s['ok']} of {s['samples']} samples completed, {s['failed']} failed"
+        + (f", {s['missing']} not run" if s.get("missing") else "")
+        + (f"; {t['median']:.1f} s median wall time per sample" if t.get("n") else "")
+        + "."
+    )
     if small:
-        head += (" **Small sweep of `make studies`** (reduced steps, iterations and run lengths: "
-                 "the plumbing, not the answer; `make sweep` runs the full one).")
+        head += (
+            " **Small sweep of `make studies`** (reduced steps, iterations and run lengths: "
+            "the plumbing, not the answer; `make sweep` runs the full one)."
+        )
     return head
 
 
@@ -507,14 +548,19 @@ def sweep_definitions():
 def sweeps_section(results_dir, reference):
     """The answers of the uncertainty sweeps over the ASSUMED values, from their summary.json,
     beside the paper's values (reference.json)."""
+
     def value(rid):  # None where the reference lacks it (a reduced reference, as in the tests)
         return reference.get(rid, {}).get("value")
 
-    lines = ["## Uncertainty sweeps over the ASSUMED values", "",
-             "The paper does not publish its hopper parameters, hopper weights or brachiation weights; "
-             "ours are ASSUMED (`docs/models.md`). `make sweep` (studies/sweep.py, on Dask) reruns the "
-             "per-sample studies over them (definitions: `studies/sweeps/*.json`). Fractions: k/n = "
-             "fraction [95% Wilson interval], over the samples that completed.", ""]
+    lines = [
+        "## Uncertainty sweeps over the ASSUMED values",
+        "",
+        "The paper does not publish its hopper parameters, hopper weights or brachiation weights; "
+        "ours are ASSUMED (`docs/models.md`). `make sweep` (studies/sweep.py, on Dask) reruns the "
+        "per-sample studies over them (definitions: `studies/sweeps/*.json`). Fractions: k/n = "
+        "fraction [95% Wilson interval], over the samples that completed.",
+        "",
+    ]
     for name in sweep_definitions():
         full, small_summary = load_sweep_summaries(results_dir, name)
         s, small = (full, False) if full else (small_summary, True)
@@ -525,29 +571,42 @@ def sweeps_section(results_dir, reference):
         if full:
             computed = full.get("computed_at")
             if computed:
-                lines += [f"- computed at commit `{computed.get('commit', '?')[:12]}` on {computed.get('date', '?')} "
-                          f"(`paper/sweeps/{name}/summary.json`; {computed.get('how', '')})"]
+                lines += [
+                    f"- computed at commit `{computed.get('commit', '?')[:12]}` on {computed.get('date', '?')} "
+                    f"(`paper/sweeps/{name}/summary.json`; {computed.get('how', '')})"
+                ]
             current = current_definition_hash(name)
             if full.get("definition_hash") != current:
-                lines += [f"- **the definition has changed since** (hash `{full.get('definition_hash')}`, now "
-                          f"`{current}`): these fractions answer the old one; rerun `make sweep`"]
+                lines += [
+                    f"- **the definition has changed since** (hash `{full.get('definition_hash')}`, now "
+                    f"`{current}`): these fractions answer the old one; rerun `make sweep`"
+                ]
             else:
                 lines += [f"- definition unchanged since (hash `{current}`)"]
             if small_summary:
-                lines += ["- plumbing check, make studies' small sweep: " +
-                          _sweep_head(small_summary, False).replace("**", "")]
+                lines += [
+                    "- plumbing check, make studies' small sweep: "
+                    + _sweep_head(small_summary, False).replace("**", "")
+                ]
             lines += [""]
         model = sweep_models.MODELS.get(s["model"])
         if model is not None:
             lines += model.report_lines(s, value)
         if s.get("failures"):
-            lines += ["- failed samples: " + "; ".join(f"{f['index']}: {short(f['error'], 100)}"
-                                                     for f in s["failures"][:5]), ""]
+            lines += [
+                "- failed samples: " + "; ".join(f"{f['index']}: {short(f['error'], 100)}" for f in s["failures"][:5]),
+                "",
+            ]
         sub = s["name"]
-        for png, caption in ((f"{sub}_hist.png", "histograms"), (f"{sub}_scatter.png", "each varied value against the outcome")):
+        for png, caption in (
+            (f"{sub}_hist.png", "histograms"),
+            (f"{sub}_scatter.png", "each varied value against the outcome"),
+        ):
             # A fresh make sweep's figures beside report.md, else the committed ones.
-            for directory, link in ((os.path.join(results_dir, "sweeps", sub), f"sweeps/{sub}/{png}"),
-                                    (os.path.join(PAPER_SWEEPS, sub), f"../sweeps/{sub}/{png}")):
+            for directory, link in (
+                (os.path.join(results_dir, "sweeps", sub), f"sweeps/{sub}/{png}"),
+                (os.path.join(PAPER_SWEEPS, sub), f"../sweeps/{sub}/{png}"),
+            ):
                 if os.path.exists(os.path.join(directory, png)):
                     lines += [f"**{sub}: {caption}** (`{link}`)", "", f"![{png}]({link})", ""]
                     break
@@ -555,6 +614,7 @@ def sweeps_section(results_dir, reference):
 
 
 # ---- the details ----
+
 
 def flatten_rows(value, path=()):
     """A nested value as table rows: (path, {column: scalar cell}). Dicts of scalars are one row;
@@ -589,10 +649,14 @@ def small_table(value):
 
 
 def details(manifest, reference, acceptance, results, integrators):
-    lines = ["# Reproduction report: every id", "",
-             "The per-id tables behind `report.md`: for each section, the ids of `paper/reference.json` "
-             "(with the paper's value and the largest relative difference to it), then every extra quantity "
-             "the studies report. Structured values follow each table as small tables.", ""]
+    lines = [
+        "# Reproduction report: every id",
+        "",
+        "The per-id tables behind `report.md`: for each section, the ids of `paper/reference.json` "
+        "(with the paper's value and the largest relative difference to it), then every extra quantity "
+        "the studies report. Structured values follow each table as small tables.",
+        "",
+    ]
     for prefix, title, run in manifest.sections():
         ids = [rid for rid in reference if rid.split(".")[0] == prefix]
         extra = sorted(rid for rid in results if rid.split(".")[0] == prefix and rid not in reference)
@@ -600,9 +664,12 @@ def details(manifest, reference, acceptance, results, integrators):
             continue
         in_section = {k for rid in ids + extra for k in results.get(rid, {})}
         columns = [i for i in integrators if i in in_section]
-        lines += [f"## {title}", "",
-                  "| id | what | paper | " + " | ".join(columns) + " | other | max rel. diff | note |",
-                  "|" + "---|" * (6 + len(columns))]
+        lines += [
+            f"## {title}",
+            "",
+            "| id | what | paper | " + " | ".join(columns) + " | other | max rel. diff | note |",
+            "|" + "---|" * (6 + len(columns)),
+        ]
         structured = []
         for rid in ids + extra:
             entry = results.get(rid, {})
@@ -624,9 +691,12 @@ def details(manifest, reference, acceptance, results, integrators):
                 structured.append(rid)
             other = "; ".join(f"{k} {'table below' if is_structured(v) else fmt(v)}" for k, v in others.items())
             name = f"`{rid}`" if rid in reference else f"`{rid}` (extra)"
-            lines.append(f"| {name} | {ref.get('what', '')} | {fmt(paper) if rid in reference else ''} | "
-                         + " | ".join(cells) + f" | {other} | {f'{100 * max(diffs):.2g}%' if diffs else ''} | "
-                         f"{fmt(entry.get('note', ''))} |")
+            lines.append(
+                f"| {name} | {ref.get('what', '')} | {fmt(paper) if rid in reference else ''} | "
+                + " | ".join(cells)
+                + f" | {other} | {f'{100 * max(diffs):.2g}%' if diffs else ''} | "
+                f"{fmt(entry.get('note', ''))} |"
+            )
         lines.append("")
         for rid in structured:
             value = {k: v for k, v in results[rid].items() if k not in META_KEYS}
@@ -635,6 +705,7 @@ def details(manifest, reference, acceptance, results, integrators):
 
 
 # ---- main ----
+
 
 def load_json(path, what):
     with open(path) as f:
@@ -648,20 +719,29 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--results", required=True)
     parser.add_argument("--reference", default=os.path.join(ROOT, "paper", "reference.json"))
-    parser.add_argument("--acceptance", default=os.path.join(ROOT, "paper", "acceptance.json"),
-                        help="checks on quantities the paper does not report")
+    parser.add_argument(
+        "--acceptance",
+        default=os.path.join(ROOT, "paper", "acceptance.json"),
+        help="checks on quantities the paper does not report",
+    )
     parser.add_argument("--manifest", default=study_manifest.MANIFEST)
     parser.add_argument("--quick", action="store_true")
-    parser.add_argument("--runs", nargs="*", default=None,
-                        help="the runs that ran (default: every run of the manifest); ids of others are not covered")
+    parser.add_argument(
+        "--runs",
+        nargs="*",
+        default=None,
+        help="the runs that ran (default: every run of the manifest); ids of others are not covered",
+    )
     args = parser.parse_args(argv)
 
     contract = []
     manifest = study_manifest.Manifest.load(args.manifest)
     reference = load_json(args.reference, "paper/reference.json")
     acceptance = load_json(args.acceptance, "paper/acceptance.json") if os.path.exists(args.acceptance) else {}
-    for validate, data, what in ((study_manifest.validate_reference, reference, "paper/reference.json"),
-                                 (study_manifest.validate_acceptance, acceptance, "paper/acceptance.json")):
+    for validate, data, what in (
+        (study_manifest.validate_reference, reference, "paper/reference.json"),
+        (study_manifest.validate_acceptance, acceptance, "paper/acceptance.json"),
+    ):
         try:
             validate(data, what)
             manifest.check_ids(data, what)
@@ -690,15 +770,22 @@ def main(argv=None):
     present = {k for entry in results.values() for k in entry}
     integrators = [i for i in INTEGRATOR_ORDER if i in present]
     ok = passed(evaluation)
-    status = "all checks passed" if ok else \
-        f"{len(evaluation['missing'])} ids missing, {len(evaluation['failures'])} checks or contracts failed"
+    status = (
+        "all checks passed"
+        if ok
+        else f"{len(evaluation['missing'])} ids missing, {len(evaluation['failures'])} checks or contracts failed"
+    )
     if evaluation["known"]:
         status += f"; {len(evaluation['known'])} documented mismatches with the paper"
 
-    lines = ["# Reproduction report", "",
-             "Nakanishi, Radulescu & Vijayakumar, *Spatio-temporal Optimization of Multi-phase Movements*, "
-             "IROS 2013, rerun by `make studies` on the paper's Euler discretization and on CVODES (BDF). "
-             "ASSUMED values: `paper/README.md`, `docs/models.md`. Every id: `report_details.md`.", ""]
+    lines = [
+        "# Reproduction report",
+        "",
+        "Nakanishi, Radulescu & Vijayakumar, *Spatio-temporal Optimization of Multi-phase Movements*, "
+        "IROS 2013, rerun by `make studies` on the paper's Euler discretization and on CVODES (BDF). "
+        "ASSUMED values: `paper/README.md`, `docs/models.md`. Every id: `report_details.md`.",
+        "",
+    ]
     if args.quick:
         lines += ["**Quick mode** (test-suite sizes): the values are not comparable with the paper.", ""]
     lines += [f"**Status: {status}.**", ""]
@@ -709,19 +796,26 @@ def main(argv=None):
         lines += ["## Which integrator to choose", ""] + stiff + [""]
     lines += sweeps_section(args.results, reference)
 
-    problems = ([f"- not covered: `{m}` (its study did not run)" for m in evaluation["not_covered"]] +
-                [f"- missing: `{m}`" for m in evaluation["missing"]] +
-                [f"- failed: {m}" for m in evaluation["failures"]] +
-                [f"- not reproduced (documented): {'; '.join(found)}" for _, _, found in evaluation["known"]] +
-                [f"- a documented mismatch now passes its check: `{m}`" for m in evaluation["reproduced_now"]])
+    problems = (
+        [f"- not covered: `{m}` (its study did not run)" for m in evaluation["not_covered"]]
+        + [f"- missing: `{m}`" for m in evaluation["missing"]]
+        + [f"- failed: {m}" for m in evaluation["failures"]]
+        + [f"- not reproduced (documented): {'; '.join(found)}" for _, _, found in evaluation["known"]]
+        + [f"- a documented mismatch now passes its check: `{m}`" for m in evaluation["reproduced_now"]]
+    )
     if problems:
         lines += ["## Checks", ""] + problems + [""]
     if timings:
-        lines += ["## Run time", "",
-                  f"The whole run: {timings.get('total', 0.0):.0f} s, "
-                  f"{timings.get('jobs', 1)} studies at a time on "
-                  f"{timings.get('threads_per_study', 1)} thread(s) each (" +
-                  ", ".join(f"{k} {v:.0f} s" for k, v in timings.get("studies", {}).items()) + ").", ""]
+        lines += [
+            "## Run time",
+            "",
+            f"The whole run: {timings.get('total', 0.0):.0f} s, "
+            f"{timings.get('jobs', 1)} studies at a time on "
+            f"{timings.get('threads_per_study', 1)} thread(s) each ("
+            + ", ".join(f"{k} {v:.0f} s" for k, v in timings.get("studies", {}).items())
+            + ").",
+            "",
+        ]
 
     lines += ["## Figures", ""]
     for run in manifest.runs:

@@ -48,8 +48,7 @@ class Run:
         self.log_path = log_path
         self.start = time.time()
         self.log = open(log_path, "w", buffering=1)  # line-buffered: `tail -f` follows it
-        self.process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                        text=True, bufsize=1)
+        self.process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1)
         self.reader = threading.Thread(target=self._copy, daemon=True)
         self.reader.start()
 
@@ -72,18 +71,27 @@ def run_small_sweeps(args, here, timings):
     """make studies' small sweeps; a failure to run them is reported, not fatal (the report
     then says the sweeps did not run)."""
     python_path = args.python_path or os.path.join(os.path.dirname(os.path.abspath(args.bin)), "python")
-    if not os.path.isdir(python_path) or not any(f.startswith("multiphase.")
-                                                 for f in os.listdir(python_path)):
+    if not os.path.isdir(python_path) or not any(f.startswith("multiphase.") for f in os.listdir(python_path)):
         print(f"[studies] small sweeps skipped: no multiphase module in {python_path}", flush=True)
         return
     start = time.time()
     print("[studies] small uncertainty sweeps (studies/sweep.py --small)", flush=True)
-    code = subprocess.run([sys.executable, os.path.join(here, "sweep.py"), "--small",
-                           "--python-path", python_path, "--out",
-                           os.path.join(args.out, "sweeps")]).returncode
+    code = subprocess.run(
+        [
+            sys.executable,
+            os.path.join(here, "sweep.py"),
+            "--small",
+            "--python-path",
+            python_path,
+            "--out",
+            os.path.join(args.out, "sweeps"),
+        ]
+    ).returncode
     timings["sweeps_small"] = time.time() - start
-    print(f"[studies] small sweeps {'done' if code == 0 else f'FAILED (exit {code})'} in "
-          f"{time.time() - start:.1f} s", flush=True)
+    print(
+        f"[studies] small sweeps {'done' if code == 0 else f'FAILED (exit {code})'} in " f"{time.time() - start:.1f} s",
+        flush=True,
+    )
 
 
 def main():
@@ -91,13 +99,17 @@ def main():
     parser.add_argument("--bin", required=True)
     parser.add_argument("--out", required=True)
     parser.add_argument("--runs", nargs="+", default=None, help="a subset of the manifest's runs")
-    parser.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
-                        help="studies run side by side (default: the cores, at most 2)")
-    parser.add_argument("--python-path", default=None,
-                        help="the directory of the multiphase module (default: <bin>/../python)")
+    parser.add_argument(
+        "--jobs",
+        type=int,
+        default=min(2, os.cpu_count() or 1),
+        help="studies run side by side (default: the cores, at most 2)",
+    )
+    parser.add_argument(
+        "--python-path", default=None, help="the directory of the multiphase module (default: <bin>/../python)"
+    )
     parser.add_argument("--no-sweeps", action="store_true", help="skip the small uncertainty sweeps")
-    parser.add_argument("--full", action="store_true",
-                        help="also the runs marked full_only (make studies-full)")
+    parser.add_argument("--full", action="store_true", help="also the runs marked full_only (make studies-full)")
     args = parser.parse_args()
     if args.jobs < 1:
         parser.error(f"--jobs: expected at least 1, got {args.jobs}")
@@ -106,8 +118,10 @@ def main():
         runs = [run for run in manifest.runs if args.full or not run["full_only"]]
         for run in manifest.runs:
             if run not in runs:
-                print(f"[studies] {run['name']} is left to make studies-full (its ids are not "
-                      f"covered here)", flush=True)
+                print(
+                    f"[studies] {run['name']} is left to make studies-full (its ids are not " f"covered here)",
+                    flush=True,
+                )
     else:
         runs = [manifest.run(name) for name in args.runs]
     os.makedirs(os.path.join(args.out, "logs"), exist_ok=True)
@@ -129,10 +143,12 @@ def main():
             waiting.remove(run)
             out = os.path.join(args.out, run["out"])
             os.makedirs(os.path.dirname(out), exist_ok=True)
-            command = [os.path.join(args.bin, run["program"]), *run["args"], "--threads",
-                       str(threads), "--out", out]
-            print(f"[studies] ({len(done) + len(running) + 1}/{len(runs)}) {run['name']} "
-                  f"{' '.join(run['args'])} (log: logs/{run['name']}.log)", flush=True)
+            command = [os.path.join(args.bin, run["program"]), *run["args"], "--threads", str(threads), "--out", out]
+            print(
+                f"[studies] ({len(done) + len(running) + 1}/{len(runs)}) {run['name']} "
+                f"{' '.join(run['args'])} (log: logs/{run['name']}.log)",
+                flush=True,
+            )
             running.append(Run(run, command, os.path.join(args.out, "logs", run["name"] + ".log")))
         time.sleep(0.2)
         for r in list(running):
@@ -143,8 +159,11 @@ def main():
             timings[r.name] = time.time() - r.start
             if code != 0:
                 failed = r
-                print(f"[studies] {r.name} FAILED (exit {code}) after {timings[r.name]:.1f} s; "
-                      f"its output: {r.log_path}", file=sys.stderr)
+                print(
+                    f"[studies] {r.name} FAILED (exit {code}) after {timings[r.name]:.1f} s; "
+                    f"its output: {r.log_path}",
+                    file=sys.stderr,
+                )
             else:
                 done.add(r.name)
                 print(f"[studies] {r.name} done in {timings[r.name]:.1f} s", flush=True)
@@ -156,14 +175,27 @@ def main():
     if not args.no_sweeps and args.runs is None:  # --full or not
         run_small_sweeps(args, os.path.dirname(os.path.abspath(__file__)), timings)
     with open(os.path.join(args.out, "timings.json"), "w") as f:
-        json.dump({"studies": timings, "total": time.time() - start, "jobs": args.jobs,
-                   "threads_per_study": threads}, f, indent=2)
+        json.dump(
+            {"studies": timings, "total": time.time() - start, "jobs": args.jobs, "threads_per_study": threads},
+            f,
+            indent=2,
+        )
 
     here = os.path.dirname(os.path.abspath(__file__))
-    report = subprocess.run([sys.executable, os.path.join(here, "report.py"), "--results", args.out,
-                             "--runs", *[run["name"] for run in runs]])
-    print(f"[studies] all studies in {time.time() - start:.1f} s ({args.jobs} at a time); "
-          f"results in {args.out}", flush=True)
+    report = subprocess.run(
+        [
+            sys.executable,
+            os.path.join(here, "report.py"),
+            "--results",
+            args.out,
+            "--runs",
+            *[run["name"] for run in runs],
+        ]
+    )
+    print(
+        f"[studies] all studies in {time.time() - start:.1f} s ({args.jobs} at a time); " f"results in {args.out}",
+        flush=True,
+    )
     return report.returncode
 
 

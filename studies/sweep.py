@@ -44,15 +44,26 @@ sys.path.insert(0, HERE)
 from sweep_statistics import distribution  # noqa: E402
 
 DISTRIBUTIONS = {"uniform_relative": "relative", "log_uniform": "factor"}
-TOP_FIELDS = {"name": str, "about": str, "model": str, "samples": int, "seed": int,
-              "integrator": str, "vary": list, "options": dict, "record": list, "small": dict,
-              "summary": dict}
+TOP_FIELDS = {
+    "name": str,
+    "about": str,
+    "model": str,
+    "samples": int,
+    "seed": int,
+    "integrator": str,
+    "vary": list,
+    "options": dict,
+    "record": list,
+    "small": dict,
+    "summary": dict,
+}
 REQUIRED = ("name", "model", "samples", "seed", "integrator", "vary", "record")
 
 
 def model_of(definition):
     """The definition's model (a sweep_models.Model)."""
     import sweep_models
+
     return sweep_models.MODELS[definition["model"]]
 
 
@@ -61,8 +72,14 @@ class DefinitionError(ValueError):
 
 
 def _type_name(t):
-    return {str: "a string", int: "an integer", float: "a number", list: "a list",
-            dict: "an object", bool: "true or false"}.get(t, t.__name__)
+    return {
+        str: "a string",
+        int: "an integer",
+        float: "a number",
+        list: "a list",
+        dict: "an object",
+        bool: "true or false",
+    }.get(t, t.__name__)
 
 
 def _fail(source, field, expected, actual):
@@ -81,6 +98,7 @@ def validate(definition, source="definition"):
     """Checks a definition (a dict); raises DefinitionError naming the field, what was
     expected and what it holds. Returns the model (sweep_models.Model)."""
     import sweep_models
+
     if not isinstance(definition, dict):
         _fail(source, "(top level)", "an object", definition)
     for key in definition:
@@ -106,14 +124,17 @@ def validate(definition, source="definition"):
         where = f"vary[{i}]"
         _check_type(source, where, v, dict)
         if v.get("name") not in model.varied:
-            _fail(source, where + ".name", f"a value of the {definition['model']} model: " +
-                  ", ".join(model.varied), v.get("name"))
+            _fail(
+                source,
+                where + ".name",
+                f"a value of the {definition['model']} model: " + ", ".join(model.varied),
+                v.get("name"),
+            )
         if v["name"] in names:
             _fail(source, where + ".name", "a value not varied twice", v["name"])
         names.add(v["name"])
         if v.get("distribution") not in DISTRIBUTIONS:
-            _fail(source, where + ".distribution", "one of " + ", ".join(DISTRIBUTIONS),
-                  v.get("distribution"))
+            _fail(source, where + ".distribution", "one of " + ", ".join(DISTRIBUTIONS), v.get("distribution"))
         width = DISTRIBUTIONS[v["distribution"]]
         allowed = {"name", "distribution", width}
         for key in v:
@@ -130,8 +151,12 @@ def validate(definition, source="definition"):
     options = definition.get("options", {})
     for key, value in options.items():
         if key not in model.options:
-            _fail(source, f"options.{key}", f"an option of the {definition['model']} model: " +
-                  ", ".join(model.options), key)
+            _fail(
+                source,
+                f"options.{key}",
+                f"an option of the {definition['model']} model: " + ", ".join(model.options),
+                key,
+            )
         default = model.options[key]
         t = type(default)
         _check_type(source, f"options.{key}", value, float if t is float else t)
@@ -145,8 +170,12 @@ def validate(definition, source="definition"):
         _fail(source, "record", "a non-empty list of quantities", definition["record"])
     for i, q in enumerate(definition["record"]):
         if q not in model.quantities:
-            _fail(source, f"record[{i}]", f"a quantity of the {definition['model']} model: " +
-                  ", ".join(model.quantities), q)
+            _fail(
+                source,
+                f"record[{i}]",
+                f"a quantity of the {definition['model']} model: " + ", ".join(model.quantities),
+                q,
+            )
     small = definition.get("small", {})
     for key in small:
         if key not in ("samples", "options"):
@@ -193,9 +222,11 @@ def load(name_or_path):
 
 # ---- the samples ----
 
+
 def sample_values(definition, model, index):
     """Sample `index`'s seed, factors (the multiplier on each default) and values."""
     import numpy as np
+
     sequence = np.random.SeedSequence(definition["seed"], spawn_key=(index,))
     rng = np.random.default_rng(sequence)
     factors, values = {}, {}
@@ -265,33 +296,42 @@ class Progress:
         rate = self.new / elapsed if elapsed > 0 else 0.0
         remaining = self.total - self.done - self.failed
         eta = f", about {remaining / rate / 60:.1f} min left" if rate > 0 and remaining else ""
-        print(f"[sweep {self.name}] {self.done} done, {self.failed} failed, {remaining} remaining, "
-              f"{rate * 60:.1f} samples/min{eta}", file=sys.stderr, flush=True)
+        print(
+            f"[sweep {self.name}] {self.done} done, {self.failed} failed, {remaining} remaining, "
+            f"{rate * 60:.1f} samples/min{eta}",
+            file=sys.stderr,
+            flush=True,
+        )
 
 
 def run(definition, client, out):
     """Runs the samples not yet done; returns the summary (also written to summary.json)."""
     import distributed
     import sweep_models
+
     model = model_of(definition)
     name, n = definition["name"], definition["samples"]
     digest = definition_hash(definition)
     sweep_dir = os.path.join(out, name)
     samples_dir = os.path.join(sweep_dir, f"samples-{digest}")
     os.makedirs(samples_dir, exist_ok=True)
-    write_atomically(os.path.join(samples_dir, "definition.json"),
-                     {k: v for k, v in definition.items() if k != "samples"})
+    write_atomically(
+        os.path.join(samples_dir, "definition.json"), {k: v for k, v in definition.items() if k != "samples"}
+    )
     options = {**model.options, **definition.get("options", {}), "integrator": definition["integrator"]}
-    todo, done, failed = [], 0, 0
+    todo, done = [], 0
     for i in range(n):
         s = read_sample(samples_dir, i)
         if s is not None and s.get("status") == "ok":
             done += 1
         else:
             todo.append(i)
-    print(f"[sweep {name}] {n} samples ({done} done before, {len(todo)} to run) in "
-          f"{os.path.relpath(samples_dir, ROOT) if samples_dir.startswith(ROOT) else samples_dir}",
-          file=sys.stderr, flush=True)
+    print(
+        f"[sweep {name}] {n} samples ({done} done before, {len(todo)} to run) in "
+        f"{os.path.relpath(samples_dir, ROOT) if samples_dir.startswith(ROOT) else samples_dir}",
+        file=sys.stderr,
+        flush=True,
+    )
     progress = Progress(name, n, done, 0)
     start = time.time()
     futures = {}
@@ -299,21 +339,32 @@ def run(definition, client, out):
     for i in todo:
         seed, factors, values = sample_values(definition, model, i)
         inputs[i] = (seed, factors, values)
-        f = client.submit(sweep_models.run_sample, definition["model"], options, values, i, seed,
-                          definition["record"], key=f"{name}-{digest}-{i}", pure=False)
+        f = client.submit(
+            sweep_models.run_sample,
+            definition["model"],
+            options,
+            values,
+            i,
+            seed,
+            definition["record"],
+            key=f"{name}-{digest}-{i}",
+            pure=False,
+        )
         futures[f] = i
     for future in distributed.as_completed(list(futures)):
         i = futures[future]
         seed, factors, values = inputs[i]
-        record = {"index": i, "seed": seed, "factors": factors, "values": values,
-                  "definition_hash": digest}
+        record = {"index": i, "seed": seed, "factors": factors, "values": values, "definition_hash": digest}
         try:
             answer = future.result()
             record.update(status="ok", **answer)
         except Exception as e:  # the sample raised, or its worker died: recorded, never fatal
             tb = getattr(e, "__traceback__", None)
-            record.update(status="failed", error=f"{type(e).__name__}: {e}",
-                          traceback="".join(traceback.format_exception(type(e), e, tb))[-4000:])
+            record.update(
+                status="failed",
+                error=f"{type(e).__name__}: {e}",
+                traceback="".join(traceback.format_exception(type(e), e, tb))[-4000:],
+            )
         write_atomically(sample_path(samples_dir, i), record)
         future.release()
         progress.update(record["status"] == "ok")
@@ -329,6 +380,7 @@ def run(definition, client, out):
 
 # ---- the summary ----
 
+
 def load_samples(samples_dir, n):
     samples = [read_sample(samples_dir, i) for i in range(n)]
     return [s for s in samples if s is not None]
@@ -341,14 +393,19 @@ def summarize(definition, samples_dir, wall_time, ran):
     times = [s["wall_time"] for s in ok if "wall_time" in s]
     outcomes, distributions, extra = model_of(definition).summarize(definition, [s["result"] for s in ok])
     summary = {
-        "name": definition["name"], "model": definition["model"],
-        "definition_hash": definition_hash(definition), "definition": definition,
-        "samples": definition["samples"], "ok": len(ok), "failed": len(failed),
+        "name": definition["name"],
+        "model": definition["model"],
+        "definition_hash": definition_hash(definition),
+        "definition": definition,
+        "samples": definition["samples"],
+        "ok": len(ok),
+        "failed": len(failed),
         "missing": definition["samples"] - len(samples),
         "failures": [{"index": s["index"], "error": s["error"]} for s in failed][:20],
         "wall_time_per_sample": distribution(times),
         "this_run": {"samples_run": ran, "wall_time": wall_time},
-        "outcomes": outcomes, "distributions": distributions,
+        "outcomes": outcomes,
+        "distributions": distributions,
         **extra,
     }
     return summary
@@ -356,10 +413,13 @@ def summarize(definition, samples_dir, wall_time, ran):
 
 # ---- the figures ----
 
+
 def figures(summary, definition, samples_dir, sweep_dir):
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     model = model_of(definition)
     samples = [s for s in load_samples(samples_dir, definition["samples"]) if s["status"] == "ok"]
     hists = model.histograms(definition)
@@ -390,8 +450,7 @@ def figures(summary, definition, samples_dir, sweep_dir):
     green, legend = model.scatter_colour(definition)
     colour = ["tab:green" if green(s) else "tab:red" for s in samples]
     for ax, v in zip(axes[0], varied):
-        ax.scatter([s["factors"][v["name"]] for s in samples], [outcome[2](s) for s in samples], s=10,
-                   c=colour)
+        ax.scatter([s["factors"][v["name"]] for s in samples], [outcome[2](s) for s in samples], s=10, c=colour)
         if v["distribution"] == "log_uniform":
             ax.set_xscale("log")
         ax.set_xlabel(f"{v['name']} / default")
@@ -403,13 +462,14 @@ def figures(summary, definition, samples_dir, sweep_dir):
 
 # ---- main ----
 
+
 def make_client(args, python_path):
     import distributed
+
     if args.scheduler:
         return distributed.Client(args.scheduler, timeout=args.connect_timeout), None
     workers = args.workers or os.cpu_count() or 1
-    cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                       dashboard_address=None)
+    cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
     return distributed.Client(cluster), cluster
 
 
@@ -419,25 +479,29 @@ def main(argv=None):
     parser.add_argument("--samples", type=int, default=None, help="override the definition's count")
     parser.add_argument("--small", action="store_true", help="the definitions' small sizes (make studies)")
     parser.add_argument("--scheduler", default=None, help="a running Dask scheduler, tcp://HOST:PORT")
-    parser.add_argument("--workers", type=int, default=None,
-                        help="workers of the embedded LocalCluster (default: the cores)")
+    parser.add_argument(
+        "--workers", type=int, default=None, help="workers of the embedded LocalCluster (default: the cores)"
+    )
     parser.add_argument("--connect-timeout", default="30s")
     parser.add_argument("--out", default=DEFAULT_OUT)
-    parser.add_argument("--python-path", default=os.environ.get("MULTIPHASE_PYTHON_PATH", DEFAULT_PYTHON_PATH),
-                        help="the directory holding the multiphase module (default: build/python)")
+    parser.add_argument(
+        "--python-path",
+        default=os.environ.get("MULTIPHASE_PYTHON_PATH", DEFAULT_PYTHON_PATH),
+        help="the directory holding the multiphase module (default: build/python)",
+    )
     args = parser.parse_args(argv)
     if args.samples is not None and args.samples < 1:
         parser.error(f"--samples: expected at least 1, got {args.samples}")
     if args.workers is not None and args.workers < 1:
         parser.error(f"--workers: expected at least 1, got {args.workers}")
     names = args.sweeps or sorted(f for f in os.listdir(DEFINITIONS) if f.endswith(".json"))
-    names = [os.path.join(DEFINITIONS, n) if n.endswith(".json") and not os.path.exists(n) else n
-             for n in names]
+    names = [os.path.join(DEFINITIONS, n) if n.endswith(".json") and not os.path.exists(n) else n for n in names]
     # The workers of the LocalCluster inherit this environment: the module, this directory, and
     # one thread for any numerical library underneath.
     python_path = os.path.abspath(args.python_path)
     os.environ["PYTHONPATH"] = os.pathsep.join(
-        [python_path, HERE] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p])
+        [python_path, HERE] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+    )
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     sys.path[:0] = [python_path]
     try:
@@ -453,8 +517,11 @@ def main(argv=None):
             s = run(definition, client, args.out)
             t = s["wall_time_per_sample"]
             per = f"{t['median']:.2f} s median per sample" if t.get("n") else "no sample done"
-            print(f"[sweep {s['name']}] {s['ok']} ok, {s['failed']} failed of {s['samples']}; {per}; "
-                  f"summary: {os.path.join(args.out, s['name'], 'summary.json')}", file=sys.stderr)
+            print(
+                f"[sweep {s['name']}] {s['ok']} ok, {s['failed']} failed of {s['samples']}; {per}; "
+                f"summary: {os.path.join(args.out, s['name'], 'summary.json')}",
+                file=sys.stderr,
+            )
     finally:
         client.close()
         if cluster is not None:

@@ -22,9 +22,9 @@ def fraction(samples, test):
 
 def distribution(values):
     import numpy as np
+
     v = np.asarray([x for x in values if x is not None and math.isfinite(x)], dtype=float)
     if v.size == 0:
         return {"n": 0}
     q = np.percentile(v, [0, 25, 50, 75, 100])
-    return {"n": int(v.size), "min": q[0], "q1": q[1], "median": q[2], "q3": q[3], "max": q[4],
-            "mean": float(v.mean())}
+    return {"n": int(v.size), "min": q[0], "q1": q[1], "median": q[2], "q3": q[3], "max": q[4], "mean": float(v.mean())}

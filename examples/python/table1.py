@@ -24,8 +24,12 @@ import numpy as np  # noqa: E402
 import multiphase as mp  # noqa: E402
 
 ROWS = ["ind_fixed", "ind_timeopt", "complete_fixed", "complete_timeopt"]
-TITLES = {"ind_fixed": "(1) individual, fixed", "ind_timeopt": "(2) individual, time opt.",
-          "complete_fixed": "(3) complete, fixed", "complete_timeopt": "(4) complete, time opt."}
+TITLES = {
+    "ind_fixed": "(1) individual, fixed",
+    "ind_timeopt": "(2) individual, time opt.",
+    "complete_fixed": "(3) complete, fixed",
+    "complete_timeopt": "(4) complete, time opt.",
+}
 
 
 def paper_values():
@@ -57,16 +61,18 @@ def solve_rows(integrator_name, problem, descent_iterations):
     summary, timed = descent.solve(problem)
     if not summary.is_solution_usable():
         raise RuntimeError(summary.brief_report())
-    rows["complete_timeopt"] = (timed.problem.switch_times(), timed.solution.cost(),
-                                (timed.problem, timed.solution.trajectory))
+    rows["complete_timeopt"] = (
+        timed.problem.switch_times(),
+        timed.solution.cost(),
+        (timed.problem, timed.solution.trajectory),
+    )
     return rows
 
 
 def phase_times(problem):
     """The time of every state of every phase (T_j + k h_j), for plotting."""
     starts = np.concatenate([[problem.initial_time], problem.switch_times()[:-1]])
-    return [t0 + phase.step_length * np.arange(phase.steps + 1)
-            for t0, phase in zip(starts, problem.phases)]
+    return [t0 + phase.step_length * np.arange(phase.steps + 1) for t0, phase in zip(starts, problem.phases)]
 
 
 def plot(rows, integrator_name, path):
@@ -95,11 +101,14 @@ def plot(rows, integrator_name, path):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--integrator", action="append",
-                        help="euler, rk4, cvodes_bdf, cvodes_adams (repeatable; default: euler "
-                             "and cvodes_bdf)")
-    parser.add_argument("--quick", action="store_true",
-                        help="step 0.05 s and 40 descent iterations (the test suite's run)")
+    parser.add_argument(
+        "--integrator",
+        action="append",
+        help="euler, rk4, cvodes_bdf, cvodes_adams (repeatable; default: euler " "and cvodes_bdf)",
+    )
+    parser.add_argument(
+        "--quick", action="store_true", help="step 0.05 s and 40 descent iterations (the test suite's run)"
+    )
     parser.add_argument("--figure", default="table1.png", help="where to write the figure")
     args = parser.parse_args()
     integrators = args.integrator or ["euler", "cvodes_bdf"]
@@ -116,8 +125,9 @@ def main():
             T, J, _ = results[name][row]
             times = "(" + ", ".join(f"{t:.3f}" for t in T) + ")"
             reported = paper.get(row)
-            print(f"{TITLES[row]:28s} {name:12s} {times:26s} {J:9.4f} "
-                  f"{reported if reported is not None else '-':>8}")
+            print(
+                f"{TITLES[row]:28s} {name:12s} {times:26s} {J:9.4f} " f"{reported if reported is not None else '-':>8}"
+            )
     pathlib.Path(args.figure).parent.mkdir(parents=True, exist_ok=True)
     plot(results[integrators[-1]], integrators[-1], args.figure)
     print(f"figure: {args.figure}")

@@ -30,7 +30,8 @@ def table1_result(tmp_path_factory):
         if not study.exists():
             pytest.skip(f"no C++ study program at {study} (configure with the studies on)")
         path = tmp_path_factory.mktemp("table1") / "table1_linear.json"
-        subprocess.run([str(study), "--quick", "--threads", "1", "--no-plots", "--out", str(path)],
-                       check=True, capture_output=True)
+        subprocess.run(
+            [str(study), "--quick", "--threads", "1", "--no-plots", "--out", str(path)], check=True, capture_output=True
+        )
     with open(path) as f:
         return json.load(f)

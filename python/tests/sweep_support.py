@@ -12,7 +12,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 STUDIES = ROOT / "studies"
 SWEEP = STUDIES / "sweep.py"
 sys.path.insert(0, str(STUDIES))
-import sweep  # noqa: E402
+import sweep  # noqa: E402, F401  (the tests import it from here)
 
 
 def python_path():
@@ -26,8 +26,13 @@ def write(path, definition):
 
 def run_sweep(definition_file, out, *extra, timeout=120):
     env = dict(os.environ, MULTIPHASE_PYTHON_PATH=python_path())
-    return subprocess.run([sys.executable, str(SWEEP), str(definition_file), "--out", str(out),
-                           *extra], capture_output=True, text=True, timeout=timeout, env=env)
+    return subprocess.run(
+        [sys.executable, str(SWEEP), str(definition_file), "--out", str(out), *extra],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env=env,
+    )
 
 
 def samples_of(out, name):
@@ -36,7 +41,15 @@ def samples_of(out, name):
     return {int(p.stem): json.loads(p.read_text()) for p in directories[0].glob("[0-9]*.json")}
 
 
-TOY = {"name": "toy", "model": "toy", "samples": 3, "seed": 5, "integrator": "none",
-       "vary": [{"name": "a", "distribution": "uniform_relative", "relative": 0.5},
-                {"name": "b", "distribution": "log_uniform", "factor": 10}],
-       "record": ["y", "positive", "pid"]}
+TOY = {
+    "name": "toy",
+    "model": "toy",
+    "samples": 3,
+    "seed": 5,
+    "integrator": "none",
+    "vary": [
+        {"name": "a", "distribution": "uniform_relative", "relative": 0.5},
+        {"name": "b", "distribution": "log_uniform", "factor": 10},
+    ],
+    "record": ["y", "positive", "pid"],
+}

@@ -21,14 +21,17 @@ def test_problem_from_python_equals_the_cpp_constructor():
     for i in range(2):
         system.add_transition(mp.Transition(from_mode=i, to_mode=i + 1, jump=jump))
     cost = mp.QuadraticRunningCost(np.zeros((2, 2)), np.zeros(2), 0.1 * np.eye(1), np.zeros(1))
-    phases = [mp.Phase(name=p.name, mode=j, running_cost=cost, steps=p.steps, duration=p.duration)
-              for j, p in enumerate(cpp.phases)]
-    switches = [mp.Switch(via_cost=mp.QuadraticPointCost(np.diag([500.0, 0.0]),
-                                                         np.array([t, 0.0])))
-                for t in (2.0, 5.0)]
+    phases = [
+        mp.Phase(name=p.name, mode=j, running_cost=cost, steps=p.steps, duration=p.duration)
+        for j, p in enumerate(cpp.phases)
+    ]
+    switches = [
+        mp.Switch(via_cost=mp.QuadraticPointCost(np.diag([500.0, 0.0]), np.array([t, 0.0]))) for t in (2.0, 5.0)
+    ]
     terminal = mp.QuadraticPointCost(500.0 * np.eye(2), np.array([-5.0, 0.0]))
-    py = mp.HybridProblem(system=system, initial_state=np.zeros(2), phases=phases,
-                          switches=switches, terminal_cost=terminal)
+    py = mp.HybridProblem(
+        system=system, initial_state=np.zeros(2), phases=phases, switches=switches, terminal_cost=terminal
+    )
     py.validate()
     assert [py.transition_index(j) for j in range(2)] == [0, 1]  # switch.transition = -1: found
     solver = mp.HybridIlqr(mp.make_integrator("euler"))
@@ -78,8 +81,7 @@ def test_solution_arrays_and_warm_start():
     x = trajectory.phases[1].x[10]
     assert np.allclose(policy.control_at_step(1, 10, x), trajectory.phases[1].u[10])
     dx = np.array([0.01, -0.02])
-    assert np.allclose(policy.control_at_step(1, 10, x + dx),
-                       trajectory.phases[1].u[10] + solution.gains[1][10] @ dx)
+    assert np.allclose(policy.control_at_step(1, 10, x + dx), trajectory.phases[1].u[10] + solution.gains[1][10] @ dx)
     assert policy.phase_count == 3 and policy.steps(1) == 100 and policy.mode(2) == 2
     assert [g.shape for g in policy.gains()] == [(100, 1, 2)] * 3
     # A warm start from the solution converges at once to the same J.
@@ -125,9 +127,14 @@ def test_hopper_event_simulation():
     initial = mp.compute_passive_initial_condition(params)
     simulator = mp.make_hopper_simulator(params)
     nominal = initial.nominal_control()
-    result = simulator.simulate(mp.HOPPER_FLIGHT, initial.state, lambda mode, t, x: nominal,
-                                fall=mp.make_hopper_fall_predicate(),
-                                disturbance=None, t0=0.0)
+    result = simulator.simulate(
+        mp.HOPPER_FLIGHT,
+        initial.state,
+        lambda mode, t, x: nominal,
+        fall=mp.make_hopper_fall_predicate(),
+        disturbance=None,
+        t0=0.0,
+    )
     assert result.termination == mp.SimulationTermination.TIME_LIMIT, result.brief_report()
     assert result.completed_cycles >= 10
     kinds = [e.transition for e in result.events[:4]]
@@ -140,14 +147,17 @@ def test_hopper_event_simulation():
 def test_event_simulation_of_a_python_model():
     g, h0 = 9.81, 1.0
     ball = mp.PythonDynamics(lambda x, u: np.array([x[1], -g]), 2, 1)
-    bounce = mp.Transition(name="bounce", from_mode=0, to_mode=0,
-                           guard=mp.PythonGuard(lambda x: x[0], 2),
-                           direction=mp.CrossingDirection.FALLING,
-                           jump=mp.AffineJump(np.diag([1.0, -0.8]), np.zeros(2)),
-                           completes_cycle=True)
+    bounce = mp.Transition(
+        name="bounce",
+        from_mode=0,
+        to_mode=0,
+        guard=mp.PythonGuard(lambda x: x[0], 2),
+        direction=mp.CrossingDirection.FALLING,
+        jump=mp.AffineJump(np.diag([1.0, -0.8]), np.zeros(2)),
+        completes_cycle=True,
+    )
     system = mp.HybridSystem(modes=[mp.Mode(name="flight", dynamics=ball)], transitions=[bounce])
-    simulator = mp.EventSimulator(system,
-                                  mp.EventSimulatorOptions(max_time=1.0, control_interval=0.01))
+    simulator = mp.EventSimulator(system, mp.EventSimulatorOptions(max_time=1.0, control_interval=0.01))
     result = simulator.simulate(0, np.array([h0, 0.0]), lambda mode, t, x: np.zeros(1))
     assert result.completed_cycles == 1
     assert abs(result.events[0].time - np.sqrt(2 * h0 / g)) < 1e-8
@@ -156,12 +166,21 @@ def test_event_simulation_of_a_python_model():
 
 def test_cmake_install_puts_an_importable_module_under_the_prefix(tmp_path):
     cmake = os.environ.get("MULTIPHASE_CMAKE", "cmake")
-    subprocess.run([cmake, "--install", str(build_dir()), "--prefix", str(tmp_path),
-                    "--component", "python"], check=True, capture_output=True)
+    subprocess.run(
+        [cmake, "--install", str(build_dir()), "--prefix", str(tmp_path), "--component", "python"],
+        check=True,
+        capture_output=True,
+    )
     installed = list(tmp_path.glob("lib/python3*/*-packages/multiphase*.so"))
     assert len(installed) == 1, list(tmp_path.rglob("*"))
     env = dict(os.environ, PYTHONPATH=str(installed[0].parent))
     # From the prefix, not from the current directory (ctest runs in build/python).
-    out = subprocess.run([sys.executable, "-c", "import multiphase; print(multiphase.__file__)"],
-                         env=env, cwd=tmp_path, capture_output=True, text=True, check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", "import multiphase; print(multiphase.__file__)"],
+        env=env,
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     assert pathlib.Path(out.stdout.strip()) == installed[0]

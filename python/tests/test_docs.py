@@ -72,15 +72,13 @@ def header_comment_above(header, declaration):
 
 
 def test_the_docstring_is_the_header_comment():
-    assert (mp.IlqrOptions.check_derivatives.__doc__ ==
-            header_comment_above("hybrid/ilqr.h", "bool check_derivatives"))
-    assert (mp.TemporalOptions.callback.__doc__ ==
-            header_comment_above("temporal/temporal_optimizer.h",
-                                 "std::function<CallbackReturn(const TemporalIteration&)> callback"))
+    assert mp.IlqrOptions.check_derivatives.__doc__ == header_comment_above("hybrid/ilqr.h", "bool check_derivatives")
+    assert mp.TemporalOptions.callback.__doc__ == header_comment_above(
+        "temporal/temporal_optimizer.h", "std::function<CallbackReturn(const TemporalIteration&)> callback"
+    )
     # A field under a comment shared with the fields before it, and a trailing comment.
     assert mp.IlqrOptions.max_regularization.__doc__.startswith("Regularization lambda")
-    assert (mp.HopperRunOptions.multicycle_time.__doc__ ==
-            "Length of the unperturbed runs (s); > 0.")
+    assert mp.HopperRunOptions.multicycle_time.__doc__ == "Length of the unperturbed runs (s); > 0."
     assert "  FAILURE : numerical failure: " in mp.IlqrTermination.__doc__
 
 
@@ -96,10 +94,20 @@ def run_header_docs(tmp_path, header, binding):
     (tmp_path / "h.h").write_text(header)
     (tmp_path / "b.cc").write_text(binding)
     out = tmp_path / "docs.h"
-    result = subprocess.run([sys.executable, str(SOURCE / "python" / "header_docs.py"),
-                             "--output", str(out), "--bindings", str(tmp_path / "b.cc"),
-                             "--headers", str(tmp_path / "h.h")],
-                            capture_output=True, text=True)
+    result = subprocess.run(
+        [
+            sys.executable,
+            str(SOURCE / "python" / "header_docs.py"),
+            "--output",
+            str(out),
+            "--bindings",
+            str(tmp_path / "b.cc"),
+            "--headers",
+            str(tmp_path / "h.h"),
+        ],
+        capture_output=True,
+        text=True,
+    )
     return result, out.read_text() if out.exists() else ""
 
 
@@ -124,9 +132,11 @@ enum class Mode {
 
 def test_header_docs_takes_each_comment_style(tmp_path):
     result, text = run_header_docs(
-        tmp_path, HEADER,
+        tmp_path,
+        HEADER,
         "MULTIPHASE_FIELD(FooOptions, above) MULTIPHASE_FIELD(FooOptions, shares_it)\n"
-        "HeaderDoc(\"FooOptions::beside\") MULTIPHASE_ENUM_VALUE(Mode, kA)\n")
+        'HeaderDoc("FooOptions::beside") MULTIPHASE_ENUM_VALUE(Mode, kA)\n',
+    )
     assert result.returncode == 0, result.stderr
     assert '{"FooOptions::above", "Above, on two lines."}' in text
     assert '{"FooOptions::shares_it", "Above, on two lines."}' in text
@@ -135,12 +145,18 @@ def test_header_docs_takes_each_comment_style(tmp_path):
 
 
 def test_header_docs_fails_naming_a_field_without_a_comment(tmp_path):
-    result, _ = run_header_docs(tmp_path, HEADER,
-                                "\nMULTIPHASE_FIELD(FooOptions, undocumented)\n"
-                                "MULTIPHASE_ENUM_VALUE(Mode, kB) HeaderDoc(\"FooOptions::nope\")\n")
+    result, _ = run_header_docs(
+        tmp_path,
+        HEADER,
+        "\nMULTIPHASE_FIELD(FooOptions, undocumented)\n"
+        'MULTIPHASE_ENUM_VALUE(Mode, kB) HeaderDoc("FooOptions::nope")\n',
+    )
     assert result.returncode == 1
-    assert (f"b.cc:2: FooOptions::undocumented is bound with its header comment as docstring, "
-            f"but {tmp_path / 'h.h'}:10 has no comment above or beside it") in result.stderr
+    assert (
+        f"b.cc:2: FooOptions::undocumented is bound with its header comment as docstring, "
+        f"but {tmp_path / 'h.h'}:10 has no comment above or beside it"
+    ) in result.stderr
     assert "b.cc:3: Mode::kB is bound" in result.stderr
-    assert "FooOptions::nope is bound with its header comment as docstring, but no header " \
-           "declares it" in result.stderr
+    assert (
+        "FooOptions::nope is bound with its header comment as docstring, but no header " "declares it" in result.stderr
+    )

@@ -14,34 +14,55 @@ def cart_dynamics(kind):
     """x1' = x2, x2' = u: a C++ model (Table I's oscillator with k = 0) or the same in Python."""
     if kind == "cpp":
         return mp.LinearOscillator(0.0)
-    return mp.PythonDynamics(lambda x, u: np.array([x[1], u[0]]), 2, 1,
-                             lambda x, u: (np.array([[0.0, 1.0], [0.0, 0.0]]),
-                                           np.array([[0.0], [1.0]])))
+    return mp.PythonDynamics(
+        lambda x, u: np.array([x[1], u[0]]),
+        2,
+        1,
+        lambda x, u: (np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]])),
+    )
 
 
 def cart_system(kind="cpp", guard=None):
     """A cart that bounces off a wall at x1 = 1 (velocity times -0.8)."""
     system = mp.HybridSystem()
     system.add_mode("cart", cart_dynamics(kind))
-    system.add_transition(mp.Transition(
-        name="bounce", from_mode=0, to_mode=0,
-        guard=guard if guard is not None else mp.AffineGuard(np.array([1.0, 0.0]), -WALL),
-        direction=mp.CrossingDirection.RISING,
-        jump=mp.AffineJump(np.diag([1.0, -0.8]), np.zeros(2))))
+    system.add_transition(
+        mp.Transition(
+            name="bounce",
+            from_mode=0,
+            to_mode=0,
+            guard=guard if guard is not None else mp.AffineGuard(np.array([1.0, 0.0]), -WALL),
+            direction=mp.CrossingDirection.RISING,
+            jump=mp.AffineJump(np.diag([1.0, -0.8]), np.zeros(2)),
+        )
+    )
     return system
 
 
 def cart_problem(system):
     """To the wall, bounce, back to rest at the origin, in a free time."""
     cost = mp.QuadraticRunningCost(np.zeros((2, 2)), np.zeros(2), 0.01 * np.eye(1), np.zeros(1))
-    phases = [mp.Phase(name="out" if j == 0 else "back", mode=0, running_cost=cost, steps=50,
-                       duration=1.0, time_cost_weight=0.5, control_lower=np.array([-5.0]),
-                       control_upper=np.array([5.0])) for j in range(2)]
-    impact = mp.Switch(via_cost=mp.QuadraticPointCost(np.diag([1000.0, 0.0]),
-                                                      np.array([WALL, 0.0])))
-    return mp.HybridProblem(system=system, initial_state=np.zeros(2), phases=phases,
-                            switches=[impact],
-                            terminal_cost=mp.QuadraticPointCost(1000.0 * np.eye(2), np.zeros(2)))
+    phases = [
+        mp.Phase(
+            name="out" if j == 0 else "back",
+            mode=0,
+            running_cost=cost,
+            steps=50,
+            duration=1.0,
+            time_cost_weight=0.5,
+            control_lower=np.array([-5.0]),
+            control_upper=np.array([5.0]),
+        )
+        for j in range(2)
+    ]
+    impact = mp.Switch(via_cost=mp.QuadraticPointCost(np.diag([1000.0, 0.0]), np.array([WALL, 0.0])))
+    return mp.HybridProblem(
+        system=system,
+        initial_state=np.zeros(2),
+        phases=phases,
+        switches=[impact],
+        terminal_cost=mp.QuadraticPointCost(1000.0 * np.eye(2), np.zeros(2)),
+    )
 
 
 @pytest.fixture(scope="module", params=["cpp", "python"])
@@ -96,16 +117,16 @@ def test_the_optimized_policy_replays_on_the_event_based_dynamics(optimized):
 def test_a_policy_from_its_parts_and_a_batch_of_runs(optimized):
     system, _, solution = optimized
     inner = solution.solution
-    policy = mp.Policy(solution.problem, inner.trajectory, inner.gains,
-                       mp.PolicyOptions(indexing=mp.PolicyIndexing.TIME_SINCE_EVENT))
+    policy = mp.Policy(
+        solution.problem, inner.trajectory, inner.gains, mp.PolicyOptions(indexing=mp.PolicyIndexing.TIME_SINCE_EVENT)
+    )
     x = inner.trajectory.phases[1].x[7]
     assert np.allclose(policy.control_at_step(1, 7, x), inner.trajectory.phases[1].u[7])
     h = policy.step_length(1)
     assert np.allclose(policy.control_at_time(1, 7.5 * h, x), inner.trajectory.phases[1].u[7])
     assert policy.next_phase(1) == -1 and policy.reference(0).shape == (51, 2)
     options = mp.EventSimulatorOptions(max_time=float(solution.problem.switch_times()[1]))
-    runs = [mp.PolicyRun(options=options, x0=np.array([dx, 0.0]), policy=policy)
-            for dx in (0.0, -0.02)]
+    runs = [mp.PolicyRun(options=options, x0=np.array([dx, 0.0]), policy=policy) for dx in (0.0, -0.02)]
     results = mp.simulate_policies(system, runs, threads=2)
     alone = mp.EventSimulator(system, options).simulate(np.array([-0.02, 0.0]), policy)
     assert [len(r.events) for r in results] == [1, 1]
@@ -141,20 +162,23 @@ def test_a_python_guard_of_the_wrong_size_raises():
     # A guard on a state of another size than its mode's: the system's validation names it.
     with pytest.raises(ValueError, match="guard"):
         cart_system("cpp", mp.PythonGuard(lambda x: x[0], 3)).validate()
+
     # An exception in the guard names it (here raised where the mode starts, outside CVODES).
     def broken(x):
         raise ZeroDivisionError("no wall")
+
     with pytest.raises(RuntimeError, match="PythonGuard: ZeroDivisionError: no wall"):
-        mp.EventSimulator(cart_system("cpp", mp.PythonGuard(broken, 2))).simulate(
-            0, np.zeros(2), law)
+        mp.EventSimulator(cart_system("cpp", mp.PythonGuard(broken, 2))).simulate(0, np.zeros(2), law)
 
 
 def test_bad_input_is_a_value_error_naming_it():
     with pytest.raises(ValueError, match=r"mode 0 \(empty\) has no dynamics"):
         mp.HybridSystem(modes=[mp.Mode(name="empty")])
     with pytest.raises(ValueError, match="to_mode = 3"):
-        mp.HybridSystem(modes=[mp.Mode(name="m", dynamics=mp.LinearOscillator(1.0))],
-                        transitions=[mp.Transition(from_mode=0, to_mode=3)])
+        mp.HybridSystem(
+            modes=[mp.Mode(name="m", dynamics=mp.LinearOscillator(1.0))],
+            transitions=[mp.Transition(from_mode=0, to_mode=3)],
+        )
     with pytest.raises(ValueError, match="has no guard"):
         mp.EventSimulator(mp.make_linear_switching_system())  # switches at instants only
     with pytest.raises(ValueError, match="max_time"):

@@ -27,8 +27,9 @@ def test_a_policy_of_a_time_optimization_needs_the_solved_problem():
     assert not np.allclose(tau, problem.durations())
     assert np.array_equal([p.duration for p in solution.solution.trajectory.phases], tau)
     # The input problem has the same step counts, but not the durations the controls are for.
-    with pytest.raises(ValueError, match=r"policy phase 0: the problem's duration 1 differs from "
-                                         r"the reference trajectory's"):
+    with pytest.raises(
+        ValueError, match=r"policy phase 0: the problem's duration 1 differs from " r"the reference trajectory's"
+    ):
         solution.solution.make_policy(problem)
     with pytest.raises(ValueError, match="differs from the reference trajectory's"):
         mp.Policy(problem, solution.solution.trajectory, solution.solution.gains)
@@ -38,12 +39,14 @@ def test_a_policy_of_a_time_optimization_needs_the_solved_problem():
 
 def singular_system(kind):
     """y' = v, v' = -9.81, from a Python model that is NaN (or raises) below y = 0.5."""
+
     def f(x, u):
         if x[0] < 0.5:
             if kind == "raises":
                 raise ZeroDivisionError("undefined below 0.5")
             return np.array([x[1], np.nan])
         return np.array([x[1], -9.81])
+
     model = mp.PythonDynamics(f, 2, 1)
     return mp.HybridSystem(modes=[mp.Mode(name="singular", dynamics=model)])
 
@@ -54,8 +57,11 @@ def test_the_event_simulator_names_a_model_failure_at_once(kind):
     run = simulator.simulate(0, np.array([1.0, 0.0]), lambda mode, t, x: np.zeros(1))
     assert run.termination == mp.SimulationTermination.NUMERICAL_FAILURE, run.brief_report()
     assert "CV_TOO_MUCH_WORK" not in run.message
-    expected = ("ZeroDivisionError: undefined below 0.5" if kind == "raises"
-                else "mode 0 (singular): non-finite right-hand side")
+    expected = (
+        "ZeroDivisionError: undefined below 0.5"
+        if kind == "raises"
+        else "mode 0 (singular): non-finite right-hand side"
+    )
     assert expected in run.message, run.message
     # About 7 CVODES steps per control sample, as the run needs (it ran into 26,000 before).
     assert run.internal_steps < 10 * run.control_samples, run.brief_report()

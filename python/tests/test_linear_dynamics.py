@@ -7,8 +7,7 @@ import multiphase as mp
 
 
 def oscillator(k):
-    return mp.LinearDynamics(np.array([[0.0, 1.0], [-k, 0.0]]), np.array([[0.0], [1.0]]),
-                             np.zeros(2))
+    return mp.LinearDynamics(np.array([[0.0, 1.0], [-k, 0.0]]), np.array([[0.0], [1.0]]), np.zeros(2))
 
 
 def test_evaluate_is_exact():
@@ -29,9 +28,9 @@ def test_solves_as_the_cpp_functor_model():
     reference = mp.make_linear_switching_problem()
     problem = mp.make_linear_switching_problem()
     system = mp.HybridSystem(
-        modes=[mp.Mode(name=m.name, dynamics=oscillator(m.dynamics.stiffness))
-               for m in reference.system.modes],
-        transitions=list(reference.system.transitions))
+        modes=[mp.Mode(name=m.name, dynamics=oscillator(m.dynamics.stiffness)) for m in reference.system.modes],
+        transitions=list(reference.system.transitions),
+    )
     problem.system = system
     for name in ("euler", "rk4", "cvodes_bdf"):
         solver = mp.HybridIlqr(mp.make_integrator(name))
@@ -48,14 +47,19 @@ def test_a_mode_without_controls():
     assert np.allclose(f, [1.0, 2.0 - 9.81]) and fu.shape == (2, 0)
 
 
-@pytest.mark.parametrize("args, message", [
-    ((np.zeros((2, 3)), np.zeros((2, 1)), np.zeros(2)), "LinearDynamics: A has size 2x3: expected 2x2"),
-    ((np.eye(2), np.zeros((3, 1)), np.zeros(2)), "LinearDynamics: B has size 3x1: expected 2x1"),
-    ((np.eye(2), np.zeros((2, 1)), np.zeros(3)), "LinearDynamics: c has size 3: expected 2"),
-    ((np.eye(2), np.array([[0.0, 0.0], [0.0, np.nan]]), np.zeros(2)),
-     r"LinearDynamics: B\[1,1\] = .*must be finite"),
-    ((np.eye(2), np.zeros((2, 1)), np.array([np.inf, 0.0])), r"LinearDynamics: c\[0\] = .*must be finite"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        ((np.zeros((2, 3)), np.zeros((2, 1)), np.zeros(2)), "LinearDynamics: A has size 2x3: expected 2x2"),
+        ((np.eye(2), np.zeros((3, 1)), np.zeros(2)), "LinearDynamics: B has size 3x1: expected 2x1"),
+        ((np.eye(2), np.zeros((2, 1)), np.zeros(3)), "LinearDynamics: c has size 3: expected 2"),
+        (
+            (np.eye(2), np.array([[0.0, 0.0], [0.0, np.nan]]), np.zeros(2)),
+            r"LinearDynamics: B\[1,1\] = .*must be finite",
+        ),
+        ((np.eye(2), np.zeros((2, 1)), np.array([np.inf, 0.0])), r"LinearDynamics: c\[0\] = .*must be finite"),
+    ],
+)
 def test_bad_inputs_are_named(args, message):
     with pytest.raises(ValueError, match=message):
         mp.LinearDynamics(*args)

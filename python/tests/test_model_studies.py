@@ -7,8 +7,7 @@ import pytest
 
 import multiphase as mp
 
-DESIGNS = [mp.HopperFeedback.ONE_CYCLE, mp.HopperFeedback.PERIODIC,
-           mp.HopperFeedback.PERIODIC_BRYSON]
+DESIGNS = [mp.HopperFeedback.ONE_CYCLE, mp.HopperFeedback.PERIODIC, mp.HopperFeedback.PERIODIC_BRYSON]
 
 
 @pytest.fixture(scope="module")
@@ -29,14 +28,16 @@ def hopper():
     assert complete_summary.is_solution_usable(), complete_summary.brief_report()
     individual = mp.solve_individually(problem, solver)
     assert individual.is_solution_usable(), individual.message
-    summaries, timed = mp.solve_individually_timed(
-        problem, optimizer, individual.combined.trajectory.controls())
+    summaries, timed = mp.solve_individually_timed(problem, optimizer, individual.combined.trajectory.controls())
     assert timed.is_solution_usable(), timed.message
     assert len(summaries) == 2
-    cycles = {"complete_timeopt": mp.HopperCycle.of(complete.problem, complete.solution),
-              "ind_timeopt": mp.HopperCycle.of(timed.problem, timed.combined)}
-    return dict(params=params, task=task, initial=initial, problem=problem,
-                integrator=integrator, cycles=cycles, fixed=fixed)
+    cycles = {
+        "complete_timeopt": mp.HopperCycle.of(complete.problem, complete.solution),
+        "ind_timeopt": mp.HopperCycle.of(timed.problem, timed.combined),
+    }
+    return dict(
+        params=params, task=task, initial=initial, problem=problem, integrator=integrator, cycles=cycles, fixed=fixed
+    )
 
 
 def test_a_hopper_with_other_parameters_is_optimized(hopper):
@@ -55,8 +56,10 @@ def test_a_hopper_with_other_parameters_is_optimized(hopper):
 
 def test_hopper_controllers_run_on_the_event_based_dynamics(hopper):
     cycles, task = hopper["cycles"], hopper["task"]
-    controllers = {d: {c: mp.design_hopper_controller(d, cycle, task, hopper["integrator"])
-                       for c, cycle in cycles.items()} for d in DESIGNS}
+    controllers = {
+        d: {c: mp.design_hopper_controller(d, cycle, task, hopper["integrator"]) for c, cycle in cycles.items()}
+        for d in DESIGNS
+    }
     one = controllers[mp.HopperFeedback.ONE_CYCLE]["complete_timeopt"]
     periodic = controllers[mp.HopperFeedback.PERIODIC]["complete_timeopt"]
     assert np.isfinite(one.time_based_radius) and np.isnan(periodic.time_based_radius)
@@ -65,12 +68,16 @@ def test_hopper_controllers_run_on_the_event_based_dynamics(hopper):
     assert periodic.policy.options.indexing == mp.PolicyIndexing.TIME_SINCE_EVENT
     assert periodic.policy.options.cyclic
 
-    options = mp.HopperRunOptions(multicycle_time=3.0, push_time=2.5, threads=2,
-                                  gain_scan_cases=["complete_timeopt"], gain_scales=[0.0],
-                                  simulator=mp.EventSimulatorOptions(sample_interval=0.01))
+    options = mp.HopperRunOptions(
+        multicycle_time=3.0,
+        push_time=2.5,
+        threads=2,
+        gain_scan_cases=["complete_timeopt"],
+        gain_scales=[0.0],
+        simulator=mp.EventSimulatorOptions(sample_interval=0.01),
+    )
     system = hopper["problem"].system
-    runs = mp.run_hopper_controllers(system, hopper["params"], controllers,
-                                     hopper["initial"].state, options)
+    runs = mp.run_hopper_controllers(system, hopper["params"], controllers, hopper["initial"].state, options)
     for d in DESIGNS:
         for c in cycles:
             run, push = runs.multicycle[d][c], runs.push[d][c]
@@ -82,14 +89,11 @@ def test_hopper_controllers_run_on_the_event_based_dynamics(hopper):
     # The periodic design on the complete cycle hops on and survives the pushes.
     best = runs.multicycle[mp.HopperFeedback.PERIODIC]["complete_timeopt"]
     assert best.termination == mp.SimulationTermination.TIME_LIMIT, best.brief_report()
-    assert runs.push[mp.HopperFeedback.PERIODIC]["complete_timeopt"].termination == \
-        mp.SimulationTermination.TIME_LIMIT
+    assert runs.push[mp.HopperFeedback.PERIODIC]["complete_timeopt"].termination == mp.SimulationTermination.TIME_LIMIT
     assert set(runs.gain_scan["complete_timeopt"]) == {0.0}
     # A run of the same policy by hand gives the batch's result.
-    simulator = mp.EventSimulator(system, mp.EventSimulatorOptions(max_time=3.0,
-                                                                   sample_interval=0.01))
-    alone = simulator.simulate(hopper["initial"].state, periodic.policy,
-                               fall=mp.make_hopper_fall_predicate())
+    simulator = mp.EventSimulator(system, mp.EventSimulatorOptions(max_time=3.0, sample_interval=0.01))
+    alone = simulator.simulate(hopper["initial"].state, periodic.policy, fall=mp.make_hopper_fall_predicate())
     assert np.allclose(alone.final_state, best.final_state, rtol=0, atol=1e-9)
     passive = mp.simulate_passive_hopper(system, hopper["initial"], mp.EventSimulatorOptions(), 3.0)
     assert passive.completed_cycles >= 5
@@ -103,10 +107,15 @@ def test_hopper_run_options_are_checked():
 
 
 def test_brachiation_with_other_weights_is_optimized():
-    task = mp.BrachiationTaskParameters(bar_distances=[0.45, 0.40], durations=[2.0, 0.6],
-                                        step=0.01, R1=np.array([2e-4, 1e-4]), R2=0.02,
-                                        via_weights=np.array([800.0, 800.0, 1.0, 1.0]),
-                                        time_weight=1.5)
+    task = mp.BrachiationTaskParameters(
+        bar_distances=[0.45, 0.40],
+        durations=[2.0, 0.6],
+        step=0.01,
+        R1=np.array([2e-4, 1e-4]),
+        R2=0.02,
+        via_weights=np.array([800.0, 800.0, 1.0, 1.0]),
+        time_weight=1.5,
+    )
     parameters = mp.BrachiationParameters()
     problem = mp.make_brachiation_problem(parameters, task)
     assert problem.phases[0].time_cost_weight == 1.5 and problem.phase_count == 2
@@ -114,13 +123,13 @@ def test_brachiation_with_other_weights_is_optimized():
     solver = mp.HybridIlqr(integrator, max_iterations=20)
     # The individual optimization from the model's first guess for each swing.
     individual = mp.solve_individually(
-        problem, integrator,
-        lambda sub, j: solver.solve(sub, [mp.brachiation_guess_controls(
-            sub.phases[0], j, sub.initial_state)]))
+        problem,
+        integrator,
+        lambda sub, j: solver.solve(sub, [mp.brachiation_guess_controls(sub.phases[0], j, sub.initial_state)]),
+    )
     assert individual.is_solution_usable(), individual.message
     assert len(individual.phase_costs) == 2
-    optimizer = mp.TemporalOptimizer(integrator, max_iterations=2,
-                                     inner=mp.IlqrOptions(max_iterations=20))
+    optimizer = mp.TemporalOptimizer(integrator, max_iterations=2, inner=mp.IlqrOptions(max_iterations=20))
     summary, complete = optimizer.solve(problem, individual.combined.trajectory.controls())
     assert summary.is_solution_usable(), summary.brief_report()
     assert complete.solution.cost() < individual.cost()

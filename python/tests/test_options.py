@@ -75,8 +75,11 @@ def test_unknown_keywords_are_type_errors_naming_the_fields():
 
 
 def test_keywords_set_the_fields_and_repr_shows_them():
-    o = mp.TemporalOptions(method=mp.TemporalMethod.GRADIENT_DESCENT, learning_rate=0.5,
-                           inner=mp.IlqrOptions(num_threads=1, max_iterations=7))
+    o = mp.TemporalOptions(
+        method=mp.TemporalMethod.GRADIENT_DESCENT,
+        learning_rate=0.5,
+        inner=mp.IlqrOptions(num_threads=1, max_iterations=7),
+    )
     assert o.method == mp.TemporalMethod.GRADIENT_DESCENT and o.learning_rate == 0.5
     assert o.inner.num_threads == 1 and o.inner.max_iterations == 7
     assert "learning_rate=0.5" in repr(o)

@@ -25,6 +25,7 @@ def timed_table1():
 
 # --- the log through Python -------------------------------------------------------------
 
+
 def test_ilqr_log_goes_to_python_stderr(capsys):
     # capsys replaces sys.stderr only (not file descriptor 2): what it sees went through Python.
     solver = mp.HybridIlqr(mp.make_integrator("euler"), log_to_stderr=True)
@@ -38,8 +39,7 @@ def test_ilqr_log_goes_to_python_stderr(capsys):
 
 
 def test_temporal_log_goes_to_python_stderr(capsys):
-    optimizer = mp.TemporalOptimizer(mp.make_integrator("euler"), max_iterations=2,
-                                     log_to_stderr=True)
+    optimizer = mp.TemporalOptimizer(mp.make_integrator("euler"), max_iterations=2, log_to_stderr=True)
     summary, _ = optimizer.solve(timed_table1())
     err = capsys.readouterr().err
     assert re.search(r"^  time-opt   0  J ", err, re.M), err
@@ -65,8 +65,7 @@ def test_a_failing_log_sink_does_not_stop_the_solve(monkeypatch):
     def sink(line):
         raise RuntimeError("sink is broken")
 
-    summary, _ = mp.HybridIlqr(mp.make_integrator("euler"), log_to_stderr=True,
-                               log_sink=sink).solve(table1())
+    summary, _ = mp.HybridIlqr(mp.make_integrator("euler"), log_to_stderr=True, log_sink=sink).solve(table1())
     assert summary.termination == mp.IlqrTermination.CONVERGENCE
     assert reported and all(str(e) == "sink is broken" for e in reported)
     with pytest.raises(TypeError, match="log_sink must be a callable or None, not a int"):
@@ -75,12 +74,17 @@ def test_a_failing_log_sink_does_not_stop_the_solve(monkeypatch):
 
 # --- the outer loop's callback ------------------------------------------------------------
 
+
 @pytest.mark.parametrize("method", [mp.TemporalMethod.LBFGS, mp.TemporalMethod.GRADIENT_DESCENT])
 def test_callback_sees_each_outer_iteration(method):
     seen = []
-    optimizer = mp.TemporalOptimizer(mp.make_integrator("euler"), method=method,
-                                     learning_rate=1e-3, max_iterations=4,
-                                     callback=lambda it: seen.append(it))
+    optimizer = mp.TemporalOptimizer(
+        mp.make_integrator("euler"),
+        method=method,
+        learning_rate=1e-3,
+        max_iterations=4,
+        callback=lambda it: seen.append(it),
+    )
     summary, _ = optimizer.solve(timed_table1())
     assert summary.is_solution_usable(), summary.brief_report()
     assert [it.iteration for it in seen] == list(range(len(summary.iterations)))
@@ -88,10 +92,13 @@ def test_callback_sees_each_outer_iteration(method):
     assert len(seen) >= 3
 
 
-@pytest.mark.parametrize("stop, termination, usable", [
-    (mp.CallbackReturn.ABORT, mp.TemporalTermination.USER_ABORT, False),
-    (mp.CallbackReturn.TERMINATE_SUCCESSFULLY, mp.TemporalTermination.USER_SUCCESS, True),
-])
+@pytest.mark.parametrize(
+    "stop, termination, usable",
+    [
+        (mp.CallbackReturn.ABORT, mp.TemporalTermination.USER_ABORT, False),
+        (mp.CallbackReturn.TERMINATE_SUCCESSFULLY, mp.TemporalTermination.USER_SUCCESS, True),
+    ],
+)
 def test_a_stop_returns_at_once(stop, termination, usable):
     calls = []
 
@@ -105,8 +112,7 @@ def test_a_stop_returns_at_once(stop, termination, usable):
     assert summary.termination == termination
     assert summary.is_solution_usable() == usable
     assert len(summary.iterations) == 3
-    assert summary.message == (f"the iteration callback returned {stop.name} at outer "
-                               "iteration 2")
+    assert summary.message == (f"the iteration callback returned {stop.name} at outer " "iteration 2")
     assert np.array_equal(solution.problem.durations(), summary.iterations[-1].durations)
     assert optimizer.options.callback is callback
 
@@ -120,8 +126,7 @@ def test_a_callback_that_raises_stops_the_solve_and_raises():
     with pytest.raises(KeyError, match="stop here"):
         optimizer.solve(timed_table1())
     # The next solve starts clean: the error was raised once.
-    optimizer = mp.TemporalOptimizer(mp.make_integrator("euler"), max_iterations=1,
-                                     callback=lambda it: "go on")
+    optimizer = mp.TemporalOptimizer(mp.make_integrator("euler"), max_iterations=1, callback=lambda it: "go on")
     with pytest.raises(TypeError, match="returned a str: expected None or a CallbackReturn"):
         optimizer.solve(timed_table1())
     with pytest.raises(TypeError, match="callback must be a callable or None"):
@@ -140,14 +145,17 @@ def test_callback_with_a_python_model_and_individually_timed():
     problem.system = system
     phases = []
     optimizer = mp.TemporalOptimizer(
-        mp.make_integrator("euler"), max_iterations=2,
-        callback=lambda it: phases.append(it.iteration) or mp.CallbackReturn.CONTINUE)
+        mp.make_integrator("euler"),
+        max_iterations=2,
+        callback=lambda it: phases.append(it.iteration) or mp.CallbackReturn.CONTINUE,
+    )
     summaries, _ = mp.solve_individually_timed(problem, optimizer)
     assert phases.count(0) == len(problem.phases)
     assert len(phases) == sum(len(s.iterations) for s in summaries)
 
 
 # --- the derivative check -----------------------------------------------------------------
+
 
 def with_wrong_jacobian(problem):
     """Every mode in Python with fx's (1, 0) entry of the wrong sign (+k for -k)."""
@@ -175,12 +183,13 @@ def test_derivative_check_names_a_wrong_python_jacobian():
     checked = mp.HybridIlqr(mp.make_integrator("rk4"), check_derivatives=True)
     summary, solution = checked.solve(problem)
     assert summary.termination == mp.IlqrTermination.FAILURE
-    assert re.match(r"derivative check at the first iterate: phase 0( \('[^']*'\))?, step 0: "
-                    r"dynamics fx\(1, 0\) = (\S+), central difference (\S+) \(\|difference\| "
-                    r"\S+ > tolerance 1e-06 max\(1, \|values\|\)\)$", summary.message), \
-        summary.message
-    given, central = re.search(r"fx\(1, 0\) = (\S+), central difference (\S+) ",
-                               summary.message).groups()
+    assert re.match(
+        r"derivative check at the first iterate: phase 0( \('[^']*'\))?, step 0: "
+        r"dynamics fx\(1, 0\) = (\S+), central difference (\S+) \(\|difference\| "
+        r"\S+ > tolerance 1e-06 max\(1, \|values\|\)\)$",
+        summary.message,
+    ), summary.message
+    given, central = re.search(r"fx\(1, 0\) = (\S+), central difference (\S+) ", summary.message).groups()
     assert float(given) == pytest.approx(-float(central), rel=1e-6)
     assert len(summary.iterations) == 0
     # The same check as a function, on any trajectory of the problem.
@@ -195,8 +204,11 @@ def test_derivative_check_passes_exact_python_parts():
     for mode in system.modes:
         k = mode.dynamics.stiffness
         mode.dynamics = mp.PythonDynamics(
-            lambda x, u, k=k: np.array([x[1], -k * x[0] + u[0]]), 2, 1,
-            lambda x, u, k=k: (np.array([[0.0, 1.0], [-k, 0.0]]), np.array([[0.0], [1.0]])))
+            lambda x, u, k=k: np.array([x[1], -k * x[0] + u[0]]),
+            2,
+            1,
+            lambda x, u, k=k: (np.array([[0.0, 1.0], [-k, 0.0]]), np.array([[0.0], [1.0]])),
+        )
     problem.system = system
     summary, _ = mp.HybridIlqr(mp.make_integrator("rk4"), check_derivatives=True).solve(problem)
     assert summary.termination == mp.IlqrTermination.CONVERGENCE, summary.brief_report()

@@ -13,6 +13,7 @@ INTEGRATORS = ["euler", "rk4", "cvodes_bdf", "cvodes_adams"]
 
 def oscillator(k, with_jacobian=True):
     """Table I's mode x1' = x2, x2' = -k x1 + u, written in Python."""
+
     def f(x, u):
         return np.array([x[1], -k * x[0] + u[0]])
 
@@ -98,6 +99,7 @@ def test_step_with_a_python_model_equals_the_cpp_step():
 def failing(message):
     def f(x, u):
         raise ValueError(message)
+
     return mp.PythonDynamics(f, 2, 1)
 
 
@@ -110,8 +112,7 @@ def test_an_exception_in_the_model_is_a_failure_naming_it(integrator):
     assert summary.termination == mp.IlqrTermination.FAILURE
     assert "ValueError: model broke at k = 1" in summary.message
     assert not summary.is_solution_usable()
-    result = mp.step(mp.make_integrator(integrator), failing("boom"), None, np.zeros(2),
-                     np.zeros(1), 0.01)
+    result = mp.step(mp.make_integrator(integrator), failing("boom"), None, np.zeros(2), np.zeros(1), 0.01)
     assert not result.ok and "ValueError: boom" in result.message
 
 
@@ -129,8 +130,7 @@ def test_evaluate_from_python_reraises_the_model_exception():
 
 def test_a_wrongly_shaped_result_is_a_failure_naming_it():
     bad = mp.PythonDynamics(lambda x, u: np.zeros(3), 2, 1)
-    result = mp.step(mp.make_integrator("euler"), bad, None, np.zeros(2), np.zeros(1), 0.01,
-                     derivatives=False)
+    result = mp.step(mp.make_integrator("euler"), bad, None, np.zeros(2), np.zeros(1), 0.01, derivatives=False)
     assert not result.ok and "f has size 3: expected 2" in result.message  # the C++ check
     result = mp.step(mp.make_integrator("euler"), bad, None, np.zeros(2), np.zeros(1), 0.01)
     assert not result.ok and "returned size 3: expected 2" in result.message  # differences

@@ -13,23 +13,37 @@ import multiphase as mp
 def cart_problem():
     """The README's cart bouncing off a wall, its model as matrices (so that it pickles)."""
     system = mp.HybridSystem()
-    system.add_mode("cart", mp.LinearDynamics(np.array([[0.0, 1.0], [0.0, 0.0]]),
-                                              np.array([[0.0], [1.0]]), np.zeros(2)))
-    system.add_transition(mp.Transition(
-        name="bounce", guard=mp.AffineGuard(np.array([1.0, 0.0]), -1.0),
-        direction=mp.CrossingDirection.RISING,
-        jump=mp.AffineJump(np.diag([1.0, -0.8]), np.zeros(2))))
+    system.add_mode(
+        "cart", mp.LinearDynamics(np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]]), np.zeros(2))
+    )
+    system.add_transition(
+        mp.Transition(
+            name="bounce",
+            guard=mp.AffineGuard(np.array([1.0, 0.0]), -1.0),
+            direction=mp.CrossingDirection.RISING,
+            jump=mp.AffineJump(np.diag([1.0, -0.8]), np.zeros(2)),
+        )
+    )
     effort = mp.QuadraticRunningCost(np.zeros((2, 2)), np.zeros(2), 0.01 * np.eye(1), np.zeros(1))
     return mp.HybridProblem(
-        system=system, initial_state=np.zeros(2), initial_time=0.5,
-        phases=[mp.Phase(mode=0, running_cost=effort, steps=20, duration=1.0,
-                         time_cost_weight=0.5, control_lower=np.array([-5.0]),
-                         control_upper=np.array([5.0])),
-                mp.Phase(mode=0, running_cost=effort, steps=30, duration=1.5,
-                         time_cost_weight=0.5)],
-        switches=[mp.Switch(via_cost=mp.QuadraticPointCost(np.diag([1e3, 0.0]),
-                                                           np.array([1.0, 0.0])))],
-        terminal_cost=mp.QuadraticPointCost(1e3 * np.eye(2), np.zeros(2)))
+        system=system,
+        initial_state=np.zeros(2),
+        initial_time=0.5,
+        phases=[
+            mp.Phase(
+                mode=0,
+                running_cost=effort,
+                steps=20,
+                duration=1.0,
+                time_cost_weight=0.5,
+                control_lower=np.array([-5.0]),
+                control_upper=np.array([5.0]),
+            ),
+            mp.Phase(mode=0, running_cost=effort, steps=30, duration=1.5, time_cost_weight=0.5),
+        ],
+        switches=[mp.Switch(via_cost=mp.QuadraticPointCost(np.diag([1e3, 0.0]), np.array([1.0, 0.0])))],
+        terminal_cost=mp.QuadraticPointCost(1e3 * np.eye(2), np.zeros(2)),
+    )
 
 
 @pytest.fixture(scope="module")
@@ -56,15 +70,14 @@ def test_a_solution_makes_its_policy_without_the_problem(timed):
     assert np.array_equal(inner.problem.durations(), solution.problem.durations())
     assert not np.array_equal(inner.problem.durations(), problem.durations())
     options = mp.PolicyOptions(indexing=mp.PolicyIndexing.TIME_SINCE_EVENT)
-    same_policy(inner.make_policy(options), inner.make_policy(solution.problem, options),
-                solution.problem)
+    same_policy(inner.make_policy(options), inner.make_policy(solution.problem, options), solution.problem)
     same_policy(solution.make_policy(), inner.make_policy(solution.problem), solution.problem)
     assert inner.make_policy(options=options).options.indexing == options.indexing
     # The README's replay, without handing the problem back.
     T = solution.problem.switch_times()
-    run = mp.EventSimulator(solution.problem.system, mp.EventSimulatorOptions(max_time=T[-1])
-                            ).simulate(problem.initial_state, inner.make_policy(options),
-                                       t0=problem.initial_time)
+    run = mp.EventSimulator(solution.problem.system, mp.EventSimulatorOptions(max_time=T[-1])).simulate(
+        problem.initial_state, inner.make_policy(options), t0=problem.initial_time
+    )
     assert run.events[0].time == pytest.approx(T[0], abs=1e-3)
 
 
@@ -147,8 +160,9 @@ def test_summaries_and_simulations_round_trip(timed, tmp_path):
         assert back.brief_report() == solution.inner_summary.brief_report()
         assert len(back.iterations) == len(solution.inner_summary.iterations)
     T = solution.problem.switch_times()
-    run = mp.EventSimulator(solution.problem.system, mp.EventSimulatorOptions(max_time=T[-1])
-                            ).simulate(np.zeros(2), solution.make_policy())
+    run = mp.EventSimulator(solution.problem.system, mp.EventSimulatorOptions(max_time=T[-1])).simulate(
+        np.zeros(2), solution.make_policy()
+    )
     for back in round_trips(run, tmp_path):
         assert back.brief_report() == run.brief_report()
         assert np.array_equal(back.times, run.times) and np.array_equal(back.states, run.states)

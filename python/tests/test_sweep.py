@@ -6,9 +6,7 @@ import json
 
 import pytest
 
-from sweep_support import (STUDIES, TOY, python_path, run_sweep, samples_of, sweep,  # noqa: F401
-                           write)
-
+from sweep_support import STUDIES, TOY, python_path, run_sweep, samples_of, sweep, write  # noqa: F401
 
 
 def test_the_shipped_definitions_validate():
@@ -19,26 +17,38 @@ def test_the_shipped_definitions_validate():
         assert small["name"] == name + "_small" and small["samples"] == 8
         assert sweep.definition_hash(small) != sweep.definition_hash(sweep.effective(definition))
         # The sample count is not part of the hash: more samples extend the same directory.
-        assert sweep.definition_hash(sweep.effective(definition, samples=3)) == \
-            sweep.definition_hash(sweep.effective(definition))
+        assert sweep.definition_hash(sweep.effective(definition, samples=3)) == sweep.definition_hash(
+            sweep.effective(definition)
+        )
 
 
-@pytest.mark.parametrize("change, message", [
-    ({"model": "walker"}, r"model: expected one of brachiation, hopper, toy, got \"walker\""),
-    ({"samples": 0}, r"samples: expected at least 1, got 0"),
-    ({"samples": "8"}, r"samples: expected an integer, got \"8\""),
-    ({"vary": [{"name": "c", "distribution": "log_uniform", "factor": 10}]},
-     r"vary\[0\].name: expected a value of the toy model: a, b, got \"c\""),
-    ({"vary": [{"name": "a", "distribution": "normal", "factor": 10}]},
-     r"vary\[0\].distribution: expected one of uniform_relative, log_uniform, got \"normal\""),
-    ({"vary": [{"name": "a", "distribution": "log_uniform", "factor": 0.5}]},
-     r"vary\[0\].factor: expected a number >= 1, got 0.5"),
-    ({"vary": [{"name": "a", "distribution": "uniform_relative", "relative": 1.5}]},
-     r"vary\[0\].relative: expected a fraction in \[0, 1\), got 1.5"),
-    ({"record": ["z"]}, r"record\[0\]: expected a quantity of the toy model: y, positive, pid, got \"z\""),
-    ({"options": {"sleep": "long"}}, r"options.sleep: expected a number, got \"long\""),
-    ({"extra": 1}, r"extra: expected one of the fields"),
-])
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"model": "walker"}, r"model: expected one of brachiation, hopper, toy, got \"walker\""),
+        ({"samples": 0}, r"samples: expected at least 1, got 0"),
+        ({"samples": "8"}, r"samples: expected an integer, got \"8\""),
+        (
+            {"vary": [{"name": "c", "distribution": "log_uniform", "factor": 10}]},
+            r"vary\[0\].name: expected a value of the toy model: a, b, got \"c\"",
+        ),
+        (
+            {"vary": [{"name": "a", "distribution": "normal", "factor": 10}]},
+            r"vary\[0\].distribution: expected one of uniform_relative, log_uniform, got \"normal\"",
+        ),
+        (
+            {"vary": [{"name": "a", "distribution": "log_uniform", "factor": 0.5}]},
+            r"vary\[0\].factor: expected a number >= 1, got 0.5",
+        ),
+        (
+            {"vary": [{"name": "a", "distribution": "uniform_relative", "relative": 1.5}]},
+            r"vary\[0\].relative: expected a fraction in \[0, 1\), got 1.5",
+        ),
+        ({"record": ["z"]}, r"record\[0\]: expected a quantity of the toy model: y, positive, pid, got \"z\""),
+        ({"options": {"sleep": "long"}}, r"options.sleep: expected a number, got \"long\""),
+        ({"extra": 1}, r"extra: expected one of the fields"),
+    ],
+)
 def test_a_bad_definition_names_the_field_expected_and_actual(change, message):
     with pytest.raises(sweep.DefinitionError, match=message):
         sweep.validate({**TOY, **change}, "toy.json")
@@ -47,6 +57,7 @@ def test_a_bad_definition_names_the_field_expected_and_actual(change, message):
 def test_sample_values_are_deterministic_per_index():
     import sweep_models
     import sweep_statistics
+
     model = sweep_models.MODELS["toy"]
     a = [sweep.sample_values(TOY, model, i) for i in range(3)]
     assert a == [sweep.sample_values(TOY, model, i) for i in range(3)]
@@ -60,12 +71,19 @@ def test_sample_values_are_deterministic_per_index():
 
 
 def test_a_three_sample_brachiation_sweep_on_a_two_worker_local_cluster(tmp_path):
-    definition = {"name": "brach3", "model": "brachiation", "samples": 3, "seed": 3,
-                  "integrator": "euler",
-                  "vary": [{"name": "R2", "distribution": "log_uniform", "factor": 10},
-                           {"name": "w_T", "distribution": "log_uniform", "factor": 10}],
-                  "options": {"step": 0.02, "bars": 2, "ilqr_iterations": 10, "outer_iterations": 1},
-                  "record": ["J_ratio", "complete.T", "complete.bars_reached", "ind_fixed.T"]}
+    definition = {
+        "name": "brach3",
+        "model": "brachiation",
+        "samples": 3,
+        "seed": 3,
+        "integrator": "euler",
+        "vary": [
+            {"name": "R2", "distribution": "log_uniform", "factor": 10},
+            {"name": "w_T", "distribution": "log_uniform", "factor": 10},
+        ],
+        "options": {"step": 0.02, "bars": 2, "ilqr_iterations": 10, "outer_iterations": 1},
+        "record": ["J_ratio", "complete.T", "complete.bars_reached", "ind_fixed.T"],
+    }
     path = write(tmp_path / "brach3.json", definition)
     out = tmp_path / "out"
     r = run_sweep(path, out, "--workers", "2")

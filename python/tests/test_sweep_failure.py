@@ -2,8 +2,7 @@
 rerun fills it in without rerunning the samples done (studies/sweep.py on a LocalCluster)."""
 import json
 
-from sweep_support import (STUDIES, TOY, python_path, run_sweep, samples_of, sweep,  # noqa: F401
-                           write)
+from sweep_support import STUDIES, TOY, python_path, run_sweep, samples_of, sweep, write  # noqa: F401
 
 
 def test_a_failing_sample_is_recorded_and_a_rerun_fills_it_in(tmp_path):

@@ -23,8 +23,12 @@ def study_quick_run(program, tmp_path):
     if not binary.exists():
         pytest.skip(f"no C++ study program at {binary} (configure with the studies on)")
     out = tmp_path / f"{program}.json"
-    subprocess.run([str(binary), "--quick", "--integrator", "euler", "--threads", "1", "--no-plots",
-                    "--out", str(out)], check=True, capture_output=True, timeout=600)
+    subprocess.run(
+        [str(binary), "--quick", "--integrator", "euler", "--threads", "1", "--no-plots", "--out", str(out)],
+        check=True,
+        capture_output=True,
+        timeout=600,
+    )
     return json.loads(out.read_text())
 
 
@@ -39,8 +43,9 @@ def sample_at_defaults(name, sizes):
 def test_a_hopper_sample_at_the_defaults_is_the_quick_study(tmp_path):
     study = study_quick_run("hopper", tmp_path)
     # hopper.cc's --quick: a 5 ms step, 4 time-optimization iterations, 4 s runs, 3 s pushes.
-    out = sample_at_defaults("hopper", {"dt": 5e-3, "temporal_max_iterations": 4,
-                                        "multicycle_time": 4.0, "push_time": 3.0})
+    out = sample_at_defaults(
+        "hopper", {"dt": 5e-3, "temporal_max_iterations": 4, "multicycle_time": 4.0, "push_time": 3.0}
+    )
 
     def euler(rid):
         return study[rid]["euler"]
@@ -53,26 +58,31 @@ def test_a_hopper_sample_at_the_defaults_is_the_quick_study(tmp_path):
     # The one-cycle gains (the paper's controller) and the periodic ones, on both cycles.
     assert out["one_cycle.complete.hops"] == euler("hop.multicycle.complete_hops")
     assert out["one_cycle.individual.hops"] == euler("hop.multicycle.individual_hops")
-    assert out["one_cycle.complete.runs_on"] == \
-        (euler("hop.multicycle.complete_timeopt_run")["termination"] == "time limit")
-    assert out["one_cycle.individual.runs_on"] == \
-        (euler("hop.multicycle.ind_timeopt_run")["termination"] == "time limit")
+    assert out["one_cycle.complete.runs_on"] == (
+        euler("hop.multicycle.complete_timeopt_run")["termination"] == "time limit"
+    )
+    assert out["one_cycle.individual.runs_on"] == (
+        euler("hop.multicycle.ind_timeopt_run")["termination"] == "time limit"
+    )
     assert out["one_cycle.complete.push_survived"] == euler("hop.push.survived")
     for design in ("periodic", "periodic_bryson"):
         for case, short in (("complete_timeopt", "complete"), ("ind_timeopt", "individual")):
             assert out[f"{design}.{short}.hops"] == euler(f"hop.{design}.hops")[case], (design, case)
-            assert out[f"{design}.{short}.push_survived"] == \
-                euler(f"hop.{design}.push_survived")[case], (design, case)
+            assert out[f"{design}.{short}.push_survived"] == euler(f"hop.{design}.push_survived")[case], (design, case)
 
 
 def test_a_brachiation_sample_at_the_defaults_is_the_quick_study(tmp_path):
     study = study_quick_run("brachiation", tmp_path)
     model = sweep_models.MODELS["brachiation"]
     # brachiation.cc's --quick: Euler's step at least 5 ms, at most 2 outer and 25 iLQR iterations.
-    out = sample_at_defaults("brachiation", {
-        "step": max(mp.BrachiationTaskParameters().step, 5e-3),
-        "outer_iterations": min(model.options["outer_iterations"], 2),
-        "ilqr_iterations": min(model.options["ilqr_iterations"], 25)})
+    out = sample_at_defaults(
+        "brachiation",
+        {
+            "step": max(mp.BrachiationTaskParameters().step, 5e-3),
+            "outer_iterations": min(model.options["outer_iterations"], 2),
+            "ilqr_iterations": min(model.options["ilqr_iterations"], 25),
+        },
+    )
 
     def euler(rid):
         return study[rid]["euler"]

@@ -6,18 +6,32 @@ import subprocess
 import sys
 import time
 
-from sweep_support import (STUDIES, TOY, python_path, run_sweep, samples_of, sweep,  # noqa: F401
-                           write)
+from sweep_support import STUDIES, TOY, python_path, run_sweep, samples_of, sweep, write  # noqa: F401
 
 
 def test_the_sweep_runs_on_a_scheduler_and_workers_started_by_hand(tmp_path):
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([python_path(), str(STUDIES)]),
-               OMP_NUM_THREADS="1")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([python_path(), str(STUDIES)]), OMP_NUM_THREADS="1")
     scheduler_file = tmp_path / "scheduler.json"
-    processes = [subprocess.Popen(
-        [sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1", "--port", "0",
-         "--no-dashboard", "--scheduler-file", str(scheduler_file)],
-        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    processes = [
+        subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "dask",
+                "scheduler",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                "0",
+                "--no-dashboard",
+                "--scheduler-file",
+                str(scheduler_file),
+            ],
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+    ]
     try:
         deadline = time.time() + 30
         while not scheduler_file.exists() and time.time() < deadline:
@@ -25,10 +39,26 @@ def test_the_sweep_runs_on_a_scheduler_and_workers_started_by_hand(tmp_path):
         time.sleep(0.2)
         address = json.loads(scheduler_file.read_text())["address"]
         for _ in range(2):
-            processes.append(subprocess.Popen(
-                [sys.executable, "-m", "dask", "worker", address, "--nthreads", "1", "--no-nanny",
-                 "--no-dashboard"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+            processes.append(
+                subprocess.Popen(
+                    [
+                        sys.executable,
+                        "-m",
+                        "dask",
+                        "worker",
+                        address,
+                        "--nthreads",
+                        "1",
+                        "--no-nanny",
+                        "--no-dashboard",
+                    ],
+                    env=env,
+                    stdout=subprocess.DEVNULL,
+                    stderr=subprocess.DEVNULL,
+                )
+            )
         import distributed
+
         with distributed.Client(address, timeout="30s") as client:
             client.wait_for_workers(2, timeout=30)
         definition = {**TOY, "name": "toyremote", "samples": 4, "options": {"sleep": 0.3}}

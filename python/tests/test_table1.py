@@ -50,14 +50,12 @@ def test_individual_fixed_time_equals_the_study(problem, table1_result, integrat
     assert individual.is_solution_usable(), individual.message
     expected = table1_result["table1.ind_fixed.J"][integrator]
     assert abs(individual.cost() - expected) <= 1e-12 * abs(expected)
-    assert close(individual.phase_costs, table1_result["table1.ind_fixed.phase_costs"][integrator],
-                 1e-12)
+    assert close(individual.phase_costs, table1_result["table1.ind_fixed.phase_costs"][integrator], 1e-12)
 
 
 @pytest.mark.parametrize("integrator", ["euler", "cvodes_bdf"])
 @pytest.mark.parametrize("method,suffix", [(GD, ""), (LBFGS, "_lbfgs")])
-def test_time_optimization_reaches_the_study_switch_times(problem, table1_result, integrator,
-                                                          method, suffix):
+def test_time_optimization_reaches_the_study_switch_times(problem, table1_result, integrator, method, suffix):
     optimizer = mp.TemporalOptimizer(mp.make_integrator(integrator), time_optimization(method))
     summary, solution = optimizer.solve(problem)
     assert summary.is_solution_usable(), summary.brief_report()
@@ -98,23 +96,34 @@ def test_the_four_ways_of_compare_methods_give_the_study_rows(problem, table1_re
     # Rows (1)-(4) as the study runs them: compare_methods with the paper's descent, every timed
     # way from the nominal controls, against the numbers of the study's quick run.
     ways = mp.compare_methods(
-        problem, mp.make_integrator(integrator), inner(), time_optimization(GD),
-        mp.MethodComparisonOptions(complete_timed_start=mp.TimedStart.NOMINAL,
-                                   individual_timed_start=mp.TimedStart.NOMINAL,
-                                   analyze_complete_curvature=True))
+        problem,
+        mp.make_integrator(integrator),
+        inner(),
+        time_optimization(GD),
+        mp.MethodComparisonOptions(
+            complete_timed_start=mp.TimedStart.NOMINAL,
+            individual_timed_start=mp.TimedStart.NOMINAL,
+            analyze_complete_curvature=True,
+        ),
+    )
     assert ways.is_solution_usable(), ways.message
-    study = {row: table1_result[row + ".J"][integrator] for row in
-             ("table1.complete_fixed", "table1.ind_fixed", "table1.complete_timeopt",
-              "table1.ind_timeopt")}
+    study = {
+        row: table1_result[row + ".J"][integrator]
+        for row in ("table1.complete_fixed", "table1.ind_fixed", "table1.complete_timeopt", "table1.ind_timeopt")
+    }
     assert close(ways.complete_fixed.solution.cost(), study["table1.complete_fixed"], 1e-12)
     assert close(ways.individual_fixed.solution.cost(), study["table1.ind_fixed"], 1e-12)
-    assert close(ways.complete_timed.solution.solution.cost(), study["table1.complete_timeopt"],
-                 1e-12)
+    assert close(ways.complete_timed.solution.solution.cost(), study["table1.complete_timeopt"], 1e-12)
     assert close(ways.individual_timed.solution.cost(), study["table1.ind_timeopt"], 1e-12)
-    assert close(ways.complete_timed.solution.problem.switch_times(),
-                 table1_result["table1.complete_timeopt.T"][integrator], 1e-12)
-    assert close(ways.individual_timed.solution.problem.switch_times(),
-                 table1_result["table1.ind_timeopt.T"][integrator], 1e-12)
-    assert ways.complete_timed.curvature.classification == \
-        table1_result["table1.complete_timeopt.curvature"][integrator]
+    assert close(
+        ways.complete_timed.solution.problem.switch_times(),
+        table1_result["table1.complete_timeopt.T"][integrator],
+        1e-12,
+    )
+    assert close(
+        ways.individual_timed.solution.problem.switch_times(), table1_result["table1.ind_timeopt.T"][integrator], 1e-12
+    )
+    assert (
+        ways.complete_timed.curvature.classification == table1_result["table1.complete_timeopt.curvature"][integrator]
+    )
     assert len(ways.individual_timed.phase_summaries) == problem.phase_count

@@ -9,9 +9,9 @@ from collections import defaultdict
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt
+import matplotlib.pyplot as plt  # noqa: E402  (after choosing the backend)
 
-VIA = [2.0, 5.0]      # x1 targets at T_1-, T_2- [PAPER]
+VIA = [2.0, 5.0]  # x1 targets at T_1-, T_2- [PAPER]
 TARGET = (-5.0, 0.0)  # x(T_f) target [PAPER]
 
 
@@ -36,8 +36,10 @@ def switch_times(s):
 def main(csv_path, png_path):
     series = load(csv_path)
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
-    styles = {"complete_fixed": dict(color="0.6", lw=1.0, label="complete, fixed times (1, 2, 3)"),
-              "complete_timeopt": dict(color="tab:blue", lw=2.0, label="complete, time optimization")}
+    styles = {
+        "complete_fixed": dict(color="0.6", lw=1.0, label="complete, fixed times (1, 2, 3)"),
+        "complete_timeopt": dict(color="tab:blue", lw=2.0, label="complete, time optimization"),
+    }
     for (case, integrator), s in sorted(series.items()):
         style = dict(styles[case])
         style["label"] += f" [{integrator}]"

@@ -11,13 +11,29 @@ import sys
 from collections import defaultdict
 
 import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
 
-COLUMNS = ("phase", "t", "q1", "q2", "qm1", "qm2", "u1", "u2", "F", "cum_running", "bar_x",
-           "target_x", "elbow_x", "elbow_y", "gripper_x", "gripper_y")
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402  (after choosing the backend)
+
+COLUMNS = (
+    "phase",
+    "t",
+    "q1",
+    "q2",
+    "qm1",
+    "qm2",
+    "u1",
+    "u2",
+    "F",
+    "cum_running",
+    "bar_x",
+    "target_x",
+    "elbow_x",
+    "elbow_y",
+    "gripper_x",
+    "gripper_y",
+)
 STYLE = {
     "complete_timeopt": dict(color="tab:blue", lw=2.2, label="complete, time-optimized"),
     "ind_fixed": dict(color="0.55", lw=1.0, label="individual, fixed times"),
@@ -59,8 +75,15 @@ def draw_sticks(ax, s):
         color = cmap(s["t"][i] / t_end)
         xs = [s["bar_x"][i], s["elbow_x"][i], s["gripper_x"][i]]
         ys = [0.0, s["elbow_y"][i], s["gripper_y"][i]]
-        ax.plot(xs, ys, "-", color=color, lw=2.8 if last_of_phase else 1.0,
-                alpha=1.0 if last_of_phase else 0.75, solid_capstyle="round")
+        ax.plot(
+            xs,
+            ys,
+            "-",
+            color=color,
+            lw=2.8 if last_of_phase else 1.0,
+            alpha=1.0 if last_of_phase else 0.75,
+            solid_capstyle="round",
+        )
         ax.plot(xs[1], ys[1], "o", color=color, ms=2.5)
     for p in np.unique(s["phase"]):
         m = s["phase"] == p
@@ -84,17 +107,31 @@ def main(csv_path, png_path, integrator):
     complete = series["complete_timeopt"]
     sm = draw_sticks(ax_stick, complete)
     T, Tf = switch_times(complete)
-    ax_stick.plot([complete["gripper_x"][-1]], [complete["gripper_y"][-1]], "s", mfc="none",
-                  mec="k", ms=9, label="gripper at $T_f$")
+    ax_stick.plot(
+        [complete["gripper_x"][-1]],
+        [complete["gripper_y"][-1]],
+        "s",
+        mfc="none",
+        mec="k",
+        ms=9,
+        label="gripper at $T_f$",
+    )
     ax_stick.legend(loc="lower right", fontsize=8)
     cbar = fig.colorbar(sm, ax=ax_stick, fraction=0.025, pad=0.01)
     cbar.set_label("t [s]")
-    ax_stick.set_title(f"(a) complete, time-optimized solution [{integrator}]: postures every "
-                       f"{STICK_INTERVAL * 1e3:.0f} ms, thick at each grasp; "
-                       f"T = ({', '.join(f'{t:.3f}' for t in T)}), $T_f$ = {Tf:.3f} s", fontsize=10)
+    ax_stick.set_title(
+        f"(a) complete, time-optimized solution [{integrator}]: postures every "
+        f"{STICK_INTERVAL * 1e3:.0f} ms, thick at each grasp; "
+        f"T = ({', '.join(f'{t:.3f}' for t in T)}), $T_f$ = {Tf:.3f} s",
+        fontsize=10,
+    )
 
-    panels = [("q1", "$q_1$ [rad] (link 1 from the downward vertical)"), ("q2", "$q_2$ [rad] (elbow)"),
-              ("qm1", "$q_{m1}$ [rad] (MACCEPA lever servo)"), ("qm2", "$q_{m2}$ [rad] (pretension servo)")]
+    panels = [
+        ("q1", "$q_1$ [rad] (link 1 from the downward vertical)"),
+        ("q2", "$q_2$ [rad] (elbow)"),
+        ("qm1", "$q_{m1}$ [rad] (MACCEPA lever servo)"),
+        ("qm2", "$q_{m2}$ [rad] (pretension servo)"),
+    ]
     axes = [fig.add_subplot(grid[1 + i // 2, i % 2]) for i in range(4)]
     for case in ("ind_fixed", "complete_timeopt"):
         if case not in series:
@@ -106,20 +143,24 @@ def main(csv_path, png_path, integrator):
             first = True
             for p in np.unique(s["phase"]):
                 m = s["phase"] == p
-                ax.plot(s["t"][m], s[name][m], color=style["color"], lw=style["lw"],
-                        label=style["label"] if first else None)
+                ax.plot(
+                    s["t"][m], s[name][m], color=style["color"], lw=style["lw"], label=style["label"] if first else None
+                )
                 first = False
             for t in T:
-                ax.axvline(t, color=style["color"], ls="--" if case == "complete_timeopt" else ":",
-                           lw=0.9)
+                ax.axvline(t, color=style["color"], ls="--" if case == "complete_timeopt" else ":", lw=0.9)
             ax.axvline(Tf, color=style["color"], ls="-", lw=0.6, alpha=0.6)
     for ax, (name, label) in zip(axes, panels):
         ax.set_title(label, fontsize=10)
         ax.set_xlabel("t [s]")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8, loc="upper left")
-    fig.suptitle("Brachiation (Fig. 4): switch instants dashed (complete) and dotted (individual); "
-                 "jumps at the switches are the change of coordinates to the new handhold", fontsize=11, y=0.975)
+    fig.suptitle(
+        "Brachiation (Fig. 4): switch instants dashed (complete) and dotted (individual); "
+        "jumps at the switches are the change of coordinates to the new handhold",
+        fontsize=11,
+        y=0.975,
+    )
     fig.savefig(png_path, dpi=110, bbox_inches="tight")
 
 

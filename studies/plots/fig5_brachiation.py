@@ -10,10 +10,10 @@ import sys
 from collections import defaultdict
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-import numpy as np
+import matplotlib.pyplot as plt  # noqa: E402  (after choosing the backend)
 
 CASES = {
     "complete_timeopt": dict(color="tab:blue", lw=2.2, label="complete, time-optimized"),
@@ -37,8 +37,7 @@ def load(path):
 
 def main(csv_path, png_path):
     series, integrators = load(csv_path)
-    fig, (ax, ax_f) = plt.subplots(2, 1, figsize=(10, 7.5), sharex=True,
-                                   gridspec_kw=dict(height_ratios=[2, 1]))
+    fig, (ax, ax_f) = plt.subplots(2, 1, figsize=(10, 7.5), sharex=True, gridspec_kw=dict(height_ratios=[2, 1]))
     for case, style in CASES.items():
         for i, integrator in enumerate(integrators):
             s = series.get((case, integrator))
@@ -57,8 +56,10 @@ def main(csv_path, png_path):
                     for a in (ax, ax_f):
                         a.axvline(t, color=style["color"], ls=":", lw=0.9)
     ax.set_ylabel("cumulative running cost")
-    ax.set_title("Brachiation (Fig. 5): cumulative running cost $\\int (u^T R_1 u + R_2 F^2)\\,dt$; "
-                 "switch instants dotted", fontsize=11)
+    ax.set_title(
+        "Brachiation (Fig. 5): cumulative running cost $\\int (u^T R_1 u + R_2 F^2)\\,dt$; " "switch instants dotted",
+        fontsize=11,
+    )
     ax.legend(fontsize=8, loc="upper left")
     ax.grid(alpha=0.3)
     ax_f.set_ylabel("spring tension F [N]")

@@ -18,13 +18,12 @@ from collections import defaultdict
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt
+import matplotlib.pyplot as plt  # noqa: E402  (after choosing the backend)
 
 PUSHES = [(1.0, 0.05, 150.0), (2.0, 0.05, -250.0)]  # start (s), duration (s), F_x (N) [PAPER]
-STRIP_SPAN = (0.7, 3.9)                             # Fig. 7(a) [PAPER]
-BODY_HALF_LENGTH = 0.2                              # drawing only (m)
-STYLES = {"cvodes_bdf": dict(color="tab:blue", lw=1.3, ls="-"),
-          "euler": dict(color="tab:orange", lw=1.0, ls="--")}
+STRIP_SPAN = (0.7, 3.9)  # Fig. 7(a) [PAPER]
+BODY_HALF_LENGTH = 0.2  # drawing only (m)
+STYLES = {"cvodes_bdf": dict(color="tab:blue", lw=1.3, ls="-"), "euler": dict(color="tab:orange", lw=1.0, ls="--")}
 FIELDS = ["t", "mode", "x", "y", "th", "phi", "r", "xd", "yd", "thd", "phid", "rd", "u1", "u2", "u3", "u4"]
 
 
@@ -110,8 +109,11 @@ def figure(series, reference, png_path, label):
     axes[0, 0].legend(fontsize=8, loc="lower left")
     axes[0, 0].set_title("(b) state", fontsize=10)
     axes[0, 1].set_title("(c) commands", fontsize=10)
-    fig.suptitle(f"Fig. 7: {label}, on event-based dynamics; pushes +150 N at 1.0 s (green), "
-                 "-250 N at 2.0 s (red), 0.05 s each", fontsize=11)
+    fig.suptitle(
+        f"Fig. 7: {label}, on event-based dynamics; pushes +150 N at 1.0 s (green), "
+        "-250 N at 2.0 s (red), 0.05 s each",
+        fontsize=11,
+    )
     fig.tight_layout()
     fig.savefig(png_path, dpi=110)
     plt.close(fig)
@@ -154,9 +156,15 @@ def strip(series, events, png_path, label):
         i = min(range(len(s["t"])), key=lambda k: abs(s["t"][k] - start))
         x, y = s["x"][i], s["y"][i]
         direction = 1 if force > 0 else -1
-        ax.annotate(f"{force:+.0f} N at {start:.1f} s", xy=(x, y + 0.04), xytext=(x - direction * 0.5, y + 0.3),
-                    arrowprops=dict(arrowstyle="->", color="tab:red", lw=1.5), color="tab:red", fontsize=9,
-                    ha="center")
+        ax.annotate(
+            f"{force:+.0f} N at {start:.1f} s",
+            xy=(x, y + 0.04),
+            xytext=(x - direction * 0.5, y + 0.3),
+            arrowprops=dict(arrowstyle="->", color="tab:red", lw=1.5),
+            color="tab:red",
+            fontsize=9,
+            ha="center",
+        )
     ax.axhline(0.0, color="0.4", lw=1.0)
     ax.set_xlim(x_min, x_max)
     ax.set_ylim(-0.2, 1.4)
@@ -164,10 +172,12 @@ def strip(series, events, png_path, label):
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     fell = s["t"][-1] < 6.0 - 1e-6
-    ax.set_title(f"Fig. 7(a): complete time-optimized cycle, {label} ({integrator}), {t0:.1f}-{t1:.2f} s"
-                 + (f", falls at {s['t'][-1]:.2f} s" if fell else "") +
-                 "\nblue: flight (every 50 ms), black: stance (every 20 ms), red: during a push; triangles: touchdowns",
-                 fontsize=9)
+    ax.set_title(
+        f"Fig. 7(a): complete time-optimized cycle, {label} ({integrator}), {t0:.1f}-{t1:.2f} s"
+        + (f", falls at {s['t'][-1]:.2f} s" if fell else "")
+        + "\nblue: flight (every 50 ms), black: stance (every 20 ms), red: during a push; triangles: touchdowns",
+        fontsize=9,
+    )
     fig.tight_layout()
     fig.savefig(png_path, dpi=110)
     plt.close(fig)

@@ -12,11 +12,16 @@ from collections import defaultdict
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt
+import matplotlib.pyplot as plt  # noqa: E402  (after choosing the backend)
 
-STYLE = {"euler": ("tab:red", "v"), "rk4": ("tab:orange", "o"), "radau5": ("tab:purple", "s"),
-         "implicit_euler": ("tab:brown", "^"), "cvodes_bdf": ("tab:blue", "D"),
-         "cvodes_adams": ("tab:green", "P")}
+STYLE = {
+    "euler": ("tab:red", "v"),
+    "rk4": ("tab:orange", "o"),
+    "radau5": ("tab:purple", "s"),
+    "implicit_euler": ("tab:brown", "^"),
+    "cvodes_bdf": ("tab:blue", "D"),
+    "cvodes_adams": ("tab:green", "P"),
+}
 LEVELS = (1e-4, 1e-6, 1e-8)
 
 
@@ -31,13 +36,25 @@ def main(csv_path, alpha_h, png_path):
             name = row["integrator"]
             if float(row.get("substep_growth") or 1) != 1:
                 name += f" growth {float(row['substep_growth']):g}"
-            series[name].append((max(error, 1e-14), float(row["wall_time"]),
-                                              row["substeps"] if float(row["rtol"]) == 0 else row["rtol"]))
+            series[name].append(
+                (
+                    max(error, 1e-14),
+                    float(row["wall_time"]),
+                    row["substeps"] if float(row["rtol"]) == 0 else row["rtol"],
+                )
+            )
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     for name, points in series.items():
         color, marker = STYLE.get(name.split(" ")[0], ("black", "x"))
-        ax.loglog([p[0] for p in points], [p[1] for p in points], marker=marker, color=color,
-                  label=name, linestyle="--" if " growth " in name else "-", linewidth=0.8)
+        ax.loglog(
+            [p[0] for p in points],
+            [p[1] for p in points],
+            marker=marker,
+            color=color,
+            label=name,
+            linestyle="--" if " growth " in name else "-",
+            linewidth=0.8,
+        )
     for level in LEVELS:
         ax.axvline(level, color="gray", linestyle=":", linewidth=0.8)
     ax.set_xlabel("|J* - J_ref| / J_ref")

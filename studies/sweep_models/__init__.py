@@ -28,6 +28,7 @@ class Varied:
 
 def multiphase():
     import multiphase  # on the worker: imported when the first sample runs
+
     return multiphase
 
 
@@ -103,5 +104,4 @@ def run_sample(model, options, values, index, seed, record):
     start = time.time()
     out = MODELS[model].run(options, values, index)
     result = {q: out[q] for q in record}
-    return {"result": result, "wall_time": time.time() - start,
-            "worker": f"{os.uname().nodename}:{os.getpid()}"}
+    return {"result": result, "wall_time": time.time() - start, "worker": f"{os.uname().nodename}:{os.getpid()}"}

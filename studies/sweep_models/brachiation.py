@@ -9,8 +9,9 @@ from sweep_statistics import distribution, fraction
 
 from . import Model, Varied, multiphase as _mp, termination as _termination
 
-REFERENCE = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
-                         "paper", "reference.json")
+REFERENCE = os.path.join(
+    os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "paper", "reference.json"
+)
 
 
 def paper_value(rid):
@@ -56,30 +57,37 @@ def run_brachiation(options, values):
     # The two ways of brachiation.cc: the individual one at the paper's fixed times from the
     # model's first guess, then the complete one with time optimization, warm-started from it.
     ways = mp.compare_methods(
-        problem, integrator, ilqr, settings.time_optimization(problem.phase_count),
+        problem,
+        integrator,
+        ilqr,
+        settings.time_optimization(problem.phase_count),
         mp.MethodComparisonOptions(
-            complete_fixed=False, individual_timed=False,
+            complete_fixed=False,
+            individual_timed=False,
             complete_timed_start=mp.TimedStart.INDIVIDUAL_FIXED,
-            phase_guess=lambda sub, j: mp.brachiation_guess_controls(sub.phases[0], j,
-                                                                     sub.initial_state)))
+            phase_guess=lambda sub, j: mp.brachiation_guess_controls(sub.phases[0], j, sub.initial_state),
+        ),
+    )
     if not ways.is_solution_usable():
         raise RuntimeError(ways.message)
     individual = ways.individual_fixed.solution
     summary, complete = ways.complete_timed.summary, ways.complete_timed.solution
-    ind_errors = [1e3 * e for e in mp.brachiation_bar_errors(parameters, task,
-                                                              individual.combined.trajectory)]
-    c_errors = [1e3 * e for e in mp.brachiation_bar_errors(parameters, task,
-                                                            complete.solution.trajectory)]
+    ind_errors = [1e3 * e for e in mp.brachiation_bar_errors(parameters, task, individual.combined.trajectory)]
+    c_errors = [1e3 * e for e in mp.brachiation_bar_errors(parameters, task, complete.solution.trajectory)]
     tol = options["bar_tolerance_mm"]
     j_ind, j_c = float(individual.cost()), float(complete.solution.cost())
-    return {"J_ratio": j_ind / j_c, "ind_fixed.J": j_ind, "complete.J": j_c,
-            "ind_fixed.T": [float(v) for v in individual.problem.switch_times()],
-            "complete.T": [float(v) for v in complete.problem.switch_times()],
-            "ind_fixed.bars_reached": max(ind_errors) < tol,
-            "complete.bars_reached": max(c_errors) < tol,
-            "ind_fixed.max_gripper_error_mm": max(ind_errors),
-            "complete.max_gripper_error_mm": max(c_errors),
-            "complete.termination": _termination(summary)}
+    return {
+        "J_ratio": j_ind / j_c,
+        "ind_fixed.J": j_ind,
+        "complete.J": j_c,
+        "ind_fixed.T": [float(v) for v in individual.problem.switch_times()],
+        "complete.T": [float(v) for v in complete.problem.switch_times()],
+        "ind_fixed.bars_reached": max(ind_errors) < tol,
+        "complete.bars_reached": max(c_errors) < tol,
+        "ind_fixed.max_gripper_error_mm": max(ind_errors),
+        "complete.max_gripper_error_mm": max(c_errors),
+        "complete.termination": _termination(summary),
+    }
 
 
 class Brachiation(Model):
@@ -90,17 +98,25 @@ class Brachiation(Model):
         "w_T": Varied(lambda: _task().time_weight, "time cost w_T on T_1"),
     }
     quantities = (
-        "J_ratio", "ind_fixed.J", "complete.J", "ind_fixed.T", "complete.T", "ind_fixed.bars_reached",
-        "complete.bars_reached", "ind_fixed.max_gripper_error_mm", "complete.max_gripper_error_mm",
-        "complete.termination")
+        "J_ratio",
+        "ind_fixed.J",
+        "complete.J",
+        "ind_fixed.T",
+        "complete.T",
+        "ind_fixed.bars_reached",
+        "complete.bars_reached",
+        "ind_fixed.max_gripper_error_mm",
+        "complete.max_gripper_error_mm",
+        "complete.termination",
+    )
     integrators = ("euler", "rk4", "cvodes_bdf", "cvodes_adams")
 
     def default_options(self):
         settings = _mp().BrachiationSolverSettings()
         lbfgs = settings.temporal.method == _mp().TemporalMethod.LBFGS
         return {
-            "step": 1e-3,                  # Euler's step (s), the C++ study's
-            "bars": 4,                     # the first n bars of the task (the paper: 4)
+            "step": 1e-3,  # Euler's step (s), the C++ study's
+            "bars": 4,  # the first n bars of the task (the paper: 4)
             # The model's settings, changed by a definition as brachiation.cc's command line does.
             "ilqr_iterations": settings.ilqr.max_iterations,
             "ilqr_tolerance": settings.ilqr.function_tolerance,
@@ -108,7 +124,7 @@ class Brachiation(Model):
             "temporal_method": "lbfgs" if lbfgs else "gradient_descent",
             "learning_rate": settings.temporal.learning_rate,
             "min_duration": settings.min_duration,  # lbfgs only
-            "bar_tolerance_mm": 10.0,      # a bar is reached when the gripper ends within this
+            "bar_tolerance_mm": 10.0,  # a bar is reached when the gripper ends within this
         }
 
     def run(self, options, values, index):
@@ -130,8 +146,10 @@ class Brachiation(Model):
         return o, d, {"paper_ratio": paper}
 
     def histograms(self, definition):
-        return [self.scatter_outcome(definition),
-                ("complete.T_f", "complete, time opt.: T_f (s)", lambda s: s["result"]["complete.T"][-1])]
+        return [
+            self.scatter_outcome(definition),
+            ("complete.T_f", "complete, time opt.: T_f (s)", lambda s: s["result"]["complete.T"][-1]),
+        ]
 
     def scatter_outcome(self, definition):
         return ("J_ratio", "J_ind_fixed / J_complete_timeopt", lambda s: s["result"]["J_ratio"])
@@ -151,12 +169,16 @@ class Brachiation(Model):
             reference_value("brach.ind_fixed.J") / reference_value("brach.complete_timeopt.J")
             if is_number(reference_value("brach.ind_fixed.J"))
             and is_number(reference_value("brach.complete_timeopt.J"))
-            else float("nan"))
-        return [f"- J_ind_fixed / J_complete_timeopt: median [quartiles] {spread(d.get('J_ratio'))} "
-                f"against the paper's {ratio:.2f}",
-                f"- ratio above 1 (time optimization pays): {share(o.get('J_ratio_above_1'))}; at "
-                f"least the paper's {ratio:.2f}: {share(o.get('J_ratio_at_least_paper'))}",
-                f"- every bar reached (gripper within 10 mm): complete {share(o.get('complete.every_bar_reached'))}, "
-                f"individual {share(o.get('ind_fixed.every_bar_reached'))}",
-                f"- complete, time opt.: T_f {spread(d.get('complete.T_f'))} s (paper "
-                f"{fmt((reference_value('brach.complete_timeopt.T') or [None])[-1])})", ""]
+            else float("nan")
+        )
+        return [
+            f"- J_ind_fixed / J_complete_timeopt: median [quartiles] {spread(d.get('J_ratio'))} "
+            f"against the paper's {ratio:.2f}",
+            f"- ratio above 1 (time optimization pays): {share(o.get('J_ratio_above_1'))}; at "
+            f"least the paper's {ratio:.2f}: {share(o.get('J_ratio_at_least_paper'))}",
+            f"- every bar reached (gripper within 10 mm): complete {share(o.get('complete.every_bar_reached'))}, "
+            f"individual {share(o.get('ind_fixed.every_bar_reached'))}",
+            f"- complete, time opt.: T_f {spread(d.get('complete.T_f'))} s (paper "
+            f"{fmt((reference_value('brach.complete_timeopt.T') or [None])[-1])})",
+            "",
+        ]

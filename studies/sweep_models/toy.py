@@ -19,12 +19,14 @@ class Toy(Model):
         if options["sleep"]:
             time.sleep(options["sleep"])
         # Fails while the marker file exists (a test removes it, then reruns the sweep).
-        if index in options["fail_indices"] and options["fail_marker"] and \
-                os.path.exists(options["fail_marker"]):
+        if index in options["fail_indices"] and options["fail_marker"] and os.path.exists(options["fail_marker"]):
             raise RuntimeError(f"sample {index} fails on purpose (marker {options['fail_marker']})")
         y = values["a"] * sum(values["b"])
         return {"y": y, "positive": y > 0, "pid": os.getpid()}
 
     def summarize(self, definition, results):
-        return {"positive": fraction(results, lambda x: x["positive"])}, \
-            {"y": distribution(x["y"] for x in results)}, {}
+        return (
+            {"positive": fraction(results, lambda x: x["positive"])},
+            {"y": distribution(x["y"] for x in results)},
+            {},
+        )

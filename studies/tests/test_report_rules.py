@@ -21,6 +21,7 @@ def load(path):
 
 # ---- evaluate_check: one check on one entry ----
 
+
 def test_relative_passes_within_and_fails_beyond_the_tolerance():
     check = {"relative": 0.01, "integrators": ["euler"]}
     assert report.evaluate_check(check, {"euler": 41.6}, 41.7) == []
@@ -36,8 +37,7 @@ def test_relative_is_elementwise_on_arrays_and_fails_on_a_size_mismatch():
 
 
 def test_a_missing_integrator_fails():
-    failures = report.evaluate_check({"relative": 0.1, "integrators": ["euler", "cvodes_bdf"]},
-                                     {"euler": 1.0}, 1.0)
+    failures = report.evaluate_check({"relative": 0.1, "integrators": ["euler", "cvodes_bdf"]}, {"euler": 1.0}, 1.0)
     assert failures == ["no value for cvodes_bdf"]
 
 
@@ -72,14 +72,19 @@ def test_booleans_are_not_numbers():
 
 # ---- evaluate: the whole run ----
 
+
 def owner(rid):
     return {"a": "study_a", "b": "study_b"}.get(rid.split(".")[0])
 
 
 REFERENCE = {
     "a.x": {"value": 1.0, "source": "s", "what": "w", "check": {"relative": 0.01, "integrators": ["euler"]}},
-    "a.claim": {"value": True, "source": "s", "what": "w",
-                "check": {"equals": True, "integrators": ["euler"], "known_mismatch": "documented reason"}},
+    "a.claim": {
+        "value": True,
+        "source": "s",
+        "what": "w",
+        "check": {"equals": True, "integrators": ["euler"], "known_mismatch": "documented reason"},
+    },
     "a.fig": {"value": None, "source": "s", "what": "w", "unchecked": "a figure: compare by eye"},
     "b.y": {"value": 2.0, "source": "s", "what": "w", "check": {"relative": 0.01, "integrators": ["euler"]}},
 }
@@ -87,8 +92,7 @@ ACCEPTANCE = {"a.extra": {"what": "w", "check": {"at_least": 1, "integrators": [
 
 
 def results(**overrides):
-    base = {"a.x": {"euler": 1.001}, "a.claim": {"euler": True}, "a.fig": {"figure": "f.png"},
-            "a.extra": {"euler": 3}}
+    base = {"a.x": {"euler": 1.001}, "a.claim": {"euler": True}, "a.fig": {"figure": "f.png"}, "a.extra": {"euler": 3}}
     base.update(overrides)
     return {k: v for k, v in base.items() if v is not None}
 
@@ -121,6 +125,7 @@ def test_a_missing_id_fails_the_run_even_in_quick_mode_where_values_are_not_chec
 
 
 # ---- the contract ----
+
 
 def test_the_repository_files_keep_their_contract():
     manifest = study_manifest.Manifest.load()
@@ -158,16 +163,21 @@ def test_a_reference_entry_needs_a_check_or_a_reason_and_only_known_check_rules(
     with pytest.raises(study_manifest.ContractError):
         study_manifest.validate_reference({"a.b": {"value": 1, "source": "s", "what": "w"}})
     with pytest.raises(study_manifest.ContractError):
-        study_manifest.validate_reference({"a.b": {"value": 1, "source": "s", "what": "w",
-                                                   "check": {"relative": 0.1, "approximately": True}}})
+        study_manifest.validate_reference(
+            {"a.b": {"value": 1, "source": "s", "what": "w", "check": {"relative": 0.1, "approximately": True}}}
+        )
     with pytest.raises(study_manifest.ContractError):
         study_manifest.validate_acceptance({"a.b": {"what": "w"}})
 
 
 def manifest_data(**run_b):
-    runs = [{"name": "a", "artifact": "A", "out": "a.json", "owns": [{"prefix": "a", "title": "A"}], "figures": []},
-            dict({"name": "b", "artifact": "B", "out": "sub/b.json", "owns": [{"prefix": "b", "title": "B"}],
-                  "figures": []}, **run_b)]
+    runs = [
+        {"name": "a", "artifact": "A", "out": "a.json", "owns": [{"prefix": "a", "title": "A"}], "figures": []},
+        dict(
+            {"name": "b", "artifact": "B", "out": "sub/b.json", "owns": [{"prefix": "b", "title": "B"}], "figures": []},
+            **run_b,
+        ),
+    ]
     return {"runs": runs}
 
 
@@ -205,6 +215,7 @@ def test_merge_renames_a_variant_relocates_its_paths_and_rejects_foreign_ids(tmp
 
 # ---- the scorecard's verdicts ----
 
+
 def test_verdicts_name_the_tolerance_and_the_reasons():
     notes = report.Footnotes(limit=1000)
     ref = {"value": 34.4, "check": {"relative": 0.01, "integrators": ["euler", "cvodes_bdf"]}}
@@ -216,8 +227,9 @@ def test_verdicts_name_the_tolerance_and_the_reasons():
     ref = {"value": True, "check": {"equals": True, "known_mismatch": "the gains are unstable"}}
     text, _ = report.id_verdict(ref, {"euler": False, "cvodes_bdf": False}, notes)
     assert text == "not reproduced, because the gains are unstable"
-    _, only_input = report.id_verdict({"value": [1, 2, 3], "unchecked": "an input"},
-                                      {"euler": [1, 2, 3], "cvodes_bdf": [1.0, 2.0, 3.0]}, notes)
+    _, only_input = report.id_verdict(
+        {"value": [1, 2, 3], "unchecked": "an input"}, {"euler": [1, 2, 3], "cvodes_bdf": [1.0, 2.0, 3.0]}, notes
+    )
     assert only_input
 
 
@@ -237,6 +249,7 @@ def test_small_tables_flatten_nested_records():
 
 # ---- end to end ----
 
+
 def test_main_writes_the_report_and_exits_non_zero_on_a_failed_check(tmp_path):
     (tmp_path / "manifest.json").write_text(json.dumps(manifest_data()))
     reference = {k: v for k, v in REFERENCE.items()}
@@ -247,8 +260,16 @@ def test_main_writes_the_report_and_exits_non_zero_on_a_failed_check(tmp_path):
     with_paper = {k: dict(v, paper=REFERENCE.get(k, {}).get("value")) for k, v in results().items()}
     (out / "a.json").write_text(json.dumps(with_paper))
     (out / "sub" / "b.json").write_text(json.dumps({"b.y": {"paper": 2.0, "euler": 2.0}}))
-    args = ["--results", str(out), "--reference", str(tmp_path / "reference.json"),
-            "--acceptance", str(tmp_path / "acceptance.json"), "--manifest", str(tmp_path / "manifest.json")]
+    args = [
+        "--results",
+        str(out),
+        "--reference",
+        str(tmp_path / "reference.json"),
+        "--acceptance",
+        str(tmp_path / "acceptance.json"),
+        "--manifest",
+        str(tmp_path / "manifest.json"),
+    ]
     assert report.main(args) == 0
     text = (out / "report.md").read_text()
     assert text.startswith("# Reproduction report") and "| paper artifact |" in text
@@ -288,10 +309,15 @@ def hopper_results():
         "hop.push.run": {"paper": None, "euler": run},
         "hop.push.complete_fixed_run": {"paper": None, "euler": fall},
         "hop.push.survived": {"paper": None, "euler": True},
-        "hop.push_scale_scan": {"paper": None, "euler": {
-            design: {c: {"0.25": True, "0.5": True, "0.75": c != "ind_fixed", "1.25": False}
-                     for c in hopper_notes.CASES}
-            for design in ("one_cycle", "periodic")}},
+        "hop.push_scale_scan": {
+            "paper": None,
+            "euler": {
+                design: {
+                    c: {"0.25": True, "0.5": True, "0.75": c != "ind_fixed", "1.25": False} for c in hopper_notes.CASES
+                }
+                for design in ("one_cycle", "periodic")
+            },
+        },
     }
     for case in hopper_notes.CASES:
         r[f"hop.multicycle.{case}_run"] = {"paper": None, "euler": run if "complete" in case else fall}
@@ -304,23 +330,27 @@ def test_hopper_notes_are_written_from_the_numbers():
     assert r["hop.complete_timeopt.T"]["note"] == (
         "euler: T_1 -2.4%, T_f +2.7% from the paper; from the passive start T_1 moved -10 ms and "
         "the stance 20 ms (to 100 ms against the paper's 77 ms); |dJ/dtau| 1.2e-07; passive gait "
-        "(0.41, 0.49) s")
+        "(0.41, 0.49) s"
+    )
     assert r["hop.complete_timeopt.J"]["note"].startswith(
-        "euler: J 2 = running 50% + via 25% + terminal 25%. The paper's weights")
+        "euler: J 2 = running 50% + via 25% + terminal 25%. The paper's weights"
+    )
     assert r["hop.multicycle.complete_hops"]["note"] == (
         "complete, time-optimized: euler: 120 hops, runs on for the whole 60 s at 2.01 m/s. "
         "Complete at the passive durations: euler: 120 hops, runs on for the whole 60 s at 2.01 "
         "m/s. Unpowered: 52 hops. Spectral radius of the time-based closed-loop cycle map (< 1: "
         "stable): euler: 1.5, so even repeated with time-based switching the one-cycle design "
-        "does not stabilize its cycle. The paper: runs on stably")
+        "does not stabilize its cycle. The paper: runs on stably"
+    )
     assert "euler: falls after 7 hops (t = 3.46 s)" in r["hop.multicycle.individual_hops"]["note"]
     assert "euler: ? individual, ? complete" in r["hop.multicycle.individual_hops"]["note"]
     assert r["hop.push_scale_scan"]["note"].startswith(
-        "euler: one_cycle: complete_timeopt 0.75 ind_timeopt 0.75 complete_fixed 0.75 ind_fixed "
-        "0.5; periodic:")
+        "euler: one_cycle: complete_timeopt 0.75 ind_timeopt 0.75 complete_fixed 0.75 ind_fixed " "0.5; periodic:"
+    )
     assert r["hop.push.survived"]["note"] == (
         "euler: time-optimized controller runs on; at the passive durations falls at t = 3.46 s "
-        "(pushes at 1.0 s and 2.0 s)")
+        "(pushes at 1.0 s and 2.0 s)"
+    )
     assert "note" not in r["hop.push.run"]  # only the ids the notes explain
 
 
@@ -348,12 +378,14 @@ def brachiation_results():
         "brach.ind_fixed.J": {"paper": 94.65, "cvodes_bdf": 50.0, "euler": 42.5},
         "brach.ind_fixed.T": {"paper": [2.0, 2.6, 3.1, 3.75], "cvodes_bdf": [2.0, 2.6, 3.1, 3.75]},
         "brach.complete_timeopt.J": {"paper": 33.1, "cvodes_bdf": 20.0, "euler": 20.0},
-        "brach.complete_timeopt.T": {"paper": [1.93, 2.55, 3.06, 3.66], "cvodes_bdf": [1.0, 3.5],
-                                     "euler": [1.0, 3.25]},
+        "brach.complete_timeopt.T": {"paper": [1.93, 2.55, 3.06, 3.66], "cvodes_bdf": [1.0, 3.5], "euler": [1.0, 3.25]},
         "brach.complete_timeopt.max_gripper_error_mm": {"paper": None, "cvodes_bdf": 1.25, "euler": 0.5},
         "brach.complete_timeopt.J_at_start_times": {"paper": None, "cvodes_bdf": 21.0, "euler": 22.5},
-        "brach.complete_timeopt.start_durations": {"paper": None, "cvodes_bdf": [2.0, 0.6, 0.5, 0.65],
-                                                   "euler": [2.0, 0.6, 0.5, 0.65]},
+        "brach.complete_timeopt.start_durations": {
+            "paper": None,
+            "cvodes_bdf": [2.0, 0.6, 0.5, 0.65],
+            "euler": [2.0, 0.6, 0.5, 0.65],
+        },
     }
 
 
@@ -364,14 +396,18 @@ def test_brachiation_notes_are_written_from_the_numbers_as_the_study_wrote_them(
     assert r["brach.complete_timeopt.J"]["note"] == (
         "the cost weights are ASSUMED (docs/models.md Sec. 2; see brach.assumed), so absolute J is not "
         "comparable with the paper's; what must hold is the ratio J_ind_fixed / J_complete_timeopt: "
-        "euler 2.12, cvodes_bdf 2.50 (paper 2.86); without the time cost w_T T_1: euler 2.88, cvodes_bdf 3.00")
+        "euler 2.12, cvodes_bdf 2.50 (paper 2.86); without the time cost w_T T_1: euler 2.88, cvodes_bdf 3.00"
+    )
     assert r["brach.ind_fixed.J"]["note"].endswith(
         "same fixed switch times as the paper; ratio to the complete solution euler 2.12, cvodes_bdf 2.50 "
-        "(paper 2.86)")
+        "(paper 2.86)"
+    )
     assert r["brach.complete_timeopt.T"]["note"] == (
         "switch instants of the ASSUMED cost's local optimum from the paper's times: T_f euler 3.250 s, "
-        "cvodes_bdf 3.500 s (paper 3.660 s); largest gripper error at a bar euler 0.5 mm, cvodes_bdf 1.2 mm")
+        "cvodes_bdf 3.500 s (paper 3.660 s); largest gripper error at a bar euler 0.5 mm, cvodes_bdf 1.2 mm"
+    )
     assert r["brach.complete_timeopt.J_at_start_times"]["note"].endswith(
         "warm-started integrator): euler 22.5000 at durations (2.000, 0.600, 0.500, 0.650); "
-        "cvodes_bdf 21.0000 at durations (2.000, 0.600, 0.500, 0.650)")
+        "cvodes_bdf 21.0000 at durations (2.000, 0.600, 0.500, 0.650)"
+    )
     assert r["brach.ind_fixed.T"]["note"] == "fixed by the task (the paper's times)"
