@@ -16,14 +16,18 @@ Usage: report.py --results <dir> [--reference paper/reference.json]
 """
 import argparse
 import json
-import math
 import os
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import manifest as study_manifest  # noqa: E402
+import brachiation_notes  # noqa: E402
+import convergence_notes  # noqa: E402
 import hopper_notes  # noqa: E402
+import sweep_models  # noqa: E402
+import table1_notes  # noqa: E402
+from report_format import fmt, is_number, short  # noqa: E402
 
 ROOT = os.path.dirname(HERE)
 INTEGRATOR_ORDER = ("euler", "rk4", "implicit_euler", "radau5", "cvodes_bdf", "cvodes_adams")
@@ -53,32 +57,12 @@ SCORECARD = [
 
 
 # The notes of a study's ids, written from the numbers of its result file, per program.
-NOTES = {"hopper": hopper_notes.add_notes}
+NOTES = {"hopper": hopper_notes.add_notes, "brachiation": brachiation_notes.add_notes}
+# Who writes the lines of "What this project adds", in this order.
+BEYOND_THE_PAPER = (convergence_notes, table1_notes, hopper_notes)
 
 
 # ---- values ----
-
-def is_number(v):
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
-
-
-def fmt(value):
-    """A short cell: numbers to 4 significant digits, booleans yes/no, numeric lists in parentheses."""
-    if value is None:
-        return "-"
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        return f"{value:.4g}"
-    if isinstance(value, list):
-        if all(is_number(v) for v in value):
-            return "(" + ", ".join(fmt(v) for v in value) + ")"
-        return ", ".join(fmt(v) for v in value)
-    if isinstance(value, dict):
-        return "; ".join(f"{k} {fmt(v)}" for k, v in value.items())
-    return str(value).replace("|", "/").replace("\n", " ")
 
 
 def numbers(value):
@@ -104,6 +88,7 @@ def is_structured(value):
 
 # ---- the check rules ----
 
+
 def evaluate_check(check, entry, paper):
     """The failure messages of one check on one result entry (empty: passed).
 
@@ -120,8 +105,10 @@ def evaluate_check(check, entry, paper):
         if "relative" in check:
             diff = relative_difference(ours, paper)
             if diff is None or diff > check["relative"]:
-                failures.append(f"{integrator} {fmt(ours)} differs from the paper's {fmt(paper)} by "
-                                f"{'?' if diff is None else f'{100 * diff:.2f}%'} > {100 * check['relative']:.2f}%")
+                failures.append(
+                    f"{integrator} {fmt(ours)} differs from the paper's {fmt(paper)} by "
+                    f"{'?' if diff is None else f'{100 * diff:.2f}%'} > {100 * check['relative']:.2f}%"
+                )
         if check.get("at_most_paper"):
             a, b = numbers(ours), numbers(paper)
             if a is None or b is None or a[0] > b[0] * (1 + check.get("slack", 0.0)):
@@ -184,6 +171,7 @@ def passed(evaluation):
 
 # ---- merging ----
 
+
 def merge(results_dir, manifest, runs):
     """Reads the result file of every run (validating it), applies the run's renames, and makes
     paths relative to results_dir. Returns (merged results, contract errors)."""
@@ -235,6 +223,7 @@ def relocate(value, directory, subdir):
 
 
 # ---- the scorecard ----
+
 
 def quantity(rid):
     return rid.split(".")[-1].replace("_", " ")
@@ -374,85 +363,14 @@ def scorecard(reference, results, evaluation):
     return lines + ([""] + notes.lines() if notes.notes else [])
 
 
-def value_of(results, rid, integrator="cvodes_bdf"):
-    entry = results.get(rid, {})
-    return entry.get(integrator)
-
-
-def short(text, limit=60):
-    """The head of a long status string (e.g. a termination with its reason)."""
-    text = str(text)
-    return text if len(text) <= limit else text[: limit - 3].rstrip() + "..."
-
-
 def beyond_the_paper(results):
-    """What the project adds, with a number each where the results hold it."""
-    def v(rid, integrator="cvodes_bdf"):
-        return fmt(value_of(results, rid, integrator))
-
-    lines = []
-    if any(r.startswith("conv.") for r in results):
-        biases = [(rid.split(".")[1], results[rid].get("euler")) for rid in sorted(results)
-                  if rid.startswith("conv.") and rid.endswith(".euler_bias_at_paper_step")]
-        biases = [f"{name} {100 * b:+.3g}%" for name, b in biases if is_number(b)]
-        extra = f" Euler's relative error on J* at the paper's steps: {', '.join(biases)}." if biases else ""
-        lines.append("- **Convergence and work-precision** (`conv.*`, Figs. `conv_*.png`): how J*, the switch "
-                     "instants and dJ/dbeta converge with the step (euler, rk4) and the tolerance (CVODES), with "
-                     f"observed orders.{extra}")
-    ratios = [(rid.split(".")[-1], results[rid].get("cvodes_bdf")) for rid in sorted(results)
-              if rid.startswith("conv.work_precision_ratio.")]
-    if ratios:
-        shown = ", ".join(f"{name} {fmt(r)}x" if is_number(r) else f"{name} not reached" for name, r in ratios)
-        text = ("- **Accurate integration at a price** (`conv.work_precision_ratio.*`): on the same grid, "
-                "cvodes_bdf at its cheapest tolerance within 1e-6 |J_ref| costs, in wall time, "
-                f"{shown} that of rk4 (target 3x).")
-        steps = {rid.split(".")[-1]: results[rid].get("cvodes_bdf") for rid in sorted(results)
-                 if rid.startswith("conv.work_precision_steps.")}
-        steps = {name: s for name, s in steps.items() if isinstance(s, dict)}
-        if steps:
-            parts = [f"{name} {fmt(s['control_step_vs_rk4'])}x at rtol {fmt(s['rtol'])}: "
-                     f"{fmt(s['internal_steps_per_control_step'])} internal steps, each "
-                     f"{fmt(s['internal_step_vs_rk4_step'])}x a whole rk4 step"
-                     for name, s in steps.items()]
-            floor = min(s["internal_step_vs_rk4_step"] for s in steps.values())
-            text += (" Where the time goes (`conv.work_precision_steps.*`, each control step taken "
-                     "again with derivatives): a cvodes_bdf control step costs " + "; ".join(parts) + ". "
-                     "Every control step restarts BDF at order 1 (u jumps there; "
-                     "`integrators/cvodes_integrator.cc`), and ")
-            if floor > 3:
-                text += ("one internal step with its sensitivities already costs more than 3 rk4 steps "
-                         f"(at least {fmt(floor)}x): the 3x target is out of reach for CVODES "
-                         "restarted at every control step, whatever its tolerance.")
-            else:
-                text += f"one internal step costs as little as {fmt(floor)}x an rk4 step."
-        lines.append(text)
-    if "table1.stationary_point.T" in results:
-        lines.append("- **What Table I's row (4) is** (`table1.stationary_point.*`, `table1_stationary.png`): the "
-                     "discretized complete problem (100 steps a phase) has a stationary point at T = "
-                     f"{v('table1.stationary_point.T', 'rk4')}, J* = {v('table1.stationary_point.J', 'rk4')}, where "
-                     "L-BFGS with its Newton endgame ends on accurate integration "
-                     f"({v('table1.complete_timeopt_lbfgs.T')}, J = {v('table1.complete_timeopt_lbfgs.J')}, "
-                     f"{short(value_of(results, 'table1.complete_timeopt_lbfgs.termination', 'cvodes_bdf'))}). Its flat "
-                     "direction is 'lengthen phase 1' and its smallest Hessian eigenvalue falls like 1/N with the "
-                     "steps: in continuous time the point is an inflection. The paper's (1.43, 2.65, 4.05) is where "
-                     "its gradient descent stops (gradient there: "
-                     f"{v('table1.complete_timeopt.gradient_at_paper_T')}). Euler's L-BFGS runs off to T = "
-                     f"{v('table1.complete_timeopt_lbfgs.T', 'euler')}: an artifact of Euler's energy gain, J* there "
-                     f"is {v('table1.euler_endpoint_accurate.J', 'euler')} on Euler but "
-                     f"{v('table1.euler_endpoint_accurate.J')} on accurate integration.")
-    if "hop.periodic_bryson.push.survived" in results:
-        lines.append("- **Periodic event-based gains** (`hybrid/periodic_gains.h`, `hop.periodic.*`, "
-                     "`hop.periodic_bryson.*`): on the same nominal hopping cycle, hops in 60 s "
-                     f"{v('hop.periodic.complete_hops')} (cvodes_bdf design) with the problem's own weights; "
-                     "with Bryson's control weights the complete time-optimized controller survives both "
-                     f"pushes: {v('hop.periodic_bryson.push.survived')} (cvodes_bdf), "
-                     f"{v('hop.periodic_bryson.push.survived', 'euler')} (Euler).")
-    if any(r.startswith("hopsens_qtf100.") for r in results):
-        lines.append("- **Sensitivity to an ASSUMED weight** (`hopsens_qtf100.*`): the hopper with the periodicity "
-                     f"weight Q_Tf times 100: complete controller hops {v('hopsens_qtf100.multicycle.complete_hops')}, "
-                     f"survives the pushes: {v('hopsens_qtf100.push.survived')}.")
-    lines.append("- **Accurate integration beside the paper's Euler** for every artifact (the columns above), "
-                 "and the exact gradient dJ*/dtau by the discrete adjoint (`docs/models.md` Sec. 5).")
+    """What the project adds, with a number each where the results hold it: each study's lines
+    (its notes module), then what every artifact has."""
+    lines = [line for module in BEYOND_THE_PAPER for line in module.beyond_the_paper(results)]
+    lines.append(
+        "- **Accurate integration beside the paper's Euler** for every artifact (the columns above), "
+        "and the exact gradient dJ*/dtau by the discrete adjoint (`docs/models.md` Sec. 5)."
+    )
     return lines
 
 
@@ -477,31 +395,38 @@ def _ratio(point, other):
 def which_integrator(results):
     """Problem -> the cheapest integrator to each accuracy, with its time against the cheapest rk4
     and cvodes_bdf that reach it (stiff.servo_*.cheapest_*)."""
-    problems = sorted({rid.split(".")[1] for rid in results if rid.startswith("stiff.servo_")},
-                      key=lambda name: float(name[len("servo_ah"):].replace("p", ".")))
+    problems = sorted(
+        {rid.split(".")[1] for rid in results if rid.startswith("stiff.servo_")},
+        key=lambda name: float(name[len("servo_ah") :].replace("p", ".")),
+    )
     if not problems:
         return []
-    lines = ["Which integrator wins where (`stiff.servo_*.cheapest_*`, Figs. `stiff_servo_*.png`): the "
-             "servo joint (`models/servo_joint.h`, h = 0.01) at each alpha h, the cheapest configuration "
-             "(wall time of the iLQR solve from zero controls) whose J* is within the accuracy of the exact "
-             "zero-order-hold optimum; x k: k substeps (growth r: each sub-step r times the one before, "
-             "IntegratorOptions::substep_growth). Columns /rk4 and /bdf: its time over the cheapest "
-             "rk4 and cvodes_bdf reaching the same accuracy (- : that one reaches it nowhere in the sweep).", "",
-             "| problem | accuracy | cheapest | wall time [s] | /rk4 | /bdf | cheapest rk4 | cheapest cvodes_bdf |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "Which integrator wins where (`stiff.servo_*.cheapest_*`, Figs. `stiff_servo_*.png`): the "
+        "servo joint (`models/servo_joint.h`, h = 0.01) at each alpha h, the cheapest configuration "
+        "(wall time of the iLQR solve from zero controls) whose J* is within the accuracy of the exact "
+        "zero-order-hold optimum; x k: k substeps (growth r: each sub-step r times the one before, "
+        "IntegratorOptions::substep_growth). Columns /rk4 and /bdf: its time over the cheapest "
+        "rk4 and cvodes_bdf reaching the same accuracy (- : that one reaches it nowhere in the sweep).",
+        "",
+        "| problem | accuracy | cheapest | wall time [s] | /rk4 | /bdf | cheapest rk4 | cheapest cvodes_bdf |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for name in problems:
-        alpha_h = name[len("servo_ah"):].replace("p", ".")
+        alpha_h = name[len("servo_ah") :].replace("p", ".")
         for level in STIFF_LEVELS:
             entry = results.get(f"stiff.{name}.cheapest_{level}")
             if not entry:
                 continue
             best, rk4, bdf = entry.get("best"), entry.get("rk4"), entry.get("cvodes_bdf")
-            lines.append(f"| alpha h = {alpha_h} | {level.replace('_', '-')} | "
-                         f"{_setting(best) if isinstance(best, dict) else 'none'} | "
-                         f"{fmt(best['wall_time']) if isinstance(best, dict) else '-'} | "
-                         f"{_ratio(best, rk4)} | {_ratio(best, bdf)} | "
-                         f"{_setting(rk4) if isinstance(rk4, dict) else '-'} | "
-                         f"{_setting(bdf) if isinstance(bdf, dict) else '-'} |")
+            lines.append(
+                f"| alpha h = {alpha_h} | {level.replace('_', '-')} | "
+                f"{_setting(best) if isinstance(best, dict) else 'none'} | "
+                f"{fmt(best['wall_time']) if isinstance(best, dict) else '-'} | "
+                f"{_ratio(best, rk4)} | {_ratio(best, bdf)} | "
+                f"{_setting(rk4) if isinstance(rk4, dict) else '-'} | "
+                f"{_setting(bdf) if isinstance(bdf, dict) else '-'} |"
+            )
     benchmarks = []
     for rid in sorted(r for r in results if r.startswith("stiff.benchmark.")):
         entry = results[rid]
@@ -511,62 +436,62 @@ def which_integrator(results):
             text += f" (target <= {fmt(target)}: {'met' if entry.get('met') else 'not met'})"
         benchmarks.append(text)
     if benchmarks:
-        lines += ["", "Benchmark, radau5 over rk4 at matched accuracy, one run (`stiff.benchmark.*`): "
-                  + "; ".join(benchmarks) + "."]
-    brach = sorted((rid for rid in results if rid.startswith("stiff.brach_a") and rid.endswith(".reference")),
-                   key=lambda rid: float(rid.split(".")[1][len("brach_a"):]))
+        lines += [
+            "",
+            "Benchmark, radau5 over rk4 at matched accuracy, one run (`stiff.benchmark.*`): "
+            + "; ".join(benchmarks)
+            + ".",
+        ]
+    brach = sorted(
+        (rid for rid in results if rid.startswith("stiff.brach_a") and rid.endswith(".reference")),
+        key=lambda rid: float(rid.split(".")[1][len("brach_a") :]),
+    )
     if brach:
-        lines += ["", "Brachiation with faster servos (`stiff.brach_a*`): the paper's model (Sec. IV-B) with its "
-                  "servo bandwidth raised from 50 rad/s, the individual problem at the paper's times on a 10 ms "
-                  "grid, every solve from the same start (the 50 rad/s optimum, carried over by radau5 x1 to the "
-                  "faster ones); J_ref by radau5 with K equal sub-steps, K = 32 up to alpha h 5 and 128 above "
-                  "(uncertainty: against K / 2). The cheapest rk4 and radau5 to 1e-6 by time per iLQR "
-                  "iteration (the iteration counts from a shared start measure the path, not the integrator).", "",
-                  "| servo bandwidth [rad/s] | alpha h | J_ref | uncertainty | cheapest rk4 | cheapest radau5 | "
-                  "radau5/rk4 per iteration | whole solves |", "|---|---|---|---|---|---|---|---|"]
+        lines += [
+            "",
+            "Brachiation with faster servos (`stiff.brach_a*`): the paper's model (Sec. IV-B) with its "
+            "servo bandwidth raised from 50 rad/s, the individual problem at the paper's times on a 10 ms "
+            "grid, every solve from the same start (the 50 rad/s optimum, carried over by radau5 x1 to the "
+            "faster ones); J_ref by radau5 with K equal sub-steps, K = 32 up to alpha h 5 and 128 above "
+            "(uncertainty: against K / 2). The cheapest rk4 and radau5 to 1e-6 by time per iLQR "
+            "iteration (the iteration counts from a shared start measure the path, not the integrator).",
+            "",
+            "| servo bandwidth [rad/s] | alpha h | J_ref | uncertainty | cheapest rk4 | cheapest radau5 | "
+            "radau5/rk4 per iteration | whole solves |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
         for rid in brach:
             name = rid.split(".")[1]
             ref = results[rid].get("radau5", {})
             cheap = results.get(f"stiff.{name}.cheapest_1e_6", {})
             rk4, radau = cheap.get("rk4"), cheap.get("radau5")
-            lines.append(f"| {name[len('brach_a'):]} | {fmt(ref.get('alpha_h'))} | {fmt(ref.get('J'))} | "
-                         f"{fmt(ref.get('uncertainty'))} | "
-                         f"{_setting(rk4) if isinstance(rk4, dict) else 'none'} | "
-                         f"{_setting(radau) if isinstance(radau, dict) else 'none'} | "
-                         f"{fmt(cheap.get('radau5_vs_rk4'))} | {fmt(cheap.get('radau5_vs_rk4_solve'))} |")
+            lines.append(
+                f"| {name[len('brach_a'):]} | {fmt(ref.get('alpha_h'))} | {fmt(ref.get('J'))} | "
+                f"{fmt(ref.get('uncertainty'))} | "
+                f"{_setting(rk4) if isinstance(rk4, dict) else 'none'} | "
+                f"{_setting(radau) if isinstance(radau, dict) else 'none'} | "
+                f"{fmt(cheap.get('radau5_vs_rk4'))} | {fmt(cheap.get('radau5_vs_rk4_solve'))} |"
+            )
     t = results.get("stiff.timeopt_radau5.result", {}).get("radau5")
     if isinstance(t, dict):
-        lines += ["", f"Time optimization with radau5 at alpha h = {fmt(t.get('alpha_h'))} "
-                  f"(`stiff.timeopt_radau5.*`): {t.get('termination')}, tau = {fmt(t.get('durations'))}, "
-                  f"J* = {fmt(t.get('J'))}, {t.get('outer_iterations')} outer iterations."]
+        lines += [
+            "",
+            f"Time optimization with radau5 at alpha h = {fmt(t.get('alpha_h'))} "
+            f"(`stiff.timeopt_radau5.*`): {t.get('termination')}, tau = {fmt(t.get('durations'))}, "
+            f"J* = {fmt(t.get('J'))}, {t.get('outer_iterations')} outer iterations.",
+        ]
     converged = results.get("stiff.all_converged", {})
     if converged:
-        lines += ["", "Every solve ended CONVERGENCE (`stiff.all_converged`): " + ", ".join(
-            f"{k} {fmt(v)}" for k, v in converged.items() if k not in META_KEYS) + "."]
+        lines += [
+            "",
+            "Every solve ended CONVERGENCE (`stiff.all_converged`): "
+            + ", ".join(f"{k} {fmt(v)}" for k, v in converged.items() if k not in META_KEYS)
+            + ".",
+        ]
     return lines
 
 
 # ---- the uncertainty sweeps (studies/sweep.py) ----
-
-SWEEP_DESIGNS = [("one_cycle", "the paper's one-cycle gains"), ("periodic", "periodic gains"),
-                 ("periodic_bryson", "periodic gains, Bryson's weights")]
-SWEEP_CLAIMS = [("complete_runs_on", "the complete controller runs on (60 s)"),
-                ("complete_survives_pushes", "it survives the pushes"),
-                ("individual_falls", "the individual one falls")]
-
-
-def _share(o):
-    if not o or not o.get("n"):
-        return "-"
-    lo, hi = o["wilson95"]
-    return f"{o['k']}/{o['n']} = {o['fraction']:.2f} [{lo:.2f}, {hi:.2f}]"
-
-
-def _spread(d, digits=3):
-    if not d or not d.get("n"):
-        return "-"
-    return f"{d['median']:.{digits}g} [{d['q1']:.{digits}g}, {d['q3']:.{digits}g}]"
-
 
 PAPER_SWEEPS = os.path.join(ROOT, "paper", "sweeps")
 
@@ -582,8 +507,9 @@ def load_sweep_summaries(results_dir, name):
     """(full, small): the full sweep's summary (a fresh `make sweep`'s in results_dir/sweeps, else
     the one committed under paper/sweeps, with the commit it was computed at) and make studies'
     small one; None where absent."""
-    full = (_read_json(os.path.join(results_dir, "sweeps", name, "summary.json"))
-            or _read_json(os.path.join(PAPER_SWEEPS, name, "summary.json")))
+    full = _read_json(os.path.join(results_dir, "sweeps", name, "summary.json")) or _read_json(
+        os.path.join(PAPER_SWEEPS, name, "summary.json")
+    )
     small = _read_json(os.path.join(results_dir, "sweeps", name + "_small", "summary.json"))
     return full, small
 
@@ -591,18 +517,24 @@ def load_sweep_summaries(results_dir, name):
 def current_definition_hash(name):
     """The hash of studies/sweeps/<name>.json as sweep.py computes it for the full sweep."""
     import sweep
+
     with open(os.path.join(HERE, "sweeps", name + ".json")) as f:
         return sweep.definition_hash(sweep.effective(json.load(f)))
 
 
 def _sweep_head(s, small):
     t = s.get("wall_time_per_sample", {})
-    head = (f"**{s['name']}**: {s['ok']} of {s['samples']} samples completed, {s['failed']} failed"
-            + (f", {s['missing']} not run" if s.get("missing") else "")
-            + (f"; {t['median']:.1f} s median wall time per sample" if t.get("n") else "") + ".")
+    head = (
+        f"**{s['name']}**: {s['ok']} of {s['samples']} samples completed, {s['failed']} failed"
+        + (f", {s['missing']} not run" if s.get("missing") else "")
+        + (f"; {t['median']:.1f} s median wall time per sample" if t.get("n") else "")
+        + "."
+    )
     if small:
-        head += (" **Small sweep of `make studies`** (reduced steps, iterations and run lengths: "
-                 "the plumbing, not the answer; `make sweep` runs the full one).")
+        head += (
+            " **Small sweep of `make studies`** (reduced steps, iterations and run lengths: "
+            "the plumbing, not the answer; `make sweep` runs the full one)."
+        )
     return head
 
 
@@ -616,16 +548,19 @@ def sweep_definitions():
 def sweeps_section(results_dir, reference):
     """The answers of the uncertainty sweeps over the ASSUMED values, from their summary.json,
     beside the paper's values (reference.json)."""
+
     def value(rid):  # None where the reference lacks it (a reduced reference, as in the tests)
         return reference.get(rid, {}).get("value")
 
-    def paper(rid):
-        return fmt(value(rid))
-    lines = ["## Uncertainty sweeps over the ASSUMED values", "",
-             "The paper does not publish its hopper parameters, hopper weights or brachiation weights; "
-             "ours are ASSUMED (`docs/models.md`). `make sweep` (studies/sweep.py, on Dask) reruns the "
-             "per-sample studies over them (definitions: `studies/sweeps/*.json`). Fractions: k/n = "
-             "fraction [95% Wilson interval], over the samples that completed.", ""]
+    lines = [
+        "## Uncertainty sweeps over the ASSUMED values",
+        "",
+        "The paper does not publish its hopper parameters, hopper weights or brachiation weights; "
+        "ours are ASSUMED (`docs/models.md`). `make sweep` (studies/sweep.py, on Dask) reruns the "
+        "per-sample studies over them (definitions: `studies/sweeps/*.json`). Fractions: k/n = "
+        "fraction [95% Wilson interval], over the samples that completed.",
+        "",
+    ]
     for name in sweep_definitions():
         full, small_summary = load_sweep_summaries(results_dir, name)
         s, small = (full, False) if full else (small_summary, True)
@@ -636,55 +571,42 @@ def sweeps_section(results_dir, reference):
         if full:
             computed = full.get("computed_at")
             if computed:
-                lines += [f"- computed at commit `{computed.get('commit', '?')[:12]}` on {computed.get('date', '?')} "
-                          f"(`paper/sweeps/{name}/summary.json`; {computed.get('how', '')})"]
+                lines += [
+                    f"- computed at commit `{computed.get('commit', '?')[:12]}` on {computed.get('date', '?')} "
+                    f"(`paper/sweeps/{name}/summary.json`; {computed.get('how', '')})"
+                ]
             current = current_definition_hash(name)
             if full.get("definition_hash") != current:
-                lines += [f"- **the definition has changed since** (hash `{full.get('definition_hash')}`, now "
-                          f"`{current}`): these fractions answer the old one; rerun `make sweep`"]
+                lines += [
+                    f"- **the definition has changed since** (hash `{full.get('definition_hash')}`, now "
+                    f"`{current}`): these fractions answer the old one; rerun `make sweep`"
+                ]
             else:
                 lines += [f"- definition unchanged since (hash `{current}`)"]
             if small_summary:
-                lines += ["- plumbing check, make studies' small sweep: " +
-                          _sweep_head(small_summary, False).replace("**", "")]
+                lines += [
+                    "- plumbing check, make studies' small sweep: "
+                    + _sweep_head(small_summary, False).replace("**", "")
+                ]
             lines += [""]
-        o, d = s.get("outcomes", {}), s.get("distributions", {})
-        if s["model"] == "hopper":
-            designs = [(k, label) for k, label in SWEEP_DESIGNS if any(x.startswith(k + ".") for x in o)]
-            lines += ["| claim | " + " | ".join(label for _, label in designs) + " |",
-                      "|---|" + "---|" * len(designs)]
-            for claim, label in SWEEP_CLAIMS:
-                lines.append(f"| {label} | " + " | ".join(_share(o.get(f"{k}.{claim}")) for k, _ in designs) + " |")
-            lines.append("| hops of the complete controller, median [quartiles] | " +
-                         " | ".join(_spread(d.get(f"{k}.complete.hops")) for k, _ in designs) + " |")
-            lines += ["", f"- complete beats individual in J: {_share(o.get('complete_beats_individual_J'))}",
-                      f"- complete, time opt.: T_1 {_spread(d.get('complete.T_1'))}, T_f "
-                      f"{_spread(d.get('complete.T_f'))} s, J {_spread(d.get('complete.J'))} (paper: "
-                      f"{paper('hop.complete_timeopt.T')}, J {paper('hop.complete_timeopt.J')})",
-                      f"- individual, time opt.: T_1 {_spread(d.get('individual.T_1'))}, T_f "
-                      f"{_spread(d.get('individual.T_f'))} s, J {_spread(d.get('individual.J'))} (paper: "
-                      f"{paper('hop.ind_timeopt.T')}, J {paper('hop.ind_timeopt.J')})", ""]
-        elif s["model"] == "brachiation":
-            ratio = s.get("paper_ratio") or (
-                value("brach.ind_fixed.J") / value("brach.complete_timeopt.J")
-                if is_number(value("brach.ind_fixed.J")) and is_number(value("brach.complete_timeopt.J"))
-                else float("nan"))
-            lines += [f"- J_ind_fixed / J_complete_timeopt: median [quartiles] {_spread(d.get('J_ratio'))} "
-                      f"against the paper's {ratio:.2f}",
-                      f"- ratio above 1 (time optimization pays): {_share(o.get('J_ratio_above_1'))}; at "
-                      f"least the paper's {ratio:.2f}: {_share(o.get('J_ratio_at_least_paper'))}",
-                      f"- every bar reached (gripper within 10 mm): complete {_share(o.get('complete.every_bar_reached'))}, "
-                      f"individual {_share(o.get('ind_fixed.every_bar_reached'))}",
-                      f"- complete, time opt.: T_f {_spread(d.get('complete.T_f'))} s (paper "
-                      f"{fmt((value('brach.complete_timeopt.T') or [None])[-1])})", ""]
+        model = sweep_models.MODELS.get(s["model"])
+        if model is not None:
+            lines += model.report_lines(s, value)
         if s.get("failures"):
-            lines += ["- failed samples: " + "; ".join(f"{f['index']}: {short(f['error'], 100)}"
-                                                     for f in s["failures"][:5]), ""]
+            lines += [
+                "- failed samples: " + "; ".join(f"{f['index']}: {short(f['error'], 100)}" for f in s["failures"][:5]),
+                "",
+            ]
         sub = s["name"]
-        for png, caption in ((f"{sub}_hist.png", "histograms"), (f"{sub}_scatter.png", "each varied value against the outcome")):
+        for png, caption in (
+            (f"{sub}_hist.png", "histograms"),
+            (f"{sub}_scatter.png", "each varied value against the outcome"),
+        ):
             # A fresh make sweep's figures beside report.md, else the committed ones.
-            for directory, link in ((os.path.join(results_dir, "sweeps", sub), f"sweeps/{sub}/{png}"),
-                                    (os.path.join(PAPER_SWEEPS, sub), f"../sweeps/{sub}/{png}")):
+            for directory, link in (
+                (os.path.join(results_dir, "sweeps", sub), f"sweeps/{sub}/{png}"),
+                (os.path.join(PAPER_SWEEPS, sub), f"../sweeps/{sub}/{png}"),
+            ):
                 if os.path.exists(os.path.join(directory, png)):
                     lines += [f"**{sub}: {caption}** (`{link}`)", "", f"![{png}]({link})", ""]
                     break
@@ -692,6 +614,7 @@ def sweeps_section(results_dir, reference):
 
 
 # ---- the details ----
+
 
 def flatten_rows(value, path=()):
     """A nested value as table rows: (path, {column: scalar cell}). Dicts of scalars are one row;
@@ -726,10 +649,14 @@ def small_table(value):
 
 
 def details(manifest, reference, acceptance, results, integrators):
-    lines = ["# Reproduction report: every id", "",
-             "The per-id tables behind `report.md`: for each section, the ids of `paper/reference.json` "
-             "(with the paper's value and the largest relative difference to it), then every extra quantity "
-             "the studies report. Structured values follow each table as small tables.", ""]
+    lines = [
+        "# Reproduction report: every id",
+        "",
+        "The per-id tables behind `report.md`: for each section, the ids of `paper/reference.json` "
+        "(with the paper's value and the largest relative difference to it), then every extra quantity "
+        "the studies report. Structured values follow each table as small tables.",
+        "",
+    ]
     for prefix, title, run in manifest.sections():
         ids = [rid for rid in reference if rid.split(".")[0] == prefix]
         extra = sorted(rid for rid in results if rid.split(".")[0] == prefix and rid not in reference)
@@ -737,9 +664,12 @@ def details(manifest, reference, acceptance, results, integrators):
             continue
         in_section = {k for rid in ids + extra for k in results.get(rid, {})}
         columns = [i for i in integrators if i in in_section]
-        lines += [f"## {title}", "",
-                  "| id | what | paper | " + " | ".join(columns) + " | other | max rel. diff | note |",
-                  "|" + "---|" * (6 + len(columns))]
+        lines += [
+            f"## {title}",
+            "",
+            "| id | what | paper | " + " | ".join(columns) + " | other | max rel. diff | note |",
+            "|" + "---|" * (6 + len(columns)),
+        ]
         structured = []
         for rid in ids + extra:
             entry = results.get(rid, {})
@@ -761,9 +691,12 @@ def details(manifest, reference, acceptance, results, integrators):
                 structured.append(rid)
             other = "; ".join(f"{k} {'table below' if is_structured(v) else fmt(v)}" for k, v in others.items())
             name = f"`{rid}`" if rid in reference else f"`{rid}` (extra)"
-            lines.append(f"| {name} | {ref.get('what', '')} | {fmt(paper) if rid in reference else ''} | "
-                         + " | ".join(cells) + f" | {other} | {f'{100 * max(diffs):.2g}%' if diffs else ''} | "
-                         f"{fmt(entry.get('note', ''))} |")
+            lines.append(
+                f"| {name} | {ref.get('what', '')} | {fmt(paper) if rid in reference else ''} | "
+                + " | ".join(cells)
+                + f" | {other} | {f'{100 * max(diffs):.2g}%' if diffs else ''} | "
+                f"{fmt(entry.get('note', ''))} |"
+            )
         lines.append("")
         for rid in structured:
             value = {k: v for k, v in results[rid].items() if k not in META_KEYS}
@@ -772,6 +705,7 @@ def details(manifest, reference, acceptance, results, integrators):
 
 
 # ---- main ----
+
 
 def load_json(path, what):
     with open(path) as f:
@@ -785,20 +719,29 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--results", required=True)
     parser.add_argument("--reference", default=os.path.join(ROOT, "paper", "reference.json"))
-    parser.add_argument("--acceptance", default=os.path.join(ROOT, "paper", "acceptance.json"),
-                        help="checks on quantities the paper does not report")
+    parser.add_argument(
+        "--acceptance",
+        default=os.path.join(ROOT, "paper", "acceptance.json"),
+        help="checks on quantities the paper does not report",
+    )
     parser.add_argument("--manifest", default=study_manifest.MANIFEST)
     parser.add_argument("--quick", action="store_true")
-    parser.add_argument("--runs", nargs="*", default=None,
-                        help="the runs that ran (default: every run of the manifest); ids of others are not covered")
+    parser.add_argument(
+        "--runs",
+        nargs="*",
+        default=None,
+        help="the runs that ran (default: every run of the manifest); ids of others are not covered",
+    )
     args = parser.parse_args(argv)
 
     contract = []
     manifest = study_manifest.Manifest.load(args.manifest)
     reference = load_json(args.reference, "paper/reference.json")
     acceptance = load_json(args.acceptance, "paper/acceptance.json") if os.path.exists(args.acceptance) else {}
-    for validate, data, what in ((study_manifest.validate_reference, reference, "paper/reference.json"),
-                                 (study_manifest.validate_acceptance, acceptance, "paper/acceptance.json")):
+    for validate, data, what in (
+        (study_manifest.validate_reference, reference, "paper/reference.json"),
+        (study_manifest.validate_acceptance, acceptance, "paper/acceptance.json"),
+    ):
         try:
             validate(data, what)
             manifest.check_ids(data, what)
@@ -827,15 +770,22 @@ def main(argv=None):
     present = {k for entry in results.values() for k in entry}
     integrators = [i for i in INTEGRATOR_ORDER if i in present]
     ok = passed(evaluation)
-    status = "all checks passed" if ok else \
-        f"{len(evaluation['missing'])} ids missing, {len(evaluation['failures'])} checks or contracts failed"
+    status = (
+        "all checks passed"
+        if ok
+        else f"{len(evaluation['missing'])} ids missing, {len(evaluation['failures'])} checks or contracts failed"
+    )
     if evaluation["known"]:
         status += f"; {len(evaluation['known'])} documented mismatches with the paper"
 
-    lines = ["# Reproduction report", "",
-             "Nakanishi, Radulescu & Vijayakumar, *Spatio-temporal Optimization of Multi-phase Movements*, "
-             "IROS 2013, rerun by `make studies` on the paper's Euler discretization and on CVODES (BDF). "
-             "ASSUMED values: `paper/README.md`, `docs/models.md`. Every id: `report_details.md`.", ""]
+    lines = [
+        "# Reproduction report",
+        "",
+        "Nakanishi, Radulescu & Vijayakumar, *Spatio-temporal Optimization of Multi-phase Movements*, "
+        "IROS 2013, rerun by `make studies` on the paper's Euler discretization and on CVODES (BDF). "
+        "ASSUMED values: `paper/README.md`, `docs/models.md`. Every id: `report_details.md`.",
+        "",
+    ]
     if args.quick:
         lines += ["**Quick mode** (test-suite sizes): the values are not comparable with the paper.", ""]
     lines += [f"**Status: {status}.**", ""]
@@ -846,19 +796,26 @@ def main(argv=None):
         lines += ["## Which integrator to choose", ""] + stiff + [""]
     lines += sweeps_section(args.results, reference)
 
-    problems = ([f"- not covered: `{m}` (its study did not run)" for m in evaluation["not_covered"]] +
-                [f"- missing: `{m}`" for m in evaluation["missing"]] +
-                [f"- failed: {m}" for m in evaluation["failures"]] +
-                [f"- not reproduced (documented): {'; '.join(found)}" for _, _, found in evaluation["known"]] +
-                [f"- a documented mismatch now passes its check: `{m}`" for m in evaluation["reproduced_now"]])
+    problems = (
+        [f"- not covered: `{m}` (its study did not run)" for m in evaluation["not_covered"]]
+        + [f"- missing: `{m}`" for m in evaluation["missing"]]
+        + [f"- failed: {m}" for m in evaluation["failures"]]
+        + [f"- not reproduced (documented): {'; '.join(found)}" for _, _, found in evaluation["known"]]
+        + [f"- a documented mismatch now passes its check: `{m}`" for m in evaluation["reproduced_now"]]
+    )
     if problems:
         lines += ["## Checks", ""] + problems + [""]
     if timings:
-        lines += ["## Run time", "",
-                  f"The whole run: {timings.get('total', 0.0):.0f} s, "
-                  f"{timings.get('jobs', 1)} studies at a time on "
-                  f"{timings.get('threads_per_study', 1)} thread(s) each (" +
-                  ", ".join(f"{k} {v:.0f} s" for k, v in timings.get("studies", {}).items()) + ").", ""]
+        lines += [
+            "## Run time",
+            "",
+            f"The whole run: {timings.get('total', 0.0):.0f} s, "
+            f"{timings.get('jobs', 1)} studies at a time on "
+            f"{timings.get('threads_per_study', 1)} thread(s) each ("
+            + ", ".join(f"{k} {v:.0f} s" for k, v in timings.get("studies", {}).items())
+            + ").",
+            "",
+        ]
 
     lines += ["## Figures", ""]
     for run in manifest.runs:

@@ -4,7 +4,7 @@ hopper weights or brachiation weights; docs/models.md), run on Dask.
 A sweep is a JSON definition (studies/sweeps/<name>.json): the model, the values it varies
 and how (uniform within +-x% of the default, or log-uniform within x/ and *factor), the number
 of samples, the integrator, the model's options and the quantities each sample records
-(studies/sweep_models.py). Each sample is one Dask task with its own seed,
+(studies/sweep_models/). Each sample is one Dask task with its own seed,
 SeedSequence(seed).spawn: sample i's values depend only on the definition and i.
 
 Results survive interruption: each finished sample is written at once, atomically, to
@@ -41,23 +41,30 @@ DEFINITIONS = os.path.join(HERE, "sweeps")
 DEFAULT_OUT = os.path.join(ROOT, "paper", "generated", "sweeps")
 DEFAULT_PYTHON_PATH = os.path.join(ROOT, "build", "python")
 sys.path.insert(0, HERE)
+from sweep_statistics import distribution  # noqa: E402
 
 DISTRIBUTIONS = {"uniform_relative": "relative", "log_uniform": "factor"}
-TOP_FIELDS = {"name": str, "about": str, "model": str, "samples": int, "seed": int,
-              "integrator": str, "vary": list, "options": dict, "record": list, "small": dict,
-              "summary": dict}
+TOP_FIELDS = {
+    "name": str,
+    "about": str,
+    "model": str,
+    "samples": int,
+    "seed": int,
+    "integrator": str,
+    "vary": list,
+    "options": dict,
+    "record": list,
+    "small": dict,
+    "summary": dict,
+}
 REQUIRED = ("name", "model", "samples", "seed", "integrator", "vary", "record")
 
 
-def paper_value(rid):
-    """A value the paper reports, from paper/reference.json."""
-    with open(os.path.join(ROOT, "paper", "reference.json")) as f:
-        return json.load(f)[rid]["value"]
+def model_of(definition):
+    """The definition's model (a sweep_models.Model)."""
+    import sweep_models
 
-
-def paper_brachiation_ratio():
-    """The paper's J_ind_fixed / J_complete_timeopt (Sec. IV-B: 94.65 / 33.10)."""
-    return paper_value("brach.ind_fixed.J") / paper_value("brach.complete_timeopt.J")
+    return sweep_models.MODELS[definition["model"]]
 
 
 class DefinitionError(ValueError):
@@ -65,8 +72,14 @@ class DefinitionError(ValueError):
 
 
 def _type_name(t):
-    return {str: "a string", int: "an integer", float: "a number", list: "a list",
-            dict: "an object", bool: "true or false"}.get(t, t.__name__)
+    return {
+        str: "a string",
+        int: "an integer",
+        float: "a number",
+        list: "a list",
+        dict: "an object",
+        bool: "true or false",
+    }.get(t, t.__name__)
 
 
 def _fail(source, field, expected, actual):
@@ -85,6 +98,7 @@ def validate(definition, source="definition"):
     """Checks a definition (a dict); raises DefinitionError naming the field, what was
     expected and what it holds. Returns the model (sweep_models.Model)."""
     import sweep_models
+
     if not isinstance(definition, dict):
         _fail(source, "(top level)", "an object", definition)
     for key in definition:
@@ -110,14 +124,17 @@ def validate(definition, source="definition"):
         where = f"vary[{i}]"
         _check_type(source, where, v, dict)
         if v.get("name") not in model.varied:
-            _fail(source, where + ".name", f"a value of the {definition['model']} model: " +
-                  ", ".join(model.varied), v.get("name"))
+            _fail(
+                source,
+                where + ".name",
+                f"a value of the {definition['model']} model: " + ", ".join(model.varied),
+                v.get("name"),
+            )
         if v["name"] in names:
             _fail(source, where + ".name", "a value not varied twice", v["name"])
         names.add(v["name"])
         if v.get("distribution") not in DISTRIBUTIONS:
-            _fail(source, where + ".distribution", "one of " + ", ".join(DISTRIBUTIONS),
-                  v.get("distribution"))
+            _fail(source, where + ".distribution", "one of " + ", ".join(DISTRIBUTIONS), v.get("distribution"))
         width = DISTRIBUTIONS[v["distribution"]]
         allowed = {"name", "distribution", width}
         for key in v:
@@ -134,23 +151,31 @@ def validate(definition, source="definition"):
     options = definition.get("options", {})
     for key, value in options.items():
         if key not in model.options:
-            _fail(source, f"options.{key}", f"an option of the {definition['model']} model: " +
-                  ", ".join(model.options), key)
+            _fail(
+                source,
+                f"options.{key}",
+                f"an option of the {definition['model']} model: " + ", ".join(model.options),
+                key,
+            )
         default = model.options[key]
         t = type(default)
         _check_type(source, f"options.{key}", value, float if t is float else t)
         if t in (int, float) and not value > 0 and key not in ("sleep",):
             _fail(source, f"options.{key}", "a number > 0", value)
-    if "designs" in options:
-        for d in options["designs"]:
-            if d not in model.options["designs"]:
-                _fail(source, "options.designs", "a list of " + ", ".join(model.options["designs"]), options["designs"])
+    for key in model.subset_options:
+        for choice in options.get(key, []):
+            if choice not in model.options[key]:
+                _fail(source, f"options.{key}", "a list of " + ", ".join(model.options[key]), options[key])
     if not definition["record"]:
         _fail(source, "record", "a non-empty list of quantities", definition["record"])
     for i, q in enumerate(definition["record"]):
         if q not in model.quantities:
-            _fail(source, f"record[{i}]", f"a quantity of the {definition['model']} model: " +
-                  ", ".join(model.quantities), q)
+            _fail(
+                source,
+                f"record[{i}]",
+                f"a quantity of the {definition['model']} model: " + ", ".join(model.quantities),
+                q,
+            )
     small = definition.get("small", {})
     for key in small:
         if key not in ("samples", "options"):
@@ -197,9 +222,11 @@ def load(name_or_path):
 
 # ---- the samples ----
 
+
 def sample_values(definition, model, index):
     """Sample `index`'s seed, factors (the multiplier on each default) and values."""
     import numpy as np
+
     sequence = np.random.SeedSequence(definition["seed"], spawn_key=(index,))
     rng = np.random.default_rng(sequence)
     factors, values = {}, {}
@@ -269,33 +296,42 @@ class Progress:
         rate = self.new / elapsed if elapsed > 0 else 0.0
         remaining = self.total - self.done - self.failed
         eta = f", about {remaining / rate / 60:.1f} min left" if rate > 0 and remaining else ""
-        print(f"[sweep {self.name}] {self.done} done, {self.failed} failed, {remaining} remaining, "
-              f"{rate * 60:.1f} samples/min{eta}", file=sys.stderr, flush=True)
+        print(
+            f"[sweep {self.name}] {self.done} done, {self.failed} failed, {remaining} remaining, "
+            f"{rate * 60:.1f} samples/min{eta}",
+            file=sys.stderr,
+            flush=True,
+        )
 
 
 def run(definition, client, out):
     """Runs the samples not yet done; returns the summary (also written to summary.json)."""
     import distributed
     import sweep_models
-    model = sweep_models.MODELS[definition["model"]]
+
+    model = model_of(definition)
     name, n = definition["name"], definition["samples"]
     digest = definition_hash(definition)
     sweep_dir = os.path.join(out, name)
     samples_dir = os.path.join(sweep_dir, f"samples-{digest}")
     os.makedirs(samples_dir, exist_ok=True)
-    write_atomically(os.path.join(samples_dir, "definition.json"),
-                     {k: v for k, v in definition.items() if k != "samples"})
+    write_atomically(
+        os.path.join(samples_dir, "definition.json"), {k: v for k, v in definition.items() if k != "samples"}
+    )
     options = {**model.options, **definition.get("options", {}), "integrator": definition["integrator"]}
-    todo, done, failed = [], 0, 0
+    todo, done = [], 0
     for i in range(n):
         s = read_sample(samples_dir, i)
         if s is not None and s.get("status") == "ok":
             done += 1
         else:
             todo.append(i)
-    print(f"[sweep {name}] {n} samples ({done} done before, {len(todo)} to run) in "
-          f"{os.path.relpath(samples_dir, ROOT) if samples_dir.startswith(ROOT) else samples_dir}",
-          file=sys.stderr, flush=True)
+    print(
+        f"[sweep {name}] {n} samples ({done} done before, {len(todo)} to run) in "
+        f"{os.path.relpath(samples_dir, ROOT) if samples_dir.startswith(ROOT) else samples_dir}",
+        file=sys.stderr,
+        flush=True,
+    )
     progress = Progress(name, n, done, 0)
     start = time.time()
     futures = {}
@@ -303,21 +339,32 @@ def run(definition, client, out):
     for i in todo:
         seed, factors, values = sample_values(definition, model, i)
         inputs[i] = (seed, factors, values)
-        f = client.submit(sweep_models.run_sample, definition["model"], options, values, i, seed,
-                          definition["record"], key=f"{name}-{digest}-{i}", pure=False)
+        f = client.submit(
+            sweep_models.run_sample,
+            definition["model"],
+            options,
+            values,
+            i,
+            seed,
+            definition["record"],
+            key=f"{name}-{digest}-{i}",
+            pure=False,
+        )
         futures[f] = i
     for future in distributed.as_completed(list(futures)):
         i = futures[future]
         seed, factors, values = inputs[i]
-        record = {"index": i, "seed": seed, "factors": factors, "values": values,
-                  "definition_hash": digest}
+        record = {"index": i, "seed": seed, "factors": factors, "values": values, "definition_hash": digest}
         try:
             answer = future.result()
             record.update(status="ok", **answer)
         except Exception as e:  # the sample raised, or its worker died: recorded, never fatal
             tb = getattr(e, "__traceback__", None)
-            record.update(status="failed", error=f"{type(e).__name__}: {e}",
-                          traceback="".join(traceback.format_exception(type(e), e, tb))[-4000:])
+            record.update(
+                status="failed",
+                error=f"{type(e).__name__}: {e}",
+                traceback="".join(traceback.format_exception(type(e), e, tb))[-4000:],
+            )
         write_atomically(sample_path(samples_dir, i), record)
         future.release()
         progress.update(record["status"] == "ok")
@@ -333,32 +380,6 @@ def run(definition, client, out):
 
 # ---- the summary ----
 
-def wilson(k, n, z=1.959963984540054):
-    """The 95% Wilson score interval of k successes in n trials ([nan, nan] for n = 0)."""
-    if n == 0:
-        return [float("nan"), float("nan")]
-    p = k / n
-    denominator = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / denominator
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denominator
-    return [max(0.0, centre - half), min(1.0, centre + half)]
-
-
-def fraction(samples, test):
-    flags = [bool(test(s)) for s in samples]
-    k, n = sum(flags), len(flags)
-    return {"k": k, "n": n, "fraction": k / n if n else None, "wilson95": wilson(k, n)}
-
-
-def distribution(values):
-    import numpy as np
-    v = np.asarray([x for x in values if x is not None and math.isfinite(x)], dtype=float)
-    if v.size == 0:
-        return {"n": 0}
-    q = np.percentile(v, [0, 25, 50, 75, 100])
-    return {"n": int(v.size), "min": q[0], "q1": q[1], "median": q[2], "q3": q[3], "max": q[4],
-            "mean": float(v.mean())}
-
 
 def load_samples(samples_dir, n):
     samples = [read_sample(samples_dir, i) for i in range(n)]
@@ -370,82 +391,42 @@ def summarize(definition, samples_dir, wall_time, ran):
     ok = [s for s in samples if s["status"] == "ok"]
     failed = [s for s in samples if s["status"] == "failed"]
     times = [s["wall_time"] for s in ok if "wall_time" in s]
+    outcomes, distributions, extra = model_of(definition).summarize(definition, [s["result"] for s in ok])
     summary = {
-        "name": definition["name"], "model": definition["model"],
-        "definition_hash": definition_hash(definition), "definition": definition,
-        "samples": definition["samples"], "ok": len(ok), "failed": len(failed),
+        "name": definition["name"],
+        "model": definition["model"],
+        "definition_hash": definition_hash(definition),
+        "definition": definition,
+        "samples": definition["samples"],
+        "ok": len(ok),
+        "failed": len(failed),
         "missing": definition["samples"] - len(samples),
         "failures": [{"index": s["index"], "error": s["error"]} for s in failed][:20],
         "wall_time_per_sample": distribution(times),
         "this_run": {"samples_run": ran, "wall_time": wall_time},
-        "outcomes": {}, "distributions": {},
+        "outcomes": outcomes,
+        "distributions": distributions,
+        **extra,
     }
-    r = [s["result"] for s in ok]
-    o, d = summary["outcomes"], summary["distributions"]
-    if definition["model"] == "hopper":
-        record = set(definition["record"])
-        if "complete_beats_individual_J" in record:
-            o["complete_beats_individual_J"] = fraction(r, lambda x: x["complete_beats_individual_J"])
-        for key in ("complete.J", "individual.J"):
-            if key in record:
-                d[key] = distribution(x[key] for x in r)
-        for key, i in (("complete.T_1", 0), ("complete.T_f", 1), ("individual.T_1", 0), ("individual.T_f", 1)):
-            source = key.rsplit(".", 1)[0] + ".T"
-            if source in record:
-                d[key] = distribution(x[source][i] for x in r)
-        designs = definition.get("options", {}).get("designs", ["one_cycle", "periodic", "periodic_bryson"])
-        for design in designs:
-            claims = {"complete_runs_on": (f"{design}.complete.runs_on", lambda v: v),
-                      "complete_survives_pushes": (f"{design}.complete.push_survived", lambda v: v),
-                      "individual_falls": (f"{design}.individual.runs_on", lambda v: not v)}
-            for claim, (key, test) in claims.items():
-                if key in record:
-                    o[f"{design}.{claim}"] = fraction(r, lambda x, k=key, t=test: t(x[k]))
-            for case in ("complete", "individual"):
-                key = f"{design}.{case}.hops"
-                if key in record:
-                    d[key] = distribution(x[key] for x in r)
-    elif definition["model"] == "brachiation":
-        paper = definition.get("summary", {}).get("paper_ratio") or paper_brachiation_ratio()
-        summary["paper_ratio"] = paper
-        if "J_ratio" in definition["record"]:
-            d["J_ratio"] = distribution(x["J_ratio"] for x in r)
-            o["J_ratio_above_1"] = fraction(r, lambda x: x["J_ratio"] > 1)
-            o["J_ratio_at_least_paper"] = fraction(r, lambda x: x["J_ratio"] >= paper)
-        for case in ("complete", "ind_fixed"):
-            if f"{case}.bars_reached" in definition["record"]:
-                o[f"{case}.every_bar_reached"] = fraction(r, lambda x, c=case: x[f"{c}.bars_reached"])
-            if f"{case}.T" in definition["record"]:
-                d[f"{case}.T_f"] = distribution(x[f"{case}.T"][-1] for x in r)
-                d[f"{case}.T_1"] = distribution(x[f"{case}.T"][0] for x in r)
-    elif definition["model"] == "toy":
-        d["y"] = distribution(x["y"] for x in r)
-        o["positive"] = fraction(r, lambda x: x["positive"])
     return summary
 
 
 # ---- the figures ----
 
+
 def figures(summary, definition, samples_dir, sweep_dir):
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    model = model_of(definition)
     samples = [s for s in load_samples(samples_dir, definition["samples"]) if s["status"] == "ok"]
-    if not samples or definition["model"] == "toy":
+    hists = model.histograms(definition)
+    if not samples or not hists:
         return []
     name = definition["name"]
-    if definition["model"] == "brachiation":
-        outcome = ("J_ratio", "J_ind_fixed / J_complete_timeopt", lambda s: s["result"]["J_ratio"])
-        hists = [outcome, ("complete.T_f", "complete, time opt.: T_f (s)",
-                           lambda s: s["result"]["complete.T"][-1])]
-    else:
-        designs = definition.get("options", {}).get("designs") or ["one_cycle"]
-        outcome = ("hops", f"{designs[0]}: hops of the complete controller",
-                   lambda s: s["result"][f"{designs[0]}.complete.hops"])
-        hists = [("J_ratio", "log10 J_complete / J_individual",
-                  lambda s: math.log10(s["result"]["complete.J"] / s["result"]["individual.J"]))]
-        hists += [(f"{d}.complete.hops", f"{d}: hops of the complete controller",
-                   (lambda s, d=d: s["result"][f"{d}.complete.hops"])) for d in designs]
+    outcome = model.scatter_outcome(definition)
     written = []
 
     def save(fig, suffix):
@@ -460,30 +441,20 @@ def figures(summary, definition, samples_dir, sweep_dir):
         ax.hist([get(s) for s in samples], bins=min(30, max(5, len(samples) // 4)), color="0.4")
         ax.set_xlabel(label)
         ax.set_ylabel("samples")
-    if definition["model"] == "brachiation":
-        paper = summary["paper_ratio"]
-        axes[0][0].axvline(paper, color="r", ls="--", label=f"paper {paper:.2f}")
-        axes[0][0].axvline(1.0, color="k", ls=":", label="1")
-        axes[0][0].legend(fontsize=8)
+    model.mark_histogram(axes[0][0], summary)
     fig.suptitle(f"{name}: {len(samples)} samples")
     save(fig, "hist")
 
     varied = definition["vary"]
     fig, axes = plt.subplots(1, len(varied), figsize=(3 * len(varied), 3), squeeze=False, sharey=True)
-    if definition["model"] == "hopper":
-        key = f"{designs[0]}.complete.push_survived"
-        colour = ["tab:green" if s["result"].get(key) else "tab:red" for s in samples]
-    else:
-        colour = ["tab:green" if s["result"]["complete.bars_reached"] else "tab:red" for s in samples]
+    green, legend = model.scatter_colour(definition)
+    colour = ["tab:green" if green(s) else "tab:red" for s in samples]
     for ax, v in zip(axes[0], varied):
-        ax.scatter([s["factors"][v["name"]] for s in samples], [outcome[2](s) for s in samples], s=10,
-                   c=colour)
+        ax.scatter([s["factors"][v["name"]] for s in samples], [outcome[2](s) for s in samples], s=10, c=colour)
         if v["distribution"] == "log_uniform":
             ax.set_xscale("log")
         ax.set_xlabel(f"{v['name']} / default")
     axes[0][0].set_ylabel(outcome[1])
-    legend = ("green: it survives the pushes" if definition["model"] == "hopper"
-              else "green: every bar reached")
     fig.suptitle(f"{name}: each varied value against the outcome ({legend})")
     save(fig, "scatter")
     return written
@@ -491,13 +462,14 @@ def figures(summary, definition, samples_dir, sweep_dir):
 
 # ---- main ----
 
+
 def make_client(args, python_path):
     import distributed
+
     if args.scheduler:
         return distributed.Client(args.scheduler, timeout=args.connect_timeout), None
     workers = args.workers or os.cpu_count() or 1
-    cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                       dashboard_address=None)
+    cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
     return distributed.Client(cluster), cluster
 
 
@@ -507,25 +479,29 @@ def main(argv=None):
     parser.add_argument("--samples", type=int, default=None, help="override the definition's count")
     parser.add_argument("--small", action="store_true", help="the definitions' small sizes (make studies)")
     parser.add_argument("--scheduler", default=None, help="a running Dask scheduler, tcp://HOST:PORT")
-    parser.add_argument("--workers", type=int, default=None,
-                        help="workers of the embedded LocalCluster (default: the cores)")
+    parser.add_argument(
+        "--workers", type=int, default=None, help="workers of the embedded LocalCluster (default: the cores)"
+    )
     parser.add_argument("--connect-timeout", default="30s")
     parser.add_argument("--out", default=DEFAULT_OUT)
-    parser.add_argument("--python-path", default=os.environ.get("MULTIPHASE_PYTHON_PATH", DEFAULT_PYTHON_PATH),
-                        help="the directory holding the multiphase module (default: build/python)")
+    parser.add_argument(
+        "--python-path",
+        default=os.environ.get("MULTIPHASE_PYTHON_PATH", DEFAULT_PYTHON_PATH),
+        help="the directory holding the multiphase module (default: build/python)",
+    )
     args = parser.parse_args(argv)
     if args.samples is not None and args.samples < 1:
         parser.error(f"--samples: expected at least 1, got {args.samples}")
     if args.workers is not None and args.workers < 1:
         parser.error(f"--workers: expected at least 1, got {args.workers}")
     names = args.sweeps or sorted(f for f in os.listdir(DEFINITIONS) if f.endswith(".json"))
-    names = [os.path.join(DEFINITIONS, n) if n.endswith(".json") and not os.path.exists(n) else n
-             for n in names]
+    names = [os.path.join(DEFINITIONS, n) if n.endswith(".json") and not os.path.exists(n) else n for n in names]
     # The workers of the LocalCluster inherit this environment: the module, this directory, and
     # one thread for any numerical library underneath.
     python_path = os.path.abspath(args.python_path)
     os.environ["PYTHONPATH"] = os.pathsep.join(
-        [python_path, HERE] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p])
+        [python_path, HERE] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+    )
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     sys.path[:0] = [python_path]
     try:
@@ -541,8 +517,11 @@ def main(argv=None):
             s = run(definition, client, args.out)
             t = s["wall_time_per_sample"]
             per = f"{t['median']:.2f} s median per sample" if t.get("n") else "no sample done"
-            print(f"[sweep {s['name']}] {s['ok']} ok, {s['failed']} failed of {s['samples']}; {per}; "
-                  f"summary: {os.path.join(args.out, s['name'], 'summary.json')}", file=sys.stderr)
+            print(
+                f"[sweep {s['name']}] {s['ok']} ok, {s['failed']} failed of {s['samples']}; {per}; "
+                f"summary: {os.path.join(args.out, s['name'], 'summary.json')}",
+                file=sys.stderr,
+            )
     finally:
         client.close()
         if cluster is not None:
