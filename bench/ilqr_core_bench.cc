@@ -115,6 +115,7 @@ void BM_Solve(benchmark::State& state, const CaseFactory& factory,
     if (it.iteration == 1) allocations_at_first = now;
     allocations_at_last = now;
     records = it.iteration;
+    return CallbackReturn::kContinue;
   };
   HybridIlqr solver(*integrator, options);
   const Controls* initial = c.initial.empty() ? nullptr : &c.initial;

@@ -329,6 +329,18 @@ void WriteLogLine(const LogSink& sink, const std::string& line) {
   }
 }
 
+const char* ToString(CallbackReturn value) {
+  switch (value) {
+    case CallbackReturn::kContinue:
+      return "CONTINUE";
+    case CallbackReturn::kAbort:
+      return "ABORT";
+    case CallbackReturn::kTerminateSuccessfully:
+      return "TERMINATE_SUCCESSFULLY";
+  }
+  return "UNKNOWN";
+}
+
 const char* ToString(IlqrTermination termination) {
   switch (termination) {
     case IlqrTermination::kConvergence:
@@ -337,6 +349,10 @@ const char* ToString(IlqrTermination termination) {
       return "NO_CONVERGENCE";
     case IlqrTermination::kFailure:
       return "FAILURE";
+    case IlqrTermination::kUserSuccess:
+      return "USER_SUCCESS";
+    case IlqrTermination::kUserAbort:
+      return "USER_ABORT";
   }
   return "UNKNOWN";
 }
@@ -458,9 +474,14 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
   const double noise_floor = evaluator_.integrator().relative_accuracy();
   bool need_linearization = true, small_change = false;
   double previous_expected = std::numeric_limits<double>::infinity();
+  // What the callback returned last: a stop request is carried out at the next iteration's
+  // max_iterations check.
+  CallbackReturn user_stop = CallbackReturn::kContinue;
   auto finish_iteration = [&](const IlqrIteration& record) {
     summary.iterations.push_back(record);
-    if (options_.callback) options_.callback(record);
+    if (options_.callback && user_stop == CallbackReturn::kContinue) {
+      user_stop = options_.callback(record);
+    }
     if (options_.log_to_stderr) {
       char line[256];
       std::snprintf(line, sizeof(line),
@@ -536,6 +557,14 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
       summary.termination = IlqrTermination::kConvergence;
       finish_iteration(record);  // before the message, which allocates: the callback sees none
       summary.message = converged;
+      break;
+    }
+    if (user_stop != CallbackReturn::kContinue) {
+      summary.termination = user_stop == CallbackReturn::kAbort ? IlqrTermination::kUserAbort
+                                                                : IlqrTermination::kUserSuccess;
+      finish_iteration(record);
+      summary.message = std::string("the iteration callback returned ") + ToString(user_stop) +
+                        " at iteration " + std::to_string(iteration - 1);
       break;
     }
     if (iteration >= options_.max_iterations) {

@@ -38,6 +38,15 @@ using LogSink = std::function<void(const std::string& line)>;
 // Writes `line` to `sink`, or to stderr (with a newline) if the sink is empty.
 void WriteLogLine(const LogSink& sink, const std::string& line);
 
+// What an iteration callback tells the solve (IlqrOptions::callback, TemporalOptions::callback;
+// as Ceres's CallbackReturnType).
+enum class CallbackReturn {
+  kContinue,               // go on
+  kAbort,                  // stop: the solve ends kUserAbort (not a usable solution)
+  kTerminateSuccessfully,  // stop: the solve ends kUserSuccess with the current iterate
+};
+const char* ToString(CallbackReturn value);
+
 struct IlqrOptions {
   // Iterations (linearization + backward pass + line search); >= 1.
   int max_iterations = 200;
@@ -79,8 +88,11 @@ struct IlqrOptions {
   // set; empty: stderr. The Python module sets it to write to sys.stderr, which a notebook
   // shows (the C++ stderr never reaches it).
   LogSink log_sink;
-  // Called after every iteration with its record (may be empty).
-  std::function<void(const struct IlqrIteration&)> callback;
+  // Called after every iteration with its record (may be empty); its return value can stop the
+  // solve (CallbackReturn). The stop comes after the next linearization and backward pass, as
+  // max_iterations does, so that the gains returned are those of the trajectory returned;
+  // once it has asked to stop, it is not called again.
+  std::function<CallbackReturn(const struct IlqrIteration&)> callback;
   // Before the first iteration, compare the derivatives the models and costs give at the first
   // iterate with central differences (CheckDerivatives in derivative_check.h: every step's
   // fx, fu, lx and lu, every jump's Jacobian and via cost's gradient, the terminal cost's
@@ -107,6 +119,10 @@ enum class IlqrTermination {
                    // error) before any step was accepted, the expected reduction is not
                    // finite, Quu is not positive definite at max regularization, or the
                    // derivative check (check_derivatives) found a wrong derivative
+  kUserSuccess,    // the callback returned kTerminateSuccessfully: the current iterate is
+                   // returned as a usable solution
+  kUserAbort,      // the callback returned kAbort: the current iterate is returned, but the
+                   // solve is not a usable solution
 };
 const char* ToString(IlqrTermination termination);
 
@@ -138,7 +154,9 @@ struct IlqrSummary {
   // last accepted iterate, not FAILURE, since that iterate is finite and the best found.
   bool failed_after_progress = false;
 
-  bool IsSolutionUsable() const { return termination != IlqrTermination::kFailure; }
+  bool IsSolutionUsable() const {
+    return termination != IlqrTermination::kFailure && termination != IlqrTermination::kUserAbort;
+  }
   std::string BriefReport() const;
 };
 

@@ -16,10 +16,10 @@ namespace multiphase {
 namespace python {
 
 void BindCycles(py::module_& m) {
-  py::class_<NominalCycle> nominal(
+  py::class_<NominalCycle> cycle_class(
       m, "NominalCycle",
       "A nominal cycle: its problem (with its durations), trajectory and iLQR gains.");
-  nominal.def_readwrite("problem", &NominalCycle::problem)
+  cycle_class.def_readwrite("problem", &NominalCycle::problem)
       .def_readwrite("trajectory", &NominalCycle::trajectory)
       .def_property(
           "gains", [](const NominalCycle& c) { return StackMatrices(c.gains); },
@@ -33,7 +33,7 @@ void BindCycles(py::module_& m) {
           py::arg("problem"), py::arg("solution"),
           "The cycle of a solution (IlqrSolution, TemporalSolution.solution, "
           "IndividualSolution.combined) of `problem`.");
-  DefKeywordInit(nominal, {});
+  DefKeywordInit(cycle_class, {});
 
   py::enum_<CycleFeedback>(m, "CycleFeedback", "The feedback designs of a cycle (cycle_design.h).")
       .value(MULTIPHASE_ENUM_VALUE(CycleFeedback, kOneCycle))

@@ -37,6 +37,13 @@ const HybridProblem& ProblemOf(const IlqrSolution& s) {
 }  // namespace
 
 void BindIlqr(py::module_& m) {
+  py::enum_<CallbackReturn>(m, "CallbackReturn",
+                            "What IlqrOptions.callback and TemporalOptions.callback return (None: "
+                            "CONTINUE).")
+      .value(MULTIPHASE_ENUM_VALUE(CallbackReturn, kContinue))
+      .value(MULTIPHASE_ENUM_VALUE(CallbackReturn, kAbort))
+      .value(MULTIPHASE_ENUM_VALUE(CallbackReturn, kTerminateSuccessfully));
+
   py::class_<IlqrOptions> options(m, "IlqrOptions",
                                   "The iLQR's settings; each field's exact test is in ilqr.h.");
   options.def_readwrite(MULTIPHASE_FIELD(IlqrOptions, max_iterations))
@@ -52,9 +59,10 @@ void BindIlqr(py::module_& m) {
       .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, acceptance_ratio))
       .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, num_threads))
       .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, log_to_stderr))
-      .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, callback))
       .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, check_derivatives))
       .def_readwrite(MULTIPHASE_FIELD(IlqrOptions, derivative_check_tolerance));
+  DefCallback<IlqrOptions, IlqrIteration>(options, "IlqrOptions.callback",
+                                          HeaderDoc("IlqrOptions::callback"));
   DefLogSink(options, HeaderDoc("IlqrOptions::log_sink"));
   DefKeywordInit(options, std::function<void(const IlqrOptions&)>(&CheckValid<IlqrOptions>));
   DefIsValid(options);
@@ -62,7 +70,9 @@ void BindIlqr(py::module_& m) {
   py::enum_<IlqrTermination>(m, "IlqrTermination")
       .value(MULTIPHASE_ENUM_VALUE(IlqrTermination, kConvergence))
       .value(MULTIPHASE_ENUM_VALUE(IlqrTermination, kNoConvergence))
-      .value(MULTIPHASE_ENUM_VALUE(IlqrTermination, kFailure));
+      .value(MULTIPHASE_ENUM_VALUE(IlqrTermination, kFailure))
+      .value(MULTIPHASE_ENUM_VALUE(IlqrTermination, kUserSuccess))
+      .value(MULTIPHASE_ENUM_VALUE(IlqrTermination, kUserAbort));
 
   py::class_<IlqrIteration> iteration(m, "IlqrIteration", "The record of one iLQR iteration.");
   iteration.def_readonly("iteration", &IlqrIteration::iteration)

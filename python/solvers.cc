@@ -36,6 +36,46 @@ void WriteToPythonStderr(const std::string& line) {
   }
 }
 
+namespace {
+
+template <class Iteration, class Options>
+const PythonIterationCallback<Iteration>* PythonCallbackOf(const Options& options) {
+  return options.callback.template target<PythonIterationCallback<Iteration>>();
+}
+
+template <class Callback>
+void Forget(const Callback* callback) {
+  if (callback) callback->state->error.reset();
+}
+
+template <class Callback>
+void Raise(const Callback* callback) {
+  if (callback == nullptr || !callback->state->error) return;
+  const std::shared_ptr<py::error_already_set> error = std::move(callback->state->error);
+  throw py::error_already_set(*error);
+}
+
+}  // namespace
+
+void ForgetCallbackErrors(const IlqrOptions& options) {
+  Forget(PythonCallbackOf<IlqrIteration>(options));
+}
+
+void ForgetCallbackErrors(const TemporalOptions& options) {
+  Forget(PythonCallbackOf<TemporalIteration>(options));
+  ForgetCallbackErrors(options.inner);
+}
+
+void RaiseCallbackErrors(const IlqrOptions& options) {
+  Raise(PythonCallbackOf<IlqrIteration>(options));
+}
+
+// The outer callback's error first: it is the one that stopped the solve, if both raised.
+void RaiseCallbackErrors(const TemporalOptions& options) {
+  Raise(PythonCallbackOf<TemporalIteration>(options));
+  RaiseCallbackErrors(options.inner);
+}
+
 IlqrOptions LogThroughPython(IlqrOptions options) {
   if (options.log_to_stderr && !options.log_sink) options.log_sink = &WriteToPythonStderr;
   return options;

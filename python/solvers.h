@@ -58,6 +58,68 @@ void DefLogSink(py::class_<Options>& cls, const char* doc) {
       doc);
 }
 
+// An iteration callback (IlqrOptions::callback, TemporalOptions::callback) from a Python
+// callable, called with the GIL: None or a CallbackReturn back. What it raises, or another
+// return value, stops the solve as kAbort and is re-raised once the solve has returned
+// (RaiseCallbackErrors): an exception cannot cross the C++ solver (nor Ceres, whose L-BFGS
+// calls the outer records).
+template <class Iteration>
+struct PythonIterationCallback {
+  struct State {
+    SharedObject function;
+    const char* field = "";                        // e.g. "IlqrOptions.callback"
+    std::shared_ptr<py::error_already_set> error;  // what the last solve's call raised
+  };
+  std::shared_ptr<State> state;  // shared by the copies of the options
+
+  CallbackReturn operator()(const Iteration& iteration) const {
+    py::gil_scoped_acquire gil;
+    try {
+      const py::object result = (*state->function)(iteration);
+      if (result.is_none()) return CallbackReturn::kContinue;
+      if (py::isinstance<CallbackReturn>(result)) return result.cast<CallbackReturn>();
+      PyErr_SetString(PyExc_TypeError, (std::string(state->field) + " returned a " +
+                                        TypeName(result) + ": expected None or a CallbackReturn")
+                                           .c_str());
+      throw py::error_already_set();
+    } catch (py::error_already_set& e) {
+      state->error = std::make_shared<py::error_already_set>(std::move(e));
+      return CallbackReturn::kAbort;
+    }
+  }
+};
+
+// Binds `callback` on an Options class: None or a callable taking the iteration's record.
+template <class Options, class Iteration>
+void DefCallback(py::class_<Options>& cls, const char* field, const char* doc) {
+  using Callback = PythonIterationCallback<Iteration>;
+  cls.def_property(
+      "callback",
+      [](const Options& o) -> py::object {
+        if (const auto* callback = o.callback.template target<Callback>())
+          return *callback->state->function;
+        return py::none();
+      },
+      [field](Options& o, py::object value) {
+        if (value.is_none()) {
+          o.callback = nullptr;
+          return;
+        }
+        auto state = std::make_shared<typename Callback::State>();
+        state->function = ShareObject(CheckCallable(value, field));
+        state->field = field;
+        o.callback = Callback{std::move(state)};
+      },
+      doc);
+}
+
+// Before a solve: forgets what the options' Python callbacks (a TemporalOptions' own and its
+// inner iLQR's) raised in an earlier one. After it: re-raises what one raised.
+void ForgetCallbackErrors(const IlqrOptions& options);
+void ForgetCallbackErrors(const TemporalOptions& options);
+void RaiseCallbackErrors(const IlqrOptions& options);
+void RaiseCallbackErrors(const TemporalOptions& options);
+
 inline int ThreadsOf(const IlqrOptions& o) { return o.num_threads; }
 inline int ThreadsOf(const TemporalOptions& o) { return o.inner.num_threads; }
 inline IlqrOptions OneThread(IlqrOptions o) {
@@ -89,17 +151,20 @@ class SolverPair {
   const Integrator& integrator() const { return *integrator_; }
 
   // Runs body(solver) for `problem`: one solve at a time, without the GIL unless a Python
-  // model takes part; a KeyboardInterrupt in a Python model is re-raised once it has returned.
+  // model takes part; a KeyboardInterrupt in a Python model, or what a Python callback raised,
+  // is re-raised once it has returned.
   template <class Body>
   auto Run(const HybridProblem& problem, const char* what, const Body& body) {
     BusyGuard busy(busy_, what);
     Solver& solver = For(problem);
     const bool python_model = HasPythonModel(problem);
+    ForgetCallbackErrors(options_);
     auto result = [&] {
       SolveScope scope(python_model);
       return body(solver);
     }();
     if (python_model) RaisePendingInterrupt(problem);
+    RaiseCallbackErrors(options_);
     return result;
   }
 

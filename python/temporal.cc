@@ -64,6 +64,8 @@ void BindMethodComparison(py::module_& m) {
          const TemporalOptions& temporal, const MethodComparisonOptions& options) {
         // As a solver's solve: one thread and the GIL kept for a Python model.
         const bool python_model = HasPythonModel(problem);
+        ForgetCallbackErrors(ilqr);
+        ForgetCallbackErrors(temporal);
         MethodComparison result = [&] {
           SolveScope scope(python_model);
           return python_model ? CompareMethods(problem, integrator, OneThread(ilqr),
@@ -71,6 +73,8 @@ void BindMethodComparison(py::module_& m) {
                               : CompareMethods(problem, integrator, ilqr, temporal, options);
         }();
         if (python_model) RaisePendingInterrupt(problem);
+        RaiseCallbackErrors(temporal);
+        RaiseCallbackErrors(ilqr);
         return result;
       },
       py::arg("problem"), py::arg("integrator"), py::arg("ilqr"), py::arg("temporal"),
@@ -78,65 +82,6 @@ void BindMethodComparison(py::module_& m) {
       "The ways asked for (C++ CompareMethods): complete fixed, individual fixed, complete "
       "timed, individual timed, each timed one from where options says; the fixed ways by "
       "iLQR with `ilqr`, the timed ones by one TemporalOptimizer with `temporal`.");
-}
-
-}  // namespace
-
-namespace {
-
-// TemporalOptions::callback from a Python callable, called with the GIL: None or a
-// CallbackReturn back. What it raises, or another return value, stops the solve as kAbort and
-// is re-raised once the solve has returned (RaiseCallbackError): an exception cannot cross
-// the C++ optimizer (and Ceres, whose L-BFGS calls the records).
-struct PythonIterationCallback {
-  struct State {
-    SharedObject function;
-    std::shared_ptr<py::error_already_set> error;  // what the last solve's call raised
-  };
-  std::shared_ptr<State> state;  // shared by the copies of the options
-
-  CallbackReturn operator()(const TemporalIteration& iteration) const {
-    py::gil_scoped_acquire gil;
-    try {
-      const py::object result = (*state->function)(iteration);
-      if (result.is_none()) return CallbackReturn::kContinue;
-      if (py::isinstance<CallbackReturn>(result)) return result.cast<CallbackReturn>();
-      PyErr_SetString(PyExc_TypeError, ("TemporalOptions.callback returned a " + TypeName(result) +
-                                        ": expected None or a CallbackReturn")
-                                           .c_str());
-      throw py::error_already_set();
-    } catch (py::error_already_set& e) {
-      state->error = std::make_shared<py::error_already_set>(std::move(e));
-      return CallbackReturn::kAbort;
-    }
-  }
-};
-
-const PythonIterationCallback* PythonCallbackOf(const TemporalOptions& options) {
-  return options.callback.target<PythonIterationCallback>();
-}
-
-void ForgetCallbackError(const TemporalOptions& options) {
-  if (const PythonIterationCallback* callback = PythonCallbackOf(options))
-    callback->state->error.reset();
-}
-
-// Re-raises what the Python callback raised in the solve that just returned.
-void RaiseCallbackError(const TemporalOptions& options) {
-  const PythonIterationCallback* callback = PythonCallbackOf(options);
-  if (callback == nullptr || !callback->state->error) return;
-  const std::shared_ptr<py::error_already_set> error = std::move(callback->state->error);
-  throw py::error_already_set(*error);
-}
-
-// A solve on `optimizer` with the Python callback's exception, if any, re-raised after it.
-template <class Body>
-auto RunWithCallback(PyTemporalOptimizer& optimizer, const HybridProblem& problem,
-                     const Body& body) {
-  ForgetCallbackError(optimizer.options());
-  auto result = optimizer.Run(problem, "TemporalOptimizer", body);
-  RaiseCallbackError(optimizer.options());
-  return result;
 }
 
 }  // namespace
@@ -163,24 +108,9 @@ void BindTemporal(py::module_& m) {
       .def_readwrite(MULTIPHASE_FIELD(TemporalOptions, learning_rate))
       .def_readwrite(MULTIPHASE_FIELD(TemporalOptions, min_learning_rate))
       .def_readwrite(MULTIPHASE_FIELD(TemporalOptions, inner))
-      .def_readwrite(MULTIPHASE_FIELD(TemporalOptions, log_to_stderr))
-      .def_property(
-          "callback",
-          [](const TemporalOptions& o) -> py::object {
-            if (const PythonIterationCallback* callback = PythonCallbackOf(o))
-              return *callback->state->function;
-            return py::none();
-          },
-          [](TemporalOptions& o, py::object value) {
-            if (value.is_none()) {
-              o.callback = nullptr;
-              return;
-            }
-            auto state = std::make_shared<PythonIterationCallback::State>();
-            state->function = ShareObject(CheckCallable(value, "TemporalOptions.callback"));
-            o.callback = PythonIterationCallback{std::move(state)};
-          },
-          HeaderDoc("TemporalOptions::callback"));
+      .def_readwrite(MULTIPHASE_FIELD(TemporalOptions, log_to_stderr));
+  DefCallback<TemporalOptions, TemporalIteration>(options, "TemporalOptions.callback",
+                                                  HeaderDoc("TemporalOptions::callback"));
   DefLogSink(options, HeaderDoc("TemporalOptions::log_sink"));
   DefKeywordInit(options,
                  std::function<void(const TemporalOptions&)>(&CheckValid<TemporalOptions>));
@@ -192,11 +122,6 @@ void BindTemporal(py::module_& m) {
       .value(MULTIPHASE_ENUM_VALUE(TemporalTermination, kFailure))
       .value(MULTIPHASE_ENUM_VALUE(TemporalTermination, kUserSuccess))
       .value(MULTIPHASE_ENUM_VALUE(TemporalTermination, kUserAbort));
-  py::enum_<CallbackReturn>(m, "CallbackReturn",
-                            "What TemporalOptions.callback returns (None: CONTINUE).")
-      .value(MULTIPHASE_ENUM_VALUE(CallbackReturn, kContinue))
-      .value(MULTIPHASE_ENUM_VALUE(CallbackReturn, kAbort))
-      .value(MULTIPHASE_ENUM_VALUE(CallbackReturn, kTerminateSuccessfully));
 
   py::class_<TemporalIteration>(m, "TemporalIteration", "The record of one outer iteration.")
       .def_readonly("iteration", &TemporalIteration::iteration)
@@ -274,7 +199,7 @@ as HybridIlqr: without the GIL for C++ models, one thread with the GIL for a Pyt
             const std::optional<Controls> initial = OptionalControls(initial_controls);
             TemporalSolution solution;
             TemporalSummary summary =
-                RunWithCallback(s, problem, [&](TemporalOptimizer& optimizer) {
+                s.Run(problem, "TemporalOptimizer", [&](TemporalOptimizer& optimizer) {
                   return optimizer.Solve(problem, initial ? &*initial : nullptr, &solution);
                 });
             return py::make_tuple(std::move(summary), std::move(solution));
@@ -309,10 +234,11 @@ as HybridIlqr: without the GIL for C++ models, one thread with the GIL for a Pyt
                                      py::handle initial_controls) {
     const std::optional<Controls> initial = OptionalControls(initial_controls);
     std::vector<TemporalSummary> summaries;
-    IndividualSolution solution = RunWithCallback(optimizer, problem, [&](TemporalOptimizer& o) {
-      return SolveIndividuallyWithTimeOptimization(problem, o, &summaries,
-                                                   initial ? &*initial : nullptr);
-    });
+    IndividualSolution solution =
+        optimizer.Run(problem, "TemporalOptimizer", [&](TemporalOptimizer& o) {
+          return SolveIndividuallyWithTimeOptimization(problem, o, &summaries,
+                                                       initial ? &*initial : nullptr);
+        });
     return std::make_pair(std::move(summaries), std::move(solution));
   };
   m.def(

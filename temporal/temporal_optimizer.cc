@@ -610,18 +610,6 @@ const char* ToString(TemporalMethod method) {
   return method == TemporalMethod::kLbfgs ? "lbfgs" : "gradient_descent";
 }
 
-const char* ToString(CallbackReturn value) {
-  switch (value) {
-    case CallbackReturn::kContinue:
-      return "CONTINUE";
-    case CallbackReturn::kAbort:
-      return "ABORT";
-    case CallbackReturn::kTerminateSuccessfully:
-      return "TERMINATE_SUCCESSFULLY";
-  }
-  return "UNKNOWN";
-}
-
 const char* ToString(TemporalTermination termination) {
   switch (termination) {
     case TemporalTermination::kConvergence:

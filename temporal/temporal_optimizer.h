@@ -31,14 +31,6 @@ enum class TemporalMethod {
 };
 const char* ToString(TemporalMethod method);
 
-// What an iteration callback tells the solve (as Ceres's CallbackReturnType).
-enum class CallbackReturn {
-  kContinue,               // go on
-  kAbort,                  // stop now: the solve ends kUserAbort (not a usable solution)
-  kTerminateSuccessfully,  // stop now: the solve ends kUserSuccess with the current iterate
-};
-const char* ToString(CallbackReturn value);
-
 // The record of one outer iteration (TemporalSummary::iterations; the callback's argument).
 struct TemporalIteration {
   int iteration = 0;           // 0: the starting point

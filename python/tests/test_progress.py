@@ -154,6 +154,61 @@ def test_callback_with_a_python_model_and_individually_timed():
     assert len(phases) == sum(len(s.iterations) for s in summaries)
 
 
+# --- the iLQR's callback ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "stop, termination, usable",
+    [
+        (mp.CallbackReturn.ABORT, mp.IlqrTermination.USER_ABORT, False),
+        (mp.CallbackReturn.TERMINATE_SUCCESSFULLY, mp.IlqrTermination.USER_SUCCESS, True),
+    ],
+)
+def test_the_ilqr_callback_stops_the_solve_with_gains_of_the_returned_trajectory(stop, termination, usable):
+    calls = []
+
+    def callback(it):
+        calls.append(it.iteration)
+        return stop if it.iteration == 2 else None
+
+    # One swing of the brachiation robot from its pumping guess: many iterations (Table I, an
+    # LQ problem, converges in two).
+    task = mp.BrachiationTaskParameters(bar_distances=[0.45], durations=[2.0], step=0.02)
+    problem = mp.make_brachiation_problem(mp.BrachiationParameters(), task)
+    guess = [mp.brachiation_guess_controls(problem.phases[0], 0, problem.initial_state)]
+    solver = mp.HybridIlqr(mp.make_integrator("euler"), callback=callback, num_threads=1)
+    summary, solution = solver.solve(problem, guess)
+    assert calls == [1, 2]
+    assert summary.termination == termination
+    assert summary.is_solution_usable() == usable
+    assert summary.message == f"the iteration callback returned {stop.name} at iteration 2"
+    # The same as a solve ended by max_iterations after the second iterate's backward pass.
+    _, reference = mp.HybridIlqr(mp.make_integrator("euler"), max_iterations=3, num_threads=1).solve(problem, guess)
+    assert summary.final_cost == reference.trajectory.cost.total()
+    for ours, theirs in zip(solution.gains, reference.gains):
+        assert np.array_equal(ours, theirs)
+    assert solver.options.callback is callback
+
+
+def test_an_ilqr_callback_that_raises_stops_the_solve_and_raises_also_inside_the_outer_loop():
+    def callback(it):
+        raise KeyError("inner stop")
+
+    solver = mp.HybridIlqr(mp.make_integrator("euler"), callback=callback)
+    with pytest.raises(KeyError, match="inner stop"):
+        solver.solve(table1())
+    solver = mp.HybridIlqr(mp.make_integrator("euler"), callback=lambda it: 3)
+    with pytest.raises(TypeError, match="IlqrOptions.callback returned a int: expected None or a CallbackReturn"):
+        solver.solve(table1())
+    # As the inner options of a time optimization: raised once the outer solve has returned.
+    optimizer = mp.TemporalOptimizer(mp.make_integrator("euler"), inner=mp.IlqrOptions(callback=callback))
+    with pytest.raises(KeyError, match="inner stop"):
+        optimizer.solve(timed_table1())
+    assert mp.IlqrOptions(callback=None).callback is None
+    with pytest.raises(TypeError, match="callback must be a callable or None"):
+        mp.IlqrOptions(callback="no")
+
+
 # --- the derivative check -----------------------------------------------------------------
 
 

@@ -68,6 +68,7 @@ long AllocationsAfterTheFirstIteration(const HybridProblem& problem, const std::
     if (it.iteration == 1) first = now;
     last = now;
     *iterations = it.iteration;
+    return CallbackReturn::kContinue;
   };
   HybridIlqr solver(*integrator, options);
   solver.evaluator().set_min_parallel_seconds(0.0);  // the pool however small the problem

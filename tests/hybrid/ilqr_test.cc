@@ -373,7 +373,10 @@ TEST(HybridIlqr, ReportsProgressAndIterations) {
   auto euler = MakeIntegrator("euler");
   IlqrOptions options;
   int calls = 0;
-  options.callback = [&calls](const IlqrIteration&) { ++calls; };
+  options.callback = [&calls](const IlqrIteration&) {
+    ++calls;
+    return CallbackReturn::kContinue;
+  };
   HybridIlqr solver(*euler, options);
   IlqrSolution solution;
   const IlqrSummary summary = solver.Solve(testing::PendulumSwingProblem(), nullptr, &solution);
@@ -384,6 +387,43 @@ TEST(HybridIlqr, ReportsProgressAndIterations) {
     EXPECT_LE(summary.iterations[i].cost, summary.iterations[i - 1].cost + 1e-12);
   }
   EXPECT_NE(summary.BriefReport().find("CONVERGENCE"), std::string::npos);
+}
+
+// The callback's stop comes after the next backward pass: the last record is that of the
+// iterate the callback saw, and the gains returned are those of the trajectory returned.
+TEST(HybridIlqr, TheCallbackCanStopTheSolve) {
+  auto euler = MakeIntegrator("euler");
+  const HybridProblem problem = testing::PendulumSwingProblem();
+  // The same solve ended by max_iterations = 3: its third iteration linearizes and runs the
+  // backward pass at the second iterate, as the stopped solve's last one does.
+  IlqrOptions limited;
+  limited.max_iterations = 3;
+  IlqrSolution reference;
+  HybridIlqr(*euler, limited).Solve(problem, nullptr, &reference);
+  for (const CallbackReturn stop :
+       {CallbackReturn::kTerminateSuccessfully, CallbackReturn::kAbort}) {
+    IlqrOptions options;
+    int calls = 0;
+    options.callback = [&calls, stop](const IlqrIteration& it) {
+      ++calls;
+      return it.iteration == 2 ? stop : CallbackReturn::kContinue;
+    };
+    IlqrSolution solution;
+    const IlqrSummary summary = HybridIlqr(*euler, options).Solve(problem, nullptr, &solution);
+    EXPECT_EQ(calls, 2);
+    ASSERT_EQ(summary.iterations.size(), 3u);
+    EXPECT_EQ(summary.iterations[2].step_size, 0.0);  // no forward pass after the stop
+    EXPECT_EQ(summary.final_cost, summary.iterations[1].cost);
+    EXPECT_EQ(summary.message,
+              std::string("the iteration callback returned ") + ToString(stop) + " at iteration 2");
+    const bool success = stop == CallbackReturn::kTerminateSuccessfully;
+    EXPECT_EQ(summary.termination,
+              success ? IlqrTermination::kUserSuccess : IlqrTermination::kUserAbort);
+    EXPECT_EQ(summary.IsSolutionUsable(), success);
+    EXPECT_EQ(solution.trajectory.cost.total(), reference.trajectory.cost.total());
+    EXPECT_EQ(solution.gains, reference.gains);
+    EXPECT_EQ(solution.feedforward, reference.feedforward);
+  }
 }
 
 // ---- Stopping tests that scale alone cannot meet (issue 25). ----
