@@ -49,3 +49,14 @@ def spread(d, digits=3):
     if not d or not d.get("n"):
         return "-"
     return f"{d['median']:.{digits}g} [{d['q1']:.{digits}g}, {d['q3']:.{digits}g}]"
+
+
+def format_number(value):
+    """As the studies' C++ FormatNumber (core/validation.cc) writes a number: an ostream at
+    precision 10, i.e. C's %.10g."""
+    return "%.10g" % value
+
+
+def format_vector(values):
+    """As the studies' C++ FormatVector writes a vector: [a, b, c], each by format_number."""
+    return "[" + ", ".join(format_number(v) for v in values) + "]"

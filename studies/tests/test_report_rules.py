@@ -411,3 +411,17 @@ def test_brachiation_notes_are_written_from_the_numbers_as_the_study_wrote_them(
         "cvodes_bdf 21.0000 at durations (2.000, 0.600, 0.500, 0.650)"
     )
     assert r["brach.ind_fixed.T"]["note"] == "fixed by the task (the paper's times)"
+
+
+# ---- the formatters that mirror the studies' C++ (studies/report_format.py) ----
+
+import report_format  # noqa: E402
+
+
+def test_format_number_writes_as_the_studies_cpp_format_number():
+    assert report_format.format_number(0.01) == "0.01"
+    assert report_format.format_number(1e-6) == "1e-06"
+    assert report_format.format_number(0.30000000000000004) == "0.3"
+    assert report_format.format_number(16.0) == "16"
+    assert report_format.format_number(6.575558920999) == "6.575558921"
+    assert report_format.format_vector([53.081722041, 2.0]) == "[53.08172204, 2]"
