@@ -4,6 +4,7 @@
 // for each integrator, beside the paper's values. For the time-optimized rows it also reports
 // |dJ/dtau|, the curvature of J*(tau) (strict local minimum or flat stretch), the paper's
 // gradient descent against the Ceres L-BFGS refinement, and J* at the paper's own switch times.
+// The notes on the ids are written by the report (studies/table1_notes.py).
 #include <cstdio>
 #include <iostream>
 
@@ -37,75 +38,6 @@ void SetRow(ResultFile* results, std::vector<Row>* rows, const std::string& id,
   results->Set(id + ".T", integrator, ToJson(T));
   results->Set(id + ".J", integrator, J);
   rows->push_back({id, integrator, T, J});
-}
-
-double Number(const nlohmann::json& results, const std::string& id, const std::string& key) {
-  return results.at(id).at(key).get<double>();
-}
-
-std::string Percent(double a, double b) {
-  char s[32];
-  std::snprintf(s, sizeof s, "%.2f%%", 100.0 * std::abs(a - b) / std::abs(b));
-  return s;
-}
-
-// One line of explanation per row, from the numbers just computed.
-void AddNotes(ResultFile* results, double step, double learning_rate, double gd_tolerance) {
-  const nlohmann::json& r = results->json();
-  const bool both = r.at("table1.complete_fixed.J").contains("euler") &&
-                    r.at("table1.complete_fixed.J").contains("cvodes_bdf");
-  for (const std::string row : {"table1.ind_fixed", "table1.complete_fixed"}) {
-    if (!both) break;
-    const double euler = Number(r, row + ".J", "euler"),
-                 cvodes = Number(r, row + ".J", "cvodes_bdf");
-    const double paper = PaperValue(row + ".J").get<double>();
-    results->Set(row + ".J", "note",
-                 "the paper's value is " + Percent(paper, cvodes) +
-                     " from accurate integration (cvodes_bdf) and " + Percent(paper, euler) +
-                     " from Euler at h = " + FormatNumber(step) + " s, whose O(h) bias is " +
-                     Percent(euler, cvodes));
-  }
-  char note[512];
-  std::snprintf(
-      note, sizeof note,
-      "the paper's descent (28), eta = %g, stopped when an iteration lowers J by less than %g J; "
-      "where it stops the gradient is not zero (see .gradient_norm): not an optimum",
-      learning_rate, gd_tolerance);
-  for (const std::string row : {"table1.ind_timeopt", "table1.complete_timeopt"}) {
-    results->Set(row + ".J", "note", note);
-  }
-  results->Set(
-      "table1.complete_timeopt_lbfgs.J", "note",
-      "Ceres L-BFGS with a Newton endgame from the same start: on accurate integration it "
-      "converges to the stationary point of the discretized problem (table1.stationary_point); "
-      "on Euler it runs off to T_1 of about 50 s, an artifact of Euler's energy gain "
-      "(table1.euler_endpoint_accurate)");
-  results->Set("table1.ind_timeopt_lbfgs.J", "note",
-               "Ceres L-BFGS with a Newton endgame, phase by phase from the same start");
-  for (const std::string row : {"table1.ind_timeopt", "table1.complete_timeopt"}) {
-    if (!both) break;
-    const std::vector<double> paper = PaperValue(row + ".T").get<std::vector<double>>();
-    auto worst = [&](const std::string& key) {
-      const std::vector<double> T = r.at(row + ".T").at(key).get<std::vector<double>>();
-      double w = 0;
-      for (size_t i = 0; i < T.size(); ++i) w = std::max(w, std::abs(T[i] - paper[i]) / paper[i]);
-      return w;
-    };
-    char line[400];
-    std::snprintf(
-        line, sizeof line,
-        "with accurate integration (cvodes_bdf) the paper's descent stops within %.1f%% of the "
-        "paper's instants; on Euler at h = %g s (h grows with the phase) it stops %s",
-        100 * worst("cvodes_bdf"), step,
-        worst("euler") > 0.1 ? "elsewhere: Euler's J* landscape differs, and with no time cost "
-                               "nothing holds the phases short"
-                             : "close by too");
-    results->Set(row + ".T", "note", line);
-  }
-  results->Set(
-      "table1.complete_timeopt.J_at_paper_T", "note",
-      "J* at the paper's own switch times (1.43, 2.65, 4.05): where its descent stopped; the "
-      "gradient there (gradient_at_paper_T) is not zero, so this is not an optimum");
 }
 
 // Row (4) as it is: the stationary point of the discretized complete problem against the steps
@@ -157,13 +89,9 @@ void AnalyzeStationaryPoint(const LinearSwitchingParameters& base, const IlqrOpt
       csv.Row({"flat_direction", std::to_string(n), Cell(s), Cell(probe.solution.cost()), ""});
       if (probe.solution.cost() < lowest) lowest = probe.solution.cost(), lowest_s = s;
     }
-    results->Set(
-        "table1.stationary_point.J", "note",
-        "the stationary point of the discretized problem, where every exact descent from "
-        "(1, 2, 3) stops; a shallow local minimum: along its flat direction (lengthen phase 1) "
-        "J* falls again further out, to " +
-            FormatNumber(lowest) + " at s = " + FormatNumber(lowest_s) +
-            " s (table1_stationary.png, b)");
+    // The lowest J* of that scan (studies/table1_notes.py says where J* falls again).
+    results->Set("table1.stationary_point.flat_direction_lowest", "rk4",
+                 {{"s", lowest_s}, {"J", lowest}});
     const double u0 = solution.solution.trajectory.phases[0].u[0][0];
     results->Set("table1.stationary_point.T", "rk4", ToJson(solution.problem.switch_times()));
     results->Set("table1.stationary_point.J", "rk4", solution.solution.cost());
@@ -183,17 +111,6 @@ void AnalyzeStationaryPoint(const LinearSwitchingParameters& base, const IlqrOpt
   results->Set("table1.stationary_point.vs_steps", "data", "table1_stationary.csv");
   if (options.plots)
     results->Set("table1.stationary_point.vs_steps", "figure", "table1_stationary.png");
-  const double first = scan.front()["eigenvalues"][0].get<double>();
-  const double last = scan.back()["eigenvalues"][0].get<double>();
-  const double ratio = double(steps_per_phase.back()) / steps_per_phase.front();
-  results->Set("table1.stationary_point.vs_steps", "note",
-               "smallest Hessian eigenvalue " + FormatNumber(first) + " at " +
-                   std::to_string(steps_per_phase.front()) + " steps per phase, " +
-                   FormatNumber(last) + " at " + std::to_string(steps_per_phase.back()) +
-                   ": it shrinks by " + FormatNumber(first / last) + " for " + FormatNumber(ratio) +
-                   " times the steps (1/N would be " + FormatNumber(ratio) +
-                   "); its direction is 'lengthen phase 1', and in the continuous limit the point "
-                   "is an inflection, not a minimum");
 }
 
 struct Table1Options {
@@ -299,12 +216,6 @@ void EvaluateEulerEndpointAccurately(const HybridProblem& problem, const IlqrOpt
   results->Set("table1.euler_endpoint_accurate.J", "cvodes_bdf", at.solution.cost());
   results->Set("table1.euler_endpoint_accurate.J", "euler",
                written["table1.complete_timeopt_lbfgs.J"]["euler"].get<double>());
-  results->Set("table1.euler_endpoint_accurate.J", "note",
-               "J* at Euler's L-BFGS endpoint T = " +
-                   FormatVector(Eigen::Map<const Vector>(T.data(), T.size())) +
-                   " on Euler and on accurate integration (cvodes_bdf, same steps): explicit Euler "
-                   "at h = tau / n adds energy to the oscillators, which makes long phases look "
-                   "cheap");
 }
 
 void PrintTables(double step, const std::vector<Row>& rows, const nlohmann::json& comparison) {
@@ -399,8 +310,10 @@ int Main(int argc, char** argv) {
   AnalyzeStationaryPoint(parameters, t.solver.ilqr, options, &results);
   results.Set("table1.method_comparison", "runs", comparison);
   results.Set("table1.step", "all", parameters.step);
-  AddNotes(&results, parameters.step, t.solver.descent.learning_rate,
-           t.solver.descent.function_tolerance);
+  // The settings of the paper's descent, which the notes state (studies/table1_notes.py).
+  results.Set("table1.paper_descent", "all",
+              {{"learning_rate", t.solver.descent.learning_rate},
+               {"function_tolerance", t.solver.descent.function_tolerance}});
   results.Write(options.out);
 
   PrintTables(parameters.step, rows, comparison);

@@ -425,3 +425,77 @@ def test_format_number_writes_as_the_studies_cpp_format_number():
     assert report_format.format_number(16.0) == "16"
     assert report_format.format_number(6.575558920999) == "6.575558921"
     assert report_format.format_vector([53.081722041, 2.0]) == "[53.08172204, 2]"
+
+
+# ---- the Table I study's notes (studies/table1_notes.py) ----
+
+import table1_notes  # noqa: E402
+
+
+def table1_results():
+    """The ids the Table I notes read, for euler and cvodes_bdf, with round numbers."""
+    return {
+        "table1.step": {"paper": None, "all": 0.01},
+        "table1.paper_descent": {"paper": None, "all": {"learning_rate": 0.003, "function_tolerance": 1e-06}},
+        "table1.ind_fixed.J": {"paper": 2.0, "euler": 4.0, "cvodes_bdf": 2.5},
+        "table1.complete_fixed.J": {"paper": 2.0, "euler": 4.0, "cvodes_bdf": 2.5},
+        "table1.ind_timeopt.J": {"paper": 1.0, "euler": 1.0, "cvodes_bdf": 1.0},
+        "table1.ind_timeopt.T": {"paper": [1.0, 2.0, 4.0], "euler": [1.0, 2.0, 4.2], "cvodes_bdf": [1.0, 2.0, 4.0]},
+        "table1.complete_timeopt.J": {"paper": 1.0, "euler": 1.0, "cvodes_bdf": 1.0},
+        "table1.complete_timeopt.T": {
+            "paper": [1.0, 2.0, 4.0],
+            "euler": [1.5, 2.0, 4.0],
+            "cvodes_bdf": [1.0, 2.0, 5.0],
+        },
+        "table1.complete_timeopt_lbfgs.J": {"paper": None, "euler": 1.0},
+        "table1.complete_timeopt_lbfgs.T": {"paper": None, "euler": [53.081722041, 54.0, 55.5]},
+        "table1.ind_timeopt_lbfgs.J": {"paper": None, "euler": 1.0},
+        "table1.complete_timeopt.J_at_paper_T": {"paper": None, "euler": 1.0},
+        "table1.euler_endpoint_accurate.J": {"paper": None, "euler": 1.0, "cvodes_bdf": 2.0},
+        "table1.stationary_point.J": {"paper": None, "rk4": 6.6},
+        "table1.stationary_point.flat_direction_lowest": {"paper": None, "rk4": {"s": 0.30000000000000004, "J": 6.5}},
+        "table1.stationary_point.vs_steps": {
+            "paper": None,
+            "rk4": [
+                {"steps_per_phase": 25, "eigenvalues": [0.1, 2.0]},
+                {"steps_per_phase": 400, "eigenvalues": [0.005, 2.0]},
+            ],
+        },
+    }
+
+
+def test_table1_notes_are_written_from_the_numbers_as_the_study_wrote_them():
+    r = table1_results()
+    table1_notes.add_notes(r)
+    assert r["table1.ind_fixed.J"]["note"] == (
+        "the paper's value is 20.00% from accurate integration (cvodes_bdf) and 50.00% from Euler at "
+        "h = 0.01 s, whose O(h) bias is 60.00%"
+    )
+    assert r["table1.complete_timeopt.J"]["note"].startswith(
+        "the paper's descent (28), eta = 0.003, stopped when an iteration lowers J by less than 1e-06 J;"
+    )
+    assert r["table1.complete_timeopt.T"]["note"] == (
+        "with accurate integration (cvodes_bdf) the paper's descent stops within 25.0% of the paper's "
+        "instants; on Euler at h = 0.01 s (h grows with the phase) it stops elsewhere: Euler's J* landscape "
+        "differs, and with no time cost nothing holds the phases short"
+    )
+    assert r["table1.ind_timeopt.T"]["note"].endswith("it stops close by too")
+    assert r["table1.euler_endpoint_accurate.J"]["note"].startswith(
+        "J* at Euler's L-BFGS endpoint T = [53.08172204, 54, 55.5] on Euler and on accurate integration"
+    )
+    assert "J* falls again further out, to 6.5 at s = 0.3 s (table1_stationary.png, b)" in (
+        r["table1.stationary_point.J"]["note"]
+    )
+    assert r["table1.stationary_point.vs_steps"]["note"].startswith(
+        "smallest Hessian eigenvalue 0.1 at 25 steps per phase, 0.005 at 400: it shrinks by 20 for 16 times "
+        "the steps (1/N would be 16);"
+    )
+
+
+def test_table1_notes_compare_with_the_paper_only_when_euler_and_cvodes_bdf_both_ran():
+    r = table1_results()
+    for rid in ("table1.ind_fixed.J", "table1.complete_fixed.J"):
+        del r[rid]["cvodes_bdf"]
+    table1_notes.add_notes(r)
+    assert "note" not in r["table1.ind_fixed.J"] and "note" not in r["table1.complete_timeopt.T"]
+    assert "note" in r["table1.complete_timeopt.J"]
