@@ -9,6 +9,7 @@
 // a fixed grid tends to the exact flow on that grid; its reference is cvodes_bdf at rtol 1e-12
 // on the same grid. The references are solved after the sweeps, warm-started from the sweep's
 // most accurate point (see Main).
+// The notes on the ids are written by the report (studies/convergence_notes.py).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -220,8 +221,8 @@ void RecordWorkPrecision(const ProblemCase& c, double J_ref, const Measurement& 
                 {"relative_error", rk4_error / std::abs(J_ref)},
                 {"wall_time", rk4.wall_time},
                 {"iterations", rk4.iterations}});
+  // No note: studies/convergence_notes.py words the ratio from these numbers.
   nlohmann::json ratio = nullptr;
-  std::string note;
   if (met) {
     results->Set(wp, "cvodes_bdf",
                  {{"rtol", met->setting},
@@ -229,26 +230,11 @@ void RecordWorkPrecision(const ProblemCase& c, double J_ref, const Measurement& 
                   {"wall_time", met->wall_time},
                   {"iterations", met->iterations}});
     ratio = met->wall_time / rk4.wall_time;
-    note = "wall time of cvodes_bdf at rtol " + FormatNumber(met->setting) +
-           " (the cheapest of the sweep with |J* - J_ref| <= 1e-6 |J_ref|) over rk4's, both on the "
-           "grid of step " +
-           FormatNumber(c.cvodes_step) + " s (J_ref: cvodes_bdf at rtol 1e-12 on that grid)";
   } else {
     results->Set(wp, "cvodes_bdf", nullptr);
-    const Measurement& closest =
-        *std::min_element(bdf.begin(), bdf.end(), [&](const Measurement& a, const Measurement& b) {
-          return std::abs(a.J - J_ref) < std::abs(b.J - J_ref);
-        });
-    note = "cvodes_bdf reached 1e-6 |J_ref| at no tolerance of the sweep (closest: " +
-           FormatNumber(std::abs(closest.J - J_ref) / std::abs(J_ref)) + " at rtol " +
-           FormatNumber(closest.setting) + ")";
   }
-  if (rk4_error > bound)
-    note += "; rk4 on this grid misses 1e-6 |J_ref| (" + FormatNumber(rk4_error / std::abs(J_ref)) +
-            ")";
   results->Set(ratio_id, "cvodes_bdf", ratio);
   results->Set(ratio_id, "target", kWorkPrecisionRatio);
-  results->Set(ratio_id, "note", note);
   // Where the time goes, at the point of the ratio (the most accurate one if none met it).
   const Measurement& profiled = met ? *met : bdf.back();
   const ControlStepCost cost = MeasureControlSteps(profiled);
@@ -258,12 +244,10 @@ void RecordWorkPrecision(const ProblemCase& c, double J_ref, const Measurement& 
                 {"internal_steps_per_control_step", cost.internal_steps},
                 {"control_step_vs_rk4", cost.vs_rk4},
                 {"internal_step_vs_rk4_step", cost.vs_rk4 / cost.internal_steps}});
-  results->Set(steps_id, "note",
-               "each control step of the solution at that rtol taken again with derivatives by "
-               "cvodes_bdf and by rk4: CVODES internal steps per control step (each control step "
-               "restarts it at order 1: u jumps there), and wall time against rk4's");
-  Progress(kStudy, c.name + " work-precision: " + note + ": " +
-                       (met ? FormatNumber(ratio.get<double>()) : "n/a"));
+  Progress(kStudy,
+           c.name + " work-precision: cvodes_bdf over rk4 " +
+               (met ? FormatNumber(ratio.get<double>()) + " at rtol " + FormatNumber(met->setting)
+                    : std::string("n/a: no tolerance reached 1e-6 |J_ref|")));
 }
 
 constexpr char kAllProblems[] = "linear,brachiation,hopper";
@@ -419,9 +403,7 @@ void RecordSweep(const ProblemCase& c, const std::string& name, const std::vecto
       if (name == "euler" && std::abs(m.setting - c.paper_step) < 1e-12) {
         results->Set(id + ".euler_bias_at_paper_step", "euler",
                      (m.J - step_reference.J) / step_reference.J);
-        results->Set(id + ".euler_bias_at_paper_step", "note",
-                     "relative error of Euler's J* at the paper's step " +
-                         FormatNumber(c.paper_step) + " s against the continuous-time reference");
+        results->Set(id + ".euler_bias_at_paper_step", "paper_step", c.paper_step);
       }
     }
   }

@@ -499,3 +499,43 @@ def test_table1_notes_compare_with_the_paper_only_when_euler_and_cvodes_bdf_both
     table1_notes.add_notes(r)
     assert "note" not in r["table1.ind_fixed.J"] and "note" not in r["table1.complete_timeopt.T"]
     assert "note" in r["table1.complete_timeopt.J"]
+
+
+# ---- the convergence study's notes (studies/convergence_notes.py) ----
+
+import convergence_notes  # noqa: E402
+
+
+def test_convergence_notes_name_the_ratio_s_tolerance_or_the_closest_point():
+    r = {
+        "conv.linear.euler_bias_at_paper_step": {"paper": None, "euler": 0.01, "paper_step": 0.01},
+        "conv.work_precision.linear": {
+            "paper": None,
+            "cvodes_bdf": {"rtol": 1e-08, "relative_error": 5e-07},
+            "rk4": {"step": 0.01, "relative_error": 1e-09},
+        },
+        "conv.work_precision_ratio.linear": {"paper": None, "cvodes_bdf": 2.0, "target": 3.0},
+        "conv.brachiation.reference": {"paper": None, "tolerance": {"J": -2.0}},
+        "conv.brachiation.J_error": {"paper": None, "cvodes_bdf": [4e-04, 2e-06, 3e-06]},
+        "conv.brachiation.settings": {"paper": None, "cvodes_bdf": [1e-04, 1e-06, 1e-08]},
+        "conv.work_precision.brachiation": {
+            "paper": None,
+            "cvodes_bdf": None,
+            "rk4": {"step": 0.01, "relative_error": 2e-04},
+        },
+        "conv.work_precision_ratio.brachiation": {"paper": None, "cvodes_bdf": None, "target": 3.0},
+        "conv.work_precision_steps.linear": {"paper": None, "cvodes_bdf": {"rtol": 1e-08}},
+    }
+    convergence_notes.add_notes(r)
+    assert r["conv.linear.euler_bias_at_paper_step"]["note"] == (
+        "relative error of Euler's J* at the paper's step 0.01 s against the continuous-time reference"
+    )
+    assert r["conv.work_precision_ratio.linear"]["note"] == (
+        "wall time of cvodes_bdf at rtol 1e-08 (the cheapest of the sweep with |J* - J_ref| <= 1e-6 |J_ref|) "
+        "over rk4's, both on the grid of step 0.01 s (J_ref: cvodes_bdf at rtol 1e-12 on that grid)"
+    )
+    assert r["conv.work_precision_ratio.brachiation"]["note"] == (
+        "cvodes_bdf reached 1e-6 |J_ref| at no tolerance of the sweep (closest: 1e-06 at rtol 1e-06); "
+        "rk4 on this grid misses 1e-6 |J_ref| (0.0002)"
+    )
+    assert r["conv.work_precision_steps.linear"]["note"].startswith("each control step of the solution")
