@@ -63,6 +63,7 @@ NOTES = {
     "brachiation": brachiation_notes.add_notes,
     "hopper": hopper_notes.add_notes,
     "convergence": convergence_notes.add_notes,
+    "stiff_servo": stiff_notes.add_notes,
 }
 # Who writes the lines of "What this project adds", in this order.
 BEYOND_THE_PAPER = (convergence_notes, table1_notes, hopper_notes)

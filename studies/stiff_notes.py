@@ -1,11 +1,104 @@
-"""The stiff study's section of the report (studies/stiff_servo.cc writes the numbers): which
-integrator wins where on the servo joint, the benchmark at matched accuracy, the fast-servo
-brachiation and the time optimization with radau5, from the stiff.* ids of the result file."""
-from report_format import fmt, is_number
+"""The stiff study's words (studies/stiff_servo.cc writes the numbers): the notes on its ids,
+written from the numbers of its own result file (report.py calls add_notes on the run's file
+before it merges it), and its section of the report: which integrator wins where on the servo
+joint, the benchmark at matched accuracy, the fast-servo brachiation and the time optimization
+with radau5, from the stiff.* ids of the result file."""
+from report_format import fmt, format_number, is_number
 
 META_KEYS = ("paper", "note")
 
 STIFF_LEVELS = ("1e_4", "1e_6", "1e_8")
+
+
+def _level(tag):
+    """The accuracy level an id's tag names: 1e_6 -> "1e-06" (as the study's FormatNumber)."""
+    return format_number(float(tag.replace("_", "-")))
+
+
+def _alpha_h(tag):
+    """The alpha h an id's tag names: ah0p1 -> "0.1" (the tag is the study's FormatNumber)."""
+    return tag[len("ah") :].replace("p", ".")
+
+
+def add_notes(r):
+    """Adds the "note" of the stiff ids the notes explain to the result file r (a dict of id ->
+    entry), in place; for every id the run wrote."""
+
+    def note(rid, text):
+        if rid in r:
+            r[rid]["note"] = text
+
+    timing = r["stiff.solve_timing"]["all"]
+    for rid in sorted(r):
+        parts = rid.split(".")
+        if len(parts) < 3:
+            continue
+        if parts[1].startswith("servo_") and parts[2] == "sweep":
+            note(
+                rid,
+                "per configuration: |J* - J_ref| / J_ref against the exact ZOH optimum, the wall time of "
+                "the iLQR solve from zero controls (fastest of %d repeats or more, up to 20, until 0.1 s of "
+                "them; none after %s s of them), its iterations and termination; fixed-step: also "
+                "|J* - J_disc| / J_disc against the integrator's own discrete optimum"
+                % (timing["repeats"], format_number(timing["max_repeat_seconds"])),
+            )
+        elif parts[1].startswith("servo_") and parts[2] == "unstable_substeps":
+            note(rid, "substeps the explicit integrator refused (its step past the stability bound)")
+        elif parts[1].startswith("servo_") and parts[2].startswith("cheapest_"):
+            note(
+                rid,
+                "the cheapest configuration (wall time) with |J* - J_ref| <= "
+                + _level(parts[2][len("cheapest_") :])
+                + " J_ref that ends CONVERGENCE, overall (best) and per integrator (null: none of the "
+                "sweep reached it); best_vs_*: its time over that integrator's cheapest",
+            )
+        elif parts[1] == "benchmark":
+            alpha_tag, level_tag = parts[2][len("radau5_vs_rk4_") :].split("_", 1)
+            target = r[rid]["target"]
+            note(
+                rid,
+                "wall time of the cheapest radau5 over that of the cheapest rk4 (with substeps), both "
+                "reaching |J* - J_ref| <= "
+                + _level(level_tag)
+                + " J_ref at alpha h "
+                + _alpha_h(alpha_tag)
+                + ", measured in the same run"
+                + ("; the issue's target: at most " + format_number(target) if target is not None else "; no target"),
+            )
+        elif parts[1].startswith("brach_a") and parts[2] == "sweep":
+            note(
+                rid,
+                "brachiation (the paper's model, Sec. IV-B) with the servo bandwidth "
+                + parts[1][len("brach_a") :]
+                + " rad/s (the paper's: 50), the individual problem at the paper's fixed times on a 10 ms "
+                "grid, every solve once from the same start (the 50 rad/s optimum): |J* - J_ref| / J_ref "
+                "against radau5 with 32 (128 above alpha h 5) sub-steps, wall time, iLQR iterations, "
+                "whether every phase ended CONVERGENCE",
+            )
+        elif parts[1].startswith("brach_a") and parts[2] == "cheapest_1e_6":
+            note(
+                rid,
+                "the cheapest radau5 and rk4 configuration (time per iLQR iteration) with "
+                "|J* - J_ref| <= 1e-6 J_ref whose phases all converged; radau5_vs_rk4: the ratio of their "
+                "times per iteration, radau5_vs_rk4_solve: of their whole solves (one solve each)",
+            )
+    note(
+        "stiff.timeopt_radau5.termination",
+        "how the time optimization with radau5 ended (stiff.timeopt_radau5.result)",
+    )
+    if "stiff.timeopt_radau5.result" in r:
+        note(
+            "stiff.timeopt_radau5.result",
+            "TemporalOptimizer with radau5 on the servo problem at alpha h "
+            + format_number(r["stiff.timeopt_radau5.result"]["radau5"]["alpha_h"])
+            + " (at the initial durations: h = 0.01) with a unit time cost per phase, from tau = (1, 1) "
+            "and zero controls",
+        )
+    note(
+        "stiff.all_converged",
+        "whether every solve of the integrator's sweeps (every alpha h, every setting it did not "
+        "refuse) ended CONVERGENCE",
+    )
 
 
 def _setting(point):

@@ -18,6 +18,7 @@
 // Then per alpha h and accuracy level the cheapest configuration reaching it, its cost against
 // the cheapest rk4 and cvodes_bdf that do, the benchmark ratios (radau5 against rk4),
 // and the time optimization with radau5 on the stiffest problem.
+// The notes on the ids are written by the report (studies/stiff_notes.py).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -274,19 +275,7 @@ std::vector<Point> StudyStiffness(double alpha_h, const Sizes& sizes,
     sweeps[p.config.integrator].push_back(j);
   }
   for (const auto& [name, list] : sweeps) results->Set(id + ".sweep", name, list);
-  results->Set(id + ".sweep", "note",
-               "per configuration: |J* - J_ref| / J_ref against the exact ZOH optimum, the wall "
-               "time of the iLQR solve from zero controls (fastest of " +
-                   std::to_string(sizes.repeats) +
-                   " repeats or more, up to 20, until 0.1 s of them; none after " +
-                   FormatNumber(sizes.max_repeat_seconds) +
-                   " s of them), its iterations and "
-                   "termination; fixed-step: also "
-                   "|J* - J_disc| / J_disc against the integrator's own discrete optimum");
   for (const auto& [name, list] : unstable) results->Set(id + ".unstable_substeps", name, list);
-  if (!unstable.empty())
-    results->Set(id + ".unstable_substeps", "note",
-                 "substeps the explicit integrator refused (its step past the stability bound)");
   // The cheapest per level, overall and per integrator.
   for (double level : kLevels) {
     const std::string cid = id + ".cheapest_" + LevelTag(level);
@@ -300,12 +289,6 @@ std::vector<Point> StudyStiffness(double alpha_h, const Sizes& sizes,
                    best && other ? nlohmann::json(best->wall_time / other->wall_time)
                                  : nlohmann::json(nullptr));
     }
-    results->Set(
-        cid, "note",
-        "the cheapest configuration (wall time) with |J* - J_ref| <= " + FormatNumber(level) +
-            " J_ref that ends CONVERGENCE, overall (best) and per integrator (null: none "
-            "of the sweep reached it); best_vs_*: its time over that integrator's "
-            "cheapest");
     Progress(kStudy, "alpha h " + FormatNumber(alpha_h) + " to " + FormatNumber(level) +
                          ": cheapest " + (best ? best->config.Label() : std::string("none")));
   }
@@ -328,13 +311,6 @@ void RecordRatio(const std::map<double, std::vector<Point>>& map, double alpha_h
   results->Set(rid, "rk4_config", PointJson(rk4));
   results->Set(rid, "target", target > 0 ? nlohmann::json(target) : nlohmann::json(nullptr));
   if (target > 0 && !ratio.is_null()) results->Set(rid, "met", ratio.get<double>() <= target);
-  results->Set(rid, "note",
-               "wall time of the cheapest radau5 over that of the cheapest rk4 (with substeps), "
-               "both reaching |J* - J_ref| <= " +
-                   FormatNumber(level) + " J_ref at alpha h " + FormatNumber(alpha_h) +
-                   ", measured in the same run" +
-                   (target > 0 ? "; the issue's target: at most " + FormatNumber(target)
-                               : std::string("; no target")));
   Progress(kStudy, rid + ": " + (ratio.is_null() ? "n/a" : FormatNumber(ratio.get<double>())));
   if (!radau || !rk4) return;
   // Where the ratio comes from: the ratio of sub-steps times that of one sub-step's cost (with
@@ -377,8 +353,6 @@ void StudyTimeOptimization(double alpha_h, int substeps, const IlqrOptions& ilqr
   const TemporalSummary s = optimizer.Solve(problem, nullptr, &solution);
   const std::string rid = "stiff.timeopt_radau5.result";
   results->Set("stiff.timeopt_radau5.termination", "radau5", ToString(s.termination));
-  results->Set("stiff.timeopt_radau5.termination", "note",
-               "how the time optimization with radau5 ended (" + rid + ")");
   results->Set(rid, "radau5",
                {{"termination", ToString(s.termination)},
                 {"alpha_h", alpha_h},
@@ -389,11 +363,6 @@ void StudyTimeOptimization(double alpha_h, int substeps, const IlqrOptions& ilqr
                 {"inner_iterations", s.num_inner_iterations},
                 {"substeps", substeps},
                 {"wall_time", s.total_time}});
-  results->Set(rid, "note",
-               "TemporalOptimizer with radau5 on the servo problem at alpha h " +
-                   FormatNumber(alpha_h) +
-                   " (at the initial durations: h = 0.01) with a unit time cost per phase, from "
-                   "tau = (1, 1) and zero controls");
   Progress(kStudy, rid + ": " + s.BriefReport());
 }
 
@@ -569,14 +538,6 @@ void StudyBrachiation(const std::vector<double>& alphas, bool adaptive, int max_
     for (const BrachiationPoint& p : points)
       sweeps[p.config.integrator].push_back(BrachiationPointJson(p));
     for (const auto& [name, list] : sweeps) results->Set(id + ".sweep", name, list);
-    results->Set(id + ".sweep", "note",
-                 "brachiation (the paper's model, Sec. IV-B) with the servo bandwidth " +
-                     FormatNumber(alpha) +
-                     " rad/s (the paper's: 50), the individual problem at the paper's fixed "
-                     "times on a 10 ms grid, every solve once from the same start (the 50 rad/s "
-                     "optimum): |J* - J_ref| / J_ref against radau5 with 32 (128 above alpha h 5) "
-                     "sub-steps, wall time, "
-                     "iLQR iterations, whether every phase ended CONVERGENCE");
     // The cheapest radau5 and rk4 reaching 1e-6 by time per iteration, one solve each.
     const auto per_iteration = [](const BrachiationPoint& p) {
       return p.wall_time / std::max(1, p.iterations);
@@ -602,11 +563,6 @@ void StudyBrachiation(const std::vector<double>& alphas, bool adaptive, int max_
     results->Set(
         id + ".cheapest_1e_6", "radau5_vs_rk4_solve",
         both ? nlohmann::json(radau->wall_time / rk4->wall_time) : nlohmann::json(nullptr));
-    results->Set(id + ".cheapest_1e_6", "note",
-                 "the cheapest radau5 and rk4 configuration (time per iLQR iteration) with "
-                 "|J* - J_ref| <= 1e-6 J_ref whose phases all converged; radau5_vs_rk4: the "
-                 "ratio of their times per iteration, radau5_vs_rk4_solve: of their whole "
-                 "solves (one solve each)");
     Progress(kStudy, id + ": radau5 over rk4 at 1e-6, per iteration: " +
                          (both ? FormatNumber(per_iteration(*radau) / per_iteration(*rk4))
                                : std::string("-")));
@@ -684,6 +640,9 @@ int Main(int argc, char** argv) {
     map[alpha_h] = StudyStiffness(alpha_h, sizes, options.integrators, ilqr, csv.get(), &results);
   csv->Commit();
   results.Set("stiff.data", "csv", "stiff_servo_data.csv");
+  // How each solve was timed, which the sweeps' notes state (studies/stiff_notes.py).
+  results.Set("stiff.solve_timing", "all",
+              {{"repeats", sizes.repeats}, {"max_repeat_seconds", sizes.max_repeat_seconds}});
   // Whether every solve an integrator accepted (not refused as unstable) ended CONVERGENCE.
   for (const std::string& name : options.integrators) {
     bool all = true, any = false;
@@ -696,9 +655,6 @@ int Main(int argc, char** argv) {
     }
     if (any) results.Set("stiff.all_converged", name, all);
   }
-  results.Set("stiff.all_converged", "note",
-              "whether every solve of the integrator's sweeps (every alpha h, every setting it "
-              "did not refuse) ended CONVERGENCE");
   RecordRatio(map, 1000, 1e-6, 1.0 / 30, &results);
   RecordRatio(map, 100, 1e-5, 1.0 / 3, &results);
   RecordRatio(map, 10, 1e-6, 0, &results);

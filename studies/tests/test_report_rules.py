@@ -539,3 +539,45 @@ def test_convergence_notes_name_the_ratio_s_tolerance_or_the_closest_point():
         "rk4 on this grid misses 1e-6 |J_ref| (0.0002)"
     )
     assert r["conv.work_precision_steps.linear"]["note"].startswith("each control step of the solution")
+
+
+# ---- the stiff study's notes (studies/stiff_notes.py) ----
+
+import stiff_notes  # noqa: E402
+
+
+def test_stiff_notes_read_the_levels_and_stiffness_from_the_ids_and_the_timing_from_the_file():
+    r = {
+        "stiff.solve_timing": {"paper": None, "all": {"repeats": 3, "max_repeat_seconds": 0.5}},
+        "stiff.servo_ah0p1.sweep": {"paper": None, "rk4": []},
+        "stiff.servo_ah0p1.cheapest_1e_5": {"paper": None, "best": None},
+        "stiff.servo_ah0p1.cheapest_1e_4": {"paper": None, "best": None},
+        "stiff.benchmark.radau5_vs_rk4_ah1000_1e_6": {"paper": None, "radau5": 0.5, "target": 1.0 / 30},
+        "stiff.benchmark.radau5_vs_rk4_ah10_1e_6": {"paper": None, "radau5": 0.5, "target": None},
+        "stiff.brach_a500.sweep": {"paper": None, "rk4": []},
+        "stiff.timeopt_radau5.result": {"paper": None, "radau5": {"alpha_h": 1000}},
+        "stiff.timeopt_radau5.termination": {"paper": None, "radau5": "CONVERGENCE"},
+        "stiff.all_converged": {"paper": None, "radau5": True},
+    }
+    stiff_notes.add_notes(r)
+    assert "(fastest of 3 repeats or more, up to 20, until 0.1 s of them; none after 0.5 s of them)" in (
+        r["stiff.servo_ah0p1.sweep"]["note"]
+    )
+    assert r["stiff.servo_ah0p1.cheapest_1e_5"]["note"].startswith(
+        "the cheapest configuration (wall time) with |J* - J_ref| <= 1e-05 J_ref that ends CONVERGENCE"
+    )
+    assert "|J* - J_ref| <= 0.0001 J_ref" in r["stiff.servo_ah0p1.cheapest_1e_4"]["note"]
+    assert r["stiff.benchmark.radau5_vs_rk4_ah1000_1e_6"]["note"].endswith(
+        "both reaching |J* - J_ref| <= 1e-06 J_ref at alpha h 1000, measured in the same run; the issue's "
+        "target: at most 0.03333333333"
+    )
+    assert r["stiff.benchmark.radau5_vs_rk4_ah10_1e_6"]["note"].endswith(
+        "at alpha h 10, measured in the same run; no target"
+    )
+    assert r["stiff.brach_a500.sweep"]["note"].startswith(
+        "brachiation (the paper's model, Sec. IV-B) with the servo bandwidth 500 rad/s (the paper's: 50)"
+    )
+    assert r["stiff.timeopt_radau5.result"]["note"].startswith(
+        "TemporalOptimizer with radau5 on the servo problem at alpha h 1000 (at the initial durations"
+    )
+    assert "note" not in r["stiff.solve_timing"]
