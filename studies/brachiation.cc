@@ -51,6 +51,7 @@
 //     accepted step changes J by less than 3e-6 J. The outer loop stops at |dJ/dtau| <=
 //     0.01 (1 + |J|) (about 0.05 /s at J = 4.3, i.e. about 0.15 ms from the optimum at the
 //     curvature measured along tau_2, ~370 /s^2).
+// The notes on the ids are written by the report (studies/brachiation_notes.py).
 #include "models/brachiation.h"
 
 #include <algorithm>
@@ -194,12 +195,6 @@ void WriteTrajectory(CsvWriter* csv, const std::string& case_name, const std::st
   }
 }
 
-std::string Format(const char* format, double a, double b = 0.0, double c = 0.0) {
-  char s[256];
-  std::snprintf(s, sizeof s, format, a, b, c);
-  return s;
-}
-
 double Number(const ResultFile& results, const std::string& id, const std::string& key) {
   return results.json().at(id).at(key).get<double>();
 }
@@ -307,7 +302,8 @@ bool ParseBrachiationOptions(int argc, char** argv, const BrachiationTaskParamet
   return true;
 }
 
-// The ASSUMED values, the CVODES tolerances and the strategy, as results with their notes.
+// The ASSUMED values, the CVODES tolerances and the strategy, as results (their notes:
+// studies/brachiation_notes.py).
 void SetSetupResults(const BrachiationStudyOptions& o, const BrachiationTaskParameters& task,
                      ResultFile* results) {
   const BrachiationFirstGuess& guess = o.guess;
@@ -327,31 +323,25 @@ void SetSetupResults(const BrachiationStudyOptions& o, const BrachiationTaskPara
                               {"later_swings", "qm1 = qm1(0+) cos(pi t / tau), qm2 = qm2(0+)"}}}};
   results->Set("brach.assumed", "all", assumed);
   results->Set("brach.cvodes_tolerances", "all", {{"rtol", cvodes.rtol}, {"atol", cvodes.atol}});
-  char text[512];
-  std::snprintf(
-      text, sizeof text,
-      "ASSUMED (docs/models.md Sec. 2), not published: R1 = diag(%g, %g), R2 = %g, Q_Tj = Q_Tf = "
-      "diag(%g, %g, %g, %g), w_T = %g, x0 = 0 (hanging at rest), nominal step %g s; first guess "
-      "qm1 = %g sin(%g t), qm2 = %g for the swing-up, qm1 = qm1(0+) cos(pi t/tau), qm2 = qm2(0+) "
-      "after",
-      task.R1[0], task.R1[1], task.R2, task.via_weights[0], task.via_weights[1],
-      task.via_weights[2], task.via_weights[3], task.time_weight, task.step, guess.pump_amplitude,
-      guess.pump_frequency, guess.pump_pretension);
-  results->Set("brach.assumed", "note", text);
-  results->Set("brach.cvodes_tolerances", "note",
-               "rtol " + FormatNumber(cvodes.rtol) + ", atol " + FormatNumber(cvodes.atol));
+  const TemporalOptions& temporal = o.solver.temporal;
   const std::string strategy =
       "euler at " + FormatNumber(o.fine_dt) + " s; adaptive integrators on a " +
       FormatNumber(o.coarse_dt) +
       " s control grid, warm-started from the euler solution resampled; complete case started "
       "from the individual solution at the paper's times; time optimization by " +
-      (o.solver.temporal.method == TemporalMethod::kGradientDescent
+      (temporal.method == TemporalMethod::kGradientDescent
            ? "the paper's gradient descent on beta (28), eta = " +
-                 FormatNumber(o.solver.temporal.learning_rate)
+                 FormatNumber(temporal.learning_rate)
            : std::string("Ceres L-BFGS")) +
       " (free final time), alternating with warm-started iLQR";
   results->Set("brach.strategy", "all", strategy);
-  results->Set("brach.strategy", "note", strategy);
+  // The strategy's settings as numbers: studies/brachiation_notes.py words the note from them.
+  nlohmann::json settings = {{"fine_dt", o.fine_dt},
+                             {"coarse_dt", o.coarse_dt},
+                             {"time_optimization", ToString(temporal.method)}};
+  if (temporal.method == TemporalMethod::kGradientDescent)
+    settings["learning_rate"] = temporal.learning_rate;
+  results->Set("brach.strategy_settings", "all", settings);
 }
 
 // The individual optimization at the paper's fixed times, swing after swing, each from the
@@ -373,9 +363,6 @@ CaseResult SolveIndividualFixed(const BrachiationStudyOptions& o,
                   {"iterations", s.iterations.size()},
                   {"max_abs_Qu", s.iterations.empty() ? 0.0 : s.iterations.back().gradient_norm},
                   {"termination", std::string(ToString(s.termination)) + ": " + s.message}});
-    results->Set("brach.zero_first_guess", "note",
-                 "the swing-up alone from u = 0 (hanging at rest): a stationary point of J, iLQR "
-                 "stops at once");
   }
   const auto t0 = Clock::now();
   MethodComparisonOptions ways;  // the individual way alone
@@ -562,8 +549,6 @@ int Main(int argc, char** argv) {
   SetRatios(&results, options.integrators);
   const double total = Seconds(study_start);
   results.Set("brach.study_wall_time", "all", total);
-  results.Set("brach.study_wall_time", "note",
-              Format("the whole study (every integrator, figures excluded): %.1f s", total));
   results.Write(options.out);
   if (options.plots) DrawFigures(options, csv_path);
 

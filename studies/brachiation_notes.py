@@ -9,6 +9,8 @@ default: the adaptive ones are warm-started from euler's solution).
 import json
 import os
 
+from report_format import format_number
+
 ORDER = ("euler", "rk4", "implicit_euler", "radau5", "cvodes_bdf", "cvodes_adams")
 META_KEYS = ("paper", "note")
 REFERENCE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "paper", "reference.json")
@@ -23,9 +25,61 @@ def paper_value(r, rid):
     return value
 
 
+def add_setup_notes(r):
+    """The notes on the study's setup, from the settings it writes as results: the ASSUMED
+    values, the CVODES tolerances, the strategy, the zero first guess, the wall time."""
+    assumed = r["brach.assumed"]["all"]
+    R1, via, guess = assumed["R1"], assumed["Q_Tj"], assumed["first_guess"]
+    r["brach.assumed"]["note"] = (
+        "ASSUMED (docs/models.md Sec. 2), not published: R1 = diag(%g, %g), R2 = %g, Q_Tj = Q_Tf = "
+        "diag(%g, %g, %g, %g), w_T = %g, x0 = 0 (hanging at rest), nominal step %g s; first guess "
+        "qm1 = %g sin(%g t), qm2 = %g for the swing-up, qm1 = qm1(0+) cos(pi t/tau), qm2 = qm2(0+) "
+        "after"
+        % (
+            R1[0],
+            R1[1],
+            assumed["R2"],
+            *via[:4],
+            assumed["w_T"],
+            assumed["nominal_step"],
+            guess["A"],
+            guess["omega"],
+            guess["c"],
+        )
+    )
+    tolerances = r["brach.cvodes_tolerances"]
+    tolerances["note"] = (
+        "rtol " + format_number(tolerances["all"]["rtol"]) + ", atol " + format_number(tolerances["all"]["atol"])
+    )
+    strategy = r["brach.strategy_settings"]["all"]
+    if strategy["time_optimization"] == "gradient_descent":
+        time_optimization = "the paper's gradient descent on beta (28), eta = " + format_number(
+            strategy["learning_rate"]
+        )
+    else:
+        time_optimization = "Ceres L-BFGS"
+    r["brach.strategy"]["note"] = (
+        "euler at "
+        + format_number(strategy["fine_dt"])
+        + " s; adaptive integrators on a "
+        + format_number(strategy["coarse_dt"])
+        + " s control grid, warm-started from the euler solution resampled; complete case started "
+        "from the individual solution at the paper's times; time optimization by "
+        + time_optimization
+        + " (free final time), alternating with warm-started iLQR"
+    )
+    r["brach.zero_first_guess"][
+        "note"
+    ] = "the swing-up alone from u = 0 (hanging at rest): a stationary point of J, iLQR stops at once"
+    r["brach.study_wall_time"]["note"] = (
+        "the whole study (every integrator, figures excluded): %.1f s" % r["brach.study_wall_time"]["all"]
+    )
+
+
 def add_notes(r):
-    """Adds the "note" of every main brachiation id to the result file r (a dict of id ->
-    entry), in place."""
+    """Adds the "note" of every main brachiation id and of the setup's ids to the result file r
+    (a dict of id -> entry), in place."""
+    add_setup_notes(r)
     ran = [k for k in r["brach.complete_timeopt.J"] if k not in META_KEYS]
     names = [n for n in ORDER if n in ran] + [n for n in ran if n not in ORDER]
 

@@ -386,6 +386,27 @@ def brachiation_results():
             "cvodes_bdf": [2.0, 0.6, 0.5, 0.65],
             "euler": [2.0, 0.6, 0.5, 0.65],
         },
+        # The setup, as the study writes it.
+        "brach.assumed": {
+            "paper": None,
+            "all": {
+                "R1": [0.0001, 0.0001],
+                "R2": 0.01,
+                "Q_Tj": [700.0, 700.0, 1.0, 1.0],
+                "Q_Tf": [700.0, 700.0, 1.0, 1.0],
+                "w_T": 1.0,
+                "nominal_step": 0.001,
+                "first_guess": {"A": 1.0, "omega": 5.5, "c": 0.8},
+            },
+        },
+        "brach.cvodes_tolerances": {"paper": None, "all": {"rtol": 1e-06, "atol": 1e-08}},
+        "brach.strategy": {"paper": None, "all": "(the strategy in words)"},
+        "brach.strategy_settings": {
+            "paper": None,
+            "all": {"fine_dt": 0.001, "coarse_dt": 0.01, "time_optimization": "lbfgs"},
+        },
+        "brach.zero_first_guess": {"paper": None, "euler": {"J": 318.75}},
+        "brach.study_wall_time": {"paper": None, "all": 48.25},
     }
 
 
@@ -411,6 +432,17 @@ def test_brachiation_notes_are_written_from_the_numbers_as_the_study_wrote_them(
         "cvodes_bdf 21.0000 at durations (2.000, 0.600, 0.500, 0.650)"
     )
     assert r["brach.ind_fixed.T"]["note"] == "fixed by the task (the paper's times)"
+    assert r["brach.assumed"]["note"] == (
+        "ASSUMED (docs/models.md Sec. 2), not published: R1 = diag(0.0001, 0.0001), R2 = 0.01, Q_Tj = Q_Tf = "
+        "diag(700, 700, 1, 1), w_T = 1, x0 = 0 (hanging at rest), nominal step 0.001 s; first guess "
+        "qm1 = 1 sin(5.5 t), qm2 = 0.8 for the swing-up, qm1 = qm1(0+) cos(pi t/tau), qm2 = qm2(0+) after"
+    )
+    assert r["brach.cvodes_tolerances"]["note"] == "rtol 1e-06, atol 1e-08"
+    assert r["brach.strategy"]["note"].startswith("euler at 0.001 s; adaptive integrators on a 0.01 s control grid")
+    assert r["brach.strategy"]["note"].endswith(
+        "time optimization by Ceres L-BFGS (free final time), alternating with warm-started iLQR"
+    )
+    assert r["brach.study_wall_time"]["note"] == "the whole study (every integrator, figures excluded): 48.2 s"
 
 
 # ---- the formatters that mirror the studies' C++ (studies/report_format.py) ----
