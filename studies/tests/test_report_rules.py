@@ -386,6 +386,27 @@ def brachiation_results():
             "cvodes_bdf": [2.0, 0.6, 0.5, 0.65],
             "euler": [2.0, 0.6, 0.5, 0.65],
         },
+        # The setup, as the study writes it.
+        "brach.assumed": {
+            "paper": None,
+            "all": {
+                "R1": [0.0001, 0.0001],
+                "R2": 0.01,
+                "Q_Tj": [700.0, 700.0, 1.0, 1.0],
+                "Q_Tf": [700.0, 700.0, 1.0, 1.0],
+                "w_T": 1.0,
+                "nominal_step": 0.001,
+                "first_guess": {"A": 1.0, "omega": 5.5, "c": 0.8},
+            },
+        },
+        "brach.cvodes_tolerances": {"paper": None, "all": {"rtol": 1e-06, "atol": 1e-08}},
+        "brach.strategy": {"paper": None, "all": "(the strategy in words)"},
+        "brach.strategy_settings": {
+            "paper": None,
+            "all": {"fine_dt": 0.001, "coarse_dt": 0.01, "time_optimization": "lbfgs"},
+        },
+        "brach.zero_first_guess": {"paper": None, "euler": {"J": 318.75}},
+        "brach.study_wall_time": {"paper": None, "all": 48.25},
     }
 
 
@@ -411,3 +432,184 @@ def test_brachiation_notes_are_written_from_the_numbers_as_the_study_wrote_them(
         "cvodes_bdf 21.0000 at durations (2.000, 0.600, 0.500, 0.650)"
     )
     assert r["brach.ind_fixed.T"]["note"] == "fixed by the task (the paper's times)"
+    assert r["brach.assumed"]["note"] == (
+        "ASSUMED (docs/models.md Sec. 2), not published: R1 = diag(0.0001, 0.0001), R2 = 0.01, Q_Tj = Q_Tf = "
+        "diag(700, 700, 1, 1), w_T = 1, x0 = 0 (hanging at rest), nominal step 0.001 s; first guess "
+        "qm1 = 1 sin(5.5 t), qm2 = 0.8 for the swing-up, qm1 = qm1(0+) cos(pi t/tau), qm2 = qm2(0+) after"
+    )
+    assert r["brach.cvodes_tolerances"]["note"] == "rtol 1e-06, atol 1e-08"
+    assert r["brach.strategy"]["note"].startswith("euler at 0.001 s; adaptive integrators on a 0.01 s control grid")
+    assert r["brach.strategy"]["note"].endswith(
+        "time optimization by Ceres L-BFGS (free final time), alternating with warm-started iLQR"
+    )
+    assert r["brach.study_wall_time"]["note"] == "the whole study (every integrator, figures excluded): 48.2 s"
+
+
+# ---- the formatters that mirror the studies' C++ (studies/report_format.py) ----
+
+import report_format  # noqa: E402
+
+
+def test_format_number_writes_as_the_studies_cpp_format_number():
+    assert report_format.format_number(0.01) == "0.01"
+    assert report_format.format_number(1e-6) == "1e-06"
+    assert report_format.format_number(0.30000000000000004) == "0.3"
+    assert report_format.format_number(16.0) == "16"
+    assert report_format.format_number(6.575558920999) == "6.575558921"
+    assert report_format.format_vector([53.081722041, 2.0]) == "[53.08172204, 2]"
+
+
+# ---- the Table I study's notes (studies/table1_notes.py) ----
+
+import table1_notes  # noqa: E402
+
+
+def table1_results():
+    """The ids the Table I notes read, for euler and cvodes_bdf, with round numbers."""
+    return {
+        "table1.step": {"paper": None, "all": 0.01},
+        "table1.paper_descent": {"paper": None, "all": {"learning_rate": 0.003, "function_tolerance": 1e-06}},
+        "table1.ind_fixed.J": {"paper": 2.0, "euler": 4.0, "cvodes_bdf": 2.5},
+        "table1.complete_fixed.J": {"paper": 2.0, "euler": 4.0, "cvodes_bdf": 2.5},
+        "table1.ind_timeopt.J": {"paper": 1.0, "euler": 1.0, "cvodes_bdf": 1.0},
+        "table1.ind_timeopt.T": {"paper": [1.0, 2.0, 4.0], "euler": [1.0, 2.0, 4.2], "cvodes_bdf": [1.0, 2.0, 4.0]},
+        "table1.complete_timeopt.J": {"paper": 1.0, "euler": 1.0, "cvodes_bdf": 1.0},
+        "table1.complete_timeopt.T": {
+            "paper": [1.0, 2.0, 4.0],
+            "euler": [1.5, 2.0, 4.0],
+            "cvodes_bdf": [1.0, 2.0, 5.0],
+        },
+        "table1.complete_timeopt_lbfgs.J": {"paper": None, "euler": 1.0},
+        "table1.complete_timeopt_lbfgs.T": {"paper": None, "euler": [53.081722041, 54.0, 55.5]},
+        "table1.ind_timeopt_lbfgs.J": {"paper": None, "euler": 1.0},
+        "table1.complete_timeopt.J_at_paper_T": {"paper": None, "euler": 1.0},
+        "table1.euler_endpoint_accurate.J": {"paper": None, "euler": 1.0, "cvodes_bdf": 2.0},
+        "table1.stationary_point.J": {"paper": None, "rk4": 6.6},
+        "table1.stationary_point.flat_direction_lowest": {"paper": None, "rk4": {"s": 0.30000000000000004, "J": 6.5}},
+        "table1.stationary_point.vs_steps": {
+            "paper": None,
+            "rk4": [
+                {"steps_per_phase": 25, "eigenvalues": [0.1, 2.0]},
+                {"steps_per_phase": 400, "eigenvalues": [0.005, 2.0]},
+            ],
+        },
+    }
+
+
+def test_table1_notes_are_written_from_the_numbers_as_the_study_wrote_them():
+    r = table1_results()
+    table1_notes.add_notes(r)
+    assert r["table1.ind_fixed.J"]["note"] == (
+        "the paper's value is 20.00% from accurate integration (cvodes_bdf) and 50.00% from Euler at "
+        "h = 0.01 s, whose O(h) bias is 60.00%"
+    )
+    assert r["table1.complete_timeopt.J"]["note"].startswith(
+        "the paper's descent (28), eta = 0.003, stopped when an iteration lowers J by less than 1e-06 J;"
+    )
+    assert r["table1.complete_timeopt.T"]["note"] == (
+        "with accurate integration (cvodes_bdf) the paper's descent stops within 25.0% of the paper's "
+        "instants; on Euler at h = 0.01 s (h grows with the phase) it stops elsewhere: Euler's J* landscape "
+        "differs, and with no time cost nothing holds the phases short"
+    )
+    assert r["table1.ind_timeopt.T"]["note"].endswith("it stops close by too")
+    assert r["table1.euler_endpoint_accurate.J"]["note"].startswith(
+        "J* at Euler's L-BFGS endpoint T = [53.08172204, 54, 55.5] on Euler and on accurate integration"
+    )
+    assert "J* falls again further out, to 6.5 at s = 0.3 s (table1_stationary.png, b)" in (
+        r["table1.stationary_point.J"]["note"]
+    )
+    assert r["table1.stationary_point.vs_steps"]["note"].startswith(
+        "smallest Hessian eigenvalue 0.1 at 25 steps per phase, 0.005 at 400: it shrinks by 20 for 16 times "
+        "the steps (1/N would be 16);"
+    )
+
+
+def test_table1_notes_compare_with_the_paper_only_when_euler_and_cvodes_bdf_both_ran():
+    r = table1_results()
+    for rid in ("table1.ind_fixed.J", "table1.complete_fixed.J"):
+        del r[rid]["cvodes_bdf"]
+    table1_notes.add_notes(r)
+    assert "note" not in r["table1.ind_fixed.J"] and "note" not in r["table1.complete_timeopt.T"]
+    assert "note" in r["table1.complete_timeopt.J"]
+
+
+# ---- the convergence study's notes (studies/convergence_notes.py) ----
+
+import convergence_notes  # noqa: E402
+
+
+def test_convergence_notes_name_the_ratio_s_tolerance_or_the_closest_point():
+    r = {
+        "conv.linear.euler_bias_at_paper_step": {"paper": None, "euler": 0.01, "paper_step": 0.01},
+        "conv.work_precision.linear": {
+            "paper": None,
+            "cvodes_bdf": {"rtol": 1e-08, "relative_error": 5e-07},
+            "rk4": {"step": 0.01, "relative_error": 1e-09},
+        },
+        "conv.work_precision_ratio.linear": {"paper": None, "cvodes_bdf": 2.0, "target": 3.0},
+        "conv.brachiation.reference": {"paper": None, "tolerance": {"J": -2.0}},
+        "conv.brachiation.J_error": {"paper": None, "cvodes_bdf": [4e-04, 2e-06, 3e-06]},
+        "conv.brachiation.settings": {"paper": None, "cvodes_bdf": [1e-04, 1e-06, 1e-08]},
+        "conv.work_precision.brachiation": {
+            "paper": None,
+            "cvodes_bdf": None,
+            "rk4": {"step": 0.01, "relative_error": 2e-04},
+        },
+        "conv.work_precision_ratio.brachiation": {"paper": None, "cvodes_bdf": None, "target": 3.0},
+        "conv.work_precision_steps.linear": {"paper": None, "cvodes_bdf": {"rtol": 1e-08}},
+    }
+    convergence_notes.add_notes(r)
+    assert r["conv.linear.euler_bias_at_paper_step"]["note"] == (
+        "relative error of Euler's J* at the paper's step 0.01 s against the continuous-time reference"
+    )
+    assert r["conv.work_precision_ratio.linear"]["note"] == (
+        "wall time of cvodes_bdf at rtol 1e-08 (the cheapest of the sweep with |J* - J_ref| <= 1e-6 |J_ref|) "
+        "over rk4's, both on the grid of step 0.01 s (J_ref: cvodes_bdf at rtol 1e-12 on that grid)"
+    )
+    assert r["conv.work_precision_ratio.brachiation"]["note"] == (
+        "cvodes_bdf reached 1e-6 |J_ref| at no tolerance of the sweep (closest: 1e-06 at rtol 1e-06); "
+        "rk4 on this grid misses 1e-6 |J_ref| (0.0002)"
+    )
+    assert r["conv.work_precision_steps.linear"]["note"].startswith("each control step of the solution")
+
+
+# ---- the stiff study's notes (studies/stiff_notes.py) ----
+
+import stiff_notes  # noqa: E402
+
+
+def test_stiff_notes_read_the_levels_and_stiffness_from_the_ids_and_the_timing_from_the_file():
+    r = {
+        "stiff.solve_timing": {"paper": None, "all": {"repeats": 3, "max_repeat_seconds": 0.5}},
+        "stiff.servo_ah0p1.sweep": {"paper": None, "rk4": []},
+        "stiff.servo_ah0p1.cheapest_1e_5": {"paper": None, "best": None},
+        "stiff.servo_ah0p1.cheapest_1e_4": {"paper": None, "best": None},
+        "stiff.benchmark.radau5_vs_rk4_ah1000_1e_6": {"paper": None, "radau5": 0.5, "target": 1.0 / 30},
+        "stiff.benchmark.radau5_vs_rk4_ah10_1e_6": {"paper": None, "radau5": 0.5, "target": None},
+        "stiff.brach_a500.sweep": {"paper": None, "rk4": []},
+        "stiff.timeopt_radau5.result": {"paper": None, "radau5": {"alpha_h": 1000}},
+        "stiff.timeopt_radau5.termination": {"paper": None, "radau5": "CONVERGENCE"},
+        "stiff.all_converged": {"paper": None, "radau5": True},
+    }
+    stiff_notes.add_notes(r)
+    assert "(fastest of 3 repeats or more, up to 20, until 0.1 s of them; none after 0.5 s of them)" in (
+        r["stiff.servo_ah0p1.sweep"]["note"]
+    )
+    assert r["stiff.servo_ah0p1.cheapest_1e_5"]["note"].startswith(
+        "the cheapest configuration (wall time) with |J* - J_ref| <= 1e-05 J_ref that ends CONVERGENCE"
+    )
+    assert "|J* - J_ref| <= 0.0001 J_ref" in r["stiff.servo_ah0p1.cheapest_1e_4"]["note"]
+    assert r["stiff.benchmark.radau5_vs_rk4_ah1000_1e_6"]["note"].endswith(
+        "both reaching |J* - J_ref| <= 1e-06 J_ref at alpha h 1000, measured in the same run; the issue's "
+        "target: at most 0.03333333333"
+    )
+    assert r["stiff.benchmark.radau5_vs_rk4_ah10_1e_6"]["note"].endswith(
+        "at alpha h 10, measured in the same run; no target"
+    )
+    assert r["stiff.brach_a500.sweep"]["note"].startswith(
+        "brachiation (the paper's model, Sec. IV-B) with the servo bandwidth 500 rad/s (the paper's: 50)"
+    )
+    assert r["stiff.timeopt_radau5.result"]["note"].startswith(
+        "TemporalOptimizer with radau5 on the servo problem at alpha h 1000 (at the initial durations"
+    )
+    assert "note" not in r["stiff.solve_timing"]
