@@ -2,7 +2,7 @@ find_package(benchmark REQUIRED)
 
 add_executable(integrator_bench integrator_bench.cc)
 target_link_libraries(integrator_bench PRIVATE Multiphase::integrators Multiphase::models
-                      benchmark::benchmark benchmark::benchmark_main)
+                      Boost::boost benchmark::benchmark benchmark::benchmark_main)  # Odeint
 
 add_executable(ilqr_bench ilqr_bench.cc)
 target_link_libraries(ilqr_bench PRIVATE Multiphase::hybrid Multiphase::models

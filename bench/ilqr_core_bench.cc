@@ -18,6 +18,7 @@
 #include <cstdlib>
 #include <functional>
 #include <new>
+#include <utility>
 
 #include "hybrid/ilqr.h"
 #include "integrators/integrator_factory.h"
@@ -110,12 +111,15 @@ void BM_Solve(benchmark::State& state, const CaseFactory& factory,
   options.num_threads = static_cast<int>(state.range(0));
   long allocations_at_first = 0, allocations_at_last = 0;
   int records = 0;
-  options.callback = [&](const IlqrIteration& it) {
+  // The callback returns void in trees older than CallbackReturn; R() is void or kContinue, so
+  // that this file still builds against them.
+  using R = decltype(options.callback(std::declval<const IlqrIteration&>()));
+  options.callback = [&](const IlqrIteration& it) -> R {
     const long now = g_allocations.load(std::memory_order_relaxed);
     if (it.iteration == 1) allocations_at_first = now;
     allocations_at_last = now;
     records = it.iteration;
-    return CallbackReturn::kContinue;
+    return R();
   };
   HybridIlqr solver(*integrator, options);
   const Controls* initial = c.initial.empty() ? nullptr : &c.initial;

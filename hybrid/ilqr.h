@@ -39,7 +39,7 @@ using LogSink = std::function<void(const std::string& line)>;
 void WriteLogLine(const LogSink& sink, const std::string& line);
 
 // What an iteration callback tells the solve (IlqrOptions::callback, TemporalOptions::callback;
-// as Ceres's CallbackReturnType).
+// as Ceres's CallbackReturnType). kContinue is first: CallbackReturn() continues.
 enum class CallbackReturn {
   kContinue,               // go on
   kAbort,                  // stop: the solve ends kUserAbort (not a usable solution)

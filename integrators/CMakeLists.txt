@@ -11,4 +11,3 @@ multiphase_library(integrators
     sundials_support.cc
   PUBLIC_LIBS
     Multiphase::core Eigen3::Eigen Ceres::ceres SUNDIALS::cvodes SUNDIALS::nvecserial Threads::Threads)
-target_link_libraries(multiphase_integrators PRIVATE Boost::boost)

@@ -82,7 +82,9 @@ struct TemporalOptions {
   // stops (> 0).
   double learning_rate = 0.01;
   double min_learning_rate = 1e-12;
-  // The inner iLQR.
+  // The inner iLQR. Its callback sees every inner iteration; a stop it asks for ends that inner
+  // solve only: kAbort makes it a failed evaluation of J*(tau), kTerminateSuccessfully an
+  // evaluation at the controls reached (the outer callback stops the time optimization).
   IlqrOptions inner;
   // One progress line per outer iteration (and the BriefReport at the end): to log_sink if
   // set, otherwise to stderr. The inner iLQR logs by inner.log_to_stderr.

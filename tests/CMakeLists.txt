@@ -3,7 +3,8 @@ include(GoogleTest)
 
 add_library(multiphase_test_support STATIC test_support.cc)
 target_include_directories(multiphase_test_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(multiphase_test_support PUBLIC Multiphase::integrators GTest::gtest)
+# Boost: Boost.Odeint's steppers, the explicit integrators' reference (odeint_reference.h).
+target_link_libraries(multiphase_test_support PUBLIC Multiphase::integrators GTest::gtest Boost::boost)
 
 # Tests that take more than about 10 s are labelled slow (`make test-fast` skips them); every
 # other test is labelled fast. Whole executables:
