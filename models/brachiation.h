@@ -349,7 +349,7 @@ std::vector<Vector> BrachiationGuessControls(const Phase& phase, int index, cons
 
 // The solver settings of the brachiation task: its study (studies/brachiation.cc), the
 // convergence study's brachiation case (with its own stopping tolerances), the uncertainty
-// sweep (studies/sweep_models.py, through the bindings) and the tests. Chosen on this task
+// sweep (studies/sweep_models/, through the bindings) and the tests. Chosen on this task
 // (the measurements: studies/brachiation.cc's header).
 struct BrachiationSolverSettings {
   BrachiationSolverSettings();  // the values below

@@ -367,7 +367,7 @@ HybridProblem MakeHopperProblem(const HopperParameters& params = {},
                                 const HopperTaskParameters& task = {});
 
 // The solver settings of the hopper's one-cycle optimizations: its study (studies/hopper.cc),
-// the uncertainty sweep (studies/sweep_models.py, through the bindings) and the tests.
+// the uncertainty sweep (studies/sweep_models/, through the bindings) and the tests.
 struct HopperSolverSettings {
   HopperSolverSettings();  // the values below
 
