@@ -146,7 +146,7 @@ struct SimulationResult {
 };
 
 namespace internal {
-class SampledController;  // What the simulator samples: a law or a Policy (event_simulator.cc).
+class SampledController;  // What the simulator samples: a law or a Policy (sampled_controller.h).
 }  // namespace internal
 
 class EventSimulator {

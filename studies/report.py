@@ -26,14 +26,14 @@ import brachiation_notes  # noqa: E402
 import convergence_notes  # noqa: E402
 import hopper_notes  # noqa: E402
 import stiff_notes  # noqa: E402
-import sweep_models  # noqa: E402
 import table1_notes  # noqa: E402
-from report_format import fmt, is_number, short  # noqa: E402
+from report_checks import META_KEYS, check_target, evaluate, evaluate_check, passed, relative_difference  # noqa: E402
+from report_format import fmt  # noqa: E402
+from report_sweeps import sweeps_section  # noqa: E402
 
 ROOT = os.path.dirname(HERE)
 INTEGRATOR_ORDER = ("euler", "rk4", "implicit_euler", "radau5", "cvodes_bdf", "cvodes_adams")
 SCORE_INTEGRATORS = ("euler", "cvodes_bdf")
-META_KEYS = {"paper", "note"}
 # Relative differences up to this are "reproduced" without a qualifier.
 EXACT = 0.005
 
@@ -72,108 +72,9 @@ BEYOND_THE_PAPER = (convergence_notes, table1_notes, hopper_notes)
 # ---- values ----
 
 
-def numbers(value):
-    if is_number(value):
-        return [float(value)]
-    if isinstance(value, list) and value and all(is_number(v) for v in value):
-        return [float(v) for v in value]
-    return None
-
-
-def relative_difference(ours, paper):
-    """The largest elementwise relative difference, or None if the values do not compare."""
-    a, b = numbers(ours), numbers(paper)
-    if a is None or b is None or len(a) != len(b):
-        return None
-    return max(abs(x - y) / max(abs(y), 1e-12) for x, y in zip(a, b))
-
-
 def is_structured(value):
     """A value that needs a small table of its own: a dict, or a list holding dicts or lists."""
     return isinstance(value, dict) or (isinstance(value, list) and any(isinstance(v, (dict, list)) for v in value))
-
-
-# ---- the check rules ----
-
-
-def evaluate_check(check, entry, paper):
-    """The failure messages of one check on one result entry (empty: passed).
-
-    check: the "check" object of reference.json or acceptance.json; entry: the result entry
-    {integrator: value, ...}; paper: the value to compare with (the paper's, or relative_to).
-    """
-    failures = []
-    integrators = check.get("integrators") or [k for k in entry if k not in META_KEYS]
-    for integrator in integrators:
-        if integrator not in entry:
-            failures.append(f"no value for {integrator}")
-            continue
-        ours = entry[integrator]
-        if "relative" in check:
-            diff = relative_difference(ours, paper)
-            if diff is None or diff > check["relative"]:
-                failures.append(
-                    f"{integrator} {fmt(ours)} differs from the paper's {fmt(paper)} by "
-                    f"{'?' if diff is None else f'{100 * diff:.2f}%'} > {100 * check['relative']:.2f}%"
-                )
-        if check.get("at_most_paper"):
-            a, b = numbers(ours), numbers(paper)
-            if a is None or b is None or a[0] > b[0] * (1 + check.get("slack", 0.0)):
-                failures.append(f"{integrator} {fmt(ours)} is above the paper's {fmt(paper)}")
-        if "at_most" in check and (numbers(ours) is None or max(numbers(ours)) > check["at_most"]):
-            failures.append(f"{integrator} {fmt(ours)} is above {check['at_most']}")
-        if "at_least" in check and (numbers(ours) is None or min(numbers(ours)) < check["at_least"]):
-            failures.append(f"{integrator} {fmt(ours)} is below {check['at_least']}")
-        if "equals" in check and ours != check["equals"]:
-            failures.append(f"{integrator} {fmt(ours)} is not {fmt(check['equals'])}")
-    return failures
-
-
-def check_target(ref):
-    return ref["check"].get("relative_to", ref.get("value"))
-
-
-def evaluate(reference, acceptance, results, owner, ran, quick=False):
-    """Decides whether the run passes.
-
-    owner(id) -> the run owning the id; ran: the names of the runs that ran. Returns a dict:
-    not_covered (ids whose study did not run), missing (ids absent from the results), failures
-    (messages), known (documented mismatches, with their reasons), reproduced_now (documented
-    mismatches that now pass), outcome (id -> "pass" / "fail" / "known" / "missing").
-    """
-    out = {"not_covered": [], "missing": [], "failures": [], "known": [], "reproduced_now": [], "outcome": {}}
-    for rid in reference:
-        if owner(rid) not in ran:
-            out["not_covered"].append(rid)
-        elif rid not in results:
-            out["missing"].append(rid)
-            out["outcome"][rid] = "missing"
-    if quick:
-        return out
-    for rid, ref in list(reference.items()) + list(acceptance.items()):
-        if "check" not in ref or owner(rid) not in ran:
-            continue
-        if rid not in results:
-            if rid not in out["missing"]:
-                out["failures"].append(f"{rid}: missing")
-            out["outcome"][rid] = "missing"
-            continue
-        found = [f"{rid}: {m}" for m in evaluate_check(ref["check"], results[rid], check_target(ref))]
-        if "known_mismatch" in ref["check"]:
-            if found:
-                out["known"].append((rid, ref["check"]["known_mismatch"], found))
-                out["outcome"][rid] = "known"
-            else:
-                out["reproduced_now"].append(rid)
-                out["outcome"][rid] = "pass"
-        else:
-            out["failures"] += found
-            out["outcome"][rid] = "fail" if found else "pass"
-    return out
-
-
-def passed(evaluation):
-    return not (evaluation["missing"] or evaluation["failures"])
 
 
 # ---- merging ----
@@ -378,128 +279,6 @@ def beyond_the_paper(results):
         "- **Accurate integration beside the paper's Euler** for every artifact (the columns above), "
         "and the exact gradient dJ*/dtau by the discrete adjoint (`docs/models.md` Sec. 5)."
     )
-    return lines
-
-
-# ---- the uncertainty sweeps (studies/sweep.py) ----
-
-PAPER_SWEEPS = os.path.join(ROOT, "paper", "sweeps")
-
-
-def _read_json(path):
-    if not os.path.exists(path):
-        return None
-    with open(path) as f:
-        return json.load(f)
-
-
-def load_sweep_summaries(results_dir, name):
-    """(full, small): the full sweep's summary (a fresh `make sweep`'s in results_dir/sweeps, else
-    the one committed under paper/sweeps, with the commit it was computed at) and make studies'
-    small one; None where absent."""
-    full = _read_json(os.path.join(results_dir, "sweeps", name, "summary.json")) or _read_json(
-        os.path.join(PAPER_SWEEPS, name, "summary.json")
-    )
-    small = _read_json(os.path.join(results_dir, "sweeps", name + "_small", "summary.json"))
-    return full, small
-
-
-def current_definition_hash(name):
-    """The hash of studies/sweeps/<name>.json as sweep.py computes it for the full sweep."""
-    import sweep
-
-    with open(os.path.join(HERE, "sweeps", name + ".json")) as f:
-        return sweep.definition_hash(sweep.effective(json.load(f)))
-
-
-def _sweep_head(s, small):
-    t = s.get("wall_time_per_sample", {})
-    head = (
-        f"**{s['name']}**: {s['ok']} of {s['samples']} samples completed, {s['failed']} failed"
-        + (f", {s['missing']} not run" if s.get("missing") else "")
-        + (f"; {t['median']:.1f} s median wall time per sample" if t.get("n") else "")
-        + "."
-    )
-    if small:
-        head += (
-            " **Small sweep of `make studies`** (reduced steps, iterations and run lengths: "
-            "the plumbing, not the answer; `make sweep` runs the full one)."
-        )
-    return head
-
-
-def sweep_definitions():
-    directory = os.path.join(HERE, "sweeps")
-    if not os.path.isdir(directory):
-        return []
-    return sorted(f[:-5] for f in os.listdir(directory) if f.endswith(".json"))
-
-
-def sweeps_section(results_dir, reference):
-    """The answers of the uncertainty sweeps over the ASSUMED values, from their summary.json,
-    beside the paper's values (reference.json)."""
-
-    def value(rid):  # None where the reference lacks it (a reduced reference, as in the tests)
-        return reference.get(rid, {}).get("value")
-
-    lines = [
-        "## Uncertainty sweeps over the ASSUMED values",
-        "",
-        "The paper does not publish its hopper parameters, hopper weights or brachiation weights; "
-        "ours are ASSUMED (`docs/models.md`). `make sweep` (studies/sweep.py, on Dask) reruns the "
-        "per-sample studies over them (definitions: `studies/sweeps/*.json`). Fractions: k/n = "
-        "fraction [95% Wilson interval], over the samples that completed.",
-        "",
-    ]
-    for name in sweep_definitions():
-        full, small_summary = load_sweep_summaries(results_dir, name)
-        s, small = (full, False) if full else (small_summary, True)
-        if s is None:
-            lines += [f"**{name}: not run.** `make sweep` runs it (`make studies` runs a small one).", ""]
-            continue
-        lines += [_sweep_head(s, small), ""]
-        if full:
-            computed = full.get("computed_at")
-            if computed:
-                lines += [
-                    f"- computed at commit `{computed.get('commit', '?')[:12]}` on {computed.get('date', '?')} "
-                    f"(`paper/sweeps/{name}/summary.json`; {computed.get('how', '')})"
-                ]
-            current = current_definition_hash(name)
-            if full.get("definition_hash") != current:
-                lines += [
-                    f"- **the definition has changed since** (hash `{full.get('definition_hash')}`, now "
-                    f"`{current}`): these fractions answer the old one; rerun `make sweep`"
-                ]
-            else:
-                lines += [f"- definition unchanged since (hash `{current}`)"]
-            if small_summary:
-                lines += [
-                    "- plumbing check, make studies' small sweep: "
-                    + _sweep_head(small_summary, False).replace("**", "")
-                ]
-            lines += [""]
-        model = sweep_models.MODELS.get(s["model"])
-        if model is not None:
-            lines += model.report_lines(s, value)
-        if s.get("failures"):
-            lines += [
-                "- failed samples: " + "; ".join(f"{f['index']}: {short(f['error'], 100)}" for f in s["failures"][:5]),
-                "",
-            ]
-        sub = s["name"]
-        for png, caption in (
-            (f"{sub}_hist.png", "histograms"),
-            (f"{sub}_scatter.png", "each varied value against the outcome"),
-        ):
-            # A fresh make sweep's figures beside report.md, else the committed ones.
-            for directory, link in (
-                (os.path.join(results_dir, "sweeps", sub), f"sweeps/{sub}/{png}"),
-                (os.path.join(PAPER_SWEEPS, sub), f"../sweeps/{sub}/{png}"),
-            ):
-                if os.path.exists(os.path.join(directory, png)):
-                    lines += [f"**{sub}: {caption}** (`{link}`)", "", f"![{png}]({link})", ""]
-                    break
     return lines
 
 

@@ -85,7 +85,7 @@ class Model:
     def mark_histogram(self, ax, summary):
         """Marks the first histogram (e.g. with the paper's value)."""
 
-    # ---- the report (report.sweeps_section) ----
+    # ---- the report (report_sweeps.sweeps_section) ----
 
     def report_lines(self, summary, reference_value):
         """The model's lines under its sweep's head; reference_value(id): the paper's value, or

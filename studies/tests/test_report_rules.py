@@ -12,6 +12,7 @@ sys.path.insert(0, STUDIES)
 
 import manifest as study_manifest  # noqa: E402
 import report  # noqa: E402
+import report_checks  # noqa: E402
 
 
 def load(path):
@@ -24,50 +25,52 @@ def load(path):
 
 def test_relative_passes_within_and_fails_beyond_the_tolerance():
     check = {"relative": 0.01, "integrators": ["euler"]}
-    assert report.evaluate_check(check, {"euler": 41.6}, 41.7) == []
-    failures = report.evaluate_check(check, {"euler": 40.0}, 41.7)
+    assert report_checks.evaluate_check(check, {"euler": 41.6}, 41.7) == []
+    failures = report_checks.evaluate_check(check, {"euler": 40.0}, 41.7)
     assert len(failures) == 1 and "euler" in failures[0] and "> 1.00%" in failures[0]
 
 
 def test_relative_is_elementwise_on_arrays_and_fails_on_a_size_mismatch():
     check = {"relative": 0.05, "integrators": ["cvodes_bdf"]}
-    assert report.evaluate_check(check, {"cvodes_bdf": [3.06, 4.56, 5.97]}, [3.07, 4.57, 5.98]) == []
-    assert report.evaluate_check(check, {"cvodes_bdf": [3.06, 9.0, 5.97]}, [3.07, 4.57, 5.98])
-    assert report.evaluate_check(check, {"cvodes_bdf": [3.06, 4.56]}, [3.07, 4.57, 5.98])
+    assert report_checks.evaluate_check(check, {"cvodes_bdf": [3.06, 4.56, 5.97]}, [3.07, 4.57, 5.98]) == []
+    assert report_checks.evaluate_check(check, {"cvodes_bdf": [3.06, 9.0, 5.97]}, [3.07, 4.57, 5.98])
+    assert report_checks.evaluate_check(check, {"cvodes_bdf": [3.06, 4.56]}, [3.07, 4.57, 5.98])
 
 
 def test_a_missing_integrator_fails():
-    failures = report.evaluate_check({"relative": 0.1, "integrators": ["euler", "cvodes_bdf"]}, {"euler": 1.0}, 1.0)
+    failures = report_checks.evaluate_check(
+        {"relative": 0.1, "integrators": ["euler", "cvodes_bdf"]}, {"euler": 1.0}, 1.0
+    )
     assert failures == ["no value for cvodes_bdf"]
 
 
 def test_without_a_list_every_integrator_of_the_entry_is_checked_but_not_its_note():
     entry = {"euler": 1.0, "rk4": 2.0, "note": "text", "paper": 1.0}
-    failures = report.evaluate_check({"relative": 0.1}, entry, 1.0)
+    failures = report_checks.evaluate_check({"relative": 0.1}, entry, 1.0)
     assert len(failures) == 1 and failures[0].startswith("rk4")
 
 
 def test_at_most_paper_allows_lower_values_and_the_slack():
     check = {"at_most_paper": True, "slack": 0.001, "integrators": ["euler"]}
-    assert report.evaluate_check(check, {"euler": 6.0}, 6.59) == []
-    assert report.evaluate_check(check, {"euler": 6.595}, 6.59) == []
-    assert report.evaluate_check(check, {"euler": 6.7}, 6.59)
+    assert report_checks.evaluate_check(check, {"euler": 6.0}, 6.59) == []
+    assert report_checks.evaluate_check(check, {"euler": 6.595}, 6.59) == []
+    assert report_checks.evaluate_check(check, {"euler": 6.7}, 6.59)
 
 
 def test_at_most_at_least_and_equals():
-    assert report.evaluate_check({"at_most": 10}, {"euler": [3.0, 9.9]}, None) == []
-    assert report.evaluate_check({"at_most": 10}, {"euler": [3.0, 10.1]}, None)
-    assert report.evaluate_check({"at_least": 115}, {"euler": 122}, None) == []
-    assert report.evaluate_check({"at_least": 115}, {"euler": 4}, None)
-    assert report.evaluate_check({"at_least": 115}, {"euler": "many"}, None)  # not a number: fails
-    assert report.evaluate_check({"equals": True}, {"euler": True}, None) == []
-    assert report.evaluate_check({"equals": True}, {"euler": False}, None)
+    assert report_checks.evaluate_check({"at_most": 10}, {"euler": [3.0, 9.9]}, None) == []
+    assert report_checks.evaluate_check({"at_most": 10}, {"euler": [3.0, 10.1]}, None)
+    assert report_checks.evaluate_check({"at_least": 115}, {"euler": 122}, None) == []
+    assert report_checks.evaluate_check({"at_least": 115}, {"euler": 4}, None)
+    assert report_checks.evaluate_check({"at_least": 115}, {"euler": "many"}, None)  # not a number: fails
+    assert report_checks.evaluate_check({"equals": True}, {"euler": True}, None) == []
+    assert report_checks.evaluate_check({"equals": True}, {"euler": False}, None)
 
 
 def test_booleans_are_not_numbers():
-    assert report.numbers(True) is None
-    assert report.relative_difference(True, 1.0) is None
-    assert report.relative_difference(1.02, 1.0) == pytest.approx(0.02)
+    assert report_checks.numbers(True) is None
+    assert report_checks.relative_difference(True, 1.0) is None
+    assert report_checks.relative_difference(1.02, 1.0) == pytest.approx(0.02)
 
 
 # ---- evaluate: the whole run ----
@@ -98,30 +101,32 @@ def results(**overrides):
 
 
 def test_a_run_passes_when_every_check_holds_and_ids_of_studies_not_run_are_not_covered():
-    e = report.evaluate(REFERENCE, ACCEPTANCE, results(), owner, {"study_a"})
-    assert report.passed(e)
+    e = report_checks.evaluate(REFERENCE, ACCEPTANCE, results(), owner, {"study_a"})
+    assert report_checks.passed(e)
     assert e["not_covered"] == ["b.y"]
     assert e["reproduced_now"] == ["a.claim"]  # a documented mismatch that now passes is reported
 
 
 def test_a_failed_check_fails_the_run():
-    e = report.evaluate(REFERENCE, ACCEPTANCE, results(**{"a.x": {"euler": 1.5}}), owner, {"study_a"})
-    assert not report.passed(e) and e["failures"][0].startswith("a.x:")
-    e = report.evaluate(REFERENCE, ACCEPTANCE, results(**{"a.extra": {"euler": 0}}), owner, {"study_a"})
-    assert not report.passed(e) and e["failures"][0].startswith("a.extra:")
+    e = report_checks.evaluate(REFERENCE, ACCEPTANCE, results(**{"a.x": {"euler": 1.5}}), owner, {"study_a"})
+    assert not report_checks.passed(e) and e["failures"][0].startswith("a.x:")
+    e = report_checks.evaluate(REFERENCE, ACCEPTANCE, results(**{"a.extra": {"euler": 0}}), owner, {"study_a"})
+    assert not report_checks.passed(e) and e["failures"][0].startswith("a.extra:")
 
 
 def test_a_known_mismatch_is_reported_but_not_fatal():
-    e = report.evaluate(REFERENCE, ACCEPTANCE, results(**{"a.claim": {"euler": False}}), owner, {"study_a"})
-    assert report.passed(e)
+    e = report_checks.evaluate(REFERENCE, ACCEPTANCE, results(**{"a.claim": {"euler": False}}), owner, {"study_a"})
+    assert report_checks.passed(e)
     assert [k[0] for k in e["known"]] == ["a.claim"] and e["outcome"]["a.claim"] == "known"
 
 
 def test_a_missing_id_fails_the_run_even_in_quick_mode_where_values_are_not_checked():
-    e = report.evaluate(REFERENCE, ACCEPTANCE, results(**{"a.fig": None}), owner, {"study_a"}, quick=True)
-    assert not report.passed(e) and e["missing"] == ["a.fig"]
-    e = report.evaluate(REFERENCE, ACCEPTANCE, results(**{"a.x": {"euler": 99.0}}), owner, {"study_a"}, quick=True)
-    assert report.passed(e)
+    e = report_checks.evaluate(REFERENCE, ACCEPTANCE, results(**{"a.fig": None}), owner, {"study_a"}, quick=True)
+    assert not report_checks.passed(e) and e["missing"] == ["a.fig"]
+    e = report_checks.evaluate(
+        REFERENCE, ACCEPTANCE, results(**{"a.x": {"euler": 99.0}}), owner, {"study_a"}, quick=True
+    )
+    assert report_checks.passed(e)
 
 
 # ---- the contract ----
