@@ -4,8 +4,6 @@
 #include <set>
 #include <stdexcept>
 
-#include "integrators/validation.h"
-
 namespace multiphase {
 namespace {
 
@@ -102,20 +100,14 @@ double CycleMapRadius(const Matrix& cycle_map, const std::vector<int>& states) {
                                 std::to_string(cycle_map.cols()));
   }
   if (states.empty()) return cycle_map.eigenvalues().cwiseAbs().maxCoeff();
-  const int k = static_cast<int>(states.size());
-  Matrix restricted(k, k);
-  for (int i = 0; i < k; ++i) {
-    for (int j = 0; j < k; ++j) {
-      for (const int s : {states[i], states[j]}) {
-        if (s < 0 || s >= cycle_map.rows()) {
-          throw std::invalid_argument("cycle map radius: state " + std::to_string(s) +
-                                      " outside the map's [0, " +
-                                      std::to_string(cycle_map.rows() - 1) + "]");
-        }
-      }
-      restricted(i, j) = cycle_map(states[i], states[j]);
+  for (const int s : states) {
+    if (s < 0 || s >= cycle_map.rows()) {
+      throw std::invalid_argument("cycle map radius: state " + std::to_string(s) +
+                                  " outside the map's [0, " + std::to_string(cycle_map.rows() - 1) +
+                                  "]");
     }
   }
+  const Matrix restricted = cycle_map(states, states);
   return restricted.eigenvalues().cwiseAbs().maxCoeff();
 }
 
@@ -143,6 +135,7 @@ CycleController DesignCycleController(const NominalCycle& cycle, const CycleDesi
         options.free_states);
     c.event_based_radius = CycleMapRadius(
         ClosedLoopCycleMap(problem, trajectory, own, events, cycle.gains), options.free_states);
+    c.max_gain_by_state = MaxGainByState(cycle.gains, states, &c.max_gain);  // the policy's own
   } else {
     HybridProblem design_problem = problem;
     if (options.running_cost) {
@@ -153,11 +146,11 @@ CycleController DesignCycleController(const NominalCycle& cycle, const CycleDesi
     periodic.policy.ignored_states = options.ignored_states;
     c.periodic = ComputePeriodicGains(design_problem, trajectory, linearization, events, periodic,
                                       &c.policy);
+    const std::vector<std::vector<Matrix>> gains = c.policy.gains();  // a copy: taken once
     c.event_based_radius = CycleMapRadius(
-        ClosedLoopCycleMap(problem, trajectory, linearization, events, c.policy.gains()),
-        options.free_states);
+        ClosedLoopCycleMap(problem, trajectory, linearization, events, gains), options.free_states);
+    c.max_gain_by_state = MaxGainByState(gains, states, &c.max_gain);
   }
-  c.max_gain_by_state = MaxGainByState(c.policy.gains(), states, &c.max_gain);
   return c;
 }
 

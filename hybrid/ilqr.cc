@@ -341,6 +341,11 @@ const char* ToString(CallbackReturn value) {
   return "UNKNOWN";
 }
 
+std::string CallbackStop::Message(const char* iteration_name, int iteration) const {
+  return std::string("the iteration callback returned ") + ToString(value_) + " at " +
+         iteration_name + " " + std::to_string(iteration);
+}
+
 const char* ToString(IlqrTermination termination) {
   switch (termination) {
     case IlqrTermination::kConvergence:
@@ -474,14 +479,11 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
   const double noise_floor = evaluator_.integrator().relative_accuracy();
   bool need_linearization = true, small_change = false;
   double previous_expected = std::numeric_limits<double>::infinity();
-  // What the callback returned last: a stop request is carried out at the next iteration's
-  // max_iterations check.
-  CallbackReturn user_stop = CallbackReturn::kContinue;
+  // A stop the callback asks for is carried out at the next iteration's max_iterations check.
+  CallbackStop user_stop;
   auto finish_iteration = [&](const IlqrIteration& record) {
     summary.iterations.push_back(record);
-    if (options_.callback && user_stop == CallbackReturn::kContinue) {
-      user_stop = options_.callback(record);
-    }
+    user_stop.Call(options_.callback, record);
     if (options_.log_to_stderr) {
       char line[256];
       std::snprintf(line, sizeof(line),
@@ -559,12 +561,11 @@ IlqrSummary HybridIlqr::Solve(const HybridProblem& problem, const Controls* init
       summary.message = converged;
       break;
     }
-    if (user_stop != CallbackReturn::kContinue) {
-      summary.termination = user_stop == CallbackReturn::kAbort ? IlqrTermination::kUserAbort
-                                                                : IlqrTermination::kUserSuccess;
+    if (user_stop.requested()) {
+      summary.termination =
+          user_stop.aborted() ? IlqrTermination::kUserAbort : IlqrTermination::kUserSuccess;
       finish_iteration(record);
-      summary.message = std::string("the iteration callback returned ") + ToString(user_stop) +
-                        " at iteration " + std::to_string(iteration - 1);
+      summary.message = user_stop.Message("iteration", iteration - 1);
       break;
     }
     if (iteration >= options_.max_iterations) {

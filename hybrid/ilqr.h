@@ -47,6 +47,23 @@ enum class CallbackReturn {
 };
 const char* ToString(CallbackReturn value);
 
+// What a solve's iteration callback has asked for: it is called until it asks to stop, and the
+// solve carries the stop out at its next check (HybridIlqr, TemporalOptimizer).
+class CallbackStop {
+ public:
+  template <class Callback, class Record>
+  void Call(const Callback& callback, const Record& record) {
+    if (callback && !requested()) value_ = callback(record);
+  }
+  bool requested() const { return value_ != CallbackReturn::kContinue; }
+  bool aborted() const { return value_ == CallbackReturn::kAbort; }
+  // "the iteration callback returned ABORT at <iteration_name> <iteration>".
+  std::string Message(const char* iteration_name, int iteration) const;
+
+ private:
+  CallbackReturn value_ = CallbackReturn::kContinue;
+};
+
 struct IlqrOptions {
   // Iterations (linearization + backward pass + line search); >= 1.
   int max_iterations = 200;

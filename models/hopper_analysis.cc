@@ -44,12 +44,14 @@ HopperRunMetrics MeasureHopperRun(const SimulationResult& run, const Vector& x0)
   CheckSize("hopper run x0", x0.size(), kStates);
   HopperRunMetrics m;
   m.hops = run.completed_cycles;
+  const std::vector<int> free_states = HopperFreeStatesAtLiftoff();  // where the cycle closes
   for (const SimulationEvent& e : run.events) {
     if (e.transition == kHopperTouchdown) ++m.touchdowns;
     if (e.transition != kHopperLiftoff) continue;
-    Vector dx = e.state_after - x0;
-    dx[kX] = dx[kR] = dx[kRd] = 0.0;
-    m.liftoff_deviations.push_back(dx.cwiseAbs().maxCoeff());
+    const Vector dx = e.state_after - x0;
+    Vector free = Vector::Zero(kStates);
+    for (const int s : free_states) free[s] = dx[s];
+    m.liftoff_deviations.push_back(free.cwiseAbs().maxCoeff());
   }
   m.mean_speed = HopperMeanSpeed(run, 0.0, run.final_time);
   return m;

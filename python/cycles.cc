@@ -66,14 +66,10 @@ void BindCycles(py::module_& m) {
       "design_cycle_controller",
       [](const NominalCycle& cycle, const CycleDesignOptions& design, const Integrator& integrator,
          int num_threads) {
-        const bool python_model = HasPythonModel(cycle.problem);
-        TrajectoryEvaluator evaluator(integrator, python_model ? 1 : num_threads);
-        CycleController result = [&] {
-          SolveScope scope(python_model);
+        return RunWithPythonModels(cycle.problem, [&](bool python_model) {
+          TrajectoryEvaluator evaluator(integrator, python_model ? 1 : num_threads);
           return DesignCycleController(cycle, design, &evaluator);
-        }();
-        if (python_model) RaisePendingInterrupt(cycle.problem);
-        return result;
+        });
       },
       py::arg("cycle"), py::arg("options"), py::arg("integrator"), py::arg("num_threads") = 1,
       "Designs options.feedback on `cycle`, linearized with `integrator` (the one the cycle was "
@@ -116,13 +112,9 @@ void BindCycles(py::module_& m) {
       .def(
           "simulate",
           [](const PolicyBatch& batch, std::shared_ptr<HybridSystem> system, int threads) {
-            const bool python_model = HasPythonModel(system.get());
-            PolicyBatchResults results = [&] {
-              SolveScope scope(python_model);
+            return RunWithPythonModels(system.get(), [&](bool python_model) {
               return batch.Simulate(system, python_model ? 1 : threads);
-            }();
-            if (python_model) RaisePendingInterrupt(PythonParts(system.get()));
-            return results;
+            });
           },
           py::arg("system"), py::arg("threads") = 1,
           "Every run on `system` on up to `threads` threads (one with a Python model), without "

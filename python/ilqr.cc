@@ -177,12 +177,8 @@ void BindIlqr(py::module_& m) {
       [](const HybridProblem& problem, const Trajectory& trajectory,
          double tolerance) -> std::optional<std::string> {
         problem.Validate();
-        const bool python_model = HasPythonModel(problem);
-        std::optional<DerivativeMismatch> mismatch = [&] {
-          SolveScope scope(python_model);
-          return CheckDerivatives(problem, trajectory, tolerance);
-        }();
-        if (python_model) RaisePendingInterrupt(problem);
+        const std::optional<DerivativeMismatch> mismatch = RunWithPythonModels(
+            problem, [&](bool) { return CheckDerivatives(problem, trajectory, tolerance); });
         if (!mismatch) return std::nullopt;
         return mismatch->Message();
       },

@@ -276,13 +276,9 @@ void BindHopperAnalysis(py::module_& m) {
       "simulate_passive_hopper",
       [](std::shared_ptr<HybridSystem> system, const HopperInitialCondition& initial,
          const EventSimulatorOptions& options, double duration) {
-        const bool python_model = HasPythonModel(system.get());
-        SimulationResult result = [&] {
-          SolveScope scope(python_model);
+        return RunWithPythonModels(system.get(), [&](bool) {
           return SimulatePassiveHopper(system, initial, options, duration);
-        }();
-        if (python_model) RaisePendingInterrupt(PythonParts(system.get()));
-        return result;
+        });
       },
       py::arg("system"), py::arg("initial"), py::arg("options") = EventSimulatorOptions{},
       py::arg("duration") = 60.0,

@@ -177,6 +177,10 @@ void RaisePendingInterrupt(const std::vector<const PythonCallables*>& parts) {
   if (first) throw py::error_already_set(*first);
 }
 
+void RaisePendingInterrupt(const HybridSystem* system) {
+  RaisePendingInterrupt(PythonParts(system));
+}
+
 void RaisePendingInterrupt(const HybridProblem& problem) {
   RaisePendingInterrupt(PythonParts(problem));
 }

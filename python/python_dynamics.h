@@ -15,6 +15,7 @@
 #include "hybrid/hybrid_system.h"
 #include "hybrid/problem.h"
 #include "integrators/dynamics.h"
+#include "python/binding_support.h"
 
 namespace multiphase {
 namespace python {
@@ -123,7 +124,23 @@ bool HasPythonModel(const HybridProblem& problem);
 // entries skipped), after clearing every one's. Call with the GIL held, after the C++ call that
 // used them.
 void RaisePendingInterrupt(const std::vector<const PythonCallables*>& parts);
+void RaisePendingInterrupt(const HybridSystem* system);
 void RaisePendingInterrupt(const HybridProblem& problem);
+
+// Runs body(python_model) as every solve and simulation of the bindings runs: without the GIL
+// when no part of `models` (a const HybridSystem* or a HybridProblem) is written in Python;
+// otherwise with it (the body then runs on one thread), and a KeyboardInterrupt kept by a Python
+// part is re-raised once the body has returned.
+template <class Models, class Body>
+auto RunWithPythonModels(const Models& models, const Body& body) {
+  const bool python_model = HasPythonModel(models);
+  auto result = [&] {
+    SolveScope scope(python_model);
+    return body(python_model);
+  }();
+  if (python_model) RaisePendingInterrupt(models);
+  return result;
+}
 
 void BindPythonDynamics(py::module_& m);
 

@@ -129,13 +129,9 @@ disturbances, fall predicates -- take it for each call).)doc")
           [](const EventSimulator& s, const Vector& x0, const Policy& policy,
              std::optional<Disturbance> push, const FallPredicate& fall, double t0,
              int initial_phase) {
-            const bool python_model = HasPythonModel(&s.system());
-            SimulationResult result = [&] {
-              SolveScope scope(python_model);
+            return RunWithPythonModels(&s.system(), [&](bool) {
               return s.Simulate(x0, policy, push.value_or(Disturbance{}), fall, t0, initial_phase);
-            }();
-            if (python_model) RaisePendingInterrupt(PythonParts(&s.system()));
-            return result;
+            });
           },
           py::arg("x0"), py::arg("policy"), py::arg("disturbance") = py::none(),
           py::arg("fall") = py::none(), py::arg("t0") = 0.0, py::arg("initial_phase") = 0)
@@ -145,13 +141,9 @@ disturbances, fall predicates -- take it for each call).)doc")
              const EventControlLaw& law, std::optional<Disturbance> push, const FallPredicate& fall,
              double t0) {
             if (!law) throw std::invalid_argument("simulate: law is None");
-            const bool python_model = HasPythonModel(&s.system());
-            SimulationResult result = [&] {
-              SolveScope scope(python_model);
+            return RunWithPythonModels(&s.system(), [&](bool) {
               return s.Simulate(initial_mode, x0, law, push.value_or(Disturbance{}), fall, t0);
-            }();
-            if (python_model) RaisePendingInterrupt(PythonParts(&s.system()));
-            return result;
+            });
           },
           py::arg("initial_mode"), py::arg("x0"), py::arg("law"),
           py::arg("disturbance") = py::none(), py::arg("fall") = py::none(), py::arg("t0") = 0.0)
@@ -175,13 +167,9 @@ disturbances, fall predicates -- take it for each call).)doc")
   m.def(
       "simulate_policies",
       [](std::shared_ptr<HybridSystem> system, const std::vector<PolicyRun>& runs, int threads) {
-        const bool python_model = HasPythonModel(system.get());
-        std::vector<SimulationResult> results = [&] {
-          SolveScope scope(python_model);
+        return RunWithPythonModels(system.get(), [&](bool python_model) {
           return SimulatePolicies(system, runs, python_model ? 1 : threads);
-        }();
-        if (python_model) RaisePendingInterrupt(PythonParts(system.get()));
-        return results;
+        });
       },
       py::arg("system"), py::arg("runs"), py::arg("threads") = 1,
       "Every run on `system` on up to `threads` threads (one with a Python model), the results "

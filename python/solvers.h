@@ -157,13 +157,8 @@ class SolverPair {
   auto Run(const HybridProblem& problem, const char* what, const Body& body) {
     BusyGuard busy(busy_, what);
     Solver& solver = For(problem);
-    const bool python_model = HasPythonModel(problem);
     ForgetCallbackErrors(options_);
-    auto result = [&] {
-      SolveScope scope(python_model);
-      return body(solver);
-    }();
-    if (python_model) RaisePendingInterrupt(problem);
+    auto result = RunWithPythonModels(problem, [&](bool) { return body(solver); });
     RaiseCallbackErrors(options_);
     return result;
   }

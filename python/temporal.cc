@@ -63,16 +63,13 @@ void BindMethodComparison(py::module_& m) {
       [](const HybridProblem& problem, const Integrator& integrator, const IlqrOptions& ilqr,
          const TemporalOptions& temporal, const MethodComparisonOptions& options) {
         // As a solver's solve: one thread and the GIL kept for a Python model.
-        const bool python_model = HasPythonModel(problem);
         ForgetCallbackErrors(ilqr);
         ForgetCallbackErrors(temporal);
-        MethodComparison result = [&] {
-          SolveScope scope(python_model);
+        MethodComparison result = RunWithPythonModels(problem, [&](bool python_model) {
           return python_model ? CompareMethods(problem, integrator, OneThread(ilqr),
                                                OneThread(temporal), options)
                               : CompareMethods(problem, integrator, ilqr, temporal, options);
-        }();
-        if (python_model) RaisePendingInterrupt(problem);
+        });
         RaiseCallbackErrors(temporal);
         RaiseCallbackErrors(ilqr);
         return result;

@@ -6,23 +6,7 @@ add_notes on the run's file before it merges it.
 The integrators are named in the report's order (euler first, as the study runs them by
 default: the adaptive ones are warm-started from euler's solution).
 """
-import json
-import os
-
-from report_format import format_number
-
-ORDER = ("euler", "rk4", "implicit_euler", "radau5", "cvodes_bdf", "cvodes_adams")
-META_KEYS = ("paper", "note")
-REFERENCE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "paper", "reference.json")
-
-
-def paper_value(r, rid):
-    """The paper's value of rid: the one the result file carries, else paper/reference.json's."""
-    value = r.get(rid, {}).get("paper")
-    if value is None:
-        with open(REFERENCE) as f:
-            value = json.load(f)[rid]["value"]
-    return value
+from report_format import INTEGRATOR_ORDER, META_KEYS, format_number
 
 
 def add_setup_notes(r):
@@ -81,7 +65,7 @@ def add_notes(r):
     (a dict of id -> entry), in place."""
     add_setup_notes(r)
     ran = [k for k in r["brach.complete_timeopt.J"] if k not in META_KEYS]
-    names = [n for n in ORDER if n in ran] + [n for n in ran if n not in ORDER]
+    names = [n for n in INTEGRATOR_ORDER if n in ran] + [n for n in ran if n not in INTEGRATOR_ORDER]
 
     def value(rid, name):
         return r[rid][name]
@@ -89,7 +73,7 @@ def add_notes(r):
     def per_integrator(text, separator=", "):
         return separator.join(name + text(name) for name in names)
 
-    paper_ratio = paper_value(r, "brach.ind_fixed.J") / paper_value(r, "brach.complete_timeopt.J")
+    paper_ratio = r["brach.ind_fixed.J"]["paper"] / r["brach.complete_timeopt.J"]["paper"]
     ratios = per_integrator(lambda n: " %.2f" % value("brach.J_ratio", n))
     effort_ratios = per_integrator(lambda n: " %.2f" % value("brach.J_ratio_without_time_cost", n))
     tf = per_integrator(lambda n: " %.3f s" % value("brach.complete_timeopt.T", n)[-1])
@@ -116,7 +100,7 @@ def add_notes(r):
         + ratios
         + " (paper %.2f)" % paper_ratio
     )
-    paper_tf = paper_value(r, "brach.complete_timeopt.T")[-1]
+    paper_tf = r["brach.complete_timeopt.T"]["paper"][-1]
     r["brach.complete_timeopt.T"]["note"] = (
         "switch instants of the ASSUMED cost's local optimum from the paper's times: T_f "
         + tf

@@ -144,7 +144,7 @@ def add_notes(r):
         + " hops. Spectral radius of the time-based closed-loop cycle map (< 1: stable): "
         + per_integrator(lambda n: radius("complete_timeopt", n))
         + (
-            ", so even repeated with time-based switching the one-cycle design does not " "stabilize its cycle"
+            ", so even repeated with time-based switching the one-cycle design does not stabilize its cycle"
             if min(complete_radii.values(), default=float("inf")) > 1
             else ""
         )

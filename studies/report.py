@@ -27,12 +27,11 @@ import convergence_notes  # noqa: E402
 import hopper_notes  # noqa: E402
 import stiff_notes  # noqa: E402
 import table1_notes  # noqa: E402
-from report_checks import META_KEYS, check_target, evaluate, evaluate_check, passed, relative_difference  # noqa: E402
-from report_format import fmt  # noqa: E402
+from report_checks import check_target, evaluate, evaluate_check, passed, relative_difference  # noqa: E402
+from report_format import INTEGRATOR_ORDER, META_KEYS, fmt  # noqa: E402
 from report_sweeps import sweeps_section  # noqa: E402
 
 ROOT = os.path.dirname(HERE)
-INTEGRATOR_ORDER = ("euler", "rk4", "implicit_euler", "radau5", "cvodes_bdf", "cvodes_adams")
 SCORE_INTEGRATORS = ("euler", "cvodes_bdf")
 # Relative differences up to this are "reproduced" without a qualifier.
 EXACT = 0.005

@@ -1,9 +1,7 @@
 """The checks of the report (studies/report.py): how a result entry is compared with the paper's
 value or a target (the "check" objects of paper/reference.json and paper/acceptance.json), and
 whether a run passes."""
-from report_format import fmt, is_number
-
-META_KEYS = {"paper", "note"}
+from report_format import META_KEYS, fmt, is_number
 
 
 def numbers(value):

@@ -1,6 +1,11 @@
 """How the report (studies/report.py) writes a value, shared with the modules that write parts of
 it: the studies' notes (*_notes.py) and the sweep models' lines (sweep_models/)."""
 
+# The integrators in the order the report names them.
+INTEGRATOR_ORDER = ("euler", "rk4", "implicit_euler", "radau5", "cvodes_bdf", "cvodes_adams")
+# The keys of a result entry that are not an integrator's value.
+META_KEYS = ("paper", "note")
+
 
 def is_number(v):
     return isinstance(v, (int, float)) and not isinstance(v, bool)

@@ -89,7 +89,7 @@ def run_small_sweeps(args, here, timings):
     ).returncode
     timings["sweeps_small"] = time.time() - start
     print(
-        f"[studies] small sweeps {'done' if code == 0 else f'FAILED (exit {code})'} in " f"{time.time() - start:.1f} s",
+        f"[studies] small sweeps {'done' if code == 0 else f'FAILED (exit {code})'} in {time.time() - start:.1f} s",
         flush=True,
     )
 
@@ -119,7 +119,7 @@ def main():
         for run in manifest.runs:
             if run not in runs:
                 print(
-                    f"[studies] {run['name']} is left to make studies-full (its ids are not " f"covered here)",
+                    f"[studies] {run['name']} is left to make studies-full (its ids are not covered here)",
                     flush=True,
                 )
     else:
@@ -193,7 +193,7 @@ def main():
         ]
     )
     print(
-        f"[studies] all studies in {time.time() - start:.1f} s ({args.jobs} at a time); " f"results in {args.out}",
+        f"[studies] all studies in {time.time() - start:.1f} s ({args.jobs} at a time); results in {args.out}",
         flush=True,
     )
     return report.returncode

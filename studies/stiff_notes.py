@@ -3,9 +3,7 @@ written from the numbers of its own result file (report.py calls add_notes on th
 before it merges it), and its section of the report: which integrator wins where on the servo
 joint, the benchmark at matched accuracy, the fast-servo brachiation and the time optimization
 with radau5, from the stiff.* ids of the result file."""
-from report_format import fmt, format_number, is_number
-
-META_KEYS = ("paper", "note")
+from report_format import META_KEYS, fmt, format_number, is_number
 
 STIFF_LEVELS = ("1e_4", "1e_6", "1e_8")
 
@@ -119,7 +117,7 @@ def which_integrator(results):
     and cvodes_bdf that reach it (stiff.servo_*.cheapest_*)."""
     problems = sorted(
         {rid.split(".")[1] for rid in results if rid.startswith("stiff.servo_")},
-        key=lambda name: float(name[len("servo_ah") :].replace("p", ".")),
+        key=lambda name: float(_alpha_h(name[len("servo_") :])),
     )
     if not problems:
         return []
@@ -135,7 +133,7 @@ def which_integrator(results):
         "|---|---|---|---|---|---|---|---|",
     ]
     for name in problems:
-        alpha_h = name[len("servo_ah") :].replace("p", ".")
+        alpha_h = _alpha_h(name[len("servo_") :])
         for level in STIFF_LEVELS:
             entry = results.get(f"stiff.{name}.cheapest_{level}")
             if not entry:

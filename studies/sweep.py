@@ -160,7 +160,7 @@ def validate(definition, source="definition"):
         default = model.options[key]
         t = type(default)
         _check_type(source, f"options.{key}", value, float if t is float else t)
-        if t in (int, float) and not value > 0 and key not in ("sleep",):
+        if t in (int, float) and not value > 0 and key not in model.nonnegative_options:
             _fail(source, f"options.{key}", "a number > 0", value)
     for key in model.subset_options:
         for choice in options.get(key, []):

@@ -9,6 +9,12 @@ def percent(a, b):
     return "%.2f%%" % (100.0 * abs(a - b) / abs(b))
 
 
+def worst(T, integrator):
+    """The largest relative distance of an integrator's instants (an entry T of a .T id) from the
+    paper's."""
+    return max([0.0] + [abs(t - p) / p for t, p in zip(T[integrator], T["paper"])])
+
+
 def add_notes(r):
     """Adds the "note" of the Table I ids the notes explain to the result file r (a dict of id ->
     entry), in place. The rows comparing the paper with Euler and cvodes_bdf get theirs only if
@@ -30,6 +36,19 @@ def add_notes(r):
                 + " s, whose O(h) bias is "
                 + percent(euler, cvodes)
             )
+        for row in ("table1.ind_timeopt", "table1.complete_timeopt"):
+            T = r[row + ".T"]
+            T["note"] = (
+                "with accurate integration (cvodes_bdf) the paper's descent stops within %.1f%% of the "
+                "paper's instants; on Euler at h = %g s (h grows with the phase) it stops %s"
+                % (
+                    100 * worst(T, "cvodes_bdf"),
+                    r["table1.step"]["all"],
+                    "elsewhere: Euler's J* landscape differs, and with no time cost nothing holds the phases short"
+                    if worst(T, "euler") > 0.1
+                    else "close by too",
+                )
+            )
     descent = r["table1.paper_descent"]["all"]
     for row in ("table1.ind_timeopt", "table1.complete_timeopt"):
         r[row + ".J"]["note"] = (
@@ -44,25 +63,6 @@ def add_notes(r):
         "(table1.euler_endpoint_accurate)"
     )
     r["table1.ind_timeopt_lbfgs.J"]["note"] = "Ceres L-BFGS with a Newton endgame, phase by phase from the same start"
-    if both:
-        for row in ("table1.ind_timeopt", "table1.complete_timeopt"):
-            T = r[row + ".T"]
-
-            def worst(integrator, T=T):
-                """The largest relative distance of an instant from the paper's."""
-                return max([0.0] + [abs(t - p) / p for t, p in zip(T[integrator], T["paper"])])
-
-            T["note"] = (
-                "with accurate integration (cvodes_bdf) the paper's descent stops within %.1f%% of the "
-                "paper's instants; on Euler at h = %g s (h grows with the phase) it stops %s"
-                % (
-                    100 * worst("cvodes_bdf"),
-                    r["table1.step"]["all"],
-                    "elsewhere: Euler's J* landscape differs, and with no time cost nothing holds the phases short"
-                    if worst("euler") > 0.1
-                    else "close by too",
-                )
-            )
     r["table1.complete_timeopt.J_at_paper_T"]["note"] = (
         "J* at the paper's own switch times (1.43, 2.65, 4.05): where its descent stopped; the "
         "gradient there (gradient_at_paper_T) is not zero, so this is not an optimum"

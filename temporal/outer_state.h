@@ -37,10 +37,10 @@ struct OuterState {
   TemporalSolution current;         // the warm start: the last accepted iterate
   bool have_current = false;
   int solves_since_record = 0, iterations_since_record = 0;
-  // What the iteration callback returned last: once it asks to stop, every method returns at
+  // What the iteration callback asked for: once it asks to stop, every method returns at
   // its next check (after the record it was called with) and the callback is not called again.
-  CallbackReturn user_stop = CallbackReturn::kContinue;
-  bool StoppedByUser() const { return user_stop != CallbackReturn::kContinue; }
+  CallbackStop user_stop;
+  bool StoppedByUser() const { return user_stop.requested(); }
 
   // max |projected dJ/dtau| (see DurationParametrization::ProjectedGradient).
   double Stationarity(const TemporalSolution& at) const {
@@ -147,14 +147,11 @@ struct OuterState {
       WriteLogLine(options->log_sink, line.data());
     }
     summary->iterations.push_back(std::move(it));
-    if (options->callback && !StoppedByUser()) {
-      user_stop = options->callback(summary->iterations.back());
-    }
+    user_stop.Call(options->callback, summary->iterations.back());
   }
   // The message of a solve the callback stopped.
   std::string UserStopMessage() const {
-    return std::string("the iteration callback returned ") + ToString(user_stop) +
-           " at outer iteration " + std::to_string(summary->iterations.back().iteration);
+    return user_stop.Message("outer iteration", summary->iterations.back().iteration);
   }
   int outer_iterations() const { return static_cast<int>(summary->iterations.size()) - 1; }
 };

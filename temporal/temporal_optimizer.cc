@@ -259,9 +259,8 @@ TemporalSummary TemporalOptimizer::Solve(const HybridProblem& problem,
     SolveGradientDescent(options_, &state, solution);
   }
   if (state.StoppedByUser()) {
-    summary.termination = state.user_stop == CallbackReturn::kAbort
-                              ? TemporalTermination::kUserAbort
-                              : TemporalTermination::kUserSuccess;
+    summary.termination = state.user_stop.aborted() ? TemporalTermination::kUserAbort
+                                                    : TemporalTermination::kUserSuccess;
     summary.message = state.UserStopMessage();
     *solution = state.current;
   }

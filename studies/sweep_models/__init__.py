@@ -47,6 +47,8 @@ class Model:
     integrators = ()
     # Options whose value is a list of choices: a definition's must be drawn from the default.
     subset_options = ()
+    # Numeric options that may be 0 (every other numeric option must be > 0).
+    nonnegative_options = ()
 
     def __init__(self):
         self._options = None

@@ -8,7 +8,8 @@ from sweep_statistics import distribution, fraction
 
 from . import Model, Varied, multiphase as _mp, termination as _termination
 
-CASES = ("complete_timeopt", "ind_timeopt")
+# The cycles the runs start from, by their ids in the study and their names in a sample's keys.
+CASES = {"complete_timeopt": "complete", "ind_timeopt": "individual"}
 DESIGNS = ("one_cycle", "periodic", "periodic_bryson")
 # The report's columns and rows: each design's claims.
 REPORT_DESIGNS = [
@@ -86,7 +87,7 @@ def run_hopper(options, values):
     runs = mp.make_hopper_runs(params, controllers, initial.state, run_options).simulate(problem.system, threads=1)
     limit = mp.SimulationTermination.TIME_LIMIT
     for name in designs:
-        for case, short in (("complete_timeopt", "complete"), ("ind_timeopt", "individual")):
+        for case, short in CASES.items():
             run = runs[mp.RunKey(name, case, mp.HOPPER_MULTICYCLE)]
             push = runs[mp.RunKey(name, case, mp.HOPPER_PUSH)]
             key = f"{name}.{short}."

@@ -11,6 +11,7 @@ class Toy(Model):
     varied = {"a": Varied(lambda: 1.0, "a number"), "b": Varied(lambda: [1.0, 2.0], "a vector")}
     quantities = ("y", "positive", "pid")
     integrators = ("none",)
+    nonnegative_options = ("sleep",)
 
     def default_options(self):
         return {"sleep": 0.0, "fail_indices": [], "fail_marker": ""}
